@@ -1,0 +1,43 @@
+//! Closed-loop throughput: SeaLeg + PD+G, RK4, dt = 1 ms, logged every step.
+//!
+//! `cargo bench -p exo-core --bench closed_loop` reports the time of a 10 s simulation
+//! (10,000 steps); steps per second = 10,000 / that time.
+#![allow(missing_docs, clippy::unwrap_used)]
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use exo_core::prelude::*;
+use nalgebra::Vector2;
+
+fn closed_loop(c: &mut Criterion) {
+    let plant = SeaLeg::paper();
+    let reference = GaitReference::paper().build().unwrap();
+    let r0 = reference.sample(0.0);
+    let x0 = plant.state_on(&r0.q, &r0.qd);
+    let config = SimConfig::new(10.0, 1e-3);
+    let counts = config.counts().unwrap();
+    let mut log = TrajectoryLog::new(counts.rows, 8, 2, 10);
+    let limit = Vector2::repeat(50.0);
+    let mut group = c.benchmark_group("sea_leg_pd_gravity_rk4");
+    group.throughput(Throughput::Elements(counts.steps as u64));
+    group.bench_function("10s_at_1ms", |b| {
+        b.iter(|| {
+            let mut controller = PdGravity::paper();
+            simulate(
+                &plant,
+                &mut controller,
+                &reference,
+                &mut IdentitySensor,
+                &mut Rk4,
+                &x0,
+                &limit,
+                &config,
+                &mut log,
+            )
+            .unwrap()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop);
+criterion_main!(benches);

@@ -1,0 +1,113 @@
+//! The one error type of the core.
+//!
+//! Everything a caller can get wrong (a non-positive time step, a parameter out of its
+//! physical range, buffers of the wrong size) is reported as an [`ExoError`]; the core never
+//! panics on finite input. The payloads are `&'static str` so that the type is `Copy` and
+//! creating an error never allocates.
+
+use core::fmt;
+
+/// An error returned by a fallible core operation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExoError {
+    /// A scalar or vector argument has a value outside its admissible range.
+    InvalidArgument {
+        /// Name of the offending argument, as the caller spells it.
+        name: &'static str,
+        /// What was expected of it.
+        reason: &'static str,
+    },
+    /// A slice or buffer has the wrong length.
+    ShapeMismatch {
+        /// Name of the offending argument.
+        name: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Length received.
+        got: usize,
+    },
+    /// A numeric argument holds NaN or an infinity.
+    NonFinite {
+        /// Name of the offending argument.
+        name: &'static str,
+    },
+}
+
+impl ExoError {
+    /// Shorthand for [`ExoError::InvalidArgument`].
+    pub const fn invalid(name: &'static str, reason: &'static str) -> Self {
+        Self::InvalidArgument { name, reason }
+    }
+
+    /// The name of the argument the error is about.
+    pub const fn argument(&self) -> &'static str {
+        match self {
+            Self::InvalidArgument { name, .. }
+            | Self::ShapeMismatch { name, .. }
+            | Self::NonFinite { name } => name,
+        }
+    }
+}
+
+impl fmt::Display for ExoError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::InvalidArgument { name, reason } => write!(f, "{name}: {reason}"),
+            Self::ShapeMismatch {
+                name,
+                expected,
+                got,
+            } => write!(f, "{name}: expected length {expected}, got {got}"),
+            Self::NonFinite { name } => write!(f, "{name}: must be finite (no NaN or infinity)"),
+        }
+    }
+}
+
+impl std::error::Error for ExoError {}
+
+/// Result alias used throughout the core.
+pub type Result<T> = core::result::Result<T, ExoError>;
+
+/// Checks that every value is finite.
+pub fn ensure_finite(name: &'static str, values: &[f64]) -> Result<()> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(ExoError::NonFinite { name })
+    }
+}
+
+/// Checks that a scalar is finite and strictly positive.
+pub fn ensure_positive(name: &'static str, value: f64) -> Result<()> {
+    if !value.is_finite() {
+        Err(ExoError::NonFinite { name })
+    } else if value <= 0.0 {
+        Err(ExoError::invalid(name, "must be strictly positive"))
+    } else {
+        Ok(())
+    }
+}
+
+/// Checks that a scalar is finite and not negative.
+pub fn ensure_non_negative(name: &'static str, value: f64) -> Result<()> {
+    if !value.is_finite() {
+        Err(ExoError::NonFinite { name })
+    } else if value < 0.0 {
+        Err(ExoError::invalid(name, "must not be negative"))
+    } else {
+        Ok(())
+    }
+}
+
+/// Checks a slice length.
+pub fn ensure_len(name: &'static str, got: usize, expected: usize) -> Result<()> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(ExoError::ShapeMismatch {
+            name,
+            expected,
+            got,
+        })
+    }
+}

@@ -1,0 +1,275 @@
+//! The seven tracking metrics of paper 001 (section 3, Tables 5-7), per joint.
+//!
+//! Every function works on any [`Signal`]: a plain slice, or a strided [`Column`] of a
+//! row-major log, so metrics of a simulation are computed without copying and without
+//! allocating. The same functions back `exoctl.metrics` in Python, for logs recorded on
+//! hardware.
+//!
+//! How each is computed:
+//! - `mse`: mean over all samples of `(reference - actual)^2` (position: rad^2; velocity:
+//!   rad^2/s^2).
+//! - `peak_error`: `max |reference - actual|`.
+//! - `jerk_index`: eq. (51), `integral_0^T (d^3 q / dt^3)^2 dt`. The third derivative is taken
+//!   at every sample with five-point finite-difference stencils (central inside, one-sided at
+//!   the two first and two last samples; all exact for polynomials up to degree four), and the
+//!   integral by the trapezoidal rule. Differentiating a noisy log three times amplifies noise
+//!   by about `1 / dt^3`: filter hardware logs first.
+//! - `peak_torque`: `max |tau|`.
+//! - `peak_power`: `max |tau * omega|`, the actuator's mechanical power with `omega` the motor
+//!   velocity `q_m'` (the torque `tau` acts on the motor side of the spring).
+//! - `phase_lag_deg`: the delay of `actual` behind `reference` that maximises their
+//!   cross-correlation (means removed, each lag's sum normalised by its overlap), refined to a
+//!   fraction of a sample by fitting a parabola through the peak and its two neighbours, and
+//!   expressed in degrees of the gait cycle, `360 * delay / period`. Positive when `actual`
+//!   lags.
+
+use crate::error::{ensure_positive, ExoError, Result};
+
+/// A read-only sequence of samples.
+pub trait Signal {
+    /// Number of samples.
+    fn len(&self) -> usize;
+    /// Sample `i` (`i < len()`).
+    fn at(&self, i: usize) -> f64;
+    /// True when there are no samples.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+impl Signal for [f64] {
+    #[inline]
+    fn len(&self) -> usize {
+        <[f64]>::len(self)
+    }
+    #[inline]
+    fn at(&self, i: usize) -> f64 {
+        self[i]
+    }
+}
+
+/// Column `column` of a row-major table with `width` columns, restricted to rows
+/// `first_row .. first_row + rows`.
+#[derive(Debug, Clone, Copy)]
+pub struct Column<'a> {
+    data: &'a [f64],
+    width: usize,
+    column: usize,
+    first_row: usize,
+    rows: usize,
+}
+
+impl<'a> Column<'a> {
+    /// A view of one column; fails if the rows do not fit in `data`.
+    pub fn new(
+        data: &'a [f64],
+        width: usize,
+        column: usize,
+        first_row: usize,
+        rows: usize,
+    ) -> Result<Self> {
+        if width == 0 || column >= width {
+            return Err(ExoError::invalid(
+                "column",
+                "must be less than the table width",
+            ));
+        }
+        let end = first_row
+            .checked_add(rows)
+            .and_then(|r| r.checked_mul(width))
+            .ok_or(ExoError::invalid("rows", "overflow"))?;
+        if end > data.len() {
+            return Err(ExoError::ShapeMismatch {
+                name: "data",
+                expected: end,
+                got: data.len(),
+            });
+        }
+        Ok(Self {
+            data,
+            width,
+            column,
+            first_row,
+            rows,
+        })
+    }
+}
+
+impl Signal for Column<'_> {
+    #[inline]
+    fn len(&self) -> usize {
+        self.rows
+    }
+    #[inline]
+    fn at(&self, i: usize) -> f64 {
+        self.data[(self.first_row + i) * self.width + self.column]
+    }
+}
+
+fn check_pair<A: Signal + ?Sized, B: Signal + ?Sized>(reference: &A, actual: &B) -> Result<()> {
+    if reference.is_empty() {
+        return Err(ExoError::invalid("reference", "must not be empty"));
+    }
+    if reference.len() != actual.len() {
+        return Err(ExoError::ShapeMismatch {
+            name: "actual",
+            expected: reference.len(),
+            got: actual.len(),
+        });
+    }
+    Ok(())
+}
+
+/// Mean squared error between `reference` and `actual`.
+pub fn mse<A: Signal + ?Sized, B: Signal + ?Sized>(reference: &A, actual: &B) -> Result<f64> {
+    check_pair(reference, actual)?;
+    let n = reference.len();
+    let sum: f64 = (0..n)
+        .map(|i| {
+            let e = reference.at(i) - actual.at(i);
+            e * e
+        })
+        .sum();
+    Ok(sum / n as f64)
+}
+
+/// Largest absolute error.
+pub fn peak_error<A: Signal + ?Sized, B: Signal + ?Sized>(
+    reference: &A,
+    actual: &B,
+) -> Result<f64> {
+    check_pair(reference, actual)?;
+    Ok((0..reference.len())
+        .map(|i| (reference.at(i) - actual.at(i)).abs())
+        .fold(0.0, f64::max))
+}
+
+/// Largest absolute value (peak torque when applied to a torque signal).
+pub fn peak_abs<A: Signal + ?Sized>(signal: &A) -> Result<f64> {
+    if signal.is_empty() {
+        return Err(ExoError::invalid("signal", "must not be empty"));
+    }
+    Ok((0..signal.len())
+        .map(|i| signal.at(i).abs())
+        .fold(0.0, f64::max))
+}
+
+/// Peak torque `max |tau|`.
+pub fn peak_torque<A: Signal + ?Sized>(tau: &A) -> Result<f64> {
+    peak_abs(tau)
+}
+
+/// Peak mechanical power `max |tau * omega|`.
+pub fn peak_power<A: Signal + ?Sized, B: Signal + ?Sized>(tau: &A, omega: &B) -> Result<f64> {
+    check_pair(tau, omega)?;
+    Ok((0..tau.len())
+        .map(|i| (tau.at(i) * omega.at(i)).abs())
+        .fold(0.0, f64::max))
+}
+
+/// Third derivative of `q` at sample `i` (five-point stencils, see the module docs).
+#[inline]
+fn third_derivative<A: Signal + ?Sized>(q: &A, i: usize, inv_2h3: f64) -> f64 {
+    let n = q.len();
+    let p = |j: usize| q.at(j);
+    let weighted = if i >= 2 && i + 2 < n {
+        -p(i - 2) + 2.0 * p(i - 1) - 2.0 * p(i + 1) + p(i + 2)
+    } else if i == 0 {
+        -5.0 * p(0) + 18.0 * p(1) - 24.0 * p(2) + 14.0 * p(3) - 3.0 * p(4)
+    } else if i == 1 {
+        -3.0 * p(0) + 10.0 * p(1) - 12.0 * p(2) + 6.0 * p(3) - p(4)
+    } else if i == n - 2 {
+        p(n - 5) - 6.0 * p(n - 4) + 12.0 * p(n - 3) - 10.0 * p(n - 2) + 3.0 * p(n - 1)
+    } else {
+        3.0 * p(n - 5) - 14.0 * p(n - 4) + 24.0 * p(n - 3) - 18.0 * p(n - 2) + 5.0 * p(n - 1)
+    };
+    weighted * inv_2h3
+}
+
+/// Jerk index, eq. (51): `integral (q''')^2 dt` for `q` sampled every `dt` (>= 5 samples).
+pub fn jerk_index<A: Signal + ?Sized>(dt: f64, q: &A) -> Result<f64> {
+    ensure_positive("dt", dt)?;
+    let n = q.len();
+    if n < 5 {
+        return Err(ExoError::invalid("q", "needs at least 5 samples"));
+    }
+    let inv_2h3 = 0.5 / (dt * dt * dt);
+    let mut integral = 0.0;
+    let mut previous = third_derivative(q, 0, inv_2h3).powi(2);
+    for i in 1..n {
+        let current = third_derivative(q, i, inv_2h3).powi(2);
+        integral += 0.5 * (previous + current) * dt;
+        previous = current;
+    }
+    Ok(integral)
+}
+
+fn mean<A: Signal + ?Sized>(s: &A) -> f64 {
+    (0..s.len()).map(|i| s.at(i)).sum::<f64>() / s.len() as f64
+}
+
+/// Cross-correlation of the mean-removed signals at integer lag `lag` (actual shifted later),
+/// normalised by the number of overlapping samples.
+fn correlation<A: Signal + ?Sized, B: Signal + ?Sized>(
+    r: &A,
+    a: &B,
+    mr: f64,
+    ma: f64,
+    lag: isize,
+) -> f64 {
+    let n = r.len() as isize;
+    let (start, end) = if lag >= 0 { (0, n - lag) } else { (-lag, n) };
+    let mut sum = 0.0;
+    for i in start..end {
+        sum += (r.at(i as usize) - mr) * (a.at((i + lag) as usize) - ma);
+    }
+    sum / (end - start) as f64
+}
+
+/// Phase lag of `actual` behind `reference`, degrees of a cycle of length `period`, for signals
+/// sampled every `dt`. Lags are searched within `+-max_lag` seconds (`None`: a quarter period,
+/// at most half the record).
+pub fn phase_lag_deg<A: Signal + ?Sized, B: Signal + ?Sized>(
+    dt: f64,
+    reference: &A,
+    actual: &B,
+    period: f64,
+    max_lag: Option<f64>,
+) -> Result<f64> {
+    ensure_positive("dt", dt)?;
+    ensure_positive("period", period)?;
+    check_pair(reference, actual)?;
+    let n = reference.len();
+    if n < 3 {
+        return Err(ExoError::invalid("reference", "needs at least 3 samples"));
+    }
+    let max_lag_s = match max_lag {
+        Some(m) => {
+            ensure_positive("max_lag", m)?;
+            m
+        }
+        None => 0.25 * period,
+    };
+    let max_steps = ((max_lag_s / dt).round() as usize).min((n - 1) / 2).max(1) as isize;
+    let mr = mean(reference);
+    let ma = mean(actual);
+    let mut best_lag = 0isize;
+    let mut best = f64::NEG_INFINITY;
+    for lag in -max_steps..=max_steps {
+        let c = correlation(reference, actual, mr, ma, lag);
+        if c > best {
+            best = c;
+            best_lag = lag;
+        }
+    }
+    let mut refined = best_lag as f64;
+    if best_lag.abs() < max_steps {
+        let below = correlation(reference, actual, mr, ma, best_lag - 1);
+        let above = correlation(reference, actual, mr, ma, best_lag + 1);
+        let curvature = below - 2.0 * best + above;
+        if curvature < 0.0 {
+            refined += 0.5 * (below - above) / curvature;
+        }
+    }
+    Ok(360.0 * refined * dt / period)
+}

@@ -1,0 +1,57 @@
+//! Plants: pure ordinary differential equations `x' = f(t, x, u)` over fixed-size vectors.
+//!
+//! Dimensions are const-generic trait parameters, so that every plant's state and input live on
+//! the stack (`SVector<f64, NX>`) and a derivative evaluation never allocates. The SEA leg of
+//! paper 001 is `Plant<8, 2>`; the hybrid FES + motor leg of paper 000 (joint states plus
+//! activation and fatigue per muscle) and the n-joint arm with a human in the loop of paper 002
+//! fit the same trait with their own dimensions.
+
+pub mod sea_leg;
+
+use nalgebra::{SMatrix, SVector};
+
+pub use sea_leg::{HumanSegments, SeaLeg, SeaLegParams};
+
+/// A continuous-time plant `x' = f(t, x, u)`.
+///
+/// Implementations must be pure (no interior mutability that changes the result), must not
+/// allocate and must not panic for finite `x` and `u`.
+pub trait Plant<const NX: usize, const NU: usize> {
+    /// The state derivative `f(t, x, u)`.
+    fn derivative(&self, t: f64, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX>;
+
+    /// The Jacobian `df/dx` at `(t, x, u)`, used by implicit integrators and linearisation.
+    ///
+    /// The default is a central finite difference with a step scaled to each state component;
+    /// plants with an analytic Jacobian should override it.
+    fn state_jacobian(
+        &self,
+        t: f64,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) -> SMatrix<f64, NX, NX> {
+        central_difference_jacobian(|xp| self.derivative(t, xp, u), x)
+    }
+}
+
+/// Central-difference Jacobian of `f` at `x`, with steps `sqrt(eps)^(2/3)`-scaled to `|x_i|`.
+pub fn central_difference_jacobian<const NX: usize, const NY: usize>(
+    mut f: impl FnMut(&SVector<f64, NX>) -> SVector<f64, NY>,
+    x: &SVector<f64, NX>,
+) -> SMatrix<f64, NY, NX> {
+    // Cube root of machine epsilon minimises truncation + rounding error of a central difference.
+    let base = f64::EPSILON.cbrt();
+    let mut jac = SMatrix::<f64, NY, NX>::zeros();
+    let mut xp = *x;
+    for i in 0..NX {
+        let h = base * x[i].abs().max(1.0);
+        let xi = x[i];
+        xp[i] = xi + h;
+        let fp = f(&xp);
+        xp[i] = xi - h;
+        let fm = f(&xp);
+        xp[i] = xi;
+        jac.set_column(i, &((fp - fm) / (2.0 * h)));
+    }
+    jac
+}

@@ -1,0 +1,70 @@
+//! Reference trajectories with analytic derivatives.
+//!
+//! A reference is anything that maps time to a sample ([`ReferenceSignal`]); the joint-space
+//! references used by paper 001's controllers produce a [`JointTrajectory`] carrying position
+//! and its first four derivatives (computed-torque laws need the acceleration, backstepping the
+//! third and fourth derivatives through `q_m^des''`).
+
+pub mod fourier;
+pub mod winter;
+
+use nalgebra::SVector;
+
+pub use fourier::{AngleConvention, FourierReference, GaitReference};
+
+/// A time-indexed reference, sampled by the simulation engine at every control instant.
+pub trait ReferenceSignal {
+    /// What the reference produces at one instant.
+    type Sample: Copy + LogRow;
+    /// The sample at time `t`. Must not allocate or panic for finite `t`.
+    fn sample(&self, t: f64) -> Self::Sample;
+}
+
+/// A value that can be written as one fixed-width row of a log.
+pub trait LogRow {
+    /// Number of `f64` columns.
+    const WIDTH: usize;
+    /// Writes the row into `out` (`out.len() == WIDTH`).
+    fn write_row(&self, out: &mut [f64]);
+}
+
+/// A joint-space reference sample: position and its first four time derivatives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointTrajectory<const N: usize> {
+    /// Desired position `q^des`.
+    pub q: SVector<f64, N>,
+    /// First derivative.
+    pub qd: SVector<f64, N>,
+    /// Second derivative.
+    pub qdd: SVector<f64, N>,
+    /// Third derivative (jerk).
+    pub qddd: SVector<f64, N>,
+    /// Fourth derivative (snap).
+    pub qdddd: SVector<f64, N>,
+}
+
+impl<const N: usize> JointTrajectory<N> {
+    /// A constant set point (all derivatives zero).
+    pub fn hold(q: SVector<f64, N>) -> Self {
+        let z = SVector::<f64, N>::zeros();
+        Self {
+            q,
+            qd: z,
+            qdd: z,
+            qddd: z,
+            qdddd: z,
+        }
+    }
+}
+
+impl<const N: usize> LogRow for JointTrajectory<N> {
+    const WIDTH: usize = 5 * N;
+    fn write_row(&self, out: &mut [f64]) {
+        for (d, v) in [&self.q, &self.qd, &self.qdd, &self.qddd, &self.qdddd]
+            .iter()
+            .enumerate()
+        {
+            out[d * N..(d + 1) * N].copy_from_slice(v.as_slice());
+        }
+    }
+}

@@ -1,0 +1,296 @@
+//! The closed-loop engine, one generic loop for every (plant, controller, reference) triple.
+//!
+//! Timing: the plant is integrated at `dt`; the controller is sampled every `control_period`
+//! (an integer multiple of `dt`) and its command held in between (zero-order hold), after
+//! saturation to the actuator limits. Row `k` of the log holds `t_k`, the true state `x(t_k)`,
+//! the reference at `t_k` and the command applied from `t_k` on.
+//!
+//! Monomorphised over all its parameters: no dynamic dispatch and no allocation in the loop;
+//! the log's buffers are allocated once by [`TrajectoryLog::new`].
+
+use nalgebra::SVector;
+
+use super::integrator::{HeldInput, Integrator};
+use crate::control::{saturate, Controller};
+use crate::error::{ensure_finite, ensure_positive, ExoError, Result};
+use crate::model::Plant;
+use crate::reference::{LogRow, ReferenceSignal};
+
+/// Maps the true state to what the controller measures (noise, quantisation, partial state).
+pub trait Sensor<const NX: usize, const NY: usize> {
+    /// The measurement at `t`.
+    fn measure(&mut self, t: f64, x: &SVector<f64, NX>) -> SVector<f64, NY>;
+    /// Restores the initial state (for example the noise generator's seed).
+    fn reset(&mut self) {}
+}
+
+/// The perfect full-state sensor.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct IdentitySensor;
+
+impl<const NX: usize> Sensor<NX, NX> for IdentitySensor {
+    #[inline]
+    fn measure(&mut self, _t: f64, x: &SVector<f64, NX>) -> SVector<f64, NX> {
+        *x
+    }
+}
+
+/// Timing of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Start time, s.
+    pub t0: f64,
+    /// Duration, s (> 0).
+    pub duration: f64,
+    /// Integration step, s (> 0).
+    pub dt: f64,
+    /// Controller sampling period, s: an integer multiple of `dt`.
+    pub control_period: f64,
+    /// Log every this many integration steps (>= 1).
+    pub log_every: usize,
+}
+
+/// Step counts derived from a validated [`SimConfig`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StepCounts {
+    /// Integration steps.
+    pub steps: usize,
+    /// Integration steps per control period.
+    pub steps_per_control: usize,
+    /// Rows the log needs.
+    pub rows: usize,
+}
+
+/// Relative tolerance for "is an integer multiple of".
+const MULTIPLE_TOL: f64 = 1e-9;
+
+fn integer_ratio(name: &'static str, num: f64, den: f64) -> Result<usize> {
+    let r = num / den;
+    let n = r.round();
+    if n < 1.0 || (r - n).abs() > MULTIPLE_TOL * n.max(1.0) {
+        return Err(ExoError::invalid(
+            name,
+            "must be a positive integer multiple of dt",
+        ));
+    }
+    if n > (usize::MAX / 2) as f64 {
+        return Err(ExoError::invalid(name, "is too many steps of dt"));
+    }
+    Ok(n as usize)
+}
+
+impl SimConfig {
+    /// A run of `duration` at step `dt` with the controller sampled every step.
+    pub fn new(duration: f64, dt: f64) -> Self {
+        Self {
+            t0: 0.0,
+            duration,
+            dt,
+            control_period: dt,
+            log_every: 1,
+        }
+    }
+
+    /// Validates the timing and returns the step counts.
+    pub fn counts(&self) -> Result<StepCounts> {
+        ensure_finite("t0", &[self.t0])?;
+        ensure_positive("duration", self.duration)?;
+        ensure_positive("dt", self.dt)?;
+        ensure_positive("control_period", self.control_period)?;
+        if self.dt > self.duration {
+            return Err(ExoError::invalid("dt", "must not exceed duration"));
+        }
+        if self.log_every == 0 {
+            return Err(ExoError::invalid("log_every", "must be at least 1"));
+        }
+        let steps = integer_ratio("duration", self.duration, self.dt)?;
+        let steps_per_control = integer_ratio("control_period", self.control_period, self.dt)?;
+        Ok(StepCounts {
+            steps,
+            steps_per_control,
+            rows: steps / self.log_every + 1,
+        })
+    }
+}
+
+/// Preallocated, row-major buffers of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrajectoryLog {
+    nx: usize,
+    nu: usize,
+    nr: usize,
+    rows: usize,
+    /// Time of each row, s.
+    pub t: Vec<f64>,
+    /// State, `rows x nx`.
+    pub x: Vec<f64>,
+    /// Applied (saturated) command, `rows x nu`.
+    pub u: Vec<f64>,
+    /// Reference sample, `rows x nr`.
+    pub r: Vec<f64>,
+}
+
+impl TrajectoryLog {
+    /// Buffers for `capacity` rows of the given widths, zero-filled.
+    pub fn new(capacity: usize, nx: usize, nu: usize, nr: usize) -> Self {
+        Self {
+            nx,
+            nu,
+            nr,
+            rows: 0,
+            t: vec![0.0; capacity],
+            x: vec![0.0; capacity * nx],
+            u: vec![0.0; capacity * nu],
+            r: vec![0.0; capacity * nr],
+        }
+    }
+
+    /// Rows the buffers can hold.
+    pub fn capacity(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Rows written by the last run.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Column counts `(nx, nu, nr)`.
+    pub fn widths(&self) -> (usize, usize, usize) {
+        (self.nx, self.nu, self.nr)
+    }
+
+    fn write<const NX: usize, const NU: usize, S: LogRow>(
+        &mut self,
+        t: f64,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        r: &S,
+    ) {
+        let k = self.rows;
+        self.t[k] = t;
+        self.x[k * NX..(k + 1) * NX].copy_from_slice(x.as_slice());
+        self.u[k * NU..(k + 1) * NU].copy_from_slice(u.as_slice());
+        r.write_row(&mut self.r[k * S::WIDTH..(k + 1) * S::WIDTH]);
+        self.rows += 1;
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RunStatus {
+    /// The full duration was simulated.
+    Completed,
+    /// The state became non-finite (NaN or infinite) after the step ending at this time; the
+    /// log holds every row before it.
+    Diverged {
+        /// Time at which the state was first non-finite, s.
+        t: f64,
+    },
+}
+
+/// What a run did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunSummary {
+    /// How the run ended.
+    pub status: RunStatus,
+    /// Integration steps taken.
+    pub steps: usize,
+    /// Rows written to the log.
+    pub rows: usize,
+    /// Control samples at which at least one channel hit its limit.
+    pub saturated_samples: usize,
+    /// Control samples computed.
+    pub control_samples: usize,
+}
+
+/// Runs the closed loop from `x0` and writes it into `log`.
+///
+/// `u_limit` is the actuator limit per channel (symmetric). The controller is reset first, so
+/// a run depends only on its arguments.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<P, C, R, S, I, const NX: usize, const NY: usize, const NU: usize>(
+    plant: &P,
+    controller: &mut C,
+    reference: &R,
+    sensor: &mut S,
+    integrator: &mut I,
+    x0: &SVector<f64, NX>,
+    u_limit: &SVector<f64, NU>,
+    config: &SimConfig,
+    log: &mut TrajectoryLog,
+) -> Result<RunSummary>
+where
+    P: Plant<NX, NU>,
+    C: Controller<NY, NU, Reference = R::Sample>,
+    R: ReferenceSignal,
+    S: Sensor<NX, NY>,
+    I: Integrator<NX>,
+{
+    let counts = config.counts()?;
+    ensure_finite("x0", x0.as_slice())?;
+    ensure_finite("u_limit", u_limit.as_slice())?;
+    if u_limit.iter().any(|v| *v < 0.0) {
+        return Err(ExoError::invalid("u_limit", "must not be negative"));
+    }
+    if log.widths() != (NX, NU, R::Sample::WIDTH) {
+        return Err(ExoError::ShapeMismatch {
+            name: "log",
+            expected: NX,
+            got: log.widths().0,
+        });
+    }
+    if log.capacity() < counts.rows {
+        return Err(ExoError::ShapeMismatch {
+            name: "log",
+            expected: counts.rows,
+            got: log.capacity(),
+        });
+    }
+    controller.reset();
+    sensor.reset();
+    log.rows = 0;
+
+    let dt = config.dt;
+    let mut x = *x0;
+    let mut u = SVector::<f64, NU>::zeros();
+    let mut summary = RunSummary {
+        status: RunStatus::Completed,
+        steps: 0,
+        rows: 0,
+        saturated_samples: 0,
+        control_samples: 0,
+    };
+    for k in 0..=counts.steps {
+        // Time from the step index, not by accumulation, so that long runs do not drift.
+        let t = config.t0 + k as f64 * dt;
+        let control_now = k % counts.steps_per_control == 0;
+        let log_now = k % config.log_every == 0;
+        if control_now || log_now {
+            let r = reference.sample(t);
+            if control_now {
+                let y = sensor.measure(t, &x);
+                let command = controller.step(t, &y, &r);
+                u = saturate(&command, u_limit);
+                summary.control_samples += 1;
+                if u != command {
+                    summary.saturated_samples += 1;
+                }
+            }
+            if log_now {
+                log.write(t, &x, &u, &r);
+            }
+        }
+        if k == counts.steps {
+            break;
+        }
+        x = integrator.step(&HeldInput { plant, u }, t, &x, dt);
+        summary.steps += 1;
+        if !x.iter().all(|v| v.is_finite()) {
+            summary.status = RunStatus::Diverged { t: t + dt };
+            break;
+        }
+    }
+    summary.rows = log.rows;
+    Ok(summary)
+}

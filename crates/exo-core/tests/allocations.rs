@@ -1,0 +1,146 @@
+//! No heap allocation in a plant derivative, a controller step, an integrator step, a reference
+//! sample, a metric or a whole simulation run: counted by a global allocator.
+#![allow(unsafe_code)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use exo_core::metrics;
+use exo_core::prelude::*;
+use exo_core::sim::{HeldInput, Integrator};
+use nalgebra::Vector2;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; only adds a thread-local counter.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by `f` on this thread.
+fn allocations<R>(f: impl FnOnce() -> R) -> (usize, R) {
+    let before = ALLOCATIONS.with(|c| c.get());
+    let out = std::hint::black_box(f());
+    (ALLOCATIONS.with(|c| c.get()) - before, out)
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    let (n, v) = allocations(|| vec![1.0f64; 16]);
+    assert!(n >= 1);
+    drop(v);
+}
+
+#[test]
+fn plant_derivative_does_not_allocate() {
+    let plant = SeaLeg::new(SeaLegParams::paper_with_human()).unwrap();
+    let x = plant.state_on(&Vector2::new(-1.3, -0.4), &Vector2::new(0.2, 0.1));
+    let (n, _) = allocations(|| {
+        let mut acc = 0.0;
+        for k in 0..1000 {
+            acc += plant.derivative(k as f64, &x, &Vector2::new(1.0, -1.0))[3];
+        }
+        acc
+    });
+    assert_eq!(n, 0);
+}
+
+#[test]
+fn controller_step_does_not_allocate() {
+    let mut controller = PdGravity::paper();
+    let reference = GaitReference::paper().build().unwrap();
+    let plant = SeaLeg::paper();
+    let x = plant.state_on(&Vector2::new(-1.3, -0.4), &Vector2::zeros());
+    let (n, _) = allocations(|| {
+        let mut acc = 0.0;
+        for k in 0..1000 {
+            let t = k as f64 * 1e-3;
+            let r = reference.sample(t);
+            acc += controller.step(t, &x, &r)[0];
+        }
+        controller.reset();
+        acc
+    });
+    assert_eq!(n, 0);
+}
+
+#[test]
+fn integrator_step_does_not_allocate() {
+    let plant = SeaLeg::paper();
+    let x = plant.state_on(&Vector2::new(-1.3, -0.4), &Vector2::zeros());
+    let sys = HeldInput {
+        plant: &plant,
+        u: Vector2::new(2.0, 0.1),
+    };
+    let (n, _) = allocations(|| {
+        let mut y = x;
+        for k in 0..1000 {
+            y = Rk4.step(&sys, k as f64 * 1e-3, &y, 1e-3);
+        }
+        y
+    });
+    assert_eq!(n, 0);
+}
+
+#[test]
+fn a_whole_simulation_run_does_not_allocate() {
+    let plant = SeaLeg::paper();
+    let mut controller = PdGravity::paper();
+    let reference = GaitReference::paper().build().unwrap();
+    let r0 = reference.sample(0.0);
+    let x0 = plant.state_on(&r0.q, &r0.qd);
+    let config = SimConfig {
+        control_period: 2e-3,
+        ..SimConfig::new(2.0, 1e-3)
+    };
+    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 8, 2, 10);
+    let limit = Vector2::repeat(50.0);
+    let (n, summary) = allocations(|| {
+        simulate(
+            &plant,
+            &mut controller,
+            &reference,
+            &mut IdentitySensor,
+            &mut Rk4,
+            &x0,
+            &limit,
+            &config,
+            &mut log,
+        )
+    });
+    assert_eq!(n, 0);
+    assert_eq!(summary.unwrap().status, RunStatus::Completed);
+    // Metrics on the log's strided columns do not allocate either.
+    let rows = log.rows();
+    let (n, _) = allocations(|| {
+        let q = metrics::Column::new(&log.x, 8, 0, 0, rows).unwrap();
+        let qr = metrics::Column::new(&log.r, 10, 0, 0, rows).unwrap();
+        let tau = metrics::Column::new(&log.u, 2, 0, 0, rows).unwrap();
+        let w = metrics::Column::new(&log.x, 8, 6, 0, rows).unwrap();
+        metrics::mse(&qr, &q).unwrap()
+            + metrics::peak_error(&qr, &q).unwrap()
+            + metrics::jerk_index(1e-3, &q).unwrap()
+            + metrics::peak_torque(&tau).unwrap()
+            + metrics::peak_power(&tau, &w).unwrap()
+            + metrics::phase_lag_deg(1e-3, &qr, &q, 6.2, Some(0.1)).unwrap()
+    });
+    assert_eq!(n, 0);
+}

@@ -1,0 +1,33 @@
+//! PyO3 bindings of exo-core: the `exoctl._core` extension module.
+//!
+//! Conversion and error mapping only; no control logic lives here.
+
+mod controllers;
+mod convert;
+mod metrics;
+mod reference;
+mod sea_leg;
+mod simulate;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "InvalidArgumentError",
+        m.py().get_type::<convert::InvalidArgumentError>(),
+    )?;
+    m.add_class::<sea_leg::PySeaLeg>()?;
+    m.add_class::<reference::PyGaitReference>()?;
+    m.add_class::<controllers::PyPdGravity>()?;
+    m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::closed_loop_jacobian, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::mse, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::peak_error, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::jerk_index, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::peak_torque, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::peak_power, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::phase_lag_deg, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,280 @@
+//! `exoctl.SeaLeg`: paper 001's leg with series elastic actuators.
+
+use exo_core::model::sea_leg::SeaLegState;
+use exo_core::model::{HumanSegments, Plant, SeaLeg, SeaLegParams};
+use nalgebra::{Matrix2, Vector2};
+use numpy::PyArray2;
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyDictMethods};
+
+use crate::convert::{core_err, fixed, scalar, svector_to_numpy, value_err};
+
+const PARAM_NAMES: &str = "m1, m2, lc1, lc2, l1, l2, i1, i2, j, b, k, gravity, link_damping, \
+                           tau_rated, human";
+const HUMAN_NAMES: &str = "thigh_mass, shank_mass, foot_mass, thigh_com_fraction, \
+                           thigh_gyration_fraction, shank_com_fraction, \
+                           shank_gyration_fraction, mass_scale";
+
+fn human_from(obj: &Bound<'_, PyAny>) -> PyResult<Option<HumanSegments>> {
+    if obj.is_none() {
+        return Ok(None);
+    }
+    if let Ok(flag) = obj.extract::<bool>() {
+        return Ok(flag.then(HumanSegments::paper));
+    }
+    let dict = obj.cast::<PyDict>().map_err(|_| {
+        PyTypeError::new_err("human: expected None, a bool or a dict of segment parameters")
+    })?;
+    let mut h = HumanSegments::paper();
+    for (key, value) in dict.iter() {
+        let name: String = key.extract()?;
+        let slot = match name.as_str() {
+            "thigh_mass" => &mut h.thigh_mass,
+            "shank_mass" => &mut h.shank_mass,
+            "foot_mass" => &mut h.foot_mass,
+            "thigh_com_fraction" => &mut h.thigh_com_fraction,
+            "thigh_gyration_fraction" => &mut h.thigh_gyration_fraction,
+            "shank_com_fraction" => &mut h.shank_com_fraction,
+            "shank_gyration_fraction" => &mut h.shank_gyration_fraction,
+            "mass_scale" => &mut h.mass_scale,
+            _ => {
+                return Err(value_err(
+                    "human",
+                    format!("unknown segment parameter {name:?}; known: {HUMAN_NAMES}"),
+                ))
+            }
+        };
+        *slot = scalar(&format!("human.{name}"), &value)?;
+    }
+    Ok(Some(h))
+}
+
+/// Applies keyword overrides to `params`; unknown names are a `ValueError`.
+pub fn apply_overrides(
+    params: &mut SeaLegParams,
+    overrides: Option<&Bound<'_, PyDict>>,
+) -> PyResult<()> {
+    let Some(overrides) = overrides else {
+        return Ok(());
+    };
+    for (key, value) in overrides.iter() {
+        let name: String = key.extract()?;
+        match name.as_str() {
+            "m1" => params.m1 = scalar("m1", &value)?,
+            "m2" => params.m2 = scalar("m2", &value)?,
+            "lc1" => params.lc1 = scalar("lc1", &value)?,
+            "lc2" => params.lc2 = scalar("lc2", &value)?,
+            "l1" => params.l1 = scalar("l1", &value)?,
+            "l2" => params.l2 = scalar("l2", &value)?,
+            "i1" => params.i1 = scalar("i1", &value)?,
+            "i2" => params.i2 = scalar("i2", &value)?,
+            "j" => params.j = fixed::<2>("j", &value, true)?,
+            "b" => params.b = fixed::<2>("b", &value, true)?,
+            "k" => params.k = fixed::<2>("k", &value, true)?,
+            "gravity" => params.gravity = scalar("gravity", &value)?,
+            "link_damping" => params.link_damping = fixed::<2>("link_damping", &value, true)?,
+            "tau_rated" => params.tau_rated = scalar("tau_rated", &value)?,
+            "human" => params.human = human_from(&value)?,
+            _ => {
+                return Err(value_err(
+                    &name,
+                    format!("unknown SeaLeg parameter; known: {PARAM_NAMES}"),
+                ))
+            }
+        }
+    }
+    Ok(())
+}
+
+fn matrix_to_numpy<'py>(py: Python<'py>, m: &Matrix2<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    Ok(PyArray2::from_vec2(
+        py,
+        &[vec![m[(0, 0)], m[(0, 1)]], vec![m[(1, 0)], m[(1, 1)]]],
+    )?)
+}
+
+/// The 2-DOF exoskeleton leg with series elastic actuators of paper 001, eq. (1)-(4).
+///
+/// Keyword overrides of Table 2's parameters: m1, m2, lc1, lc2, l1, l2, i1, i2 (scalars),
+/// j, b, k, link_damping (a scalar or a pair, hip first), gravity, tau_rated, and human
+/// (None, True for Table 3's segments with De Leva geometry, or a dict of segment parameters).
+/// State: ``[q_e (2), q_e' (2), q_m (2), q_m' (2)]``, hip first.
+#[pyclass(name = "SeaLeg", module = "exoctl._core", frozen, from_py_object)]
+#[derive(Clone)]
+pub struct PySeaLeg {
+    pub inner: SeaLeg,
+}
+
+#[pymethods]
+impl PySeaLeg {
+    #[new]
+    #[pyo3(signature = (**overrides))]
+    fn new(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let mut params = SeaLegParams::paper();
+        apply_overrides(&mut params, overrides)?;
+        Ok(Self {
+            inner: SeaLeg::new(params).map_err(core_err)?,
+        })
+    }
+
+    /// Table 2's parameters (human segments optional: ``SeaLeg.paper(human=True)``).
+    #[staticmethod]
+    #[pyo3(signature = (human = false))]
+    fn paper(human: bool) -> Self {
+        let params = if human {
+            SeaLegParams::paper_with_human()
+        } else {
+            SeaLegParams::paper()
+        };
+        // The presets are valid by construction; validate anyway rather than unwrap.
+        Self {
+            inner: SeaLeg::new(params).unwrap_or_else(|_| SeaLeg::paper()),
+        }
+    }
+
+    /// The parameters as a dict that ``SeaLeg(**params)`` accepts.
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let p = self.inner.params();
+        let d = PyDict::new(py);
+        for (name, v) in [
+            ("m1", p.m1),
+            ("m2", p.m2),
+            ("lc1", p.lc1),
+            ("lc2", p.lc2),
+            ("l1", p.l1),
+            ("l2", p.l2),
+            ("i1", p.i1),
+            ("i2", p.i2),
+        ] {
+            d.set_item(name, v)?;
+        }
+        d.set_item("j", (p.j[0], p.j[1]))?;
+        d.set_item("b", (p.b[0], p.b[1]))?;
+        d.set_item("k", (p.k[0], p.k[1]))?;
+        d.set_item("gravity", p.gravity)?;
+        d.set_item("link_damping", (p.link_damping[0], p.link_damping[1]))?;
+        d.set_item("tau_rated", p.tau_rated)?;
+        match &p.human {
+            None => d.set_item("human", py.None())?,
+            Some(h) => {
+                let hd = PyDict::new(py);
+                hd.set_item("thigh_mass", h.thigh_mass)?;
+                hd.set_item("shank_mass", h.shank_mass)?;
+                hd.set_item("foot_mass", h.foot_mass)?;
+                hd.set_item("thigh_com_fraction", h.thigh_com_fraction)?;
+                hd.set_item("thigh_gyration_fraction", h.thigh_gyration_fraction)?;
+                hd.set_item("shank_com_fraction", h.shank_com_fraction)?;
+                hd.set_item("shank_gyration_fraction", h.shank_gyration_fraction)?;
+                hd.set_item("mass_scale", h.mass_scale)?;
+                d.set_item("human", hd)?;
+            }
+        }
+        Ok(d)
+    }
+
+    /// Number of states (8) and inputs (2).
+    #[getter]
+    fn state_dim(&self) -> usize {
+        8
+    }
+
+    #[getter]
+    fn input_dim(&self) -> usize {
+        2
+    }
+
+    /// The inertia matrix M(q_e), eq. (2), shape (2, 2).
+    fn mass_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = fixed::<2>("q", q, false)?;
+        matrix_to_numpy(py, &self.inner.mass_matrix(&q))
+    }
+
+    /// The Coriolis and centrifugal matrix C(q_e, q_e'), eq. (3), shape (2, 2).
+    fn coriolis_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = fixed::<2>("q", q, false)?;
+        let qd = fixed::<2>("qd", qd, false)?;
+        matrix_to_numpy(py, &self.inner.coriolis_matrix(&q, &qd))
+    }
+
+    /// The gravity vector g(q_e), eq. (4), shape (2,).
+    fn gravity<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let q = fixed::<2>("q", q, false)?;
+        Ok(svector_to_numpy(py, &self.inner.gravity(&q)))
+    }
+
+    /// The state derivative f(t, x, tau), eq. (1), shape (8,).
+    #[pyo3(signature = (x, tau, t = 0.0))]
+    fn derivative<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        t: f64,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let x: SeaLegState = fixed::<8>("x", x, false)?;
+        let tau: Vector2<f64> = fixed::<2>("tau", tau, false)?;
+        if !t.is_finite() {
+            return Err(value_err("t", "must be finite"));
+        }
+        Ok(svector_to_numpy(py, &self.inner.derivative(t, &x, &tau)))
+    }
+
+    /// Total mechanical energy of a state (link and motor kinetic, spring, gravity).
+    fn energy(&self, x: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let x: SeaLegState = fixed::<8>("x", x, false)?;
+        Ok(self.inner.energy(&x))
+    }
+
+    /// A state with links at (q, qd) and the springs deflected to hold them against gravity.
+    #[pyo3(signature = (q, qd = None))]
+    fn state_on<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let q = fixed::<2>("q", q, false)?;
+        let qd = match qd {
+            Some(v) => fixed::<2>("qd", v, false)?,
+            None => Vector2::zeros(),
+        };
+        Ok(svector_to_numpy(py, &self.inner.state_on(&q, &qd)))
+    }
+
+    /// Spring torque K (q_m - q_e) for a state, shape (2,).
+    fn spring_torque<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let x: SeaLegState = fixed::<8>("x", x, false)?;
+        Ok(svector_to_numpy(py, &self.inner.spring_torque(&x)))
+    }
+
+    fn __repr__(&self) -> String {
+        let p = self.inner.params();
+        format!(
+            "SeaLeg(m1={}, m2={}, k=({}, {}), human={})",
+            p.m1,
+            p.m2,
+            p.k[0],
+            p.k[1],
+            if p.human.is_some() { "True" } else { "None" }
+        )
+    }
+}

@@ -1,0 +1,35 @@
+"""exoctl: control of rehabilitation exoskeletons and physical human-robot interaction.
+
+The models, controllers, references and metrics live in an allocation-free Rust core
+(``exoctl._core``); this package adds the Python API: keyword arguments with the papers'
+defaults, result objects with numpy arrays, metrics tables, plots and the papers' studies.
+
+Quick start::
+
+    import exoctl
+    leg = exoctl.SeaLeg()                      # paper 001, Table 2
+    ref = exoctl.GaitReference()               # Winter gait, 6.2 s cycle
+    ctl = exoctl.controllers.PdGravity.paper() # Table 4 gains
+    res = exoctl.simulate(leg, ctl, ref, duration=6.2, dt=1e-3)
+    print(res.metrics())
+"""
+
+from __future__ import annotations
+
+from exoctl import controllers, metrics
+from exoctl._core import GaitReference, InvalidArgumentError, SeaLeg, __version__
+from exoctl.analysis import Linearization, linearize
+from exoctl.simulation import SimulationResult, simulate
+
+__all__ = [
+    "GaitReference",
+    "InvalidArgumentError",
+    "Linearization",
+    "SeaLeg",
+    "SimulationResult",
+    "__version__",
+    "controllers",
+    "linearize",
+    "metrics",
+    "simulate",
+]

@@ -1,0 +1,226 @@
+"""Closed-loop simulation from Python: :func:`simulate` and its :class:`SimulationResult`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoctl import _core
+from exoctl._validate import positive
+from exoctl.metrics import METRIC_NAMES, tracking_metrics
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+__all__ = ["JOINTS", "SimulationResult", "simulate"]
+
+JOINTS = ("hip", "knee")
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """One closed-loop run, logged every ``log_every`` integration steps.
+
+    Attributes
+    ----------
+    t : (n,) times, s.
+    x : (n, 8) true plant state ``[q_e, q_e', q_m, q_m']``, hip first.
+    u : (n, 2) applied (saturated) motor torque, N m, held from ``t[i]`` on.
+    r : (n, 10) reference rows ``q, q', q'', q''', q''''`` (2 columns each).
+    status : ``"completed"`` or ``"diverged"`` (the state became non-finite at ``diverged_at``).
+    """
+
+    t: FloatArray
+    x: FloatArray
+    u: FloatArray
+    r: FloatArray
+    status: str
+    diverged_at: float | None
+    steps: int
+    saturated_samples: int
+    control_samples: int
+    integrator: str
+    dt: float
+    control_period: float
+    log_every: int
+    period: float
+
+    @property
+    def sample_time(self) -> float:
+        """Time between logged rows, s."""
+        return self.dt * self.log_every
+
+    @property
+    def q(self) -> FloatArray:
+        """Link angles ``q_e`` (n, 2)."""
+        return self.x[:, 0:2]
+
+    @property
+    def qd(self) -> FloatArray:
+        """Link velocities ``q_e'`` (n, 2)."""
+        return self.x[:, 2:4]
+
+    @property
+    def qm(self) -> FloatArray:
+        """Motor angles ``q_m`` (n, 2)."""
+        return self.x[:, 4:6]
+
+    @property
+    def qdm(self) -> FloatArray:
+        """Motor velocities ``q_m'`` (n, 2)."""
+        return self.x[:, 6:8]
+
+    @property
+    def q_ref(self) -> FloatArray:
+        """Desired link angles (n, 2)."""
+        return self.r[:, 0:2]
+
+    @property
+    def qd_ref(self) -> FloatArray:
+        """Desired link velocities (n, 2)."""
+        return self.r[:, 2:4]
+
+    @property
+    def error(self) -> FloatArray:
+        """Tracking error ``q_ref - q`` (n, 2)."""
+        return self.q_ref - self.q
+
+    @property
+    def diverged(self) -> bool:
+        """True when the run stopped because the state became non-finite."""
+        return self.status == "diverged"
+
+    def window(self, start: float | None = None, end: float | None = None) -> SimulationResult:
+        """The rows with ``start <= t <= end`` (either bound optional)."""
+        lo = -np.inf if start is None else float(start)
+        hi = np.inf if end is None else float(end)
+        if lo > hi:
+            raise _core.InvalidArgumentError(f"start: {lo} is after end {hi}")
+        # Half a sample of slack so that bounds computed in floating point keep their row.
+        slack = 0.5 * self.sample_time
+        keep = (self.t >= lo - slack) & (self.t <= hi + slack)
+        if not np.any(keep):
+            raise _core.InvalidArgumentError(f"start: no samples between {lo} and {hi}")
+        return replace(self, t=self.t[keep], x=self.x[keep], u=self.u[keep], r=self.r[keep])
+
+    def metrics(self, start: float | None = None, end: float | None = None) -> pd.DataFrame:
+        """The seven metrics of paper 001 per joint over ``[start, end]`` (default: all).
+
+        Returns a DataFrame indexed by joint (hip, knee) with columns ``mse_pos, mse_vel,
+        peak_error, jerk_index, peak_torque, peak_power, phase_lag_deg``.
+        """
+        import pandas as pd
+
+        w = self.window(start, end)
+        rows = {}
+        for j, name in enumerate(JOINTS):
+            rows[name] = tracking_metrics(
+                w.t,
+                w.q_ref[:, j],
+                w.q[:, j],
+                w.qd_ref[:, j],
+                w.qd[:, j],
+                w.u[:, j],
+                w.qdm[:, j],
+                self.period,
+            )
+        return pd.DataFrame.from_dict(rows, orient="index")[list(METRIC_NAMES)]
+
+    def plot(self, path: str | Path | None = None, title: str | None = None) -> Figure:
+        """Reference vs actual link angles, tracking error and torque per joint."""
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
+        for j, name in enumerate(JOINTS):
+            axes[0, j].plot(self.t, np.degrees(self.q_ref[:, j]), "k--", lw=1.2, label="reference")
+            axes[0, j].plot(self.t, np.degrees(self.q[:, j]), lw=1.0, label="actual")
+            axes[0, j].set_ylabel(f"{name} angle [deg]")
+            axes[0, j].legend(loc="best", fontsize=8)
+            axes[1, j].plot(self.t, np.degrees(self.error[:, j]), lw=0.8)
+            axes[1, j].set_ylabel(f"{name} error [deg]")
+            axes[2, j].plot(self.t, self.u[:, j], lw=0.8)
+            axes[2, j].set_ylabel(f"{name} torque [N m]")
+            axes[2, j].set_xlabel("time [s]")
+            for ax in axes[:, j]:
+                ax.grid(True, alpha=0.3)
+        if title:
+            fig.suptitle(title)
+        fig.tight_layout()
+        if path is not None:
+            fig.savefig(path, dpi=120)
+        return fig
+
+
+def simulate(
+    plant: _core.SeaLeg,
+    controller: Any,
+    reference: _core.GaitReference,
+    duration: float,
+    dt: float = 1e-3,
+    control_period: float | None = None,
+    x0: Any = None,
+    u_limit: Any = None,
+    log_every: int = 1,
+) -> SimulationResult:
+    """Simulate ``plant`` under ``controller`` tracking ``reference``.
+
+    Parameters
+    ----------
+    plant : exoctl.SeaLeg
+    controller : a controller from :mod:`exoctl.controllers` (not modified: the run uses a
+        copy, reset to its initial state).
+    reference : exoctl.GaitReference
+    duration : simulated time, s (> 0, an integer multiple of ``dt``).
+    dt : integration step, s (RK4).
+    control_period : controller sampling period, s, an integer multiple of ``dt`` (default
+        ``dt``); the command is held in between (zero-order hold).
+    x0 : initial state (8,); default: on the reference at t = 0 with the springs deflected to
+        hold the links against gravity.
+    u_limit : actuator limit per joint, N m (scalar or pair; default the plant's ``tau_rated``).
+    log_every : log every this many integration steps.
+
+    The GIL is released while the Rust engine runs.
+    """
+    duration = positive("duration", duration)
+    dt = positive("dt", dt)
+    if control_period is not None:
+        control_period = positive("control_period", control_period)
+    if isinstance(log_every, bool) or not isinstance(log_every, (int, np.integer)):
+        raise TypeError("log_every: expected an integer")
+    out = _core.simulate(
+        plant,
+        controller,
+        reference,
+        duration,
+        dt,
+        control_period=control_period,
+        x0=x0,
+        u_limit=u_limit,
+        log_every=int(log_every),
+    )
+    return SimulationResult(
+        t=out["t"],
+        x=out["x"],
+        u=out["u"],
+        r=out["r"],
+        status=out["status"],
+        diverged_at=out["diverged_at"],
+        steps=out["steps"],
+        saturated_samples=out["saturated_samples"],
+        control_samples=out["control_samples"],
+        integrator=out["integrator"],
+        dt=dt,
+        control_period=dt if control_period is None else control_period,
+        log_every=int(log_every),
+        period=reference.period,
+    )
