@@ -18,7 +18,7 @@
 //! - `peak_power`: `max |tau * omega|`, the actuator's mechanical power with `omega` the motor
 //!   velocity `q_m'` (the torque `tau` acts on the motor side of the spring).
 //! - `phase_lag_deg`: the delay of `actual` behind `reference` that maximises their
-//!   cross-correlation (means removed, each lag's sum normalised by its overlap), refined to a
+//!   cross-correlation (means removed, each lag's correlation coefficient over the overlap), refined to a
 //!   fraction of a sample by fitting a parabola through the peak and its two neighbours, and
 //!   expressed in degrees of the gait cycle, `360 * delay / period`. Positive when `actual`
 //!   lags.
@@ -208,8 +208,9 @@ fn mean<A: Signal + ?Sized>(s: &A) -> f64 {
     (0..s.len()).map(|i| s.at(i)).sum::<f64>() / s.len() as f64
 }
 
-/// Cross-correlation of the mean-removed signals at integer lag `lag` (actual shifted later),
-/// normalised by the number of overlapping samples.
+/// Correlation coefficient of the mean-removed signals over their overlap at integer lag
+/// `lag` (actual shifted later). Normalising by the overlap's own energy (not by its length)
+/// keeps the estimate at most 1, reached at the true delay, whatever the overlap.
 fn correlation<A: Signal + ?Sized, B: Signal + ?Sized>(
     r: &A,
     a: &B,
@@ -219,11 +220,20 @@ fn correlation<A: Signal + ?Sized, B: Signal + ?Sized>(
 ) -> f64 {
     let n = r.len() as isize;
     let (start, end) = if lag >= 0 { (0, n - lag) } else { (-lag, n) };
-    let mut sum = 0.0;
+    let (mut cross, mut rr, mut aa) = (0.0, 0.0, 0.0);
     for i in start..end {
-        sum += (r.at(i as usize) - mr) * (a.at((i + lag) as usize) - ma);
+        let x = r.at(i as usize) - mr;
+        let y = a.at((i + lag) as usize) - ma;
+        cross += x * y;
+        rr += x * x;
+        aa += y * y;
     }
-    sum / (end - start) as f64
+    let norm = (rr * aa).sqrt();
+    if norm > 0.0 {
+        cross / norm
+    } else {
+        0.0
+    }
 }
 
 /// Phase lag of `actual` behind `reference`, degrees of a cycle of length `period`, for signals

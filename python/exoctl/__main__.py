@@ -1,0 +1,33 @@
+"""Command line: ``python -m exoctl reproduce --out out`` (or the ``exoctl`` script)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="exoctl", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, help_text in (
+        ("reproduce", "run every paper study"),
+        ("paper001", "paper 001: SEA leg, PD+G vs Table 5, stability"),
+    ):
+        p = sub.add_parser(name, help=help_text)
+        p.add_argument("--out", type=Path, default=Path("out"), help="output folder")
+        p.add_argument("--no-progress", action="store_true", help="hide progress bars")
+    args = parser.parse_args(argv)
+
+    from exoctl.studies import paper001
+
+    study = paper001.run_pd_gravity(args.out, progress=not args.no_progress)
+    print((args.out / "paper001" / "REPORT.md").read_text())
+    print("files:")
+    for f in study.files:
+        print(f"  {f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
