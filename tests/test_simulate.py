@@ -1,0 +1,100 @@
+"""The closed-loop engine through Python: results, sampling, determinism, the GIL."""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+
+import exoctl
+from exoctl.controllers import PdGravity
+
+
+def test_result_shapes_and_start_on_reference(leg, gait) -> None:
+    res = exoctl.simulate(leg, PdGravity.paper(), gait, duration=1.0, dt=1e-3)
+    assert res.status == "completed" and not res.diverged
+    assert res.t.shape == (1001,) and res.x.shape == (1001, 8)
+    assert res.u.shape == (1001, 2) and res.r.shape == (1001, 10)
+    np.testing.assert_allclose(res.q[0], gait.sample(0.0)["q"])
+    np.testing.assert_allclose(res.q_ref, gait.sample(res.t)["q"], atol=1e-12)
+    assert res.saturated_samples == 0 and res.control_samples == 1001
+
+
+def test_zero_order_hold_at_21_hz(leg, gait) -> None:
+    # 21 Hz is not a multiple of 1 ms; use dt = 1/2100 s (100 steps per control period).
+    dt = 1.0 / 2100.0
+    res = exoctl.simulate(
+        leg, PdGravity.paper(), gait, duration=2100 * dt, dt=dt, control_period=100 * dt
+    )
+    assert res.control_samples == 22  # t = 0, 1/21, ..., 1 s
+    u = res.u[:, 0]
+    assert np.all(u[1:100] == u[0]) and u[100] != u[99]
+
+
+def test_runs_are_bit_identical_and_do_not_touch_the_controller(leg, gait) -> None:
+    c = PdGravity.paper()
+    a = exoctl.simulate(leg, c, gait, duration=2.0)
+    b = exoctl.simulate(leg, c, gait, duration=2.0)
+    np.testing.assert_array_equal(a.x, b.x)
+
+
+def test_parallel_threads_give_identical_results(leg, gait) -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
+    serial = exoctl.simulate(leg, PdGravity.paper(), gait, duration=3.0).x
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = list(
+            pool.map(
+                lambda _: exoctl.simulate(leg, PdGravity.paper(), gait, duration=3.0).x, range(4)
+            )
+        )
+    for r in results:
+        np.testing.assert_array_equal(r, serial)
+
+
+def test_the_gil_is_released_during_a_run(leg, gait) -> None:
+    done = threading.Event()
+
+    def long_run() -> None:
+        exoctl.simulate(leg, PdGravity.paper(), gait, duration=600.0, dt=1e-3, log_every=1000)
+        done.set()
+
+    worker = threading.Thread(target=long_run)
+    worker.start()
+    spins = 0
+    while not done.is_set():
+        spins += 1
+    worker.join()
+    # With the GIL held for the whole run the main thread would barely get to spin.
+    assert spins > 10_000
+
+
+def test_divergence_is_reported_not_raised(gait) -> None:
+    # A huge gain on a soft spring: the explicit loop blows up; the run stops and says when.
+    leg = exoctl.SeaLeg(j=1e-6)
+    res = exoctl.simulate(
+        leg, PdGravity(kp=1e4, kd=10.0, model=leg), gait, duration=1.0, u_limit=1e9
+    )
+    assert res.diverged and res.diverged_at is not None
+    assert np.all(np.isfinite(res.x))
+    assert res.t[-1] < res.diverged_at
+
+
+def test_window_and_plot(tmp_path, leg, gait) -> None:
+    res = exoctl.simulate(leg, PdGravity.paper(), gait, duration=2.0)
+    w = res.window(0.5, 1.5)
+    assert w.t[0] == 0.5 and np.isclose(w.t[-1], 1.5)
+    fig = res.plot(tmp_path / "p.png", title="t")
+    assert (tmp_path / "p.png").stat().st_size > 10_000
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
+def test_linearize_finds_the_published_instability(leg, gait) -> None:
+    lin = exoctl.linearize(leg, PdGravity.paper(), gait)
+    # The issue's own measurement: +0.50 +- 117j rad/s.
+    assert lin.max_real > 0.3 and not lin.stable
+    assert abs(abs(lin.eigenvalues[0].imag) - 117.0) < 3.0
+    damped = exoctl.linearize(leg, PdGravity(kp=[209.4915, 8.9701], kd=[0.3, 0.0]), gait)
+    assert damped.stable
