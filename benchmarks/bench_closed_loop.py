@@ -37,11 +37,14 @@ evaluates and logs the reference's second to fourth derivatives and counts satur
 How
 ---
 ``time.perf_counter`` around each complete run, the garbage collector disabled while timing
-(as ``timeit`` does), one untimed warm-up run per implementation, and the **median** over the
-repeats (``--repeats`` for exoctl and numba, ``--numpy-repeats`` for NumPy; machines are
-noisy, so medians rather than means). Each implementation's time per step is also given as a
-multiple of exoctl's. The Rust core's own figure, without Python, comes from
-``cargo bench -p exo-core --bench closed_loop``, not from this script.
+(as ``timeit`` does), one untimed warm-up run per implementation, exoctl and numba timed
+interleaved round by round (so that drifts of a noisy machine hit both alike), and the
+**median** over the repeats (``--repeats`` for exoctl and numba, ``--numpy-repeats`` for
+NumPy; machines are noisy, so medians rather than means). Minor page faults per run are
+reported too: whether a run's output buffers land on fresh pages depends on the allocator's
+state and moves exoctl's time by a few tenths of a millisecond. Each implementation's time
+per step is also given as a multiple of exoctl's. The Rust core's own figure, without
+Python, comes from ``cargo bench -p exo-core --bench closed_loop``, not from this script.
 
 Output: a Markdown table on stdout, also written with a CSV to ``--out`` (default
 ``out/bench``) as ``closed_loop.md`` and ``closed_loop.csv``.
@@ -59,7 +62,7 @@ import statistics
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -198,8 +201,10 @@ def loop_data(
     offset = np.array(ref.offset, dtype=np.float64)
     cos_c = np.array(ref.cos, dtype=np.float64)
     sin_c = np.array(ref.sin, dtype=np.float64)
-    q0, qd0 = _reference_numpy(0.0, period, offset, cos_c, sin_c)
-    x0 = np.array(leg.state_on(q0, qd0), dtype=np.float64)
+    # The initial state on the reference, q_des(0) evaluated in exoctl's operation order.
+    # (The kernel's helper run as plain Python, so that no numba compilation happens here.)
+    r0 = _reference.py_func(0.0, period, offset, cos_c, sin_c)
+    x0 = np.array(leg.state_on(np.array(r0[0:2]), np.array(r0[2:4])), dtype=np.float64)
     return LoopData(
         a1=inertia1 + inertia2 + m2 * l1 * l1,
         a2=l1 * moment2,
@@ -242,18 +247,6 @@ def run_exoctl(duration: float) -> exoctl.SimulationResult:
 # --------------------------------------------------------------------------------------------
 # 2. Plain NumPy, the way a researcher would write it
 # --------------------------------------------------------------------------------------------
-
-
-def _reference_numpy(
-    t: float, period: float, offset: FloatArray, cos_c: FloatArray, sin_c: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """``q_des(t)`` and ``q_des'(t)`` of the Fourier series, one cos/sin per harmonic."""
-    wk = (2.0 * np.pi / period) * np.arange(1, cos_c.shape[0] + 1)
-    c = np.cos(wk * t)
-    s = np.sin(wk * t)
-    q = offset + c @ cos_c + s @ sin_c
-    qd = (wk * c) @ sin_c - (wk * s) @ cos_c
-    return q, qd
 
 
 def run_numpy(d: LoopData, duration: float) -> tuple[FloatArray, FloatArray]:
@@ -355,6 +348,32 @@ def _derivative(x: FloatArray, tau0: float, tau1: float, p: FloatArray, out: Flo
     out[7] = (tau1 - p[9] * qdm1 - ts1) / p[7]
 
 
+@njit(cache=False, inline="always")
+def _reference(
+    t: float, period: float, offset: FloatArray, cos_c: FloatArray, sin_c: FloatArray
+) -> tuple[float, float, float, float]:
+    """``q_des(t)``, ``q_des'(t)`` as exoctl evaluates them: the phase reduced to one period,
+    the harmonics by the angle-addition recurrences."""
+    tau_c = 2.0 * math.pi
+    w = tau_c / period
+    cycles = t / period
+    phase = tau_c * (cycles - math.floor(cycles))
+    s_1, c_1 = math.sin(phase), math.cos(phase)
+    sk, ck = s_1, c_1
+    q0, q1 = offset[0], offset[1]
+    qd0, qd1 = 0.0, 0.0
+    for j in range(cos_c.shape[0]):
+        wk = w * (j + 1)
+        q0 += cos_c[j, 0] * ck + sin_c[j, 0] * sk
+        q1 += cos_c[j, 1] * ck + sin_c[j, 1] * sk
+        qd0 += (sin_c[j, 0] * ck - cos_c[j, 0] * sk) * wk
+        qd1 += (sin_c[j, 1] * ck - cos_c[j, 1] * sk) * wk
+        next_c = ck * c_1 - sk * s_1
+        sk = sk * c_1 + ck * s_1
+        ck = next_c
+    return q0, q1, qd0, qd1
+
+
 @njit(cache=False)
 def _numba_kernel(
     x0: FloatArray,
@@ -369,9 +388,6 @@ def _numba_kernel(
     us: FloatArray,
 ) -> int:
     """Runs ``n`` steps into ``xs`` (n+1, 8) and ``us`` (n+1, 2); returns the rows written."""
-    tau_c = 2.0 * math.pi
-    harmonics = cos_c.shape[0]
-    w = tau_c / period
     h2 = 0.5 * dt
     x = x0.copy()
     xt = np.empty(8)
@@ -381,22 +397,7 @@ def _numba_kernel(
     k4 = np.empty(8)
     for k in range(n + 1):
         t = k * dt
-        # reference: phase reduced to one period, harmonics by angle-addition recurrences
-        cycles = t / period
-        phase = tau_c * (cycles - math.floor(cycles))
-        s_1, c_1 = math.sin(phase), math.cos(phase)
-        sk, ck = s_1, c_1
-        qdes0, qdes1 = offset[0], offset[1]
-        qddes0, qddes1 = 0.0, 0.0
-        for j in range(harmonics):
-            wk = w * (j + 1)
-            qdes0 += cos_c[j, 0] * ck + sin_c[j, 0] * sk
-            qdes1 += cos_c[j, 1] * ck + sin_c[j, 1] * sk
-            qddes0 += (sin_c[j, 0] * ck - cos_c[j, 0] * sk) * wk
-            qddes1 += (sin_c[j, 1] * ck - cos_c[j, 1] * sk) * wk
-            next_c = ck * c_1 - sk * s_1
-            sk = sk * c_1 + ck * s_1
-            ck = next_c
+        qdes0, qdes1, qddes0, qddes1 = _reference(t, period, offset, cos_c, sin_c)
         # controller: PD + gravity compensation, clipped
         q0, q1 = x[0], x[1]
         s1, c1 = math.sin(q0), math.cos(q0)
@@ -445,22 +446,56 @@ def run_numba(d: LoopData, duration: float, p: FloatArray) -> tuple[FloatArray, 
 # --------------------------------------------------------------------------------------------
 
 
-def time_runs(fn: Callable[[], object], repeats: int) -> list[float]:
-    """Wall times of ``repeats`` calls of ``fn`` after one warm-up call, GC off while timing."""
-    fn()
-    times = []
-    for _ in range(repeats):
-        gc.collect()
-        was_enabled = gc.isenabled()
-        gc.disable()
-        try:
-            t0 = time.perf_counter()
-            fn()
-            times.append(time.perf_counter() - t0)
-        finally:
+def _minor_faults() -> int:
+    """Minor page faults of this process so far (0 where ``resource`` is unavailable)."""
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not on Windows
+        return 0
+    return int(resource.getrusage(resource.RUSAGE_SELF).ru_minflt)
+
+
+@dataclass
+class Timing:
+    """Wall times of the timed calls of one implementation and the page faults of each."""
+
+    times: list[float] = field(default_factory=list)
+    faults: list[int] = field(default_factory=list)
+
+
+def time_runs(fns: dict[str, Callable[[], object]], repeats: int) -> dict[str, Timing]:
+    """Wall times of ``repeats`` calls of each function, interleaved round by round.
+
+    Each function is called once untimed first (warm-up). Then every round calls each
+    function once, the order rotated from round to round, so that slow drifts of a noisy
+    machine (frequency scaling, neighbours) hit all implementations alike instead of whichever
+    happened to be timed in a bad stretch. The garbage collector is off while timing, as in
+    ``timeit``. Minor page faults are counted per call: fresh pages for the output buffers
+    are a real and allocator-state dependent part of a run's cost.
+    """
+    names = list(fns)
+    for fn in fns.values():
+        fn()
+    out = {name: Timing() for name in names}
+    was_enabled = gc.isenabled()
+    try:
+        for i in range(repeats):
+            gc.collect()
+            gc.disable()
+            for name in names[i % len(names) :] + names[: i % len(names)]:
+                fn = fns[name]
+                f0 = _minor_faults()
+                t0 = time.perf_counter()
+                fn()
+                t1 = time.perf_counter()
+                out[name].faults.append(_minor_faults() - f0)
+                out[name].times.append(t1 - t0)
             if was_enabled:
                 gc.enable()
-    return times
+    finally:
+        if was_enabled:
+            gc.enable()
+    return out
 
 
 @dataclass
@@ -470,15 +505,23 @@ class Row:
     name: str
     duration: float
     steps: int
-    times: list[float]
+    timing: Timing
     max_dq: float
     sim10_ms: float | None = None
     sim10_note: str = ""
     compile_s: float | None = None
 
     @property
+    def times(self) -> list[float]:
+        return self.timing.times
+
+    @property
     def median(self) -> float:
         return statistics.median(self.times)
+
+    @property
+    def faults(self) -> float:
+        return statistics.median(self.timing.faults)
 
     @property
     def steps_per_s(self) -> float:
@@ -524,7 +567,7 @@ def render(rows: list[Row], compile_s: float) -> tuple[str, list[dict[str, objec
     base = rows[0]
     header = (
         "| implementation | timed run | repeats | median wall [ms] | steps/s "
-        "| time/step vs exoctl | 10 s sim [ms] | max abs dq_e vs exoctl [rad] |"
+        "| time/step vs exoctl | 10 s sim [ms] | page faults/run | max abs dq_e vs exoctl [rad] |"
     )
     lines = [
         "# Closed-loop throughput: SEA leg + PD+G, RK4, dt = 1 ms, logged every step",
@@ -535,7 +578,7 @@ def render(rows: list[Row], compile_s: float) -> tuple[str, list[dict[str, objec
         f"numba {numba.__version__}, exoctl {exoctl.__version__}",
         "",
         header,
-        "|---|---|---:|---:|---:|---:|---:|---:|",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
     records: list[dict[str, object]] = []
     for r in rows:
@@ -544,7 +587,8 @@ def render(rows: list[Row], compile_s: float) -> tuple[str, list[dict[str, objec
         dq = "(reference)" if r is base else f"{r.max_dq:.1e}"
         lines.append(
             f"| {r.name} | {r.duration:g} s ({r.steps} steps) | {len(r.times)} "
-            f"| {r.median * 1e3:.2f} | {r.steps_per_s:,.0f} | {ratio:.2f}x | {sim10} | {dq} |"
+            f"| {r.median * 1e3:.2f} | {r.steps_per_s:,.0f} | {ratio:.2f}x | {sim10} "
+            f"| {r.faults:.0f} | {dq} |"
         )
         records.append(
             {
@@ -558,6 +602,7 @@ def render(rows: list[Row], compile_s: float) -> tuple[str, list[dict[str, objec
                 "steps_per_s": r.steps_per_s,
                 "time_per_step_vs_exoctl": ratio,
                 "sim_10s_ms": r.sim10_ms,
+                "minor_page_faults_per_run": r.faults,
                 "max_abs_dq_rad": 0.0 if r is base else r.max_dq,
                 "compile_s": r.compile_s,
             }
@@ -565,9 +610,11 @@ def render(rows: list[Row], compile_s: float) -> tuple[str, list[dict[str, objec
     lines += [
         "",
         f"numba compile time (first call, excluded above): {compile_s:.2f} s.",
-        "Medians of wall time (`time.perf_counter`, GC off) after one warm-up run; "
+        "Medians of wall time (`time.perf_counter`, GC off) after one warm-up run each; exoctl "
+        "and numba timed interleaved, round by round. "
         "time/step vs exoctl = exoctl's steps/s divided by the implementation's.",
-        "The NumPy 10 s figure is a single untimed-warm-up-free run (the correctness check).",
+        "The NumPy 10 s figure is one run without warm-up (the correctness check's run). "
+        "page faults/run: median minor page faults per timed call (fresh pages for the log).",
         "The Rust core's own figure comes from `cargo bench -p exo-core --bench closed_loop`.",
     ]
     return "\n".join(lines) + "\n", records
@@ -595,9 +642,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--numpy-duration must be a multiple of {DT:g} s, at most {DURATION:g} s")
 
     steps = round(DURATION / DT)
-    d = loop_data(
-        exoctl.SeaLeg(), exoctl.controllers.PdGravity.paper(), exoctl.GaitReference()
-    )
+    d = loop_data(exoctl.SeaLeg(), exoctl.controllers.PdGravity.paper(), exoctl.GaitReference())
     p = d.packed()
 
     # Correctness first, over the full 10 s run.
@@ -615,29 +660,22 @@ def main(argv: list[str] | None = None) -> int:
     x_np, u_np = run_numpy(d, DURATION)
     numpy_10s = time.perf_counter() - t0
     dq_np = check("NumPy", x_np, u_np, ref)
+    del ref, x_nb, u_nb, x_np, u_np  # the timed runs start from the same heap for everyone
 
-    # Timing.
+    # Timing: exoctl and numba interleaved, then NumPy on its shorter run.
+    fast = time_runs(
+        {"exoctl": lambda: run_exoctl(DURATION), "numba": lambda: run_numba(d, DURATION, p)},
+        args.repeats,
+    )
+    slow = time_runs({"numpy": lambda: run_numpy(d, args.numpy_duration)}, args.numpy_repeats)
     rows = [
-        Row(
-            "exoctl (Python API)",
-            DURATION,
-            steps,
-            time_runs(lambda: run_exoctl(DURATION), args.repeats),
-            0.0,
-        ),
-        Row(
-            "numba @njit",
-            DURATION,
-            steps,
-            time_runs(lambda: run_numba(d, DURATION, p), args.repeats),
-            dq_nb,
-            compile_s=compile_s,
-        ),
+        Row("exoctl (Python API)", DURATION, steps, fast["exoctl"], 0.0),
+        Row("numba @njit", DURATION, steps, fast["numba"], dq_nb, compile_s=compile_s),
         Row(
             "NumPy",
             args.numpy_duration,
             n_np,
-            time_runs(lambda: run_numpy(d, args.numpy_duration), args.numpy_repeats),
+            slow["numpy"],
             dq_np,
             sim10_ms=numpy_10s * 1e3,
             sim10_note=" (1 run)",

@@ -39,5 +39,26 @@ fn closed_loop(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, closed_loop);
+/// The pieces of one step, for profiling: a plant derivative, a reference sample, a PD+G step.
+fn pieces(c: &mut Criterion) {
+    use exo_core::control::Controller;
+    use exo_core::model::Plant;
+    let plant = SeaLeg::paper();
+    let reference = GaitReference::paper().build().unwrap();
+    let r = reference.sample(1.234);
+    let x = plant.state_on(&r.q, &r.qd);
+    let mut controller = PdGravity::paper();
+    let tau = Vector2::new(1.0, 0.1);
+    c.bench_function("sea_leg_derivative", |b| {
+        b.iter(|| plant.derivative(0.0, std::hint::black_box(&x), &tau))
+    });
+    c.bench_function("gait_reference_sample", |b| {
+        b.iter(|| reference.sample(std::hint::black_box(1.234)))
+    });
+    c.bench_function("pd_gravity_step", |b| {
+        b.iter(|| controller.step(0.0, std::hint::black_box(&x), &r))
+    });
+}
+
+criterion_group!(benches, closed_loop, pieces);
 criterion_main!(benches);

@@ -37,7 +37,7 @@ impl Controller<1, 1> for Clock {
 struct Zero;
 impl LogRow for Zero {
     const WIDTH: usize = 0;
-    fn write_row(&self, _out: &mut [f64]) {}
+    fn append_row(&self, _out: &mut Vec<f64>) {}
 }
 struct NoReference;
 impl ReferenceSignal for NoReference {

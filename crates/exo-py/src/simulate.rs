@@ -130,18 +130,7 @@ fn result_dict<'py>(
     log: TrajectoryLog,
     integrator: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let rows = summary.rows;
-    let TrajectoryLog {
-        mut t,
-        mut x,
-        mut u,
-        mut r,
-        ..
-    } = log;
-    t.truncate(rows);
-    x.truncate(rows * 8);
-    u.truncate(rows * 2);
-    r.truncate(rows * 10);
+    let TrajectoryLog { t, x, u, r, .. } = log;
     let out = PyDict::new(py);
     out.set_item("t", to_numpy1(py, t))?;
     out.set_item("x", to_numpy2(py, x, 8)?)?;

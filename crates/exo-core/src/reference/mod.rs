@@ -24,8 +24,9 @@ pub trait ReferenceSignal {
 pub trait LogRow {
     /// Number of `f64` columns.
     const WIDTH: usize;
-    /// Writes the row into `out` (`out.len() == WIDTH`).
-    fn write_row(&self, out: &mut [f64]);
+    /// Appends the row's `WIDTH` values to `out`. The engine reserves the capacity first, so
+    /// this never reallocates inside a run.
+    fn append_row(&self, out: &mut Vec<f64>);
 }
 
 /// A joint-space reference sample: position and its first four time derivatives.
@@ -59,12 +60,9 @@ impl<const N: usize> JointTrajectory<N> {
 
 impl<const N: usize> LogRow for JointTrajectory<N> {
     const WIDTH: usize = 5 * N;
-    fn write_row(&self, out: &mut [f64]) {
-        for (d, v) in [&self.q, &self.qd, &self.qdd, &self.qddd, &self.qdddd]
-            .iter()
-            .enumerate()
-        {
-            out[d * N..(d + 1) * N].copy_from_slice(v.as_slice());
+    fn append_row(&self, out: &mut Vec<f64>) {
+        for v in [&self.q, &self.qd, &self.qdd, &self.qddd, &self.qdddd] {
+            out.extend_from_slice(v.as_slice());
         }
     }
 }

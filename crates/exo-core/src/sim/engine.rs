@@ -114,12 +114,15 @@ impl SimConfig {
 }
 
 /// Preallocated, row-major buffers of one run.
+///
+/// The buffers are reserved once by [`TrajectoryLog::new`] and filled by appending, so a run
+/// neither allocates nor pays for zero-filling memory it then overwrites.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrajectoryLog {
     nx: usize,
     nu: usize,
     nr: usize,
-    rows: usize,
+    capacity: usize,
     /// Time of each row, s.
     pub t: Vec<f64>,
     /// State, `rows x nx`.
@@ -131,28 +134,28 @@ pub struct TrajectoryLog {
 }
 
 impl TrajectoryLog {
-    /// Buffers for `capacity` rows of the given widths, zero-filled.
+    /// Buffers for `capacity` rows of the given widths.
     pub fn new(capacity: usize, nx: usize, nu: usize, nr: usize) -> Self {
         Self {
             nx,
             nu,
             nr,
-            rows: 0,
-            t: vec![0.0; capacity],
-            x: vec![0.0; capacity * nx],
-            u: vec![0.0; capacity * nu],
-            r: vec![0.0; capacity * nr],
+            capacity,
+            t: Vec::with_capacity(capacity),
+            x: Vec::with_capacity(capacity * nx),
+            u: Vec::with_capacity(capacity * nu),
+            r: Vec::with_capacity(capacity * nr),
         }
     }
 
-    /// Rows the buffers can hold.
+    /// Rows the buffers can hold without reallocating.
     pub fn capacity(&self) -> usize {
-        self.t.len()
+        self.capacity
     }
 
     /// Rows written by the last run.
     pub fn rows(&self) -> usize {
-        self.rows
+        self.t.len()
     }
 
     /// Column counts `(nx, nu, nr)`.
@@ -160,19 +163,24 @@ impl TrajectoryLog {
         (self.nx, self.nu, self.nr)
     }
 
-    fn write<const NX: usize, const NU: usize, S: LogRow>(
+    fn clear(&mut self) {
+        self.t.clear();
+        self.x.clear();
+        self.u.clear();
+        self.r.clear();
+    }
+
+    fn append<const NX: usize, const NU: usize, S: LogRow>(
         &mut self,
         t: f64,
         x: &SVector<f64, NX>,
         u: &SVector<f64, NU>,
         r: &S,
     ) {
-        let k = self.rows;
-        self.t[k] = t;
-        self.x[k * NX..(k + 1) * NX].copy_from_slice(x.as_slice());
-        self.u[k * NU..(k + 1) * NU].copy_from_slice(u.as_slice());
-        r.write_row(&mut self.r[k * S::WIDTH..(k + 1) * S::WIDTH]);
-        self.rows += 1;
+        self.t.push(t);
+        self.x.extend_from_slice(x.as_slice());
+        self.u.extend_from_slice(u.as_slice());
+        r.append_row(&mut self.r);
     }
 }
 
@@ -249,7 +257,7 @@ where
     }
     controller.reset();
     sensor.reset();
-    log.rows = 0;
+    log.clear();
 
     let dt = config.dt;
     let mut x = *x0;
@@ -278,7 +286,7 @@ where
                 }
             }
             if log_now {
-                log.write(t, &x, &u, &r);
+                log.append(t, &x, &u, &r);
             }
         }
         if k == counts.steps {
@@ -291,6 +299,6 @@ where
             break;
         }
     }
-    summary.rows = log.rows;
+    summary.rows = log.rows();
     Ok(summary)
 }
