@@ -55,6 +55,6 @@ def linearize(
     """Linearise ``plant`` under ``controller`` (continuous time, full-state feedback) about
     state ``x`` (default: on the reference at time ``t``) by central differences."""
     jac = np.asarray(_core.closed_loop_jacobian(plant, controller, reference, t=t, x=x))
-    eig = np.linalg.eigvals(jac)
+    eig = np.linalg.eigvals(jac).astype(np.complex128)
     order = np.argsort(-eig.real, kind="stable")
     return Linearization(jacobian=jac, eigenvalues=eig[order], t=float(t))

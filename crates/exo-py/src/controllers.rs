@@ -80,6 +80,12 @@ impl PyPdGravity {
         svector_to_numpy(py, &self.inner.gains().motor_damping)
     }
 
+    /// Output limit per joint, N m, shape (2,).
+    #[getter]
+    fn tau_max<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        svector_to_numpy(py, self.inner.tau_max())
+    }
+
     /// The controller's model of the leg.
     #[getter]
     fn model(&self) -> PySeaLeg {
