@@ -84,11 +84,8 @@ def test_window_and_plot(tmp_path, leg, gait) -> None:
     res = exoctl.simulate(leg, PdGravity.paper(), gait, duration=2.0)
     w = res.window(0.5, 1.5)
     assert w.t[0] == 0.5 and np.isclose(w.t[-1], 1.5)
-    fig = res.plot(tmp_path / "p.png", title="t")
+    res.plot(tmp_path / "p.png", title="t")
     assert (tmp_path / "p.png").stat().st_size > 10_000
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
 
 
 def test_linearize_finds_the_published_instability(leg, gait) -> None:

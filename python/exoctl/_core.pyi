@@ -6,9 +6,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "BacksteppingSuperTwisting",
+    "CtSmc",
+    "CtSuperTwisting",
     "GaitReference",
     "InvalidArgumentError",
     "PdGravity",
+    "Pid",
     "SeaLeg",
     "__version__",
     "closed_loop_jacobian",
@@ -90,9 +94,96 @@ class PdGravity:
     @property
     def motor_damping(self) -> NDArray[np.float64]: ...
     @property
+    def model(self) -> SeaLeg: ...
+    @property
+    def gains(self) -> dict[str, NDArray[np.float64]]: ...
+    @property
     def tau_max(self) -> NDArray[np.float64]: ...
     @property
-    def model(self) -> SeaLeg: ...
+    def state(self) -> NDArray[np.float64]: ...
+    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
+    def reset(self) -> None: ...
+
+@final
+class Pid:
+    def __new__(cls, kp: ArrayLike, ki: ArrayLike, kd: ArrayLike, tau_max: float = 50.0) -> Pid: ...
+    @staticmethod
+    def paper() -> Pid: ...
+    @property
+    def gains(self) -> dict[str, NDArray[np.float64]]: ...
+    @property
+    def tau_max(self) -> NDArray[np.float64]: ...
+    @property
+    def state(self) -> NDArray[np.float64]: ...
+    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
+    def reset(self) -> None: ...
+
+@final
+class CtSmc:
+    def __new__(
+        cls,
+        k: ArrayLike | None = None,
+        lambda_: ArrayLike | None = None,
+        kp_motor: ArrayLike | None = None,
+        kv_motor: ArrayLike | None = None,
+        phi: float = 0.01,
+        model: SeaLeg | None = None,
+        tau_max: float = 50.0,
+    ) -> CtSmc: ...
+    @staticmethod
+    def paper() -> CtSmc: ...
+    @property
+    def gains(self) -> dict[str, NDArray[np.float64]]: ...
+    @property
+    def tau_max(self) -> NDArray[np.float64]: ...
+    @property
+    def state(self) -> NDArray[np.float64]: ...
+    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
+    def reset(self) -> None: ...
+
+@final
+class CtSuperTwisting:
+    def __new__(
+        cls,
+        k1: ArrayLike | None = None,
+        k2: ArrayLike | None = None,
+        lambda_: ArrayLike | None = None,
+        kp_motor: ArrayLike | None = None,
+        kv_motor: ArrayLike | None = None,
+        sqrt_floor: float = 1e-6,
+        model: SeaLeg | None = None,
+        tau_max: float = 50.0,
+    ) -> CtSuperTwisting: ...
+    @staticmethod
+    def paper() -> CtSuperTwisting: ...
+    @property
+    def gains(self) -> dict[str, NDArray[np.float64]]: ...
+    @property
+    def tau_max(self) -> NDArray[np.float64]: ...
+    @property
+    def state(self) -> NDArray[np.float64]: ...
+    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
+    def reset(self) -> None: ...
+
+@final
+class BacksteppingSuperTwisting:
+    def __new__(
+        cls,
+        kd: ArrayLike | None = None,
+        lambda_: ArrayLike | None = None,
+        k1: ArrayLike | None = None,
+        k2: ArrayLike | None = None,
+        model: SeaLeg | None = None,
+        tau_max: float = 50.0,
+    ) -> BacksteppingSuperTwisting: ...
+    @staticmethod
+    def paper() -> BacksteppingSuperTwisting: ...
+    @property
+    def gains(self) -> dict[str, NDArray[np.float64]]: ...
+    @property
+    def tau_max(self) -> NDArray[np.float64]: ...
+    @property
+    def state(self) -> NDArray[np.float64]: ...
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
 
@@ -107,6 +198,9 @@ def simulate(
     u_limit: ArrayLike | None = None,
     log_every: int = 1,
     t0: float = 0.0,
+    integrator: str = "rk4",
+    continuous: bool = False,
+    jacobian_every: int = 1,
 ) -> dict[str, Any]: ...
 def closed_loop_jacobian(
     plant: SeaLeg,
@@ -114,6 +208,7 @@ def closed_loop_jacobian(
     reference: GaitReference,
     t: float = 0.0,
     x: ArrayLike | None = None,
+    xc: ArrayLike | None = None,
     u_limit: ArrayLike | None = None,
 ) -> NDArray[np.float64]: ...
 def mse(reference: ArrayLike, actual: ArrayLike) -> float: ...

@@ -51,10 +51,12 @@ def linearize(
     reference: _core.GaitReference,
     t: float = 0.0,
     x: Any = None,
+    xc: Any = None,
 ) -> Linearization:
-    """Linearise ``plant`` under ``controller`` (continuous time, full-state feedback) about
-    state ``x`` (default: on the reference at time ``t``) by central differences."""
-    jac = np.asarray(_core.closed_loop_jacobian(plant, controller, reference, t=t, x=x))
+    """Linearise ``plant`` under ``controller`` in continuous time (plant states, then the
+    law's internal states ``xc``) about state ``x`` (default: on the reference at time ``t``,
+    motors on a cascade's virtual reference) by central differences."""
+    jac = np.asarray(_core.closed_loop_jacobian(plant, controller, reference, t=t, x=x, xc=xc))
     eig = np.linalg.eigvals(jac).astype(np.complex128)
     order = np.argsort(-eig.real, kind="stable")
     return Linearization(jacobian=jac, eigenvalues=eig[order], t=float(t))

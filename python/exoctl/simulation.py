@@ -34,11 +34,15 @@ class SimulationResult:
     x : (n, 8) true plant state ``[q_e, q_e', q_m, q_m']``, hip first.
     u : (n, 2) applied (saturated) motor torque, N m, held from ``t[i]`` on.
     r : (n, 10) reference rows ``q, q', q'', q''', q''''`` (2 columns each).
+    xc : (n, NC) the control law's internal states (continuous-time runs; (n, 0) otherwise).
     status : ``"completed"`` or ``"diverged"`` (the state became non-finite at ``diverged_at``).
+    integrator, continuous, dt, control_period : how the run was simulated (reported by every
+    study next to its numbers).
     """
 
     t: FloatArray
     x: FloatArray
+    xc: FloatArray
     u: FloatArray
     r: FloatArray
     status: str
@@ -51,6 +55,14 @@ class SimulationResult:
     control_period: float
     log_every: int
     period: float
+    continuous: bool = False
+
+    @property
+    def setting(self) -> str:
+        """How the run was simulated, for tables and figure titles."""
+        if self.continuous:
+            return f"continuous-time law, {self.integrator} dt={self.dt:g} s"
+        return f"sampled every {self.control_period:g} s (ZOH), {self.integrator} dt={self.dt:g} s"
 
     @property
     def sample_time(self) -> float:
@@ -108,7 +120,9 @@ class SimulationResult:
         keep = (self.t >= lo - slack) & (self.t <= hi + slack)
         if not np.any(keep):
             raise _core.InvalidArgumentError(f"start: no samples between {lo} and {hi}")
-        return replace(self, t=self.t[keep], x=self.x[keep], u=self.u[keep], r=self.r[keep])
+        return replace(
+            self, t=self.t[keep], x=self.x[keep], xc=self.xc[keep], u=self.u[keep], r=self.r[keep]
+        )
 
     def metrics(self, start: float | None = None, end: float | None = None) -> pd.DataFrame:
         """The seven metrics of paper 001 per joint over ``[start, end]`` (default: all).
@@ -135,12 +149,11 @@ class SimulationResult:
 
     def plot(self, path: str | Path | None = None, title: str | None = None) -> Figure:
         """Reference vs actual link angles, tracking error and torque per joint."""
-        import matplotlib
+        # A plain Figure (no pyplot): works headless and leaves a notebook's backend alone.
+        from matplotlib.figure import Figure
 
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-
-        fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
+        fig = Figure(figsize=(11, 8))
+        axes = fig.subplots(3, 2, sharex=True)
         for j, name in enumerate(JOINTS):
             axes[0, j].plot(self.t, np.degrees(self.q_ref[:, j]), "k--", lw=1.2, label="reference")
             axes[0, j].plot(self.t, np.degrees(self.q[:, j]), lw=1.0, label="actual")
@@ -171,6 +184,9 @@ def simulate(
     x0: Any = None,
     u_limit: Any = None,
     log_every: int = 1,
+    integrator: str = "rk4",
+    continuous: bool = False,
+    jacobian_every: int = 1,
 ) -> SimulationResult:
     """Simulate ``plant`` under ``controller`` tracking ``reference``.
 
@@ -188,15 +204,26 @@ def simulate(
         hold the links against gravity.
     u_limit : actuator limit per joint, N m (scalar or pair; default the plant's ``tau_rated``).
     log_every : log every this many integration steps.
+    integrator : ``"rk4"`` (explicit) or ``"ros2"`` (L-stable Rosenbrock W-method, for stiff
+        loops).
+    continuous : integrate the control law's states with the plant's (no sampling); needs
+        ``control_period=None``. The faithful way to run the cascaded laws with Table 4's
+        inner-loop gains (poles near -2.5e5 rad/s), with ``integrator="ros2"``.
+    jacobian_every : with ROS2, recompute the Jacobian every this many steps.
 
-    The GIL is released while the Rust engine runs.
+    The default initial state puts the links on the reference, the springs deflected against
+    gravity and, for the cascaded laws, the motors on their virtual reference. The GIL is
+    released while the Rust engine runs.
     """
     duration = positive("duration", duration)
     dt = positive("dt", dt)
     if control_period is not None:
         control_period = positive("control_period", control_period)
-    if isinstance(log_every, bool) or not isinstance(log_every, (int, np.integer)):
-        raise TypeError("log_every: expected an integer")
+    for name, value in (("log_every", log_every), ("jacobian_every", jacobian_every)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise TypeError(f"{name}: expected an integer")
+    if not isinstance(integrator, str):
+        raise TypeError("integrator: expected 'rk4' or 'ros2'")
     out = _core.simulate(
         plant,
         controller,
@@ -207,10 +234,14 @@ def simulate(
         x0=x0,
         u_limit=u_limit,
         log_every=int(log_every),
+        integrator=integrator,
+        continuous=bool(continuous),
+        jacobian_every=int(jacobian_every),
     )
     return SimulationResult(
         t=out["t"],
         x=out["x"],
+        xc=out["xc"],
         u=out["u"],
         r=out["r"],
         status=out["status"],
@@ -223,4 +254,5 @@ def simulate(
         control_period=dt if control_period is None else control_period,
         log_every=int(log_every),
         period=reference.period,
+        continuous=bool(continuous),
     )

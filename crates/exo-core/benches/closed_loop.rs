@@ -21,7 +21,7 @@ fn closed_loop(c: &mut Criterion) {
     group.throughput(Throughput::Elements(counts.steps as u64));
     group.bench_function("10s_at_1ms", |b| {
         b.iter(|| {
-            let mut controller = PdGravity::paper();
+            let mut controller = exo_core::control::sampled(PdGravity::paper());
             simulate(
                 &plant,
                 &mut controller,
@@ -47,7 +47,7 @@ fn pieces(c: &mut Criterion) {
     let reference = GaitReference::paper().build().unwrap();
     let r = reference.sample(1.234);
     let x = plant.state_on(&r.q, &r.qd);
-    let mut controller = PdGravity::paper();
+    let mut controller = exo_core::control::sampled(PdGravity::paper());
     let tau = Vector2::new(1.0, 0.1);
     c.bench_function("sea_leg_derivative", |b| {
         b.iter(|| plant.derivative(0.0, std::hint::black_box(&x), &tau))

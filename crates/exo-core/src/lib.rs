@@ -4,9 +4,12 @@
 //! exoskeletons and physical human-robot interaction.
 //!
 //! - [`model`]: plants `x' = f(t, x, u)` over fixed-size vectors (the SEA leg of paper 001).
-//! - [`control`]: sampled controllers (PD+G of paper 001, eq. (5)).
-//! - [`reference`]: references with analytic derivatives (Fourier series, Winter gait).
-//! - [`sim`]: integrators, the closed-loop engine, linearisation.
+//! - [`control`]: control laws (paper 001: PD+G, PID, CT-SMC, CT-ST-SMC, BS-ST-SMC), run
+//!   sampled or in continuous time.
+//! - [`math`]: Taylor jets (exact time derivatives), a fixed-size LU.
+//! - [`mod@reference`]: references with analytic derivatives (Fourier series, Winter gait).
+//! - [`sim`]: integrators (RK4, ROS2), the sampled and continuous-time engines, sensors,
+//!   linearisation.
 //! - [`metrics`]: the seven tracking metrics of paper 001.
 //!
 //! Nothing here allocates in a plant derivative or a controller step, and nothing panics on
@@ -15,7 +18,7 @@
 //! ```
 //! use exo_core::prelude::*;
 //! let plant = SeaLeg::paper();
-//! let mut controller = PdGravity::paper();
+//! let mut controller = sampled(PdGravity::paper());
 //! let reference = GaitReference::paper().build().unwrap();
 //! let r0 = reference.sample(0.0);
 //! let x0 = plant.state_on(&r0.q, &r0.qd);
@@ -35,6 +38,7 @@
 
 pub mod control;
 pub mod error;
+pub mod math;
 pub mod metrics;
 pub mod model;
 pub mod reference;
@@ -44,9 +48,15 @@ pub use error::{ExoError, Result};
 
 /// The names most programs need.
 pub mod prelude {
-    pub use crate::control::{Controller, PdGravity, PdGravityGains};
+    pub use crate::control::{
+        sampled, BacksteppingSuperTwisting, ContinuousController, Controller, CtSmc,
+        CtSuperTwisting, PdGravity, PdGravityGains, Pid, Sampled,
+    };
     pub use crate::error::{ExoError, Result};
     pub use crate::model::{Plant, SeaLeg, SeaLegParams};
     pub use crate::reference::{FourierReference, GaitReference, JointTrajectory, ReferenceSignal};
-    pub use crate::sim::{simulate, IdentitySensor, Rk4, RunStatus, SimConfig, TrajectoryLog};
+    pub use crate::sim::{
+        simulate, simulate_continuous, IdentitySensor, Rk4, Ros2, RunStatus, SimConfig,
+        TrajectoryLog,
+    };
 }

@@ -6,8 +6,13 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use exo_core::control::{
+    sampled, BacksteppingSuperTwisting, Controller, CtSmc, CtSuperTwisting, Pid,
+};
 use exo_core::metrics;
 use exo_core::prelude::*;
+use exo_core::reference::JointTrajectory;
+use exo_core::sim::{simulate_continuous, Ros2};
 use exo_core::sim::{HeldInput, Integrator};
 use nalgebra::Vector2;
 
@@ -63,12 +68,13 @@ fn plant_derivative_does_not_allocate() {
     assert_eq!(n, 0);
 }
 
-#[test]
-fn controller_step_does_not_allocate() {
-    let mut controller = PdGravity::paper();
+/// Steps a sampled controller 1000 times along the gait and counts allocations.
+fn step_allocations<C: Controller<8, 2, Reference = JointTrajectory<2>>>(
+    mut controller: C,
+) -> usize {
     let reference = GaitReference::paper().build().unwrap();
     let plant = SeaLeg::paper();
-    let x = plant.state_on(&Vector2::new(-1.3, -0.4), &Vector2::zeros());
+    let x = plant.state_on(&Vector2::new(-1.3, -0.4), &Vector2::new(0.1, -0.2));
     let (n, _) = allocations(|| {
         let mut acc = 0.0;
         for k in 0..1000 {
@@ -79,7 +85,45 @@ fn controller_step_does_not_allocate() {
         controller.reset();
         acc
     });
+    n
+}
+
+#[test]
+fn every_controller_step_does_not_allocate() {
+    assert_eq!(step_allocations(sampled(PdGravity::paper())), 0);
+    assert_eq!(step_allocations(sampled(Pid::paper())), 0);
+    assert_eq!(step_allocations(sampled(CtSmc::paper())), 0);
+    assert_eq!(step_allocations(sampled(CtSuperTwisting::paper())), 0);
+    assert_eq!(
+        step_allocations(sampled(BacksteppingSuperTwisting::paper())),
+        0
+    );
+}
+
+#[test]
+fn a_continuous_time_run_with_ros2_does_not_allocate() {
+    let plant = SeaLeg::paper();
+    let law = BacksteppingSuperTwisting::paper();
+    let reference = GaitReference::paper().build().unwrap();
+    let r0 = reference.sample(0.0);
+    let x0 = plant.state_on(&r0.q, &r0.qd);
+    let config = SimConfig::new(0.05, 1e-4);
+    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 10, 2, 10);
+    let mut integrator = Ros2::<10>::new();
+    let (n, summary) = allocations(|| {
+        simulate_continuous::<_, _, _, _, 8, 2, 2, 10>(
+            &plant,
+            &law,
+            &reference,
+            &mut integrator,
+            &x0,
+            &Vector2::repeat(50.0),
+            &config,
+            &mut log,
+        )
+    });
     assert_eq!(n, 0);
+    assert_eq!(summary.unwrap().status, RunStatus::Completed);
 }
 
 #[test]
@@ -103,7 +147,7 @@ fn integrator_step_does_not_allocate() {
 #[test]
 fn a_whole_simulation_run_does_not_allocate() {
     let plant = SeaLeg::paper();
-    let mut controller = PdGravity::paper();
+    let mut controller = sampled(PdGravity::paper());
     let reference = GaitReference::paper().build().unwrap();
     let r0 = reference.sample(0.0);
     let x0 = plant.state_on(&r0.q, &r0.qd);

@@ -91,7 +91,7 @@ fn saturation_clips_and_is_counted() {
     let config = SimConfig::new(1.0, 0.01);
     let (summary, log, _) = run(config, 0.5);
     assert!(log.u.iter().all(|u| *u <= 0.5));
-    assert_eq!(summary.saturated_samples, 50); // t = 0.51 .. 1.0
+    assert_eq!(summary.saturated_samples, 51); // at the limit for t = 0.50 .. 1.0
 }
 
 #[test]
@@ -245,7 +245,7 @@ fn runs_are_deterministic_and_reset_the_controller() {
     let mut runs = Vec::new();
     for _ in 0..2 {
         let mut log = TrajectoryLog::new(rows, 8, 2, 10);
-        let mut c = PdGravity::paper();
+        let mut c = exo_core::control::sampled(PdGravity::paper());
         simulate(
             &plant,
             &mut c,

@@ -165,3 +165,70 @@ fn invalid_parameters_are_rejected() {
     };
     assert!(SeaLeg::new(bad).is_err());
 }
+
+#[test]
+fn generic_equations_agree_with_the_f64_path() {
+    use exo_core::math::Jet;
+    for plant in plants() {
+        for q in grid() {
+            let qd = Vector2::new(0.3 - q[1], 0.2 * q[0]);
+            let qm = q + Vector2::new(0.02, -0.05);
+            let x = join(&q, &qd, &qm, &Vector2::zeros());
+            let expected = plant.link_acceleration(&x);
+            let got = plant.link_acceleration_of([q[0], q[1]], [qd[0], qd[1]], [qm[0], qm[1]]);
+            assert!((got[0] - expected[0]).abs() < 1e-9 * expected[0].abs().max(1.0));
+            assert!((got[1] - expected[1]).abs() < 1e-9 * expected[1].abs().max(1.0));
+            // rigid_torque(q, qd, qd, qdd) must give back the spring torque that caused qdd
+            let tau = plant.rigid_torque([q[0], q[1]], [qd[0], qd[1]], [qd[0], qd[1]], got);
+            let spring = plant.spring_torque(&x);
+            assert!((tau[0] - spring[0]).abs() < 1e-9 && (tau[1] - spring[1]).abs() < 1e-9);
+            // on jets, the value part is the same computation
+            let jq = [
+                Jet::<3>::new([q[0], qd[0], 0.0]),
+                Jet::new([q[1], qd[1], 0.0]),
+            ];
+            let jqd = [
+                Jet::<3>::new([qd[0], got[0], 0.0]),
+                Jet::new([qd[1], got[1], 0.0]),
+            ];
+            let jqm = [
+                Jet::<3>::new([qm[0], 0.0, 0.0]),
+                Jet::new([qm[1], 0.0, 0.0]),
+            ];
+            let a = plant.link_acceleration_of(jq, jqd, jqm);
+            assert!((a[0].d[0] - got[0]).abs() < 1e-12 * got[0].abs().max(1.0));
+        }
+    }
+}
+
+#[test]
+fn jets_give_the_link_jerk_of_a_simulated_motion() {
+    use exo_core::math::Jet;
+    // q''' from jets of (q, q', q_m) against a finite difference of q'' along the flow.
+    let plant = SeaLeg::paper();
+    let x = join(
+        &Vector2::new(-1.3, -0.4),
+        &Vector2::new(0.5, -0.7),
+        &Vector2::new(-1.22, -0.38),
+        &Vector2::new(0.9, 0.3),
+    );
+    let tau = Vector2::new(0.0, 0.0);
+    let (q, qd, qm, qdm) = split(&x);
+    let qdd = plant.link_acceleration(&x);
+    let j = |v: f64, d: f64| Jet::<2>::new([v, d]);
+    let a = plant.link_acceleration_of(
+        [j(q[0], qd[0]), j(q[1], qd[1])],
+        [j(qd[0], qdd[0]), j(qd[1], qdd[1])],
+        [j(qm[0], qdm[0]), j(qm[1], qdm[1])],
+    );
+    let h = 1e-6;
+    let xd = plant.derivative(0.0, &x, &tau);
+    let fd = (plant.link_acceleration(&(x + xd * h)) - plant.link_acceleration(&(x - xd * h)))
+        / (2.0 * h);
+    assert!(
+        (a[0].d[1] - fd[0]).abs() < 1e-5 * fd[0].abs().max(1.0),
+        "{:?} {fd}",
+        a[0]
+    );
+    assert!((a[1].d[1] - fd[1]).abs() < 1e-5 * fd[1].abs().max(1.0));
+}

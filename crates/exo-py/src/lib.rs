@@ -21,6 +21,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sea_leg::PySeaLeg>()?;
     m.add_class::<reference::PyGaitReference>()?;
     m.add_class::<controllers::PyPdGravity>()?;
+    m.add_class::<controllers::PyPid>()?;
+    m.add_class::<controllers::PyCtSmc>()?;
+    m.add_class::<controllers::PyCtSuperTwisting>()?;
+    m.add_class::<controllers::PyBacksteppingSuperTwisting>()?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::closed_loop_jacobian, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::mse, m)?)?;

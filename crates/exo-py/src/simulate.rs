@@ -1,14 +1,24 @@
-//! `exoctl._core.simulate`: the closed-loop engine, the GIL released while it runs.
+//! `exoctl._core.simulate`: the closed-loop engines, the GIL released while they run.
 
+use exo_core::control::{
+    sampled, BacksteppingSuperTwisting, ContinuousController, CtSmc, CtSuperTwisting, PdGravity,
+    Pid,
+};
 use exo_core::prelude::*;
-use exo_core::sim::{continuous_closed_loop_jacobian, RunSummary};
-use nalgebra::Vector2;
+use exo_core::reference::JointTrajectory;
+use exo_core::sim::{
+    continuous_closed_loop_jacobian, simulate as simulate_sampled, simulate_continuous, RunSummary,
+};
+use nalgebra::{SVector, Vector2};
+use numpy::PyArrayMethods;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::controllers::PyPdGravity;
-use crate::convert::{core_err, fixed, to_numpy1, to_numpy2, value_err};
+use crate::controllers::{
+    PyBacksteppingSuperTwisting, PyCtSmc, PyCtSuperTwisting, PyPdGravity, PyPid,
+};
+use crate::convert::{core_err, fixed, to_numpy1, to_numpy2, value_err, vector};
 use crate::reference::PyGaitReference;
 use crate::sea_leg::PySeaLeg;
 
@@ -23,15 +33,70 @@ fn reference_of(obj: &Bound<'_, PyAny>) -> PyResult<PyGaitReference> {
         .map_err(|_| PyTypeError::new_err("reference: expected an exoctl.GaitReference"))
 }
 
-/// The controllers the engine can run, one variant per concrete type (a pyclass cannot be
-/// generic, so dispatch happens once per run, outside the loop).
-enum AnyController {
+/// The laws the engines can run, one variant per concrete type (a pyclass cannot be generic,
+/// so dispatch happens once per run, outside the loop).
+#[derive(Clone)]
+enum AnyLaw {
     PdGravity(PdGravity),
+    Pid(Pid),
+    CtSmc(CtSmc),
+    CtSuperTwisting(CtSuperTwisting),
+    Backstepping(BacksteppingSuperTwisting),
 }
 
-fn controller_of(obj: &Bound<'_, PyAny>) -> PyResult<AnyController> {
+impl AnyLaw {
+    /// `y` with the states a cascade drives through its inner loop moved onto the law's
+    /// command (see `ContinuousController::consistent_start`).
+    fn consistent_start(
+        &self,
+        t: f64,
+        y: &SVector<f64, 8>,
+        r: &JointTrajectory<2>,
+    ) -> SVector<f64, 8> {
+        fn with<
+            C: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>>,
+            const NC: usize,
+        >(
+            law: &C,
+            t: f64,
+            y: &SVector<f64, 8>,
+            r: &JointTrajectory<2>,
+        ) -> SVector<f64, 8> {
+            law.consistent_start(t, y, &law.initial_state(), r)
+        }
+        match self {
+            Self::PdGravity(l) => with(l, t, y, r),
+            Self::Pid(l) => with(l, t, y, r),
+            Self::CtSmc(l) => with(l, t, y, r),
+            Self::CtSuperTwisting(l) => with(l, t, y, r),
+            Self::Backstepping(l) => with(l, t, y, r),
+        }
+    }
+
+    /// Number of internal law states.
+    fn states(&self) -> usize {
+        match self {
+            Self::PdGravity(_) | Self::CtSmc(_) => 0,
+            Self::Pid(_) | Self::CtSuperTwisting(_) | Self::Backstepping(_) => 2,
+        }
+    }
+}
+
+fn law_of(obj: &Bound<'_, PyAny>) -> PyResult<AnyLaw> {
     if let Ok(c) = obj.extract::<PyPdGravity>() {
-        return Ok(AnyController::PdGravity(c.inner));
+        return Ok(AnyLaw::PdGravity(*c.inner.law()));
+    }
+    if let Ok(c) = obj.extract::<PyPid>() {
+        return Ok(AnyLaw::Pid(*c.inner.law()));
+    }
+    if let Ok(c) = obj.extract::<PyCtSmc>() {
+        return Ok(AnyLaw::CtSmc(*c.inner.law()));
+    }
+    if let Ok(c) = obj.extract::<PyCtSuperTwisting>() {
+        return Ok(AnyLaw::CtSuperTwisting(*c.inner.law()));
+    }
+    if let Ok(c) = obj.extract::<PyBacksteppingSuperTwisting>() {
+        return Ok(AnyLaw::Backstepping(*c.inner.law()));
     }
     Err(PyTypeError::new_err(
         "controller: expected a controller from exoctl.controllers",
@@ -49,27 +114,111 @@ fn limit_of(obj: Option<&Bound<'_, PyAny>>, plant: &SeaLeg) -> PyResult<Vector2<
     Ok(limit)
 }
 
+/// The initial state: `x0` if given; otherwise the links on the reference at `t0`, the springs
+/// deflected to hold them against gravity, and, for a cascaded law, the motors on its virtual
+/// reference.
 fn x0_of(
     obj: Option<&Bound<'_, PyAny>>,
     plant: &SeaLeg,
+    law: &AnyLaw,
     reference: &PyGaitReference,
     t0: f64,
-) -> PyResult<nalgebra::SVector<f64, 8>> {
+) -> PyResult<SVector<f64, 8>> {
     match obj {
         Some(v) => fixed::<8>("x0", v, false),
         None => {
             let r0 = reference.inner.sample(t0);
-            Ok(plant.state_on(&r0.q, &r0.qd))
+            Ok(law.consistent_start(t0, &plant.state_on(&r0.q, &r0.qd), &r0))
         }
     }
 }
 
+/// Which engine and integrator a run uses.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Method {
+    Rk4,
+    Ros2 { refresh_every: usize },
+}
+
+fn method_of(integrator: &str, jacobian_every: i64) -> PyResult<Method> {
+    if jacobian_every < 1 {
+        return Err(value_err("jacobian_every", "must be at least 1"));
+    }
+    match integrator {
+        "rk4" => Ok(Method::Rk4),
+        "ros2" => Ok(Method::Ros2 {
+            refresh_every: jacobian_every as usize,
+        }),
+        _ => Err(value_err(
+            "integrator",
+            format!("unknown integrator {integrator:?}; expected 'rk4' or 'ros2'"),
+        )),
+    }
+}
+
+type Run = exo_core::Result<(RunSummary, TrajectoryLog)>;
+
+macro_rules! sampled_run {
+    ($law:expr, $nc:literal, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
+        let mut controller = sampled::<_, 8, 2, $nc>($law);
+        let mut log = TrajectoryLog::new($rows, 8, 2, 10);
+        let s = match $method {
+            Method::Rk4 => simulate_sampled(
+                $plant,
+                &mut controller,
+                $reference,
+                &mut IdentitySensor,
+                &mut Rk4,
+                $x0,
+                $limit,
+                $config,
+                &mut log,
+            ),
+            Method::Ros2 { refresh_every } => simulate_sampled(
+                $plant,
+                &mut controller,
+                $reference,
+                &mut IdentitySensor,
+                &mut Ros2::<8>::with_refresh(refresh_every),
+                $x0,
+                $limit,
+                $config,
+                &mut log,
+            ),
+        };
+        s.map(|s| (s, log))
+    }};
+}
+
+macro_rules! continuous_run {
+    ($law:expr, $nc:literal, $na:literal, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
+        let mut log = TrajectoryLog::new($rows, $na, 2, 10);
+        let s = match $method {
+            Method::Rk4 => simulate_continuous::<_, _, _, _, 8, $nc, 2, $na>(
+                $plant, &$law, $reference, &mut Rk4, $x0, $limit, $config, &mut log,
+            ),
+            Method::Ros2 { refresh_every } => simulate_continuous::<_, _, _, _, 8, $nc, 2, $na>(
+                $plant,
+                &$law,
+                $reference,
+                &mut Ros2::<$na>::with_refresh(refresh_every),
+                $x0,
+                $limit,
+                $config,
+                &mut log,
+            ),
+        };
+        s.map(|s| (s, log))
+    }};
+}
+
 /// Runs one closed-loop simulation; returns a dict of numpy arrays and run facts.
 ///
-/// Rows are every ``log_every`` integration steps: ``t`` (n,), ``x`` (n, 8), ``u`` (n, 2) the
-/// applied (saturated) torque, ``r`` (n, 10) the reference rows q, qd, qdd, qddd, qdddd.
+/// Rows are every ``log_every`` integration steps: ``t`` (n,), ``x`` (n, 8), ``xc`` (n, NC) the
+/// law's internal states (continuous runs; empty for sampled runs), ``u`` (n, 2) the applied
+/// (saturated) torque, ``r`` (n, 10) the reference rows q, qd, qdd, qddd, qdddd.
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0))]
+#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = "rk4", continuous = false, jacobian_every = 1))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -83,12 +232,22 @@ pub fn simulate<'py>(
     u_limit: Option<&Bound<'py, PyAny>>,
     log_every: i64,
     t0: f64,
+    integrator: &str,
+    continuous: bool,
+    jacobian_every: i64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let plant = plant_of(plant)?;
-    let mut controller = controller_of(controller)?;
+    let law = law_of(controller)?;
     let reference = reference_of(reference)?;
+    let method = method_of(integrator, jacobian_every)?;
     if log_every < 1 {
         return Err(value_err("log_every", "must be at least 1"));
+    }
+    if continuous && control_period.is_some() {
+        return Err(value_err(
+            "control_period",
+            "a continuous-time run has no control period (pass None)",
+        ));
     }
     let config = SimConfig {
         t0,
@@ -97,43 +256,74 @@ pub fn simulate<'py>(
         control_period: control_period.unwrap_or(dt),
         log_every: log_every as usize,
     };
-    let counts = config.counts().map_err(core_err)?;
+    let rows = config.counts().map_err(core_err)?.rows;
     let limit = limit_of(u_limit, &plant)?;
-    let x0 = x0_of(x0, &plant, &reference, t0)?;
+    let x0 = x0_of(x0, &plant, &law, &reference, t0)?;
+    let nc = law.states();
     let reference = reference.inner;
-    let run = move || -> exo_core::Result<(RunSummary, TrajectoryLog)> {
-        let mut log = TrajectoryLog::new(counts.rows, 8, 2, 10);
-        let summary = match &mut controller {
-            AnyController::PdGravity(c) => simulate_core(
-                &plant,
-                c,
-                &reference,
-                &mut IdentitySensor,
-                &mut Rk4,
-                &x0,
-                &limit,
-                &config,
-                &mut log,
-            )?,
-        };
-        Ok((summary, log))
+    let run = move || -> Run {
+        let (p, r, x, l, c) = (&plant, &reference, &x0, &limit, &config);
+        match (continuous, law) {
+            (false, AnyLaw::PdGravity(law)) => sampled_run!(law, 0, p, r, method, x, l, c, rows),
+            (false, AnyLaw::Pid(law)) => sampled_run!(law, 2, p, r, method, x, l, c, rows),
+            (false, AnyLaw::CtSmc(law)) => sampled_run!(law, 0, p, r, method, x, l, c, rows),
+            (false, AnyLaw::CtSuperTwisting(law)) => {
+                sampled_run!(law, 2, p, r, method, x, l, c, rows)
+            }
+            (false, AnyLaw::Backstepping(law)) => {
+                sampled_run!(law, 2, p, r, method, x, l, c, rows)
+            }
+            (true, AnyLaw::PdGravity(law)) => {
+                continuous_run!(law, 0, 8, p, r, method, x, l, c, rows)
+            }
+            (true, AnyLaw::Pid(law)) => continuous_run!(law, 2, 10, p, r, method, x, l, c, rows),
+            (true, AnyLaw::CtSmc(law)) => continuous_run!(law, 0, 8, p, r, method, x, l, c, rows),
+            (true, AnyLaw::CtSuperTwisting(law)) => {
+                continuous_run!(law, 2, 10, p, r, method, x, l, c, rows)
+            }
+            (true, AnyLaw::Backstepping(law)) => {
+                continuous_run!(law, 2, 10, p, r, method, x, l, c, rows)
+            }
+        }
     };
     let (summary, log) = py.detach(run).map_err(core_err)?;
-    result_dict(py, summary, log, "rk4")
+    let name = match method {
+        Method::Rk4 => "rk4",
+        Method::Ros2 { .. } => "ros2",
+    };
+    result_dict(py, summary, log, name, if continuous { nc } else { 0 })
 }
-
-use exo_core::sim::simulate as simulate_core;
 
 fn result_dict<'py>(
     py: Python<'py>,
     summary: RunSummary,
     log: TrajectoryLog,
     integrator: &str,
+    nc: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let TrajectoryLog { t, x, u, r, .. } = log;
+    let width = 8 + nc;
+    let (plant_x, law_x): (Vec<f64>, Vec<f64>) = if nc == 0 {
+        (x, Vec::new())
+    } else {
+        let mut px = Vec::with_capacity(t.len() * 8);
+        let mut lx = Vec::with_capacity(t.len() * nc);
+        for row in x.chunks_exact(width) {
+            px.extend_from_slice(&row[..8]);
+            lx.extend_from_slice(&row[8..]);
+        }
+        (px, lx)
+    };
     let out = PyDict::new(py);
+    let rows = t.len();
     out.set_item("t", to_numpy1(py, t))?;
-    out.set_item("x", to_numpy2(py, x, 8)?)?;
+    out.set_item("x", to_numpy2(py, plant_x, 8)?)?;
+    out.set_item(
+        "xc",
+        to_numpy1(py, law_x)
+            .reshape([rows, nc])
+            .map(|a| a.into_any())?,
+    )?;
     out.set_item("u", to_numpy2(py, u, 2)?)?;
     out.set_item("r", to_numpy2(py, r, 10)?)?;
     let (status, diverged_at) = match summary.status {
@@ -149,10 +339,46 @@ fn result_dict<'py>(
     Ok(out)
 }
 
-/// Jacobian of the continuous-time closed loop at time ``t`` about state ``x`` (default: the
-/// gravity-consistent state on the reference), shape (8, 8).
+fn jacobian_with<C, const NC: usize, const NA: usize>(
+    plant: &SeaLeg,
+    law: &C,
+    reference: &exo_core::reference::FourierReference<2>,
+    t: f64,
+    x: &SVector<f64, 8>,
+    xc: &[f64],
+    limit: &Vector2<f64>,
+) -> PyResult<Vec<f64>>
+where
+    C: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>>,
+{
+    let xc = if xc.is_empty() {
+        law.initial_state()
+    } else if xc.len() == NC {
+        SVector::<f64, NC>::from_column_slice(xc)
+    } else {
+        return Err(value_err(
+            "xc",
+            format!("expected {NC} internal states, got {}", xc.len()),
+        ));
+    };
+    let z = SVector::<f64, NA>::from_fn(|i, _| if i < 8 { x[i] } else { xc[i - 8] });
+    let jac = continuous_closed_loop_jacobian::<_, _, _, 8, NC, 2, NA>(
+        plant, law, reference, t, &z, limit,
+    )
+    .map_err(core_err)?;
+    // nalgebra is column-major; numpy wants row-major.
+    Ok((0..NA)
+        .flat_map(|i| (0..NA).map(move |j| (i, j)))
+        .map(|(i, j)| jac[(i, j)])
+        .collect())
+}
+
+/// Jacobian of the continuous-time closed loop (plant states, then the law's internal states)
+/// at time ``t`` about state ``x`` (default: the gravity-consistent state on the reference)
+/// and internal states ``xc`` (default: their initial values), shape (8 + NC, 8 + NC).
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, t = 0.0, x = None, u_limit = None))]
+#[pyo3(signature = (plant, controller, reference, t = 0.0, x = None, xc = None, u_limit = None))]
+#[allow(clippy::too_many_arguments)]
 pub fn closed_loop_jacobian<'py>(
     py: Python<'py>,
     plant: &Bound<'py, PyAny>,
@@ -160,26 +386,43 @@ pub fn closed_loop_jacobian<'py>(
     reference: &Bound<'py, PyAny>,
     t: f64,
     x: Option<&Bound<'py, PyAny>>,
+    xc: Option<&Bound<'py, PyAny>>,
     u_limit: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let plant = plant_of(plant)?;
-    let controller = controller_of(controller)?;
+    let law = law_of(controller)?;
     let reference = reference_of(reference)?;
     if !t.is_finite() {
         return Err(value_err("t", "must be finite"));
     }
     let limit = limit_of(u_limit, &plant)?;
-    let x = x0_of(x, &plant, &reference, t)?;
-    let r = reference.inner.sample(t);
-    let jac = match &controller {
-        AnyController::PdGravity(c) => {
-            continuous_closed_loop_jacobian(&plant, c, t, &x, &r, &limit)
-        }
+    let x = x0_of(x, &plant, &law, &reference, t)?;
+    let xc = match xc {
+        Some(v) => vector("xc", v)?,
+        None => Vec::new(),
     };
-    // nalgebra is column-major; numpy wants row-major.
-    let rows: Vec<f64> = (0..8)
-        .flat_map(|i| (0..8).map(move |j| (i, j)))
-        .map(|(i, j)| jac[(i, j)])
-        .collect();
-    to_numpy2(py, rows, 8)
+    let r = &reference.inner;
+    let (rows, width) = match &law {
+        AnyLaw::PdGravity(l) => (
+            jacobian_with::<_, 0, 8>(&plant, l, r, t, &x, &xc, &limit)?,
+            8,
+        ),
+        AnyLaw::CtSmc(l) => (
+            jacobian_with::<_, 0, 8>(&plant, l, r, t, &x, &xc, &limit)?,
+            8,
+        ),
+        AnyLaw::Pid(l) => (
+            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit)?,
+            10,
+        ),
+        AnyLaw::CtSuperTwisting(l) => (
+            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit)?,
+            10,
+        ),
+        AnyLaw::Backstepping(l) => (
+            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit)?,
+            10,
+        ),
+    };
+    to_numpy2(py, rows, width)
 }

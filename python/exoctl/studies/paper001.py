@@ -31,6 +31,7 @@ from exoctl.simulation import JOINTS, SimulationResult
 
 __all__ = [
     "PAPER_COLUMNS",
+    "paper_rows",
     "Paper001PdGravity",
     "compare_with_paper",
     "eigen_scan",
@@ -233,7 +234,7 @@ def run_pd_gravity(
         f"Integrator {result.integrator}, dt = {DT} s, controller every {result.control_period}"
         f" s, gait period {period} s, Table 2 leg, Table 4 gains.\n\n" + _markdown(comparison)
     )
-    fig = result.plot(
+    result.plot(
         out_dir / "pd_gravity_tracking.png",
         title="Paper 001, PD+G (Table 4 gains), ideal conditions, first gait cycle",
     )
@@ -245,9 +246,6 @@ def run_pd_gravity(
         _stability_text(eigen, kd_range, float(kd[0]), growth, damped_growth, motor_damping)
     )
     files.append(stability_md)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
     study = Paper001PdGravity(
         result=result,
         metrics=metrics,
@@ -271,12 +269,10 @@ def run_pd_gravity(
 def _plot_growth(
     growth: pd.DataFrame, damped: pd.DataFrame, motor_damping: float, path: Path
 ) -> None:
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    fig = Figure(figsize=(11, 4))
+    axes = fig.subplots(1, 2)
     axes[0].semilogy(growth["cycle"], growth["hip_mse_pos"], "o-", label="hip, eq. (5)")
     axes[0].semilogy(growth["cycle"], growth["knee_mse_pos"], "s-", label="knee, eq. (5)")
     axes[0].semilogy(
@@ -301,7 +297,6 @@ def _plot_growth(
     fig.suptitle("PD+G with Table 4 gains: growth of the motor-spring mode")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def _stability_text(

@@ -1,13 +1,30 @@
-//! Controllers: state machines sampled by the engine, `step(t, measurement, reference)`.
+//! Controllers of paper 001, written once in continuous time and run either sampled (as on a
+//! device) or inside the integrator (continuous-time closed loop).
 //!
-//! All working memory is taken at construction; `step` never allocates and never panics on
-//! finite input. Output saturation to the actuator limit is each controller's last stage.
+//! A law implements [`ContinuousController`]: from the measurement, its `NC` internal states
+//! (integrators) and the reference it returns the saturated command and the internal states'
+//! rates. [`Sampled`] turns a law into a [`Controller`], the state machine a device loop steps
+//! once per sample (internal states advanced by forward Euler over the time between samples,
+//! as an embedded implementation does). The continuous-time engine integrates the law's states
+//! together with the plant's (`sim::simulate_continuous`), which is how the cascaded laws with
+//! Table 4's inner-loop gains (poles near -2.5e5 rad/s) can be simulated faithfully.
+//!
+//! All working memory is taken at construction; nothing allocates or panics on finite input.
+//! Output saturation to the actuator limit is each law's last stage.
 
+pub mod backstepping;
+pub mod cascade;
 pub mod pd_gravity;
+pub mod pid;
+pub mod smc;
 
 use nalgebra::SVector;
 
+pub use backstepping::{BacksteppingSuperTwisting, BacksteppingSuperTwistingGains};
+pub use cascade::MotorLoopGains;
 pub use pd_gravity::{PdGravity, PdGravityGains};
+pub use pid::{Pid, PidGains};
+pub use smc::{CtSmc, CtSmcGains, CtSuperTwisting, CtSuperTwistingGains};
 
 /// A sampled feedback controller producing `NU` commands from an `NY`-dimensional measurement.
 pub trait Controller<const NY: usize, const NU: usize> {
@@ -17,6 +34,108 @@ pub trait Controller<const NY: usize, const NU: usize> {
     fn step(&mut self, t: f64, y: &SVector<f64, NY>, r: &Self::Reference) -> SVector<f64, NU>;
     /// Restores the state the controller had right after construction.
     fn reset(&mut self);
+}
+
+/// A control law in continuous time with `NC` internal states.
+pub trait ContinuousController<const NY: usize, const NU: usize, const NC: usize> {
+    /// The reference sample the law tracks.
+    type Reference: Copy;
+    /// Internal states at the start of a run.
+    fn initial_state(&self) -> SVector<f64, NC>;
+    /// The state a run should start from when it starts "on the reference": `y` with the
+    /// parts the law drives through an inner loop (the motor states of a cascade) moved to
+    /// where the law commands them. Default: `y` unchanged.
+    fn consistent_start(
+        &self,
+        _t: f64,
+        y: &SVector<f64, NY>,
+        _xc: &SVector<f64, NC>,
+        _r: &Self::Reference,
+    ) -> SVector<f64, NY> {
+        *y
+    }
+
+    /// `(command, d/dt internal states)` at time `t`; the command is already saturated.
+    fn evaluate(
+        &self,
+        t: f64,
+        y: &SVector<f64, NY>,
+        xc: &SVector<f64, NC>,
+        r: &Self::Reference,
+    ) -> (SVector<f64, NU>, SVector<f64, NC>);
+}
+
+/// A continuous-time law run as a sampled controller: its internal states advance by forward
+/// Euler over the time elapsed between two calls of [`Controller::step`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sampled<C, const NC: usize> {
+    law: C,
+    xc: SVector<f64, NC>,
+    rate: SVector<f64, NC>,
+    t_last: Option<f64>,
+}
+
+impl<C, const NC: usize> Sampled<C, NC> {
+    /// Wraps `law`, its internal states at `initial`.
+    pub fn with_state(law: C, initial: SVector<f64, NC>) -> Self {
+        Self {
+            law,
+            xc: initial,
+            rate: SVector::zeros(),
+            t_last: None,
+        }
+    }
+
+    /// The wrapped law.
+    pub fn law(&self) -> &C {
+        &self.law
+    }
+
+    /// The current internal states.
+    pub fn state(&self) -> &SVector<f64, NC> {
+        &self.xc
+    }
+}
+
+impl<C, const NY: usize, const NU: usize, const NC: usize> Controller<NY, NU> for Sampled<C, NC>
+where
+    C: ContinuousController<NY, NU, NC>,
+{
+    type Reference = C::Reference;
+
+    #[inline]
+    fn step(&mut self, t: f64, y: &SVector<f64, NY>, r: &C::Reference) -> SVector<f64, NU> {
+        if let Some(t_last) = self.t_last {
+            let h = t - t_last;
+            if h > 0.0 && h.is_finite() {
+                self.xc += self.rate * h;
+            }
+        }
+        let (u, rate) = self.law.evaluate(t, y, &self.xc, r);
+        // A non-finite rate (from non-finite input) must not poison the states for good.
+        self.rate = if rate.iter().all(|v| v.is_finite()) {
+            rate
+        } else {
+            SVector::zeros()
+        };
+        self.t_last = Some(t);
+        u
+    }
+
+    fn reset(&mut self) {
+        self.xc = self.law.initial_state();
+        self.rate = SVector::zeros();
+        self.t_last = None;
+    }
+}
+
+/// Builds the sampled form of a law.
+pub fn sampled<C, const NY: usize, const NU: usize, const NC: usize>(law: C) -> Sampled<C, NC>
+where
+    C: ContinuousController<NY, NU, NC>,
+{
+    let x0 = law.initial_state();
+    Sampled::with_state(law, x0)
 }
 
 /// Clips every channel of `u` to `[-limit_i, limit_i]`; NaN commands become 0 so that a fault
@@ -31,4 +150,18 @@ pub fn saturate<const N: usize>(u: &SVector<f64, N>, limit: &SVector<f64, N>) ->
             v.clamp(-limit[i], limit[i])
         }
     })
+}
+
+/// Checks a pair of gains: finite and not negative.
+pub(crate) fn check_gains(name: &'static str, g: &nalgebra::Vector2<f64>) -> crate::Result<()> {
+    for v in g.iter() {
+        crate::error::ensure_non_negative(name, *v)?;
+    }
+    Ok(())
+}
+
+/// Checks an output limit: finite and strictly positive.
+pub(crate) fn check_limit(tau_max: f64) -> crate::Result<nalgebra::Vector2<f64>> {
+    crate::error::ensure_positive("tau_max", tau_max)?;
+    Ok(nalgebra::Vector2::repeat(tau_max))
 }

@@ -1,8 +1,8 @@
 //! PD control with gravity compensation, paper 001 eq. (5).
 
-use nalgebra::Vector2;
+use nalgebra::{SVector, Vector2};
 
-use super::{saturate, Controller};
+use super::{saturate, ContinuousController};
 use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, Result};
 use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
 use crate::reference::JointTrajectory;
@@ -90,19 +90,27 @@ impl PdGravity {
     }
 }
 
-impl Controller<8, 2> for PdGravity {
+impl ContinuousController<8, 2, 0> for PdGravity {
     type Reference = JointTrajectory<2>;
 
+    fn initial_state(&self) -> SVector<f64, 0> {
+        SVector::zeros()
+    }
+
     #[inline]
-    fn step(&mut self, _t: f64, y: &SeaLegState, r: &JointTrajectory<2>) -> Vector2<f64> {
+    fn evaluate(
+        &self,
+        _t: f64,
+        y: &SeaLegState,
+        _xc: &SVector<f64, 0>,
+        r: &JointTrajectory<2>,
+    ) -> (Vector2<f64>, SVector<f64, 0>) {
         let (q, qd, _, qdm) = split(y);
         let g = &self.gains;
         let e = r.q - q;
         let ed = r.qd - qd;
         let tau = g.kp.component_mul(&e) + g.kd.component_mul(&ed) + self.model.gravity(&q)
             - g.motor_damping.component_mul(&(qdm - r.qd));
-        saturate(&tau, &self.tau_max)
+        (saturate(&tau, &self.tau_max), SVector::zeros())
     }
-
-    fn reset(&mut self) {}
 }

@@ -15,6 +15,7 @@ use nalgebra::{Matrix2, SVector, Vector2};
 
 use super::Plant;
 use crate::error::{ensure_non_negative, ensure_positive, ExoError, Result};
+use crate::math::Real;
 
 /// Standard gravity used by the paper, m/s^2 (text after eq. (4)).
 pub const GRAVITY: f64 = 9.81;
@@ -366,6 +367,53 @@ impl SeaLeg {
             - self.gravity_from_trig(s1, c1, s2, c2)
             - self.params.link_damping.component_mul(qd);
         solve2(&m, &rhs)
+    }
+}
+
+/// Eq. (1)-(4) generic over the scalar type, so that controllers can evaluate them on
+/// [`crate::math::Jet`]s and obtain exact time derivatives (see `docs/assumptions.md`, B2).
+/// Pairs are `[hip, knee]`.
+impl SeaLeg {
+    /// `M(q) a + C(q, qd) v + g(q)`: the link torque that produces acceleration `a` when the
+    /// Coriolis matrix acts on `v` (`v = qd` for computed torque, the backstepping reference
+    /// velocity in eq. (35)).
+    pub fn rigid_torque<T: Real>(&self, q: [T; 2], qd: [T; 2], v: [T; 2], a: [T; 2]) -> [T; 2] {
+        let (s1, c1) = q[0].sin_cos();
+        let (s2, c2) = q[1].sin_cos();
+        let c = &self.c;
+        let m11 = c2 * (2.0 * c.a2) + c.a1;
+        let m12 = c2 * c.a2 + c.a3;
+        let h = s2 * c.a2;
+        let g = self.params.gravity;
+        let c12 = c1 * c2 - s1 * s2;
+        let g2 = c12 * (c.b2 * g);
+        let g1 = c1 * (c.b1 * g) + g2;
+        [
+            m11 * a[0] + m12 * a[1] - h * qd[1] * v[0] - h * (qd[0] + qd[1]) * v[1] + g1,
+            m12 * a[0] + a[1] * c.a3 + h * qd[0] * v[0] + g2,
+        ]
+    }
+
+    /// Link accelerations `q_e''` from the link half of eq. (1), including the link damping.
+    pub fn link_acceleration_of<T: Real>(&self, q: [T; 2], qd: [T; 2], qm: [T; 2]) -> [T; 2] {
+        let (s1, c1) = q[0].sin_cos();
+        let (s2, c2) = q[1].sin_cos();
+        let c = &self.c;
+        let p = &self.params;
+        let m11 = c2 * (2.0 * c.a2) + c.a1;
+        let m12 = c2 * c.a2 + c.a3;
+        let m22 = T::constant(c.a3);
+        let h = s2 * c.a2;
+        let g = p.gravity;
+        let c12 = c1 * c2 - s1 * s2;
+        let g2 = c12 * (c.b2 * g);
+        let g1 = c1 * (c.b1 * g) + g2;
+        let r0 = (qm[0] - q[0]) * p.k[0] + h * qd[1] * qd[0] + h * (qd[0] + qd[1]) * qd[1]
+            - g1
+            - qd[0] * p.link_damping[0];
+        let r1 = (qm[1] - q[1]) * p.k[1] - h * qd[0] * qd[0] - g2 - qd[1] * p.link_damping[1];
+        let det = m11 * m22 - m12 * m12;
+        [(m22 * r0 - m12 * r1) / det, (m11 * r1 - m12 * r0) / det]
     }
 }
 

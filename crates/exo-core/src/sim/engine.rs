@@ -163,14 +163,14 @@ impl TrajectoryLog {
         (self.nx, self.nu, self.nr)
     }
 
-    fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         self.t.clear();
         self.x.clear();
         self.u.clear();
         self.r.clear();
     }
 
-    fn append<const NX: usize, const NU: usize, S: LogRow>(
+    pub(crate) fn append<const NX: usize, const NU: usize, S: LogRow>(
         &mut self,
         t: f64,
         x: &SVector<f64, NX>,
@@ -210,6 +210,13 @@ pub struct RunSummary {
     pub saturated_samples: usize,
     /// Control samples computed.
     pub control_samples: usize,
+}
+
+/// True when any channel of the applied command sits at its limit (the law saturates its own
+/// output, so comparing before and after the engine's clip would miss it).
+#[inline]
+pub(crate) fn at_limit<const NU: usize>(u: &SVector<f64, NU>, limit: &SVector<f64, NU>) -> bool {
+    u.iter().zip(limit.iter()).any(|(v, l)| v.abs() >= *l)
 }
 
 /// Runs the closed loop from `x0` and writes it into `log`.
@@ -257,6 +264,7 @@ where
     }
     controller.reset();
     sensor.reset();
+    integrator.reset();
     log.clear();
 
     let dt = config.dt;
@@ -281,7 +289,7 @@ where
                 let command = controller.step(t, &y, &r);
                 u = saturate(&command, u_limit);
                 summary.control_samples += 1;
-                if u != command {
+                if at_limit(&u, u_limit) {
                     summary.saturated_samples += 1;
                 }
             }

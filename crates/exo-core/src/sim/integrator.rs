@@ -7,6 +7,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use crate::math::Lu;
 use crate::model::Plant;
 
 /// A right-hand side `x' = f(t, x)` (a plant with its input held).
@@ -15,6 +16,13 @@ pub trait OdeSystem<const NX: usize> {
     fn rhs(&self, t: f64, x: &SVector<f64, NX>) -> SVector<f64, NX>;
     /// `df/dx (t, x)`.
     fn jacobian(&self, t: f64, x: &SVector<f64, NX>) -> SMatrix<f64, NX, NX>;
+    /// `df/dt (t, x)` at fixed `x` (a forward difference by default). Rosenbrock methods need
+    /// it for non-autonomous systems: without it a stiff mode that follows a time-varying
+    /// forcing lags by about one step.
+    fn time_derivative(&self, t: f64, x: &SVector<f64, NX>) -> SVector<f64, NX> {
+        let h = f64::EPSILON.sqrt() * t.abs().max(1.0);
+        (self.rhs(t + h, x) - self.rhs(t, x)) / h
+    }
 }
 
 /// A plant with its input held at `u` over a step.
@@ -48,6 +56,8 @@ pub trait Integrator<const NX: usize> {
     ) -> SVector<f64, NX>;
     /// A short name for reports (`"rk4"`).
     fn name(&self) -> &'static str;
+    /// Forgets anything carried between steps (a reused Jacobian); called at the start of a run.
+    fn reset(&mut self) {}
 }
 
 /// The classical fourth-order Runge-Kutta method. Explicit: stable only while `dt` times the
@@ -74,5 +84,86 @@ impl<const NX: usize> Integrator<NX> for Rk4 {
 
     fn name(&self) -> &'static str {
         "rk4"
+    }
+}
+
+/// ROS2, the two-stage, second-order, L-stable Rosenbrock W-method of Verwer, Spee, Blom and
+/// Hundsdorfer (SIAM J. Sci. Comput. 20, 1999), `gamma = 1 + 1/sqrt(2)`:
+///
+/// ```text
+/// W = I - gamma h J,   W k1 = f(t, x) + gamma h f_t,
+/// W k2 = f(t + h, x + h k1) - 2 k1 - gamma h f_t,   x(t + h) = x + h (3/2 k1 + 1/2 k2)
+/// ```
+///
+/// (the `f_t` terms are those of the autonomised system with time as a state; the closed
+/// loops here are driven by a time-varying reference, and without them the stiff motor
+/// states lag their slow manifold by about one step).
+///
+/// As a W-method it keeps second order for any matrix `J`, so the Jacobian may be
+/// approximate and reused for `refresh_every` steps. L-stability damps the stiff modes of
+/// the cascaded motor loops (poles near -2.5e5 rad/s) at any step size instead of blowing up.
+/// Two linear solves per step with a fixed-size LU: no allocation. A singular `W` yields a
+/// non-finite state, which the engine reports as divergence.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ros2<const NX: usize> {
+    /// Recompute the Jacobian every this many steps (1: every step).
+    pub refresh_every: usize,
+    jac: SMatrix<f64, NX, NX>,
+    age: usize,
+}
+
+impl<const NX: usize> Ros2<NX> {
+    /// The Jacobian recomputed every step.
+    pub fn new() -> Self {
+        Self::with_refresh(1)
+    }
+
+    /// The Jacobian recomputed every `refresh_every` steps (at least 1).
+    pub fn with_refresh(refresh_every: usize) -> Self {
+        Self {
+            refresh_every: refresh_every.max(1),
+            jac: SMatrix::zeros(),
+            age: usize::MAX,
+        }
+    }
+}
+
+impl<const NX: usize> Default for Ros2<NX> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+const ROS2_GAMMA: f64 = 1.0 + core::f64::consts::FRAC_1_SQRT_2;
+
+impl<const NX: usize> Integrator<NX> for Ros2<NX> {
+    fn step<S: OdeSystem<NX>>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        x: &SVector<f64, NX>,
+        dt: f64,
+    ) -> SVector<f64, NX> {
+        if self.age >= self.refresh_every {
+            self.jac = sys.jacobian(t, x);
+            self.age = 0;
+        }
+        self.age += 1;
+        let w = SMatrix::<f64, NX, NX>::identity() - self.jac * (ROS2_GAMMA * dt);
+        let Some(lu) = Lu::new(&w) else {
+            return SVector::<f64, NX>::repeat(f64::NAN);
+        };
+        let ft = sys.time_derivative(t, x) * (ROS2_GAMMA * dt);
+        let k1 = lu.solve(&(sys.rhs(t, x) + ft));
+        let k2 = lu.solve(&(sys.rhs(t + dt, &(x + k1 * dt)) - k1 * 2.0 - ft));
+        x + (k1 * 1.5 + k2 * 0.5) * dt
+    }
+
+    fn name(&self) -> &'static str {
+        "ros2"
+    }
+
+    fn reset(&mut self) {
+        self.age = usize::MAX;
     }
 }

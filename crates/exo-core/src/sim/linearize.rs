@@ -2,35 +2,38 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::control::{saturate, Controller};
+use super::continuous::ClosedLoop;
+use crate::control::ContinuousController;
 use crate::model::{central_difference_jacobian, Plant};
+use crate::reference::ReferenceSignal;
+use crate::Result;
 
-/// Jacobian `d/dx f(t, x, sat(c(t, x, r)))` of the continuous-time closed loop with full-state
-/// measurement, by central differences, about state `x` and reference sample `r`.
-///
-/// The controller is treated as a static map: each evaluation uses a fresh clone reset to its
-/// initial state, so controllers with internal states (integrators) are linearised with those
-/// states frozen at their initial values. Its eigenvalues decide local stability of the loop
-/// when the controller runs much faster than the closed-loop dynamics.
-pub fn continuous_closed_loop_jacobian<P, C, const NX: usize, const NU: usize>(
+/// Jacobian of the continuous-time closed loop (plant and law states together, size
+/// `NA = NX + NC`) at time `t` about the augmented state `z`, by central differences. Its
+/// eigenvalues decide local stability when the law acts continuously (or is sampled much
+/// faster than the closed-loop dynamics).
+pub fn continuous_closed_loop_jacobian<
+    P,
+    C,
+    R,
+    const NX: usize,
+    const NC: usize,
+    const NU: usize,
+    const NA: usize,
+>(
     plant: &P,
-    controller: &C,
+    law: &C,
+    reference: &R,
     t: f64,
-    x: &SVector<f64, NX>,
-    r: &C::Reference,
+    z: &SVector<f64, NA>,
     u_limit: &SVector<f64, NU>,
-) -> SMatrix<f64, NX, NX>
+) -> Result<SMatrix<f64, NA, NA>>
 where
     P: Plant<NX, NU>,
-    C: Controller<NX, NU> + Clone,
+    C: ContinuousController<NX, NU, NC, Reference = R::Sample>,
+    R: ReferenceSignal,
 {
-    central_difference_jacobian(
-        |xp| {
-            let mut c = controller.clone();
-            c.reset();
-            let u = saturate(&c.step(t, xp, r), u_limit);
-            plant.derivative(t, xp, &u)
-        },
-        x,
-    )
+    use super::integrator::OdeSystem;
+    let system = ClosedLoop::new::<NA>(plant, law, reference, *u_limit)?;
+    Ok(central_difference_jacobian(|zp| system.rhs(t, zp), z))
 }

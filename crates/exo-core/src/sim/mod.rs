@@ -1,11 +1,15 @@
 //! Simulation: integrators, the closed-loop engine and closed-loop linearisation.
 
+pub mod continuous;
 pub mod engine;
 pub mod integrator;
 pub mod linearize;
+pub mod sensor;
 
+pub use continuous::{simulate_continuous, ClosedLoop};
 pub use engine::{
     simulate, IdentitySensor, RunStatus, RunSummary, Sensor, SimConfig, TrajectoryLog,
 };
-pub use integrator::{HeldInput, Integrator, OdeSystem, Rk4};
+pub use integrator::{HeldInput, Integrator, OdeSystem, Rk4, Ros2};
 pub use linearize::continuous_closed_loop_jacobian;
+pub use sensor::EncoderSensor;

@@ -1,0 +1,153 @@
+//! Backstepping with a super-twisting motor loop (BS-ST-SMC), paper 001 eq. (34)-(49).
+
+use nalgebra::Vector2;
+
+use super::cascade::{
+    link_jets, motor_reference, reference_jets, signed_sqrt, start_on_motor_reference, Pair,
+};
+use super::{check_gains, check_limit, saturate, ContinuousController};
+use crate::error::Result;
+use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
+use crate::reference::JointTrajectory;
+
+/// Gains of [`BacksteppingSuperTwisting`] (Table 4, `bs_stsmc`). `k1`, `k2` are controller gains,
+/// not the spring stiffnesses of Table 2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BacksteppingSuperTwistingGains {
+    /// `K_d` of eq. (35) on the link velocity error `r`.
+    pub kd: Vector2<f64>,
+    /// `Lambda` of eq. (36), 1/s.
+    pub lambda: Vector2<f64>,
+    /// `K_1` of eq. (43) on `|s|^(1/2) sign(s)`.
+    pub k1: Vector2<f64>,
+    /// `K_2` of eq. (43) on the integral of `|s|^(1/2) sign(s)`.
+    pub k2: Vector2<f64>,
+}
+
+impl BacksteppingSuperTwistingGains {
+    /// Table 4 (hip, knee).
+    pub fn paper() -> Self {
+        Self {
+            kd: Vector2::new(366.5169, 3.1301),
+            lambda: Vector2::new(96.5126, 233.2897),
+            k1: Vector2::new(6760.7276, 1742.5786),
+            k2: Vector2::new(308.4699, 3.8740),
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        check_gains("kd", &self.kd)?;
+        check_gains("lambda", &self.lambda)?;
+        check_gains("k1", &self.k1)?;
+        check_gains("k2", &self.k2)
+    }
+}
+
+/// BS-ST-SMC.
+///
+/// Link stage (35)-(36): `V = q_des' - Lambda e`, `e = q_e - q_des`, `r = q_e' - V`,
+/// `q_m^des = q_e + K^-1 [M V' + C(q_e, q_e') V + g - K_d r]`.
+/// Motor stage (41)-(43): `s = e_m' + e_m` with `e_m = q_m - q_m^des`, and
+/// `tau = B q_m' + K (q_m - q_e) + J q_m^des'' - J e_m' - J [K_1 |s|^(1/2) sign(s) +
+/// K_2 integral |s|^(1/2) sign(s)]` (printed signs lost; restored so that (44) holds), which
+/// gives `s' = -K_1 |s|^(1/2) sign(s) - K_2 integral |s|^(1/2) sign(s)`. Internal states: the
+/// integral (2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BacksteppingSuperTwisting {
+    gains: BacksteppingSuperTwistingGains,
+    model: SeaLeg,
+    tau_max: Vector2<f64>,
+}
+
+impl BacksteppingSuperTwisting {
+    /// Builds the law; `model` is the controller's knowledge of the leg.
+    pub fn new(gains: BacksteppingSuperTwistingGains, model: SeaLeg, tau_max: f64) -> Result<Self> {
+        gains.validate()?;
+        Ok(Self {
+            gains,
+            model,
+            tau_max: check_limit(tau_max)?,
+        })
+    }
+
+    /// Table 4 gains on the Table 2 model, 50 N m limit.
+    pub fn paper() -> Self {
+        Self {
+            gains: BacksteppingSuperTwistingGains::paper(),
+            model: SeaLeg::paper(),
+            tau_max: Vector2::repeat(50.0),
+        }
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &BacksteppingSuperTwistingGains {
+        &self.gains
+    }
+
+    /// The controller's model.
+    pub fn model(&self) -> &SeaLeg {
+        &self.model
+    }
+
+    /// The output limit per joint, N m.
+    pub fn tau_max(&self) -> &Vector2<f64> {
+        &self.tau_max
+    }
+
+    /// The backstepping virtual motor reference (35) with two derivatives.
+    pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
+        let g = &self.gains;
+        let (q, qd) = link_jets(&self.model, y);
+        let (qr, qdr, qddr) = reference_jets(r);
+        let e: Pair = [0, 1].map(|i| q[i] - qr[i]);
+        let ed: Pair = [0, 1].map(|i| qd[i] - qdr[i]);
+        let v: Pair = [0, 1].map(|i| qdr[i] - e[i] * g.lambda[i]);
+        let vd: Pair = [0, 1].map(|i| qddr[i] - ed[i] * g.lambda[i]);
+        let rigid = self.model.rigid_torque(q, qd, v, vd);
+        let u: Pair = [0, 1].map(|i| rigid[i] - (qd[i] - v[i]) * g.kd[i]);
+        motor_reference(&self.model, &q, &u)
+    }
+}
+
+impl ContinuousController<8, 2, 2> for BacksteppingSuperTwisting {
+    type Reference = JointTrajectory<2>;
+
+    fn initial_state(&self) -> Vector2<f64> {
+        Vector2::zeros()
+    }
+
+    fn consistent_start(
+        &self,
+        _t: f64,
+        y: &SeaLegState,
+        _xc: &Vector2<f64>,
+        r: &JointTrajectory<2>,
+    ) -> SeaLegState {
+        start_on_motor_reference(y, |x| self.motor_reference(x, r))
+    }
+
+    fn evaluate(
+        &self,
+        _t: f64,
+        y: &SeaLegState,
+        integral: &Vector2<f64>,
+        r: &JointTrajectory<2>,
+    ) -> (Vector2<f64>, Vector2<f64>) {
+        let qm_des = self.motor_reference(y, r);
+        let (q, _, qm, qdm) = split(y);
+        let p = self.model.params();
+        let g = &self.gains;
+        let mut rate = Vector2::zeros();
+        let tau = Vector2::from_fn(|i, _| {
+            let em = qm[i] - qm_des[i].d[0];
+            let emd = qdm[i] - qm_des[i].d[1];
+            let s = emd + em;
+            let phi = signed_sqrt(s);
+            rate[i] = phi;
+            p.b[i] * qdm[i] + p.k[i] * (qm[i] - q[i]) + p.j[i] * qm_des[i].d[2]
+                - p.j[i] * emd
+                - p.j[i] * (g.k1[i] * phi + g.k2[i] * integral[i])
+        });
+        (saturate(&tau, &self.tau_max), rate)
+    }
+}

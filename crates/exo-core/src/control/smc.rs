@@ -1,0 +1,286 @@
+//! Computed-torque sliding mode (CT-SMC, eq. (17)-(26)) and computed-torque super-twisting
+//! sliding mode (CT-ST-SMC, eq. (27)-(33)) for the SEA leg, each with the motor loop of
+//! eq. (26).
+
+use nalgebra::{SVector, Vector2};
+
+use super::cascade::{
+    computed_torque_motor_loop, link_jets, motor_reference, reference_jets, sat_jet, sign,
+    signed_sqrt_jet, start_on_motor_reference, MotorLoopGains, Pair, J3,
+};
+use super::{check_gains, check_limit, saturate, ContinuousController};
+use crate::error::{ensure_positive, Result};
+use crate::math::Real;
+use crate::model::sea_leg::{SeaLeg, SeaLegState};
+use crate::reference::JointTrajectory;
+
+/// Gains of [`CtSmc`] (Table 4, `ct_smc`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CtSmcGains {
+    /// Switching gain `k` of eq. (21).
+    pub k: Vector2<f64>,
+    /// Surface slope `Lambda` of eq. (19), 1/s.
+    pub lambda: Vector2<f64>,
+    /// Boundary-layer width `phi` of eq. (22), rad/s (not given in the paper: 0.01 by default).
+    pub phi: f64,
+    /// Motor loop, eq. (26).
+    pub motor: MotorLoopGains,
+}
+
+impl CtSmcGains {
+    /// Table 4 (hip, knee); `phi = 0.01` rad/s (the paper: "phi > 0 and being small").
+    pub fn paper() -> Self {
+        Self {
+            k: Vector2::new(25.7830, 93.0843),
+            lambda: Vector2::new(142.5254, 763.8570),
+            phi: 0.01,
+            motor: MotorLoopGains {
+                kp: Vector2::new(784.6372, 394.4882),
+                kv: Vector2::new(2507.4494, 940.2417),
+            },
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        check_gains("k", &self.k)?;
+        check_gains("lambda", &self.lambda)?;
+        check_gains("kp_motor", &self.motor.kp)?;
+        check_gains("kv_motor", &self.motor.kv)?;
+        ensure_positive("phi", self.phi)
+    }
+}
+
+/// CT-SMC: the link law (21) `u_d = M (q_des'' - Lambda e' - k sat(s / phi)) + C q' + g`,
+/// `s = e' + Lambda e`, `e = q_e - q_des` (18)-(19), the virtual motor reference (25)
+/// `q_m^des = K^-1 u_d + q_e`, and the motor loop (26). Stateless.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CtSmc {
+    gains: CtSmcGains,
+    model: SeaLeg,
+    tau_max: Vector2<f64>,
+}
+
+impl CtSmc {
+    /// Builds the law; `model` is the controller's knowledge of the leg.
+    pub fn new(gains: CtSmcGains, model: SeaLeg, tau_max: f64) -> Result<Self> {
+        gains.validate()?;
+        Ok(Self {
+            gains,
+            model,
+            tau_max: check_limit(tau_max)?,
+        })
+    }
+
+    /// Table 4 gains on the Table 2 model, 50 N m limit.
+    pub fn paper() -> Self {
+        Self {
+            gains: CtSmcGains::paper(),
+            model: SeaLeg::paper(),
+            tau_max: Vector2::repeat(50.0),
+        }
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &CtSmcGains {
+        &self.gains
+    }
+
+    /// The controller's model.
+    pub fn model(&self) -> &SeaLeg {
+        &self.model
+    }
+
+    /// The output limit per joint, N m.
+    pub fn tau_max(&self) -> &Vector2<f64> {
+        &self.tau_max
+    }
+
+    /// The virtual motor reference `q_m^des` with two derivatives (eq. (21), (25)).
+    pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
+        let g = &self.gains;
+        let (q, qd) = link_jets(&self.model, y);
+        let (qr, qdr, qddr) = reference_jets(r);
+        let a: Pair = [0, 1].map(|i| {
+            let e = q[i] - qr[i];
+            let ed = qd[i] - qdr[i];
+            let s = ed + e * g.lambda[i];
+            qddr[i] - ed * g.lambda[i] - sat_jet(s, g.phi) * g.k[i]
+        });
+        let u = self.model.rigid_torque(q, qd, qd, a);
+        motor_reference(&self.model, &q, &u)
+    }
+}
+
+impl ContinuousController<8, 2, 0> for CtSmc {
+    type Reference = JointTrajectory<2>;
+
+    fn initial_state(&self) -> SVector<f64, 0> {
+        SVector::zeros()
+    }
+
+    fn consistent_start(
+        &self,
+        _t: f64,
+        y: &SeaLegState,
+        _xc: &SVector<f64, 0>,
+        r: &JointTrajectory<2>,
+    ) -> SeaLegState {
+        start_on_motor_reference(y, |x| self.motor_reference(x, r))
+    }
+
+    fn evaluate(
+        &self,
+        _t: f64,
+        y: &SeaLegState,
+        _xc: &SVector<f64, 0>,
+        r: &JointTrajectory<2>,
+    ) -> (Vector2<f64>, SVector<f64, 0>) {
+        let qm_des = self.motor_reference(y, r);
+        let tau = computed_torque_motor_loop(&self.model, &self.gains.motor, y, &qm_des);
+        (saturate(&tau, &self.tau_max), SVector::zeros())
+    }
+}
+
+/// Gains of [`CtSuperTwisting`] (Table 4, `ct_stsmc`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CtSuperTwistingGains {
+    /// `k1` of eq. (31) (the `|s|^(1/2)` term).
+    pub k1: Vector2<f64>,
+    /// `k2` of eq. (31) (the integral of `sign(s)`).
+    pub k2: Vector2<f64>,
+    /// Surface slope `Lambda`, 1/s.
+    pub lambda: Vector2<f64>,
+    /// Floor under `|s|` in the derivatives of `|s|^(1/2)` that feed `q_m^des'`, `q_m^des''`
+    /// (rad/s; not in the paper, see `docs/assumptions.md`).
+    pub sqrt_floor: f64,
+    /// Motor loop, eq. (26).
+    pub motor: MotorLoopGains,
+}
+
+impl CtSuperTwistingGains {
+    /// Table 4 (hip, knee); `sqrt_floor = 1e-6`.
+    pub fn paper() -> Self {
+        Self {
+            k1: Vector2::new(0.6265, 3.4022),
+            k2: Vector2::new(73.6570, 34.0304),
+            lambda: Vector2::new(1303.8952, 26.0235),
+            sqrt_floor: 1e-6,
+            motor: MotorLoopGains {
+                kp: Vector2::new(2058.8544, 395.4433),
+                kv: Vector2::new(1943.3713, 920.5933),
+            },
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        check_gains("k1", &self.k1)?;
+        check_gains("k2", &self.k2)?;
+        check_gains("lambda", &self.lambda)?;
+        check_gains("kp_motor", &self.motor.kp)?;
+        check_gains("kv_motor", &self.motor.kv)?;
+        ensure_positive("sqrt_floor", self.sqrt_floor)
+    }
+}
+
+/// CT-ST-SMC: `u = M (q_des'' - Lambda e' + v) + C q' + g` (30) with the super-twisting term
+/// (31) `v = -k1 |s|^(1/2) sign(s) + z`, `z' = -k2 sign(s)` (the signs lost in the printed
+/// text restored so that (32) is the standard super-twisting algorithm), then `q_m^des` and
+/// the motor loop as in CT-SMC. Internal states: `z` (2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CtSuperTwisting {
+    gains: CtSuperTwistingGains,
+    model: SeaLeg,
+    tau_max: Vector2<f64>,
+}
+
+impl CtSuperTwisting {
+    /// Builds the law; `model` is the controller's knowledge of the leg.
+    pub fn new(gains: CtSuperTwistingGains, model: SeaLeg, tau_max: f64) -> Result<Self> {
+        gains.validate()?;
+        Ok(Self {
+            gains,
+            model,
+            tau_max: check_limit(tau_max)?,
+        })
+    }
+
+    /// Table 4 gains on the Table 2 model, 50 N m limit.
+    pub fn paper() -> Self {
+        Self {
+            gains: CtSuperTwistingGains::paper(),
+            model: SeaLeg::paper(),
+            tau_max: Vector2::repeat(50.0),
+        }
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &CtSuperTwistingGains {
+        &self.gains
+    }
+
+    /// The controller's model.
+    pub fn model(&self) -> &SeaLeg {
+        &self.model
+    }
+
+    /// The output limit per joint, N m.
+    pub fn tau_max(&self) -> &Vector2<f64> {
+        &self.tau_max
+    }
+
+    /// `(q_m^des with two derivatives, s)` for internal states `z`.
+    pub fn motor_reference(
+        &self,
+        y: &SeaLegState,
+        z: &Vector2<f64>,
+        r: &JointTrajectory<2>,
+    ) -> (Pair, Vector2<f64>) {
+        let g = &self.gains;
+        let (q, qd) = link_jets(&self.model, y);
+        let (qr, qdr, qddr) = reference_jets(r);
+        let mut surface = Vector2::zeros();
+        let a: Pair = [0, 1].map(|i| {
+            let e = q[i] - qr[i];
+            let ed = qd[i] - qdr[i];
+            let s = ed + e * g.lambda[i];
+            surface[i] = s.value();
+            // z' = -k2 sign(s) is piecewise constant: z'' = 0 almost everywhere.
+            let z_jet = J3::new([z[i], -g.k2[i] * sign(s.value()), 0.0]);
+            let v = z_jet - signed_sqrt_jet(s, g.sqrt_floor) * g.k1[i];
+            qddr[i] - ed * g.lambda[i] + v
+        });
+        let u = self.model.rigid_torque(q, qd, qd, a);
+        (motor_reference(&self.model, &q, &u), surface)
+    }
+}
+
+impl ContinuousController<8, 2, 2> for CtSuperTwisting {
+    type Reference = JointTrajectory<2>;
+
+    fn initial_state(&self) -> Vector2<f64> {
+        Vector2::zeros()
+    }
+
+    fn consistent_start(
+        &self,
+        _t: f64,
+        y: &SeaLegState,
+        z: &Vector2<f64>,
+        r: &JointTrajectory<2>,
+    ) -> SeaLegState {
+        start_on_motor_reference(y, |x| self.motor_reference(x, z, r).0)
+    }
+
+    fn evaluate(
+        &self,
+        _t: f64,
+        y: &SeaLegState,
+        z: &Vector2<f64>,
+        r: &JointTrajectory<2>,
+    ) -> (Vector2<f64>, Vector2<f64>) {
+        let (qm_des, s) = self.motor_reference(y, z, r);
+        let tau = computed_torque_motor_loop(&self.model, &self.gains.motor, y, &qm_des);
+        let zdot = Vector2::from_fn(|i, _| -self.gains.k2[i] * sign(s[i]));
+        (saturate(&tau, &self.tau_max), zdot)
+    }
+}
