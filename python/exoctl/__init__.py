@@ -16,7 +16,7 @@ Quick start::
 
 from __future__ import annotations
 
-from exoctl import controllers, metrics
+from exoctl import conditions, controllers, metrics
 from exoctl._core import GaitReference, InvalidArgumentError, SeaLeg, __version__
 from exoctl.analysis import Linearization, linearize
 from exoctl.simulation import SimulationResult, simulate
@@ -28,6 +28,7 @@ __all__ = [
     "SeaLeg",
     "SimulationResult",
     "__version__",
+    "conditions",
     "controllers",
     "linearize",
     "metrics",

@@ -12,19 +12,22 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     for name, help_text in (
         ("reproduce", "run every paper study"),
-        ("paper001", "paper 001: SEA leg, PD+G vs Table 5, stability"),
+        ("paper001", "paper 001: SEA leg, five controllers, Tables 5-7, stability"),
     ):
         p = sub.add_parser(name, help=help_text)
         p.add_argument("--out", type=Path, default=Path("out"), help="output folder")
         p.add_argument("--no-progress", action="store_true", help="hide progress bars")
     args = parser.parse_args(argv)
 
-    from exoctl.studies import paper001
+    from exoctl.studies import paper001, paper001_tables
 
-    study = paper001.run_pd_gravity(args.out, progress=not args.no_progress)
+    progress = not args.no_progress
+    pd_gravity = paper001.run_pd_gravity(args.out, progress=progress)
+    tables = paper001_tables.run_tables(args.out, progress=progress)
     print((args.out / "paper001" / "REPORT.md").read_text())
+    print((args.out / "paper001" / "TABLES_REPORT.md").read_text())
     print("files:")
-    for f in study.files:
+    for f in [*pd_gravity.files, *tables.files]:
         print(f"  {f}")
     return 0
 

@@ -151,6 +151,7 @@ class CtSuperTwisting:
         kp_motor: ArrayLike | None = None,
         kv_motor: ArrayLike | None = None,
         sqrt_floor: float = 1e-6,
+        feedforward: str = "full",
         model: SeaLeg | None = None,
         tau_max: float = 50.0,
     ) -> CtSuperTwisting: ...
@@ -201,6 +202,7 @@ def simulate(
     integrator: str = "rk4",
     continuous: bool = False,
     jacobian_every: int = 1,
+    sensor: dict[str, Any] | None = None,
 ) -> dict[str, Any]: ...
 def closed_loop_jacobian(
     plant: SeaLeg,

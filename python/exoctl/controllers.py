@@ -19,12 +19,14 @@ both joints, a pair is ``(hip, knee)``.
 
 from __future__ import annotations
 
+from typing import Any
+
 from exoctl._core import BacksteppingSuperTwisting, CtSmc, CtSuperTwisting, PdGravity, Pid
 
 __all__ = ["ALL", "BacksteppingSuperTwisting", "CtSmc", "CtSuperTwisting", "PdGravity", "Pid"]
 
 #: The five controllers of paper 001 with the names its tables use.
-ALL = {
+ALL: dict[str, Any] = {
     "pd_gravity": PdGravity,
     "pid": Pid,
     "ct_smc": CtSmc,

@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 
 from exoctl import _core
 from exoctl._validate import positive
+from exoctl.conditions import Condition, condition_named
 from exoctl.metrics import METRIC_NAMES, tracking_metrics
 
 if TYPE_CHECKING:
@@ -56,6 +57,7 @@ class SimulationResult:
     log_every: int
     period: float
     continuous: bool = False
+    condition: str = "ideal"
 
     @property
     def setting(self) -> str:
@@ -187,6 +189,7 @@ def simulate(
     integrator: str = "rk4",
     continuous: bool = False,
     jacobian_every: int = 1,
+    condition: str | Condition = "ideal",
 ) -> SimulationResult:
     """Simulate ``plant`` under ``controller`` tracking ``reference``.
 
@@ -210,6 +213,10 @@ def simulate(
         ``control_period=None``. The faithful way to run the cascaded laws with Table 4's
         inner-loop gains (poles near -2.5e5 rad/s), with ``integrator="ros2"``.
     jacobian_every : with ROS2, recompute the Jacobian every this many steps.
+    condition : ``"ideal"``, ``"nonideal"``, ``"hardware_like"`` or a
+        :class:`exoctl.conditions.Condition`: changes the plant (never the controller's model),
+        and for ``hardware_like`` the default control period (21 Hz) and the sensor (seeded
+        encoders). ``dt`` must divide the control period.
 
     The default initial state puts the links on the reference, the springs deflected against
     gravity and, for the cascaded laws, the motors on their virtual reference. The GIL is
@@ -217,6 +224,17 @@ def simulate(
     """
     duration = positive("duration", duration)
     dt = positive("dt", dt)
+    if not isinstance(plant, _core.SeaLeg):
+        raise TypeError(f"plant: expected an exoctl.SeaLeg, got {type(plant).__name__}")
+    cond = condition_named(condition)
+    plant = cond.plant(plant)
+    if control_period is None and not continuous:
+        control_period = cond.control_period
+    sensor = cond.sensor()
+    if continuous and sensor is not None:
+        raise _core.InvalidArgumentError(
+            f"condition: {cond.name!r} samples through encoders; it cannot run continuous=True"
+        )
     if control_period is not None:
         control_period = positive("control_period", control_period)
     for name, value in (("log_every", log_every), ("jacobian_every", jacobian_every)):
@@ -237,6 +255,7 @@ def simulate(
         integrator=integrator,
         continuous=bool(continuous),
         jacobian_every=int(jacobian_every),
+        sensor=sensor,
     )
     return SimulationResult(
         t=out["t"],
@@ -255,4 +274,5 @@ def simulate(
         log_every=int(log_every),
         period=reference.period,
         continuous=bool(continuous),
+        condition=cond.name,
     )

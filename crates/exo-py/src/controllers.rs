@@ -9,7 +9,7 @@
 use exo_core::control::{
     sampled, BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, Controller, CtSmc,
     CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, MotorLoopGains, PdGravity, PdGravityGains,
-    Pid, PidGains, Sampled,
+    Pid, PidGains, Sampled, SwitchingFeedforward,
 };
 use exo_core::model::SeaLeg;
 use nalgebra::Vector2;
@@ -321,7 +321,7 @@ impl PyCtSuperTwisting {
 #[pymethods]
 impl PyCtSuperTwisting {
     #[new]
-    #[pyo3(signature = (k1 = None, k2 = None, lambda_ = None, kp_motor = None, kv_motor = None, sqrt_floor = 1e-6, model = None, tau_max = 50.0))]
+    #[pyo3(signature = (k1 = None, k2 = None, lambda_ = None, kp_motor = None, kv_motor = None, sqrt_floor = 1e-6, feedforward = "full", model = None, tau_max = 50.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         k1: Option<&Bound<'_, PyAny>>,
@@ -330,10 +330,21 @@ impl PyCtSuperTwisting {
         kp_motor: Option<&Bound<'_, PyAny>>,
         kv_motor: Option<&Bound<'_, PyAny>>,
         sqrt_floor: f64,
+        feedforward: &str,
         model: Option<PySeaLeg>,
         tau_max: f64,
     ) -> PyResult<Self> {
         let p = CtSuperTwistingGains::paper();
+        let feedforward = match feedforward {
+            "full" => SwitchingFeedforward::Full,
+            "value" => SwitchingFeedforward::ValueOnly,
+            _ => {
+                return Err(value_err(
+                    "feedforward",
+                    format!("unknown mode {feedforward:?}; expected 'full' or 'value'"),
+                ))
+            }
+        };
         let gains = CtSuperTwistingGains {
             k1: pair("k1", k1, p.k1)?,
             k2: pair("k2", k2, p.k2)?,
@@ -343,6 +354,7 @@ impl PyCtSuperTwisting {
                 kp: pair("kp_motor", kp_motor, p.motor.kp)?,
                 kv: pair("kv_motor", kv_motor, p.motor.kv)?,
             },
+            feedforward,
         };
         let law = CtSuperTwisting::new(gains, model_of(model), positive("tau_max", tau_max)?)
             .map_err(core_err)?;

@@ -9,11 +9,12 @@ use exo_core::reference::JointTrajectory;
 use exo_core::sim::{
     continuous_closed_loop_jacobian, simulate as simulate_sampled, simulate_continuous, RunSummary,
 };
+use exo_core::sim::{EncoderSensor, Sensor};
 use nalgebra::{SVector, Vector2};
 use numpy::PyArrayMethods;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyDictMethods};
 
 use crate::controllers::{
     PyBacksteppingSuperTwisting, PyCtSmc, PyCtSuperTwisting, PyPdGravity, PyPid,
@@ -133,6 +134,59 @@ fn x0_of(
     }
 }
 
+/// The sensors a sampled run can use (dispatch per measurement is negligible next to a step).
+enum AnySensor {
+    Identity,
+    Encoder(Box<EncoderSensor<8>>),
+}
+
+impl Sensor<8, 8> for AnySensor {
+    #[inline]
+    fn measure(&mut self, t: f64, x: &SVector<f64, 8>) -> SVector<f64, 8> {
+        match self {
+            Self::Identity => *x,
+            Self::Encoder(s) => s.measure(t, x),
+        }
+    }
+    fn reset(&mut self) {
+        if let Self::Encoder(s) = self {
+            s.reset();
+        }
+    }
+}
+
+fn sensor_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<AnySensor> {
+    let Some(d) = obj else {
+        return Ok(AnySensor::Identity);
+    };
+    let mut counts = None;
+    let mut noise = 0.0;
+    let mut seed = 42u64;
+    for (key, value) in d.iter() {
+        let name: String = key.extract()?;
+        match name.as_str() {
+            "counts_per_rev" => {
+                counts = Some(crate::convert::scalar("sensor.counts_per_rev", &value)?)
+            }
+            "angle_noise_std" => noise = crate::convert::scalar("sensor.angle_noise_std", &value)?,
+            "seed" => {
+                seed = value
+                    .extract::<u64>()
+                    .map_err(|_| value_err("sensor.seed", "expected a non-negative integer"))?
+            }
+            _ => {
+                return Err(value_err(
+                    "sensor",
+                    format!("unknown key {name:?}; known: counts_per_rev, angle_noise_std, seed"),
+                ))
+            }
+        }
+    }
+    let counts = counts.ok_or_else(|| value_err("sensor", "needs counts_per_rev"))?;
+    let s = EncoderSensor::<8>::sea_leg(counts, noise, seed).map_err(core_err)?;
+    Ok(AnySensor::Encoder(Box::new(s)))
+}
+
 /// Which engine and integrator a run uses.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Method {
@@ -159,7 +213,7 @@ fn method_of(integrator: &str, jacobian_every: i64) -> PyResult<Method> {
 type Run = exo_core::Result<(RunSummary, TrajectoryLog)>;
 
 macro_rules! sampled_run {
-    ($law:expr, $nc:literal, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
+    ($law:expr, $nc:literal, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
         let mut controller = sampled::<_, 8, 2, $nc>($law);
         let mut log = TrajectoryLog::new($rows, 8, 2, 10);
         let s = match $method {
@@ -167,7 +221,7 @@ macro_rules! sampled_run {
                 $plant,
                 &mut controller,
                 $reference,
-                &mut IdentitySensor,
+                $sensor,
                 &mut Rk4,
                 $x0,
                 $limit,
@@ -178,7 +232,7 @@ macro_rules! sampled_run {
                 $plant,
                 &mut controller,
                 $reference,
-                &mut IdentitySensor,
+                $sensor,
                 &mut Ros2::<8>::with_refresh(refresh_every),
                 $x0,
                 $limit,
@@ -218,7 +272,7 @@ macro_rules! continuous_run {
 /// law's internal states (continuous runs; empty for sampled runs), ``u`` (n, 2) the applied
 /// (saturated) torque, ``r`` (n, 10) the reference rows q, qd, qdd, qddd, qdddd.
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = "rk4", continuous = false, jacobian_every = 1))]
+#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = "rk4", continuous = false, jacobian_every = 1, sensor = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -235,11 +289,19 @@ pub fn simulate<'py>(
     integrator: &str,
     continuous: bool,
     jacobian_every: i64,
+    sensor: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let plant = plant_of(plant)?;
     let law = law_of(controller)?;
     let reference = reference_of(reference)?;
     let method = method_of(integrator, jacobian_every)?;
+    let mut sensor = sensor_of(sensor)?;
+    if continuous && !matches!(sensor, AnySensor::Identity) {
+        return Err(value_err(
+            "sensor",
+            "a continuous-time run measures the state exactly (no sampled sensor)",
+        ));
+    }
     if log_every < 1 {
         return Err(value_err("log_every", "must be at least 1"));
     }
@@ -263,15 +325,18 @@ pub fn simulate<'py>(
     let reference = reference.inner;
     let run = move || -> Run {
         let (p, r, x, l, c) = (&plant, &reference, &x0, &limit, &config);
+        let se = &mut sensor;
         match (continuous, law) {
-            (false, AnyLaw::PdGravity(law)) => sampled_run!(law, 0, p, r, method, x, l, c, rows),
-            (false, AnyLaw::Pid(law)) => sampled_run!(law, 2, p, r, method, x, l, c, rows),
-            (false, AnyLaw::CtSmc(law)) => sampled_run!(law, 0, p, r, method, x, l, c, rows),
+            (false, AnyLaw::PdGravity(law)) => {
+                sampled_run!(law, 0, p, r, se, method, x, l, c, rows)
+            }
+            (false, AnyLaw::Pid(law)) => sampled_run!(law, 2, p, r, se, method, x, l, c, rows),
+            (false, AnyLaw::CtSmc(law)) => sampled_run!(law, 0, p, r, se, method, x, l, c, rows),
             (false, AnyLaw::CtSuperTwisting(law)) => {
-                sampled_run!(law, 2, p, r, method, x, l, c, rows)
+                sampled_run!(law, 2, p, r, se, method, x, l, c, rows)
             }
             (false, AnyLaw::Backstepping(law)) => {
-                sampled_run!(law, 2, p, r, method, x, l, c, rows)
+                sampled_run!(law, 2, p, r, se, method, x, l, c, rows)
             }
             (true, AnyLaw::PdGravity(law)) => {
                 continuous_run!(law, 0, 8, p, r, method, x, l, c, rows)

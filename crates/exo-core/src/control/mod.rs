@@ -24,7 +24,7 @@ pub use backstepping::{BacksteppingSuperTwisting, BacksteppingSuperTwistingGains
 pub use cascade::MotorLoopGains;
 pub use pd_gravity::{PdGravity, PdGravityGains};
 pub use pid::{Pid, PidGains};
-pub use smc::{CtSmc, CtSmcGains, CtSuperTwisting, CtSuperTwistingGains};
+pub use smc::{CtSmc, CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, SwitchingFeedforward};
 
 /// A sampled feedback controller producing `NU` commands from an `NY`-dimensional measurement.
 pub trait Controller<const NY: usize, const NU: usize> {

@@ -155,6 +155,23 @@ pub struct CtSuperTwistingGains {
     pub sqrt_floor: f64,
     /// Motor loop, eq. (26).
     pub motor: MotorLoopGains,
+    /// Which derivatives of the super-twisting term `v` enter `q_m^des'`, `q_m^des''`.
+    pub feedforward: SwitchingFeedforward,
+}
+
+/// How the derivatives of CT-ST-SMC's switching term `v` reach the motor loop.
+///
+/// `q_m^des = K^-1 u + q_e` contains `M v`; its derivative contains `M v'`, and `v' = -k1
+/// d|s|^(1/2)/dt - k2 sign(s)` jumps by `2 k2` whenever `s` changes sign, so `q_m^des'` jumps
+/// and `q_m^des''` is impulsive. The paper does not say how it differentiated `q_m^des`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SwitchingFeedforward {
+    /// `v` differentiated like everything else (the jump of `z'` included, the first
+    /// derivative of `|s|^(1/2)` floored, its second not fed forward).
+    Full,
+    /// Only the value of `v` enters `q_m^des`; its derivatives are not fed forward (treated as
+    /// piecewise constant), so the motor loop never sees the switching impulses.
+    ValueOnly,
 }
 
 impl CtSuperTwistingGains {
@@ -169,6 +186,7 @@ impl CtSuperTwistingGains {
                 kp: Vector2::new(2058.8544, 395.4433),
                 kv: Vector2::new(1943.3713, 920.5933),
             },
+            feedforward: SwitchingFeedforward::Full,
         }
     }
 
@@ -244,9 +262,16 @@ impl CtSuperTwisting {
             let ed = qd[i] - qdr[i];
             let s = ed + e * g.lambda[i];
             surface[i] = s.value();
-            // z' = -k2 sign(s) is piecewise constant: z'' = 0 almost everywhere.
-            let z_jet = J3::new([z[i], -g.k2[i] * sign(s.value()), 0.0]);
-            let v = z_jet - signed_sqrt_jet(s, g.sqrt_floor) * g.k1[i];
+            let v = match g.feedforward {
+                SwitchingFeedforward::Full => {
+                    // z' = -k2 sign(s) is piecewise constant: z'' = 0 almost everywhere.
+                    let z_jet = J3::new([z[i], -g.k2[i] * sign(s.value()), 0.0]);
+                    z_jet - signed_sqrt_jet(s, g.sqrt_floor) * g.k1[i]
+                }
+                SwitchingFeedforward::ValueOnly => {
+                    J3::constant(z[i] - g.k1[i] * super::cascade::signed_sqrt(s.value()))
+                }
+            };
             qddr[i] - ed * g.lambda[i] + v
         });
         let u = self.model.rigid_torque(q, qd, qd, a);

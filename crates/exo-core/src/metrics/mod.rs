@@ -21,7 +21,9 @@
 //!   cross-correlation (means removed, each lag's correlation coefficient over the overlap), refined to a
 //!   fraction of a sample by fitting a parabola through the peak and its two neighbours, and
 //!   expressed in degrees of the gait cycle, `360 * delay / period`. Positive when `actual`
-//!   lags.
+//!   lags. The search scans about 256 lags over the window, then every lag around the best
+//!   (smooth signals have one broad correlation peak; a long, finely sampled log would
+//!   otherwise cost one pass per lag).
 
 use crate::error::{ensure_positive, ExoError, Result};
 
@@ -263,13 +265,28 @@ pub fn phase_lag_deg<A: Signal + ?Sized, B: Signal + ?Sized>(
     let max_steps = ((max_lag_s / dt).round() as usize).min((n - 1) / 2).max(1) as isize;
     let mr = mean(reference);
     let ma = mean(actual);
-    let mut best_lag = 0isize;
-    let mut best = f64::NEG_INFINITY;
-    for lag in -max_steps..=max_steps {
+    // Coarse-to-fine: the correlation of smooth signals varies slowly with the lag, so scan
+    // about 256 lags over the window first, then every lag around the best coarse one. This
+    // keeps the cost near 256 + 2 * stride correlations instead of 2 * max_steps + 1.
+    let stride = ((2 * max_steps as usize) / 256).max(1) as isize;
+    let (mut best_lag, mut best) = (0isize, f64::NEG_INFINITY);
+    let mut lag = -max_steps;
+    while lag <= max_steps {
         let c = correlation(reference, actual, mr, ma, lag);
         if c > best {
             best = c;
             best_lag = lag;
+        }
+        lag += stride;
+    }
+    if stride > 1 {
+        let centre = best_lag;
+        for lag in (centre - stride).max(-max_steps)..=(centre + stride).min(max_steps) {
+            let c = correlation(reference, actual, mr, ma, lag);
+            if c > best {
+                best = c;
+                best_lag = lag;
+            }
         }
     }
     let mut refined = best_lag as f64;

@@ -1,0 +1,260 @@
+"""Paper 001, Tables 5-7: the five controllers under the three conditions, side by side.
+
+Every run states how it was simulated (integrator, step, continuous law or sampling period),
+and the tables are produced for each simulation setting studied, not one hand-picked:
+
+- ``continuous``: the law integrated with the plant (ROS2, dt = 1e-4 s): the faithful
+  continuous-time reading of the paper's equations with Table 4's gains;
+- ``sampled_1khz``: the law sampled at 1 kHz with zero-order hold (RK4, dt = 1e-3 s), as a
+  fast embedded loop would run it;
+- Table 7 (``hardware_like``): sampled at 21 Hz through seeded encoders on the non-ideal plant
+  (RK4, dt = 1/2100 s).
+
+Writes to ``<out>/paper001/``: ``table5_<setting>.csv/.md``, ``table6_<setting>.csv/.md``,
+``table7_hardware_like.csv/.md`` (ours, paper, ratio per controller, joint and metric),
+``fig5_ideal_<setting>.png``, ``fig6_nonideal_<setting>.png``, ``fig7_hardware_like.png``,
+``stability.md`` (closed-loop eigenvalues of each law with Table 4's gains) and
+``TABLES_REPORT.md`` (which of the paper's claims hold, under which setting).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from tqdm.auto import tqdm
+
+from exoctl import GaitReference, SeaLeg, linearize, simulate
+from exoctl.controllers import ALL
+from exoctl.metrics import METRIC_NAMES
+from exoctl.simulation import JOINTS, SimulationResult
+from exoctl.studies.paper001 import _markdown, compare_with_paper, paper_rows
+
+__all__ = ["SETTINGS", "TableStudy", "run_tables", "stability_table"]
+
+#: Simulation settings for the simulated tables (5, 6).
+SETTINGS: dict[str, dict[str, Any]] = {
+    "continuous": {"dt": 1e-4, "integrator": "ros2", "continuous": True},
+    "sampled_1khz": {"dt": 1e-3},
+}
+
+#: Table 7's setting: 21 Hz through encoders; dt divides 1/21 s.
+HARDWARE = {"dt": 1.0 / 2100.0}
+
+TABLES = {"ideal": "table5", "nonideal": "table6", "hardware_like": "table7"}
+
+
+@dataclass
+class TableStudy:
+    """Runs, metrics and comparisons of the tables study."""
+
+    results: dict[tuple[str, str, str], SimulationResult] = field(default_factory=dict)
+    comparisons: dict[tuple[str, str], pd.DataFrame] = field(default_factory=dict)
+    stability: pd.DataFrame | None = None
+    files: list[Path] = field(default_factory=list)
+
+    def metrics(self, condition: str, setting: str) -> dict[str, pd.DataFrame]:
+        """Our metrics per controller for one condition and setting."""
+        return {
+            c: r.metrics()
+            for (cond, s, c), r in self.results.items()
+            if cond == condition and s == setting
+        }
+
+
+def stability_table(leg: SeaLeg, reference: GaitReference) -> pd.DataFrame:
+    """Dominant eigenvalue of each law's continuous-time closed loop (plant and law states) at
+    four instants of the gait, Table 4's gains on the Table 2 leg."""
+    rows = []
+    for name, cls in ALL.items():
+        worst = None
+        for t in np.linspace(0.0, reference.period, 4, endpoint=False):
+            lin = linearize(leg, cls.paper(), reference, t=float(t))
+            if worst is None or lin.max_real > worst.max_real:
+                worst = lin
+        assert worst is not None
+        fastest = float(np.min(worst.eigenvalues.real))
+        rows.append(
+            {
+                "controller": name,
+                "max_real": worst.max_real,
+                "frequency_hz": worst.dominant_frequency_hz,
+                "fastest_pole": fastest,
+                "stable": worst.stable,
+            }
+        )
+    return pd.DataFrame.from_records(rows)
+
+
+def _wide(comparison: pd.DataFrame) -> pd.DataFrame:
+    """One row per (controller, joint), ``ours / paper`` per metric."""
+    df = comparison.copy()
+    df["cell"] = [f"{o:.3g} / {p:.3g}" for o, p in zip(df["ours"], df["paper"], strict=True)]
+    wide = df.pivot_table(
+        index=["controller", "joint"], columns="metric", values="cell", aggfunc="first"
+    )
+    order = [(c, j) for c in ALL for j in JOINTS]
+    return wide.reindex(order)[list(METRIC_NAMES)].reset_index()
+
+
+def _figure(study: TableStudy, condition: str, setting: str, path: Path) -> None:
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(12, 7))
+    axes = fig.subplots(2, 1, sharex=True)
+    first = True
+    for name in ALL:
+        res = study.results[(condition, setting, name)]
+        for j, joint in enumerate(JOINTS):
+            if first:
+                axes[j].plot(res.t, np.degrees(res.q_ref[:, j]), "k--", lw=1.5, label="reference")
+            axes[j].plot(res.t, np.degrees(res.q[:, j]), lw=0.9, label=name)
+            axes[j].set_ylabel(f"{joint} [deg]")
+        first = False
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.set_ylim(auto=True)
+    axes[0].legend(fontsize=8, ncol=3)
+    axes[1].set_xlabel("time [s]")
+    any_res = next(iter(study.results.values()))
+    fig.suptitle(f"Paper 001, {condition}: {setting} ({any_res.period:g} s gait cycle)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def run_tables(
+    out: str | Path = "out", duration: float | None = None, progress: bool = True
+) -> TableStudy:
+    """Run the five controllers under the three conditions and write Tables 5-7."""
+    out_dir = Path(out) / "paper001"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    leg = SeaLeg.paper()
+    reference = GaitReference.paper()
+    T = reference.period if duration is None else float(duration)
+    study = TableStudy()
+    jobs = [(cond, s, kw) for cond in ("ideal", "nonideal") for s, kw in SETTINGS.items()]
+    jobs.append(("hardware_like", "hardware_like", HARDWARE))
+    bar = tqdm(total=len(jobs) * len(ALL), desc="paper 001 tables", disable=not progress)
+    for condition, setting, kwargs in jobs:
+        for name, cls in ALL.items():
+            res = simulate(leg, cls.paper(), reference, T, condition=condition, **kwargs)
+            study.results[(condition, setting, name)] = res
+            bar.update()
+        comparisons = []
+        for name in ALL:
+            res = study.results[(condition, setting, name)]
+            cmp = compare_with_paper(res.metrics(), paper_rows(TABLES[condition], name))
+            cmp.insert(0, "controller", name)
+            cmp.insert(1, "setting", res.setting)
+            comparisons.append(cmp)
+        table = pd.concat(comparisons, ignore_index=True)
+        study.comparisons[(condition, setting)] = table
+        stem = TABLES[condition] + ("" if condition == "hardware_like" else f"_{setting}")
+        if condition == "hardware_like":
+            stem = "table7_hardware_like"
+        csv = out_dir / f"{stem}.csv"
+        md = out_dir / f"{stem}.md"
+        table.to_csv(csv, index=False)
+        md.write_text(
+            f"# Paper 001 {TABLES[condition].capitalize()} ({condition}), ours / paper\n\n"
+            f"Setting: {study.results[(condition, setting, 'pd_gravity')].setting}; metrics over"
+            f" {T:g} s from a state on the reference.\n\n" + _markdown(_wide(table))
+        )
+        fig_name = {
+            "ideal": f"fig5_ideal_{setting}.png",
+            "nonideal": f"fig6_nonideal_{setting}.png",
+            "hardware_like": "fig7_hardware_like.png",
+        }[condition]
+        _figure(study, condition, setting, out_dir / fig_name)
+        study.files += [csv, md, out_dir / fig_name]
+    bar.close()
+    study.stability = stability_table(leg, reference)
+    stab = out_dir / "stability.md"
+    stab.write_text(
+        "# Paper 001: closed-loop stability with Table 4's gains (Table 2 leg)\n\n"
+        "Continuous-time Jacobian of plant + law states at four instants of the gait; the"
+        " least stable instant per law. `fastest_pole` shows the stiffness the integrator"
+        " must handle.\n\n" + _markdown(study.stability)
+    )
+    study.files.append(stab)
+    report = out_dir / "TABLES_REPORT.md"
+    report.write_text(claims_report(study))
+    study.files.append(report)
+    return study
+
+
+def _value(study: TableStudy, condition: str, setting: str, ctl: str, joint: str, m: str) -> float:
+    return float(study.results[(condition, setting, ctl)].metrics().loc[joint, m])
+
+
+def claims(study: TableStudy, setting: str) -> dict[str, bool]:
+    """The paper's qualitative claims (section 3-4) evaluated on our runs."""
+
+    def v(condition: str, ctl: str, joint: str, metric: str) -> float:
+        s = "hardware_like" if condition == "hardware_like" else setting
+        return _value(study, condition, s, ctl, joint, metric)
+
+    def best(condition: str, joint: str, metric: str, largest: bool = False) -> str:
+        ranked = sorted(ALL, key=lambda c: abs(v(condition, c, joint, metric)))
+        return ranked[-1] if largest else ranked[0]
+
+    def paper_hip_torque(ctl: str) -> float:
+        return float(paper_rows("table5", ctl).loc["hip", "peak_torque"])
+
+    def ratio(ctl: str, joint: str) -> float:
+        return v("nonideal", ctl, joint, "mse_pos") / v("ideal", ctl, joint, "mse_pos")
+
+    return {
+        "ideal: CT-ST-SMC has the lowest hip MSEp": best("ideal", "hip", "mse_pos") == "ct_stsmc",
+        "nonideal: PD+G knee MSEp grows > 10x": ratio("pd_gravity", "knee") > 10,
+        "nonideal: BS-ST-SMC MSEp changes < 2x at both joints": all(
+            0.5 < ratio("bs_stsmc", j) < 2 for j in JOINTS
+        ),
+        "CT-SMC has the largest knee jerk index (both conditions)": all(
+            best(c, "knee", "jerk_index", largest=True) == "ct_smc" for c in ("ideal", "nonideal")
+        ),
+        "SMC-family controllers reach 50 N m": all(
+            v("ideal", c, j, "peak_torque") >= 49.99
+            for c in ("ct_smc", "ct_stsmc", "bs_stsmc")
+            for j in JOINTS
+        ),
+        "PD+G and PID hip peak torques within 2x of the paper": all(
+            0.5 <= v("ideal", c, "hip", "peak_torque") / paper_hip_torque(c) <= 2.0
+            for c in ("pd_gravity", "pid")
+        ),
+        "hardware-like: BS-ST-SMC lowest MSEp at both joints": all(
+            best("hardware_like", j, "mse_pos") == "bs_stsmc" for j in JOINTS
+        ),
+        "hardware-like: BS-ST-SMC lowest knee phase lag": best(
+            "hardware_like", "knee", "phase_lag_deg"
+        )
+        == "bs_stsmc",
+        "hardware-like: PID phase lag > 10 deg at both joints": all(
+            abs(v("hardware_like", "pid", j, "phase_lag_deg")) > 10 for j in JOINTS
+        ),
+    }
+
+
+def claims_report(study: TableStudy) -> str:
+    lines = ["# Paper 001: the paper's claims under our simulation\n"]
+    for setting in SETTINGS:
+        any_res = study.results[("ideal", setting, "pd_gravity")]
+        lines.append(f"\n## Setting `{setting}`: {any_res.setting}\n")
+        for claim, holds in claims(study, setting).items():
+            lines.append(f"- {'HOLDS' if holds else 'does not hold'}: {claim}")
+        lines.append("")
+    if study.stability is not None:
+        lines.append("\n## Stability with Table 4's gains\n")
+        lines.append(_markdown(study.stability))
+    lines.append(
+        "\nWhy claims fail where they do is discussed in docs/assumptions.md (A7, B1-B6): PD+G"
+        " and PID are unstable as published; the cascaded laws need their inner motor loop in"
+        " continuous time (sampled at 1 kHz or 21 Hz they saturate); CT-ST-SMC's feed-forward"
+        " of its switching term chatters; model mismatch enters the cascades through the"
+        " predicted link acceleration, amplified by k/phi and by the slow motor-loop pole"
+        " -Kp/Kv of Table 4's gains.\n"
+    )
+    return "\n".join(lines)
