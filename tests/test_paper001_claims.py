@@ -84,9 +84,10 @@ def test_classical_hip_peak_torques_match_within_2x(claims) -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="sampled at 21 Hz the cascaded laws' motor loops (poles near -Kv/J ~ -2e5 rad/s) "
-    "are unstable in discrete time and saturate; the paper does not say at which rate its "
-    "inner loop ran (docs/assumptions.md B6).",
+    reason="at 21 Hz the link stage of every law is unstable with Table 4's gains, even with "
+    "the cascades' motor loop run in continuous time as a fast drive would (e.g. BS-ST-SMC's "
+    "hip Lambda T = 96.5 / 21 = 4.6, CT-SMC's 142.5 / 21 = 6.8, far beyond a discrete loop's "
+    "stable range); all five saturate (docs/assumptions.md B6).",
 )
 def test_bs_stsmc_is_best_on_hardware(claims) -> None:
     check(claims, "hardware-like: BS-ST-SMC lowest MSEp at both joints")

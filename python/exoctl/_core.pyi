@@ -203,6 +203,7 @@ def simulate(
     continuous: bool = False,
     jacobian_every: int = 1,
     sensor: dict[str, Any] | None = None,
+    inner_loop: str = "sampled",
 ) -> dict[str, Any]: ...
 def closed_loop_jacobian(
     plant: SeaLeg,

@@ -8,7 +8,10 @@ A condition changes the *plant* (never the controller's model) and how the loop 
   resistance on each link, ``-D q_e'`` with ``D = 0.5 N m s/rad`` (the paper gives no value).
 - ``hardware_like``: the non-ideal plant, closed at 21 Hz (the paper's myRIO loop) with
   zero-order hold, through seeded encoders (4096 counts per joint revolution, 1e-4 rad noise,
-  velocities differenced from the counts).
+  velocities differenced from the counts). The cascaded laws run their inner motor loop as a
+  drive would, far faster than the link loop: in continuous time (``inner_loop=
+  "continuous"``), fed with the 21 Hz motor reference extrapolated by its derivatives; with
+  Table 4's gains a sampled motor loop would need more than about 125 kHz.
 
 Use a name, or a :class:`Condition` for custom settings.
 """
@@ -35,6 +38,8 @@ class Condition:
     counts_per_rev : encoder resolution per joint revolution (``None``: perfect measurement).
     angle_noise_std : encoder angle noise, rad (with ``counts_per_rev``).
     seed : noise seed.
+    inner_loop : for the cascaded laws, ``"sampled"`` (the whole law at ``control_period``) or
+        ``"continuous"`` (outer stage sampled, motor loop in continuous time).
     """
 
     name: str
@@ -44,6 +49,7 @@ class Condition:
     counts_per_rev: float | None = None
     angle_noise_std: float = 0.0
     seed: int = 42
+    inner_loop: str = "sampled"
 
     def plant(self, base: SeaLeg) -> SeaLeg:
         """The plant under this condition, built from ``base``."""
@@ -77,6 +83,7 @@ CONDITIONS = {
         control_period=1.0 / 21.0,
         counts_per_rev=4096.0,
         angle_noise_std=1e-4,
+        inner_loop="continuous",
     ),
 }
 

@@ -58,13 +58,17 @@ class SimulationResult:
     period: float
     continuous: bool = False
     condition: str = "ideal"
+    inner_loop: str = "sampled"
 
     @property
     def setting(self) -> str:
         """How the run was simulated, for tables and figure titles."""
         if self.continuous:
             return f"continuous-time law, {self.integrator} dt={self.dt:g} s"
-        return f"sampled every {self.control_period:g} s (ZOH), {self.integrator} dt={self.dt:g} s"
+        rate = f"sampled every {self.control_period:g} s (ZOH)"
+        if self.inner_loop == "continuous":
+            rate = f"link stage {rate}, motor loop in continuous time"
+        return f"{rate}, {self.integrator} dt={self.dt:g} s"
 
     @property
     def sample_time(self) -> float:
@@ -186,10 +190,11 @@ def simulate(
     x0: Any = None,
     u_limit: Any = None,
     log_every: int = 1,
-    integrator: str = "rk4",
+    integrator: str | None = None,
     continuous: bool = False,
     jacobian_every: int = 1,
     condition: str | Condition = "ideal",
+    inner_loop: str | None = None,
 ) -> SimulationResult:
     """Simulate ``plant`` under ``controller`` tracking ``reference``.
 
@@ -208,7 +213,8 @@ def simulate(
     u_limit : actuator limit per joint, N m (scalar or pair; default the plant's ``tau_rated``).
     log_every : log every this many integration steps.
     integrator : ``"rk4"`` (explicit) or ``"ros2"`` (L-stable Rosenbrock W-method, for stiff
-        loops).
+        loops). Default: ROS2 when a cascaded law's motor loop is integrated (``continuous``
+        or ``inner_loop="continuous"``), RK4 otherwise.
     continuous : integrate the control law's states with the plant's (no sampling); needs
         ``control_period=None``. The faithful way to run the cascaded laws with Table 4's
         inner-loop gains (poles near -2.5e5 rad/s), with ``integrator="ros2"``.
@@ -217,6 +223,10 @@ def simulate(
         :class:`exoctl.conditions.Condition`: changes the plant (never the controller's model),
         and for ``hardware_like`` the default control period (21 Hz) and the sensor (seeded
         encoders). ``dt`` must divide the control period.
+    inner_loop : for the cascaded laws (CtSmc, CtSuperTwisting, BacksteppingSuperTwisting) in
+        a sampled run: ``"sampled"`` (the whole law every ``control_period``) or
+        ``"continuous"`` (outer link stage sampled, motor loop integrated with the plant, as a
+        fast drive would run it). Default: the condition's (``hardware_like``: continuous).
 
     The default initial state puts the links on the reference, the springs deflected against
     gravity and, for the cascaded laws, the motors on their virtual reference. The GIL is
@@ -240,6 +250,14 @@ def simulate(
     for name, value in (("log_every", log_every), ("jacobian_every", jacobian_every)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
             raise TypeError(f"{name}: expected an integer")
+    cascade = isinstance(
+        controller, (_core.CtSmc, _core.CtSuperTwisting, _core.BacksteppingSuperTwisting)
+    )
+    if inner_loop is None:
+        inner_loop = cond.inner_loop if (cascade and not continuous) else "sampled"
+    if integrator is None:
+        stiff = cascade and (continuous or inner_loop == "continuous")
+        integrator = "ros2" if stiff else "rk4"
     if not isinstance(integrator, str):
         raise TypeError("integrator: expected 'rk4' or 'ros2'")
     out = _core.simulate(
@@ -256,6 +274,7 @@ def simulate(
         continuous=bool(continuous),
         jacobian_every=int(jacobian_every),
         sensor=sensor,
+        inner_loop=inner_loop,
     )
     return SimulationResult(
         t=out["t"],
@@ -275,4 +294,5 @@ def simulate(
         period=reference.period,
         continuous=bool(continuous),
         condition=cond.name,
+        inner_loop=inner_loop,
     )

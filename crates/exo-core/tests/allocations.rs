@@ -188,3 +188,35 @@ fn a_whole_simulation_run_does_not_allocate() {
     });
     assert_eq!(n, 0);
 }
+
+#[test]
+fn a_two_rate_hardware_like_run_does_not_allocate() {
+    use exo_core::sim::{simulate_multirate, EncoderSensor};
+    let plant = SeaLeg::paper();
+    let law = CtSuperTwisting::paper();
+    let reference = GaitReference::paper().build().unwrap();
+    let r0 = reference.sample(0.0);
+    let x0 = plant.state_on(&r0.q, &r0.qd);
+    let config = SimConfig {
+        control_period: 1.0 / 21.0,
+        ..SimConfig::new(0.5, 1.0 / 2100.0)
+    };
+    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 10, 2, 10);
+    let mut sensor = EncoderSensor::<8>::sea_leg(4096.0, 1e-4, 7).unwrap();
+    let mut integrator = Ros2::<10>::new();
+    let (n, summary) = allocations(|| {
+        simulate_multirate(
+            &plant,
+            &law,
+            &reference,
+            &mut sensor,
+            &mut integrator,
+            &x0,
+            &Vector2::repeat(50.0),
+            &config,
+            &mut log,
+        )
+    });
+    assert_eq!(n, 0);
+    assert_eq!(summary.unwrap().control_samples, 11);
+}

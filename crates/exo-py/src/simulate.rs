@@ -9,7 +9,7 @@ use exo_core::reference::JointTrajectory;
 use exo_core::sim::{
     continuous_closed_loop_jacobian, simulate as simulate_sampled, simulate_continuous, RunSummary,
 };
-use exo_core::sim::{EncoderSensor, Sensor};
+use exo_core::sim::{simulate_multirate, EncoderSensor, Sensor};
 use nalgebra::{SVector, Vector2};
 use numpy::PyArrayMethods;
 use pyo3::exceptions::PyTypeError;
@@ -244,6 +244,29 @@ macro_rules! sampled_run {
     }};
 }
 
+macro_rules! multirate_run {
+    ($law:expr, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
+        let mut log = TrajectoryLog::new($rows, 10, 2, 10);
+        let s = match $method {
+            Method::Rk4 => simulate_multirate(
+                $plant, &$law, $reference, $sensor, &mut Rk4, $x0, $limit, $config, &mut log,
+            ),
+            Method::Ros2 { refresh_every } => simulate_multirate(
+                $plant,
+                &$law,
+                $reference,
+                $sensor,
+                &mut Ros2::<10>::with_refresh(refresh_every),
+                $x0,
+                $limit,
+                $config,
+                &mut log,
+            ),
+        };
+        s.map(|s| (s, log))
+    }};
+}
+
 macro_rules! continuous_run {
     ($law:expr, $nc:literal, $na:literal, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
         let mut log = TrajectoryLog::new($rows, $na, 2, 10);
@@ -272,7 +295,7 @@ macro_rules! continuous_run {
 /// law's internal states (continuous runs; empty for sampled runs), ``u`` (n, 2) the applied
 /// (saturated) torque, ``r`` (n, 10) the reference rows q, qd, qdd, qddd, qdddd.
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = "rk4", continuous = false, jacobian_every = 1, sensor = None))]
+#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = "rk4", continuous = false, jacobian_every = 1, sensor = None, inner_loop = "sampled"))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -290,12 +313,30 @@ pub fn simulate<'py>(
     continuous: bool,
     jacobian_every: i64,
     sensor: Option<&Bound<'py, PyDict>>,
+    inner_loop: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let plant = plant_of(plant)?;
     let law = law_of(controller)?;
     let reference = reference_of(reference)?;
     let method = method_of(integrator, jacobian_every)?;
     let mut sensor = sensor_of(sensor)?;
+    let two_rate = match inner_loop {
+        "sampled" => false,
+        "continuous" => true,
+        _ => {
+            return Err(value_err(
+                "inner_loop",
+                format!("unknown mode {inner_loop:?}; expected 'sampled' or 'continuous'"),
+            ))
+        }
+    };
+    if two_rate && (continuous || matches!(law, AnyLaw::PdGravity(_) | AnyLaw::Pid(_))) {
+        return Err(value_err(
+            "inner_loop",
+            "'continuous' applies to a sampled run of a cascaded law (CtSmc, CtSuperTwisting, \
+             BacksteppingSuperTwisting)",
+        ));
+    }
     if continuous && !matches!(sensor, AnySensor::Identity) {
         return Err(value_err(
             "sensor",
@@ -326,6 +367,19 @@ pub fn simulate<'py>(
     let run = move || -> Run {
         let (p, r, x, l, c) = (&plant, &reference, &x0, &limit, &config);
         let se = &mut sensor;
+        if two_rate {
+            return match law {
+                AnyLaw::CtSmc(law) => multirate_run!(law, p, r, se, method, x, l, c, rows),
+                AnyLaw::CtSuperTwisting(law) => {
+                    multirate_run!(law, p, r, se, method, x, l, c, rows)
+                }
+                AnyLaw::Backstepping(law) => multirate_run!(law, p, r, se, method, x, l, c, rows),
+                AnyLaw::PdGravity(_) | AnyLaw::Pid(_) => Err(exo_core::ExoError::invalid(
+                    "inner_loop",
+                    "needs a cascaded law",
+                )),
+            };
+        }
         match (continuous, law) {
             (false, AnyLaw::PdGravity(law)) => {
                 sampled_run!(law, 0, p, r, se, method, x, l, c, rows)
@@ -356,7 +410,14 @@ pub fn simulate<'py>(
         Method::Rk4 => "rk4",
         Method::Ros2 { .. } => "ros2",
     };
-    result_dict(py, summary, log, name, if continuous { nc } else { 0 })
+    let logged_states = if continuous {
+        nc
+    } else if two_rate {
+        2
+    } else {
+        0
+    };
+    result_dict(py, summary, log, name, logged_states)
 }
 
 fn result_dict<'py>(

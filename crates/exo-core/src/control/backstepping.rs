@@ -3,9 +3,10 @@
 use nalgebra::Vector2;
 
 use super::cascade::{
-    link_jets, motor_reference, reference_jets, signed_sqrt, start_on_motor_reference, Pair,
+    link_jets, motor_reference, reference_jets, signed_sqrt, start_on_motor_reference, CascadeLaw,
+    Pair,
 };
-use super::{check_gains, check_limit, saturate, ContinuousController};
+use super::{check_gains, check_limit, ContinuousController};
 use crate::error::Result;
 use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
 use crate::reference::JointTrajectory;
@@ -133,7 +134,29 @@ impl ContinuousController<8, 2, 2> for BacksteppingSuperTwisting {
         integral: &Vector2<f64>,
         r: &JointTrajectory<2>,
     ) -> (Vector2<f64>, Vector2<f64>) {
-        let qm_des = self.motor_reference(y, r);
+        let (tau, _, rate) = self.both(y, &Vector2::zeros(), integral, r);
+        (tau, rate)
+    }
+}
+
+impl CascadeLaw for BacksteppingSuperTwisting {
+    fn outer(
+        &self,
+        y: &SeaLegState,
+        _: &Vector2<f64>,
+        r: &JointTrajectory<2>,
+    ) -> (Pair, Vector2<f64>) {
+        (self.motor_reference(y, r), Vector2::zeros())
+    }
+
+    /// Eq. (41)-(43), the super-twisting motor loop; its state is the integral of
+    /// `|s|^(1/2) sign(s)`.
+    fn inner(
+        &self,
+        y: &SeaLegState,
+        qm_des: &Pair,
+        integral: &Vector2<f64>,
+    ) -> (Vector2<f64>, Vector2<f64>) {
         let (q, _, qm, qdm) = split(y);
         let p = self.model.params();
         let g = &self.gains;
@@ -141,13 +164,16 @@ impl ContinuousController<8, 2, 2> for BacksteppingSuperTwisting {
         let tau = Vector2::from_fn(|i, _| {
             let em = qm[i] - qm_des[i].d[0];
             let emd = qdm[i] - qm_des[i].d[1];
-            let s = emd + em;
-            let phi = signed_sqrt(s);
+            let phi = signed_sqrt(emd + em);
             rate[i] = phi;
             p.b[i] * qdm[i] + p.k[i] * (qm[i] - q[i]) + p.j[i] * qm_des[i].d[2]
                 - p.j[i] * emd
                 - p.j[i] * (g.k1[i] * phi + g.k2[i] * integral[i])
         });
-        (saturate(&tau, &self.tau_max), rate)
+        (tau, rate)
+    }
+
+    fn output_limit(&self) -> Vector2<f64> {
+        self.tau_max
     }
 }

@@ -10,6 +10,8 @@
 
 use nalgebra::Vector2;
 
+use super::saturate;
+
 use crate::math::{Jet, Real};
 use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
 use crate::reference::JointTrajectory;
@@ -137,4 +139,58 @@ pub fn start_on_motor_reference(
     x[6] = second[0].d[1];
     x[7] = second[1].d[1];
     x
+}
+
+/// A cascaded law split into its two stages, so that they can run at different rates: the
+/// outer link stage (sampled, as the paper's 21 Hz myRIO loop) produces the virtual motor
+/// reference `q_m^des` with two derivatives, and the inner motor stage (a motor drive's own,
+/// much faster loop) tracks it. Each stage may carry two internal states (zeros if unused):
+/// CT-ST-SMC's `z` is an outer state, BS-ST-SMC's integral an inner one.
+pub trait CascadeLaw {
+    /// Outer stage: `(q_m^des with two derivatives, d/dt outer states)`.
+    fn outer(
+        &self,
+        y: &SeaLegState,
+        outer_state: &Vector2<f64>,
+        r: &JointTrajectory<2>,
+    ) -> (Pair, Vector2<f64>);
+
+    /// Inner stage: `(motor torque before saturation, d/dt inner states)`.
+    fn inner(
+        &self,
+        y: &SeaLegState,
+        motor_reference: &Pair,
+        inner_state: &Vector2<f64>,
+    ) -> (Vector2<f64>, Vector2<f64>);
+
+    /// The output limit per joint, N m.
+    fn output_limit(&self) -> Vector2<f64>;
+
+    /// Both stages at once, as the continuous-time law: `(saturated torque, outer rates,
+    /// inner rates)`.
+    fn both(
+        &self,
+        y: &SeaLegState,
+        outer_state: &Vector2<f64>,
+        inner_state: &Vector2<f64>,
+        r: &JointTrajectory<2>,
+    ) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
+        let (reference, outer_rate) = self.outer(y, outer_state, r);
+        let (tau, inner_rate) = self.inner(y, &reference, inner_state);
+        (saturate(&tau, &self.output_limit()), outer_rate, inner_rate)
+    }
+}
+
+/// The motor reference held from the last outer sample at `t_k` and extrapolated with its
+/// own derivatives, `q(t) = q + q' tau + q'' tau^2 / 2`, `tau = t - t_k`: what a drive's
+/// trajectory interpolator does between set-points from a slower supervisor.
+pub fn extrapolate(reference: &Pair, tau: f64) -> Pair {
+    [0, 1].map(|i| {
+        let d = reference[i].d;
+        J3::new([
+            d[0] + d[1] * tau + 0.5 * d[2] * tau * tau,
+            d[1] + d[2] * tau,
+            d[2],
+        ])
+    })
 }

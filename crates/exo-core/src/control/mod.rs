@@ -21,7 +21,7 @@ pub mod smc;
 use nalgebra::SVector;
 
 pub use backstepping::{BacksteppingSuperTwisting, BacksteppingSuperTwistingGains};
-pub use cascade::MotorLoopGains;
+pub use cascade::{CascadeLaw, MotorLoopGains};
 pub use pd_gravity::{PdGravity, PdGravityGains};
 pub use pid::{Pid, PidGains};
 pub use smc::{CtSmc, CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, SwitchingFeedforward};

@@ -6,9 +6,9 @@ use nalgebra::{SVector, Vector2};
 
 use super::cascade::{
     computed_torque_motor_loop, link_jets, motor_reference, reference_jets, sat_jet, sign,
-    signed_sqrt_jet, start_on_motor_reference, MotorLoopGains, Pair, J3,
+    signed_sqrt_jet, start_on_motor_reference, CascadeLaw, MotorLoopGains, Pair, J3,
 };
-use super::{check_gains, check_limit, saturate, ContinuousController};
+use super::{check_gains, check_limit, ContinuousController};
 use crate::error::{ensure_positive, Result};
 use crate::math::Real;
 use crate::model::sea_leg::{SeaLeg, SeaLegState};
@@ -135,9 +135,35 @@ impl ContinuousController<8, 2, 0> for CtSmc {
         _xc: &SVector<f64, 0>,
         r: &JointTrajectory<2>,
     ) -> (Vector2<f64>, SVector<f64, 0>) {
-        let qm_des = self.motor_reference(y, r);
-        let tau = computed_torque_motor_loop(&self.model, &self.gains.motor, y, &qm_des);
-        (saturate(&tau, &self.tau_max), SVector::zeros())
+        let zero = Vector2::zeros();
+        (self.both(y, &zero, &zero, r).0, SVector::zeros())
+    }
+}
+
+impl CascadeLaw for CtSmc {
+    fn outer(
+        &self,
+        y: &SeaLegState,
+        _: &Vector2<f64>,
+        r: &JointTrajectory<2>,
+    ) -> (Pair, Vector2<f64>) {
+        (self.motor_reference(y, r), Vector2::zeros())
+    }
+
+    fn inner(
+        &self,
+        y: &SeaLegState,
+        reference: &Pair,
+        _: &Vector2<f64>,
+    ) -> (Vector2<f64>, Vector2<f64>) {
+        (
+            computed_torque_motor_loop(&self.model, &self.gains.motor, y, reference),
+            Vector2::zeros(),
+        )
+    }
+
+    fn output_limit(&self) -> Vector2<f64> {
+        self.tau_max
     }
 }
 
@@ -303,9 +329,36 @@ impl ContinuousController<8, 2, 2> for CtSuperTwisting {
         z: &Vector2<f64>,
         r: &JointTrajectory<2>,
     ) -> (Vector2<f64>, Vector2<f64>) {
+        let (tau, zdot, _) = self.both(y, z, &Vector2::zeros(), r);
+        (tau, zdot)
+    }
+}
+
+impl CascadeLaw for CtSuperTwisting {
+    fn outer(
+        &self,
+        y: &SeaLegState,
+        z: &Vector2<f64>,
+        r: &JointTrajectory<2>,
+    ) -> (Pair, Vector2<f64>) {
         let (qm_des, s) = self.motor_reference(y, z, r);
-        let tau = computed_torque_motor_loop(&self.model, &self.gains.motor, y, &qm_des);
         let zdot = Vector2::from_fn(|i, _| -self.gains.k2[i] * sign(s[i]));
-        (saturate(&tau, &self.tau_max), zdot)
+        (qm_des, zdot)
+    }
+
+    fn inner(
+        &self,
+        y: &SeaLegState,
+        reference: &Pair,
+        _: &Vector2<f64>,
+    ) -> (Vector2<f64>, Vector2<f64>) {
+        (
+            computed_torque_motor_loop(&self.model, &self.gains.motor, y, reference),
+            Vector2::zeros(),
+        )
+    }
+
+    fn output_limit(&self) -> Vector2<f64> {
+        self.tau_max
     }
 }

@@ -4,6 +4,7 @@ pub mod continuous;
 pub mod engine;
 pub mod integrator;
 pub mod linearize;
+pub mod multirate;
 pub mod sensor;
 
 pub use continuous::{simulate_continuous, ClosedLoop};
@@ -12,4 +13,5 @@ pub use engine::{
 };
 pub use integrator::{HeldInput, Integrator, OdeSystem, Rk4, Ros2};
 pub use linearize::continuous_closed_loop_jacobian;
+pub use multirate::simulate_multirate;
 pub use sensor::EncoderSensor;

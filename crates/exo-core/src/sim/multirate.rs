@@ -1,0 +1,158 @@
+//! Two-rate simulation of a cascaded law: the outer link stage sampled (zero-order hold of the
+//! motor reference, extrapolated with its derivatives), the inner motor stage in continuous
+//! time with the plant.
+//!
+//! This is the hardware-like reading of paper 001's cascades: its myRIO closed the link loop
+//! at 21 Hz, and a motor drive runs its own loop far faster. With Table 4's inner gains that
+//! loop has poles near `-K_v / J` (about -2e5 rad/s), so a sampled inner loop would need more
+//! than about 125 kHz; it is integrated here with the plant instead (an L-stable integrator
+//! handles the stiffness), which is the most favourable drive one can assume.
+
+use nalgebra::{SMatrix, SVector, Vector2};
+
+use super::engine::{at_limit, RunStatus, RunSummary, Sensor, SimConfig, TrajectoryLog};
+use super::integrator::{Integrator, OdeSystem};
+use crate::control::cascade::{extrapolate, Pair};
+use crate::control::{saturate, CascadeLaw};
+use crate::error::{ensure_finite, ExoError, Result};
+use crate::model::Plant;
+use crate::reference::{JointTrajectory, LogRow, ReferenceSignal};
+
+/// Plant plus inner stage, state `[x (8), inner states (2)]`, with the motor reference held
+/// from the last outer sample.
+struct InnerLoop<'a, P, L> {
+    plant: &'a P,
+    law: &'a L,
+    held: Pair,
+    t_held: f64,
+    limit: Vector2<f64>,
+}
+
+impl<P: Plant<8, 2>, L: CascadeLaw> InnerLoop<'_, P, L> {
+    fn command(&self, t: f64, z: &SVector<f64, 10>) -> (Vector2<f64>, Vector2<f64>) {
+        let x = SVector::<f64, 8>::from_fn(|i, _| z[i]);
+        let zi = Vector2::new(z[8], z[9]);
+        let reference = extrapolate(&self.held, t - self.t_held);
+        let (tau, rate) = self.law.inner(&x, &reference, &zi);
+        (saturate(&tau, &self.limit), rate)
+    }
+}
+
+impl<P: Plant<8, 2>, L: CascadeLaw> OdeSystem<10> for InnerLoop<'_, P, L> {
+    fn rhs(&self, t: f64, z: &SVector<f64, 10>) -> SVector<f64, 10> {
+        let x = SVector::<f64, 8>::from_fn(|i, _| z[i]);
+        let (u, rate) = self.command(t, z);
+        let xdot = self.plant.derivative(t, &x, &u);
+        SVector::<f64, 10>::from_fn(|i, _| if i < 8 { xdot[i] } else { rate[i - 8] })
+    }
+
+    fn jacobian(&self, t: f64, z: &SVector<f64, 10>) -> SMatrix<f64, 10, 10> {
+        let f0 = self.rhs(t, z);
+        let mut jac = SMatrix::<f64, 10, 10>::zeros();
+        let mut zp = *z;
+        for i in 0..10 {
+            let h = f64::EPSILON.sqrt() * z[i].abs().max(1.0);
+            let zi = z[i];
+            zp[i] = zi + h;
+            jac.set_column(i, &((self.rhs(t, &zp) - f0) / h));
+            zp[i] = zi;
+        }
+        jac
+    }
+}
+
+/// Runs the two-rate loop: outer stage every `config.control_period` from the `sensor`'s
+/// measurement (its states advanced by forward Euler), inner stage and plant integrated at
+/// `config.dt`. The log's state rows are `[x (8), inner states (2)]`; command rows the
+/// applied torque.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_multirate<P, L, R, S, I>(
+    plant: &P,
+    law: &L,
+    reference: &R,
+    sensor: &mut S,
+    integrator: &mut I,
+    x0: &SVector<f64, 8>,
+    u_limit: &Vector2<f64>,
+    config: &SimConfig,
+    log: &mut TrajectoryLog,
+) -> Result<RunSummary>
+where
+    P: Plant<8, 2>,
+    L: CascadeLaw,
+    R: ReferenceSignal<Sample = JointTrajectory<2>>,
+    S: Sensor<8, 8>,
+    I: Integrator<10>,
+{
+    let counts = config.counts()?;
+    ensure_finite("x0", x0.as_slice())?;
+    if u_limit.iter().any(|v| v.is_nan() || *v < 0.0) {
+        return Err(ExoError::invalid("u_limit", "must not be negative or NaN"));
+    }
+    if log.widths() != (10, 2, JointTrajectory::<2>::WIDTH) || log.capacity() < counts.rows {
+        return Err(ExoError::ShapeMismatch {
+            name: "log",
+            expected: counts.rows,
+            got: log.capacity(),
+        });
+    }
+    sensor.reset();
+    integrator.reset();
+    log.clear();
+    let limit = u_limit.zip_map(&law.output_limit(), f64::min);
+    let mut inner = InnerLoop {
+        plant,
+        law,
+        held: [crate::control::cascade::J3::new([0.0; 3]); 2],
+        t_held: config.t0,
+        limit,
+    };
+    let mut z = SVector::<f64, 10>::from_fn(|i, _| if i < 8 { x0[i] } else { 0.0 });
+    let mut outer_state = Vector2::zeros();
+    let mut outer_rate = Vector2::zeros();
+    let mut summary = RunSummary {
+        status: RunStatus::Completed,
+        steps: 0,
+        rows: 0,
+        saturated_samples: 0,
+        control_samples: 0,
+    };
+    let dt = config.dt;
+    for k in 0..=counts.steps {
+        let t = config.t0 + k as f64 * dt;
+        if k % counts.steps_per_control == 0 {
+            if k > 0 {
+                outer_state += outer_rate * config.control_period;
+            }
+            let x = SVector::<f64, 8>::from_fn(|i, _| z[i]);
+            let y = sensor.measure(t, &x);
+            let (held, rate) = law.outer(&y, &outer_state, &reference.sample(t));
+            inner.held = held;
+            inner.t_held = t;
+            outer_rate = if rate.iter().all(|v| v.is_finite()) {
+                rate
+            } else {
+                Vector2::zeros()
+            };
+            summary.control_samples += 1;
+        }
+        if k % config.log_every == 0 {
+            let (u, _) = inner.command(t, &z);
+            if at_limit(&u, &limit) {
+                summary.saturated_samples += 1;
+            }
+            log.append(t, &z, &u, &reference.sample(t));
+        }
+        if k == counts.steps {
+            break;
+        }
+        z = integrator.step(&inner, t, &z, dt);
+        summary.steps += 1;
+        if !z.iter().all(|v| v.is_finite()) {
+            summary.status = RunStatus::Diverged { t: t + dt };
+            break;
+        }
+    }
+    summary.rows = log.rows();
+    Ok(summary)
+}
