@@ -95,7 +95,7 @@ def test_bs_stsmc_is_best_on_hardware(claims) -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="same as above: no cascaded law survives a 21 Hz motor loop.",
+    reason="same as above: every law saturates at 21 Hz with Table 4's gains.",
 )
 def test_bs_stsmc_has_the_lowest_hardware_knee_lag(claims) -> None:
     check(claims, "hardware-like: BS-ST-SMC lowest knee phase lag")

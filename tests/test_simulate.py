@@ -95,3 +95,47 @@ def test_linearize_finds_the_published_instability(leg, gait) -> None:
     assert abs(abs(lin.eigenvalues[0].imag) - 117.0) < 3.0
     damped = exoctl.linearize(leg, PdGravity(kp=[209.4915, 8.9701], kd=[0.3, 0.0]), gait)
     assert damped.stable
+
+
+def _runs(leg, gait) -> list[dict]:
+    from exoctl.controllers import ALL
+
+    return [
+        {
+            "plant": leg,
+            "controller": cls.paper(),
+            "reference": gait,
+            "duration": 0.5,
+            "dt": 1e-4,
+            "continuous": True,
+            "condition": cond,
+        }
+        for cond in ("ideal", "nonideal")
+        for cls in ALL.values()
+    ]
+
+
+def test_batch_is_parallel_deterministic_and_equals_single_runs(leg, gait) -> None:
+    runs = _runs(leg, gait)
+    one = exoctl.simulate_batch(runs, threads=1)
+    two = exoctl.simulate_batch(runs, threads=2)
+    single = [exoctl.simulate(**r) for r in runs]
+    for a, b, c in zip(one, two, single, strict=True):
+        np.testing.assert_array_equal(a.x, b.x)
+        np.testing.assert_array_equal(a.x, c.x)
+        assert a.setting == c.setting and a.condition == c.condition
+
+
+def test_batch_rejects_bad_runs(leg, gait) -> None:
+    import pytest
+
+    with pytest.raises(TypeError, match="runs"):
+        exoctl.simulate_batch("not a list")
+    with pytest.raises(TypeError, match=r"runs\[0\]"):
+        exoctl.simulate_batch([{"plant": leg, "controller": PdGravity.paper(), "duration": 1}])
+    with pytest.raises(ValueError, match="duration"):
+        exoctl.simulate_batch(
+            [{"plant": leg, "controller": PdGravity.paper(), "reference": gait, "duration": -1}]
+        )
+    with pytest.raises(ValueError, match="threads"):
+        exoctl.simulate_batch(_runs(leg, gait)[:1], threads=0)

@@ -19,7 +19,7 @@ from __future__ import annotations
 from exoctl import conditions, controllers, metrics
 from exoctl._core import GaitReference, InvalidArgumentError, SeaLeg, __version__
 from exoctl.analysis import Linearization, linearize
-from exoctl.simulation import SimulationResult, simulate
+from exoctl.simulation import SimulationResult, simulate, simulate_batch
 
 __all__ = [
     "GaitReference",
@@ -33,4 +33,5 @@ __all__ = [
     "linearize",
     "metrics",
     "simulate",
+    "simulate_batch",
 ]

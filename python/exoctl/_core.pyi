@@ -23,6 +23,7 @@ __all__ = [
     "peak_torque",
     "phase_lag_deg",
     "simulate",
+    "simulate_batch",
 ]
 
 __version__: str
@@ -205,6 +206,9 @@ def simulate(
     sensor: dict[str, Any] | None = None,
     inner_loop: str = "sampled",
 ) -> dict[str, Any]: ...
+def simulate_batch(
+    runs: list[dict[str, Any]], threads: int | None = None
+) -> list[dict[str, Any]]: ...
 def closed_loop_jacobian(
     plant: SeaLeg,
     controller: Any,

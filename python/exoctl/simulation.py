@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
-__all__ = ["JOINTS", "SimulationResult", "simulate"]
+__all__ = ["JOINTS", "SimulationResult", "simulate", "simulate_batch"]
 
 JOINTS = ("hip", "knee")
 
@@ -232,10 +232,88 @@ def simulate(
     gravity and, for the cascaded laws, the motors on their virtual reference. The GIL is
     released while the Rust engine runs.
     """
+    kwargs, meta = _prepare(
+        plant,
+        controller,
+        reference,
+        duration,
+        dt,
+        control_period,
+        x0,
+        u_limit,
+        log_every,
+        integrator,
+        continuous,
+        jacobian_every,
+        condition,
+        inner_loop,
+    )
+    return _result(_core.simulate(**kwargs), meta)
+
+
+def simulate_batch(
+    runs: list[dict[str, Any]], threads: int | None = None
+) -> list[SimulationResult]:
+    """Run many independent simulations in parallel in Rust (rayon), the GIL released.
+
+    Each item of ``runs`` is a dict of :func:`simulate`'s keyword arguments (``plant``,
+    ``controller``, ``reference``, ``duration`` required). Results are in the order of ``runs``
+    and bit-identical to the same runs made one by one, whatever ``threads`` (default: all
+    cores) is.
+    """
+    if not isinstance(runs, (list, tuple)):
+        raise TypeError("runs: expected a list of dicts of simulate() arguments")
+    prepared = []
+    for i, run in enumerate(runs):
+        if not isinstance(run, dict):
+            raise TypeError(f"runs[{i}]: expected a dict of simulate() arguments")
+        try:
+            prepared.append(_prepare(**run))
+        except TypeError as exc:
+            raise TypeError(f"runs[{i}]: {exc}") from None
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)):
+        raise TypeError("threads: expected an integer")
+    outs = _core.simulate_batch([k for k, _ in prepared], threads=threads)
+    return [_result(out, meta) for out, (_, meta) in zip(outs, prepared, strict=True)]
+
+
+@dataclass(frozen=True)
+class _Meta:
+    dt: float
+    control_period: float
+    log_every: int
+    period: float
+    continuous: bool
+    condition: str
+    inner_loop: str
+
+
+def _prepare(
+    plant: _core.SeaLeg,
+    controller: Any,
+    reference: _core.GaitReference,
+    duration: float,
+    dt: float = 1e-3,
+    control_period: float | None = None,
+    x0: Any = None,
+    u_limit: Any = None,
+    log_every: int = 1,
+    integrator: str | None = None,
+    continuous: bool = False,
+    jacobian_every: int = 1,
+    condition: str | Condition = "ideal",
+    inner_loop: str | None = None,
+) -> tuple[dict[str, Any], _Meta]:
+    """Checks the arguments, applies the condition, fills defaults: the keyword arguments of
+    ``_core.simulate`` and what the result object needs."""
     duration = positive("duration", duration)
     dt = positive("dt", dt)
     if not isinstance(plant, _core.SeaLeg):
         raise TypeError(f"plant: expected an exoctl.SeaLeg, got {type(plant).__name__}")
+    if not isinstance(reference, _core.GaitReference):
+        raise TypeError(
+            f"reference: expected an exoctl.GaitReference, got {type(reference).__name__}"
+        )
     cond = condition_named(condition)
     plant = cond.plant(plant)
     if control_period is None and not continuous:
@@ -260,22 +338,35 @@ def simulate(
         integrator = "ros2" if stiff else "rk4"
     if not isinstance(integrator, str):
         raise TypeError("integrator: expected 'rk4' or 'ros2'")
-    out = _core.simulate(
-        plant,
-        controller,
-        reference,
-        duration,
-        dt,
-        control_period=control_period,
-        x0=x0,
-        u_limit=u_limit,
+    kwargs = {
+        "plant": plant,
+        "controller": controller,
+        "reference": reference,
+        "duration": duration,
+        "dt": dt,
+        "control_period": control_period,
+        "x0": x0,
+        "u_limit": u_limit,
+        "log_every": int(log_every),
+        "integrator": integrator,
+        "continuous": bool(continuous),
+        "jacobian_every": int(jacobian_every),
+        "sensor": sensor,
+        "inner_loop": inner_loop,
+    }
+    meta = _Meta(
+        dt=dt,
+        control_period=dt if control_period is None else control_period,
         log_every=int(log_every),
-        integrator=integrator,
+        period=reference.period,
         continuous=bool(continuous),
-        jacobian_every=int(jacobian_every),
-        sensor=sensor,
+        condition=cond.name,
         inner_loop=inner_loop,
     )
+    return kwargs, meta
+
+
+def _result(out: dict[str, Any], meta: _Meta) -> SimulationResult:
     return SimulationResult(
         t=out["t"],
         x=out["x"],
@@ -288,11 +379,11 @@ def simulate(
         saturated_samples=out["saturated_samples"],
         control_samples=out["control_samples"],
         integrator=out["integrator"],
-        dt=dt,
-        control_period=dt if control_period is None else control_period,
-        log_every=int(log_every),
-        period=reference.period,
-        continuous=bool(continuous),
-        condition=cond.name,
-        inner_loop=inner_loop,
+        dt=meta.dt,
+        control_period=meta.control_period,
+        log_every=meta.log_every,
+        period=meta.period,
+        continuous=meta.continuous,
+        condition=meta.condition,
+        inner_loop=meta.inner_loop,
     )

@@ -26,6 +26,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::PyCtSuperTwisting>()?;
     m.add_class::<controllers::PyBacksteppingSuperTwisting>()?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::closed_loop_jacobian, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::mse, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::peak_error, m)?)?;

@@ -289,86 +289,134 @@ macro_rules! continuous_run {
     }};
 }
 
-/// Runs one closed-loop simulation; returns a dict of numpy arrays and run facts.
-///
-/// Rows are every ``log_every`` integration steps: ``t`` (n,), ``x`` (n, 8), ``xc`` (n, NC) the
-/// law's internal states (continuous runs; empty for sampled runs), ``u`` (n, 2) the applied
-/// (saturated) torque, ``r`` (n, 10) the reference rows q, qd, qdd, qddd, qdddd.
-#[pyfunction]
-#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = "rk4", continuous = false, jacobian_every = 1, sensor = None, inner_loop = "sampled"))]
-#[allow(clippy::too_many_arguments)]
-pub fn simulate<'py>(
-    py: Python<'py>,
-    plant: &Bound<'py, PyAny>,
-    controller: &Bound<'py, PyAny>,
-    reference: &Bound<'py, PyAny>,
-    duration: f64,
-    dt: f64,
-    control_period: Option<f64>,
-    x0: Option<&Bound<'py, PyAny>>,
-    u_limit: Option<&Bound<'py, PyAny>>,
-    log_every: i64,
-    t0: f64,
-    integrator: &str,
+/// One run, parsed and checked on the GIL; `execute` needs no Python.
+struct RunSpec {
+    plant: SeaLeg,
+    law: AnyLaw,
+    reference: exo_core::reference::FourierReference<2>,
+    method: Method,
+    sensor: AnySensor,
+    two_rate: bool,
     continuous: bool,
-    jacobian_every: i64,
-    sensor: Option<&Bound<'py, PyDict>>,
-    inner_loop: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let plant = plant_of(plant)?;
-    let law = law_of(controller)?;
-    let reference = reference_of(reference)?;
-    let method = method_of(integrator, jacobian_every)?;
-    let mut sensor = sensor_of(sensor)?;
-    let two_rate = match inner_loop {
-        "sampled" => false,
-        "continuous" => true,
-        _ => {
+    config: SimConfig,
+    rows: usize,
+    limit: Vector2<f64>,
+    x0: SVector<f64, 8>,
+}
+
+impl RunSpec {
+    #[allow(clippy::too_many_arguments)]
+    fn parse(
+        plant: &Bound<'_, PyAny>,
+        controller: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        duration: f64,
+        dt: f64,
+        control_period: Option<f64>,
+        x0: Option<&Bound<'_, PyAny>>,
+        u_limit: Option<&Bound<'_, PyAny>>,
+        log_every: i64,
+        t0: f64,
+        integrator: &str,
+        continuous: bool,
+        jacobian_every: i64,
+        sensor: Option<&Bound<'_, PyDict>>,
+        inner_loop: &str,
+    ) -> PyResult<Self> {
+        let plant = plant_of(plant)?;
+        let law = law_of(controller)?;
+        let reference = reference_of(reference)?;
+        let method = method_of(integrator, jacobian_every)?;
+        let sensor = sensor_of(sensor)?;
+        let two_rate = match inner_loop {
+            "sampled" => false,
+            "continuous" => true,
+            _ => {
+                return Err(value_err(
+                    "inner_loop",
+                    format!("unknown mode {inner_loop:?}; expected 'sampled' or 'continuous'"),
+                ))
+            }
+        };
+        if two_rate && (continuous || matches!(law, AnyLaw::PdGravity(_) | AnyLaw::Pid(_))) {
             return Err(value_err(
                 "inner_loop",
-                format!("unknown mode {inner_loop:?}; expected 'sampled' or 'continuous'"),
-            ))
+                "'continuous' applies to a sampled run of a cascaded law (CtSmc, \
+                 CtSuperTwisting, BacksteppingSuperTwisting)",
+            ));
         }
-    };
-    if two_rate && (continuous || matches!(law, AnyLaw::PdGravity(_) | AnyLaw::Pid(_))) {
-        return Err(value_err(
-            "inner_loop",
-            "'continuous' applies to a sampled run of a cascaded law (CtSmc, CtSuperTwisting, \
-             BacksteppingSuperTwisting)",
-        ));
+        if continuous && !matches!(sensor, AnySensor::Identity) {
+            return Err(value_err(
+                "sensor",
+                "a continuous-time run measures the state exactly (no sampled sensor)",
+            ));
+        }
+        if log_every < 1 {
+            return Err(value_err("log_every", "must be at least 1"));
+        }
+        if continuous && control_period.is_some() {
+            return Err(value_err(
+                "control_period",
+                "a continuous-time run has no control period (pass None)",
+            ));
+        }
+        let config = SimConfig {
+            t0,
+            duration,
+            dt,
+            control_period: control_period.unwrap_or(dt),
+            log_every: log_every as usize,
+        };
+        let rows = config.counts().map_err(core_err)?.rows;
+        let limit = limit_of(u_limit, &plant)?;
+        let x0 = x0_of(x0, &plant, &law, &reference, t0)?;
+        Ok(Self {
+            plant,
+            law,
+            reference: reference.inner,
+            method,
+            sensor,
+            two_rate,
+            continuous,
+            config,
+            rows,
+            limit,
+            x0,
+        })
     }
-    if continuous && !matches!(sensor, AnySensor::Identity) {
-        return Err(value_err(
-            "sensor",
-            "a continuous-time run measures the state exactly (no sampled sensor)",
-        ));
+
+    /// Internal law states logged beside the plant's.
+    fn logged_states(&self) -> usize {
+        if self.continuous {
+            self.law.states()
+        } else if self.two_rate {
+            2
+        } else {
+            0
+        }
     }
-    if log_every < 1 {
-        return Err(value_err("log_every", "must be at least 1"));
+
+    fn integrator_name(&self) -> &'static str {
+        match self.method {
+            Method::Rk4 => "rk4",
+            Method::Ros2 { .. } => "ros2",
+        }
     }
-    if continuous && control_period.is_some() {
-        return Err(value_err(
-            "control_period",
-            "a continuous-time run has no control period (pass None)",
-        ));
-    }
-    let config = SimConfig {
-        t0,
-        duration,
-        dt,
-        control_period: control_period.unwrap_or(dt),
-        log_every: log_every as usize,
-    };
-    let rows = config.counts().map_err(core_err)?.rows;
-    let limit = limit_of(u_limit, &plant)?;
-    let x0 = x0_of(x0, &plant, &law, &reference, t0)?;
-    let nc = law.states();
-    let reference = reference.inner;
-    let run = move || -> Run {
-        let (p, r, x, l, c) = (&plant, &reference, &x0, &limit, &config);
-        let se = &mut sensor;
-        if two_rate {
-            return match law {
+
+    /// Runs the simulation (no Python involved: safe to call with the GIL released).
+    fn execute(mut self) -> Run {
+        let (p, r, x, l, c, rows) = (
+            &self.plant,
+            &self.reference,
+            &self.x0,
+            &self.limit,
+            &self.config,
+            self.rows,
+        );
+        let method = self.method;
+        let se = &mut self.sensor;
+        if self.two_rate {
+            return match self.law {
                 AnyLaw::CtSmc(law) => multirate_run!(law, p, r, se, method, x, l, c, rows),
                 AnyLaw::CtSuperTwisting(law) => {
                     multirate_run!(law, p, r, se, method, x, l, c, rows)
@@ -380,7 +428,7 @@ pub fn simulate<'py>(
                 )),
             };
         }
-        match (continuous, law) {
+        match (self.continuous, self.law) {
             (false, AnyLaw::PdGravity(law)) => {
                 sampled_run!(law, 0, p, r, se, method, x, l, c, rows)
             }
@@ -404,20 +452,191 @@ pub fn simulate<'py>(
                 continuous_run!(law, 2, 10, p, r, method, x, l, c, rows)
             }
         }
-    };
-    let (summary, log) = py.detach(run).map_err(core_err)?;
-    let name = match method {
-        Method::Rk4 => "rk4",
-        Method::Ros2 { .. } => "ros2",
-    };
-    let logged_states = if continuous {
-        nc
-    } else if two_rate {
-        2
-    } else {
-        0
-    };
-    result_dict(py, summary, log, name, logged_states)
+    }
+}
+
+/// Runs one closed-loop simulation; returns a dict of numpy arrays and run facts.
+///
+/// Rows are every ``log_every`` integration steps: ``t`` (n,), ``x`` (n, 8), ``xc`` (n, NC) the
+/// law's internal states (continuous and two-rate runs; empty for sampled runs), ``u`` (n, 2)
+/// the applied (saturated) torque, ``r`` (n, 10) the reference rows q, qd, qdd, qddd, qdddd.
+#[pyfunction]
+#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = "rk4", continuous = false, jacobian_every = 1, sensor = None, inner_loop = "sampled"))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    plant: &Bound<'py, PyAny>,
+    controller: &Bound<'py, PyAny>,
+    reference: &Bound<'py, PyAny>,
+    duration: f64,
+    dt: f64,
+    control_period: Option<f64>,
+    x0: Option<&Bound<'py, PyAny>>,
+    u_limit: Option<&Bound<'py, PyAny>>,
+    log_every: i64,
+    t0: f64,
+    integrator: &str,
+    continuous: bool,
+    jacobian_every: i64,
+    sensor: Option<&Bound<'py, PyDict>>,
+    inner_loop: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let spec = RunSpec::parse(
+        plant,
+        controller,
+        reference,
+        duration,
+        dt,
+        control_period,
+        x0,
+        u_limit,
+        log_every,
+        t0,
+        integrator,
+        continuous,
+        jacobian_every,
+        sensor,
+        inner_loop,
+    )?;
+    let (name, states) = (spec.integrator_name(), spec.logged_states());
+    let (summary, log) = py.detach(move || spec.execute()).map_err(core_err)?;
+    result_dict(py, summary, log, name, states)
+}
+
+fn kwarg<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+    Ok(d.get_item(key)?.filter(|v| !v.is_none()))
+}
+
+/// Runs many independent simulations in parallel (rayon), each described by a dict of
+/// `simulate`'s keyword arguments. Results come back in the order of `runs`, each identical to
+/// the same run made alone, whatever `threads` is (each run is sequential and deterministic).
+#[pyfunction]
+#[pyo3(signature = (runs, threads = None))]
+pub fn simulate_batch<'py>(
+    py: Python<'py>,
+    runs: Vec<Bound<'py, PyDict>>,
+    threads: Option<usize>,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    const KNOWN: [&str; 15] = [
+        "plant",
+        "controller",
+        "reference",
+        "duration",
+        "dt",
+        "control_period",
+        "x0",
+        "u_limit",
+        "log_every",
+        "t0",
+        "integrator",
+        "continuous",
+        "jacobian_every",
+        "sensor",
+        "inner_loop",
+    ];
+    let mut specs = Vec::with_capacity(runs.len());
+    for (i, d) in runs.iter().enumerate() {
+        for key in d.keys() {
+            let k: String = key.extract()?;
+            if !KNOWN.contains(&k.as_str()) {
+                return Err(value_err(
+                    &format!("runs[{i}]"),
+                    format!("unknown argument {k:?}"),
+                ));
+            }
+        }
+        let need = |k: &str| -> PyResult<Bound<'py, PyAny>> {
+            kwarg(d, k)?.ok_or_else(|| value_err(&format!("runs[{i}]"), format!("needs {k:?}")))
+        };
+        let f64_of = |k: &str, default: Option<f64>| -> PyResult<Option<f64>> {
+            match kwarg(d, k)? {
+                Some(v) => Ok(Some(v.extract::<f64>().map_err(|_| {
+                    value_err(&format!("runs[{i}].{k}"), "expected a real number")
+                })?)),
+                None => Ok(default),
+            }
+        };
+        let str_of = |k: &str, default: &str| -> PyResult<String> {
+            match kwarg(d, k)? {
+                Some(v) => v.extract::<String>(),
+                None => Ok(default.to_string()),
+            }
+        };
+        let int_of = |k: &str| -> PyResult<i64> {
+            match kwarg(d, k)? {
+                Some(v) => v.extract::<i64>(),
+                None => Ok(1),
+            }
+        };
+        let sensor =
+            match kwarg(d, "sensor")? {
+                Some(v) => Some(v.cast_into::<PyDict>().map_err(|_| {
+                    PyTypeError::new_err(format!("runs[{i}].sensor: expected a dict"))
+                })?),
+                None => None,
+            };
+        let spec = RunSpec::parse(
+            &need("plant")?,
+            &need("controller")?,
+            &need("reference")?,
+            f64_of("duration", None)?
+                .ok_or_else(|| value_err(&format!("runs[{i}]"), "needs \"duration\""))?,
+            f64_of("dt", Some(1e-3))?.unwrap_or(1e-3),
+            f64_of("control_period", None)?,
+            kwarg(d, "x0")?.as_ref(),
+            kwarg(d, "u_limit")?.as_ref(),
+            int_of("log_every")?,
+            f64_of("t0", Some(0.0))?.unwrap_or(0.0),
+            &str_of("integrator", "rk4")?,
+            kwarg(d, "continuous")?
+                .map(|v| v.is_truthy())
+                .transpose()?
+                .unwrap_or(false),
+            int_of("jacobian_every")?,
+            sensor.as_ref(),
+            &str_of("inner_loop", "sampled")?,
+        )
+        .map_err(|e| {
+            let msg = e.to_string();
+            value_err(&format!("runs[{i}]"), msg)
+        })?;
+        specs.push(spec);
+    }
+    if threads == Some(0) {
+        return Err(value_err("threads", "must be at least 1"));
+    }
+    let meta: Vec<(&'static str, usize)> = specs
+        .iter()
+        .map(|s| (s.integrator_name(), s.logged_states()))
+        .collect();
+    let outcomes = py.detach(move || -> core::result::Result<Vec<Run>, String> {
+        use rayon::prelude::*;
+        let work = move || {
+            specs
+                .into_par_iter()
+                .map(RunSpec::execute)
+                .collect::<Vec<_>>()
+        };
+        match threads {
+            Some(n) => rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map(|pool| pool.install(work))
+                .map_err(|e| e.to_string()),
+            None => Ok(work()),
+        }
+    });
+    let outcomes = outcomes.map_err(|e| value_err("threads", e))?;
+    outcomes
+        .into_iter()
+        .zip(meta)
+        .enumerate()
+        .map(|(i, (run, (name, states)))| {
+            let (summary, log) =
+                run.map_err(|e| value_err(&format!("runs[{i}]"), e.to_string()))?;
+            result_dict(py, summary, log, name, states)
+        })
+        .collect()
 }
 
 fn result_dict<'py>(

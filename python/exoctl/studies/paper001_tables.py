@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from exoctl import GaitReference, SeaLeg, linearize, simulate
+from exoctl import GaitReference, SeaLeg, linearize, simulate_batch
 from exoctl.controllers import ALL
 from exoctl.metrics import METRIC_NAMES
 from exoctl.simulation import JOINTS, SimulationResult
@@ -137,12 +137,25 @@ def run_tables(
     study = TableStudy()
     jobs = [(cond, s, kw) for cond in ("ideal", "nonideal") for s, kw in SETTINGS.items()]
     jobs.append(("hardware_like", "hardware_like", HARDWARE))
-    bar = tqdm(total=len(jobs) * len(ALL), desc="paper 001 tables", disable=not progress)
-    for condition, setting, kwargs in jobs:
-        for name, cls in ALL.items():
-            res = simulate(leg, cls.paper(), reference, T, condition=condition, **kwargs)
-            study.results[(condition, setting, name)] = res
-            bar.update()
+    keys = [(cond, s, name) for cond, s, _ in jobs for name in ALL]
+    runs = [
+        {
+            "plant": leg,
+            "controller": ALL[name].paper(),
+            "reference": reference,
+            "duration": T,
+            "condition": cond,
+            **kwargs,
+        }
+        for cond, s, kwargs in jobs
+        for name in ALL
+    ]
+    # All runs at once, in parallel in Rust; results do not depend on the thread count.
+    with tqdm(total=1, desc="paper 001 tables (batch)", disable=not progress) as bar:
+        for key, res in zip(keys, simulate_batch(runs), strict=True):
+            study.results[key] = res
+        bar.update()
+    for condition, setting, _ in jobs:
         comparisons = []
         for name in ALL:
             res = study.results[(condition, setting, name)]
@@ -170,7 +183,6 @@ def run_tables(
         }[condition]
         _figure(study, condition, setting, out_dir / fig_name)
         study.files += [csv, md, out_dir / fig_name]
-    bar.close()
     study.stability = stability_table(leg, reference)
     stab = out_dir / "stability.md"
     stab.write_text(
