@@ -126,3 +126,16 @@ def test_published_instabilities(leg, gait) -> None:
     bs = exoctl.linearize(leg, BacksteppingSuperTwisting.paper(), gait)
     assert bs.jacobian.shape == (10, 10)
     assert np.min(bs.eigenvalues.real) < -1e5  # the stiff inner loop
+
+
+def test_sampled_linearisation_shows_why_a_1khz_motor_loop_fails(leg, gait) -> None:
+    """The issue's measurement: a motor loop sampled at 1 kHz diverges (Kv T / J >> 2)."""
+    for cls in (CtSmc, BacksteppingSuperTwisting):
+        sampled = exoctl.linearize(leg, cls.paper(), gait, t=1.0, control_period=1e-3)
+        assert sampled.spectral_radius > 100 and not sampled.stable
+    continuous = exoctl.linearize(leg, BacksteppingSuperTwisting.paper(), gait, t=1.0)
+    assert continuous.stable and continuous.period is None
+    # A slow, well-damped law sampled fast is as stable as its continuous loop.
+    gentle = exoctl.controllers.PdGravity(kp=[50.0, 5.0], kd=[0.3, 0.0], motor_damping=0.05)
+    assert exoctl.linearize(leg, gentle, gait).stable
+    assert exoctl.linearize(leg, gentle, gait, control_period=1e-3, dt=1e-4).spectral_radius < 1

@@ -15,29 +15,43 @@ __all__ = ["Linearization", "linearize"]
 
 @dataclass(frozen=True)
 class Linearization:
-    """The continuous-time closed-loop Jacobian ``A`` and its eigenvalues.
+    """A linearised closed loop: the continuous-time Jacobian ``A`` (``period is None``) or
+    the one-period map of the loop sampled every ``period`` s, and its eigenvalues.
 
-    ``eigenvalues`` are sorted by decreasing real part, so ``eigenvalues[0]`` is dominant.
+    ``eigenvalues`` are sorted dominant first (largest real part; for a sampled loop, largest
+    modulus). :attr:`max_real` is a growth rate in 1/s either way (for a sampled loop
+    ``ln |lambda| / period``), so ``max_real > 0`` means locally unstable in both cases.
     """
 
     jacobian: NDArray[np.float64]
     eigenvalues: NDArray[np.complex128]
     t: float
+    period: float | None = None
+
+    @property
+    def spectral_radius(self) -> float:
+        """Largest eigenvalue modulus (sampled loops: > 1 is unstable)."""
+        return float(np.max(np.abs(self.eigenvalues)))
 
     @property
     def max_real(self) -> float:
-        """Largest real part, rad/s (> 0: locally unstable)."""
-        return float(self.eigenvalues[0].real)
+        """Growth rate of the dominant mode, 1/s (> 0: locally unstable)."""
+        if self.period is None:
+            return float(self.eigenvalues[0].real)
+        return float(np.log(max(abs(self.eigenvalues[0]), 1e-300)) / self.period)
 
     @property
     def stable(self) -> bool:
-        """True when every eigenvalue has a negative real part."""
+        """True when every mode decays."""
         return self.max_real < 0.0
 
     @property
     def dominant_frequency_hz(self) -> float:
-        """Oscillation frequency of the dominant eigenvalue, Hz."""
-        return float(abs(self.eigenvalues[0].imag) / (2.0 * np.pi))
+        """Oscillation frequency of the dominant mode, Hz."""
+        lam = self.eigenvalues[0]
+        if self.period is None:
+            return float(abs(lam.imag) / (2.0 * np.pi))
+        return float(abs(np.angle(lam)) / (2.0 * np.pi * self.period))
 
     @property
     def e_folding_time(self) -> float:
@@ -52,11 +66,23 @@ def linearize(
     t: float = 0.0,
     x: Any = None,
     xc: Any = None,
+    control_period: float | None = None,
+    dt: float = 1e-5,
 ) -> Linearization:
-    """Linearise ``plant`` under ``controller`` in continuous time (plant states, then the
-    law's internal states ``xc``) about state ``x`` (default: on the reference at time ``t``,
-    motors on a cascade's virtual reference) by central differences."""
-    jac = np.asarray(_core.closed_loop_jacobian(plant, controller, reference, t=t, x=x, xc=xc))
+    """Linearise ``plant`` under ``controller`` (plant states, then the law's internal states
+    ``xc``) about state ``x`` (default: on the reference at time ``t``, motors on a cascade's
+    virtual reference) by central differences.
+
+    Without ``control_period``: the continuous-time closed loop. With it: the loop sampled
+    every ``control_period`` s (zero-order hold; the plant integrated with RK4 steps of ``dt``
+    inside the period), whose one-period map is unstable when its spectral radius exceeds 1.
+    """
+    jac = np.asarray(
+        _core.closed_loop_jacobian(
+            plant, controller, reference, t=t, x=x, xc=xc, control_period=control_period, dt=dt
+        )
+    )
     eig = np.linalg.eigvals(jac).astype(np.complex128)
-    order = np.argsort(-eig.real, kind="stable")
-    return Linearization(jacobian=jac, eigenvalues=eig[order], t=float(t))
+    key = -eig.real if control_period is None else -np.abs(eig)
+    order = np.argsort(key, kind="stable")
+    return Linearization(jacobian=jac, eigenvalues=eig[order], t=float(t), period=control_period)

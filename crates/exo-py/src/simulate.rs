@@ -7,7 +7,8 @@ use exo_core::control::{
 use exo_core::prelude::*;
 use exo_core::reference::JointTrajectory;
 use exo_core::sim::{
-    continuous_closed_loop_jacobian, simulate as simulate_sampled, simulate_continuous, RunSummary,
+    continuous_closed_loop_jacobian, sampled_closed_loop_jacobian, simulate as simulate_sampled,
+    simulate_continuous, RunSummary,
 };
 use exo_core::sim::{simulate_multirate, EncoderSensor, Sensor};
 use nalgebra::{SVector, Vector2};
@@ -684,6 +685,7 @@ fn result_dict<'py>(
     Ok(out)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn jacobian_with<C, const NC: usize, const NA: usize>(
     plant: &SeaLeg,
     law: &C,
@@ -692,6 +694,7 @@ fn jacobian_with<C, const NC: usize, const NA: usize>(
     x: &SVector<f64, 8>,
     xc: &[f64],
     limit: &Vector2<f64>,
+    sampling: Option<(f64, f64)>,
 ) -> PyResult<Vec<f64>>
 where
     C: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>>,
@@ -707,9 +710,14 @@ where
         ));
     };
     let z = SVector::<f64, NA>::from_fn(|i, _| if i < 8 { x[i] } else { xc[i - 8] });
-    let jac = continuous_closed_loop_jacobian::<_, _, _, 8, NC, 2, NA>(
-        plant, law, reference, t, &z, limit,
-    )
+    let jac = match sampling {
+        None => continuous_closed_loop_jacobian::<_, _, _, 8, NC, 2, NA>(
+            plant, law, reference, t, &z, limit,
+        ),
+        Some((period, dt)) => sampled_closed_loop_jacobian::<_, _, _, 8, NC, 2, NA>(
+            plant, law, reference, t, &z, period, dt, limit,
+        ),
+    }
     .map_err(core_err)?;
     // nalgebra is column-major; numpy wants row-major.
     Ok((0..NA)
@@ -720,9 +728,11 @@ where
 
 /// Jacobian of the continuous-time closed loop (plant states, then the law's internal states)
 /// at time ``t`` about state ``x`` (default: the gravity-consistent state on the reference)
-/// and internal states ``xc`` (default: their initial values), shape (8 + NC, 8 + NC).
+/// and internal states ``xc`` (default: their initial values), shape (8 + NC, 8 + NC). With
+/// ``control_period``: the Jacobian of the sampled loop's one-period map instead (plant
+/// integrated with RK4 steps of ``dt``).
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, t = 0.0, x = None, xc = None, u_limit = None))]
+#[pyo3(signature = (plant, controller, reference, t = 0.0, x = None, xc = None, u_limit = None, control_period = None, dt = 1e-5))]
 #[allow(clippy::too_many_arguments)]
 pub fn closed_loop_jacobian<'py>(
     py: Python<'py>,
@@ -733,7 +743,16 @@ pub fn closed_loop_jacobian<'py>(
     x: Option<&Bound<'py, PyAny>>,
     xc: Option<&Bound<'py, PyAny>>,
     u_limit: Option<&Bound<'py, PyAny>>,
+    control_period: Option<f64>,
+    dt: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let sampling = match control_period {
+        Some(p) => Some((
+            crate::convert::positive("control_period", p)?,
+            crate::convert::positive("dt", dt)?,
+        )),
+        None => None,
+    };
     let plant = plant_of(plant)?;
     let law = law_of(controller)?;
     let reference = reference_of(reference)?;
@@ -749,23 +768,23 @@ pub fn closed_loop_jacobian<'py>(
     let r = &reference.inner;
     let (rows, width) = match &law {
         AnyLaw::PdGravity(l) => (
-            jacobian_with::<_, 0, 8>(&plant, l, r, t, &x, &xc, &limit)?,
+            jacobian_with::<_, 0, 8>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
             8,
         ),
         AnyLaw::CtSmc(l) => (
-            jacobian_with::<_, 0, 8>(&plant, l, r, t, &x, &xc, &limit)?,
+            jacobian_with::<_, 0, 8>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
             8,
         ),
         AnyLaw::Pid(l) => (
-            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit)?,
+            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
             10,
         ),
         AnyLaw::CtSuperTwisting(l) => (
-            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit)?,
+            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
             10,
         ),
         AnyLaw::Backstepping(l) => (
-            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit)?,
+            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
             10,
         ),
     };

@@ -66,26 +66,31 @@ class TableStudy:
 
 
 def stability_table(leg: SeaLeg, reference: GaitReference) -> pd.DataFrame:
-    """Dominant eigenvalue of each law's continuous-time closed loop (plant and law states) at
-    four instants of the gait, Table 4's gains on the Table 2 leg."""
+    """Local stability of each law with Table 4's gains on the Table 2 leg: the continuous-time
+    closed loop (plant + law states; largest real part over four instants of the gait, and the
+    fastest pole, which sets the stiffness), and the loop sampled at 1 kHz and at 21 Hz
+    (spectral radius of the one-period map; > 1 is unstable)."""
     rows = []
+    instants = [float(t) for t in np.linspace(0.0, reference.period, 4, endpoint=False)]
     for name, cls in ALL.items():
-        worst = None
-        for t in np.linspace(0.0, reference.period, 4, endpoint=False):
-            lin = linearize(leg, cls.paper(), reference, t=float(t))
-            if worst is None or lin.max_real > worst.max_real:
-                worst = lin
-        assert worst is not None
-        fastest = float(np.min(worst.eigenvalues.real))
-        rows.append(
-            {
-                "controller": name,
-                "max_real": worst.max_real,
-                "frequency_hz": worst.dominant_frequency_hz,
-                "fastest_pole": fastest,
-                "stable": worst.stable,
-            }
-        )
+        law = cls.paper()
+        cont = [linearize(leg, law, reference, t=t) for t in instants]
+        worst = max(cont, key=lambda lin: lin.max_real)
+        row = {
+            "controller": name,
+            "max_real": worst.max_real,
+            "frequency_hz": worst.dominant_frequency_hz,
+            "fastest_pole": float(np.min(worst.eigenvalues.real)),
+            "stable": worst.stable,
+        }
+        for label, period, dt in (("1khz", 1e-3, 1e-5), ("21hz", 1.0 / 21.0, 1e-4)):
+            radius = max(
+                linearize(leg, law, reference, t=t, control_period=period, dt=dt).spectral_radius
+                for t in instants
+            )
+            row[f"radius_{label}"] = radius
+            row[f"stable_{label}"] = radius < 1.0
+        rows.append(row)
     return pd.DataFrame.from_records(rows)
 
 
@@ -187,9 +192,11 @@ def run_tables(
     stab = out_dir / "stability.md"
     stab.write_text(
         "# Paper 001: closed-loop stability with Table 4's gains (Table 2 leg)\n\n"
-        "Continuous-time Jacobian of plant + law states at four instants of the gait; the"
-        " least stable instant per law. `fastest_pole` shows the stiffness the integrator"
-        " must handle.\n\n" + _markdown(study.stability)
+        "Continuous-time Jacobian of plant + law states at four instants of the gait (the least"
+        " stable instant per law; `fastest_pole` is the stiffness the integrator must handle),"
+        " and the spectral radius of the loop sampled at 1 kHz and 21 Hz (zero-order hold;"
+        " > 1 is unstable). CT-ST-SMC's linearisation is not meaningful at s = 0 (sgn,"
+        " |s|^(1/2)).\n\n" + _markdown(study.stability)
     )
     study.files.append(stab)
     report = out_dir / "TABLES_REPORT.md"

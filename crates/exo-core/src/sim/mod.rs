@@ -12,6 +12,8 @@ pub use engine::{
     simulate, IdentitySensor, RunStatus, RunSummary, Sensor, SimConfig, TrajectoryLog,
 };
 pub use integrator::{HeldInput, Integrator, OdeSystem, Rk4, Ros2};
-pub use linearize::continuous_closed_loop_jacobian;
+pub use linearize::{
+    continuous_closed_loop_jacobian, sampled_closed_loop_jacobian, sampled_closed_loop_map,
+};
 pub use multirate::simulate_multirate;
 pub use sensor::EncoderSensor;
