@@ -1,10 +1,6 @@
 //! No heap allocation in a plant derivative, a controller step, an integrator step, a reference
 //! sample, a metric or a whole simulation run: counted by a global allocator.
-#![allow(unsafe_code)]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
 use exo_core::control::{
     sampled, BacksteppingSuperTwisting, Controller, CtSmc, CtSuperTwisting, Pid,
@@ -16,36 +12,8 @@ use exo_core::sim::{simulate_continuous, Ros2};
 use exo_core::sim::{HeldInput, Integrator};
 use nalgebra::Vector2;
 
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator; only adds a thread-local counter.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations made by `f` on this thread.
-fn allocations<R>(f: impl FnOnce() -> R) -> (usize, R) {
-    let before = ALLOCATIONS.with(|c| c.get());
-    let out = std::hint::black_box(f());
-    (ALLOCATIONS.with(|c| c.get()) - before, out)
-}
+mod common;
+use common::allocations;
 
 #[test]
 fn the_counter_sees_allocations() {

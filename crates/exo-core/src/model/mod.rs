@@ -55,3 +55,23 @@ pub fn central_difference_jacobian<const NX: usize, const NY: usize>(
     }
     jac
 }
+
+/// Forward-difference Jacobian of `f` at `x` given `f0 = f(x)` (`N` further evaluations): half
+/// the cost of [`central_difference_jacobian`], enough where an approximate Jacobian serves
+/// (the W-methods in `sim`).
+pub fn forward_difference_jacobian<const NX: usize>(
+    mut f: impl FnMut(&SVector<f64, NX>) -> SVector<f64, NX>,
+    x: &SVector<f64, NX>,
+    f0: &SVector<f64, NX>,
+) -> SMatrix<f64, NX, NX> {
+    let mut jac = SMatrix::<f64, NX, NX>::zeros();
+    let mut xp = *x;
+    for i in 0..NX {
+        let h = f64::EPSILON.sqrt() * x[i].abs().max(1.0);
+        let xi = x[i];
+        xp[i] = xi + h;
+        jac.set_column(i, &((f(&xp) - f0) / h));
+        xp[i] = xi;
+    }
+    jac
+}

@@ -11,7 +11,7 @@ use super::engine::{at_limit, RunStatus, RunSummary, SimConfig, TrajectoryLog};
 use super::integrator::{Integrator, OdeSystem};
 use crate::control::{saturate, ContinuousController};
 use crate::error::{ensure_finite, ExoError, Result};
-use crate::model::Plant;
+use crate::model::{forward_difference_jacobian, Plant};
 use crate::reference::{LogRow, ReferenceSignal};
 
 /// Plant, law and reference as one ODE over the augmented state `[x (NX), x_c (NC)]`, of size
@@ -96,17 +96,7 @@ where
     /// Forward differences (`NA + 1` evaluations): a W-method such as ROS2 keeps its order
     /// with an approximate Jacobian, so the cheaper one-sided difference is enough.
     fn jacobian(&self, t: f64, z: &SVector<f64, NA>) -> SMatrix<f64, NA, NA> {
-        let f0 = self.rhs(t, z);
-        let mut jac = SMatrix::<f64, NA, NA>::zeros();
-        let mut zp = *z;
-        for i in 0..NA {
-            let h = f64::EPSILON.sqrt() * z[i].abs().max(1.0);
-            let zi = z[i];
-            zp[i] = zi + h;
-            jac.set_column(i, &((self.rhs(t, &zp) - f0) / h));
-            zp[i] = zi;
-        }
-        jac
+        forward_difference_jacobian(|zp| self.rhs(t, zp), z, &self.rhs(t, z))
     }
 }
 
@@ -162,13 +152,7 @@ where
     log.clear();
     let dt = config.dt;
     let mut z: SVector<f64, NA> = ClosedLoop::<P, C, R, NX, NC, NU>::join(x0, &law.initial_state());
-    let mut summary = RunSummary {
-        status: RunStatus::Completed,
-        steps: 0,
-        rows: 0,
-        saturated_samples: 0,
-        control_samples: 0,
-    };
+    let mut summary = RunSummary::started();
     for k in 0..=counts.steps {
         let t = config.t0 + k as f64 * dt;
         if k % config.log_every == 0 {

@@ -212,6 +212,19 @@ pub struct RunSummary {
     pub control_samples: usize,
 }
 
+impl RunSummary {
+    /// The summary of a run that has not taken a step yet.
+    pub(crate) fn started() -> Self {
+        Self {
+            status: RunStatus::Completed,
+            steps: 0,
+            rows: 0,
+            saturated_samples: 0,
+            control_samples: 0,
+        }
+    }
+}
+
 /// True when any channel of the applied command sits at its limit (the law saturates its own
 /// output, so comparing before and after the engine's clip would miss it).
 #[inline]
@@ -270,13 +283,7 @@ where
     let dt = config.dt;
     let mut x = *x0;
     let mut u = SVector::<f64, NU>::zeros();
-    let mut summary = RunSummary {
-        status: RunStatus::Completed,
-        steps: 0,
-        rows: 0,
-        saturated_samples: 0,
-        control_samples: 0,
-    };
+    let mut summary = RunSummary::started();
     for k in 0..=counts.steps {
         // Time from the step index, not by accumulation, so that long runs do not drift.
         let t = config.t0 + k as f64 * dt;

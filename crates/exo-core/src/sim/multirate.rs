@@ -15,7 +15,7 @@ use super::integrator::{Integrator, OdeSystem};
 use crate::control::cascade::{extrapolate, Pair};
 use crate::control::{saturate, CascadeLaw};
 use crate::error::{ensure_finite, ExoError, Result};
-use crate::model::Plant;
+use crate::model::{forward_difference_jacobian, Plant};
 use crate::reference::{JointTrajectory, LogRow, ReferenceSignal};
 
 /// Plant plus inner stage, state `[x (8), inner states (2)]`, with the motor reference held
@@ -47,17 +47,7 @@ impl<P: Plant<8, 2>, L: CascadeLaw> OdeSystem<10> for InnerLoop<'_, P, L> {
     }
 
     fn jacobian(&self, t: f64, z: &SVector<f64, 10>) -> SMatrix<f64, 10, 10> {
-        let f0 = self.rhs(t, z);
-        let mut jac = SMatrix::<f64, 10, 10>::zeros();
-        let mut zp = *z;
-        for i in 0..10 {
-            let h = f64::EPSILON.sqrt() * z[i].abs().max(1.0);
-            let zi = z[i];
-            zp[i] = zi + h;
-            jac.set_column(i, &((self.rhs(t, &zp) - f0) / h));
-            zp[i] = zi;
-        }
-        jac
+        forward_difference_jacobian(|zp| self.rhs(t, zp), z, &self.rhs(t, z))
     }
 }
 
@@ -110,13 +100,7 @@ where
     let mut z = SVector::<f64, 10>::from_fn(|i, _| if i < 8 { x0[i] } else { 0.0 });
     let mut outer_state = Vector2::zeros();
     let mut outer_rate = Vector2::zeros();
-    let mut summary = RunSummary {
-        status: RunStatus::Completed,
-        steps: 0,
-        rows: 0,
-        saturated_samples: 0,
-        control_samples: 0,
-    };
+    let mut summary = RunSummary::started();
     let dt = config.dt;
     for k in 0..=counts.steps {
         let t = config.t0 + k as f64 * dt;
