@@ -65,6 +65,18 @@ def test_ct_smc_has_the_largest_knee_jerk(claims) -> None:
 
 @pytest.mark.xfail(
     strict=True,
+    reason="BS-ST-SMC tracks to 1e-14 rad^2 in continuous time, but its logged torque "
+    "alternates sample to sample (e.g. 4.11 / -0.26 N m at the hip, dt = 1e-4 s): numerical "
+    "chatter of the integrated super-twisting motor loop, whose |s|^(1/2) term is not Lipschitz "
+    "at s = 0; halving the step removes it at the hip, not at the knee. The setting cannot "
+    "decide the paper's claim (CT-ST-SMC, saturated at +-50 N m, flips on 0.4 % of samples).",
+)
+def test_super_twisting_torques_are_continuous(claims) -> None:
+    check(claims, "CT-ST-SMC and BS-ST-SMC torques are continuous (sign flips < 1 % of samples)")
+
+
+@pytest.mark.xfail(
+    strict=True,
     reason="in continuous time, started on the reference, CT-SMC and BS-ST-SMC need far less "
     "than 50 N m (CT-SMC peaks at 2.4 N m); only the chattering CT-ST-SMC saturates.",
 )

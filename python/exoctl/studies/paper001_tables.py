@@ -223,6 +223,14 @@ def claims(study: TableStudy, setting: str) -> dict[str, bool]:
     def paper_hip_torque(ctl: str) -> float:
         return float(paper_rows("table5", ctl).loc["hip", "peak_torque"])
 
+    def sign_flips(ctl: str) -> float:
+        """Fraction of consecutive logged samples, in the second half of the ideal run, at
+        which a joint's torque command changes sign (chattering)."""
+        res = study.results[("ideal", setting, ctl)]
+        u = res.u[len(res.u) // 2 :]
+        flips = np.sign(u[1:]) * np.sign(u[:-1]) < 0
+        return float(np.max(np.mean(flips, axis=0)))
+
     def ratio(ctl: str, joint: str) -> float:
         return v("nonideal", ctl, joint, "mse_pos") / v("ideal", ctl, joint, "mse_pos")
 
@@ -234,6 +242,9 @@ def claims(study: TableStudy, setting: str) -> dict[str, bool]:
         ),
         "CT-SMC has the largest knee jerk index (both conditions)": all(
             best(c, "knee", "jerk_index", largest=True) == "ct_smc" for c in ("ideal", "nonideal")
+        ),
+        "CT-ST-SMC and BS-ST-SMC torques are continuous (sign flips < 1 % of samples)": all(
+            sign_flips(c) < 0.01 for c in ("ct_stsmc", "bs_stsmc")
         ),
         "SMC-family controllers reach 50 N m": all(
             v("ideal", c, j, "peak_torque") >= 49.99
