@@ -35,10 +35,10 @@ def test_pd_gravity_knee_degrades_under_nonideal_conditions(claims) -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="CT-ST-SMC with Table 4's gains does not track: its switching term's derivative "
-    "jumps by 2 k2 at every sign change of s and, fed forward to q_m^des', saturates the motor "
-    "loop (k1 = 0.63 is also far below the textbook sqrt(2 k2) = 12); CT-SMC and BS-ST-SMC "
-    "track to 1e-14 rad^2 in continuous time (docs/assumptions.md B4).",
+    reason="in continuous time CT-SMC (hip MSEp 4e-22) and BS-ST-SMC (5e-13) track better "
+    "than CT-ST-SMC (1.7e-9 at dt = 1e-5 s, still falling with dt: its non-smooth loop is not "
+    "converged, docs/assumptions.md B4); Table 5's ranking needs whatever floor limited the "
+    "paper's CT-SMC and BS-ST-SMC to ~1e-6.",
 )
 def test_ct_stsmc_has_the_lowest_ideal_hip_mse(claims) -> None:
     check(claims, "ideal: CT-ST-SMC has the lowest hip MSEp")
@@ -65,11 +65,11 @@ def test_ct_smc_has_the_largest_knee_jerk(claims) -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="BS-ST-SMC tracks to 1e-14 rad^2 in continuous time, but its logged torque "
-    "alternates sample to sample (e.g. 4.11 / -0.26 N m at the hip, dt = 1e-4 s): numerical "
+    reason="BS-ST-SMC tracks to 1e-15 rad^2 in continuous time, but its hip torque "
+    "alternates sample to sample (0.54 / 1.72 N m at dt = 1e-5 s, also at 5e-6): numerical "
     "chatter of the integrated super-twisting motor loop, whose |s|^(1/2) term is not Lipschitz "
-    "at s = 0; halving the step removes it at the hip, not at the knee. The setting cannot "
-    "decide the paper's claim (CT-ST-SMC, saturated at +-50 N m, flips on 0.4 % of samples).",
+    "at s = 0, so the setting cannot decide the claim; CT-ST-SMC's torque flips on under 1 % "
+    "of samples (docs/assumptions.md B4).",
 )
 def test_super_twisting_torques_are_continuous(claims) -> None:
     check(claims, "CT-ST-SMC and BS-ST-SMC torques are continuous (sign flips < 1 % of samples)")
@@ -78,7 +78,8 @@ def test_super_twisting_torques_are_continuous(claims) -> None:
 @pytest.mark.xfail(
     strict=True,
     reason="in continuous time, started on the reference, CT-SMC and BS-ST-SMC need far less "
-    "than 50 N m (CT-SMC peaks at 2.4 N m); only the chattering CT-ST-SMC saturates.",
+    "than 50 N m (peaks 2.4 and 14.3 N m); only CT-ST-SMC, not converged at dt = 1e-5 s, "
+    "saturates.",
 )
 def test_smc_family_reaches_the_torque_limit(claims) -> None:
     check(claims, "SMC-family controllers reach 50 N m")

@@ -33,11 +33,21 @@ from exoctl.metrics import METRIC_NAMES
 from exoctl.simulation import JOINTS, SimulationResult
 from exoctl.studies.paper001 import _markdown, compare_with_paper, paper_rows
 
-__all__ = ["SETTINGS", "TableStudy", "run_tables", "stability_table"]
+__all__ = [
+    "SETTINGS",
+    "TABLES",
+    "TableStudy",
+    "claims",
+    "claims_report",
+    "run_tables",
+    "stability_table",
+]
 
 #: Simulation settings for the simulated tables (5, 6).
 SETTINGS: dict[str, dict[str, Any]] = {
-    "continuous": {"dt": 1e-4, "integrator": "ros2", "continuous": True},
+    # dt = 1e-5: CT-ST-SMC's non-smooth loop is not converged at 1e-4 or 2e-5 (its hip MSEp
+    # falls from 0.13 to 1e-2 to 6e-9 rad^2); logged at 10 kHz.
+    "continuous": {"dt": 1e-5, "integrator": "ros2", "continuous": True, "log_every": 10},
     "sampled_1khz": {"dt": 1e-3},
 }
 
@@ -80,7 +90,7 @@ def stability_table(leg: SeaLeg, reference: GaitReference) -> pd.DataFrame:
             "controller": name,
             "max_real": worst.max_real,
             "frequency_hz": worst.dominant_frequency_hz,
-            "fastest_pole": float(np.min(worst.eigenvalues.real)),
+            "largest_abs_eigenvalue": float(np.max(np.abs(worst.eigenvalues))),
             "stable": worst.stable,
         }
         for label, period, dt in (("1khz", 1e-3, 1e-5), ("21hz", 1.0 / 21.0, 1e-4)):
@@ -110,6 +120,7 @@ def _figure(study: TableStudy, condition: str, setting: str, path: Path) -> None
 
     fig = Figure(figsize=(12, 7))
     axes = fig.subplots(2, 1, sharex=True)
+    any_res = study.results[(condition, setting, "pd_gravity")]
     first = True
     for name in ALL:
         res = study.results[(condition, setting, name)]
@@ -119,13 +130,15 @@ def _figure(study: TableStudy, condition: str, setting: str, path: Path) -> None
             axes[j].plot(res.t, np.degrees(res.q[:, j]), lw=0.9, label=name)
             axes[j].set_ylabel(f"{joint} [deg]")
         first = False
-    for ax in axes:
+    for j, ax in enumerate(axes):
         ax.grid(True, alpha=0.3)
-        ax.set_ylim(auto=True)
+        # Diverging runs wind far past the range of motion; keep the reference readable.
+        ref = np.degrees(any_res.q_ref[:, j])
+        span = max(float(np.ptp(ref)), 10.0)
+        ax.set_ylim(float(ref.min()) - span, float(ref.max()) + span)
     axes[0].legend(fontsize=8, ncol=3)
     axes[1].set_xlabel("time [s]")
-    any_res = next(iter(study.results.values()))
-    fig.suptitle(f"Paper 001, {condition}: {setting} ({any_res.period:g} s gait cycle)")
+    fig.suptitle(f"Paper 001, {condition}: {any_res.setting}")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -193,7 +206,8 @@ def run_tables(
     stab.write_text(
         "# Paper 001: closed-loop stability with Table 4's gains (Table 2 leg)\n\n"
         "Continuous-time Jacobian of plant + law states at four instants of the gait (the least"
-        " stable instant per law; `fastest_pole` is the stiffness the integrator must handle),"
+        " stable instant per law; `largest_abs_eigenvalue` is the stiffness the integrator must"
+        " handle),"
         " and the spectral radius of the loop sampled at 1 kHz and 21 Hz (zero-order hold;"
         " > 1 is unstable). CT-ST-SMC's linearisation is not meaningful at s = 0 (sgn,"
         " |s|^(1/2)).\n\n" + _markdown(study.stability)
@@ -280,11 +294,12 @@ def claims_report(study: TableStudy) -> str:
         lines.append("\n## Stability with Table 4's gains\n")
         lines.append(_markdown(study.stability))
     lines.append(
-        "\nWhy claims fail where they do is discussed in docs/assumptions.md (A7, B1-B6): PD+G"
-        " and PID are unstable as published; the cascaded laws need their inner motor loop in"
-        " continuous time (sampled at 1 kHz or 21 Hz they saturate); CT-ST-SMC's feed-forward"
-        " of its switching term chatters; model mismatch enters the cascades through the"
+        "\nWhy claims fail where they do is discussed in docs/assumptions.md (A7, A8, B1-B7):"
+        " PD+G and PID are unstable as published; every law is unstable sampled at 1 kHz or"
+        " 21 Hz with Table 4's gains (spectral radii above); in continuous time CT-SMC and"
+        " BS-ST-SMC track almost perfectly (far better than Table 5) and CT-ST-SMC's non-smooth"
+        " loop only converges as dt -> 0 (B4); model mismatch enters the cascades through the"
         " predicted link acceleration, amplified by k/phi and by the slow motor-loop pole"
-        " -Kp/Kv of Table 4's gains.\n"
+        " -Kp/Kv of Table 4's gains (B2).\n"
     )
     return "\n".join(lines)

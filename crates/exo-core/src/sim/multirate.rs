@@ -119,12 +119,13 @@ where
                 Vector2::zeros()
             };
             summary.control_samples += 1;
+            // Counted at the outer samples, so that saturated / control samples is a share.
+            if at_limit(&inner.command(t, &z).0, &limit) {
+                summary.saturated_samples += 1;
+            }
         }
         if k % config.log_every == 0 {
             let (u, _) = inner.command(t, &z);
-            if at_limit(&u, &limit) {
-                summary.saturated_samples += 1;
-            }
             log.append(t, &z, &u, &reference.sample(t));
         }
         if k == counts.steps {
