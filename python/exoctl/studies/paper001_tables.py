@@ -138,7 +138,8 @@ def _figure(study: TableStudy, condition: str, setting: str, path: Path) -> None
         ax.set_ylim(float(ref.min()) - span, float(ref.max()) + span)
     axes[0].legend(fontsize=8, ncol=3)
     axes[1].set_xlabel("time [s]")
-    fig.suptitle(f"Paper 001, {condition}: {any_res.setting}")
+    settings = sorted({study.results[(condition, setting, n)].setting for n in ALL})
+    fig.suptitle(f"Paper 001, {condition}: " + "\n".join(settings), fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
