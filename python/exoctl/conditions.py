@@ -53,6 +53,8 @@ class Condition:
 
     def plant(self, base: SeaLeg) -> SeaLeg:
         """The plant under this condition, built from ``base``."""
+        if self.mass_scale == 1.0 and self.link_damping == 0.0:
+            return base
         p = dict(base.params)
         s = self.mass_scale
         p.update(m1=p["m1"] * s, m2=p["m2"] * s, i1=p["i1"] * s, i2=p["i2"] * s)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -34,7 +35,8 @@ class SimulationResult:
     t : (n,) times, s.
     x : (n, 8) true plant state ``[q_e, q_e', q_m, q_m']``, hip first.
     u : (n, 2) applied (saturated) motor torque, N m, held from ``t[i]`` on.
-    r : (n, 10) reference rows ``q, q', q'', q''', q''''`` (2 columns each).
+    reference : the reference tracked; :attr:`r` re-samples it at ``t`` on first use (the
+        engine does not log it: that halves the memory a run touches).
     xc : (n, NC) the control law's internal states (continuous-time runs; (n, 0) otherwise).
     status : ``"completed"`` or ``"diverged"`` (the state became non-finite at ``diverged_at``).
     integrator, continuous, dt, control_period : how the run was simulated (reported by every
@@ -45,7 +47,7 @@ class SimulationResult:
     x: FloatArray
     xc: FloatArray
     u: FloatArray
-    r: FloatArray
+    reference: _core.GaitReference
     status: str
     diverged_at: float | None
     steps: int
@@ -69,6 +71,12 @@ class SimulationResult:
         if self.inner_loop == "continuous":
             rate = f"link stage {rate}, motor loop in continuous time"
         return f"{rate}, {self.integrator} dt={self.dt:g} s"
+
+    @cached_property
+    def r(self) -> FloatArray:
+        """(n, 10) reference rows: q and its first four derivatives, hip and knee, at ``t``."""
+        s = self.reference.sample(self.t)
+        return np.hstack([s["q"], s["qd"], s["qdd"], s["qddd"], s["qdddd"]])
 
     @property
     def sample_time(self) -> float:
@@ -126,9 +134,7 @@ class SimulationResult:
         keep = (self.t >= lo - slack) & (self.t <= hi + slack)
         if not np.any(keep):
             raise _core.InvalidArgumentError(f"start: no samples between {lo} and {hi}")
-        return replace(
-            self, t=self.t[keep], x=self.x[keep], xc=self.xc[keep], u=self.u[keep], r=self.r[keep]
-        )
+        return replace(self, t=self.t[keep], x=self.x[keep], xc=self.xc[keep], u=self.u[keep])
 
     def metrics(self, start: float | None = None, end: float | None = None) -> pd.DataFrame:
         """The seven metrics of paper 001 per joint over ``[start, end]`` (default: all).
@@ -279,6 +285,7 @@ def simulate_batch(
 
 @dataclass(frozen=True)
 class _Meta:
+    reference: _core.GaitReference
     dt: float
     control_period: float
     log_every: int
@@ -355,6 +362,7 @@ def _prepare(
         "inner_loop": inner_loop,
     }
     meta = _Meta(
+        reference=reference,
         dt=dt,
         control_period=dt if control_period is None else control_period,
         log_every=int(log_every),
@@ -372,7 +380,7 @@ def _result(out: dict[str, Any], meta: _Meta) -> SimulationResult:
         x=out["x"],
         xc=out["xc"],
         u=out["u"],
-        r=out["r"],
+        reference=meta.reference,
         status=out["status"],
         diverged_at=out["diverged_at"],
         steps=out["steps"],

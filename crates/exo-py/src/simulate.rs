@@ -215,8 +215,20 @@ type Run = exo_core::Result<(RunSummary, TrajectoryLog)>;
 
 macro_rules! sampled_run {
     ($law:expr, $nc:literal, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
+        // The perfect sensor gets its own monomorphised loop: dispatching on the sensor at
+        // every sample costs about 20 % of a PD+G step.
+        match $sensor {
+            AnySensor::Identity => {
+                sampled_run!(@with $law, $nc, $plant, $reference, &mut IdentitySensor, $method, $x0, $limit, $config, $rows)
+            }
+            AnySensor::Encoder(encoder) => {
+                sampled_run!(@with $law, $nc, $plant, $reference, encoder.as_mut(), $method, $x0, $limit, $config, $rows)
+            }
+        }
+    }};
+    (@with $law:expr, $nc:literal, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
         let mut controller = sampled::<_, 8, 2, $nc>($law);
-        let mut log = TrajectoryLog::new($rows, 8, 2, 10);
+        let mut log = TrajectoryLog::new($rows, 8, 2, 0);
         let s = match $method {
             Method::Rk4 => simulate_sampled(
                 $plant,
@@ -247,7 +259,7 @@ macro_rules! sampled_run {
 
 macro_rules! multirate_run {
     ($law:expr, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
-        let mut log = TrajectoryLog::new($rows, 10, 2, 10);
+        let mut log = TrajectoryLog::new($rows, 10, 2, 0);
         let s = match $method {
             Method::Rk4 => simulate_multirate(
                 $plant, &$law, $reference, $sensor, &mut Rk4, $x0, $limit, $config, &mut log,
@@ -270,7 +282,7 @@ macro_rules! multirate_run {
 
 macro_rules! continuous_run {
     ($law:expr, $nc:literal, $na:literal, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
-        let mut log = TrajectoryLog::new($rows, $na, 2, 10);
+        let mut log = TrajectoryLog::new($rows, $na, 2, 0);
         let s = match $method {
             Method::Rk4 => simulate_continuous::<_, _, _, _, 8, $nc, 2, $na>(
                 $plant, &$law, $reference, &mut Rk4, $x0, $limit, $config, &mut log,
@@ -460,7 +472,7 @@ impl RunSpec {
 ///
 /// Rows are every ``log_every`` integration steps: ``t`` (n,), ``x`` (n, 8), ``xc`` (n, NC) the
 /// law's internal states (continuous and two-rate runs; empty for sampled runs), ``u`` (n, 2)
-/// the applied (saturated) torque, ``r`` (n, 10) the reference rows q, qd, qdd, qddd, qdddd.
+/// the applied (saturated) torque. The reference is not logged (sample it at ``t``).
 #[pyfunction]
 #[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = "rk4", continuous = false, jacobian_every = 1, sensor = None, inner_loop = "sampled"))]
 #[allow(clippy::too_many_arguments)]
@@ -647,7 +659,7 @@ fn result_dict<'py>(
     integrator: &str,
     nc: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let TrajectoryLog { t, x, u, r, .. } = log;
+    let TrajectoryLog { t, x, u, .. } = log;
     let width = 8 + nc;
     let (plant_x, law_x): (Vec<f64>, Vec<f64>) = if nc == 0 {
         (x, Vec::new())
@@ -671,7 +683,6 @@ fn result_dict<'py>(
             .map(|a| a.into_any())?,
     )?;
     out.set_item("u", to_numpy2(py, u, 2)?)?;
-    out.set_item("r", to_numpy2(py, r, 10)?)?;
     let (status, diverged_at) = match summary.status {
         RunStatus::Completed => ("completed", None),
         RunStatus::Diverged { t } => ("diverged", Some(t)),

@@ -140,7 +140,7 @@ where
     if u_limit.iter().any(|v| v.is_nan() || *v < 0.0) {
         return Err(ExoError::invalid("u_limit", "must not be negative or NaN"));
     }
-    if log.widths() != (NA, NU, R::Sample::WIDTH) || log.capacity() < counts.rows {
+    if !log.fits(NA, NU, R::Sample::WIDTH, counts.rows) {
         return Err(ExoError::ShapeMismatch {
             name: "log",
             expected: counts.rows,

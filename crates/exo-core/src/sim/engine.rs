@@ -129,7 +129,7 @@ pub struct TrajectoryLog {
     pub x: Vec<f64>,
     /// Applied (saturated) command, `rows x nu`.
     pub u: Vec<f64>,
-    /// Reference sample, `rows x nr`.
+    /// Reference sample, `rows x nr` (empty when the log was built with `nr = 0`).
     pub r: Vec<f64>,
 }
 
@@ -180,7 +180,16 @@ impl TrajectoryLog {
         self.t.push(t);
         self.x.extend_from_slice(x.as_slice());
         self.u.extend_from_slice(u.as_slice());
-        r.append_row(&mut self.r);
+        if self.nr > 0 {
+            r.append_row(&mut self.r);
+        }
+    }
+
+    /// True when the log's widths fit a run (`nr` is either the reference's width or 0, for a
+    /// log that does not record the reference: a deterministic reference can be re-sampled
+    /// afterwards, and not logging it halves the memory a run touches).
+    pub(crate) fn fits(&self, nx: usize, nu: usize, nr: usize, rows: usize) -> bool {
+        self.nx == nx && self.nu == nu && (self.nr == nr || self.nr == 0) && self.capacity >= rows
     }
 }
 
@@ -261,14 +270,7 @@ where
     if u_limit.iter().any(|v| *v < 0.0) {
         return Err(ExoError::invalid("u_limit", "must not be negative"));
     }
-    if log.widths() != (NX, NU, R::Sample::WIDTH) {
-        return Err(ExoError::ShapeMismatch {
-            name: "log",
-            expected: NX,
-            got: log.widths().0,
-        });
-    }
-    if log.capacity() < counts.rows {
+    if !log.fits(NX, NU, R::Sample::WIDTH, counts.rows) {
         return Err(ExoError::ShapeMismatch {
             name: "log",
             expected: counts.rows,

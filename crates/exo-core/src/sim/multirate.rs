@@ -79,7 +79,7 @@ where
     if u_limit.iter().any(|v| v.is_nan() || *v < 0.0) {
         return Err(ExoError::invalid("u_limit", "must not be negative or NaN"));
     }
-    if log.widths() != (10, 2, JointTrajectory::<2>::WIDTH) || log.capacity() < counts.rows {
+    if !log.fits(10, 2, JointTrajectory::<2>::WIDTH, counts.rows) {
         return Err(ExoError::ShapeMismatch {
             name: "log",
             expected: counts.rows,
