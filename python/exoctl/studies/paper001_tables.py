@@ -192,8 +192,11 @@ def run_tables(
         table.to_csv(csv, index=False)
         md.write_text(
             f"# Paper 001 {TABLES[condition].capitalize()} ({condition}), ours / paper\n\n"
-            f"Setting: {study.results[(condition, setting, 'pd_gravity')].setting}; metrics over"
-            f" {T:g} s from a state on the reference.\n\n" + _markdown(_wide(table))
+            "Settings: "
+            + "; ".join(sorted(set(table["setting"])))
+            + f". Metrics over {T:g} s from a state on the reference; each cell is"
+            " ours / paper (the CSV has the ratio and each row's setting).\n\n"
+            + _markdown(_wide(table))
         )
         fig_name = {
             "ideal": f"fig5_ideal_{setting}.png",
