@@ -43,6 +43,7 @@ pub mod metrics;
 pub mod model;
 pub mod reference;
 pub mod sim;
+pub mod tune;
 
 pub use error::{ExoError, Result};
 

@@ -1,0 +1,480 @@
+//! Paper 001's tuning objective, eq. (52), and the closed-loop problem each particle solves.
+//!
+//! `J = W1 MSEp + W2 MSEv + W3 JI + W4 P_tau`, the three error terms min-max normalised
+//! (`Normalization`), each averaged over the two joints, and `P_tau = max(0, |tau| - 50)` the
+//! largest excess of the commanded torque over the actuator limit. For `P_tau` to see an
+//! excess, tuning runs do not saturate the command (laws built with an unbounded limit): the
+//! penalty, weighted by `W4 = 1e4`, is the soft constraint that keeps them within 50 N m.
+//! Each evaluation simulates one settling gait cycle, then scores the next one.
+
+use nalgebra::Vector2;
+
+use crate::control::{
+    BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, CtSmc, CtSmcGains, CtSuperTwisting,
+    CtSuperTwistingGains, MotorLoopGains, PdGravity, PdGravityGains, Pid, PidGains,
+};
+use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, ExoError, Result};
+use crate::metrics::{jerk_index, mse, Column};
+use crate::model::SeaLeg;
+use crate::reference::{FourierReference, ReferenceSignal};
+use crate::sim::{
+    simulate, simulate_continuous, IdentitySensor, Rk4, Ros2, RunStatus, SimConfig, TrajectoryLog,
+};
+
+/// The weights of eq. (52).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostWeights {
+    /// `W1` on the normalised position MSE.
+    pub mse_pos: f64,
+    /// `W2` on the normalised velocity MSE.
+    pub mse_vel: f64,
+    /// `W3` on the normalised jerk index.
+    pub jerk: f64,
+    /// `W4` on the torque penalty.
+    pub torque: f64,
+}
+
+impl CostWeights {
+    /// Section 3.1: `W1 = W2 = W3 = 1`, `W4 = 1e4`.
+    pub const fn paper() -> Self {
+        Self {
+            mse_pos: 1.0,
+            mse_vel: 1.0,
+            jerk: 1.0,
+            torque: 1e4,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        for (n, v) in [
+            ("weights.mse_pos", self.mse_pos),
+            ("weights.mse_vel", self.mse_vel),
+            ("weights.jerk", self.jerk),
+            ("weights.torque", self.torque),
+        ] {
+            ensure_non_negative(n, v)?;
+        }
+        Ok(())
+    }
+}
+
+/// Min-max normalisation of the three error terms, on a log10 scale.
+///
+/// The paper normalises "using historical empirical bounds" without giving them. The terms span
+/// many orders of magnitude across controllers (Tables 5-7: MSEp 3e-8 to 1e-2 rad^2, jerk index
+/// 4e4 to 9e7), so a linear min-max scale would let the largest term alone decide; the bounds
+/// below enclose every value of Tables 5-7 and of our own runs of the five controllers, and each
+/// term maps `log10(value)` from `[log10(lo), log10(hi)]` onto `[0, 1]` (clipped).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Normalization {
+    /// Bounds of the position MSE, rad^2.
+    pub mse_pos: (f64, f64),
+    /// Bounds of the velocity MSE, rad^2/s^2.
+    pub mse_vel: (f64, f64),
+    /// Bounds of the jerk index, rad^2/s^5.
+    pub jerk: (f64, f64),
+}
+
+impl Normalization {
+    /// The default bounds (see the type's documentation and `docs/assumptions.md`, C2).
+    pub const fn paper() -> Self {
+        Self {
+            mse_pos: (1e-12, 1.0),
+            mse_vel: (1e-10, 1e2),
+            jerk: (1e0, 1e12),
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        for (n, (lo, hi)) in [
+            ("normalization.mse_pos", self.mse_pos),
+            ("normalization.mse_vel", self.mse_vel),
+            ("normalization.jerk", self.jerk),
+        ] {
+            ensure_positive(n, lo)?;
+            ensure_positive(n, hi)?;
+            if hi <= lo {
+                return Err(ExoError::invalid(n, "upper bound must exceed the lower"));
+            }
+        }
+        Ok(())
+    }
+
+    /// `value` mapped onto `[0, 1]` between `bounds` on a log scale.
+    pub fn scale(value: f64, bounds: (f64, f64)) -> f64 {
+        if value.is_nan() {
+            return 1.0;
+        }
+        let (lo, hi) = (bounds.0.log10(), bounds.1.log10());
+        ((value.max(f64::MIN_POSITIVE).log10() - lo) / (hi - lo)).clamp(0.0, 1.0)
+    }
+}
+
+/// A law whose gains a swarm can tune: built from a flat gain vector (each named gain as a
+/// `[hip, knee]` pair, in `NAMES` order) and simulated on the SEA leg.
+pub trait TunableLaw: Sized + Send + Sync {
+    /// Gain names, as Table 4 and the Python constructors spell them.
+    const NAMES: &'static [&'static str];
+    /// The law from `2 * NAMES.len()` gains, with `model` as its knowledge of the plant and an
+    /// output limit of `tau_max`.
+    fn from_gains(gains: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self>;
+    /// The flat gain vector.
+    fn gain_vector(&self) -> Vec<f64>;
+    /// Runs the law on `plant` (sampled every `config.control_period`, or in continuous time
+    /// with ROS2 when `continuous`), writing into `log` (width `8 + states`, 2, 10).
+    fn run(
+        &self,
+        plant: &SeaLeg,
+        reference: &FourierReference<2>,
+        config: &SimConfig,
+        continuous: bool,
+        log: &mut TrajectoryLog,
+    ) -> Result<RunStatus>;
+    /// Internal law states logged beside the plant's in a continuous run.
+    const STATES: usize;
+}
+
+fn pair(g: &[f64], i: usize) -> Vector2<f64> {
+    Vector2::new(g[2 * i], g[2 * i + 1])
+}
+
+fn check_len(g: &[f64], n: usize) -> Result<()> {
+    if g.len() != 2 * n {
+        return Err(ExoError::ShapeMismatch {
+            name: "gains",
+            expected: 2 * n,
+            got: g.len(),
+        });
+    }
+    ensure_finite("gains", g)
+}
+
+macro_rules! run_body {
+    ($self:expr, $plant:expr, $reference:expr, $config:expr, $continuous:expr, $log:expr, $nc:literal, $na:literal) => {{
+        let r0 = $reference.sample($config.t0);
+        let x0 = {
+            use crate::control::ContinuousController;
+            $self.consistent_start(
+                $config.t0,
+                &$plant.state_on(&r0.q, &r0.qd),
+                &$self.initial_state(),
+                &r0,
+            )
+        };
+        let limit = Vector2::repeat(f64::MAX);
+        let summary = if $continuous {
+            simulate_continuous::<_, _, _, _, 8, $nc, 2, $na>(
+                $plant,
+                $self,
+                $reference,
+                &mut Ros2::<$na>::with_refresh(1),
+                &x0,
+                &limit,
+                $config,
+                $log,
+            )?
+        } else {
+            let mut c = crate::control::sampled::<_, 8, 2, $nc>(*$self);
+            simulate(
+                $plant,
+                &mut c,
+                $reference,
+                &mut IdentitySensor,
+                &mut Rk4,
+                &x0,
+                &limit,
+                $config,
+                $log,
+            )?
+        };
+        Ok(summary.status)
+    }};
+}
+
+impl TunableLaw for PdGravity {
+    const NAMES: &'static [&'static str] = &["kp", "kd"];
+    const STATES: usize = 0;
+    fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
+        check_len(g, 2)?;
+        let gains = PdGravityGains {
+            kp: pair(g, 0),
+            kd: pair(g, 1),
+            motor_damping: Vector2::zeros(),
+        };
+        Self::new(gains, model, tau_max)
+    }
+    fn gain_vector(&self) -> Vec<f64> {
+        let g = self.gains();
+        vec![g.kp[0], g.kp[1], g.kd[0], g.kd[1]]
+    }
+    fn run(
+        &self,
+        plant: &SeaLeg,
+        reference: &FourierReference<2>,
+        config: &SimConfig,
+        continuous: bool,
+        log: &mut TrajectoryLog,
+    ) -> Result<RunStatus> {
+        run_body!(self, plant, reference, config, continuous, log, 0, 8)
+    }
+}
+
+impl TunableLaw for Pid {
+    const NAMES: &'static [&'static str] = &["kp", "ki", "kd"];
+    const STATES: usize = 2;
+    fn from_gains(g: &[f64], _model: SeaLeg, tau_max: f64) -> Result<Self> {
+        check_len(g, 3)?;
+        Self::new(
+            PidGains {
+                kp: pair(g, 0),
+                ki: pair(g, 1),
+                kd: pair(g, 2),
+            },
+            tau_max,
+        )
+    }
+    fn gain_vector(&self) -> Vec<f64> {
+        let g = self.gains();
+        vec![g.kp[0], g.kp[1], g.ki[0], g.ki[1], g.kd[0], g.kd[1]]
+    }
+    fn run(
+        &self,
+        plant: &SeaLeg,
+        reference: &FourierReference<2>,
+        config: &SimConfig,
+        continuous: bool,
+        log: &mut TrajectoryLog,
+    ) -> Result<RunStatus> {
+        run_body!(self, plant, reference, config, continuous, log, 2, 10)
+    }
+}
+
+impl TunableLaw for CtSmc {
+    const NAMES: &'static [&'static str] = &["k", "lambda_", "kp_motor", "kv_motor"];
+    const STATES: usize = 0;
+    fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
+        check_len(g, 4)?;
+        let gains = CtSmcGains {
+            k: pair(g, 0),
+            lambda: pair(g, 1),
+            motor: MotorLoopGains {
+                kp: pair(g, 2),
+                kv: pair(g, 3),
+            },
+            ..CtSmcGains::paper()
+        };
+        Self::new(gains, model, tau_max)
+    }
+    fn gain_vector(&self) -> Vec<f64> {
+        let g = self.gains();
+        vec![
+            g.k[0],
+            g.k[1],
+            g.lambda[0],
+            g.lambda[1],
+            g.motor.kp[0],
+            g.motor.kp[1],
+            g.motor.kv[0],
+            g.motor.kv[1],
+        ]
+    }
+    fn run(
+        &self,
+        plant: &SeaLeg,
+        reference: &FourierReference<2>,
+        config: &SimConfig,
+        continuous: bool,
+        log: &mut TrajectoryLog,
+    ) -> Result<RunStatus> {
+        run_body!(self, plant, reference, config, continuous, log, 0, 8)
+    }
+}
+
+impl TunableLaw for CtSuperTwisting {
+    const NAMES: &'static [&'static str] = &["k1", "k2", "lambda_", "kp_motor", "kv_motor"];
+    const STATES: usize = 2;
+    fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
+        check_len(g, 5)?;
+        let gains = CtSuperTwistingGains {
+            k1: pair(g, 0),
+            k2: pair(g, 1),
+            lambda: pair(g, 2),
+            motor: MotorLoopGains {
+                kp: pair(g, 3),
+                kv: pair(g, 4),
+            },
+            ..CtSuperTwistingGains::paper()
+        };
+        Self::new(gains, model, tau_max)
+    }
+    fn gain_vector(&self) -> Vec<f64> {
+        let g = self.gains();
+        vec![
+            g.k1[0],
+            g.k1[1],
+            g.k2[0],
+            g.k2[1],
+            g.lambda[0],
+            g.lambda[1],
+            g.motor.kp[0],
+            g.motor.kp[1],
+            g.motor.kv[0],
+            g.motor.kv[1],
+        ]
+    }
+    fn run(
+        &self,
+        plant: &SeaLeg,
+        reference: &FourierReference<2>,
+        config: &SimConfig,
+        continuous: bool,
+        log: &mut TrajectoryLog,
+    ) -> Result<RunStatus> {
+        run_body!(self, plant, reference, config, continuous, log, 2, 10)
+    }
+}
+
+impl TunableLaw for BacksteppingSuperTwisting {
+    const NAMES: &'static [&'static str] = &["kd", "lambda_", "k1", "k2"];
+    const STATES: usize = 2;
+    fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
+        check_len(g, 4)?;
+        let gains = BacksteppingSuperTwistingGains {
+            kd: pair(g, 0),
+            lambda: pair(g, 1),
+            k1: pair(g, 2),
+            k2: pair(g, 3),
+        };
+        Self::new(gains, model, tau_max)
+    }
+    fn gain_vector(&self) -> Vec<f64> {
+        let g = self.gains();
+        vec![
+            g.kd[0],
+            g.kd[1],
+            g.lambda[0],
+            g.lambda[1],
+            g.k1[0],
+            g.k1[1],
+            g.k2[0],
+            g.k2[1],
+        ]
+    }
+    fn run(
+        &self,
+        plant: &SeaLeg,
+        reference: &FourierReference<2>,
+        config: &SimConfig,
+        continuous: bool,
+        log: &mut TrajectoryLog,
+    ) -> Result<RunStatus> {
+        run_body!(self, plant, reference, config, continuous, log, 2, 10)
+    }
+}
+
+/// One tuning problem: a law family, the plant it is tuned on, the gait, the simulation
+/// setting and the cost.
+#[derive(Debug, Clone)]
+pub struct GainProblem {
+    /// The plant (the condition's).
+    pub plant: SeaLeg,
+    /// The controllers' model of the plant.
+    pub model: SeaLeg,
+    /// The gait.
+    pub reference: FourierReference<2>,
+    /// Integration step, s.
+    pub dt: f64,
+    /// Controller period for sampled runs, s (ignored when `continuous`).
+    pub control_period: f64,
+    /// Run the law in continuous time (ROS2) instead of sampled (RK4).
+    pub continuous: bool,
+    /// Settling time before the scored window, s (one gait cycle).
+    pub settle: f64,
+    /// Scored window, s (one gait cycle).
+    pub window: f64,
+    /// Log every this many steps (the metrics' sampling).
+    pub log_every: usize,
+    /// Eq. (52)'s weights.
+    pub weights: CostWeights,
+    /// The normalisation of the error terms.
+    pub normalization: Normalization,
+    /// The actuator limit the penalty measures against, N m (50).
+    pub tau_limit: f64,
+}
+
+impl GainProblem {
+    /// Checks the settings.
+    pub fn validate(&self) -> Result<()> {
+        ensure_positive("dt", self.dt)?;
+        ensure_positive("window", self.window)?;
+        ensure_non_negative("settle", self.settle)?;
+        ensure_positive("tau_limit", self.tau_limit)?;
+        self.weights.validate()?;
+        self.normalization.validate()?;
+        self.config().counts().map(|_| ())
+    }
+
+    fn config(&self) -> SimConfig {
+        SimConfig {
+            t0: 0.0,
+            duration: self.settle + self.window,
+            dt: self.dt,
+            control_period: if self.continuous {
+                self.dt
+            } else {
+                self.control_period
+            },
+            log_every: self.log_every.max(1),
+        }
+    }
+
+    /// The cost of one gain vector for law `L` (+infinity if the gains are invalid or the run
+    /// diverges).
+    pub fn cost<L: TunableLaw>(&self, gains: &[f64]) -> f64 {
+        let Ok(law) = L::from_gains(gains, self.model, f64::MAX) else {
+            return f64::INFINITY;
+        };
+        self.cost_of(&law).unwrap_or(f64::INFINITY)
+    }
+
+    /// The cost of a built law.
+    pub fn cost_of<L: TunableLaw>(&self, law: &L) -> Result<f64> {
+        let config = self.config();
+        let counts = config.counts()?;
+        let width = if self.continuous { 8 + L::STATES } else { 8 };
+        let mut log = TrajectoryLog::new(counts.rows, width, 2, 10);
+        if law.run(
+            &self.plant,
+            &self.reference,
+            &config,
+            self.continuous,
+            &mut log,
+        )? != RunStatus::Completed
+        {
+            return Ok(f64::INFINITY);
+        }
+        let sample = self.dt * config.log_every as f64;
+        let first = (self.settle / sample).round() as usize;
+        let rows = log.rows().saturating_sub(first);
+        if rows < 5 {
+            return Err(ExoError::invalid("window", "too short for the metrics"));
+        }
+        let n = &self.normalization;
+        let mut terms = [0.0; 3];
+        for j in 0..2 {
+            let q = Column::new(&log.x, width, j, first, rows)?;
+            let qd = Column::new(&log.x, width, 2 + j, first, rows)?;
+            let qr = Column::new(&log.r, 10, j, first, rows)?;
+            let qdr = Column::new(&log.r, 10, 2 + j, first, rows)?;
+            terms[0] += 0.5 * Normalization::scale(mse(&qr, &q)?, n.mse_pos);
+            terms[1] += 0.5 * Normalization::scale(mse(&qdr, &qd)?, n.mse_vel);
+            terms[2] += 0.5 * Normalization::scale(jerk_index(sample, &q)?, n.jerk);
+        }
+        let excess = log.u[first * 2..]
+            .iter()
+            .map(|u| (u.abs() - self.tau_limit).max(0.0))
+            .fold(0.0, f64::max);
+        let w = &self.weights;
+        Ok(w.mse_pos * terms[0] + w.mse_vel * terms[1] + w.jerk * terms[2] + w.torque * excess)
+    }
+}
