@@ -16,7 +16,7 @@ Quick start::
 
 from __future__ import annotations
 
-from exoctl import conditions, controllers, metrics
+from exoctl import conditions, controllers, metrics, tune
 from exoctl._core import GaitReference, InvalidArgumentError, SeaLeg, __version__
 from exoctl.analysis import Linearization, linearize
 from exoctl.simulation import SimulationResult, simulate, simulate_batch
@@ -34,4 +34,5 @@ __all__ = [
     "metrics",
     "simulate",
     "simulate_batch",
+    "tune",
 ]

@@ -9,11 +9,13 @@ __all__ = [
     "BacksteppingSuperTwisting",
     "CtSmc",
     "CtSuperTwisting",
+    "GainProblem",
     "GaitReference",
     "InvalidArgumentError",
     "PdGravity",
     "Pid",
     "SeaLeg",
+    "Swarm",
     "__version__",
     "closed_loop_jacobian",
     "jerk_index",
@@ -188,6 +190,57 @@ class BacksteppingSuperTwisting:
     def state(self) -> NDArray[np.float64]: ...
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
+
+@final
+class Swarm:
+    def __new__(
+        cls,
+        lower: ArrayLike,
+        upper: ArrayLike,
+        particles: int = 150,
+        iterations: int = 50,
+        cycles: int = 4,
+        shrink: float = 0.6,
+        w_start: float = 0.9,
+        w_end: float = 0.45,
+        c1: float = 2.0,
+        c2: float = 2.0,
+        max_velocity: float = 0.1,
+        seed: int = 42,
+    ) -> Swarm: ...
+    def ask(self) -> NDArray[np.float64]: ...
+    def tell(self, costs: ArrayLike) -> None: ...
+    @property
+    def finished(self) -> bool: ...
+    @property
+    def best(self) -> NDArray[np.float64]: ...
+    @property
+    def best_cost(self) -> float: ...
+    @property
+    def history(self) -> NDArray[np.float64]: ...
+
+@final
+class GainProblem:
+    def __new__(
+        cls,
+        controller: str,
+        plant: SeaLeg,
+        model: SeaLeg,
+        reference: GaitReference,
+        dt: float,
+        control_period: float,
+        continuous: bool,
+        weights: tuple[float, float, float, float],
+        normalization: ArrayLike,
+        log_every: int = 1,
+        tau_limit: float = 50.0,
+        settle: float | None = None,
+        window: float | None = None,
+        jacobian_every: int = 1,
+    ) -> GainProblem: ...
+    @property
+    def gain_names(self) -> list[str]: ...
+    def evaluate(self, positions: ArrayLike, threads: int | None = None) -> NDArray[np.float64]: ...
 
 def simulate(
     plant: SeaLeg,

@@ -168,6 +168,7 @@ fn problem(continuous: bool) -> GainProblem {
         settle: 1.0,
         window: 1.0,
         log_every: if continuous { 10 } else { 1 },
+        jacobian_every: 1,
         weights: CostWeights::paper(),
         normalization: Normalization::paper(),
         tau_limit: 50.0,

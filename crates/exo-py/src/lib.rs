@@ -8,6 +8,7 @@ mod metrics;
 mod reference;
 mod sea_leg;
 mod simulate;
+mod tune;
 
 use pyo3::prelude::*;
 
@@ -25,6 +26,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::PyCtSmc>()?;
     m.add_class::<controllers::PyCtSuperTwisting>()?;
     m.add_class::<controllers::PyBacksteppingSuperTwisting>()?;
+    m.add_class::<tune::PySwarm>()?;
+    m.add_class::<tune::PyGainProblem>()?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::closed_loop_jacobian, m)?)?;

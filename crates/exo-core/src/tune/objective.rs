@@ -128,6 +128,7 @@ pub trait TunableLaw: Sized + Send + Sync {
         reference: &FourierReference<2>,
         config: &SimConfig,
         continuous: bool,
+        jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus>;
     /// Internal law states logged beside the plant's in a continuous run.
@@ -150,7 +151,7 @@ fn check_len(g: &[f64], n: usize) -> Result<()> {
 }
 
 macro_rules! run_body {
-    ($self:expr, $plant:expr, $reference:expr, $config:expr, $continuous:expr, $log:expr, $nc:literal, $na:literal) => {{
+    ($self:expr, $plant:expr, $reference:expr, $config:expr, $continuous:expr, $log:expr, $nc:literal, $na:literal, $refresh:expr) => {{
         let r0 = $reference.sample($config.t0);
         let x0 = {
             use crate::control::ContinuousController;
@@ -167,7 +168,7 @@ macro_rules! run_body {
                 $plant,
                 $self,
                 $reference,
-                &mut Ros2::<$na>::with_refresh(1),
+                &mut Ros2::<$na>::with_refresh($refresh),
                 &x0,
                 &limit,
                 $config,
@@ -213,9 +214,20 @@ impl TunableLaw for PdGravity {
         reference: &FourierReference<2>,
         config: &SimConfig,
         continuous: bool,
+        jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_body!(self, plant, reference, config, continuous, log, 0, 8)
+        run_body!(
+            self,
+            plant,
+            reference,
+            config,
+            continuous,
+            log,
+            0,
+            8,
+            jacobian_every
+        )
     }
 }
 
@@ -243,9 +255,20 @@ impl TunableLaw for Pid {
         reference: &FourierReference<2>,
         config: &SimConfig,
         continuous: bool,
+        jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_body!(self, plant, reference, config, continuous, log, 2, 10)
+        run_body!(
+            self,
+            plant,
+            reference,
+            config,
+            continuous,
+            log,
+            2,
+            10,
+            jacobian_every
+        )
     }
 }
 
@@ -284,9 +307,20 @@ impl TunableLaw for CtSmc {
         reference: &FourierReference<2>,
         config: &SimConfig,
         continuous: bool,
+        jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_body!(self, plant, reference, config, continuous, log, 0, 8)
+        run_body!(
+            self,
+            plant,
+            reference,
+            config,
+            continuous,
+            log,
+            0,
+            8,
+            jacobian_every
+        )
     }
 }
 
@@ -328,9 +362,20 @@ impl TunableLaw for CtSuperTwisting {
         reference: &FourierReference<2>,
         config: &SimConfig,
         continuous: bool,
+        jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_body!(self, plant, reference, config, continuous, log, 2, 10)
+        run_body!(
+            self,
+            plant,
+            reference,
+            config,
+            continuous,
+            log,
+            2,
+            10,
+            jacobian_every
+        )
     }
 }
 
@@ -366,11 +411,26 @@ impl TunableLaw for BacksteppingSuperTwisting {
         reference: &FourierReference<2>,
         config: &SimConfig,
         continuous: bool,
+        jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_body!(self, plant, reference, config, continuous, log, 2, 10)
+        run_body!(
+            self,
+            plant,
+            reference,
+            config,
+            continuous,
+            log,
+            2,
+            10,
+            jacobian_every
+        )
     }
 }
+
+/// Cost floor of a run that diverged (its state became non-finite): above any finite run's
+/// cost for torques below about 1e8 N m.
+pub const DIVERGED_COST: f64 = 1e12;
 
 /// One tuning problem: a law family, the plant it is tuned on, the gait, the simulation
 /// setting and the cost.
@@ -394,6 +454,9 @@ pub struct GainProblem {
     pub window: f64,
     /// Log every this many steps (the metrics' sampling).
     pub log_every: usize,
+    /// With `continuous`, recompute ROS2's Jacobian every this many steps (a W-method keeps its
+    /// order with a stale Jacobian; reuse is what makes the full budget affordable).
+    pub jacobian_every: usize,
     /// Eq. (52)'s weights.
     pub weights: CostWeights,
     /// The normalisation of the error terms.
@@ -443,15 +506,19 @@ impl GainProblem {
         let counts = config.counts()?;
         let width = if self.continuous { 8 + L::STATES } else { 8 };
         let mut log = TrajectoryLog::new(counts.rows, width, 2, 10);
-        if law.run(
+        let status = law.run(
             &self.plant,
             &self.reference,
             &config,
             self.continuous,
+            self.jacobian_every.max(1),
             &mut log,
-        )? != RunStatus::Completed
-        {
-            return Ok(f64::INFINITY);
+        )?;
+        if let RunStatus::Diverged { t } = status {
+            // Finite, and larger the earlier the run blew up, so that a swarm started among
+            // unstable gains still has a direction to move in (docs/assumptions.md C2).
+            let horizon = self.settle + self.window;
+            return Ok(DIVERGED_COST * (2.0 - (t / horizon).clamp(0.0, 1.0)));
         }
         let sample = self.dt * config.log_every as f64;
         let first = (self.settle / sample).round() as usize;

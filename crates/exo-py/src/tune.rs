@@ -1,0 +1,277 @@
+//! `exoctl._core` tuning: the swarm (ask/tell) and the gain problems, evaluated in parallel.
+
+use exo_core::control::{BacksteppingSuperTwisting, CtSmc, CtSuperTwisting, PdGravity, Pid};
+use exo_core::reference::FourierReference;
+use exo_core::tune::{CostWeights, GainProblem, Normalization, PsoConfig, Swarm, TunableLaw};
+use pyo3::prelude::*;
+
+use crate::convert::{core_err, matrix, positive, to_numpy1, to_numpy2, value_err, vector};
+use crate::reference::PyGaitReference;
+use crate::sea_leg::PySeaLeg;
+
+/// Particle swarm of paper 001 (section 3.1) as an ask/tell state machine: ``ask()`` gives the
+/// positions (particles, dims), ``tell(costs)`` takes their costs. Seeded; the run depends only
+/// on the seed and the costs, so particles may be evaluated anywhere, in any order.
+#[pyclass(name = "Swarm", module = "exoctl._core")]
+pub struct PySwarm {
+    inner: Swarm,
+}
+
+#[pymethods]
+impl PySwarm {
+    #[new]
+    #[pyo3(signature = (lower, upper, particles = 150, iterations = 50, cycles = 4, shrink = 0.6, w_start = 0.9, w_end = 0.45, c1 = 2.0, c2 = 2.0, max_velocity = 0.1, seed = 42))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        lower: &Bound<'_, PyAny>,
+        upper: &Bound<'_, PyAny>,
+        particles: i64,
+        iterations: i64,
+        cycles: i64,
+        shrink: f64,
+        w_start: f64,
+        w_end: f64,
+        c1: f64,
+        c2: f64,
+        max_velocity: f64,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let count = |name: &str, v: i64| -> PyResult<usize> {
+            if v < 1 {
+                Err(value_err(name, "must be at least 1"))
+            } else {
+                Ok(v as usize)
+            }
+        };
+        let config = PsoConfig {
+            particles: count("particles", particles)?,
+            iterations: count("iterations", iterations)?,
+            cycles: count("cycles", cycles)?,
+            lower: vector("lower", lower)?,
+            upper: vector("upper", upper)?,
+            shrink,
+            w_start,
+            w_end,
+            c1,
+            c2,
+            max_velocity,
+            seed,
+        };
+        for (name, v) in [
+            ("shrink", shrink),
+            ("w_start", w_start),
+            ("w_end", w_end),
+            ("c1", c1),
+            ("c2", c2),
+            ("max_velocity", max_velocity),
+        ] {
+            if !v.is_finite() {
+                return Err(value_err(name, "must be finite"));
+            }
+        }
+        Ok(Self {
+            inner: Swarm::new(config).map_err(core_err)?,
+        })
+    }
+
+    /// Positions to evaluate, shape (particles, dims).
+    fn ask<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_numpy2(py, self.inner.ask().to_vec(), self.inner.dims())
+    }
+
+    /// Takes the costs of the last ``ask()`` (NaN counts as +inf).
+    fn tell(&mut self, costs: &Bound<'_, PyAny>) -> PyResult<()> {
+        let costs =
+            numpy::PyArrayLike1::<f64, numpy::AllowTypeChange>::extract(costs.as_borrowed())
+                .map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err("costs: expected a 1-D array")
+                })?;
+        let c: Vec<f64> = costs.as_array().iter().copied().collect();
+        self.inner.tell(&c).map_err(core_err)
+    }
+
+    #[getter]
+    fn finished(&self) -> bool {
+        self.inner.finished()
+    }
+
+    #[getter]
+    fn best<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        to_numpy1(py, self.inner.best().to_vec())
+    }
+
+    #[getter]
+    fn best_cost(&self) -> f64 {
+        self.inner.best_cost()
+    }
+
+    #[getter]
+    fn history<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        to_numpy1(py, self.inner.history().to_vec())
+    }
+}
+
+/// The law families a problem can tune.
+#[derive(Clone, Copy)]
+enum Family {
+    PdGravity,
+    Pid,
+    CtSmc,
+    CtSuperTwisting,
+    Backstepping,
+}
+
+impl Family {
+    fn of(name: &str) -> PyResult<Self> {
+        Ok(match name {
+            "pd_gravity" => Self::PdGravity,
+            "pid" => Self::Pid,
+            "ct_smc" => Self::CtSmc,
+            "ct_stsmc" => Self::CtSuperTwisting,
+            "bs_stsmc" => Self::Backstepping,
+            _ => {
+                return Err(value_err(
+                    "controller",
+                    format!("unknown controller {name:?}; known: pd_gravity, pid, ct_smc, ct_stsmc, bs_stsmc"),
+                ))
+            }
+        })
+    }
+
+    fn names(self) -> &'static [&'static str] {
+        match self {
+            Self::PdGravity => PdGravity::NAMES,
+            Self::Pid => Pid::NAMES,
+            Self::CtSmc => CtSmc::NAMES,
+            Self::CtSuperTwisting => CtSuperTwisting::NAMES,
+            Self::Backstepping => BacksteppingSuperTwisting::NAMES,
+        }
+    }
+
+    fn cost(self, problem: &GainProblem, gains: &[f64]) -> f64 {
+        match self {
+            Self::PdGravity => problem.cost::<PdGravity>(gains),
+            Self::Pid => problem.cost::<Pid>(gains),
+            Self::CtSmc => problem.cost::<CtSmc>(gains),
+            Self::CtSuperTwisting => problem.cost::<CtSuperTwisting>(gains),
+            Self::Backstepping => problem.cost::<BacksteppingSuperTwisting>(gains),
+        }
+    }
+}
+
+/// One gain-tuning problem of paper 001: eq. (52) on one settling plus one scored gait cycle.
+#[pyclass(name = "GainProblem", module = "exoctl._core", frozen)]
+pub struct PyGainProblem {
+    family: Family,
+    inner: GainProblem,
+}
+
+#[pymethods]
+impl PyGainProblem {
+    #[new]
+    #[pyo3(signature = (controller, plant, model, reference, dt, control_period, continuous, weights, normalization, log_every = 1, tau_limit = 50.0, settle = None, window = None, jacobian_every = 1))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        controller: &str,
+        plant: PySeaLeg,
+        model: PySeaLeg,
+        reference: PyGaitReference,
+        dt: f64,
+        control_period: f64,
+        continuous: bool,
+        weights: (f64, f64, f64, f64),
+        normalization: &Bound<'_, PyAny>,
+        log_every: i64,
+        tau_limit: f64,
+        settle: Option<f64>,
+        window: Option<f64>,
+        jacobian_every: i64,
+    ) -> PyResult<Self> {
+        let family = Family::of(controller)?;
+        let (rows, n) = matrix("normalization", normalization, 2)?;
+        if rows != 3 {
+            return Err(value_err(
+                "normalization",
+                "expected 3 rows (mse_pos, mse_vel, jerk) of (lo, hi)",
+            ));
+        }
+        if log_every < 1 {
+            return Err(value_err("log_every", "must be at least 1"));
+        }
+        if jacobian_every < 1 {
+            return Err(value_err("jacobian_every", "must be at least 1"));
+        }
+        let period = FourierReference::period(&reference.inner);
+        let inner = GainProblem {
+            plant: plant.inner,
+            model: model.inner,
+            reference: reference.inner,
+            dt: positive("dt", dt)?,
+            control_period: positive("control_period", control_period)?,
+            continuous,
+            settle: settle.unwrap_or(period),
+            window: window.unwrap_or(period),
+            log_every: log_every as usize,
+            jacobian_every: jacobian_every as usize,
+            weights: CostWeights {
+                mse_pos: weights.0,
+                mse_vel: weights.1,
+                jerk: weights.2,
+                torque: weights.3,
+            },
+            normalization: Normalization {
+                mse_pos: (n[0], n[1]),
+                mse_vel: (n[2], n[3]),
+                jerk: (n[4], n[5]),
+            },
+            tau_limit,
+        };
+        inner.validate().map_err(core_err)?;
+        Ok(Self { family, inner })
+    }
+
+    /// Gain names in the order of a particle's coordinates (each a hip, knee pair).
+    #[getter]
+    fn gain_names(&self) -> Vec<String> {
+        self.family
+            .names()
+            .iter()
+            .flat_map(|n| [format!("{n}[hip]"), format!("{n}[knee]")])
+            .collect()
+    }
+
+    /// Costs of the rows of ``positions`` (n, dims), evaluated in parallel in Rust with the
+    /// GIL released; the result does not depend on ``threads``.
+    #[pyo3(signature = (positions, threads = None))]
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        positions: &Bound<'py, PyAny>,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let dims = 2 * self.family.names().len();
+        let (_, data) = matrix("positions", positions, dims)?;
+        if threads == Some(0) {
+            return Err(value_err("threads", "must be at least 1"));
+        }
+        let (family, problem) = (self.family, &self.inner);
+        let costs = py.detach(|| -> Result<Vec<f64>, String> {
+            use rayon::prelude::*;
+            let work = || -> Vec<f64> {
+                data.par_chunks(dims)
+                    .map(|g| family.cost(problem, g))
+                    .collect()
+            };
+            match threads {
+                Some(n) => rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map(|pool| pool.install(work))
+                    .map_err(|e| e.to_string()),
+                None => Ok(work()),
+            }
+        });
+        let costs = costs.map_err(|e| value_err("threads", e))?;
+        Ok(to_numpy1(py, costs))
+    }
+}

@@ -1,0 +1,281 @@
+"""Gain tuning by particle swarm optimisation, paper 001 section 3.1 (eq. (52)-(54)).
+
+:func:`pso` runs the paper's swarm (150 particles, 50 iterations per cycle, 4 cycles, search
+box [0, 5000] per gain shrunk by 60 % around the global best at each new cycle, inertia 0.9 ->
+0.45, c1 = c2 = 2, velocity clipped to 10 % of the box, seed 42) on the paper's objective (52):
+``J = W1 MSEp + W2 MSEv + W3 JI + W4 P_tau`` over one gait cycle after a settling cycle, the
+error terms min-max normalised on a log scale (docs/assumptions.md, C2).
+
+Each iteration's particles are evaluated in parallel in Rust (rayon, GIL released), or spread
+over any ``concurrent.futures.Executor`` (a Dask or Ray cluster's executor included): the
+swarm's random numbers are drawn in one place from one seed, so the result is bit-identical
+whatever evaluates the particles.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+from tqdm.auto import tqdm
+
+from exoctl import _core
+from exoctl._validate import positive
+from exoctl.conditions import Condition, condition_named
+from exoctl.controllers import ALL
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["DEFAULT_NORMALIZATION", "DIVERGED_COST", "PAPER_WEIGHTS", "PsoResult", "pso", "problem"]
+
+#: Cost of a run that diverged (``1e12 * (2 - t_diverged / T)``): finite, so that a swarm among
+#: unstable gains still has a direction, and above any finite run's cost.
+DIVERGED_COST = 1e12
+
+#: Eq. (52)'s weights (W1, W2, W3, W4).
+PAPER_WEIGHTS = (1.0, 1.0, 1.0, 1e4)
+
+#: (lo, hi) bounds of MSEp [rad^2], MSEv [rad^2/s^2] and the jerk index [rad^2/s^5]; each term
+#: maps log10(value) from [log10 lo, log10 hi] onto [0, 1].
+DEFAULT_NORMALIZATION = ((1e-12, 1.0), (1e-10, 1e2), (1e0, 1e12))
+
+CASCADES = ("ct_smc", "ct_stsmc", "bs_stsmc")
+
+
+def _family(controller: Any) -> str:
+    for name, cls in ALL.items():
+        if controller is cls or isinstance(controller, cls) or controller == name:
+            return name
+    raise TypeError(
+        "controller: expected one of the exoctl.controllers classes "
+        f"({', '.join(c.__name__ for c in ALL.values())}) or its table name"
+    )
+
+
+@dataclass(frozen=True)
+class _Spec:
+    """Everything needed to rebuild a problem (picklable, for executors)."""
+
+    family: str
+    condition: Condition
+    dt: float
+    continuous: bool
+    weights: tuple[float, float, float, float]
+    normalization: tuple[tuple[float, float], ...]
+    log_every: int
+    jacobian_every: int
+
+    def build(self) -> _core.GainProblem:
+        nominal = _core.SeaLeg()
+        return _core.GainProblem(
+            self.family,
+            self.condition.plant(nominal),
+            nominal,
+            _core.GaitReference(),
+            self.dt,
+            self.dt,
+            self.continuous,
+            self.weights,
+            np.asarray(self.normalization, dtype=float),
+            log_every=self.log_every,
+            jacobian_every=self.jacobian_every,
+        )
+
+
+def _evaluate_chunk(spec: _Spec, positions: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Costs of some particles, on whatever machine runs it (one thread: the executor is the
+    parallelism)."""
+    return np.asarray(spec.build().evaluate(positions, threads=1))
+
+
+def problem(
+    controller: Any,
+    condition: str | Condition = "ideal",
+    dt: float | None = None,
+    continuous: bool | None = None,
+    weights: Sequence[float] = PAPER_WEIGHTS,
+    normalization: Sequence[Sequence[float]] = DEFAULT_NORMALIZATION,
+) -> _core.GainProblem:
+    """The Rust problem :func:`pso` optimises (``evaluate(positions)`` gives costs)."""
+    return _spec(controller, condition, dt, continuous, weights, normalization).build()
+
+
+def _spec(
+    controller: Any,
+    condition: str | Condition,
+    dt: float | None,
+    continuous: bool | None,
+    weights: Sequence[float],
+    normalization: Sequence[Sequence[float]],
+) -> _Spec:
+    family = _family(controller)
+    cascade = family in CASCADES
+    if continuous is None:
+        continuous = cascade
+    if dt is None:
+        dt = 1e-3
+    dt = positive("dt", dt)
+    w = tuple(float(v) for v in weights)
+    if len(w) != 4 or not all(np.isfinite(w)) or min(w) < 0:
+        raise _core.InvalidArgumentError(
+            "weights: expected four finite, non-negative numbers (W1, W2, W3, W4)"
+        )
+    norm = tuple((float(lo), float(hi)) for lo, hi in normalization)
+    return _Spec(
+        family=family,
+        condition=condition_named(condition),
+        dt=dt,
+        continuous=bool(continuous),
+        weights=(w[0], w[1], w[2], w[3]),
+        normalization=norm,
+        log_every=1,
+        # A W-method keeps its order with a stale Jacobian: refreshing it every 10 steps makes
+        # a cascade's evaluation 2.2x cheaper for a 1 % change of its cost (docs, C3).
+        jacobian_every=10 if continuous else 1,
+    )
+
+
+@dataclass(frozen=True)
+class PsoResult:
+    """What a swarm found.
+
+    Attributes
+    ----------
+    controller : the controller class's instance with the best gains (paper model, 50 N m).
+    gains : the best gains by constructor argument, each a (hip, knee) array.
+    best_cost : eq. (52) at the best gains.
+    history : best cost after each iteration (iterations x cycles values).
+    evaluations : objective evaluations made.
+    seed : the swarm's seed.
+    """
+
+    controller: Any
+    gains: dict[str, NDArray[np.float64]]
+    best_cost: float
+    history: NDArray[np.float64]
+    evaluations: int
+    seed: int
+
+    def plot(self, path: str | Path | None = None, title: str | None = None) -> Figure:
+        """Convergence: the best cost per iteration (log scale), cycles marked."""
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(7, 4))
+        ax = fig.subplots()
+        it = np.arange(1, len(self.history) + 1)
+        ax.semilogy(it, self.history, lw=1.5)
+        ax.set_xlabel("iteration")
+        ax.set_ylabel("best cost J, eq. (52)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_title(
+            title or f"PSO convergence ({type(self.controller).__name__}, seed {self.seed})"
+        )
+        fig.tight_layout()
+        if path is not None:
+            fig.savefig(path, dpi=120)
+        return fig
+
+
+def _count(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name}: expected an integer")
+    if value < 1:
+        raise _core.InvalidArgumentError(f"{name}: must be at least 1, got {value}")
+    return int(value)
+
+
+def pso(
+    controller: Any,
+    condition: str | Condition = "ideal",
+    particles: int = 150,
+    iterations: int = 50,
+    cycles: int = 4,
+    seed: int = 42,
+    executor: Executor | None = None,
+    progress: bool = True,
+    lower: float | Sequence[float] = 0.0,
+    upper: float | Sequence[float] = 5000.0,
+    weights: Sequence[float] = PAPER_WEIGHTS,
+    normalization: Sequence[Sequence[float]] = DEFAULT_NORMALIZATION,
+    objective: Callable[[NDArray[np.float64]], float] | None = None,
+    dt: float | None = None,
+    continuous: bool | None = None,
+    threads: int | None = None,
+    chunks: int | None = None,
+    **swarm_options: float,
+) -> PsoResult:
+    """Tune ``controller``'s gains (a class of :mod:`exoctl.controllers`) with the paper's PSO.
+
+    Parameters
+    ----------
+    condition : the plant the gains are tuned on (``"ideal"``, ``"nonideal"``, ...).
+    particles, iterations, cycles, seed : the swarm (paper: 150, 50, 4, 42).
+    executor : a ``concurrent.futures.Executor`` to evaluate each iteration's particles on
+        (e.g. ``dask.distributed.Client(...).get_executor()``); default: in-process, in
+        parallel in Rust on ``threads`` threads.
+    lower, upper : the initial search box, per gain or for all (paper: [0, 5000]).
+    weights : (W1, W2, W3, W4) of eq. (52) (paper: 1, 1, 1, 1e4).
+    normalization : ((lo, hi) for MSEp, MSEv, jerk index), log-scale min-max bounds.
+    objective : your own cost of a gain vector instead of eq. (52) (evaluated in Python).
+    dt, continuous : the simulation setting (default: PD+G and PID sampled every dt = 1 ms
+        with RK4; the cascades in continuous time with ROS2 at dt = 1 ms).
+    chunks : with an executor, the number of tasks per iteration (default: 4 per worker-ish,
+        ``min(particles, 16)``).
+    swarm_options : shrink, w_start, w_end, c1, c2, max_velocity (paper defaults).
+    """
+    family = _family(controller)
+    cls = ALL[family]
+    spec = _spec(controller, condition, dt, continuous, weights, normalization)
+    local = spec.build()
+    dims = len(local.gain_names)
+    lo = np.broadcast_to(np.asarray(lower, dtype=float), (dims,)).copy()
+    hi = np.broadcast_to(np.asarray(upper, dtype=float), (dims,)).copy()
+    swarm = _core.Swarm(
+        lo,
+        hi,
+        particles=_count("particles", particles),
+        iterations=_count("iterations", iterations),
+        cycles=_count("cycles", cycles),
+        seed=int(seed),
+        **swarm_options,
+    )
+    if executor is not None and not isinstance(executor, Executor):
+        raise TypeError("executor: expected a concurrent.futures.Executor")
+    total = int(iterations) * int(cycles)
+    bar = tqdm(total=total, desc=f"PSO {family}", disable=not progress)
+    evaluations = 0
+    while not swarm.finished:
+        x = np.asarray(swarm.ask())
+        if objective is not None:
+            if executor is None:
+                costs = np.array([float(objective(row)) for row in x])
+            else:
+                costs = np.array(list(executor.map(objective, list(x))), dtype=float)
+        elif executor is None:
+            costs = np.asarray(local.evaluate(x, threads=threads))
+        else:
+            n = chunks or min(len(x), 16)
+            parts = np.array_split(x, n)
+            costs = np.concatenate(list(executor.map(_evaluate_chunk, [spec] * n, parts)))
+        swarm.tell(costs)
+        evaluations += len(x)
+        bar.update()
+        bar.set_postfix(best=f"{swarm.best_cost:.4g}")
+    bar.close()
+    best = np.asarray(swarm.best)
+    names = [n.split("[")[0] for n in local.gain_names[::2]]
+    gains = {name: best[2 * i : 2 * i + 2].copy() for i, name in enumerate(names)}
+    return PsoResult(
+        controller=cls(**{k: v for k, v in gains.items()}),
+        gains=gains,
+        best_cost=float(swarm.best_cost),
+        history=np.asarray(swarm.history),
+        evaluations=evaluations,
+        seed=int(seed),
+    )

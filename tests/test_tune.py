@@ -1,0 +1,128 @@
+"""PSO gain tuning (paper 001 section 3.1): determinism, executors, a known optimum, bad input,
+and the paper's stochastic-variance claim at a reduced budget."""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from exoctl import tune
+from exoctl.controllers import BacksteppingSuperTwisting, CtSmc, PdGravity
+
+# A box where PD+G is mostly stable (Table 4's hip Kd 0.88 is already unstable, A7), so the
+# costs compared are finite.
+SMALL = {
+    "particles": 12,
+    "iterations": 4,
+    "cycles": 2,
+    "progress": False,
+    "upper": [400.0, 40.0, 0.5, 0.5],
+}
+
+
+def same(a: tune.PsoResult, b: tune.PsoResult) -> None:
+    assert a.best_cost == b.best_cost
+    for k in a.gains:
+        np.testing.assert_array_equal(a.gains[k], b.gains[k])
+    np.testing.assert_array_equal(a.history, b.history)
+
+
+def test_result_is_a_ready_controller_and_history_is_monotone() -> None:
+    r = tune.pso(PdGravity, **SMALL)
+    assert isinstance(r.controller, PdGravity)
+    np.testing.assert_array_equal(r.controller.kp, r.gains["kp"])
+    assert r.evaluations == 12 * 4 * 2 and len(r.history) == 8
+    assert np.all(r.history[1:] <= r.history[:-1])  # the best cost never increases
+    best = np.concatenate([r.gains["kp"], r.gains["kd"]])
+    assert tune.problem(PdGravity).evaluate(best[None, :])[0] == r.best_cost
+
+
+def test_identical_on_one_or_two_threads_and_through_an_executor() -> None:
+    one = tune.pso(PdGravity, threads=1, **SMALL)
+    two = tune.pso(PdGravity, threads=2, **SMALL)
+    same(one, two)
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        same(one, tune.pso(PdGravity, executor=pool, **SMALL))
+
+
+def test_identical_on_a_local_dask_cluster() -> None:
+    distributed = pytest.importorskip("dask.distributed")
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        on_dask = tune.pso(PdGravity, executor=client.get_executor(), **SMALL)
+    same(tune.pso(PdGravity, **SMALL), on_dask)
+
+
+def test_finds_a_known_optimum_with_a_user_objective() -> None:
+    target = np.array([1200.0, 300.0, 40.0, 2500.0])
+    r = tune.pso(
+        PdGravity,
+        particles=40,
+        iterations=30,
+        cycles=3,
+        progress=False,
+        objective=lambda g: float(np.sum(((g - target) / 5000.0) ** 2)),
+    )
+    got = np.concatenate([r.gains["kp"], r.gains["kd"]])
+    np.testing.assert_allclose(got, target, atol=5.0)  # 0.1 % of the box
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"particles": -1}, "particles"),
+        ({"iterations": 0}, "iterations"),
+        ({"lower": 10.0, "upper": 10.0}, "upper"),
+        ({"weights": (1.0, float("nan"), 1.0, 1e4)}, "weights"),
+        ({"weights": (1.0, 1.0)}, "weights"),
+        ({"dt": 0.0}, "dt"),
+        ({"condition": "marsquake"}, "condition"),
+        ({"shrink": 1.5}, "shrink"),
+    ],
+)
+def test_bad_settings_raise_value_errors(kwargs, name) -> None:
+    with pytest.raises(ValueError, match=name):
+        tune.pso(PdGravity, **{**SMALL, **kwargs})
+
+
+def test_bad_types_raise_type_errors() -> None:
+    with pytest.raises(TypeError, match="controller"):
+        tune.pso(object, **SMALL)
+    with pytest.raises(TypeError, match="executor"):
+        tune.pso(PdGravity, executor="dask", **SMALL)
+    with pytest.raises(TypeError, match="particles"):
+        tune.pso(PdGravity, **{**SMALL, "particles": 1.5})
+
+
+def test_cascades_are_tuned_in_continuous_time() -> None:
+    p = tune.problem(CtSmc)
+    table4 = np.concatenate(
+        [CtSmc.paper().gains[k] for k in ("k", "lambda_", "kp_motor", "kv_motor")]
+    )
+    assert p.evaluate(table4[None, :])[0] < 0.5
+    assert len(tune.problem(BacksteppingSuperTwisting).gain_names) == 8
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="in the paper's [0, 5000] box a reduced budget finds no stable PD+G gains (the hip "
+    "Kd must stay below 0.515, a 1e-4 sliver of the box, docs/assumptions.md A7): all ten runs "
+    "end on diverged runs, whose near-equal costs say nothing about convergence; the full "
+    "budget is measured in the benchmark.",
+)
+def test_paper_variance_claim_at_a_reduced_budget() -> None:
+    """Section 3.1: the final costs of 10 independent runs (seeds 42..51) have a relative
+    standard deviation below 1 % (here with 20 particles x 10 iterations x 2 cycles)."""
+    costs = [
+        tune.pso(PdGravity, particles=20, iterations=10, cycles=2, seed=s, progress=False).best_cost
+        for s in range(42, 52)
+    ]
+    assert max(costs) < tune.DIVERGED_COST, f"runs ended diverged: {costs}"
+    rsd = float(np.std(costs) / np.mean(costs))
+    assert rsd < 0.01, f"relative standard deviation {rsd:.3%} over seeds 42..51: {costs}"
