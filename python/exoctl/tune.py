@@ -32,7 +32,15 @@ from exoctl.controllers import ALL
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["DEFAULT_NORMALIZATION", "DIVERGED_COST", "PAPER_WEIGHTS", "PsoResult", "pso", "problem"]
+__all__ = [
+    "CASCADES",
+    "DEFAULT_NORMALIZATION",
+    "DIVERGED_COST",
+    "PAPER_WEIGHTS",
+    "PsoResult",
+    "pso",
+    "problem",
+]
 
 #: Cost of a run that diverged (``1e12 * (2 - t_diverged / T)``): finite, so that a swarm among
 #: unstable gains still has a direction, and above any finite run's cost.
