@@ -126,3 +126,18 @@ def test_paper_variance_claim_at_a_reduced_budget() -> None:
     assert max(costs) < tune.DIVERGED_COST, f"runs ended diverged: {costs}"
     rsd = float(np.std(costs) / np.mean(costs))
     assert rsd < 0.01, f"relative standard deviation {rsd:.3%} over seeds 42..51: {costs}"
+
+
+def test_tuning_study_and_cli_write_the_report(tmp_path) -> None:
+    from exoctl.__main__ import main
+    from exoctl.studies import paper001_tuning
+
+    args = ["tune", "--out", str(tmp_path), "--no-progress", "--particles", "6"]
+    args += ["--iterations", "2", "--cycles", "1", "--controllers", "pd_gravity", "ct_smc"]
+    assert main(args) == 0
+    report = (tmp_path / "paper001" / "tuning.md").read_text()
+    assert "Table 4" in report and "Table 5" in report
+    gains = (tmp_path / "paper001" / "tuning_gains.csv").read_text()
+    assert gains.count("pd_gravity") == 4 and gains.count("ct_smc") == 8
+    v = paper001_tuning.variance(seeds=range(42, 44), particles=6, iterations=2, cycles=1)
+    assert len(v) == 2 and v.attrs["rsd"] >= 0.0

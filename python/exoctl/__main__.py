@@ -13,11 +13,33 @@ def main(argv: list[str] | None = None) -> int:
     for name, help_text in (
         ("reproduce", "run every paper study"),
         ("paper001", "paper 001: SEA leg, five controllers, Tables 5-7, stability"),
+        ("tune", "paper 001: re-tune the five controllers with the PSO (long at full budget)"),
     ):
         p = sub.add_parser(name, help=help_text)
         p.add_argument("--out", type=Path, default=Path("out"), help="output folder")
         p.add_argument("--no-progress", action="store_true", help="hide progress bars")
+        if name == "tune":
+            p.add_argument("--particles", type=int, default=150)
+            p.add_argument("--iterations", type=int, default=50)
+            p.add_argument("--cycles", type=int, default=4)
+            p.add_argument("--seed", type=int, default=42)
+            p.add_argument("--controllers", nargs="*", default=None)
     args = parser.parse_args(argv)
+
+    if args.command == "tune":
+        from exoctl.studies import paper001_tuning
+
+        paper001_tuning.run_tuning(
+            args.out,
+            controllers=args.controllers,
+            particles=args.particles,
+            iterations=args.iterations,
+            cycles=args.cycles,
+            seed=args.seed,
+            progress=not args.no_progress,
+        )
+        print((args.out / "paper001" / "tuning.md").read_text())
+        return 0
 
     from exoctl.studies import paper001, paper001_tables
 
