@@ -3,8 +3,8 @@
 use nalgebra::Vector2;
 
 use super::cascade::{
-    link_jets, motor_reference, reference_jets, signed_sqrt, start_on_motor_reference, CascadeLaw,
-    Pair,
+    link_jets, model_based_law, motor_reference, reference_jets, signed_sqrt,
+    start_on_motor_reference, CascadeLaw, Pair,
 };
 use super::{check_gains, check_limit, ContinuousController};
 use crate::error::Result;
@@ -60,41 +60,9 @@ pub struct BacksteppingSuperTwisting {
     tau_max: Vector2<f64>,
 }
 
+model_based_law!(BacksteppingSuperTwisting, BacksteppingSuperTwistingGains);
+
 impl BacksteppingSuperTwisting {
-    /// Builds the law; `model` is the controller's knowledge of the leg.
-    pub fn new(gains: BacksteppingSuperTwistingGains, model: SeaLeg, tau_max: f64) -> Result<Self> {
-        gains.validate()?;
-        Ok(Self {
-            gains,
-            model,
-            tau_max: check_limit(tau_max)?,
-        })
-    }
-
-    /// Table 4 gains on the Table 2 model, 50 N m limit.
-    pub fn paper() -> Self {
-        Self {
-            gains: BacksteppingSuperTwistingGains::paper(),
-            model: SeaLeg::paper(),
-            tau_max: Vector2::repeat(50.0),
-        }
-    }
-
-    /// The gains.
-    pub fn gains(&self) -> &BacksteppingSuperTwistingGains {
-        &self.gains
-    }
-
-    /// The controller's model.
-    pub fn model(&self) -> &SeaLeg {
-        &self.model
-    }
-
-    /// The output limit per joint, N m.
-    pub fn tau_max(&self) -> &Vector2<f64> {
-        &self.tau_max
-    }
-
     /// The backstepping virtual motor reference (35) with two derivatives.
     pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
         let g = &self.gains;

@@ -194,3 +194,46 @@ pub fn extrapolate(reference: &Pair, tau: f64) -> Pair {
         ])
     })
 }
+
+/// Constructor and accessors shared by the cascaded laws (fields `gains`, `model`, `tau_max`;
+/// the gains type has `paper()` and `validate()`).
+macro_rules! model_based_law {
+    ($law:ident, $gains:ident) => {
+        impl $law {
+            /// Builds the law; `model` is the controller's knowledge of the leg.
+            pub fn new(gains: $gains, model: SeaLeg, tau_max: f64) -> Result<Self> {
+                gains.validate()?;
+                Ok(Self {
+                    gains,
+                    model,
+                    tau_max: check_limit(tau_max)?,
+                })
+            }
+
+            /// Table 4 gains on the Table 2 model, 50 N m limit.
+            pub fn paper() -> Self {
+                Self {
+                    gains: $gains::paper(),
+                    model: SeaLeg::paper(),
+                    tau_max: Vector2::repeat(50.0),
+                }
+            }
+
+            /// The gains.
+            pub fn gains(&self) -> &$gains {
+                &self.gains
+            }
+
+            /// The controller's model.
+            pub fn model(&self) -> &SeaLeg {
+                &self.model
+            }
+
+            /// The output limit per joint, N m.
+            pub fn tau_max(&self) -> &Vector2<f64> {
+                &self.tau_max
+            }
+        }
+    };
+}
+pub(crate) use model_based_law;

@@ -5,8 +5,8 @@
 use nalgebra::{SVector, Vector2};
 
 use super::cascade::{
-    computed_torque_motor_loop, link_jets, motor_reference, reference_jets, sat_jet, sign,
-    signed_sqrt_jet, start_on_motor_reference, CascadeLaw, MotorLoopGains, Pair, J3,
+    computed_torque_motor_loop, link_jets, model_based_law, motor_reference, reference_jets,
+    sat_jet, sign, signed_sqrt_jet, start_on_motor_reference, CascadeLaw, MotorLoopGains, Pair, J3,
 };
 use super::{check_gains, check_limit, ContinuousController};
 use crate::error::{ensure_positive, Result};
@@ -60,41 +60,9 @@ pub struct CtSmc {
     tau_max: Vector2<f64>,
 }
 
+model_based_law!(CtSmc, CtSmcGains);
+
 impl CtSmc {
-    /// Builds the law; `model` is the controller's knowledge of the leg.
-    pub fn new(gains: CtSmcGains, model: SeaLeg, tau_max: f64) -> Result<Self> {
-        gains.validate()?;
-        Ok(Self {
-            gains,
-            model,
-            tau_max: check_limit(tau_max)?,
-        })
-    }
-
-    /// Table 4 gains on the Table 2 model, 50 N m limit.
-    pub fn paper() -> Self {
-        Self {
-            gains: CtSmcGains::paper(),
-            model: SeaLeg::paper(),
-            tau_max: Vector2::repeat(50.0),
-        }
-    }
-
-    /// The gains.
-    pub fn gains(&self) -> &CtSmcGains {
-        &self.gains
-    }
-
-    /// The controller's model.
-    pub fn model(&self) -> &SeaLeg {
-        &self.model
-    }
-
-    /// The output limit per joint, N m.
-    pub fn tau_max(&self) -> &Vector2<f64> {
-        &self.tau_max
-    }
-
     /// The virtual motor reference `q_m^des` with two derivatives (eq. (21), (25)).
     pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
         let g = &self.gains;
@@ -237,41 +205,9 @@ pub struct CtSuperTwisting {
     tau_max: Vector2<f64>,
 }
 
+model_based_law!(CtSuperTwisting, CtSuperTwistingGains);
+
 impl CtSuperTwisting {
-    /// Builds the law; `model` is the controller's knowledge of the leg.
-    pub fn new(gains: CtSuperTwistingGains, model: SeaLeg, tau_max: f64) -> Result<Self> {
-        gains.validate()?;
-        Ok(Self {
-            gains,
-            model,
-            tau_max: check_limit(tau_max)?,
-        })
-    }
-
-    /// Table 4 gains on the Table 2 model, 50 N m limit.
-    pub fn paper() -> Self {
-        Self {
-            gains: CtSuperTwistingGains::paper(),
-            model: SeaLeg::paper(),
-            tau_max: Vector2::repeat(50.0),
-        }
-    }
-
-    /// The gains.
-    pub fn gains(&self) -> &CtSuperTwistingGains {
-        &self.gains
-    }
-
-    /// The controller's model.
-    pub fn model(&self) -> &SeaLeg {
-        &self.model
-    }
-
-    /// The output limit per joint, N m.
-    pub fn tau_max(&self) -> &Vector2<f64> {
-        &self.tau_max
-    }
-
     /// `(q_m^des with two derivatives, s)` for internal states `z`.
     pub fn motor_reference(
         &self,

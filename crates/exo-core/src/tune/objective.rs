@@ -10,13 +10,14 @@
 use nalgebra::Vector2;
 
 use crate::control::{
-    BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, CtSmc, CtSmcGains, CtSuperTwisting,
-    CtSuperTwistingGains, MotorLoopGains, PdGravity, PdGravityGains, Pid, PidGains,
+    sampled, BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, ContinuousController,
+    CtSmc, CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, MotorLoopGains, PdGravity,
+    PdGravityGains, Pid, PidGains,
 };
 use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, ExoError, Result};
 use crate::metrics::{jerk_index, mse, Column};
 use crate::model::SeaLeg;
-use crate::reference::{FourierReference, ReferenceSignal};
+use crate::reference::{FourierReference, JointTrajectory, ReferenceSignal};
 use crate::sim::{
     simulate, simulate_continuous, IdentitySensor, Rk4, Ros2, RunStatus, SimConfig, TrajectoryLog,
 };
@@ -150,46 +151,61 @@ fn check_len(g: &[f64], n: usize) -> Result<()> {
     ensure_finite("gains", g)
 }
 
-macro_rules! run_body {
-    ($self:expr, $plant:expr, $reference:expr, $config:expr, $continuous:expr, $log:expr, $nc:literal, $na:literal, $refresh:expr) => {{
-        let r0 = $reference.sample($config.t0);
-        let x0 = {
-            use crate::control::ContinuousController;
-            $self.consistent_start(
-                $config.t0,
-                &$plant.state_on(&r0.q, &r0.qd),
-                &$self.initial_state(),
-                &r0,
-            )
-        };
-        let limit = Vector2::repeat(f64::MAX);
-        let summary = if $continuous {
-            simulate_continuous::<_, _, _, _, 8, $nc, 2, $na>(
-                $plant,
-                $self,
-                $reference,
-                &mut Ros2::<$na>::with_refresh($refresh),
-                &x0,
-                &limit,
-                $config,
-                $log,
-            )?
-        } else {
-            let mut c = crate::control::sampled::<_, 8, 2, $nc>(*$self);
-            simulate(
-                $plant,
-                &mut c,
-                $reference,
-                &mut IdentitySensor,
-                &mut Rk4,
-                &x0,
-                &limit,
-                $config,
-                $log,
-            )?
-        };
-        Ok(summary.status)
-    }};
+/// Runs `law` from the gravity-consistent start on the reference (motors on a cascade's
+/// virtual reference), without saturation, sampled with RK4 or in continuous time with ROS2.
+#[allow(clippy::too_many_arguments)]
+fn run_law<L, const NC: usize, const NA: usize>(
+    law: &L,
+    plant: &SeaLeg,
+    reference: &FourierReference<2>,
+    config: &SimConfig,
+    continuous: bool,
+    jacobian_every: usize,
+    log: &mut TrajectoryLog,
+) -> Result<RunStatus>
+where
+    L: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>> + Copy,
+{
+    let r0 = reference.sample(config.t0);
+    let x0 = law.consistent_start(
+        config.t0,
+        &plant.state_on(&r0.q, &r0.qd),
+        &law.initial_state(),
+        &r0,
+    );
+    let limit = Vector2::repeat(f64::MAX);
+    let summary = if continuous {
+        let mut integrator = Ros2::<NA>::with_refresh(jacobian_every);
+        simulate_continuous::<_, _, _, _, 8, NC, 2, NA>(
+            plant,
+            law,
+            reference,
+            &mut integrator,
+            &x0,
+            &limit,
+            config,
+            log,
+        )?
+    } else {
+        let mut c = sampled::<_, 8, 2, NC>(*law);
+        simulate(
+            plant,
+            &mut c,
+            reference,
+            &mut IdentitySensor,
+            &mut Rk4,
+            &x0,
+            &limit,
+            config,
+            log,
+        )?
+    };
+    Ok(summary.status)
+}
+
+/// Flattens `[hip, knee]` pairs in order.
+fn flatten(pairs: &[Vector2<f64>]) -> Vec<f64> {
+    pairs.iter().flat_map(|p| [p[0], p[1]]).collect()
 }
 
 impl TunableLaw for PdGravity {
@@ -206,7 +222,7 @@ impl TunableLaw for PdGravity {
     }
     fn gain_vector(&self) -> Vec<f64> {
         let g = self.gains();
-        vec![g.kp[0], g.kp[1], g.kd[0], g.kd[1]]
+        flatten(&[g.kp, g.kd])
     }
     fn run(
         &self,
@@ -217,16 +233,14 @@ impl TunableLaw for PdGravity {
         jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_body!(
+        run_law::<_, 0, 8>(
             self,
             plant,
             reference,
             config,
             continuous,
+            jacobian_every,
             log,
-            0,
-            8,
-            jacobian_every
         )
     }
 }
@@ -247,7 +261,7 @@ impl TunableLaw for Pid {
     }
     fn gain_vector(&self) -> Vec<f64> {
         let g = self.gains();
-        vec![g.kp[0], g.kp[1], g.ki[0], g.ki[1], g.kd[0], g.kd[1]]
+        flatten(&[g.kp, g.ki, g.kd])
     }
     fn run(
         &self,
@@ -258,16 +272,14 @@ impl TunableLaw for Pid {
         jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_body!(
+        run_law::<_, 2, 10>(
             self,
             plant,
             reference,
             config,
             continuous,
+            jacobian_every,
             log,
-            2,
-            10,
-            jacobian_every
         )
     }
 }
@@ -290,16 +302,7 @@ impl TunableLaw for CtSmc {
     }
     fn gain_vector(&self) -> Vec<f64> {
         let g = self.gains();
-        vec![
-            g.k[0],
-            g.k[1],
-            g.lambda[0],
-            g.lambda[1],
-            g.motor.kp[0],
-            g.motor.kp[1],
-            g.motor.kv[0],
-            g.motor.kv[1],
-        ]
+        flatten(&[g.k, g.lambda, g.motor.kp, g.motor.kv])
     }
     fn run(
         &self,
@@ -310,16 +313,14 @@ impl TunableLaw for CtSmc {
         jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_body!(
+        run_law::<_, 0, 8>(
             self,
             plant,
             reference,
             config,
             continuous,
+            jacobian_every,
             log,
-            0,
-            8,
-            jacobian_every
         )
     }
 }
@@ -343,18 +344,7 @@ impl TunableLaw for CtSuperTwisting {
     }
     fn gain_vector(&self) -> Vec<f64> {
         let g = self.gains();
-        vec![
-            g.k1[0],
-            g.k1[1],
-            g.k2[0],
-            g.k2[1],
-            g.lambda[0],
-            g.lambda[1],
-            g.motor.kp[0],
-            g.motor.kp[1],
-            g.motor.kv[0],
-            g.motor.kv[1],
-        ]
+        flatten(&[g.k1, g.k2, g.lambda, g.motor.kp, g.motor.kv])
     }
     fn run(
         &self,
@@ -365,16 +355,14 @@ impl TunableLaw for CtSuperTwisting {
         jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_body!(
+        run_law::<_, 2, 10>(
             self,
             plant,
             reference,
             config,
             continuous,
+            jacobian_every,
             log,
-            2,
-            10,
-            jacobian_every
         )
     }
 }
@@ -394,16 +382,7 @@ impl TunableLaw for BacksteppingSuperTwisting {
     }
     fn gain_vector(&self) -> Vec<f64> {
         let g = self.gains();
-        vec![
-            g.kd[0],
-            g.kd[1],
-            g.lambda[0],
-            g.lambda[1],
-            g.k1[0],
-            g.k1[1],
-            g.k2[0],
-            g.k2[1],
-        ]
+        flatten(&[g.kd, g.lambda, g.k1, g.k2])
     }
     fn run(
         &self,
@@ -414,16 +393,14 @@ impl TunableLaw for BacksteppingSuperTwisting {
         jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_body!(
+        run_law::<_, 2, 10>(
             self,
             plant,
             reference,
             config,
             continuous,
+            jacobian_every,
             log,
-            2,
-            10,
-            jacobian_every
         )
     }
 }
