@@ -11,4 +11,4 @@ fi
 source .venv/bin/activate
 python -m pip install --quiet --disable-pip-version-check --upgrade pip
 python -m pip install --quiet --disable-pip-version-check -r requirements-dev.txt
-maturin develop --release --quiet
+maturin develop --profile "${EXOCTL_PROFILE:-release}" --quiet

@@ -7,7 +7,22 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-__all__ = ["markdown_table", "write_table"]
+__all__ = ["HOLDS", "DOES_NOT_HOLD", "UNDECIDED", "markdown_table", "verdict", "write_table"]
+
+# The one vocabulary every report uses for a paper's claim.
+HOLDS = "holds"
+DOES_NOT_HOLD = "does not hold"
+UNDECIDED = "undecided"
+
+
+def verdict(holds: bool | None, reason: str = "") -> str:
+    """The report's word for a claim: ``holds`` / ``does not hold`` / ``undecided``.
+
+    ``holds=None`` means the numbers cannot decide the claim (a margin below the numerical
+    error, an unconverged run, a tie); give the reason, which is appended in parentheses.
+    """
+    word = UNDECIDED if holds is None else (HOLDS if holds else DOES_NOT_HOLD)
+    return f"{word} ({reason})" if reason else word
 
 
 def markdown_table(df: pd.DataFrame, floatfmt: str = ".4g") -> str:
