@@ -41,12 +41,16 @@ def test_step_saturates_and_reset_restores(name: str, leg, gait) -> None:
     ref = np.vstack([r["q"], r["qd"], r["qdd"], r["qddd"], r["qdddd"]])
     far = leg.state_on(r["q"] + [0.4, -0.4])
     u = c.step(0.0, far, ref)
-    assert u.shape == (2,) and np.all(np.abs(u) <= 50.0)
+    # 0.4 rad off asks for far more than 50 N m: the command sits on the limit, not below it.
+    assert u.shape == (2,) and np.max(np.abs(u)) == 50.0, u
+    fresh = ALL[name].paper().state
     near = leg.state_on(r["q"] + [1e-3, -1e-3])
     for k in range(1, 20):
         c.step(k * 1e-3, near, ref)
+    if fresh.size:  # a law with internal states: stepping must have moved them
+        assert not np.array_equal(c.state, fresh), c.state
     c.reset()
-    np.testing.assert_array_equal(c.state, ALL[name].paper().state)
+    np.testing.assert_array_equal(c.state, fresh)
     assert repr(c).startswith(type(c).__name__ + "(")
 
 

@@ -3,8 +3,6 @@ boundary checks, and the sit-to-stand claims (fatigue, shares, limits, standing)
 
 from __future__ import annotations
 
-import threading
-
 import numpy as np
 import pytest
 
@@ -14,6 +12,11 @@ from exoctl.allocation import AllocationSettings, MpcAllocator
 from exoctl.hybrid import HybridSitToStand, run_trials, simulate_sit_to_stand
 
 H = 20
+#: How far the MPC's FES share may sit from eq. (49)'s closed form (the penalties, the lag).
+#: A regression value: the gap measured at commit 9c6d4c8 is +0.042 at fresh muscle, +0.033
+#: at mu = 0.7 and +0.004 at mu = 0.4; a wrong weight moves it by more (w = 2 would give 0.35
+#: at fresh muscle instead of 0.52).
+SHARE_TOLERANCE = 0.05
 
 
 @pytest.fixture(scope="module")
@@ -67,6 +70,25 @@ def test_fes_torque_shapes_and_signs(exo) -> None:
     many = exo.fes_torque(np.tile(x, (3, 1)))
     assert single.shape == (2,) and many.shape == (3, 2)
     np.testing.assert_array_equal(many[1], single)
+    # One muscle at a time (order: knee extensor, knee flexor, hip extensor, hip flexor): its
+    # joint gets direction * mu * a * peak * exp(-z^2) * f_v(theta'), the other joint nothing.
+    p = exo.params()
+    q, qd = np.array([-1.0, 1.2]), np.array([0.4, -0.7])
+    for m in range(4):
+        joint = m // 2
+        x = exo.state(q, qd, activation=0.0, fatigue=0.8)
+        x[4 + m] = 0.6  # activation of muscle m; fatigue 0.8 on every muscle
+        z = (q[joint] - p["optimal_angle"][m]) / p["angle_width"][m]
+        v = -p["direction"][m] * qd[joint] / p["max_speed"][m]
+        fv = 0.54 * np.arctan(5.69 * v + 0.51) + 0.745
+        want = p["direction"][m] * 0.8 * 0.6 * p["peak_torque"][m] * np.exp(-(z**2)) * fv
+        tau = exo.fes_torque(x)
+        assert tau[joint] == pytest.approx(want, rel=1e-12)
+        assert tau[1 - joint] == 0.0
+        assert np.sign(tau[joint]) == p["direction"][m] != 0
+    # Each joint's extensor and flexor pull opposite ways.
+    d = np.asarray(p["direction"])
+    assert d[0] == -d[1] and d[2] == -d[3]
 
 
 @pytest.mark.parametrize(
@@ -97,7 +119,9 @@ def test_rest_recovers_fatigue(exo) -> None:
 
 
 def test_qp_agrees_with_an_independent_solver(exo) -> None:
-    """The QP Clarabel solved, re-solved by OSQP to tight tolerances."""
+    """The QP Clarabel solved, re-solved by OSQP to tight tolerances. This checks the solver
+    on the exported matrices, not the formulation (the same wrong matrices would agree too);
+    the formulation is checked against the exact cost in the test below."""
     import osqp
     import scipy.sparse as sp
 
@@ -130,6 +154,32 @@ def test_qp_agrees_with_an_independent_solver(exo) -> None:
     np.testing.assert_allclose(x_clarabel, res.x, atol=1e-5)
 
 
+def test_the_qp_plan_minimises_the_exact_cost(exo) -> None:
+    """A check of the formulation, not of the solver (the OSQP test above re-solves the same
+    matrices, so a wrongly built QP would pass it): the SQP's plan is a minimiser of the exact
+    cost ``J`` of eq. (49), evaluated by ``cost`` from the plan by the muscle model, without
+    the QP. No random feasible plan near it does better, and ``step`` reports that ``J``."""
+    problem = knee_problem(exo)
+    alloc = MpcAllocator(
+        exo, "knee", horizon=H, tolerance=1e-9, max_iterations=20, qp_tolerance=1e-10
+    )
+    out = alloc.step(**problem)
+    assert out.status == "solved"
+    plan = alloc.plan()
+    j_star = alloc.cost(plan, **problem)
+    assert out.cost == pytest.approx(j_star, rel=1e-9)
+    rng = np.random.default_rng(1)
+    worse = []
+    for _ in range(30):
+        d = rng.standard_normal(plan.shape)
+        for eps in (1e-2, 1e-3):
+            u = np.clip(plan + eps * d, 0.0, 1.0)
+            worse.append(alloc.cost(u, **problem) - j_star)
+    assert min(worse) > -1e-9 * j_star, min(worse)
+    # And the cost is not flat there: a move of 1e-2 costs something measurable.
+    assert max(worse) > 1e-6 * j_star
+
+
 def test_sqp_gradient_and_frozen_reach_the_same_cost(exo) -> None:
     problem = knee_problem(exo)
     costs = {}
@@ -157,6 +207,13 @@ def test_share_falls_with_fatigue_and_matches_the_weight_at_fresh_muscle(exo) ->
             problem["previous"] = out.stimulation
         shares.append(out.share)
     assert shares[0] > shares[1] > shares[2]
+    # Eq. (49) with the motor taking the rest: minimising m^2 + w / (mu + U) f^2 subject to
+    # m + f = demand gives the FES share f / demand = (mu + U) / (mu + U + w), 1.1 / 2.1 at
+    # fresh muscle (w = 1, U = 0.1). The small stimulation and rate penalties, the
+    # activation lag and the fatigue predicted over the horizon move it a little.
+    w, u_offset = 1.0, 0.1
+    expected = [(f + u_offset) / (f + u_offset + w) for f in (1.0, 0.7, 0.4)]
+    np.testing.assert_allclose(shares, expected, atol=SHARE_TOLERANCE)
 
 
 @pytest.mark.parametrize(
@@ -234,23 +291,13 @@ def test_fallback_is_never_needed_on_hard_problems_and_counts(exo) -> None:
 # --- sit-to-stand ---------------------------------------------------------------------------
 
 
-def test_trial_is_deterministic_and_releases_the_gil(exo) -> None:
+def test_trial_is_deterministic_and_releases_the_gil(exo, assert_releases_the_gil) -> None:
     a = simulate_sit_to_stand(exo)
     b = simulate_sit_to_stand(exo)
     np.testing.assert_array_equal(a.x, b.x)
-    done = threading.Event()
-
-    def run() -> None:
-        simulate_sit_to_stand(exo, allocation=AllocationSettings(formulation="frozen"))
-        done.set()
-
-    worker = threading.Thread(target=run)
-    worker.start()
-    spins = 0
-    while not done.is_set():
-        spins += 1
-    worker.join()
-    assert spins > 10_000
+    assert_releases_the_gil(
+        lambda: simulate_sit_to_stand(exo, allocation=AllocationSettings(formulation="frozen"))
+    )
 
 
 def test_bad_trial_arguments(exo) -> None:
@@ -300,7 +347,20 @@ def test_quick_study_writes_its_files(tmp_path) -> None:
     for f in study.files:
         assert f.exists() and f.stat().st_size > 0
     assert all(study.claims.values()), study.claims
-    assert study.hip.effort_after <= study.hip.effort_before
+
+    # Nelder-Mead's best value cannot exceed its start by construction: re-simulate both hip
+    # curves independently, with the FES + motor allocation instead of the motor alone and
+    # every sample logged, and compare the effort of the total actuation.
+    def effort(hip: np.ndarray) -> float:
+        res = simulate_sit_to_stand(HybridSitToStand(), hip=hip)
+        assert res.status == "completed"
+        return paper000.control_effort(res)
+
+    before, after = effort(study.hip.initial), effort(study.hip.optimised)
+    assert after < before, (before, after)
+    # The split between FES and motor barely changes the total (the docstring's premise).
+    assert after == pytest.approx(study.hip.effort_after, rel=0.02)
+    assert before == pytest.approx(study.hip.effort_before, rel=0.02)
     assert (tmp_path / "paper000" / "fig1_knee_torques.png").exists()
 
 

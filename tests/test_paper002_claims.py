@@ -22,10 +22,32 @@ def sweep():
     return paper002.initial_error_sweep(sizes=(0.3, 0.7, 1.5), seeds=10)
 
 
+@pytest.fixture(scope="module")
+def steps():
+    return paper002.step_size_check((1e-3, 2.5e-4))
+
+
 @pytest.mark.parametrize("joint", JOINTS)
-def test_rmse_m3_lt_m2_lt_m1_in_steady_state(tracking, joint) -> None:
+def test_rmse_m2_lt_m1_in_steady_state(tracking, joint) -> None:
     rmse = tracking.rmse().iloc[:, joint]
-    assert rmse["M3"] < rmse["M2"] < rmse["M1"], rmse.to_dict()
+    # Far beyond the numerical error: M2 at least halves M1's RMSE.
+    assert rmse["M2"] < 0.5 * rmse["M1"], rmse.to_dict()
+
+
+def test_m3_vs_m2_is_a_tie_within_the_step_size_effect(tracking, steps, sweep) -> None:
+    """The paper's RMSE(M3) < RMSE(M2): M3 is lower here on every joint, but by less than
+    cutting the step from 1 ms to 0.25 ms moves the RMSE, so the numbers cannot decide it;
+    the claims table calls it undecided."""
+    rmse = tracking.rmse()
+    margin = (rmse.loc["M3"] / rmse.loc["M2"] - 1.0).abs().max()
+    coarse = steps.iloc[0]
+    effect = max(coarse[f"max_rel_change_m{k}"] for k in (2, 3))
+    assert margin < effect, (margin, effect)
+    # The constant the report uses bounds the effect measured now.
+    assert effect <= paper002.RMSE_NUMERICAL_ERROR
+    cl = paper002.claims(tracking, sweep)
+    rows = cl[cl["claim"].str.startswith("RMSE(M3) < RMSE(M2)")]
+    assert len(rows) == 4 and rows["holds"].str.startswith("undecided (a tie").all(), rows
 
 
 @pytest.mark.xfail(
@@ -128,10 +150,9 @@ def test_the_fallback_policy_recovers_every_failed_run(sweep) -> None:
     assert failed["final_abs_error_fallback"].max() < 0.1
 
 
-def test_rk4_at_1_ms_is_adequate() -> None:
+def test_rk4_at_1_ms_is_adequate(steps) -> None:
     # The loop is not stiff at the paper's set-up: halving the step twice moves the RMSE by
     # about 0.1 %, and the (much smaller) M3 < M2 ordering is the same at every step.
-    steps = paper002.step_size_check((1e-3, 2.5e-4))
     coarse = steps.iloc[0]
     assert max(coarse[f"max_rel_change_m{k}"] for k in (1, 2, 3)) < 5e-3
     assert steps["m3_lt_m2_all_joints"].all()

@@ -115,13 +115,36 @@ def test_pickle_free_repr_and_dims(leg) -> None:
     assert "GaitReference" in repr(exoctl.GaitReference())
 
 
+#: Winter's normative gait (normal cadence), hip and knee flexion in degrees at 0, 10, ...,
+#: 90 % of the cycle: rows of the published table (shared/data/winter_normal_gait_deg.csv),
+#: copied here so that the reference is checked against the data, not against itself.
+WINTER_EVERY_10_PERCENT = np.array(
+    [
+        [19.33, 3.97],
+        [16.40, 19.84],
+        [8.48, 18.86],
+        [-0.13, 11.09],
+        [-6.40, 7.72],
+        [-10.61, 13.86],
+        [-6.95, 38.74],
+        [9.22, 64.12],
+        [19.45, 53.27],
+        [21.50, 17.27],
+    ]
+)
+
+
 @pytest.mark.parametrize("convention", ["horizontal", "clinical"])
 def test_conventions_are_the_same_gait(convention: str) -> None:
+    """Both conventions map Winter's flexion angles (A1, A2): clinical unchanged, horizontal
+    as ``q_e1 = hip - pi/2``, ``q_e2 = -knee``; the 6-harmonic fit is within 1.5 deg of the
+    table at these phases (its RMS over the whole table is below 0.8 deg)."""
     ref = exoctl.GaitReference(convention=convention)
-    clinical = exoctl.GaitReference(convention="clinical").sample(np.linspace(0, 6, 7))["q"]
-    q = ref.sample(np.linspace(0, 6, 7))["q"]
+    t = ref.period * np.arange(10) / 10
+    q = ref.sample(t)["q"]
+    flexion = np.deg2rad(WINTER_EVERY_10_PERCENT)
     if convention == "horizontal":
-        np.testing.assert_allclose(q[:, 0], clinical[:, 0] - np.pi / 2, atol=1e-12)
-        np.testing.assert_allclose(q[:, 1], -clinical[:, 1], atol=1e-12)
+        expected = np.column_stack([flexion[:, 0] - np.pi / 2, -flexion[:, 1]])
     else:
-        np.testing.assert_allclose(q, clinical)
+        expected = flexion
+    np.testing.assert_allclose(q, expected, atol=np.deg2rad(1.5))

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import threading
-
 import numpy as np
 
 import exoctl
@@ -32,10 +30,30 @@ def test_zero_order_hold_at_21_hz(leg, gait) -> None:
 
 
 def test_runs_are_bit_identical_and_do_not_touch_the_controller(leg, gait) -> None:
+    from exoctl.controllers import Pid
+
     c = PdGravity.paper()
     a = exoctl.simulate(leg, c, gait, duration=2.0)
     b = exoctl.simulate(leg, c, gait, duration=2.0)
     np.testing.assert_array_equal(a.x, b.x)
+    # A law with an internal state, moved away from its initial state by device steps: a run
+    # neither uses nor changes that state (it starts from the law's initial state).
+    used = Pid(kp=[50.0, 5.0], ki=[5.0, 1.0], kd=[0.3, 0.0])
+    r = gait.sample(0.0)
+    ref = np.vstack([r["q"], r["qd"], r["qdd"], r["qddd"], r["qdddd"]])
+    for k in range(20):
+        used.step(k * 1e-3, leg.state_on(r["q"] + [0.05, -0.05]), ref)
+    state = used.state.copy()
+    gains = {k: np.array(v) for k, v in used.gains.items()}
+    assert np.any(state != 0)
+    fresh = Pid(kp=[50.0, 5.0], ki=[5.0, 1.0], kd=[0.3, 0.0])
+    np.testing.assert_array_equal(
+        exoctl.simulate(leg, used, gait, duration=0.5).x,
+        exoctl.simulate(leg, fresh, gait, duration=0.5).x,
+    )
+    np.testing.assert_array_equal(used.state, state)
+    for k, v in used.gains.items():
+        np.testing.assert_array_equal(v, gains[k])
 
 
 def test_parallel_threads_give_identical_results(leg, gait) -> None:
@@ -52,21 +70,12 @@ def test_parallel_threads_give_identical_results(leg, gait) -> None:
         np.testing.assert_array_equal(r, serial)
 
 
-def test_the_gil_is_released_during_a_run(leg, gait) -> None:
-    done = threading.Event()
-
-    def long_run() -> None:
-        exoctl.simulate(leg, PdGravity.paper(), gait, duration=600.0, dt=1e-3, log_every=1000)
-        done.set()
-
-    worker = threading.Thread(target=long_run)
-    worker.start()
-    spins = 0
-    while not done.is_set():
-        spins += 1
-    worker.join()
-    # With the GIL held for the whole run the main thread would barely get to spin.
-    assert spins > 10_000
+def test_the_gil_is_released_during_a_run(leg, gait, assert_releases_the_gil) -> None:
+    assert_releases_the_gil(
+        lambda: exoctl.simulate(
+            leg, PdGravity.paper(), gait, duration=600.0, dt=1e-3, log_every=1000
+        )
+    )
 
 
 def test_divergence_is_reported_not_raised(gait) -> None:

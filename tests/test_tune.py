@@ -1,5 +1,5 @@
 """PSO gain tuning (paper 001 section 3.1): determinism, executors, a known optimum, bad input,
-and the paper's stochastic-variance claim at a reduced budget."""
+and why the paper's stochastic-variance claim is benchmark-only."""
 
 from __future__ import annotations
 
@@ -109,23 +109,14 @@ def test_cascades_are_tuned_in_continuous_time() -> None:
     assert len(tune.problem(BacksteppingSuperTwisting).gain_names) == 8
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="in the paper's [0, 5000] box a reduced budget finds no stable PD+G gains (the hip "
-    "Kd must stay below 0.515, a 1e-4 sliver of the box, docs/assumptions.md A7): all ten runs "
-    "end on diverged runs, whose near-equal costs say nothing about convergence; the full "
-    "budget is measured in the benchmark.",
-)
-def test_paper_variance_claim_at_a_reduced_budget() -> None:
-    """Section 3.1: the final costs of 10 independent runs (seeds 42..51) have a relative
-    standard deviation below 1 % (here with 20 particles x 10 iterations x 2 cycles)."""
-    costs = [
-        tune.pso(PdGravity, particles=20, iterations=10, cycles=2, seed=s, progress=False).best_cost
-        for s in range(42, 52)
-    ]
-    assert max(costs) < tune.DIVERGED_COST, f"runs ended diverged: {costs}"
-    rsd = float(np.std(costs) / np.mean(costs))
-    assert rsd < 0.01, f"relative standard deviation {rsd:.3%} over seeds 42..51: {costs}"
+def test_a_budget_the_suite_can_afford_cannot_decide_the_variance_claim() -> None:
+    """Section 3.1's claim (ten seeds' final costs within 1 %) needs the full 150 x 50 x 4
+    budget: the report calls it undecided and ``benchmarks/bench_pso.py --variance`` measures
+    it. This is why: at 20 x 10 x 2 a run in the paper's [0, 5000] box ends on diverged gains
+    (the hip Kd must stay below 0.515, a 1e-4 sliver of the box, docs/assumptions.md A7), so
+    near-equal costs there would say nothing about convergence."""
+    r = tune.pso(PdGravity, particles=20, iterations=10, cycles=2, seed=42, progress=False)
+    assert r.best_cost >= tune.DIVERGED_COST, r.best_cost
 
 
 def test_tuning_study_and_cli_write_the_report(tmp_path) -> None:
@@ -137,7 +128,13 @@ def test_tuning_study_and_cli_write_the_report(tmp_path) -> None:
     assert main(args) == 0
     report = (tmp_path / "paper001" / "tuning.md").read_text()
     assert "Table 4" in report and "Table 5" in report
+    assert "deviation): undecided (benchmark-only" in report
     gains = (tmp_path / "paper001" / "tuning_gains.csv").read_text()
     assert gains.count("pd_gravity") == 4 and gains.count("ct_smc") == 8
     v = paper001_tuning.variance(seeds=range(42, 44), particles=6, iterations=2, cycles=1)
-    assert len(v) == 2 and v.attrs["rsd"] >= 0.0
+    assert len(v) == 2
+    costs = v["best_cost"].to_numpy()
+    assert v.attrs["rsd"] == pytest.approx(np.std(costs) / np.mean(costs), rel=1e-12)
+    # Each seed's cost is a real PSO run: the same seed again gives the same cost.
+    again = tune.pso(PdGravity, particles=6, iterations=2, cycles=1, seed=42, progress=False)
+    assert costs[0] == again.best_cost

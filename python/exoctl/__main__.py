@@ -7,6 +7,13 @@ import sys
 from pathlib import Path
 
 
+#: ``--quick``: trials (paper 000) and NN-ILC iterations, PD+G gait cycles and the length of
+#: each paper-001 table run (s).
+QUICK_TRIALS = 2
+QUICK_CYCLES = 2
+QUICK_DURATION = 0.5
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="exoctl", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -20,6 +27,13 @@ def main(argv: list[str] | None = None) -> int:
         p = sub.add_parser(name, help=help_text)
         p.add_argument("--out", type=Path, default=Path("out"), help="output folder")
         p.add_argument("--no-progress", action="store_true", help="hide progress bars")
+        if name != "tune":
+            p.add_argument(
+                "--quick",
+                action="store_true",
+                help="short settings (fewer trials and cycles, shorter runs) to check that every "
+                "file is written; the numbers are not the study's",
+            )
         if name == "tune":
             p.add_argument("--particles", type=int, default=150)
             p.add_argument("--iterations", type=int, default=50)
@@ -44,13 +58,24 @@ def main(argv: list[str] | None = None) -> int:
         return 0
 
     progress = not args.no_progress
+    quick = args.quick
     files = []
     if args.command in ("reproduce", "paper000"):
         from exoctl.studies import paper000, paper000_ilc
 
-        study000 = paper000.run_study(args.out, progress=progress)
+        if quick:
+            study000 = paper000.run_study(
+                args.out, trials=QUICK_TRIALS, rest=5.0, quick=True, progress=progress
+            )
+        else:
+            study000 = paper000.run_study(args.out, progress=progress)
         print((args.out / "paper000" / "REPORT.md").read_text())
-        ilc = paper000_ilc.run_study(args.out, progress=progress)
+        if quick:
+            ilc = paper000_ilc.run_study(
+                args.out, iterations=QUICK_TRIALS, quick=True, progress=progress
+            )
+        else:
+            ilc = paper000_ilc.run_study(args.out, progress=progress)
         print((args.out / "paper000" / "ILC_REPORT.md").read_text())
         files += study000.files + ilc.files
         if args.command == "paper000":
@@ -60,10 +85,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.command in ("reproduce", "paper002"):
         from exoctl.studies import paper002, paper002_hri
 
-        paper002.run_study(args.out, quick=False, progress=progress)
+        paper002.run_study(args.out, quick=quick, progress=progress)
         print((args.out / "paper002" / "REPORT.md").read_text())
         files += sorted((args.out / "paper002").glob("*"))
-        paper002_hri.run_study(args.out, quick=False, progress=progress)
+        paper002_hri.run_study(args.out, quick=quick, progress=progress)
         print((args.out / "paper002" / "hri" / "REPORT.md").read_text())
         files += sorted((args.out / "paper002" / "hri").glob("*"))
         if args.command == "paper002":
@@ -72,8 +97,12 @@ def main(argv: list[str] | None = None) -> int:
 
     from exoctl.studies import paper001, paper001_tables
 
-    pd_gravity = paper001.run_pd_gravity(args.out, progress=progress)
-    tables = paper001_tables.run_tables(args.out, progress=progress)
+    if quick:
+        pd_gravity = paper001.run_pd_gravity(args.out, cycles=QUICK_CYCLES, progress=progress)
+        tables = paper001_tables.run_tables(args.out, duration=QUICK_DURATION, progress=progress)
+    else:
+        pd_gravity = paper001.run_pd_gravity(args.out, progress=progress)
+        tables = paper001_tables.run_tables(args.out, progress=progress)
     print((args.out / "paper001" / "REPORT.md").read_text())
     print((args.out / "paper001" / "TABLES_REPORT.md").read_text())
     _list([*files, *pd_gravity.files, *tables.files])

@@ -384,3 +384,69 @@ fn controller_survives_extreme_finite_input() {
         }
     }
 }
+
+/// The admittance model (3) with no human force must not create energy. Per axis, with
+/// `e = x_c - x_d` and semi-implicit Euler at period `h` (velocity first), the storage
+/// `S = M v^2 / 2 + K e^2 / 2 - h K e v / 2 - h B v^2 / 4` changes over one step by exactly
+/// `-h B (v_k + v_(k+1))^2 / 4 <= 0` (derivation in `docs/assumptions.md` K): conserved
+/// without damping, never rising with it.
+fn storage(a: &Admittance, m: &Vector2<f64>, k: &Vector2<f64>, b: &Vector2<f64>, h: f64) -> f64 {
+    let (x, v) = (a.position(), a.velocity());
+    (0..2)
+        .map(|i| {
+            0.5 * m[i] * v[i] * v[i] + 0.5 * k[i] * x[i] * x[i]
+                - 0.5 * h * k[i] * x[i] * v[i]
+                - 0.25 * h * b[i] * v[i] * v[i]
+        })
+        .sum()
+}
+
+#[test]
+fn admittance_with_zero_human_force_creates_no_energy() {
+    let m = Vector2::new(2.0, 1.5);
+    let k = Vector2::new(400.0, 250.0);
+    let h = 1e-3;
+    let zero = Vector2::zeros();
+    let start = Vector2::new(0.05, -0.03);
+    for (damping, b) in [
+        (Damping::Constant(Vector2::zeros()), Vector2::zeros()),
+        (
+            Damping::Constant(Vector2::new(30.0, 5.0)),
+            Vector2::new(30.0, 5.0),
+        ),
+        (
+            // With no force the adaptive damping sits at b_max.
+            Damping::ForceAdaptive {
+                b_min: 5.0,
+                b_max: 60.0,
+                f_ref: 10.0,
+            },
+            Vector2::repeat(60.0),
+        ),
+    ] {
+        let mut a = Admittance::new(m, damping, start).unwrap();
+        let s0 = storage(&a, &m, &k, &b, h);
+        let mut prev = s0;
+        for _ in 0..20_000 {
+            let v0 = *a.velocity();
+            a.step(h, &zero, &zero, &zero, &k);
+            let s = storage(&a, &m, &k, &b, h);
+            let v1 = a.velocity();
+            let dissipated: f64 = (0..2)
+                .map(|i| 0.25 * h * b[i] * (v0[i] + v1[i]).powi(2))
+                .sum();
+            assert!(
+                (s - prev + dissipated).abs() < 1e-12 * s0,
+                "{damping:?}: {prev} -> {s}, dissipated {dissipated}"
+            );
+            assert!(s <= prev + 1e-12 * s0, "{damping:?}: {prev} -> {s}");
+            prev = s;
+        }
+        if b == Vector2::zeros() {
+            assert!((prev - s0).abs() < 1e-9 * s0, "{prev} vs {s0}");
+        } else {
+            // Damped: 20 s is many time constants; the energy has gone.
+            assert!(prev < 1e-6 * s0, "{damping:?}: {prev} of {s0}");
+        }
+    }
+}

@@ -231,3 +231,69 @@ fn the_disturbance_torque_enters_the_joint_dynamics() {
         <SitToStandExo as Plant<12, 6>>::derivative(&calm, 0.0, &x, &u)
     );
 }
+
+#[test]
+fn power_balance_with_fes_motor_damping_and_soft_limits_on() {
+    // E = kinetic + gravity potential + the soft limits' potential
+    // V_p = k_lo s exp(-(theta - theta_lo) / s) + k_hi s exp((theta - theta_hi) / s), so that
+    // dE/dt along the plant's flow must be theta' . (tau_FES + tau_M + d(t)) - b theta'^2:
+    // every torque of eq. (2) enters with its sign, checked against the mechanics alone.
+    let mut plant = exo();
+    plant.disturbance_amplitude = Vector2::new(4.0, -2.5);
+    plant.disturbance_frequency = Vector2::new(0.3, 0.7);
+    let t = 0.4;
+    let passive = plant.passive;
+    let energy = |x: &SVector<f64, 12>| {
+        let (q, qd) = plant.joints(x);
+        let limits: f64 = (0..2)
+            .map(|i| {
+                let p = passive[i];
+                p.lower.1 * p.scale * (-(q[i] - p.lower.0) / p.scale).exp()
+                    + p.upper.1 * p.scale * ((q[i] - p.upper.0) / p.scale).exp()
+            })
+            .sum();
+        plant.dynamics.kinetic_energy(&q, &qd) + plant.dynamics.potential_energy(&q) + limits
+    };
+    // Near both soft limits (so their moments are not negligible) and mid-range.
+    let postures = [
+        (Vector2::new(-2.05, 2.45), Vector2::new(0.8, -1.1)),
+        (Vector2::new(0.05, -0.25), Vector2::new(-0.6, 0.9)),
+        (Vector2::new(-1.0, 1.0), Vector2::new(1.3, 0.4)),
+    ];
+    for (q, qd) in postures {
+        let mut x: SVector<f64, 12> = plant.state(&q, &qd, 0.0, 1.0);
+        // Every muscle active and part-fatigued; both motors on.
+        for m in 0..4 {
+            x[activation_index(2, m)] = 0.2 + 0.15 * m as f64;
+            x[fatigue_index(2, m)] = 0.9 - 0.1 * m as f64;
+        }
+        let u = SVector::<f64, 6>::from([0.3, 0.1, 0.6, 0.2, 25.0, -12.0]);
+        let xdot = <SitToStandExo as Plant<12, 6>>::derivative(&plant, t, &x, &u);
+        let h = 1e-7;
+        let de = (energy(&(x + xdot * h)) - energy(&(x - xdot * h))) / (2.0 * h);
+        // The FES torque from eq. (1)'s muscle model written out per muscle.
+        let fes = Vector2::from_fn(|i, _| {
+            (0..2)
+                .map(|side| {
+                    let m = plant.muscles[i][side];
+                    m.direction
+                        * x[fatigue_index(2, 2 * i + side)]
+                        * x[activation_index(2, 2 * i + side)]
+                        * m.torque_gain(q[i], qd[i])
+                })
+                .sum::<f64>()
+        });
+        let motor = Vector2::new(25.0, -12.0);
+        let d = Vector2::from_fn(|i, _| {
+            plant.disturbance_amplitude[i]
+                * (std::f64::consts::TAU * plant.disturbance_frequency[i] * t).sin()
+        });
+        let damping = Vector2::from_fn(|i, _| passive[i].damping * qd[i] * qd[i]);
+        let expected = qd.dot(&(fes + motor + d)) - damping.sum();
+        assert!(fes.abs().min() > 0.1, "FES torque on both joints: {fes:?}");
+        assert!(
+            (de - expected).abs() < 1e-5 * expected.abs().max(1.0),
+            "q {q:?}: dE/dt {de} vs {expected}"
+        );
+    }
+}

@@ -24,6 +24,7 @@ import pandas as pd
 from exoctl import GaitReference, SeaLeg, simulate, tune
 from exoctl.controllers import ALL
 from exoctl.data import paper001_table
+from exoctl.studies._report import verdict
 from exoctl.studies._report import markdown_table as _markdown
 from exoctl.studies.paper001 import compare_with_paper, paper_rows
 
@@ -141,6 +142,8 @@ def run_tuning(
         + _markdown(study.gains)
         + "\n## Tuned controllers vs Table 5 (ideal plant, one gait cycle)\n\n"
         + _markdown(study.metrics)
+        + "\n## Claims\n\n- Section 3.1, final costs of ten seeds within 1 % (relative standard "
+        "deviation): " + verdict(None, VARIANCE_UNDECIDED) + "\n"
     )
     files.append(report)
     study.files = files
@@ -161,6 +164,14 @@ def _plot(study: TuningStudy, path: Path) -> None:
     fig.suptitle("Paper 001: PSO convergence per controller")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
+
+
+#: Why the report cannot decide the paper's variance claim: it needs the full budget.
+VARIANCE_UNDECIDED = (
+    "benchmark-only: ten runs at the paper's 150 x 50 x 4 budget take about 10 min; "
+    "`python benchmarks/bench_pso.py --variance` measures it. At a budget the test suite can "
+    "afford no run finds stable PD+G gains in the [0, 5000] box (docs/assumptions.md A7, K1)"
+)
 
 
 def variance(

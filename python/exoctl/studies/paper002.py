@@ -38,6 +38,7 @@ from tqdm.auto import tqdm
 from exoctl import SerialArm
 from exoctl.arm import Q0_PAPER, ArmResult, simulate_arm
 from exoctl.controllers import m1, m2, m3
+from exoctl.studies._report import HOLDS, verdict
 
 __all__ = [
     "DURATION",
@@ -56,6 +57,11 @@ __all__ = [
 NOMINAL_SCALE = 0.8
 #: Steady state starts here, s (the predefined time T = 3 s plus 2 s).
 STEADY_FROM = 5.0
+#: Relative change of the steady-state RMSE when the 1 ms step is cut to 0.25 ms, largest over
+#: methods and joints: the numerical error of an RMSE here. Measured by ``step_size_check``
+#: (1.3e-3 at commit 9c6d4c8; ``tests/test_paper002_claims.py`` re-measures it and checks
+#: that this value still bounds it). An RMSE difference below it is a tie.
+RMSE_NUMERICAL_ERROR = 1.3e-3
 #: Run length, s.
 DURATION = 20.0
 #: Method names as the paper writes them.
@@ -335,9 +341,24 @@ def claims(tr: Tracking, sweep: pd.DataFrame) -> pd.DataFrame:
         r1, r2, r3 = (rmse.loc[m, joint] for m in METHODS)
         rows.append(
             {
-                "claim": f"RMSE(M3) < RMSE(M2) < RMSE(M1), {joint}",
-                "holds": bool(r3 < r2 < r1),
-                "evidence": f"M1 {r1:.3e}, M2 {r2:.3e}, M3 {r3:.3e} rad (M3/M2 = {r3 / r2:.4f})",
+                "claim": f"RMSE(M2) < RMSE(M1), {joint}",
+                "holds": verdict(bool(r2 < r1)),
+                "evidence": f"M1 {r1:.3e}, M2 {r2:.3e} rad (M2/M1 = {r2 / r1:.3f})",
+            }
+        )
+        margin = r3 / r2 - 1.0
+        tie = abs(margin) <= RMSE_NUMERICAL_ERROR
+        rows.append(
+            {
+                "claim": f"RMSE(M3) < RMSE(M2), {joint}",
+                "holds": verdict(
+                    None if tie else bool(r3 < r2),
+                    f"a tie: M3/M2 - 1 = {margin:+.1e}, within the {RMSE_NUMERICAL_ERROR:.1e} "
+                    "step-size effect on the RMSE"
+                    if tie
+                    else "",
+                ),
+                "evidence": f"M2 {r2:.4e}, M3 {r3:.4e} rad (M3/M2 = {r3 / r2:.5f})",
             }
         )
     r2t, r3t = (tr.results[m].rmse(0.0) for m in ("M2", "M3"))
@@ -347,7 +368,7 @@ def claims(tr: Tracking, sweep: pd.DataFrame) -> pd.DataFrame:
     rows.append(
         {
             "claim": "M3 outperforms M2 in the transient (RMSE over 0 <= t < T = 3 s), every joint",
-            "holds": bool(np.all(tr3 < tr2)),
+            "holds": verdict(bool(np.all(tr3 < tr2))),
             "evidence": "M3/M2 per joint: "
             + ", ".join(f"{a / b:.3f}" for a, b in zip(tr3, tr2, strict=True))
             + "; whole run M3/M2: "
@@ -358,7 +379,7 @@ def claims(tr: Tracking, sweep: pd.DataFrame) -> pd.DataFrame:
     rows.append(
         {
             "claim": "M1's maximum error is beyond the performance range",
-            "holds": bool(out1.any()),
+            "holds": verdict(bool(out1.any())),
             "evidence": f"M1 outside M3's bound at {int(out1.any(axis=1).sum())} samples",
         }
     )
@@ -368,7 +389,7 @@ def claims(tr: Tracking, sweep: pd.DataFrame) -> pd.DataFrame:
         rows.append(
             {
                 "claim": f"{m}'s errors stay inside its performance bound",
-                "holds": bool(not out.any() and st.get("bound_samples", 0) == 0),
+                "holds": verdict(bool(not out.any() and st.get("bound_samples", 0) == 0)),
                 "evidence": f"{int(out.any(axis=1).sum())} samples outside; "
                 f"{st.get('bound_samples', 0)} bound events reported",
             }
@@ -379,7 +400,7 @@ def claims(tr: Tracking, sweep: pd.DataFrame) -> pd.DataFrame:
     rows.append(
         {
             "claim": "M3's error is within rho_inf = 0.02 after the predefined time T = 3 s",
-            "holds": worst_late < 0.02,
+            "holds": verdict(worst_late < 0.02),
             "evidence": f"max |e| for t >= 3 s: {worst_late:.3e} rad",
         }
     )
@@ -387,7 +408,7 @@ def claims(tr: Tracking, sweep: pd.DataFrame) -> pd.DataFrame:
     rows.append(
         {
             "claim": "M3's torques stay within 85 N m (unsaturated)",
-            "holds": peaks["M3"] < TAU_LIMIT,
+            "holds": verdict(peaks["M3"] < TAU_LIMIT),
             "evidence": ", ".join(f"peak |tau| {m} {p:.1f} N m" for m, p in peaks.items())
             + f"; M3 saturated samples {tr.results['M3'].saturated_samples}",
         }
@@ -398,7 +419,7 @@ def claims(tr: Tracking, sweep: pd.DataFrame) -> pd.DataFrame:
     rows.append(
         {
             "claim": "M3 handles any (bounded) initial error (global result, Remark 2)",
-            "holds": False,
+            "holds": verdict(False),
             "evidence": f"with 85 N m, every seeded initial error up to {safe:.1f} rad "
             f"(max-norm; {safe / 0.02:.0f} x rho_inf) stays inside; beyond it "
             f"{int(beyond['reported'].sum())}/{len(beyond)} runs reach the bound, all reported "
@@ -496,7 +517,7 @@ def run_study(out_dir: Path, quick: bool, progress: bool = True) -> None:
     )
     cl = claims(tr, sweep)
     (out / "claims.md").write_text(_markdown(cl.set_index("claim")) + "\n")
-    held = int(cl["holds"].sum())
+    held = int((cl["holds"] == HOLDS).sum())
     report = [
         "# Paper 002, section IV.A: trajectory tracking (M1, M2, M3)",
         "",

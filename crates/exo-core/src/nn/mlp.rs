@@ -92,3 +92,80 @@ impl<const L: usize> Mlp<L> {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The forward pass against the formula written out, and the step of [`Mlp::descend`]
+    //! against the gradient of `E = (out - target)^2 / 2` by central differences over every
+    //! weight (bias, output and input weights), with different rates for `W` and `V`.
+    use super::*;
+
+    const L: usize = 3;
+
+    fn net() -> (Mlp<L>, SVector<f64, L>) {
+        let mut n = Mlp::<L>::seeded(4, 11, 1.5).unwrap();
+        // Non-zero output weights, so that every input weight has a gradient.
+        for (k, w) in n.w.iter_mut().enumerate() {
+            *w = 0.3 - 0.25 * k as f64;
+        }
+        (n, SVector::<f64, L>::new(0.7, -0.4, 1.1))
+    }
+
+    fn energy(n: &mut Mlp<L>, x: &SVector<f64, L>, target: f64) -> f64 {
+        let e = n.forward(x) - target;
+        0.5 * e * e
+    }
+
+    #[test]
+    fn forward_is_w0_plus_w_tanh_v_x() {
+        let (mut n, x) = net();
+        let mut want = n.w[0];
+        for j in 0..4 {
+            let z: f64 = (0..L).map(|i| n.v[j * L + i] * x[i]).sum();
+            want += n.w[j + 1] * z.tanh();
+        }
+        assert!((n.forward(&x) - want).abs() < 1e-15);
+        // A fresh network starts at zero output, whatever the input.
+        let mut fresh = Mlp::<L>::seeded(4, 11, 1.5).unwrap();
+        assert_eq!(fresh.forward(&x), 0.0);
+        assert!(fresh.v.iter().any(|v| *v != 0.0));
+    }
+
+    #[test]
+    fn descend_steps_along_the_negative_gradient() {
+        let (n0, x) = net();
+        let target = 0.9;
+        let h = 1e-6;
+        let fd = |get: &dyn Fn(&mut Mlp<L>) -> &mut f64| {
+            let (mut p, mut m) = (n0.clone(), n0.clone());
+            *get(&mut p) += h;
+            *get(&mut m) -= h;
+            (energy(&mut p, &x, target) - energy(&mut m, &x, target)) / (2.0 * h)
+        };
+        let grad_w: Vec<f64> = (0..5).map(|k| fd(&|n| &mut n.w[k])).collect();
+        let grad_v: Vec<f64> = (0..4 * L).map(|k| fd(&|n| &mut n.v[k])).collect();
+        assert!(grad_v.iter().all(|g| g.abs() > 1e-4), "{grad_v:?}");
+        let (k1, k2) = (1e-3, 3e-3);
+        let mut n = n0.clone();
+        let out = n.descend(&x, target, k1, k2);
+        assert_eq!(
+            out,
+            n0.clone().forward(&x),
+            "returns the output before the step"
+        );
+        for k in 0..5 {
+            let want = n0.w[k] - k1 * grad_w[k];
+            assert!((n.w[k] - want).abs() < 1e-9, "w[{k}]: {} vs {want}", n.w[k]);
+        }
+        for k in 0..4 * L {
+            let want = n0.v[k] - k2 * grad_v[k];
+            assert!((n.v[k] - want).abs() < 1e-9, "v[{k}]: {} vs {want}", n.v[k]);
+        }
+        // A small step lowers the error; a non-finite target changes nothing.
+        let mut after = n.clone();
+        assert!(energy(&mut after, &x, target) < energy(&mut n0.clone(), &x, target));
+        let mut m = n0.clone();
+        m.descend(&x, f64::NAN, k1, k2);
+        assert_eq!((m.w, m.v), (n0.w, n0.v));
+    }
+}
