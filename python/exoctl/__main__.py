@@ -6,7 +6,6 @@ import argparse
 import sys
 from pathlib import Path
 
-
 #: ``--quick``: trials (paper 000) and NN-ILC iterations, PD+G gait cycles and the length of
 #: each paper-001 table run (s).
 QUICK_TRIALS = 2

@@ -24,8 +24,8 @@ import pandas as pd
 from exoctl import GaitReference, SeaLeg, simulate, tune
 from exoctl.controllers import ALL
 from exoctl.data import paper001_table
-from exoctl.studies._report import verdict
 from exoctl.studies._report import markdown_table as _markdown
+from exoctl.studies._report import verdict
 from exoctl.studies.paper001 import compare_with_paper, paper_rows
 
 __all__ = ["TuningStudy", "run_tuning", "variance"]
