@@ -235,3 +235,167 @@ fn ros2_converges_to_tiny_step_rk4_on_the_stiff_cascade() {
     assert!(errors[2] < 1e-6, "{errors:?}");
     assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
 }
+
+/// A reference that holds one posture.
+struct Still(JointTrajectory<2>);
+impl ReferenceSignal for Still {
+    type Sample = JointTrajectory<2>;
+    fn sample(&self, _t: f64) -> JointTrajectory<2> {
+        self.0
+    }
+}
+
+/// Gains with which PID is locally stable on the Table 2 leg (the paper's are not, A7): the
+/// closed loop's largest real part at t = 0 is -0.088 rad/s.
+fn stable_pid() -> Pid {
+    Pid::new(
+        exo_core::control::PidGains {
+            kp: Vector2::new(50.0, 5.0),
+            ki: Vector2::new(5.0, 1.0),
+            kd: Vector2::new(0.3, 0.0),
+        },
+        50.0,
+    )
+    .unwrap()
+}
+
+fn run_sampled<R: ReferenceSignal<Sample = JointTrajectory<2>>>(
+    law: Pid,
+    reference: &R,
+    x0: &SVector<f64, 8>,
+    duration: f64,
+) -> TrajectoryLog {
+    let plant = SeaLeg::paper();
+    let config = SimConfig::new(duration, 1e-3);
+    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 8, 2, 10);
+    let mut c = sampled(law);
+    let s = simulate::<_, _, _, _, _, 8, 8, 2>(
+        &plant,
+        &mut c,
+        reference,
+        &mut IdentitySensor,
+        &mut Rk4,
+        x0,
+        &Vector2::repeat(50.0),
+        &config,
+        &mut log,
+    )
+    .unwrap();
+    assert_eq!(s.status, RunStatus::Completed);
+    log
+}
+
+#[test]
+fn pid_evaluates_eq_11_12() {
+    // u = Kp e + Kd e' + Ki xi, xi' = e (unsaturated), on every joint.
+    let law = stable_pid();
+    let plant = SeaLeg::paper();
+    let r = JointTrajectory::hold(Vector2::new(-1.0, -0.4));
+    let y = plant.state_on(&Vector2::new(-1.03, -0.35), &Vector2::new(0.2, -0.1));
+    let xi = Vector2::new(0.3, -0.7);
+    let (u, rate) = law.evaluate(0.0, &y, &xi, &r);
+    let e = Vector2::new(0.03, -0.05);
+    let ed = Vector2::new(-0.2, 0.1);
+    let want = Vector2::new(
+        50.0 * e[0] + 0.3 * ed[0] + 5.0 * xi[0],
+        5.0 * e[1] + 0.0 * ed[1] + 1.0 * xi[1],
+    );
+    assert!((u - want).abs().max() < 1e-12, "{u} vs {want}");
+    assert!((rate - e).abs().max() < 1e-15, "{rate} vs {e}");
+}
+
+#[test]
+fn pid_holds_a_posture_with_zero_steady_state_error() {
+    // No gravity compensation: the integral must supply the gravity torque. Started at rest
+    // 0.1 rad off, the error after 100 s is below 1e-4 rad: the slow integral pole is near
+    // -Ki / Kp = -0.1 rad/s, so 100 s is ten time constants (a P+D law alone would keep
+    // G(q) / Kp, about 0.05 rad at the hip).
+    let plant = SeaLeg::paper();
+    let q = Vector2::new(-1.2, -0.3);
+    let hold = Still(JointTrajectory::hold(q));
+    let x0 = plant.state_on(&(q + Vector2::new(0.1, -0.1)), &Vector2::zeros());
+    let log = run_sampled(stable_pid(), &hold, &x0, 100.0);
+    let k = log.rows() - 1;
+    let err = Vector2::new(log.x[k * 8] - q[0], log.x[k * 8 + 1] - q[1]);
+    assert!(err.abs().max() < 1e-4, "final error {err}");
+    let pd = Pid::new(
+        exo_core::control::PidGains {
+            ki: Vector2::zeros(),
+            ..*stable_pid().gains()
+        },
+        50.0,
+    )
+    .unwrap();
+    let log = run_sampled(pd, &hold, &x0, 100.0);
+    let hip = (log.x[k * 8] - q[0]).abs();
+    assert!(
+        hip > 1e-2,
+        "without the integral the hip keeps an offset: {hip}"
+    );
+}
+
+#[test]
+fn pid_tracks_the_gait_with_stable_gains() {
+    // Two 6.2 s cycles from the reference at 1 kHz. Regression values (commit 9c6d4c8): RMS
+    // error 0.029 / 0.032 rad (hip / knee) in cycle 1, 0.024 / 0.018 in cycle 2, peak 0.077
+    // rad. Asserted: below 0.05 rad RMS, below 0.1 rad peak, and no growth cycle to cycle.
+    let plant = SeaLeg::paper();
+    let gait = GaitReference::paper().build().unwrap();
+    let r0 = gait.sample(0.0);
+    let x0 = plant.state_on(&r0.q, &r0.qd);
+    let log = run_sampled(stable_pid(), &gait, &x0, 12.4);
+    let n = 6200;
+    let rms = |from: usize, to: usize, i: usize| {
+        let s: f64 = (from..to)
+            .map(|k| (log.x[k * 8 + i] - log.r[k * 10 + i]).powi(2))
+            .sum();
+        (s / (to - from) as f64).sqrt()
+    };
+    let mut peak: f64 = 0.0;
+    for k in 0..log.rows() {
+        for i in 0..2 {
+            peak = peak.max((log.x[k * 8 + i] - log.r[k * 10 + i]).abs());
+        }
+    }
+    for i in 0..2 {
+        let (c1, c2) = (rms(0, n, i), rms(n, 2 * n, i));
+        assert!(c1 < 0.05 && c2 < 0.05, "joint {i}: {c1} {c2}");
+        assert!(c2 <= c1, "joint {i}: error grows, {c1} -> {c2}");
+    }
+    assert!(peak < 0.1, "peak error {peak}");
+}
+
+#[test]
+fn backstepping_super_twisting_tracks_in_continuous_time() {
+    // The cascade in continuous time (ROS2, 0.1 ms), where its stiff motor loop is resolved:
+    // over 1 s from a consistent start the link error stays below 1e-5 rad (measured 2.1e-7
+    // at commit 9c6d4c8). Sampled at 1 kHz the same law diverges (the Python suite's
+    // test_sampled_linearisation_shows_why_a_1khz_motor_loop_fails).
+    use exo_core::sim::simulate_continuous;
+    let plant = SeaLeg::paper();
+    let law = BacksteppingSuperTwisting::paper();
+    let gait = GaitReference::paper().build().unwrap();
+    let r0 = gait.sample(0.0);
+    let x0 = law.consistent_start(0.0, &plant.state_on(&r0.q, &r0.qd), &Vector2::zeros(), &r0);
+    let config = SimConfig::new(1.0, 1e-4);
+    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 10, 2, 10);
+    let s = simulate_continuous::<_, _, _, _, 8, 2, 2, 10>(
+        &plant,
+        &law,
+        &gait,
+        &mut Ros2::<10>::new(),
+        &x0,
+        &Vector2::repeat(50.0),
+        &config,
+        &mut log,
+    )
+    .unwrap();
+    assert_eq!(s.status, RunStatus::Completed);
+    let mut peak: f64 = 0.0;
+    for k in 0..log.rows() {
+        for i in 0..2 {
+            peak = peak.max((log.x[k * 10 + i] - log.r[k * 10 + i]).abs());
+        }
+    }
+    assert!(peak < 1e-5, "peak link error {peak}");
+}

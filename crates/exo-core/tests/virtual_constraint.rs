@@ -86,7 +86,22 @@ fn outputs_vanish_on_the_manifold_and_their_derivatives_are_consistent() {
         let col = (vc.outputs(&qp, &qd, &r).y - vc.outputs(&qm, &qd, &r).y) / (2.0 * h);
         assert!((col - out.jacobian.column(k)).norm() < 1e-8);
     }
-    assert!(out.y_dot[1] - (out.jacobian.row(1) * qd)[0] < 1e-12);
+    // y' is the time derivative of y along q' and the phase's rho' (both outputs, an error of
+    // either sign fails): a central difference in time.
+    let h = 1e-6;
+    let at = |s: f64| {
+        let rs = PhaseSample {
+            rho: r.rho + s * r.rho_dot,
+            ..r
+        };
+        vc.outputs(&(q + qd * s), &qd, &rs).y
+    };
+    let fd = (at(h) - at(-h)) / (2.0 * h);
+    assert!(
+        (out.y_dot - fd).abs().max() < 1e-8,
+        "y' {} vs {fd}",
+        out.y_dot
+    );
 }
 
 #[test]
