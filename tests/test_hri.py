@@ -40,6 +40,7 @@ def test_envelope_of_a_known_amplitude() -> None:
     errs = [np.max(np.abs(env[2000 + lag :] - truth[2000 : truth.size - lag])) for lag in lags]
     best = int(np.argmin(errs))
     assert 50 <= list(lags)[best] <= 250
+    # Regression bound (commit ce4b6ed): 5 % of the envelope's peak after the best lag.
     assert errs[best] < 0.05 * truth.max()
 
 
@@ -77,7 +78,8 @@ def test_synthetic_emg_follows_the_cocontraction() -> None:
     assert not np.array_equal(emg, synthesize_emg(c, seed=5))
     env = process_emg(emg, RATE)
     ratio = env[6000:].mean() / env[2000:4000].mean()
-    # (rest + c) ratio 0.75 / 0.15 = 5, slightly less with the additive sensor noise.
+    # (rest + c) ratio 0.75 / 0.15 = 5, slightly less with the additive sensor noise (the
+    # lower end 4.5 is a regression bound, commit ce4b6ed).
     assert 4.5 < ratio < 5.05
 
 

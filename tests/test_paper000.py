@@ -59,7 +59,8 @@ def test_static_inverse_dynamics_is_gravity_away_from_the_joint_limits(exo) -> N
     q = np.array([-1.0, 1.0])
     tau = exo.inverse_dynamics(q, [0, 0], [0, 0])
     np.testing.assert_allclose(tau, exo.gravity_torque(q), atol=1e-6)
-    # Seat-off, trunk 40 deg forward: about 130 N m at the (lumped) knees.
+    # Seat-off, trunk 40 deg forward: about 130 N m at the (lumped) knees. Regression band
+    # set at commit 7e3d4b0 around the value measured then and now (129.5 N m).
     tau = exo.inverse_dynamics(exo.seat_off(), [0, 0], [0, 0])
     assert 120 < tau[0] < 140
 

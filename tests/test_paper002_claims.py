@@ -104,6 +104,7 @@ def test_m3_holds_initial_errors_up_to_the_size_the_torque_limit_allows(sweep) -
     # and ends within rho_inf.
     assert small["inside"].all() and not small["reported"].any()
     assert small["final_abs_error"].max() < 0.02
+    # Regression value (commit f11e5ec): the largest of the swept sizes that stays inside.
     assert paper002.largest_safe_size(sweep) == 0.7
 
 
@@ -146,6 +147,8 @@ def test_the_fallback_policy_recovers_every_failed_run(sweep) -> None:
     failed = sweep[sweep["reported"]]
     assert not failed.empty
     # The paper's law runs away after the event; PD + G0 from the event on does not.
+    # Regression bounds (commit f11e5ec): "runs away" as more than 1 rad, "recovers" as
+    # within 0.1 rad (5 rho_inf) at the end of the run.
     assert failed["final_abs_error"].max() > 1.0
     assert failed["final_abs_error_fallback"].max() < 0.1
 
@@ -154,5 +157,6 @@ def test_rk4_at_1_ms_is_adequate(steps) -> None:
     # The loop is not stiff at the paper's set-up: halving the step twice moves the RMSE by
     # about 0.1 %, and the (much smaller) M3 < M2 ordering is the same at every step.
     coarse = steps.iloc[0]
+    # Regression bound (commit 751ce56) over the 1.3e-3 measured: "adequate" as below 0.5 %.
     assert max(coarse[f"max_rel_change_m{k}"] for k in (1, 2, 3)) < 5e-3
     assert steps["m3_lt_m2_all_joints"].all()

@@ -28,6 +28,26 @@ def test_c3_below_c2_below_c1(subject: str, quantity: str) -> None:
     assert c3 < c2 < c1, f"{quantity} {subject}: C1 {c1:.4f}, C2 {c2:.4f}, C3 {c3:.4f}"
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="the paper's C3 about halves C2 (Tables III-IV: C2/C3 = 1.45-2.52 for the position "
+    "error, 1.47-2.06 for the force over the six subjects); here C3 is better by 4-6 % only "
+    "(C2/C3 = 1.055-1.060 and 1.043-1.051, measured at commit 9c6d4c8), so the order holds "
+    "but not the size (docs/assumptions.md K)",
+)
+@pytest.mark.parametrize("quantity", ["error", "force"])
+def test_c3_about_halves_c2_as_in_tables_3_and_4(quantity: str) -> None:
+    from exoctl.studies.paper002_hri import RATIO_TOLERANCE, _paper_per_subject
+
+    paper_q = {"error": "avg_norm_position_error_cm", "force": "avg_norm_interaction_force_n"}
+    df = trials().per_subject(quantity)
+    paper = _paper_per_subject(paper_q[quantity])
+    ours = df.loc["C2"] / df.loc["C3"]
+    expected = paper.loc["C2"] / paper.loc["C3"]
+    rel = (ours / expected - 1.0).abs()
+    assert (rel <= RATIO_TOLERANCE).all(), f"C2/C3 ours {ours.to_dict()} paper {expected.to_dict()}"
+
+
 def test_no_run_diverges_or_leaves_the_inner_bound() -> None:
     for key, r in trials().results.items():
         assert r.diverged_at is None, key
@@ -49,7 +69,26 @@ def test_study_writes_its_report(tmp_path: Path) -> None:
     ):
         assert (out / name).stat().st_size > 0, name
     report = (out / "REPORT.md").read_text()
-    assert "MaxE paper" in report and "1.4072" in report  # the paper's Table I next to ours
+    assert "Table I, position error (cm)" in report and "MaxE paper" in report
+    # Table I cell by cell: the paper's columns are the data file's, ours are the metrics of
+    # S1's first trial re-simulated here (10 s in the quick study).
+    import pandas as pd
+
+    from exoctl.data import paper002_hri_table
+    from exoctl.hri import simulate_hri
+    from exoctl.studies.paper002_hri import METRICS, subjects
+
+    table = pd.read_csv(out / "table1_position_error.csv")
+    paper = paper002_hri_table("table1")
+    s1 = subjects(1)[0]
+    assert len(table) == 6
+    for _, row in table.iterrows():
+        prow = paper[(paper.controller == row["controller"]) & (paper.axis == row["axis"])]
+        ours = simulate_hri(row["controller"], subject=s1, duration=10.0).metrics()
+        columns = ("max_error", "mean_error", "abs_error", "std_dev")
+        for name, col in zip(METRICS, columns, strict=True):
+            assert row[f"{name} paper"] == pytest.approx(float(prow[col].iloc[0]), abs=1e-12)
+            assert row[name] == pytest.approx(ours["position_cm"][row["axis"]][name], rel=1e-9)
 
 
 @pytest.mark.xfail(

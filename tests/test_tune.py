@@ -105,6 +105,8 @@ def test_cascades_are_tuned_in_continuous_time() -> None:
     table4 = np.concatenate(
         [CtSmc.paper().gains[k] for k in ("k", "lambda_", "kp_motor", "kv_motor")]
     )
+    # Regression value (commit c19cfb9): Table 4's CT-SMC costs 0.110 here; a law scored in
+    # sampled time instead diverges (cost >= tune.DIVERGED_COST).
     assert p.evaluate(table4[None, :])[0] < 0.5
     assert len(tune.problem(BacksteppingSuperTwisting).gain_names) == 8
 

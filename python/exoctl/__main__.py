@@ -6,11 +6,13 @@ import argparse
 import sys
 from pathlib import Path
 
-#: ``--quick``: trials (paper 000) and NN-ILC iterations, PD+G gait cycles and the length of
-#: each paper-001 table run (s).
+#: ``--quick``: sit-to-stand trials (paper 000), NN-ILC iterations (the report needs 10: the
+#: paper's reduction "by iteration 10"), PD+G gait cycles and the length of each paper-001
+#: table run (s).
 QUICK_TRIALS = 2
+QUICK_ILC_ITERATIONS = 10
 QUICK_CYCLES = 2
-QUICK_DURATION = 0.5
+QUICK_DURATION = 0.2
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -71,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
         print((args.out / "paper000" / "REPORT.md").read_text())
         if quick:
             ilc = paper000_ilc.run_study(
-                args.out, iterations=QUICK_TRIALS, quick=True, progress=progress
+                args.out, iterations=QUICK_ILC_ITERATIONS, quick=True, progress=progress
             )
         else:
             ilc = paper000_ilc.run_study(args.out, progress=progress)

@@ -169,6 +169,8 @@ fn emg_envelope_follows_a_known_amplitude() {
         .sum::<f64>()
         / 2000.0)
         .sqrt();
+    // Regression bounds (commit a47d220) for the ripple and the rise below; the window and
+    // the filter alone put the rise between 0.1 s and a few tenths of a second.
     assert!(sd < 0.02 * hi, "ripple {sd}");
     // A step takes a few tenths of a second (window 0.1 s + a 2.5 Hz filter), not less.
     let half = 0.5 * (lo + hi);

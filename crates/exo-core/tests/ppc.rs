@@ -293,6 +293,8 @@ fn the_fallback_policy_keeps_a_failed_run_bounded_and_says_so() {
             .fold(0.0, f64::max)
     };
     // The plain law runs away; the fallback brings the arm back near the reference.
+    // Regression bounds (commit f11e5ec): "runs away" as more than 1 rad, "back near" as
+    // within 0.1 rad (5 rho_inf).
     assert!(final_error(&log_plain) > 1.0, "{}", final_error(&log_plain));
     assert!(final_error(&log) < 0.1, "{}", final_error(&log));
     // Reset clears the latch.

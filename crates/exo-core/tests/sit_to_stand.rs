@@ -91,6 +91,9 @@ fn sit_to_stand_reaches_standing_and_sits_back_within_every_limit() {
     }
     let (counts, rejected) = c.split().counters();
     eprintln!("max tracking error {max_err:.2e} rad; allocations {counts:?}, rejected {rejected}");
+    // Regression values (commit 382b8cd): the bounds below sit around the run measured then
+    // (tracking error, allocations per joint (at most 180 in 9 s at 50 ms steps), peak knee
+    // extensor stimulation); only the limits and counters above are derived.
     assert!(max_err < 0.05);
     assert_eq!(rejected, 0);
     assert!(counts

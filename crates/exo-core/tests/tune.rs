@@ -198,5 +198,7 @@ fn cascades_are_scored_in_continuous_time() {
     let p = problem(true);
     let table4 = <CtSmc as TunableLaw>::gain_vector(&CtSmc::paper());
     let cost = p.cost::<CtSmc>(&table4);
+    // Regression value (commit 3f500d5): a bound around the cost measured then; the property
+    // tested is that the cascade's cost is finite in continuous time (sampled, it diverges).
     assert!(cost.is_finite() && cost < 3.0, "{cost}");
 }

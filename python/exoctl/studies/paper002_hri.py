@@ -157,9 +157,38 @@ def _paper_per_subject(quantity: str) -> pd.DataFrame:
     return t[[f"S{i}" for i in range(1, 7)]]
 
 
+#: How close our C2/C3 ratio must come to the paper's, per subject, for "C3 about halves C2"
+#: (Tables III-IV: C2/C3 is 1.45-2.52 for the position error, 1.47-2.06 for the force).
+RATIO_TOLERANCE = 0.25
+
+
 def claims(tr: Trials) -> pd.DataFrame:
-    """For every subject and quantity: does C3 < C2 < C1 hold (means over trials)?"""
+    """For every subject and quantity: does C3 < C2 < C1 hold (means over trials)? And, for
+    the two quantities the paper tabulates, is C2/C3 the paper's ratio within
+    ``RATIO_TOLERANCE`` on every subject (the paper's "about half")?"""
     rows = []
+    for q, paper_q, label in (
+        ("error", "avg_norm_position_error_cm", "position error"),
+        ("force", "avg_norm_interaction_force_n", "interaction force"),
+    ):
+        df = tr.per_subject(q)
+        paper = _paper_per_subject(paper_q)
+        ours_ratio = df.loc["C2"] / df.loc["C3"]
+        paper_ratio = paper.loc["C2"] / paper.loc["C3"]
+        rel = (ours_ratio / paper_ratio - 1.0).abs()
+        rows.append(
+            {
+                "claim": f"{label}: C2/C3 as in Tables III-IV (within "
+                f"{RATIO_TOLERANCE:.0%}), every subject",
+                "holds": bool((rel <= RATIO_TOLERANCE).all()),
+                "C1": float("nan"),
+                "C2": float(ours_ratio.min()),
+                "C3": float(ours_ratio.max()),
+                "evidence": f"C2/C3 ours {ours_ratio.min():.3f}-{ours_ratio.max():.3f}, paper "
+                f"{paper_ratio.min():.3f}-{paper_ratio.max():.3f} (columns C2, C3: our "
+                "smallest and largest ratio)",
+            }
+        )
     for q, label in (
         ("error", "position error"),
         ("force", "interaction force"),
@@ -175,6 +204,7 @@ def claims(tr: Trials) -> pd.DataFrame:
                     "C1": c1,
                     "C2": c2,
                     "C3": c3,
+                    "evidence": f"C2/C3 = {c2 / c3:.3f}",
                 }
             )
     return pd.DataFrame(rows)
