@@ -14,10 +14,16 @@ Clarabel on a sparse QP (``formulation="frozen"``: fatigue held over the horizon
 
 Example::
 
+    import numpy as np
+    from exoctl import HybridSitToStand
     from exoctl.allocation import MpcAllocator
-    alloc = MpcAllocator(horizon=20, solver="clarabel")
+    exo = HybridSitToStand()
+    alloc = MpcAllocator(exo, "knee", horizon=20, solver="clarabel")
+    demand = np.linspace(60.0, 110.0, 20)        # knee torque over the horizon, N m
+    peak = exo.params()["peak_torque"][:2]       # knee extensor, flexor, N m
+    gains = 0.8 * np.outer(peak, np.ones(20))    # torque per unit mu * a along the motion
     out = alloc.step(demand, gains, activation=[0.3, 0.0], fatigue=[0.9, 1.0])
-    out.stimulation, out.share, out.status
+    print(out.stimulation, out.share, out.status)  # status "solved" / "fallback"
 """
 
 from __future__ import annotations

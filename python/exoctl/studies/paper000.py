@@ -40,7 +40,7 @@ from exoctl.hybrid import (
     run_trials,
     simulate_sit_to_stand,
 )
-from exoctl.studies._report import markdown_table, write_table
+from exoctl.studies._report import markdown_table, verdict, write_table
 
 __all__ = [
     "DEFAULT_HIP",
@@ -135,33 +135,70 @@ def _concatenated(results: list[TrialResult], rest: float) -> list[tuple[float, 
     return out
 
 
+#: The FES share is drawn only where the knee's total actuation exceeds this fraction of its
+#: peak: near zero demand the ratio ``tau_F / (tau_F + tau_M)`` jumps between 0 and 1 on
+#: fractions of a N m and says nothing.
+SHARE_MIN_FRACTION = 0.1
+
+
+def _legend_outside(ax: Any, **kw: Any) -> None:
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **kw)
+
+
 def _fig1(results: list[TrialResult], rest: float, path: Path) -> Path:
-    fig = Figure(figsize=(11, 6))
+    fig = Figure(figsize=(12, 6))
     ax, ax2 = fig.subplots(2, 1, sharex=True)
+    peak = max(float(np.max(np.abs(r.fes_torque[:, 0] + r.motor_torque[:, 0]))) for r in results)
     for i, (offset, r) in enumerate(_concatenated(results, rest)):
         label = i == 0
         ax.plot(
             r.t + offset,
             r.fes_torque[:, 0],
             color="tab:orange",
+            ls="-",
+            lw=1.4,
             label="knee FES torque" if label else None,
         )
         ax.plot(
             r.t + offset,
             r.motor_torque[:, 0],
             color="tab:blue",
+            ls="--",
+            lw=1.2,
             label="knee motor torque" if label else None,
         )
-        ax2.plot(r.t + offset, r.fes_share[:, 0], color="tab:green", lw=0.8)
-    ax.set_ylabel("torque (N m)")
-    ax.legend(loc="upper right")
+        share = r.fes_share[:, 0].copy()
+        total = np.abs(r.fes_torque[:, 0] + r.motor_torque[:, 0])
+        share[total < SHARE_MIN_FRACTION * peak] = np.nan
+        ax2.plot(
+            r.t + offset,
+            share,
+            color="tab:green",
+            lw=1.0,
+            label=f"FES share where |demand| > {SHARE_MIN_FRACTION:.0%} of its peak"
+            if label
+            else None,
+        )
+        ax2.plot(
+            r.t[r.t <= r.timing.start + r.timing.rise][-1:] + offset,
+            [rise_share(r, 0)],
+            "kD",
+            ms=5,
+            label="mean share during the rise (trials.md)" if label else None,
+        )
+    ax.set_ylabel("torque [N m]")
+    ax.grid(True, alpha=0.3)
+    _legend_outside(ax)
     ax.set_title(
-        "Fig. 1: knee FES and motor torque allocated by the MPC "
-        f"({len(results)} trials, {rest:g} s seated rest between them)"
+        f"Paper 000, Fig. 1: knee FES and motor torque allocated by the MPC ({len(results)} "
+        f"trials, {rest:g} s seated rest between them, fatigue carried over)",
+        fontsize=10,
     )
-    ax2.set_ylabel("FES share of knee torque")
-    ax2.set_xlabel("time (s, trials concatenated; the gaps are the seated rests)")
+    ax2.set_ylabel("FES share of knee torque [-]")
+    ax2.set_xlabel("time [s] (trials concatenated; the gaps are the seated rests)")
     ax2.set_ylim(0, 1)
+    ax2.grid(True, alpha=0.3)
+    _legend_outside(ax2, fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
@@ -170,20 +207,33 @@ def _fig1(results: list[TrialResult], rest: float, path: Path) -> Path:
 def _fig2(results: list[TrialResult], rest: float, path: Path) -> Path:
     from exoctl.hybrid import MUSCLES
 
-    fig = Figure(figsize=(11, 4))
-    ax = fig.subplots()
+    fig = Figure(figsize=(12, 5.5))
+    axes = fig.subplots(2, 1, sharex=True)
+    styles = (("tab:blue", "-"), ("tab:orange", "--"), ("tab:red", "-"), ("tab:purple", "--"))
+    mu_min = min(results[0].plant.params()["mu_min"])
     for i, (offset, r) in enumerate(_concatenated(results, rest)):
         for m in range(4):
-            ax.plot(
-                r.t + offset, r.fatigue[:, m], color=f"C{m}", label=MUSCLES[m] if i == 0 else None
+            color, ls = styles[m]
+            axes[m // 2].plot(
+                r.t + offset,
+                r.fatigue[:, m],
+                color=color,
+                ls=ls,
+                lw=1.3,
+                label=MUSCLES[m] if i == 0 else None,
             )
-    mu_min = min(results[0].plant.params()["mu_min"])
-    ax.axhline(mu_min, color="k", ls=":", lw=0.8, label="mu_min")
-    ax.set_ylim(0, 1.05)
-    ax.set_ylabel("normalised fatigue mu")
-    ax.set_xlabel("time (s, trials concatenated)")
-    ax.set_title("Fig. 2: normalised fatigue over repeated sit-to-stand / stand-to-sit")
-    ax.legend(loc="lower left", ncol=5)
+    for ax, joint in zip(axes, ("knee", "hip"), strict=True):
+        ax.axhline(mu_min, color="k", ls=":", lw=0.8, label="mu_min")
+        ax.set_ylim(0, 1.05)
+        ax.set_ylabel(f"{joint}: fatigue mu [-]")
+        ax.grid(True, alpha=0.3)
+        _legend_outside(ax)
+    axes[1].set_xlabel("time [s] (trials concatenated; the gaps are the seated rests)")
+    axes[0].set_title(
+        f"Paper 000, Fig. 2: normalised muscle fatigue over {len(results)} sit-to-stand / "
+        f"stand-to-sit trials ({rest:g} s seated rest between them)",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
@@ -302,24 +352,36 @@ def _sweep(plant: HybridSitToStand, hip: NDArray[np.float64], quick: bool) -> pd
 
 
 def _sweep_figure(sweep: pd.DataFrame, path: Path) -> Path:
-    fig = Figure(figsize=(7, 4))
+    fig = Figure(figsize=(9, 4.5))
     ax = fig.subplots()
+    markers = ("o", "s", "^", "D")
     for i, (u_offset, g) in enumerate(sweep.groupby("U")):
         ax.semilogx(
             g["w"],
             g["knee_fes_share_rise"],
-            "o-",
+            marker=markers[i % 4],
+            ls="-",
             color=f"C{i}",
-            label=f"knee, simulated (U = {u_offset:g})",
+            label=f"U = {u_offset:g}: simulated (knee, rise)",
         )
         ax.semilogx(
-            g["w"], g["predicted_share_fresh"], ":", color=f"C{i}", label="(1 + U) / (1 + U + w)"
+            g["w"],
+            g["predicted_share_fresh"],
+            marker=markers[i % 4],
+            mfc="none",
+            ls=":",
+            color=f"C{i}",
+            label=f"U = {u_offset:g}: fresh-muscle prediction (1 + U) / (1 + U + w)",
         )
-    ax.set_xlabel("w of eq. (49)")
-    ax.set_ylabel("FES share of knee actuation, rise")
+    ax.set_xlabel("w of eq. (49) [-]")
+    ax.set_ylabel("FES share of knee actuation, rise [-]")
     ax.set_ylim(0, 1)
-    ax.legend(fontsize=8)
-    ax.set_title("FES share against the weight w / (mu + U)")
+    ax.grid(True, which="both", alpha=0.3)
+    _legend_outside(ax, fontsize=8)
+    ax.set_title(
+        "Paper 000: FES share against the weight w / (mu + U) of eq. (49) (one trial each)",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
@@ -450,9 +512,9 @@ def run_study(
         "",
         "## Claims",
         "",
-        "| claim | holds |",
+        "| claim | verdict |",
         "|---|---|",
-        *[f"| {k} | {'yes' if v else 'NO'} |" for k, v in claims.items()],
+        *[f"| {k} | {verdict(v)} |" for k, v in claims.items()],
         "",
         "## Per trial",
         "",

@@ -27,7 +27,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from exoctl.hybrid import HybridSitToStand, NnIlc, rms_per_trial, run_learning
-from exoctl.studies._report import markdown_table, write_table
+from exoctl.studies._report import markdown_table, verdict, write_table
 
 __all__ = [
     "MISMATCH",
@@ -122,35 +122,58 @@ class IlcStudy:
     files: list[Path] = field(default_factory=list)
 
 
+#: (colour, dash pattern, marker) cycled over a figure's variants: no two curves alike.
+_STYLES = [
+    (c, ls, m)
+    for ls, m in (("-", "o"), ("--", "s"), ("-.", "^"), (":", "D"), ("-", "v"))
+    for c in ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+]
+
+
+def _style(i: int, label: str) -> dict[str, Any]:
+    """Line keywords of the ``i``-th variant; the default / NN-ILC curve is black and on top."""
+    if label in ("default", "NN-ILC"):
+        return {"color": "k", "ls": "-", "marker": "o", "lw": 2.4, "ms": 5, "zorder": 5}
+    c, ls, m = _STYLES[(3 * i + i // 2) % len(_STYLES)]
+    return {"color": c, "ls": ls, "marker": m, "lw": 1.2, "ms": 4, "mfc": "none"}
+
+
 def _fig4(curves: dict[str, np.ndarray], path: Path) -> Path:
-    fig = Figure(figsize=(9, 4))
+    fig = Figure(figsize=(11, 4))
     axes = fig.subplots(1, 2, sharey=False)
     for j, (ax, name) in enumerate(zip(axes, ("knee theta_1", "hip theta_2"), strict=True)):
-        for label, curve in curves.items():
+        for i, (label, curve) in enumerate(curves.items()):
             k = np.arange(1, len(curve) + 1)
-            ax.semilogy(k, np.rad2deg(curve[:, j]), "o-", label=label)
+            ax.semilogy(k, np.rad2deg(curve[:, j]), label=label, **_style(i, label))
         ax.set_title(name)
         ax.set_xlabel("iteration")
-        ax.set_ylabel("RMS error (deg)")
+        ax.set_ylabel("RMS error [deg]")
         ax.grid(True, which="both", alpha=0.3)
-    axes[0].legend()
-    fig.suptitle("Fig. 4: RMS joint-angle error against iterations")
+    axes[1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    fig.suptitle(
+        "Paper 000, Fig. 4: RMS joint-angle error against iterations (subject unlike the "
+        "model, fatigue carried over, 10 s rest)",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
 
 
 def _curves_figure(table: pd.DataFrame, path: Path, title: str) -> Path:
-    fig = Figure(figsize=(9, 4))
+    fig = Figure(figsize=(12, 4.5))
     axes = fig.subplots(1, 2)
     for j, joint in enumerate(("knee", "hip")):
-        for label, g in table.groupby("variant", sort=False):
-            axes[j].semilogy(g["iteration"], g[f"rms_{joint}_deg"], "o-", ms=3, label=label)
+        for i, (label, g) in enumerate(table.groupby("variant", sort=False)):
+            axes[j].semilogy(
+                g["iteration"], g[f"rms_{joint}_deg"], label=str(label), **_style(i, str(label))
+            )
         axes[j].set_title(joint)
         axes[j].set_xlabel("iteration")
-        axes[j].set_ylabel("RMS error (deg)")
-    axes[0].legend(fontsize=7)
-    fig.suptitle(title)
+        axes[j].set_ylabel("RMS error [deg]")
+        axes[j].grid(True, which="both", alpha=0.3)
+    axes[1].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
@@ -208,7 +231,8 @@ def run_study(
         _curves_figure(
             sensitivity,
             folder / "learning_sensitivity.png",
-            "Learning curve against the main gains",
+            "Paper 000: the NN-ILC's learning curve against its main gains (mismatched "
+            "subject, fatigue carried over; black: the defaults)",
         )
     )
 
@@ -227,7 +251,8 @@ def run_study(
         _curves_figure(
             robustness,
             folder / "robustness.png",
-            "Day-to-day variation and a bounded disturbance",
+            "Paper 000: NN-ILC and baseline under day-to-day variation (plant redrawn each "
+            "day, seeded) and a bounded disturbance",
         )
     )
 
@@ -262,11 +287,12 @@ def run_study(
         [
             {
                 "joint": joint,
-                "rms_iteration_1_deg": float(np.rad2deg(ilc[0, j])),
-                "rms_iteration_10_deg": float(np.rad2deg(ilc[9, j])),
-                "reduction_ours": float(red[j]),
-                "reduction_paper": PAPER_REDUCTION[joint],
-                "baseline_iteration_10_deg": float(
+                "RMS iteration 1 [deg]": float(np.rad2deg(ilc[0, j])),
+                "RMS iteration 10 [deg]": float(np.rad2deg(ilc[9, j])),
+                "reduction ours [%]": 100 * float(red[j]),
+                "reduction paper [%]": 100 * PAPER_REDUCTION[joint],
+                "ratio": float(red[j]) / PAPER_REDUCTION[joint],
+                "baseline iteration 10 [deg]": float(
                     np.rad2deg(curves["no learning (baseline)"][9, j])
                 ),
             }
@@ -289,9 +315,9 @@ def run_study(
                 markdown_table(summary, ".3g"),
                 "## Claims",
                 "",
-                "| claim | holds |",
+                "| claim | verdict |",
                 "|---|---|",
-                *[f"| {k} | {'yes' if v else 'NO'} |" for k, v in claims.items()],
+                *[f"| {k} | {verdict(v)} |" for k, v in claims.items()],
                 "",
                 "The paper gives none of the controller's gains, sizes or initial weights; the "
                 "reductions depend on them (learning_sensitivity.md): read them as a reference, "

@@ -29,6 +29,7 @@ from exoctl.data import paper001_table
 from exoctl.metrics import METRIC_NAMES
 from exoctl.simulation import JOINTS, SimulationResult
 from exoctl.studies._report import markdown_table as _markdown
+from exoctl.studies._report import verdict
 
 __all__ = [
     "PAPER_COLUMNS",
@@ -216,7 +217,8 @@ def run_pd_gravity(
     table_md.write_text(
         "# Paper 001, Table 5, PD+G: ours (first gait cycle) vs the paper\n\n"
         f"Integrator {result.integrator}, dt = {DT} s, controller every {result.control_period}"
-        f" s, gait period {period} s, Table 2 leg, Table 4 gains.\n\n" + _markdown(comparison)
+        f" s, gait period {period} s, Table 2 leg, Table 4 gains.\n\n"
+        + _markdown(_comparison_table(comparison))
     )
     result.plot(
         out_dir / "pd_gravity_tracking.png",
@@ -283,6 +285,30 @@ def _plot_growth(
     fig.savefig(path, dpi=120)
 
 
+def _eigen_table(eigen: pd.DataFrame) -> pd.DataFrame:
+    """The eigen scan with the dominant eigenvalue as real numbers: its real part, its
+    frequency and the e-folding (growth) time ``1 / real part``."""
+    lam = eigen["eigenvalue"].to_numpy(dtype=complex)
+    return pd.DataFrame(
+        {
+            "t [s]": eigen["t"].to_numpy(dtype=float),
+            "real part [1/s]": lam.real,
+            "imaginary part [rad/s]": np.abs(lam.imag),
+            "frequency [Hz]": eigen["frequency_hz"].to_numpy(dtype=float),
+            "e-folding time [s]": np.where(lam.real > 0, 1.0 / np.abs(lam.real), np.inf),
+        }
+    )
+
+
+_GROWTH_COLUMNS = {
+    "cycle": "cycle",
+    "hip_mse_pos": "hip MSEp [rad^2]",
+    "knee_mse_pos": "knee MSEp [rad^2]",
+    "hip_max_motor_speed": "hip max motor speed [rad/s]",
+    "hip_peak_torque": "hip peak torque [N m]",
+}
+
+
 def _stability_text(
     eigen: pd.DataFrame,
     kd_range: tuple[float, float],
@@ -291,23 +317,116 @@ def _stability_text(
     damped: pd.DataFrame,
     motor_damping: float,
 ) -> str:
-    worst = eigen.loc[eigen["max_real"].idxmax()]
-    verdict = "UNSTABLE" if worst["max_real"] > 0 else "stable"
+    worst_i = int(eigen["max_real"].to_numpy(dtype=float).argmax())
+    max_real = float(eigen["max_real"].iloc[worst_i])
+    freq = float(eigen["frequency_hz"].iloc[worst_i])
+    stable = max_real < 0
+    growth_text = (
+        f"it grows by a factor e every {1 / max_real:.2f} s"
+        if not stable
+        else f"it decays by a factor e every {1 / abs(max_real):.2f} s"
+    )
     return (
         "# PD+G (eq. (5), Table 4 gains) on the Table 2 leg: linear stability\n\n"
         "Continuous-time closed-loop Jacobian (central differences) at 12 instants of the gait"
-        " cycle, dominant eigenvalue:\n\n"
-        + _markdown(eigen)
-        + f"\nLargest real part {worst['max_real']:.3f} rad/s at "
-        f"{worst['frequency_hz']:.1f} Hz: the loop is {verdict}"
-        f" as published (e-folding time {1 / worst['max_real']:.2f} s).\n\n"
+        " cycle; the dominant eigenvalue (largest real part) of each, its frequency and its"
+        " e-folding time (inf: decaying):\n\n"
+        + _markdown(_eigen_table(eigen), ".4g")
+        + f"\nLargest real part {max_real:+.3f} 1/s, at {freq:.1f} Hz: the loop is "
+        + ("stable" if stable else "**unstable** as published")
+        + f" ({growth_text}).\n\n"
         f"Stable hip Kd interval (other gains as Table 4): {kd_range[0]:.3f} .. {kd_range[1]:.3f}"
         f" N m s/rad; Table 4 has {kd_hip}.\n\n"
         "Per gait cycle with Table 4's gains (eq. (5) as written):\n\n"
-        + _markdown(growth)
+        + _markdown(growth.rename(columns=_GROWTH_COLUMNS), ".4g")
         + f"\nWith the motor-damping option D_m = {motor_damping} N m s/rad (not in the paper):\n\n"
-        + _markdown(damped)
+        + _markdown(damped.rename(columns=_GROWTH_COLUMNS), ".4g")
     )
+
+
+#: Units of the seven metrics (Table 5's columns).
+METRIC_UNITS = {
+    "mse_pos": "rad^2",
+    "mse_vel": "rad^2/s^2",
+    "peak_error": "rad",
+    "jerk_index": "rad^2/s^5",
+    "peak_torque": "N m",
+    "peak_power": "W",
+    "phase_lag_deg": "deg",
+}
+
+#: Within this factor of the paper a metric is of the same order of magnitude.
+ORDER = 10.0
+
+
+def _comparison_table(comparison: pd.DataFrame) -> pd.DataFrame:
+    """Ours | paper | ratio with the metric's unit, and whether it is within 10x."""
+    return pd.DataFrame(
+        {
+            "joint": comparison["joint"],
+            "metric": comparison["metric"],
+            "unit": [METRIC_UNITS[m] for m in comparison["metric"]],
+            "ours": comparison["ours"],
+            "paper": comparison["paper"],
+            "ratio": comparison["ratio"],
+        }
+    )
+
+
+def _band_share(result: SimulationResult, joint: int, band: tuple[float, float]) -> float:
+    """Fraction of the velocity error's mean square within ``band`` (Hz)."""
+    e = result.qd_ref[:, joint] - result.qd[:, joint]
+    spectrum = np.abs(np.fft.rfft(e)) ** 2
+    freq = np.fft.rfftfreq(len(e), d=float(np.mean(np.diff(result.t))))
+    return float(spectrum[(freq >= band[0]) & (freq <= band[1])].sum() / spectrum.sum())
+
+
+def _dominant_frequency(result: SimulationResult, joint: int) -> float:
+    """The strongest frequency (Hz, DC excluded) of the velocity error."""
+    e = result.qd_ref[:, joint] - result.qd[:, joint]
+    spectrum = np.abs(np.fft.rfft(e)) ** 2
+    freq = np.fft.rfftfreq(len(e), d=float(np.mean(np.diff(result.t))))
+    return float(freq[1 + int(np.argmax(spectrum[1:]))])
+
+
+def _far_off_reason(s: Paper001PdGravity, joint: str, metric: str, ratio: float) -> str:
+    """Why a metric is more than 10x from Table 5, from our numbers (or that we do not know)."""
+    j = JOINTS.index(joint)
+    paper = float(s.comparison.set_index(["joint", "metric"]).loc[(joint, metric), "paper"])
+    ours = float(s.metrics.loc[joint, metric])
+    if metric == "jerk_index":
+        exponent = int(np.floor(np.log10(abs(paper))))
+        other = paper / 10.0 ** (2 * exponent)
+        return (
+            "the printed exponents lost their signs (docs/assumptions.md A5): read as "
+            f"{paper:.2g} the ratio is {ratio:.2g}, read as {other:.2g} it is "
+            f"{ours / other:.2g}; a smooth 6.2 s gait's jerk is about 1 rad/s^3, so values "
+            "near 1e5-1e7 rad^2/s^5 need a noisier or faster signal"
+        )
+    if metric == "mse_vel":
+        f_dom = _dominant_frequency(s.result, j)
+        lam = linearize(SeaLeg.paper(), PdGravity.paper(), GaitReference.paper()).eigenvalues
+        mode = lam[int(np.argmin(np.abs(np.abs(lam.imag) / (2 * np.pi) - f_dom)))]
+        zeta = -mode.real / abs(mode)
+        share = _band_share(s.result, j, (0.5 * f_dom, 1.5 * f_dom))
+        return (
+            f"{100 * share:.0f} % of our velocity error's mean square is near {f_dom:.1f} Hz: "
+            f"the loop's lightly damped pair at {abs(mode.imag) / (2 * np.pi):.1f} Hz (damping "
+            f"ratio {zeta:.3f}; Table 4's knee Kd is 0) rings in the link velocity; at that "
+            f"frequency an error weighs (2 pi f)^2 = {(2 * np.pi * f_dom) ** 2:.0f} times more "
+            "in MSEv than in MSEp, which stays within 10x"
+        )
+    if metric == "phase_lag_deg":
+        samples = paper / 360.0 * GaitReference.paper().period / DT
+        if abs(samples - round(samples)) < 0.01 and abs(ours) < abs(paper):
+            ours_ms = ours / 360.0 * GaitReference.paper().period * 1e3
+            return (
+                f"the paper's lag is a whole number of {DT * 1e3:g} ms samples "
+                f"({samples:.2f}, {samples * DT * 1e3:.0f} ms); ours, refined below a sample "
+                f"(docs/assumptions.md A5), is {ours_ms:.2f} ms: the paper's loop had a delay "
+                "of whole samples that ours (ideal, no delay) does not; not explained further"
+            )
+    return "not explained by our checks (docs/assumptions.md A5-A7 list the choices)"
 
 
 def _report_text(s: Paper001PdGravity) -> str:
@@ -320,16 +439,29 @@ def _report_text(s: Paper001PdGravity) -> str:
         " +-50 N m saturation; metrics over the first gait cycle from a state on the"
         " reference.\n"
     )
-    lines.append("## Table 5 (PD+G rows), ours / paper\n")
-    lines.append(_markdown(s.comparison))
+    lines.append("## Table 5 (PD+G rows): ours, the paper's, ours / paper\n")
+    lines.append(_markdown(_comparison_table(s.comparison)))
     checks = []
     for joint in JOINTS:
-        for metric in ("mse_pos", "peak_error", "peak_torque"):
+        for metric in METRIC_NAMES:
             r = float(c.loc[(joint, metric), "ratio"])
-            verdict = "within" if 0.1 <= r <= 10.0 else "OUTSIDE"
-            checks.append(f"- {joint} {metric}: ratio {r:.3g} ({verdict} 10x)")
-    lines.append("\nOrder-of-magnitude check (MSEp, peak error, peak torque within 10x):\n")
-    lines.append("\n".join(checks) + "\n")
+            within = bool(np.isfinite(r) and 1 / ORDER <= r <= ORDER)
+            why = "" if within else _far_off_reason(s, joint, metric, r)
+            checks.append(
+                {
+                    "joint": joint,
+                    "metric": metric,
+                    "ratio": r,
+                    "verdict": verdict(within),
+                    "why far off": why,
+                }
+            )
+    held = sum(ch["verdict"] == verdict(True) for ch in checks)
+    lines.append(
+        f"\n## Order of magnitude: every metric within {ORDER:g}x of Table 5 ({held} of "
+        f"{len(checks)} hold)\n"
+    )
+    lines.append(_markdown(pd.DataFrame(checks), ".3g"))
     lines.append(
         "\n## The angle convention\n\n"
         "With clinical angles fed to eq. (4) unmapped (thigh near horizontal), the hip peak torque"
@@ -341,10 +473,13 @@ def _report_text(s: Paper001PdGravity) -> str:
         " simulation most likely used unmapped angles; both are offered (GaitReference"
         " convention='horizontal' | 'clinical').\n"
     )
-    worst = s.eigen["max_real"].max()
+    worst = float(s.eigen["max_real"].max())
     lines.append(
         "\n## Stability as published\n\n"
-        f"The linearised loop has a dominant pair with real part {worst:+.3f} rad/s at"
+        f"| claim | verdict |\n|---|---|\n"
+        f"| PD+G with Table 4's gains is stable on the Table 2 leg (linearised) |"
+        f" {verdict(worst < 0, f'largest real part {worst:+.3f} 1/s')} |\n\n"
+        f"The linearised loop has a dominant pair with real part {worst:+.3f} 1/s at"
         f" {s.eigen['frequency_hz'].iloc[0]:.1f} Hz (the motor-spring mode): eq. (5) with Table"
         " 4's hip Kd is unstable on the Table 2 leg. The stable hip Kd interval is"
         f" {s.kd_range[0]:.3f} .. {s.kd_range[1]:.3f} N m s/rad (Table 4: 0.8808). Started on"

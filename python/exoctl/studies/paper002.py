@@ -38,6 +38,7 @@ from tqdm.auto import tqdm
 from exoctl import SerialArm
 from exoctl.arm import Q0_PAPER, ArmResult, simulate_arm
 from exoctl.controllers import m1, m2, m3
+from exoctl.studies._report import as_verdict, count_verdicts, markdown_table
 
 __all__ = [
     "DURATION",
@@ -258,34 +259,61 @@ def step_size_check(dts: tuple[float, ...] = (1e-3, 5e-4, 2.5e-4)) -> pd.DataFra
     return pd.DataFrame(rows)
 
 
+#: Line style of each method in the figures: colour, dash pattern and marker (every
+#: ``markevery`` samples), so that curves that overlap can still be told apart.
+_STYLE = {
+    "M1": {"color": "tab:blue", "ls": "-", "marker": "o"},
+    "M2": {"color": "tab:orange", "ls": "--", "marker": "s"},
+    "M3": {"color": "tab:green", "ls": "-.", "marker": "^"},
+}
+_SETTING = (
+    f"nominal model {NOMINAL_SCALE} x masses, RK4 and control at 1 ms, {TAU_LIMIT:g} N m limit"
+)
+
+
 def _figure_joint(tr: Tracking, j: int, path: Path) -> None:
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(9, 6))
-    ax_q, ax_e = fig.subplots(2, 1, sharex=True)
+    fig = Figure(figsize=(11, 7.5))
+    ax_q, ax_e, ax_d = fig.subplots(3, 1, sharex=True, height_ratios=[2, 2, 1])
     r3 = tr.results["M3"]
-    ax_q.plot(r3.t, r3.q_ref[:, j], "k--", lw=1.2, label="desired (44)")
-    styles = {"M1": "tab:blue", "M2": "tab:orange", "M3": "tab:green"}
+    every = max(1, len(r3.t) // 25)
+    ax_q.plot(r3.t, r3.q_ref[:, j], color="k", ls=":", lw=2.0, label="desired, eq. (44)")
     for m, res in tr.results.items():
-        ax_q.plot(res.t, res.q[:, j], color=styles[m], lw=1.0, label=m)
-        ax_e.plot(res.t, res.error[:, j], color=styles[m], lw=1.0, label=m)
+        st = _STYLE[m]
+        kw = {"color": st["color"], "ls": st["ls"], "lw": 1.2, "marker": st["marker"], "ms": 4}
+        ax_q.plot(res.t, res.q[:, j], markevery=every, label=m, **kw)
+        ax_e.plot(res.t, res.error[:, j], markevery=(every // 2, every), label=m, **kw)
     lo3, hi3 = tr.bounds["M3"]
     lo2, hi2 = tr.bounds["M2"]
-    ax_e.plot(r3.t, hi3[:, j], "k-", lw=0.8, label="M3 bound -+I(rho), eq. (18)")
-    ax_e.plot(r3.t, lo3[:, j], "k-", lw=0.8)
-    ax_e.plot(r3.t, hi2[:, j], "k:", lw=0.8, label="M2 band psi e(0) -+ rho")
-    ax_e.plot(r3.t, lo2[:, j], "k:", lw=0.8)
+    ax_e.plot(r3.t, hi3[:, j], color="k", ls="-", lw=0.9, label="M3 bound -+I(rho), eq. (18)")
+    ax_e.plot(r3.t, lo3[:, j], color="k", ls="-", lw=0.9)
+    ax_e.plot(
+        r3.t,
+        hi2[:, j],
+        color="0.45",
+        ls=(0, (1, 1.5)),
+        lw=1.2,
+        label="M2 bound: shifted band of ref. [48]",
+    )
+    ax_e.plot(r3.t, lo2[:, j], color="0.45", ls=(0, (1, 1.5)), lw=1.2)
     e0 = abs(float(r3.initial_error[j]))
     lim = max(0.05, 1.3 * e0)
     ax_e.set_ylim(-lim, lim)
+    diff = tr.results["M2"].error[:, j] - r3.error[:, j]
+    ax_d.plot(r3.t, diff, color="tab:purple", lw=1.0, label="e(M2) - e(M3)")
+    ax_d.axhline(0.0, color="k", lw=0.5)
     ax_q.set_ylabel("q [rad]")
     ax_e.set_ylabel("e = q - q_c [rad]")
-    ax_e.set_xlabel("t [s]")
-    ax_q.legend(fontsize=8, loc="upper right")
-    ax_e.legend(fontsize=8, loc="upper right")
-    for ax in (ax_q, ax_e):
+    ax_d.set_ylabel("difference [rad]")
+    ax_d.set_xlabel("t [s]")
+    for ax in (ax_q, ax_e, ax_d):
         ax.grid(True, alpha=0.3)
-    fig.suptitle(f"Joint {j + 1}: tracking and error (paper 002, Fig. {5 + j})")
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    fig.suptitle(
+        f"Paper 002, Fig. {5 + j}: joint {j + 1} tracking and error of M1, M2, M3 ({_SETTING})",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -293,18 +321,28 @@ def _figure_joint(tr: Tracking, j: int, path: Path) -> None:
 def _figure_torque(tr: Tracking, path: Path) -> None:
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(9, 4))
+    fig = Figure(figsize=(11, 4))
     ax = fig.subplots()
     r3 = tr.results["M3"]
-    for j in range(4):
-        ax.plot(r3.t, r3.u[:, j], lw=1.0, label=f"joint {j + 1}")
-    ax.axhline(TAU_LIMIT, color="k", ls="--", lw=0.8, label="+-85 N m")
-    ax.axhline(-TAU_LIMIT, color="k", ls="--", lw=0.8)
+    every = max(1, len(r3.t) // 25)
+    for j, (ls, marker) in enumerate((("-", "o"), ("--", "s"), ("-.", "^"), (":", "D"))):
+        ax.plot(
+            r3.t,
+            r3.u[:, j],
+            ls=ls,
+            marker=marker,
+            ms=4,
+            markevery=(j * every // 4, every),
+            lw=1.1,
+            label=f"joint {j + 1}",
+        )
+    ax.axhline(TAU_LIMIT, color="k", ls=(0, (5, 3)), lw=1.0, label=f"+-{TAU_LIMIT:g} N m limit")
+    ax.axhline(-TAU_LIMIT, color="k", ls=(0, (5, 3)), lw=1.0)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("tau [N m]")
-    ax.legend(fontsize=8, ncol=5)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.grid(True, alpha=0.3)
-    fig.suptitle("M3 control torque (paper 002, Fig. 9)")
+    fig.suptitle(f"Paper 002, Fig. 9: M3 control torque ({_SETTING})", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -316,13 +354,21 @@ def _figure_rmse(rmse: pd.DataFrame, path: Path) -> None:
     ax = fig.subplots()
     x = np.arange(4)
     for k, m in enumerate(rmse.index):
-        ax.bar(x + (k - 1) * 0.27, rmse.loc[m].to_numpy(), width=0.27, label=m)
+        ax.bar(
+            x + (k - 1) * 0.27,
+            rmse.loc[m].to_numpy(),
+            width=0.27,
+            label=m,
+            color=_STYLE[m]["color"],
+            hatch=("", "//", "..")[k % 3],
+            edgecolor="k",
+        )
     ax.set_xticks(x, list(rmse.columns))
     ax.set_yscale("log")
     ax.set_ylabel(f"RMSE, t >= {STEADY_FROM:g} s [rad]")
     ax.legend()
     ax.grid(True, axis="y", which="both", alpha=0.3)
-    fig.suptitle("Steady-state RMSE (paper 002, Fig. 10)")
+    fig.suptitle(f"Paper 002, Fig. 10: steady-state RMSE ({_SETTING})", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -410,21 +456,23 @@ def claims(tr: Tracking, sweep: pd.DataFrame) -> pd.DataFrame:
 
 def _markdown(df: pd.DataFrame, floatfmt: str = ".4g") -> str:
     """A Markdown table (the index becomes the first column unless it is a plain range)."""
-    if not isinstance(df.index, pd.RangeIndex):
-        df = df.reset_index()
-    cols = [str(c) for c in df.columns]
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for row in df.itertuples(index=False):
-        cells = []
-        for v in row:
-            if isinstance(v, (bool, np.bool_)):
-                cells.append("yes" if v else "no")
-            elif isinstance(v, (float, np.floating)):
-                cells.append(format(float(v), floatfmt))
-            else:
-                cells.append(str(v))
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+    return markdown_table(df, floatfmt, index=not isinstance(df.index, pd.RangeIndex))
+
+
+def _rmse_table(rmse: pd.DataFrame) -> pd.DataFrame:
+    """The RMSE table with the unit in each joint's header."""
+    return rmse.rename(columns=lambda c: f"RMSE {c} [rad]")
+
+
+def _claims_table(cl: pd.DataFrame) -> pd.DataFrame:
+    """The claims with the report's verdict words instead of booleans."""
+    return pd.DataFrame(
+        {
+            "claim": cl["claim"],
+            "verdict": [as_verdict(h) for h in cl["holds"]],
+            "evidence": cl["evidence"],
+        }
+    )
 
 
 def run_study(out_dir: Path, quick: bool, progress: bool = True) -> None:
@@ -442,7 +490,9 @@ def run_study(out_dir: Path, quick: bool, progress: bool = True) -> None:
     (out / "rmse.md").write_text(
         f"Steady-state RMSE (t >= {STEADY_FROM:g} s) per joint, rad; nominal model "
         f"{NOMINAL_SCALE} x true masses and inertias. The paper gives Fig. 10 only as a bar "
-        "chart (no numbers), so there is no ratio to report.\n\n" + _markdown(rmse, ".4e") + "\n"
+        "chart (no numbers), so there is no ratio to report.\n\n"
+        + _markdown(_rmse_table(rmse), ".4e")
+        + "\n"
     )
     _figure_rmse(rmse, out / "fig10_rmse.png")
 
@@ -495,8 +545,9 @@ def run_study(out_dir: Path, quick: bool, progress: bool = True) -> None:
         "largest change over the four joints.\n\n" + _markdown(steps, ".2e") + "\n"
     )
     cl = claims(tr, sweep)
-    (out / "claims.md").write_text(_markdown(cl.set_index("claim")) + "\n")
-    held = int(cl["holds"].sum())
+    claims_md = _markdown(_claims_table(cl))
+    (out / "claims.md").write_text(claims_md + "\n")
+    held = count_verdicts(claims_md)["holds"]
     report = [
         "# Paper 002, section IV.A: trajectory tracking (M1, M2, M3)",
         "",
@@ -506,11 +557,11 @@ def run_study(out_dir: Path, quick: bool, progress: bool = True) -> None:
         "",
         f"## Claims ({held} of {len(cl)} hold)",
         "",
-        _markdown(cl.set_index("claim")),
+        claims_md,
         "",
         "## RMSE",
         "",
-        _markdown(rmse, ".4e"),
+        _markdown(_rmse_table(rmse), ".4e"),
         "",
         "## Sensitivity of M3 vs M2",
         "",

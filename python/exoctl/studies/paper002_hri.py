@@ -41,7 +41,12 @@ from scipy import signal  # noqa: E402
 
 from exoctl.data import paper002_hri_table  # noqa: E402
 from exoctl.hri import STRATEGIES, HriResult, simulate_hri_batch  # noqa: E402
-from exoctl.studies._report import markdown_table  # noqa: E402
+from exoctl.studies._report import (  # noqa: E402
+    as_verdict,
+    count_verdicts,
+    markdown_table,
+    ratio,
+)
 
 __all__ = [
     "SUBJECT_SEED",
@@ -136,7 +141,9 @@ def run_trials(
     return Trials(dict(zip(keys, res, strict=True)), subs, trials)
 
 
-def _side_by_side(ours: HriResult, paper: pd.DataFrame, key: str, strategy: str) -> list[dict]:
+def _side_by_side(
+    ours: HriResult, paper: pd.DataFrame, key: str, strategy: str, unit: str
+) -> list[dict]:
     m = ours.metrics()[key]
     rows = []
     for ax in ("x", "y"):
@@ -145,10 +152,30 @@ def _side_by_side(ours: HriResult, paper: pd.DataFrame, key: str, strategy: str)
         for name, col in zip(
             METRICS, ("max_error", "mean_error", "abs_error", "std_dev"), strict=True
         ):
-            row[name] = m[ax][name]
-            row[f"{name} paper"] = float(prow[col])
+            o, pv = float(m[ax][name]), float(prow[col])
+            row[f"{name} ours [{unit}]"] = o
+            row[f"{name} paper [{unit}]"] = pv
+            row[f"{name} ratio"] = ratio(o, pv)
         rows.append(row)
     return rows
+
+
+def _per_subject_table(ours: pd.DataFrame, paper: pd.DataFrame, unit: str) -> pd.DataFrame:
+    """Long table: controller, subject, ours, paper, ours / paper."""
+    rows = []
+    for s in STRATEGIES:
+        for col in ours.columns:
+            o, pv = float(ours.loc[s, col]), float(paper.loc[s, col])
+            rows.append(
+                {
+                    "controller": s,
+                    "subject": col,
+                    f"ours [{unit}]": o,
+                    f"paper [{unit}]": pv,
+                    "ratio": ratio(o, pv),
+                }
+            )
+    return pd.DataFrame(rows)
 
 
 def _paper_per_subject(quantity: str) -> pd.DataFrame:
@@ -206,57 +233,131 @@ def tremor_transmission(tr: Trials) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+#: Colour, dash pattern and marker of each controller, so overlapping curves can be told apart.
+_STYLE = {
+    "C1": {"color": "tab:red", "ls": "-", "marker": "o"},
+    "C2": {"color": "tab:orange", "ls": "--", "marker": "s"},
+    "C3": {"color": "tab:blue", "ls": "-.", "marker": "^"},
+}
+_SETTING = "S1, trial 1; figure eight, 8 cm amplitudes, 20 s; RK4 and control at 1 ms"
+
+
+def _legend_outside(ax: Any, **kw: Any) -> None:
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, **kw)
+
+
 def _fig_runs(tr: Trials, out: Path) -> list[Path]:
-    colours = {"C1": "tab:red", "C2": "tab:orange", "C3": "tab:blue"}
     runs = {s: tr.results[(0, s, 0)] for s in STRATEGIES if (0, s, 0) in tr.results}
     files = []
-    fig, ax = plt.subplots(figsize=(5, 5))
     first = next(iter(runs.values()))
-    ax.plot(first.x_d[:, 0] * 100, first.x_d[:, 1] * 100, "k--", label="intention")
-    for s, r in runs.items():
-        ax.plot(r.x[:, 0] * 100, r.x[:, 1] * 100, color=colours[s], label=s, lw=1)
-    ax.set_xlabel("x [cm]")
-    ax.set_ylabel("y [cm]")
-    ax.set_aspect("equal")
-    ax.legend()
-    ax.set_title("Fig. 12: motion trajectories (S1)")
+    every = max(1, len(first.t) // 40)
+    fig, (ax, zoom) = plt.subplots(1, 2, figsize=(11, 5))
+    # Where the controllers differ most: the zoom window of the right panel.
+    xs = np.stack([r.x[:, :2] for r in runs.values()])
+    spread = np.max(np.linalg.norm(xs - xs.mean(axis=0), axis=2), axis=0)
+    centre = xs.mean(axis=0)[int(np.argmax(spread))] * 100
+    for a in (ax, zoom):
+        a.plot(
+            first.x_d[:, 0] * 100,
+            first.x_d[:, 1] * 100,
+            color="k",
+            ls=":",
+            lw=2.0,
+            label="intention x_d",
+        )
+        for s, r in runs.items():
+            st = _STYLE[s]
+            a.plot(
+                r.x[:, 0] * 100,
+                r.x[:, 1] * 100,
+                color=st["color"],
+                ls=st["ls"],
+                marker=st["marker"],
+                ms=4,
+                markevery=every,
+                lw=1.2,
+                label=s,
+            )
+        a.set_xlabel("x [cm]")
+        a.set_ylabel("y [cm]")
+        a.set_aspect("equal")
+        a.grid(True, alpha=0.3)
+    half = max(0.5, 4 * float(spread.max()) * 100)
+    zoom.set_xlim(centre[0] - half, centre[0] + half)
+    zoom.set_ylim(centre[1] - half, centre[1] + half)
+    zoom.set_title(f"zoom where they differ most ({2 * half:.1f} cm wide)", fontsize=9)
+    ax.indicate_inset_zoom(zoom, edgecolor="0.3")
+    ax.set_title("whole path", fontsize=9)
+    _legend_outside(zoom)
+    fig.suptitle(f"Paper 002, Fig. 12: motion trajectories of C1, C2, C3 ({_SETTING})", fontsize=10)
     files.append(out / "fig12_trajectories.png")
     fig.savefig(files[-1], dpi=120, bbox_inches="tight")
     plt.close(fig)
     for name, title, get, unit in (
         (
             "fig13_position_errors.png",
-            "Fig. 13: position errors (S1)",
+            "Fig. 13: position errors",
             lambda r: r.position_error * 100,
             "cm",
         ),
-        ("fig14_forces.png", "Fig. 14: interaction forces (S1)", lambda r: r.force, "N"),
+        ("fig14_forces.png", "Fig. 14: interaction forces", lambda r: r.force, "N"),
     ):
-        fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+        fig, axes = plt.subplots(2, 1, figsize=(10, 5), sharex=True)
         for s, r in runs.items():
             v = get(r)
+            st = _STYLE[s]
             for i, a in enumerate(axes):
-                a.plot(r.t, v[:, i], color=colours[s], label=s, lw=0.8)
+                a.plot(
+                    r.t,
+                    v[:, i],
+                    color=st["color"],
+                    ls=st["ls"],
+                    marker=st["marker"],
+                    ms=3,
+                    markevery=every,
+                    label=s,
+                    lw=0.9,
+                )
         for i, a in enumerate(axes):
             a.set_ylabel(f"{'xy'[i]} [{unit}]")
-        axes[0].legend(ncol=3)
-        axes[0].set_title(title)
+            a.grid(True, alpha=0.3)
+        _legend_outside(axes[0])
+        axes[0].set_title(f"Paper 002, {title} ({_SETTING})", fontsize=10)
         axes[1].set_xlabel("t [s]")
         files.append(out / name)
         fig.savefig(files[-1], dpi=120, bbox_inches="tight")
         plt.close(fig)
     if "C3" in runs:
         r = runs["C3"]
-        fig, ax = plt.subplots(figsize=(8, 3.5))
-        ax.plot(r.t, r.k_h, "k--", label="subject's hand stiffness K_h")
-        ax.plot(r.t, r.k_x, color="tab:blue", label="C3's K_x from sEMG, eq. (43)")
+        fig, ax = plt.subplots(figsize=(10, 3.8))
+        h1 = ax.plot(r.t, r.k_h, color="k", ls="--", lw=1.5, label="subject's hand stiffness K_h")
+        h2 = ax.plot(
+            r.t, r.k_x, color="tab:blue", ls="-", lw=1.2, label="C3's K_x from sEMG, eq. (43)"
+        )
         ax.set_xlabel("t [s]")
-        ax.set_ylabel("N/m")
+        ax.set_ylabel("stiffness [N/m]")
         ax2 = ax.twinx()
-        ax2.plot(r.t, r.mu_bar, color="tab:green", lw=0.6, label="normalised envelope")
-        ax2.set_ylabel("mu_bar")
-        ax.legend(loc="upper left")
-        ax.set_title("Estimated stiffness (S1, C3)")
+        h3 = ax2.plot(
+            r.t,
+            r.mu_bar,
+            color="tab:green",
+            ls=":",
+            lw=1.0,
+            label="normalised sEMG envelope mu_bar (right axis)",
+        )
+        ax2.set_ylabel("mu_bar [-]")
+        handles = [*h1, *h2, *h3]
+        ax.legend(
+            handles,
+            [h.get_label() for h in handles],
+            loc="upper left",
+            bbox_to_anchor=(1.08, 1.0),
+            borderaxespad=0.0,
+        )
+        ax.grid(True, alpha=0.3)
+        ax.set_title(
+            f"Paper 002: C3's stiffness estimate against the subject's ({_SETTING})", fontsize=10
+        )
         files.append(out / "fig_stiffness.png")
         fig.savefig(files[-1], dpi=120, bbox_inches="tight")
         plt.close(fig)
@@ -270,8 +371,13 @@ def _fig_effort(effort: pd.DataFrame, path: Path) -> None:
     ax.bar(
         list(effort.index), mean, yerr=sd, color=["tab:red", "tab:orange", "tab:blue"][: len(mean)]
     )
+    for bar, hatch in zip(ax.patches, ("", "//", ".."), strict=False):
+        bar.set_hatch(hatch)
+        bar.set_edgecolor("k")
     ax.set_ylabel("J [J]")
-    ax.set_title("Fig. 15: average human effort, eq. (45)")
+    ax.set_title(
+        "Paper 002, Fig. 15: human effort, eq. (45)\n(mean +- SD over the subjects)", fontsize=10
+    )
     fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
 
@@ -315,8 +421,6 @@ def run_study(out_dir: Path, quick: bool, progress: bool = True) -> None:
     out.mkdir(parents=True, exist_ok=True)
     trials = 1 if quick else TRIALS
     duration = 10.0 if quick else None
-    if progress:
-        print(f"paper002 hri: 6 subjects x 3 controllers x {trials} trial(s)")
     tr = run_trials(6, trials, duration)
 
     t1 = pd.DataFrame(
@@ -324,7 +428,7 @@ def run_study(out_dir: Path, quick: bool, progress: bool = True) -> None:
             row
             for s in STRATEGIES
             for row in _side_by_side(
-                tr.results[(0, s, 0)], paper002_hri_table("table1"), "position_cm", s
+                tr.results[(0, s, 0)], paper002_hri_table("table1"), "position_cm", s, "cm"
             )
         ]
     )
@@ -333,7 +437,7 @@ def run_study(out_dir: Path, quick: bool, progress: bool = True) -> None:
             row
             for s in STRATEGIES
             for row in _side_by_side(
-                tr.results[(0, s, 0)], paper002_hri_table("table2"), "force_n", s
+                tr.results[(0, s, 0)], paper002_hri_table("table2"), "force_n", s, "N"
             )
         ]
     )
@@ -343,17 +447,11 @@ def run_study(out_dir: Path, quick: bool, progress: bool = True) -> None:
         (out / f"{name}.md").write_text(markdown_table(df, ".4f"))
         tables[name] = df
     per: dict[str, pd.DataFrame] = {}
-    for q, name, paper_q in (
-        ("error", "table3_position_norm", "avg_norm_position_error_cm"),
-        ("force", "table4_force_norm", "avg_norm_interaction_force_n"),
+    for q, name, paper_q, unit in (
+        ("error", "table3_position_norm", "avg_norm_position_error_cm", "cm"),
+        ("force", "table4_force_norm", "avg_norm_interaction_force_n", "N"),
     ):
-        ours = tr.per_subject(q)
-        paper = _paper_per_subject(paper_q)
-        rows = []
-        for s in STRATEGIES:
-            rows.append({"controller": s, "source": "ours", **ours.loc[s].to_dict()})
-            rows.append({"controller": s, "source": "paper", **paper.loc[s].to_dict()})
-        df = pd.DataFrame(rows)
+        df = _per_subject_table(tr.per_subject(q), _paper_per_subject(paper_q), unit)
         df.to_csv(out / f"{name}.csv", index=False)
         (out / f"{name}.md").write_text(markdown_table(df, ".4f"))
         per[name] = df
@@ -367,7 +465,20 @@ def run_study(out_dir: Path, quick: bool, progress: bool = True) -> None:
     _fig_effort(effort, out / "fig15_effort.png")
     _fig_runs(tr, out)
     cl = claims(tr)
-    (out / "claims.md").write_text(markdown_table(cl, ".4f"))
+    claims_table = pd.DataFrame(
+        {
+            "claim": cl["claim"],
+            "verdict": [as_verdict(h) for h in cl["holds"]],
+            "C1": cl["C1"],
+            "C2": cl["C2"],
+            "C3": cl["C3"],
+        }
+    )
+    claims_md = markdown_table(claims_table, ".4f")
+    (out / "claims.md").write_text(
+        "Means over the trials; position error in cm, interaction force in N, effort J of "
+        "eq. (45) in J.\n\n" + claims_md
+    )
     trem = tremor_transmission(tr)
     (out / "tremor.md").write_text(
         "Tremor transmission: RMS in the 8-12 Hz band of the hand velocity and of the "
@@ -383,7 +494,7 @@ def run_study(out_dir: Path, quick: bool, progress: bool = True) -> None:
         f"Simulated subjects, drawn with numpy's default_rng({SUBJECT_SEED}); trial k uses "
         "noise seed `seed + k`.\n\n" + markdown_table(subs, ".4g")
     )
-    held = int(cl["holds"].sum())
+    held = count_verdicts(claims_md)["holds"]
     diverged = [k for k, r in tr.results.items() if r.diverged_at is not None]
     report = [
         "# Paper 002, section IV.B: human-robot interaction (C1, C2, C3)",
@@ -394,7 +505,9 @@ def run_study(out_dir: Path, quick: bool, progress: bool = True) -> None:
         "",
         f"## Claims ({held} of {len(cl)} hold)",
         "",
-        markdown_table(cl, ".4f"),
+        "Means over the trials; position error in cm, force in N, effort in J.",
+        "",
+        claims_md,
     ]
     for title, df in (
         ("Table I, position error (cm), S1 trial 1", tables["table1_position_error"]),
