@@ -150,5 +150,6 @@ def test_cli_version_and_plain_help() -> None:
         ("--cycles", "4"),
         ("--seed", "42"),
     ):
-        block = tune.stdout.split(option, 1)[1].split("\n  -", 1)[0]
+        block = tune.stdout.split(f"\n  {option}", 1)[1].split("\n  -", 1)[0]
         assert f"(default: {default})" in " ".join(block.split()), (option, tune.stdout)
+    assert "(default: None)" not in tune.stdout

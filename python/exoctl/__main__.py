@@ -147,9 +147,9 @@ def _parser() -> argparse.ArgumentParser:
             p.add_argument(
                 "--controllers",
                 nargs="*",
-                default=None,
+                default=argparse.SUPPRESS,
                 metavar="NAME",
-                help="controllers to tune (pd_gravity pid ct_smc ct_st_smc bs_st_smc); "
+                help="controllers to tune (pd_gravity pid ct_smc ct_stsmc bs_stsmc); "
                 "default: all five",
             )
     return parser
@@ -166,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
         started = time.monotonic()
         paper001_tuning.run_tuning(
             args.out,
-            controllers=args.controllers,
+            controllers=getattr(args, "controllers", None),
             particles=args.particles,
             iterations=args.iterations,
             cycles=args.cycles,

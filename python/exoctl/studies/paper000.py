@@ -373,6 +373,9 @@ def _sweep_figure(sweep: pd.DataFrame, path: Path) -> Path:
             color=f"C{i}",
             label=f"U = {u_offset:g}: fresh-muscle prediction (1 + U) / (1 + U + w)",
         )
+    from matplotlib.ticker import NullFormatter
+
+    ax.xaxis.set_minor_formatter(NullFormatter())  # decade labels only: no overlapping ticks
     ax.set_xlabel("w of eq. (49) [-]")
     ax.set_ylabel("FES share of knee actuation, rise [-]")
     ax.set_ylim(0, 1)

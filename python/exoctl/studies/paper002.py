@@ -279,11 +279,12 @@ def _figure_joint(tr: Tracking, j: int, path: Path) -> None:
     r3 = tr.results["M3"]
     every = max(1, len(r3.t) // 25)
     ax_q.plot(r3.t, r3.q_ref[:, j], color="k", ls=":", lw=2.0, label="desired, eq. (44)")
-    for m, res in tr.results.items():
+    for k, (m, res) in enumerate(tr.results.items()):
         st = _STYLE[m]
         kw = {"color": st["color"], "ls": st["ls"], "lw": 1.2, "marker": st["marker"], "ms": 4}
-        ax_q.plot(res.t, res.q[:, j], markevery=every, label=m, **kw)
-        ax_e.plot(res.t, res.error[:, j], markevery=(every // 2, every), label=m, **kw)
+        # Markers staggered between the methods, so that overlapping curves show all three.
+        ax_q.plot(res.t, res.q[:, j], markevery=(k * every // 3, every), label=m, **kw)
+        ax_e.plot(res.t, res.error[:, j], markevery=(k * every // 3, every), label=m, **kw)
     lo3, hi3 = tr.bounds["M3"]
     lo2, hi2 = tr.bounds["M2"]
     ax_e.plot(r3.t, hi3[:, j], color="k", ls="-", lw=0.9, label="M3 bound -+I(rho), eq. (18)")
@@ -303,6 +304,8 @@ def _figure_joint(tr: Tracking, j: int, path: Path) -> None:
     diff = tr.results["M2"].error[:, j] - r3.error[:, j]
     ax_d.plot(r3.t, diff, color="tab:purple", lw=1.0, label="e(M2) - e(M3)")
     ax_d.axhline(0.0, color="k", lw=0.5)
+    # Symmetric log scale: the transient (0.1 rad) and the steady state (1e-5 rad) both show.
+    ax_d.set_yscale("symlog", linthresh=1e-5)
     ax_q.set_ylabel("q [rad]")
     ax_e.set_ylabel("e = q - q_c [rad]")
     ax_d.set_ylabel("difference [rad]")

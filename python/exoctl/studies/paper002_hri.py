@@ -239,7 +239,14 @@ _STYLE = {
     "C2": {"color": "tab:orange", "ls": "--", "marker": "s"},
     "C3": {"color": "tab:blue", "ls": "-.", "marker": "^"},
 }
-_SETTING = "S1, trial 1; figure eight, 8 cm amplitudes, 20 s; RK4 and control at 1 ms"
+
+
+def _setting(run: HriResult) -> str:
+    """The setting of a figure's runs, for its title."""
+    return (
+        f"S1, trial 1; figure eight, 8 cm amplitudes, {float(run.t[-1]):.0f} s; RK4 and "
+        "control at 1 ms"
+    )
 
 
 def _legend_outside(ax: Any, **kw: Any) -> None:
@@ -250,6 +257,7 @@ def _fig_runs(tr: Trials, out: Path) -> list[Path]:
     runs = {s: tr.results[(0, s, 0)] for s in STRATEGIES if (0, s, 0) in tr.results}
     files = []
     first = next(iter(runs.values()))
+    setting = _setting(first)
     every = max(1, len(first.t) // 40)
     fig, (ax, zoom) = plt.subplots(1, 2, figsize=(11, 5))
     # Where the controllers differ most: the zoom window of the right panel.
@@ -289,7 +297,7 @@ def _fig_runs(tr: Trials, out: Path) -> list[Path]:
     ax.indicate_inset_zoom(zoom, edgecolor="0.3")
     ax.set_title("whole path", fontsize=9)
     _legend_outside(zoom)
-    fig.suptitle(f"Paper 002, Fig. 12: motion trajectories of C1, C2, C3 ({_SETTING})", fontsize=10)
+    fig.suptitle(f"Paper 002, Fig. 12: motion trajectories of C1, C2, C3 ({setting})", fontsize=10)
     files.append(out / "fig12_trajectories.png")
     fig.savefig(files[-1], dpi=120, bbox_inches="tight")
     plt.close(fig)
@@ -322,7 +330,7 @@ def _fig_runs(tr: Trials, out: Path) -> list[Path]:
             a.set_ylabel(f"{'xy'[i]} [{unit}]")
             a.grid(True, alpha=0.3)
         _legend_outside(axes[0])
-        axes[0].set_title(f"Paper 002, {title} ({_SETTING})", fontsize=10)
+        axes[0].set_title(f"Paper 002, {title} ({setting})", fontsize=10)
         axes[1].set_xlabel("t [s]")
         files.append(out / name)
         fig.savefig(files[-1], dpi=120, bbox_inches="tight")
@@ -348,15 +356,14 @@ def _fig_runs(tr: Trials, out: Path) -> list[Path]:
         ax2.set_ylabel("mu_bar [-]")
         handles = [*h1, *h2, *h3]
         ax.legend(
-            handles,
-            [h.get_label() for h in handles],
+            handles=handles,
             loc="upper left",
             bbox_to_anchor=(1.08, 1.0),
             borderaxespad=0.0,
         )
         ax.grid(True, alpha=0.3)
         ax.set_title(
-            f"Paper 002: C3's stiffness estimate against the subject's ({_SETTING})", fontsize=10
+            f"Paper 002: C3's stiffness estimate against the subject's ({setting})", fontsize=10
         )
         files.append(out / "fig_stiffness.png")
         fig.savefig(files[-1], dpi=120, bbox_inches="tight")
