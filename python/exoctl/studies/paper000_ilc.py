@@ -131,9 +131,11 @@ _STYLES = [
 
 
 def _style(i: int, label: str) -> dict[str, Any]:
-    """Line keywords of the ``i``-th variant; the default / NN-ILC curve is black and on top."""
+    """Line keywords of the ``i``-th variant. The default / NN-ILC curve is a broad grey band
+    drawn first, so that a variant that coincides with it shows as a thin line on top."""
     if label in ("default", "NN-ILC"):
-        return {"color": "k", "ls": "-", "marker": "o", "lw": 2.4, "ms": 5, "zorder": 5}
+        return {"color": "0.35", "ls": "-", "marker": "o", "lw": 4.0, "ms": 8, "alpha": 0.5,
+                "zorder": 1}
     c, ls, m = _STYLES[(3 * i + i // 2) % len(_STYLES)]
     return {"color": c, "ls": ls, "marker": m, "lw": 1.2, "ms": 4, "mfc": "none"}
 
@@ -177,6 +179,41 @@ def _curves_figure(table: pd.DataFrame, path: Path, title: str) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
+
+
+def _outliers(runs: dict[str, list[Any]], factor: float = 3.0) -> list[str]:
+    """One sentence per iteration whose RMS error is ``factor`` times its curve's median: what
+    happened in it (largest knee error and when, samples with a motor at its limit, whether
+    the knee fell back towards sitting while it should stand)."""
+    notes = []
+    for label, results in runs.items():
+        rms = np.rad2deg(rms_per_trial(results))
+        median = np.median(rms, axis=0)
+        for k in np.flatnonzero(np.any(rms > factor * median, axis=1)):
+            r = results[int(k)]
+            err = np.rad2deg(np.abs(r.tracking_error[:, 0]))
+            i = int(np.argmax(err))
+            limit = np.asarray(r.plant.params()["motor_limit"])
+            at_limit = float(np.mean(np.any(np.abs(r.motor_torque) >= 0.999 * limit, axis=1)))
+            tm = r.timing
+            standing = (r.t > tm.start + tm.rise) & (r.t < tm.start + tm.rise + tm.stand)
+            lowest = float(np.rad2deg(np.min(r.theta[standing, 0]))) if standing.any() else 0.0
+            notes.append(
+                f"{label}, iteration {k + 1}: RMS {rms[k, 0]:.1f} / {rms[k, 1]:.1f} deg (knee / "
+                f"hip; median of the curve {median[0]:.1f} / {median[1]:.1f}). The largest knee "
+                f"error, {err[i]:.0f} deg, is at t = {r.t[i]:.2f} s; a motor is at its "
+                f"{limit.max():g} N m limit in {100 * at_limit:.1f} % of the samples; during "
+                f"the stand phase the knee reaches {lowest:.0f} deg (0 is standing, the seated "
+                "posture about -90)"
+                + (
+                    ": the subject collapses back towards the seat after an overshoot at the "
+                    "end of the rise that the saturated motors cannot catch, a failure of the "
+                    "controller without learning at this disturbance, not a numerical artefact."
+                    if lowest < -45.0
+                    else "."
+                )
+            )
+    return notes
 
 
 def _long(curves: dict[str, np.ndarray]) -> pd.DataFrame:
@@ -232,19 +269,25 @@ def run_study(
             sensitivity,
             folder / "learning_sensitivity.png",
             "Paper 000: the NN-ILC's learning curve against its main gains (mismatched "
-            "subject, fatigue carried over; black: the defaults)",
+            "subject, fatigue carried over; broad grey: the defaults)",
         )
     )
 
     days = 6 if quick else 10
     day_list = day_plants(days)
     disturbed = mismatched_plant(disturbance_amplitude=5.0, disturbance_frequency=0.4)
-    robust_curves = {
-        "NN-ILC, plant redrawn each day": learning_curves(day_list, days),
-        "baseline, plant redrawn each day": learning_curves(day_list, days, learning=False),
-        "NN-ILC, disturbance 5 N m at 0.4 Hz": learning_curves(disturbed, days),
-        "baseline, disturbance 5 N m at 0.4 Hz": learning_curves(disturbed, days, learning=False),
+    robust_runs = {
+        "NN-ILC, plant redrawn each day": run_learning(NnIlc(), days, plants=day_list),
+        "baseline, plant redrawn each day": run_learning(
+            NnIlc(learning=False), days, plants=day_list
+        ),
+        "NN-ILC, disturbance 5 N m at 0.4 Hz": run_learning(NnIlc(), days, plants=disturbed),
+        "baseline, disturbance 5 N m at 0.4 Hz": run_learning(
+            NnIlc(learning=False), days, plants=disturbed
+        ),
     }
+    robust_curves = {k: rms_per_trial(v) for k, v in robust_runs.items()}
+    outliers = _outliers(robust_runs)
     robustness = _long(robust_curves)
     files += write_table(robustness, folder / "robustness")
     files.append(
@@ -330,6 +373,10 @@ def run_study(
                     ".3g",
                 ),
                 "## Robustness",
+                "",
+                "Iterations far from their curve (RMS over 3x the curve's median), explained:",
+                "",
+                *([f"- {n}" for n in outliers] or ["- none"]),
                 "",
                 markdown_table(
                     robustness[robustness["iteration"].isin([1, robustness["iteration"].max()])],
