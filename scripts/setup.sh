@@ -37,6 +37,9 @@ echo "setup ($EXOCTL_MODE): the run set${EXOCTL_EXTRAS:+ and the '$EXOCTL_EXTRAS
   "extension (Cargo profile ${EXOCTL_PROFILE:-release})"
 # maturin installs pyproject.toml's dependencies (and the extra) with pip, then builds; cargo
 # shows its progress (a bar on a terminal, one line per crate otherwise). pip's "already
-# satisfied" lines are filtered out; maturin's exit status is kept (pipefail).
+# satisfied" lines and maturin's chatter are filtered out; its exit status is kept (pipefail).
 maturin develop --profile "${EXOCTL_PROFILE:-release}" ${EXOCTL_EXTRAS:+--extras "$EXOCTL_EXTRAS"} 2>&1 |
-  { grep --line-buffered -v -E '^(Requirement already satisfied|Ignoring |Looking in links)' || true; }
+  { grep --line-buffered -v -E \
+    -e '^(Requirement already satisfied|Ignoring |Looking in links)' \
+    -e '(Including license file|Found CPython|Found pyo3|Building a mixed|Built wheel for)' ||
+    true; }
