@@ -273,7 +273,7 @@ def _fig_runs(tr: Trials, out: Path) -> list[Path]:
             lw=2.0,
             label="intention x_d",
         )
-        for s, r in runs.items():
+        for k, (s, r) in enumerate(runs.items()):
             st = _STYLE[s]
             a.plot(
                 r.x[:, 0] * 100,
@@ -282,7 +282,7 @@ def _fig_runs(tr: Trials, out: Path) -> list[Path]:
                 ls=st["ls"],
                 marker=st["marker"],
                 ms=4,
-                markevery=every,
+                markevery=(k * every // 3, every),  # staggered
                 lw=1.2,
                 label=s,
             )
@@ -311,7 +311,7 @@ def _fig_runs(tr: Trials, out: Path) -> list[Path]:
         ("fig14_forces.png", "Fig. 14: interaction forces", lambda r: r.force, "N"),
     ):
         fig, axes = plt.subplots(2, 1, figsize=(10, 5), sharex=True)
-        for s, r in runs.items():
+        for k, (s, r) in enumerate(runs.items()):
             v = get(r)
             st = _STYLE[s]
             for i, a in enumerate(axes):
@@ -322,7 +322,7 @@ def _fig_runs(tr: Trials, out: Path) -> list[Path]:
                     ls=st["ls"],
                     marker=st["marker"],
                     ms=3,
-                    markevery=every,
+                    markevery=(k * every // 3, every),  # staggered
                     label=s,
                     lw=0.9,
                 )
