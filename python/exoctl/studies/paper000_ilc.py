@@ -134,8 +134,15 @@ def _style(i: int, label: str) -> dict[str, Any]:
     """Line keywords of the ``i``-th variant. The default / NN-ILC curve is a broad grey band
     drawn first, so that a variant that coincides with it shows as a thin line on top."""
     if label in ("default", "NN-ILC"):
-        return {"color": "0.35", "ls": "-", "marker": "o", "lw": 4.0, "ms": 8, "alpha": 0.5,
-                "zorder": 1}
+        return {
+            "color": "0.35",
+            "ls": "-",
+            "marker": "o",
+            "lw": 4.0,
+            "ms": 8,
+            "alpha": 0.5,
+            "zorder": 1,
+        }
     c, ls, m = _STYLES[(3 * i + i // 2) % len(_STYLES)]
     return {"color": c, "ls": ls, "marker": m, "lw": 1.2, "ms": 4, "mfc": "none"}
 
@@ -182,14 +189,15 @@ def _curves_figure(table: pd.DataFrame, path: Path, title: str) -> Path:
 
 
 def _outliers(runs: dict[str, list[Any]], factor: float = 3.0) -> list[str]:
-    """One sentence per iteration whose RMS error is ``factor`` times its curve's median: what
-    happened in it (largest knee error and when, samples with a motor at its limit, whether
-    the knee fell back towards sitting while it should stand)."""
+    """One sentence per iteration whose RMS error jumps to ``factor`` times the previous
+    iteration's (at either joint): what happened in it (largest knee error and when, samples
+    with a motor at its limit, whether the knee fell back towards sitting while it should
+    stand)."""
     notes = []
     for label, results in runs.items():
         rms = np.rad2deg(rms_per_trial(results))
-        median = np.median(rms, axis=0)
-        for k in np.flatnonzero(np.any(rms > factor * median, axis=1)):
+        jumps = np.any(rms[1:] > factor * rms[:-1], axis=1)
+        for k in np.flatnonzero(jumps) + 1:
             r = results[int(k)]
             err = np.rad2deg(np.abs(r.tracking_error[:, 0]))
             i = int(np.argmax(err))
@@ -200,7 +208,7 @@ def _outliers(runs: dict[str, list[Any]], factor: float = 3.0) -> list[str]:
             lowest = float(np.rad2deg(np.min(r.theta[standing, 0]))) if standing.any() else 0.0
             notes.append(
                 f"{label}, iteration {k + 1}: RMS {rms[k, 0]:.1f} / {rms[k, 1]:.1f} deg (knee / "
-                f"hip; median of the curve {median[0]:.1f} / {median[1]:.1f}). The largest knee "
+                f"hip; iteration {k}: {rms[k - 1, 0]:.1f} / {rms[k - 1, 1]:.1f}). The largest knee "
                 f"error, {err[i]:.0f} deg, is at t = {r.t[i]:.2f} s; a motor is at its "
                 f"{limit.max():g} N m limit in {100 * at_limit:.1f} % of the samples; during "
                 f"the stand phase the knee reaches {lowest:.0f} deg (0 is standing, the seated "
@@ -374,7 +382,7 @@ def run_study(
                 ),
                 "## Robustness",
                 "",
-                "Iterations far from their curve (RMS over 3x the curve's median), explained:",
+                "Iterations whose RMS jumps to over 3x the previous one's, explained:",
                 "",
                 *([f"- {n}" for n in outliers] or ["- none"]),
                 "",
