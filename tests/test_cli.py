@@ -20,12 +20,13 @@ def test_paper001_quick_writes_every_file(tmp_path: Path, capsys) -> None:
     assert cli.main(["paper001", "--quick", "--no-progress", "--out", str(tmp_path)]) == 0
     printed = capsys.readouterr().out
     out = tmp_path / "paper001"
-    listed = [Path(line.strip()) for line in printed.split("files:\n")[1].splitlines()]
-    assert listed, printed
-    for f in listed:
-        assert f.exists() and f.stat().st_size > 0, f
-        assert f.parent == out, f
-    names = {f.name for f in listed}
+    written = sorted(out.iterdir())
+    assert written, printed
+    for f in written:
+        assert f.is_file() and f.stat().st_size > 0, f
+    names = {f.name for f in written}
+    # The summary says how many files went where.
+    assert f"{out}/: {len(written)} files" in printed, printed
     for name in (
         "REPORT.md",
         "TABLES_REPORT.md",
@@ -37,9 +38,10 @@ def test_paper001_quick_writes_every_file(tmp_path: Path, capsys) -> None:
         "fig7_hardware_like.png",
     ):
         assert name in names, name
-    # Both reports are printed.
-    assert (out / "REPORT.md").read_text()[:40] in printed
-    assert (out / "TABLES_REPORT.md").read_text()[:40] in printed
+    # The summary names both reports with their verdict counts (the text stays in the files).
+    for report in ("REPORT.md", "TABLES_REPORT.md"):
+        assert f"{out / report}: " in printed, report
+        assert (out / report).read_text()[:40] not in printed, report
 
 
 def _fake_studies(monkeypatch: pytest.MonkeyPatch, calls: list) -> None:
@@ -115,11 +117,15 @@ def test_each_command_runs_its_studies(
         if not quick:
             assert not kwargs[name].get("quick", False), name
     printed = capsys.readouterr().out
-    # Every report printed, every written file listed.
-    assert printed.count(" report\n") == len(studies)
-    listed = printed.split("files:\n")[1]
+    # One progress line pair per study and a summary naming each report; the reports' text
+    # stays in the files.
+    assert printed.count("] done in ") == len(studies)
+    assert " report\n" not in printed
     for name in studies:
-        assert f"{name}.csv" in listed, name
+        assert any(f.name == f"{name}.csv" for f in tmp_path.rglob("*.csv")), name
+    summary = printed.split("Written under")[1]
+    for folder in {p.parent for p in tmp_path.rglob("*.csv")}:
+        assert f"{folder}/: " in summary, folder
 
 
 def test_module_entry_point_and_bad_arguments() -> None:

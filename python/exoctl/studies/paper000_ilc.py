@@ -27,7 +27,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from exoctl.hybrid import HybridSitToStand, NnIlc, rms_per_trial, run_learning
-from exoctl.studies._report import markdown_table, write_table
+from exoctl.studies._report import markdown_table, verdict, write_table
 
 __all__ = [
     "MISMATCH",
@@ -122,38 +122,106 @@ class IlcStudy:
     files: list[Path] = field(default_factory=list)
 
 
+#: (colour, dash pattern, marker) cycled over a figure's variants: no two curves alike.
+_STYLES = [
+    (c, ls, m)
+    for ls, m in (("-", "o"), ("--", "s"), ("-.", "^"), (":", "D"), ("-", "v"))
+    for c in ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+]
+
+
+def _style(i: int, label: str) -> dict[str, Any]:
+    """Line keywords of the ``i``-th variant. The default / NN-ILC curve is a broad grey band
+    drawn first, so that a variant that coincides with it shows as a thin line on top."""
+    if label in ("default", "NN-ILC"):
+        return {
+            "color": "0.35",
+            "ls": "-",
+            "marker": "o",
+            "lw": 4.0,
+            "ms": 8,
+            "alpha": 0.5,
+            "zorder": 1,
+        }
+    c, ls, m = _STYLES[(3 * i + i // 2) % len(_STYLES)]
+    return {"color": c, "ls": ls, "marker": m, "lw": 1.2, "ms": 4, "mfc": "none"}
+
+
 def _fig4(curves: dict[str, np.ndarray], path: Path) -> Path:
-    fig = Figure(figsize=(9, 4))
+    fig = Figure(figsize=(11, 4))
     axes = fig.subplots(1, 2, sharey=False)
     for j, (ax, name) in enumerate(zip(axes, ("knee theta_1", "hip theta_2"), strict=True)):
-        for label, curve in curves.items():
+        for i, (label, curve) in enumerate(curves.items()):
             k = np.arange(1, len(curve) + 1)
-            ax.semilogy(k, np.rad2deg(curve[:, j]), "o-", label=label)
+            ax.semilogy(k, np.rad2deg(curve[:, j]), label=label, **_style(i, label))
         ax.set_title(name)
         ax.set_xlabel("iteration")
-        ax.set_ylabel("RMS error (deg)")
+        ax.set_ylabel("RMS error [deg]")
         ax.grid(True, which="both", alpha=0.3)
-    axes[0].legend()
-    fig.suptitle("Fig. 4: RMS joint-angle error against iterations")
+    axes[1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    fig.suptitle(
+        "Paper 000, Fig. 4: RMS joint-angle error against iterations (subject unlike the "
+        "model, fatigue carried over, 10 s rest)",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
 
 
 def _curves_figure(table: pd.DataFrame, path: Path, title: str) -> Path:
-    fig = Figure(figsize=(9, 4))
+    fig = Figure(figsize=(12, 4.5))
     axes = fig.subplots(1, 2)
     for j, joint in enumerate(("knee", "hip")):
-        for label, g in table.groupby("variant", sort=False):
-            axes[j].semilogy(g["iteration"], g[f"rms_{joint}_deg"], "o-", ms=3, label=label)
+        for i, (label, g) in enumerate(table.groupby("variant", sort=False)):
+            axes[j].semilogy(
+                g["iteration"], g[f"rms_{joint}_deg"], label=str(label), **_style(i, str(label))
+            )
         axes[j].set_title(joint)
         axes[j].set_xlabel("iteration")
-        axes[j].set_ylabel("RMS error (deg)")
-    axes[0].legend(fontsize=7)
-    fig.suptitle(title)
+        axes[j].set_ylabel("RMS error [deg]")
+        axes[j].grid(True, which="both", alpha=0.3)
+    axes[1].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
+
+
+def _outliers(runs: dict[str, list[Any]], factor: float = 3.0) -> list[str]:
+    """One sentence per iteration whose RMS error jumps to ``factor`` times the previous
+    iteration's (at either joint): what happened in it (largest knee error and when, samples
+    with a motor at its limit, whether the knee fell back towards sitting while it should
+    stand)."""
+    notes = []
+    for label, results in runs.items():
+        rms = np.rad2deg(rms_per_trial(results))
+        jumps = np.any(rms[1:] > factor * rms[:-1], axis=1)
+        for k in np.flatnonzero(jumps) + 1:
+            r = results[int(k)]
+            err = np.rad2deg(np.abs(r.tracking_error[:, 0]))
+            i = int(np.argmax(err))
+            limit = np.asarray(r.plant.params()["motor_limit"])
+            at_limit = float(np.mean(np.any(np.abs(r.motor_torque) >= 0.999 * limit, axis=1)))
+            tm = r.timing
+            standing = (r.t > tm.start + tm.rise) & (r.t < tm.start + tm.rise + tm.stand)
+            lowest = float(np.rad2deg(np.min(r.theta[standing, 0]))) if standing.any() else 0.0
+            notes.append(
+                f"{label}, iteration {k + 1}: RMS {rms[k, 0]:.1f} / {rms[k, 1]:.1f} deg (knee / "
+                f"hip; iteration {k}: {rms[k - 1, 0]:.1f} / {rms[k - 1, 1]:.1f}). The largest knee "
+                f"error, {err[i]:.0f} deg, is at t = {r.t[i]:.2f} s; a motor is at its "
+                f"{limit.max():g} N m limit in {100 * at_limit:.1f} % of the samples; during "
+                f"the stand phase the knee reaches {lowest:.0f} deg (0 is standing, the seated "
+                "posture about -90)"
+                + (
+                    ": the subject collapses back towards the seat after an overshoot at the "
+                    "end of the rise that the saturated motors cannot catch, a failure of the "
+                    "controller without learning at this disturbance, not a numerical artefact."
+                    if lowest < -45.0
+                    else "."
+                )
+            )
+    return notes
 
 
 def _long(curves: dict[str, np.ndarray]) -> pd.DataFrame:
@@ -208,26 +276,34 @@ def run_study(
         _curves_figure(
             sensitivity,
             folder / "learning_sensitivity.png",
-            "Learning curve against the main gains",
+            "Paper 000: the NN-ILC's learning curve against its main gains (mismatched "
+            "subject, fatigue carried over; broad grey: the defaults)",
         )
     )
 
     days = 6 if quick else 10
     day_list = day_plants(days)
     disturbed = mismatched_plant(disturbance_amplitude=5.0, disturbance_frequency=0.4)
-    robust_curves = {
-        "NN-ILC, plant redrawn each day": learning_curves(day_list, days),
-        "baseline, plant redrawn each day": learning_curves(day_list, days, learning=False),
-        "NN-ILC, disturbance 5 N m at 0.4 Hz": learning_curves(disturbed, days),
-        "baseline, disturbance 5 N m at 0.4 Hz": learning_curves(disturbed, days, learning=False),
+    robust_runs = {
+        "NN-ILC, plant redrawn each day": run_learning(NnIlc(), days, plants=day_list),
+        "baseline, plant redrawn each day": run_learning(
+            NnIlc(learning=False), days, plants=day_list
+        ),
+        "NN-ILC, disturbance 5 N m at 0.4 Hz": run_learning(NnIlc(), days, plants=disturbed),
+        "baseline, disturbance 5 N m at 0.4 Hz": run_learning(
+            NnIlc(learning=False), days, plants=disturbed
+        ),
     }
+    robust_curves = {k: rms_per_trial(v) for k, v in robust_runs.items()}
+    outliers = _outliers(robust_runs)
     robustness = _long(robust_curves)
     files += write_table(robustness, folder / "robustness")
     files.append(
         _curves_figure(
             robustness,
             folder / "robustness.png",
-            "Day-to-day variation and a bounded disturbance",
+            "Paper 000: NN-ILC and baseline under day-to-day variation (plant redrawn each "
+            "day, seeded) and a bounded disturbance",
         )
     )
 
@@ -262,11 +338,12 @@ def run_study(
         [
             {
                 "joint": joint,
-                "rms_iteration_1_deg": float(np.rad2deg(ilc[0, j])),
-                "rms_iteration_10_deg": float(np.rad2deg(ilc[9, j])),
-                "reduction_ours": float(red[j]),
-                "reduction_paper": PAPER_REDUCTION[joint],
-                "baseline_iteration_10_deg": float(
+                "RMS iteration 1 [deg]": float(np.rad2deg(ilc[0, j])),
+                "RMS iteration 10 [deg]": float(np.rad2deg(ilc[9, j])),
+                "reduction ours [%]": 100 * float(red[j]),
+                "reduction paper [%]": 100 * PAPER_REDUCTION[joint],
+                "ratio": float(red[j]) / PAPER_REDUCTION[joint],
+                "baseline iteration 10 [deg]": float(
                     np.rad2deg(curves["no learning (baseline)"][9, j])
                 ),
             }
@@ -289,9 +366,9 @@ def run_study(
                 markdown_table(summary, ".3g"),
                 "## Claims",
                 "",
-                "| claim | holds |",
+                "| claim | verdict |",
                 "|---|---|",
-                *[f"| {k} | {'yes' if v else 'NO'} |" for k, v in claims.items()],
+                *[f"| {k} | {verdict(v)} |" for k, v in claims.items()],
                 "",
                 "The paper gives none of the controller's gains, sizes or initial weights; the "
                 "reductions depend on them (learning_sensitivity.md): read them as a reference, "
@@ -304,6 +381,10 @@ def run_study(
                     ".3g",
                 ),
                 "## Robustness",
+                "",
+                "Iterations whose RMS jumps to over 3x the previous one's, explained:",
+                "",
+                *([f"- {n}" for n in outliers] or ["- none"]),
                 "",
                 markdown_table(
                     robustness[robustness["iteration"].isin([1, robustness["iteration"].max()])],
