@@ -61,16 +61,19 @@ class SimulationResult:
     continuous: bool = False
     condition: str = "ideal"
     inner_loop: str = "sampled"
+    realisation: str = ""
 
     @property
     def setting(self) -> str:
-        """How the run was simulated, for tables and figure titles."""
+        """How the run was simulated, for tables and figure titles (with a cascaded law's
+        realisation of ``q_m^des'``, ``q_m^des''``)."""
+        how = f", {self.realisation}" if self.realisation else ""
         if self.continuous:
-            return f"continuous-time law, {self.integrator} dt={self.dt:g} s"
+            return f"continuous-time law, {self.integrator} dt={self.dt:g} s{how}"
         rate = f"sampled every {self.control_period:g} s (ZOH)"
         if self.inner_loop == "continuous":
             rate = f"link stage {rate}, motor loop in continuous time"
-        return f"{rate}, {self.integrator} dt={self.dt:g} s"
+        return f"{rate}, {self.integrator} dt={self.dt:g} s{how}"
 
     @cached_property
     def r(self) -> FloatArray:
@@ -293,6 +296,7 @@ class _Meta:
     continuous: bool
     condition: str
     inner_loop: str
+    realisation: str = ""
 
 
 def _prepare(
@@ -370,6 +374,7 @@ def _prepare(
         continuous=bool(continuous),
         condition=cond.name,
         inner_loop=inner_loop,
+        realisation=str(getattr(controller, "realisation", "")),
     )
     return kwargs, meta
 
@@ -394,4 +399,5 @@ def _result(out: dict[str, Any], meta: _Meta) -> SimulationResult:
         continuous=meta.continuous,
         condition=meta.condition,
         inner_loop=meta.inner_loop,
+        realisation=meta.realisation,
     )

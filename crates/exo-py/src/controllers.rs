@@ -8,8 +8,8 @@
 
 use exo_core::control::{
     sampled, BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, Controller, CtSmc,
-    CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, MotorLoopGains, PdGravity, PdGravityGains,
-    Pid, PidGains, Sampled, SwitchingFeedforward,
+    CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, MotorLoopGains, MotorReference, PdGravity,
+    PdGravityGains, Pid, PidGains, Sampled, SwitchingFeedforward, CASCADE_STATES,
 };
 use exo_core::model::SeaLeg;
 use nalgebra::Vector2;
@@ -59,6 +59,143 @@ fn step_checked<C: Controller<8, 2, Reference = exo_core::reference::JointTrajec
     let y = fixed::<8>("y", y, false)?;
     let r = joint_sample(reference)?;
     Ok(c.step(t, &y, &r))
+}
+
+/// Default order and Lipschitz constant of the Levant realisation when not given.
+const LEVANT_DEFAULT_ORDER: usize = 2;
+const LEVANT_DEFAULT_LIPSCHITZ: f64 = 1.0e4;
+/// Default order and bandwidth of a command filter when not given.
+const FILTER_DEFAULT_ORDER: usize = 2;
+const FILTER_DEFAULT_BANDWIDTH: f64 = 2.0e4;
+
+/// The realisation of `q_m^des'`, `q_m^des''` from the keywords `motor_reference`
+/// (`"analytic"`, `"filter"`, `"levant"`, or `None` for the law's default), `reference_order`,
+/// `bandwidth` (filter) and `lipschitz` (Levant).
+fn realisation_of(
+    kind: Option<&str>,
+    order: Option<i64>,
+    bandwidth: Option<f64>,
+    lipschitz: Option<f64>,
+    default: MotorReference,
+) -> PyResult<MotorReference> {
+    let order = match order {
+        Some(n) if n < 1 => return Err(value_err("reference_order", "must be at least 1")),
+        Some(n) => Some(n as usize),
+        None => None,
+    };
+    let kind = match kind {
+        Some(k) => k,
+        None if order.is_none() && bandwidth.is_none() && lipschitz.is_none() => {
+            return Ok(default)
+        }
+        None => default.kind(),
+    };
+    let named = |e: exo_core::ExoError| {
+        let text = e.to_string();
+        if text.starts_with("order") {
+            value_err("reference_order", text.trim_start_matches("order: "))
+        } else {
+            core_err(e)
+        }
+    };
+    match kind {
+        "analytic" => {
+            if order.is_some() || bandwidth.is_some() || lipschitz.is_some() {
+                return Err(value_err(
+                    "motor_reference",
+                    "'analytic' takes no reference_order, bandwidth or lipschitz",
+                ));
+            }
+            Ok(MotorReference::Analytic)
+        }
+        "filter" => {
+            if lipschitz.is_some() {
+                return Err(value_err(
+                    "lipschitz",
+                    "applies to motor_reference='levant'",
+                ));
+            }
+            let (d_order, d_bw) = match default {
+                MotorReference::CommandFilter { order, bandwidth } => (order, bandwidth),
+                _ => (FILTER_DEFAULT_ORDER, FILTER_DEFAULT_BANDWIDTH),
+            };
+            let bw = match bandwidth {
+                Some(b) => positive("bandwidth", b)?,
+                None => d_bw,
+            };
+            MotorReference::command_filter(order.unwrap_or(d_order), bw).map_err(named)
+        }
+        "levant" => {
+            if bandwidth.is_some() {
+                return Err(value_err(
+                    "bandwidth",
+                    "applies to motor_reference='filter'",
+                ));
+            }
+            let l = match lipschitz {
+                Some(l) => positive("lipschitz", l)?,
+                None => LEVANT_DEFAULT_LIPSCHITZ,
+            };
+            MotorReference::levant(order.unwrap_or(LEVANT_DEFAULT_ORDER), l).map_err(named)
+        }
+        other => Err(value_err(
+            "motor_reference",
+            format!("unknown realisation {other:?}; expected 'analytic', 'filter' or 'levant'"),
+        )),
+    }
+}
+
+/// `{"kind": ..., "order": ..., "bandwidth" | "lipschitz": ...}`.
+fn realisation_dict<'py>(py: Python<'py>, r: &MotorReference) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("kind", r.kind())?;
+    match *r {
+        MotorReference::Analytic => {}
+        MotorReference::CommandFilter { order, bandwidth } => {
+            d.set_item("order", order)?;
+            d.set_item("bandwidth", bandwidth)?;
+        }
+        MotorReference::Levant { order, lipschitz } => {
+            d.set_item("order", order)?;
+            d.set_item("lipschitz", lipschitz)?;
+        }
+    }
+    Ok(d)
+}
+
+/// A short label of a realisation for tables and titles.
+fn realisation_label(r: &MotorReference) -> String {
+    match *r {
+        MotorReference::Analytic => "analytic q_m^des derivatives".to_string(),
+        MotorReference::CommandFilter { order, bandwidth } => {
+            format!("order-{order} command filter at {bandwidth} rad/s")
+        }
+        MotorReference::Levant { order, lipschitz } => {
+            format!("order-{order} Levant differentiator, L={lipschitz:e}")
+        }
+    }
+}
+
+/// Getters of a cascaded law's realisation.
+macro_rules! realisation_methods {
+    ($py_ty:ident) => {
+        #[pymethods]
+        impl $py_ty {
+            /// How ``q_m^des'`` and ``q_m^des''`` are realised: a dict with ``kind``
+            /// (``"analytic"``, ``"filter"``, ``"levant"``) and its ``order`` and ``bandwidth``
+            /// (rad/s) or ``lipschitz``.
+            #[getter]
+            fn motor_reference<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                realisation_dict(py, &self.inner.law().realisation())
+            }
+
+            /// The realisation as a short label (recorded in a result's ``setting``).
+            #[getter]
+            fn realisation(&self) -> String {
+                realisation_label(&self.inner.law().realisation())
+            }
+        }
+    };
 }
 
 fn repr(name: &str, items: &[(&str, Vector2<f64>)]) -> String {
@@ -246,7 +383,7 @@ common_methods!(PyPid, Pid, "Pid");
 #[pyclass(name = "CtSmc", module = "exoctl._core", from_py_object)]
 #[derive(Clone)]
 pub struct PyCtSmc {
-    pub inner: Sampled<CtSmc, 0>,
+    pub inner: Sampled<CtSmc, CASCADE_STATES>,
 }
 
 impl PyCtSmc {
@@ -265,7 +402,7 @@ impl PyCtSmc {
 #[pymethods]
 impl PyCtSmc {
     #[new]
-    #[pyo3(signature = (k = None, lambda_ = None, kp_motor = None, kv_motor = None, phi = 0.01, model = None, tau_max = 50.0))]
+    #[pyo3(signature = (k = None, lambda_ = None, kp_motor = None, kv_motor = None, phi = 0.01, model = None, tau_max = 50.0, motor_reference = None, reference_order = None, bandwidth = None, lipschitz = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         k: Option<&Bound<'_, PyAny>>,
@@ -275,7 +412,18 @@ impl PyCtSmc {
         phi: f64,
         model: Option<PySeaLeg>,
         tau_max: f64,
+        motor_reference: Option<&str>,
+        reference_order: Option<i64>,
+        bandwidth: Option<f64>,
+        lipschitz: Option<f64>,
     ) -> PyResult<Self> {
+        let realisation = realisation_of(
+            motor_reference,
+            reference_order,
+            bandwidth,
+            lipschitz,
+            CtSmc::DEFAULT_REALISATION,
+        )?;
         let p = CtSmcGains::paper();
         let gains = CtSmcGains {
             k: pair("k", k, p.k)?,
@@ -286,14 +434,16 @@ impl PyCtSmc {
                 kv: pair("kv_motor", kv_motor, p.motor.kv)?,
             },
         };
-        let law =
-            CtSmc::new(gains, model_of(model), positive("tau_max", tau_max)?).map_err(core_err)?;
+        let law = CtSmc::new(gains, model_of(model), positive("tau_max", tau_max)?)
+            .and_then(|l| l.with_realisation(realisation))
+            .map_err(core_err)?;
         Ok(Self {
             inner: sampled(law),
         })
     }
 }
 common_methods!(PyCtSmc, CtSmc, "CtSmc");
+realisation_methods!(PyCtSmc);
 
 /// Computed-torque super-twisting sliding mode control, paper 001 eq. (27)-(33):
 /// ``u = M (q_des'' - Lambda e' + v) + C q' + g`` with ``v = -k1 |s|^(1/2) sign(s) + z``,
@@ -302,7 +452,7 @@ common_methods!(PyCtSmc, CtSmc, "CtSmc");
 #[pyclass(name = "CtSuperTwisting", module = "exoctl._core", from_py_object)]
 #[derive(Clone)]
 pub struct PyCtSuperTwisting {
-    pub inner: Sampled<CtSuperTwisting, 2>,
+    pub inner: Sampled<CtSuperTwisting, CASCADE_STATES>,
 }
 
 impl PyCtSuperTwisting {
@@ -321,7 +471,7 @@ impl PyCtSuperTwisting {
 #[pymethods]
 impl PyCtSuperTwisting {
     #[new]
-    #[pyo3(signature = (k1 = None, k2 = None, lambda_ = None, kp_motor = None, kv_motor = None, sqrt_floor = 1e-6, feedforward = "full", model = None, tau_max = 50.0))]
+    #[pyo3(signature = (k1 = None, k2 = None, lambda_ = None, kp_motor = None, kv_motor = None, sqrt_floor = 1e-6, feedforward = "full", model = None, tau_max = 50.0, motor_reference = None, reference_order = None, bandwidth = None, lipschitz = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         k1: Option<&Bound<'_, PyAny>>,
@@ -333,7 +483,18 @@ impl PyCtSuperTwisting {
         feedforward: &str,
         model: Option<PySeaLeg>,
         tau_max: f64,
+        motor_reference: Option<&str>,
+        reference_order: Option<i64>,
+        bandwidth: Option<f64>,
+        lipschitz: Option<f64>,
     ) -> PyResult<Self> {
+        let realisation = realisation_of(
+            motor_reference,
+            reference_order,
+            bandwidth,
+            lipschitz,
+            CtSuperTwisting::DEFAULT_REALISATION,
+        )?;
         let p = CtSuperTwistingGains::paper();
         let feedforward = match feedforward {
             "full" => SwitchingFeedforward::Full,
@@ -357,6 +518,7 @@ impl PyCtSuperTwisting {
             feedforward,
         };
         let law = CtSuperTwisting::new(gains, model_of(model), positive("tau_max", tau_max)?)
+            .and_then(|l| l.with_realisation(realisation))
             .map_err(core_err)?;
         Ok(Self {
             inner: sampled(law),
@@ -364,6 +526,7 @@ impl PyCtSuperTwisting {
     }
 }
 common_methods!(PyCtSuperTwisting, CtSuperTwisting, "CtSuperTwisting");
+realisation_methods!(PyCtSuperTwisting);
 
 /// Backstepping with a super-twisting motor loop, paper 001 eq. (34)-(49):
 /// ``q_m^des = q_e + K^-1 [M V' + C V + g - Kd r]``, ``V = q_des' - Lambda e``,
@@ -377,7 +540,7 @@ common_methods!(PyCtSuperTwisting, CtSuperTwisting, "CtSuperTwisting");
 )]
 #[derive(Clone)]
 pub struct PyBacksteppingSuperTwisting {
-    pub inner: Sampled<BacksteppingSuperTwisting, 2>,
+    pub inner: Sampled<BacksteppingSuperTwisting, CASCADE_STATES>,
 }
 
 impl PyBacksteppingSuperTwisting {
@@ -395,7 +558,8 @@ impl PyBacksteppingSuperTwisting {
 #[pymethods]
 impl PyBacksteppingSuperTwisting {
     #[new]
-    #[pyo3(signature = (kd = None, lambda_ = None, k1 = None, k2 = None, model = None, tau_max = 50.0))]
+    #[pyo3(signature = (kd = None, lambda_ = None, k1 = None, k2 = None, model = None, tau_max = 50.0, motor_reference = None, reference_order = None, bandwidth = None, lipschitz = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         kd: Option<&Bound<'_, PyAny>>,
         lambda_: Option<&Bound<'_, PyAny>>,
@@ -403,7 +567,18 @@ impl PyBacksteppingSuperTwisting {
         k2: Option<&Bound<'_, PyAny>>,
         model: Option<PySeaLeg>,
         tau_max: f64,
+        motor_reference: Option<&str>,
+        reference_order: Option<i64>,
+        bandwidth: Option<f64>,
+        lipschitz: Option<f64>,
     ) -> PyResult<Self> {
+        let realisation = realisation_of(
+            motor_reference,
+            reference_order,
+            bandwidth,
+            lipschitz,
+            BacksteppingSuperTwisting::DEFAULT_REALISATION,
+        )?;
         let p = BacksteppingSuperTwistingGains::paper();
         let gains = BacksteppingSuperTwistingGains {
             kd: pair("kd", kd, p.kd)?,
@@ -413,6 +588,7 @@ impl PyBacksteppingSuperTwisting {
         };
         let law =
             BacksteppingSuperTwisting::new(gains, model_of(model), positive("tau_max", tau_max)?)
+                .and_then(|l| l.with_realisation(realisation))
                 .map_err(core_err)?;
         Ok(Self {
             inner: sampled(law),
@@ -424,3 +600,4 @@ common_methods!(
     BacksteppingSuperTwisting,
     "BacksteppingSuperTwisting"
 );
+realisation_methods!(PyBacksteppingSuperTwisting);

@@ -78,8 +78,9 @@ impl AnyLaw {
     /// Number of internal law states.
     fn states(&self) -> usize {
         match self {
-            Self::PdGravity(_) | Self::CtSmc(_) => 0,
-            Self::Pid(_) | Self::CtSuperTwisting(_) | Self::Backstepping(_) => 2,
+            Self::PdGravity(_) => 0,
+            Self::Pid(_) => 2,
+            Self::CtSmc(_) | Self::CtSuperTwisting(_) | Self::Backstepping(_) => 10,
         }
     }
 }
@@ -446,23 +447,25 @@ impl RunSpec {
                 sampled_run!(law, 0, p, r, se, method, x, l, c, rows)
             }
             (false, AnyLaw::Pid(law)) => sampled_run!(law, 2, p, r, se, method, x, l, c, rows),
-            (false, AnyLaw::CtSmc(law)) => sampled_run!(law, 0, p, r, se, method, x, l, c, rows),
+            (false, AnyLaw::CtSmc(law)) => sampled_run!(law, 10, p, r, se, method, x, l, c, rows),
             (false, AnyLaw::CtSuperTwisting(law)) => {
-                sampled_run!(law, 2, p, r, se, method, x, l, c, rows)
+                sampled_run!(law, 10, p, r, se, method, x, l, c, rows)
             }
             (false, AnyLaw::Backstepping(law)) => {
-                sampled_run!(law, 2, p, r, se, method, x, l, c, rows)
+                sampled_run!(law, 10, p, r, se, method, x, l, c, rows)
             }
             (true, AnyLaw::PdGravity(law)) => {
                 continuous_run!(law, 0, 8, p, r, method, x, l, c, rows)
             }
             (true, AnyLaw::Pid(law)) => continuous_run!(law, 2, 10, p, r, method, x, l, c, rows),
-            (true, AnyLaw::CtSmc(law)) => continuous_run!(law, 0, 8, p, r, method, x, l, c, rows),
+            (true, AnyLaw::CtSmc(law)) => {
+                continuous_run!(law, 10, 18, p, r, method, x, l, c, rows)
+            }
             (true, AnyLaw::CtSuperTwisting(law)) => {
-                continuous_run!(law, 2, 10, p, r, method, x, l, c, rows)
+                continuous_run!(law, 10, 18, p, r, method, x, l, c, rows)
             }
             (true, AnyLaw::Backstepping(law)) => {
-                continuous_run!(law, 2, 10, p, r, method, x, l, c, rows)
+                continuous_run!(law, 10, 18, p, r, method, x, l, c, rows)
             }
         }
     }
@@ -707,7 +710,7 @@ where
     C: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>>,
 {
     let xc = if xc.is_empty() {
-        law.initial_state()
+        law.start_states(t, x, &law.initial_state(), &reference.sample(t))
     } else if xc.len() == NC {
         SVector::<f64, NC>::from_column_slice(xc)
     } else {
@@ -731,6 +734,53 @@ where
         .flat_map(|i| (0..NA).map(move |j| (i, j)))
         .map(|(i, j)| jac[(i, j)])
         .collect())
+}
+
+/// A cascade's Jacobian restricted to the plant and the internal states that carry dynamics
+/// (its own, if any, and its realisation's; see `exo_core::control::active_states`).
+#[allow(clippy::too_many_arguments)]
+fn cascade_jacobian<C>(
+    plant: &SeaLeg,
+    law: &C,
+    reference: &exo_core::reference::FourierReference<2>,
+    t: f64,
+    x: &SVector<f64, 8>,
+    xc: &[f64],
+    limit: &Vector2<f64>,
+    sampling: Option<(f64, f64)>,
+) -> PyResult<(Vec<f64>, usize)>
+where
+    C: ContinuousController<8, 2, 10, Reference = JointTrajectory<2>>
+        + exo_core::control::CascadeLaw,
+{
+    let (idx, n) = exo_core::control::active_states(law.own_states(), &law.realisation());
+    let keep: Vec<usize> = (0..8).chain(idx[..n].iter().map(|i| 8 + i)).collect();
+    let full_xc: Vec<f64> = if xc.is_empty() || xc.len() == 10 {
+        xc.to_vec()
+    } else if xc.len() == keep.len() - 8 {
+        let mut v = vec![0.0; 10];
+        for (k, i) in idx[..n].iter().enumerate() {
+            v[*i] = xc[k];
+        }
+        v
+    } else {
+        return Err(value_err(
+            "xc",
+            format!(
+                "expected {} internal states, got {}",
+                keep.len() - 8,
+                xc.len()
+            ),
+        ));
+    };
+    let full = jacobian_with::<_, 10, 18>(plant, law, reference, t, x, &full_xc, limit, sampling)?;
+    let mut rows = Vec::with_capacity(keep.len() * keep.len());
+    for i in &keep {
+        for j in &keep {
+            rows.push(full[i * 18 + j]);
+        }
+    }
+    Ok((rows, keep.len()))
 }
 
 /// Jacobian of the continuous-time closed loop (plant states, then the law's internal states)
@@ -778,22 +828,13 @@ pub fn closed_loop_jacobian<'py>(
             jacobian_with::<_, 0, 8>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
             8,
         ),
-        AnyLaw::CtSmc(l) => (
-            jacobian_with::<_, 0, 8>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
-            8,
-        ),
         AnyLaw::Pid(l) => (
             jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
             10,
         ),
-        AnyLaw::CtSuperTwisting(l) => (
-            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
-            10,
-        ),
-        AnyLaw::Backstepping(l) => (
-            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
-            10,
-        ),
+        AnyLaw::CtSmc(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
+        AnyLaw::CtSuperTwisting(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
+        AnyLaw::Backstepping(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
     };
     to_numpy2(py, rows, width)
 }

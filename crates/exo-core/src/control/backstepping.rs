@@ -3,9 +3,9 @@
 use nalgebra::Vector2;
 
 use super::cascade::{
-    link_jets, model_based_law, motor_reference, reference_jets, signed_sqrt,
-    start_on_motor_reference, CascadeLaw, Pair,
+    link_jets, model_based_law, motor_reference, reference_jets, signed_sqrt, CascadeLaw, Pair,
 };
+use super::realisation::MotorReference;
 use super::{check_gains, check_limit, ContinuousController};
 use crate::error::Result;
 use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
@@ -58,11 +58,21 @@ pub struct BacksteppingSuperTwisting {
     gains: BacksteppingSuperTwistingGains,
     model: SeaLeg,
     tau_max: Vector2<f64>,
+    realisation: MotorReference,
 }
 
 model_based_law!(BacksteppingSuperTwisting, BacksteppingSuperTwistingGains);
 
 impl BacksteppingSuperTwisting {
+    /// Analytic: the backstepping reference (35) is smooth in the state (the non-smooth
+    /// super-twisting acts in the motor loop, on `e_m`, and is never differentiated).
+    pub const DEFAULT_REALISATION: MotorReference = MotorReference::Analytic;
+
+    /// How `q_m^des'`, `q_m^des''` are realised.
+    pub fn realisation(&self) -> MotorReference {
+        self.realisation
+    }
+
     /// The backstepping virtual motor reference (35) with two derivatives.
     pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
         let g = &self.gains;
@@ -75,35 +85,6 @@ impl BacksteppingSuperTwisting {
         let rigid = self.model.rigid_torque(q, qd, v, vd);
         let u: Pair = [0, 1].map(|i| rigid[i] - (qd[i] - v[i]) * g.kd[i]);
         motor_reference(&self.model, &q, &u)
-    }
-}
-
-impl ContinuousController<8, 2, 2> for BacksteppingSuperTwisting {
-    type Reference = JointTrajectory<2>;
-
-    fn initial_state(&self) -> Vector2<f64> {
-        Vector2::zeros()
-    }
-
-    fn consistent_start(
-        &self,
-        _t: f64,
-        y: &SeaLegState,
-        _xc: &Vector2<f64>,
-        r: &JointTrajectory<2>,
-    ) -> SeaLegState {
-        start_on_motor_reference(y, |x| self.motor_reference(x, r))
-    }
-
-    fn evaluate(
-        &self,
-        _t: f64,
-        y: &SeaLegState,
-        integral: &Vector2<f64>,
-        r: &JointTrajectory<2>,
-    ) -> (Vector2<f64>, Vector2<f64>) {
-        let (tau, _, rate) = self.both(y, &Vector2::zeros(), integral, r);
-        (tau, rate)
     }
 }
 
@@ -143,5 +124,13 @@ impl CascadeLaw for BacksteppingSuperTwisting {
 
     fn output_limit(&self) -> Vector2<f64> {
         self.tau_max
+    }
+
+    fn realisation(&self) -> MotorReference {
+        self.realisation
+    }
+
+    fn own_states_are_outer(&self) -> bool {
+        false
     }
 }

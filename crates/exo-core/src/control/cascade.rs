@@ -6,10 +6,13 @@
 //! acceleration and jerk come from the controller's model evaluated on the measured state
 //! (`q_e'' = M^-1 (K (q_m - q_e) - C q_e' - g)` and its time derivative, which needs the
 //! measured `q_m'`), the reference derivatives from the reference itself. Nothing is
-//! differentiated numerically.
+//! differentiated numerically. That is the [`MotorReference::Analytic`] realisation; a law
+//! may instead realise the derivatives with a command filter or Levant's differentiator
+//! (`super::realisation`), whose states follow the law's own in its state vector.
 
 use nalgebra::Vector2;
 
+use super::realisation::{CascadeState, MotorReference};
 use super::saturate;
 
 use crate::math::{Jet, Real};
@@ -166,6 +169,18 @@ pub trait CascadeLaw {
     /// The output limit per joint, N m.
     fn output_limit(&self) -> Vector2<f64>;
 
+    /// How `q_m^des'` and `q_m^des''` are realised.
+    fn realisation(&self) -> MotorReference;
+
+    /// The law's own states in use (CT-SMC: 0; CT-ST-SMC, BS-ST-SMC: 2).
+    fn own_states(&self) -> usize {
+        2
+    }
+
+    /// True when the law's two own states belong to the outer stage (CT-ST-SMC's `z`), false
+    /// when to the inner stage (BS-ST-SMC's integral; CT-SMC has none).
+    fn own_states_are_outer(&self) -> bool;
+
     /// Both stages at once, as the continuous-time law: `(saturated torque, outer rates,
     /// inner rates)`.
     fn both(
@@ -179,6 +194,71 @@ pub trait CascadeLaw {
         let (tau, inner_rate) = self.inner(y, &reference, inner_state);
         (saturate(&tau, &self.output_limit()), outer_rate, inner_rate)
     }
+}
+
+/// The continuous-time law on its full state `xc = [own (2), realisation (8)]`: outer stage,
+/// realisation of `q_m^des'`, `q_m^des''`, inner stage. Returns the saturated torque and the
+/// rates of `xc`.
+#[inline]
+pub fn evaluate_cascade<L: CascadeLaw>(
+    law: &L,
+    y: &SeaLegState,
+    xc: &CascadeState,
+    r: &JointTrajectory<2>,
+) -> (Vector2<f64>, CascadeState) {
+    let own = Vector2::new(xc[0], xc[1]);
+    let zero = Vector2::zeros();
+    let outer_is_own = law.own_states_are_outer();
+    let (outer_state, inner_state) = if outer_is_own {
+        (own, zero)
+    } else {
+        (zero, own)
+    };
+    let (analytic, outer_rate) = law.outer(y, &outer_state, r);
+    let (reference, mut rates) = law.realisation().realise_pair(&analytic, xc);
+    let (tau, inner_rate) = law.inner(y, &reference, &inner_state);
+    let own_rate = if outer_is_own { outer_rate } else { inner_rate };
+    rates[0] = own_rate[0];
+    rates[1] = own_rate[1];
+    (saturate(&tau, &law.output_limit()), rates)
+}
+
+/// `xc` with the realisation states in steady state on the value of `q_m^des` at `(y, r)`.
+pub fn start_cascade_states<L: CascadeLaw>(
+    law: &L,
+    y: &SeaLegState,
+    xc: &CascadeState,
+    r: &JointTrajectory<2>,
+) -> CascadeState {
+    let own = Vector2::new(xc[0], xc[1]);
+    let outer_state = if law.own_states_are_outer() {
+        own
+    } else {
+        Vector2::zeros()
+    };
+    let (analytic, _) = law.outer(y, &outer_state, r);
+    law.realisation().start_pair(&analytic, xc)
+}
+
+/// `y` with the motors on the realised reference at the start (see
+/// [`start_on_motor_reference`]; the realisation states started by [`start_cascade_states`]).
+pub fn consistent_cascade_start<L: CascadeLaw>(
+    law: &L,
+    y: &SeaLegState,
+    xc: &CascadeState,
+    r: &JointTrajectory<2>,
+) -> SeaLegState {
+    let start = start_cascade_states(law, y, xc, r);
+    let own = Vector2::new(start[0], start[1]);
+    let outer_state = if law.own_states_are_outer() {
+        own
+    } else {
+        Vector2::zeros()
+    };
+    start_on_motor_reference(y, |x| {
+        let (analytic, _) = law.outer(x, &outer_state, r);
+        law.realisation().realise_pair(&analytic, &start).0
+    })
 }
 
 /// The motor reference held from the last outer sample at `t_k` and extrapolated with its
@@ -200,23 +280,36 @@ pub fn extrapolate(reference: &Pair, tau: f64) -> Pair {
 macro_rules! model_based_law {
     ($law:ident, $gains:ident) => {
         impl $law {
-            /// Builds the law; `model` is the controller's knowledge of the leg.
+            /// Builds the law with its default realisation of `q_m^des'`, `q_m^des''`
+            /// ([`Self::DEFAULT_REALISATION`]); `model` is the controller's knowledge of the leg.
             pub fn new(gains: $gains, model: SeaLeg, tau_max: f64) -> Result<Self> {
                 gains.validate()?;
                 Ok(Self {
                     gains,
                     model,
                     tau_max: check_limit(tau_max)?,
+                    realisation: Self::DEFAULT_REALISATION,
                 })
             }
 
-            /// Table 4 gains on the Table 2 model, 50 N m limit.
+            /// Table 4 gains on the Table 2 model, 50 N m limit, the default realisation.
             pub fn paper() -> Self {
                 Self {
                     gains: $gains::paper(),
                     model: SeaLeg::paper(),
                     tau_max: Vector2::repeat(50.0),
+                    realisation: Self::DEFAULT_REALISATION,
                 }
+            }
+
+            /// The same law with another realisation of `q_m^des'`, `q_m^des''` (checked).
+            pub fn with_realisation(
+                mut self,
+                realisation: $crate::control::realisation::MotorReference,
+            ) -> Result<Self> {
+                realisation.validate()?;
+                self.realisation = realisation;
+                Ok(self)
             }
 
             /// The gains.
@@ -232,6 +325,45 @@ macro_rules! model_based_law {
             /// The output limit per joint, N m.
             pub fn tau_max(&self) -> &Vector2<f64> {
                 &self.tau_max
+            }
+        }
+
+        impl ContinuousController<8, 2, { $crate::control::realisation::CASCADE_STATES }> for $law {
+            type Reference = JointTrajectory<2>;
+
+            fn initial_state(&self) -> $crate::control::realisation::CascadeState {
+                $crate::control::realisation::CascadeState::zeros()
+            }
+
+            fn start_states(
+                &self,
+                _t: f64,
+                y: &SeaLegState,
+                xc: &$crate::control::realisation::CascadeState,
+                r: &JointTrajectory<2>,
+            ) -> $crate::control::realisation::CascadeState {
+                $crate::control::cascade::start_cascade_states(self, y, xc, r)
+            }
+
+            fn consistent_start(
+                &self,
+                _t: f64,
+                y: &SeaLegState,
+                xc: &$crate::control::realisation::CascadeState,
+                r: &JointTrajectory<2>,
+            ) -> SeaLegState {
+                $crate::control::cascade::consistent_cascade_start(self, y, xc, r)
+            }
+
+            #[inline]
+            fn evaluate(
+                &self,
+                _t: f64,
+                y: &SeaLegState,
+                xc: &$crate::control::realisation::CascadeState,
+                r: &JointTrajectory<2>,
+            ) -> (Vector2<f64>, $crate::control::realisation::CascadeState) {
+                $crate::control::cascade::evaluate_cascade(self, y, xc, r)
             }
         }
     };

@@ -20,6 +20,7 @@ pub mod nn_ilc;
 pub mod pd_gravity;
 pub mod pid;
 pub mod ppc;
+pub mod realisation;
 pub mod smc;
 
 use nalgebra::SVector;
@@ -32,6 +33,10 @@ pub use nn_ilc::{EbSign, NnIlc, NnIlcParams};
 pub use pd_gravity::{PdGravity, PdGravityGains};
 pub use pid::{Pid, PidGains};
 pub use ppc::{HumanInput, OnBound, PerformanceForm, PpcGains, PpcStatus, PrescribedPerformance};
+pub use realisation::{
+    active_states, CascadeState, LevantDifferentiator, MotorReference, CASCADE_STATES,
+    LEVANT_MAX_ORDER,
+};
 pub use smc::{CtSmc, CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, SwitchingFeedforward};
 
 /// A sampled feedback controller producing `NU` commands from an `NY`-dimensional measurement.
@@ -61,6 +66,19 @@ pub trait ContinuousController<const NY: usize, const NU: usize, const NC: usize
         _r: &Self::Reference,
     ) -> SVector<f64, NY> {
         *y
+    }
+
+    /// The internal states at the first sample of a run, from `xc` (the
+    /// [`Self::initial_state`]) and the first measurement: a cascade's command filter starts
+    /// in steady state on its first input. Default: `xc` unchanged.
+    fn start_states(
+        &self,
+        _t: f64,
+        _y: &SVector<f64, NY>,
+        xc: &SVector<f64, NC>,
+        _r: &Self::Reference,
+    ) -> SVector<f64, NC> {
+        *xc
     }
 
     /// `(command, d/dt internal states)` at time `t`; the command is already saturated.
@@ -117,6 +135,11 @@ where
             let h = t - t_last;
             if h > 0.0 && h.is_finite() {
                 self.xc += self.rate * h;
+            }
+        } else {
+            let start = self.law.start_states(t, y, &self.xc, r);
+            if start.iter().all(|v| v.is_finite()) {
+                self.xc = start;
             }
         }
         let (u, rate) = self.law.evaluate(t, y, &self.xc, r);

@@ -2,12 +2,13 @@
 //! sliding mode (CT-ST-SMC, eq. (27)-(33)) for the SEA leg, each with the motor loop of
 //! eq. (26).
 
-use nalgebra::{SVector, Vector2};
+use nalgebra::Vector2;
 
 use super::cascade::{
     computed_torque_motor_loop, link_jets, model_based_law, motor_reference, reference_jets,
-    sat_jet, sign, signed_sqrt_jet, start_on_motor_reference, CascadeLaw, MotorLoopGains, Pair, J3,
+    sat_jet, sign, signed_sqrt_jet, CascadeLaw, MotorLoopGains, Pair, J3,
 };
+use super::realisation::MotorReference;
 use super::{check_gains, check_limit, ContinuousController};
 use crate::error::{ensure_positive, Result};
 use crate::math::Real;
@@ -58,11 +59,21 @@ pub struct CtSmc {
     gains: CtSmcGains,
     model: SeaLeg,
     tau_max: Vector2<f64>,
+    realisation: MotorReference,
 }
 
 model_based_law!(CtSmc, CtSmcGains);
 
 impl CtSmc {
+    /// Analytic: the boundary-layer law is Lipschitz, and its jets are exact almost
+    /// everywhere (`docs/assumptions.md` H2).
+    pub const DEFAULT_REALISATION: MotorReference = MotorReference::Analytic;
+
+    /// How `q_m^des'`, `q_m^des''` are realised.
+    pub fn realisation(&self) -> MotorReference {
+        self.realisation
+    }
+
     /// The virtual motor reference `q_m^des` with two derivatives (eq. (21), (25)).
     pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
         let g = &self.gains;
@@ -76,35 +87,6 @@ impl CtSmc {
         });
         let u = self.model.rigid_torque(q, qd, qd, a);
         motor_reference(&self.model, &q, &u)
-    }
-}
-
-impl ContinuousController<8, 2, 0> for CtSmc {
-    type Reference = JointTrajectory<2>;
-
-    fn initial_state(&self) -> SVector<f64, 0> {
-        SVector::zeros()
-    }
-
-    fn consistent_start(
-        &self,
-        _t: f64,
-        y: &SeaLegState,
-        _xc: &SVector<f64, 0>,
-        r: &JointTrajectory<2>,
-    ) -> SeaLegState {
-        start_on_motor_reference(y, |x| self.motor_reference(x, r))
-    }
-
-    fn evaluate(
-        &self,
-        _t: f64,
-        y: &SeaLegState,
-        _xc: &SVector<f64, 0>,
-        r: &JointTrajectory<2>,
-    ) -> (Vector2<f64>, SVector<f64, 0>) {
-        let zero = Vector2::zeros();
-        (self.both(y, &zero, &zero, r).0, SVector::zeros())
     }
 }
 
@@ -132,6 +114,18 @@ impl CascadeLaw for CtSmc {
 
     fn output_limit(&self) -> Vector2<f64> {
         self.tau_max
+    }
+
+    fn realisation(&self) -> MotorReference {
+        self.realisation
+    }
+
+    fn own_states_are_outer(&self) -> bool {
+        true
+    }
+
+    fn own_states(&self) -> usize {
+        0
     }
 }
 
@@ -203,11 +197,26 @@ pub struct CtSuperTwisting {
     gains: CtSuperTwistingGains,
     model: SeaLeg,
     tau_max: Vector2<f64>,
+    realisation: MotorReference,
 }
 
 model_based_law!(CtSuperTwisting, CtSuperTwistingGains);
 
 impl CtSuperTwisting {
+    /// A second-order critically damped command filter at 2e4 rad/s: the analytic derivative
+    /// of `|s|^(1/2) sign(s)` is unbounded at `s = 0` (ill-posed), so the jets cannot be
+    /// exact; a filter realises bounded derivatives of the value. 2e4 rad/s puts the filter's
+    /// lag floor below 1e-11 rad^2 of knee MSEp on the ideal plant (`docs/assumptions.md` H2).
+    pub const DEFAULT_REALISATION: MotorReference = MotorReference::CommandFilter {
+        order: 2,
+        bandwidth: 2.0e4,
+    };
+
+    /// How `q_m^des'`, `q_m^des''` are realised.
+    pub fn realisation(&self) -> MotorReference {
+        self.realisation
+    }
+
     /// `(q_m^des with two derivatives, s)` for internal states `z`.
     pub fn motor_reference(
         &self,
@@ -241,35 +250,6 @@ impl CtSuperTwisting {
     }
 }
 
-impl ContinuousController<8, 2, 2> for CtSuperTwisting {
-    type Reference = JointTrajectory<2>;
-
-    fn initial_state(&self) -> Vector2<f64> {
-        Vector2::zeros()
-    }
-
-    fn consistent_start(
-        &self,
-        _t: f64,
-        y: &SeaLegState,
-        z: &Vector2<f64>,
-        r: &JointTrajectory<2>,
-    ) -> SeaLegState {
-        start_on_motor_reference(y, |x| self.motor_reference(x, z, r).0)
-    }
-
-    fn evaluate(
-        &self,
-        _t: f64,
-        y: &SeaLegState,
-        z: &Vector2<f64>,
-        r: &JointTrajectory<2>,
-    ) -> (Vector2<f64>, Vector2<f64>) {
-        let (tau, zdot, _) = self.both(y, z, &Vector2::zeros(), r);
-        (tau, zdot)
-    }
-}
-
 impl CascadeLaw for CtSuperTwisting {
     fn outer(
         &self,
@@ -296,5 +276,13 @@ impl CascadeLaw for CtSuperTwisting {
 
     fn output_limit(&self) -> Vector2<f64> {
         self.tau_max
+    }
+
+    fn realisation(&self) -> MotorReference {
+        self.realisation
+    }
+
+    fn own_states_are_outer(&self) -> bool {
+        true
     }
 }

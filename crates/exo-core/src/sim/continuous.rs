@@ -151,7 +151,13 @@ where
     integrator.reset();
     log.clear();
     let dt = config.dt;
-    let mut z: SVector<f64, NA> = ClosedLoop::<P, C, R, NX, NC, NU>::join(x0, &law.initial_state());
+    let xc0 = law.start_states(
+        config.t0,
+        x0,
+        &law.initial_state(),
+        &reference.sample(config.t0),
+    );
+    let mut z: SVector<f64, NA> = ClosedLoop::<P, C, R, NX, NC, NU>::join(x0, &xc0);
     let mut summary = RunSummary::started();
     for k in 0..=counts.steps {
         let t = config.t0 + k as f64 * dt;

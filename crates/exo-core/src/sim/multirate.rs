@@ -7,12 +7,19 @@
 //! loop has poles near `-K_v / J` (about -2e5 rad/s), so a sampled inner loop would need more
 //! than about 125 kHz; it is integrated here with the plant instead (an L-stable integrator
 //! handles the stiffness), which is the most favourable drive one can assume.
+//!
+//! A law whose realisation of `q_m^des'`, `q_m^des''` is a command filter or Levant's
+//! differentiator runs it in the drive: fed the value of the last outer sample (zero-order
+//! hold), its states advanced by RK4 at every integration step `dt` and its output held and
+//! extrapolated over the step. With the analytic realisation the outer sample's jets are held
+//! and extrapolated over the whole outer period.
 
 use nalgebra::{SMatrix, SVector, Vector2};
 
 use super::engine::{at_limit, RunStatus, RunSummary, Sensor, SimConfig, TrajectoryLog};
 use super::integrator::{Integrator, OdeSystem};
 use crate::control::cascade::{extrapolate, Pair};
+use crate::control::realisation::{CascadeState, MotorReference};
 use crate::control::{saturate, CascadeLaw};
 use crate::error::{ensure_finite, ExoError, Result};
 use crate::model::{forward_difference_jacobian, Plant};
@@ -97,6 +104,11 @@ where
         t_held: config.t0,
         limit,
     };
+    let realisation = law.realisation();
+    let analytic = matches!(realisation, MotorReference::Analytic);
+    // Realisation states (slots 2.. of a cascade's state vector) and the value they are fed.
+    let mut filter = CascadeState::zeros();
+    let mut sampled_reference = inner.held;
     let mut z = SVector::<f64, 10>::from_fn(|i, _| if i < 8 { x0[i] } else { 0.0 });
     let mut outer_state = Vector2::zeros();
     let mut outer_rate = Vector2::zeros();
@@ -111,7 +123,15 @@ where
             let x = SVector::<f64, 8>::from_fn(|i, _| z[i]);
             let y = sensor.measure(t, &x);
             let (held, rate) = law.outer(&y, &outer_state, &reference.sample(t));
-            inner.held = held;
+            if k == 0 {
+                filter = realisation.start_pair(&held, &filter);
+            }
+            sampled_reference = held;
+            inner.held = if analytic {
+                held
+            } else {
+                realisation.realise_pair(&held, &filter).0
+            };
             inner.t_held = t;
             outer_rate = if rate.iter().all(|v| v.is_finite()) {
                 rate
@@ -124,6 +144,10 @@ where
                 summary.saturated_samples += 1;
             }
         }
+        if !analytic && k % counts.steps_per_control != 0 {
+            inner.held = realisation.realise_pair(&sampled_reference, &filter).0;
+            inner.t_held = t;
+        }
         if k % config.log_every == 0 {
             let (u, _) = inner.command(t, &z);
             log.append(t, &z, &u, &reference.sample(t));
@@ -132,6 +156,9 @@ where
             break;
         }
         z = integrator.step(&inner, t, &z, dt);
+        if !analytic {
+            filter = advance_realisation(&realisation, &sampled_reference, &filter, dt);
+        }
         summary.steps += 1;
         if !z.iter().all(|v| v.is_finite()) {
             summary.status = RunStatus::Diverged { t: t + dt };
@@ -140,4 +167,19 @@ where
     }
     summary.rows = log.rows();
     Ok(summary)
+}
+
+/// One RK4 step of length `h` of the realisation states in `w`, fed the constant `input`.
+fn advance_realisation(
+    realisation: &MotorReference,
+    input: &Pair,
+    w: &CascadeState,
+    h: f64,
+) -> CascadeState {
+    let rate = |x: &CascadeState| realisation.realise_pair(input, x).1;
+    let k1 = rate(w);
+    let k2 = rate(&(w + k1 * (0.5 * h)));
+    let k3 = rate(&(w + k2 * (0.5 * h)));
+    let k4 = rate(&(w + k3 * h));
+    w + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
 }

@@ -286,7 +286,7 @@ impl TunableLaw for Pid {
 
 impl TunableLaw for CtSmc {
     const NAMES: &'static [&'static str] = &["k", "lambda_", "kp_motor", "kv_motor"];
-    const STATES: usize = 0;
+    const STATES: usize = crate::control::CASCADE_STATES;
     fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
         check_len(g, 4)?;
         let gains = CtSmcGains {
@@ -313,7 +313,7 @@ impl TunableLaw for CtSmc {
         jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_law::<_, 0, 8>(
+        run_law::<_, { crate::control::CASCADE_STATES }, { 8 + crate::control::CASCADE_STATES }>(
             self,
             plant,
             reference,
@@ -327,7 +327,7 @@ impl TunableLaw for CtSmc {
 
 impl TunableLaw for CtSuperTwisting {
     const NAMES: &'static [&'static str] = &["k1", "k2", "lambda_", "kp_motor", "kv_motor"];
-    const STATES: usize = 2;
+    const STATES: usize = crate::control::CASCADE_STATES;
     fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
         check_len(g, 5)?;
         let gains = CtSuperTwistingGains {
@@ -355,7 +355,7 @@ impl TunableLaw for CtSuperTwisting {
         jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_law::<_, 2, 10>(
+        run_law::<_, { crate::control::CASCADE_STATES }, { 8 + crate::control::CASCADE_STATES }>(
             self,
             plant,
             reference,
@@ -369,7 +369,7 @@ impl TunableLaw for CtSuperTwisting {
 
 impl TunableLaw for BacksteppingSuperTwisting {
     const NAMES: &'static [&'static str] = &["kd", "lambda_", "k1", "k2"];
-    const STATES: usize = 2;
+    const STATES: usize = crate::control::CASCADE_STATES;
     fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
         check_len(g, 4)?;
         let gains = BacksteppingSuperTwistingGains {
@@ -393,7 +393,7 @@ impl TunableLaw for BacksteppingSuperTwisting {
         jacobian_every: usize,
         log: &mut TrajectoryLog,
     ) -> Result<RunStatus> {
-        run_law::<_, 2, 10>(
+        run_law::<_, { crate::control::CASCADE_STATES }, { 8 + crate::control::CASCADE_STATES }>(
             self,
             plant,
             reference,

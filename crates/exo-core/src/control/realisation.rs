@@ -1,0 +1,327 @@
+//! Realisations of a cascade's virtual motor reference `q_m^des` and its first two time
+//! derivatives (paper 001 eq. (25), (35); the paper does not say how it obtained them).
+//!
+//! - [`MotorReference::Analytic`]: Taylor jets of the law (`crate::math::jet`), with the link
+//!   acceleration and jerk predicted by the controller's model. Exact for a smooth law; for
+//!   CT-ST-SMC it needs the derivatives of `|s|^(1/2) sign(s)`, which are unbounded at `s = 0`
+//!   (ill-posed: floored and truncated, see `docs/assumptions.md` H).
+//! - [`MotorReference::CommandFilter`]: the value of `q_m^des` passed through a critically
+//!   damped linear filter `w^n / (s + w)^n`, `n = 2` or `3`; its states are the filtered
+//!   reference and its derivatives (the backstepping "command filter" of Farrell et al. 2009).
+//!   Started in steady state on the initial value (derivative states zero). Adds a lag of
+//!   about `n / w` seconds.
+//! - [`MotorReference::Levant`]: Levant's robust exact differentiator of order `n` (Levant
+//!   2003, Int. J. Control 76(9/10), eq. (9); the recursive form), fed the value of
+//!   `q_m^des`: exact after a finite time when `|f^(n+1)| <= L`, with the gains
+//!   `lambda_0..5 = 1.1, 1.5, 2, 3, 5, 8` of that paper (valid for `n <= 5`).
+//!
+//! Each realisation carries at most [`MAX_STATES`] states per joint; a law keeps them in its
+//! internal state vector after its own two states (see [`CASCADE_STATES`]).
+
+use crate::control::cascade::{Pair, J3};
+use crate::error::{ensure_positive, ExoError, Result};
+use nalgebra::SVector;
+
+/// Realisation states per joint (the largest supported filter or differentiator).
+pub const MAX_STATES: usize = 4;
+
+/// Internal states of a cascaded law: its own two (CT-ST-SMC's `z`, BS-ST-SMC's integral,
+/// unused for CT-SMC), then [`MAX_STATES`] realisation states for the hip and for the knee.
+pub const CASCADE_STATES: usize = 2 + 2 * MAX_STATES;
+
+/// The cascaded laws' internal state vector.
+pub type CascadeState = SVector<f64, CASCADE_STATES>;
+
+/// Levant (2003)'s gains `lambda_0 .. lambda_5` of the recursive differentiator (the last
+/// equation, on `sign`, uses `lambda_0`; the first, on `|z_0 - f|^(n/(n+1))`, `lambda_n`).
+pub const LEVANT_GAINS: [f64; 6] = [1.1, 1.5, 2.0, 3.0, 5.0, 8.0];
+
+/// Supported differentiator orders: `1..=LEVANT_MAX_ORDER` (an order `n` differentiator has
+/// `n + 1` states).
+pub const LEVANT_MAX_ORDER: usize = MAX_STATES - 1;
+
+/// How `q_m^des'` and `q_m^des''` are obtained.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MotorReference {
+    /// Analytic differentiation (Taylor jets) with the model-predicted link acceleration.
+    Analytic,
+    /// Critically damped command filter `w^order / (s + w)^order`, `order` 2 or 3.
+    CommandFilter {
+        /// 2 or 3.
+        order: usize,
+        /// `w`, rad/s (> 0).
+        bandwidth: f64,
+    },
+    /// Levant's robust exact differentiator.
+    Levant {
+        /// `n`, 1 to [`LEVANT_MAX_ORDER`] (order 1 estimates no second derivative: 0 is fed).
+        order: usize,
+        /// `L`, the bound on `|f^(n+1)|` (units of `q_m^des` per s^(n+1), > 0).
+        lipschitz: f64,
+    },
+}
+
+impl MotorReference {
+    /// A checked command filter.
+    pub fn command_filter(order: usize, bandwidth: f64) -> Result<Self> {
+        let r = Self::CommandFilter { order, bandwidth };
+        r.validate()?;
+        Ok(r)
+    }
+
+    /// A checked Levant differentiator.
+    pub fn levant(order: usize, lipschitz: f64) -> Result<Self> {
+        let r = Self::Levant { order, lipschitz };
+        r.validate()?;
+        Ok(r)
+    }
+
+    /// Checks the settings (order supported, bandwidth or Lipschitz constant positive).
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            Self::Analytic => Ok(()),
+            Self::CommandFilter { order, bandwidth } => {
+                if !(2..=3).contains(&order) {
+                    return Err(ExoError::invalid(
+                        "order",
+                        "a command filter has order 2 or 3",
+                    ));
+                }
+                ensure_positive("bandwidth", bandwidth)
+            }
+            Self::Levant { order, lipschitz } => {
+                if !(1..=LEVANT_MAX_ORDER).contains(&order) {
+                    return Err(ExoError::invalid(
+                        "order",
+                        "Levant's differentiator supports orders 1 to 3 here",
+                    ));
+                }
+                ensure_positive("lipschitz", lipschitz)
+            }
+        }
+    }
+
+    /// States per joint.
+    pub fn states(&self) -> usize {
+        match *self {
+            Self::Analytic => 0,
+            Self::CommandFilter { order, .. } => order,
+            Self::Levant { order, .. } => order + 1,
+        }
+    }
+
+    /// Short name: `"analytic"`, `"filter"` or `"levant"`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Analytic => "analytic",
+            Self::CommandFilter { .. } => "filter",
+            Self::Levant { .. } => "levant",
+        }
+    }
+
+    /// Realisation states in steady state on the value `f` (derivative states zero).
+    pub fn steady_state(&self, f: f64) -> [f64; MAX_STATES] {
+        let mut w = [0.0; MAX_STATES];
+        if self.states() > 0 {
+            w[0] = f;
+        }
+        w
+    }
+
+    /// One joint: from the value `f` of `q_m^des` and the realisation states `w`, the realised
+    /// reference `[value, first, second derivative]` and the states' rates. `analytic` is the
+    /// law's own jet, returned unchanged by [`MotorReference::Analytic`].
+    #[inline]
+    pub fn realise(&self, analytic: J3, w: &[f64; MAX_STATES]) -> (J3, [f64; MAX_STATES]) {
+        let f = analytic.d[0];
+        let mut rate = [0.0; MAX_STATES];
+        match *self {
+            Self::Analytic => (analytic, rate),
+            Self::CommandFilter { order, bandwidth } => {
+                let wb = bandwidth;
+                if order == 2 {
+                    // (s + w)^2: p0'' + 2 w p0' + w^2 p0 = w^2 f.
+                    let acc = wb * wb * (f - w[0]) - 2.0 * wb * w[1];
+                    rate[0] = w[1];
+                    rate[1] = acc;
+                    (J3::new([w[0], w[1], acc]), rate)
+                } else {
+                    // (s + w)^3.
+                    rate[0] = w[1];
+                    rate[1] = w[2];
+                    rate[2] = wb * wb * wb * (f - w[0]) - 3.0 * wb * wb * w[1] - 3.0 * wb * w[2];
+                    (J3::new([w[0], w[1], w[2]]), rate)
+                }
+            }
+            Self::Levant { order, lipschitz } => {
+                levant_rates(order, lipschitz, f, w, &mut rate);
+                let second = if order >= 2 { w[2] } else { 0.0 };
+                (J3::new([w[0], w[1], second]), rate)
+            }
+        }
+    }
+
+    /// Both joints, on the law's state vector `xc` (realisation states after the law's two).
+    #[inline]
+    pub fn realise_pair(&self, analytic: &Pair, xc: &CascadeState) -> (Pair, CascadeState) {
+        let mut rates = CascadeState::zeros();
+        let mut out = *analytic;
+        if matches!(self, Self::Analytic) {
+            return (out, rates);
+        }
+        for (i, jet) in out.iter_mut().enumerate() {
+            let base = 2 + i * MAX_STATES;
+            let w: [f64; MAX_STATES] = core::array::from_fn(|k| xc[base + k]);
+            let (realised, rate) = self.realise(analytic[i], &w);
+            *jet = realised;
+            for (k, r) in rate.iter().enumerate() {
+                rates[base + k] = *r;
+            }
+        }
+        (out, rates)
+    }
+
+    /// `xc` with the realisation states in steady state on `analytic`'s values.
+    pub fn start_pair(&self, analytic: &Pair, xc: &CascadeState) -> CascadeState {
+        let mut x = *xc;
+        for (i, jet) in analytic.iter().enumerate() {
+            let w = self.steady_state(jet.d[0]);
+            for (k, v) in w.iter().enumerate() {
+                x[2 + i * MAX_STATES + k] = *v;
+            }
+        }
+        x
+    }
+}
+
+/// The indices within a cascade's state vector that carry dynamics: the law's first `own`
+/// states, then the realisation's states of each joint. Returns the indices and their count
+/// (the rest of the vector stays at zero with zero rate, and is left out of a linearisation).
+pub fn active_states(own: usize, realisation: &MotorReference) -> ([usize; CASCADE_STATES], usize) {
+    let mut idx = [0; CASCADE_STATES];
+    let mut n = 0;
+    for i in 0..own.min(2) {
+        idx[n] = i;
+        n += 1;
+    }
+    for joint in 0..2 {
+        for k in 0..realisation.states() {
+            idx[n] = 2 + joint * MAX_STATES + k;
+            n += 1;
+        }
+    }
+    (idx, n)
+}
+
+/// `|x|^p sign(x)`.
+#[inline]
+fn signed_power(x: f64, p: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        x.abs().powf(p).copysign(x)
+    }
+}
+
+/// Levant (2003) eq. (9), the recursive differentiator of order `n` on `f`:
+/// `z_j' = v_j`, `v_j = -lambda_(n-j) L^(1/(n-j+1)) |z_j - v_(j-1)|^((n-j)/(n-j+1))
+/// sign(z_j - v_(j-1)) + z_(j+1)` for `j < n` (`v_(-1) = f`), and
+/// `z_n' = -lambda_0 L sign(z_n - v_(n-1))`. Writes the rates of `z_0..z_n` into `rate`.
+/// Any order up to 5 (the published gains); `n + 1 <= MAX_STATES` is checked by the caller.
+#[inline]
+pub fn levant_rates(n: usize, lipschitz: f64, f: f64, z: &[f64], rate: &mut [f64]) {
+    let mut previous = f;
+    for j in 0..=n {
+        let m = (n - j) as f64; // exponent numerator
+        let lambda = LEVANT_GAINS[(n - j).min(LEVANT_GAINS.len() - 1)];
+        let gain = lambda * lipschitz.powf(1.0 / (m + 1.0));
+        let correction = -gain * signed_power(z[j] - previous, m / (m + 1.0));
+        let v = if j < n {
+            correction + z[j + 1]
+        } else {
+            correction
+        };
+        rate[j] = v;
+        previous = v;
+    }
+}
+
+/// Levant's differentiator as a stand-alone estimator of a measured signal, integrated by
+/// forward Euler at a fixed sample period (as on a device); up to order 5.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LevantDifferentiator {
+    order: usize,
+    lipschitz: f64,
+    z: [f64; 6],
+    started: bool,
+}
+
+impl LevantDifferentiator {
+    /// Order `n` (1 to 5) and Lipschitz constant `L` of `f^(n)` (> 0).
+    pub fn new(order: usize, lipschitz: f64) -> Result<Self> {
+        if !(1..=5).contains(&order) {
+            return Err(ExoError::invalid(
+                "order",
+                "Levant's differentiator: orders 1 to 5 (the published gains)",
+            ));
+        }
+        ensure_positive("lipschitz", lipschitz)?;
+        Ok(Self {
+            order,
+            lipschitz,
+            z: [0.0; 6],
+            started: false,
+        })
+    }
+
+    /// The estimates `z_0 .. z_n` (the signal and its first `n` derivatives).
+    pub fn estimate(&self) -> &[f64] {
+        &self.z[..=self.order]
+    }
+
+    /// Feeds the sample `f` and advances the states by `h` seconds (explicit Euler, split into
+    /// `substeps` equal steps). The first sample initialises `z_0 = f`.
+    pub fn update(&mut self, f: f64, h: f64, substeps: usize) {
+        if !self.started {
+            self.z[0] = f;
+            self.started = true;
+        }
+        let n = substeps.max(1);
+        let step = h / n as f64;
+        let mut rate = [0.0; 6];
+        for _ in 0..n {
+            levant_rates(self.order, self.lipschitz, f, &self.z, &mut rate);
+            for (z, r) in self.z.iter_mut().zip(rate.iter()).take(self.order + 1) {
+                *z += step * r;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_settings_name_the_argument() {
+        let e = MotorReference::command_filter(4, 100.0).unwrap_err();
+        assert!(e.to_string().contains("order"), "{e}");
+        let e = MotorReference::command_filter(2, 0.0).unwrap_err();
+        assert!(e.to_string().contains("bandwidth"), "{e}");
+        let e = MotorReference::levant(4, 1.0).unwrap_err();
+        assert!(e.to_string().contains("order"), "{e}");
+        let e = MotorReference::levant(2, -1.0).unwrap_err();
+        assert!(e.to_string().contains("lipschitz"), "{e}");
+        assert!(LevantDifferentiator::new(6, 1.0).is_err());
+        assert!(LevantDifferentiator::new(2, f64::NAN).is_err());
+    }
+
+    #[test]
+    fn filter_in_steady_state_stays() {
+        let r = MotorReference::command_filter(3, 50.0).unwrap();
+        let w = r.steady_state(0.7);
+        let (out, rate) = r.realise(J3::new([0.7, 0.0, 0.0]), &w);
+        assert_eq!(out.d, [0.7, 0.0, 0.0]);
+        assert!(rate.iter().all(|v| *v == 0.0));
+    }
+}

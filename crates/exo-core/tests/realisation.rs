@@ -1,0 +1,105 @@
+//! Realisations of the cascades' motor-reference derivatives (docs/assumptions.md H): Levant's
+//! differentiator on a known signal with bounded noise, the command filter's known response.
+
+use exo_core::control::cascade::J3;
+use exo_core::control::{LevantDifferentiator, MotorReference};
+
+/// f(t) = sin(t) + 0.5 sin(2t) and its derivatives.
+fn signal(t: f64) -> [f64; 3] {
+    [
+        t.sin() + 0.5 * (2.0 * t).sin(),
+        t.cos() + (2.0 * t).cos(),
+        -t.sin() - 2.0 * (2.0 * t).sin(),
+    ]
+}
+
+/// A deterministic bounded "noise" of amplitude `eps` (no RNG dependency).
+fn noise(k: usize, eps: f64) -> f64 {
+    eps * ((k as f64 * 12.9898).sin() * 43758.5453)
+        .fract()
+        .mul_add(2.0, -1.0)
+}
+
+fn worst_errors(order: usize, eps: f64, h: f64) -> [f64; 3] {
+    // |f'''| <= 1 + 4 = 5, |f''''| <= 1 + 8 = 9: L = 10 bounds the (n+1)-th derivative for n = 2, 3.
+    let mut d = LevantDifferentiator::new(order, 10.0).unwrap();
+    let mut worst = [0.0f64; 3];
+    let steps = (20.0 / h) as usize;
+    for k in 0..steps {
+        let t = k as f64 * h;
+        d.update(signal(t)[0] + noise(k, eps), h, 1);
+        // After the finite-time transient (5 s), compare with the exact derivatives at t + h.
+        if t > 5.0 {
+            let exact = signal(t + h);
+            for (i, w) in worst.iter_mut().enumerate() {
+                *w = w.max((d.estimate()[i] - exact[i]).abs());
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn levant_recovers_two_derivatives_of_a_noiseless_signal() {
+    let e = worst_errors(2, 0.0, 1e-4);
+    // Discretisation alone: errors scale with h^(3-i) L; at h = 1e-4 they are tiny.
+    assert!(e[0] < 1e-6, "{e:?}");
+    assert!(e[1] < 1e-3, "{e:?}");
+    assert!(e[2] < 0.05, "{e:?}");
+}
+
+#[test]
+fn levant_errors_with_bounded_noise_are_of_the_predicted_order() {
+    // Levant (2003): with noise |eta| <= eps, |z_i - f^(i)| <= mu_i L^(i/(n+1)) eps^((n+1-i)/(n+1)).
+    // n = 2, eps = 1e-4, L = 10: eps^(1/3) ~ 0.046; accuracies stated: 1e-3, 0.02, 0.5.
+    let e = worst_errors(2, 1e-4, 1e-4);
+    assert!(e[0] < 1e-3, "value {e:?}");
+    assert!(e[1] < 2e-2, "first derivative {e:?}");
+    assert!(e[2] < 0.5, "second derivative {e:?}");
+    // Ten times the noise: the first-derivative error grows (the bound is eps^(2/3)).
+    let e10 = worst_errors(2, 1e-3, 1e-4);
+    assert!(e10[1] > e[1], "{e10:?} vs {e:?}");
+}
+
+#[test]
+fn command_filter_tracks_a_ramp_with_its_known_lag() {
+    // Order 2 at w: for f = a t the steady-state lag is 2 a / w and the derivative is a.
+    for (order, lag_factor) in [(2usize, 2.0), (3, 3.0)] {
+        let w = 200.0;
+        let r = MotorReference::command_filter(order, w).unwrap();
+        let mut x = r.steady_state(0.0);
+        let a = 0.5;
+        let h = 1e-5;
+        let mut t = 0.0;
+        for _ in 0..200_000 {
+            // RK4 on the filter with the input held over the step.
+            let rate = |x: &[f64; 4], t: f64| r.realise(J3::new([a * t, 0.0, 0.0]), x).1;
+            let add =
+                |x: &[f64; 4], k: &[f64; 4], s: f64| core::array::from_fn(|i| x[i] + s * k[i]);
+            let k1 = rate(&x, t);
+            let k2 = rate(&add(&x, &k1, h / 2.0), t + h / 2.0);
+            let k3 = rate(&add(&x, &k2, h / 2.0), t + h / 2.0);
+            let k4 = rate(&add(&x, &k3, h), t + h);
+            x = core::array::from_fn(|i| {
+                x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+            t += h;
+        }
+        let (out, _) = r.realise(J3::new([a * t, 0.0, 0.0]), &x);
+        let lag = a * t - out.d[0];
+        assert!(
+            (lag - lag_factor * a / w).abs() < 1e-9,
+            "order {order}: lag {lag}"
+        );
+        assert!(
+            (out.d[1] - a).abs() < 1e-9,
+            "order {order}: rate {}",
+            out.d[1]
+        );
+        assert!(
+            out.d[2].abs() < 1e-8,
+            "order {order}: acceleration {}",
+            out.d[2]
+        );
+    }
+}
