@@ -282,6 +282,8 @@ class CtSmc:
     def motor_reference(self) -> dict[str, Any]: ...
     @property
     def realisation(self) -> str: ...
+    @property
+    def discretisation(self) -> str: ...
 
 @final
 class CtSuperTwisting:
@@ -300,6 +302,8 @@ class CtSuperTwisting:
         reference_order: int | None = None,
         bandwidth: float | None = None,
         lipschitz: float | None = None,
+        discretisation: str = "explicit",
+        period: float | None = None,
     ) -> CtSuperTwisting: ...
     @staticmethod
     def paper() -> CtSuperTwisting: ...
@@ -315,6 +319,8 @@ class CtSuperTwisting:
     def motor_reference(self) -> dict[str, Any]: ...
     @property
     def realisation(self) -> str: ...
+    @property
+    def discretisation(self) -> str: ...
 
 @final
 class BacksteppingSuperTwisting:
@@ -330,6 +336,8 @@ class BacksteppingSuperTwisting:
         reference_order: int | None = None,
         bandwidth: float | None = None,
         lipschitz: float | None = None,
+        discretisation: str = "explicit",
+        period: float | None = None,
     ) -> BacksteppingSuperTwisting: ...
     @staticmethod
     def paper() -> BacksteppingSuperTwisting: ...
@@ -345,6 +353,8 @@ class BacksteppingSuperTwisting:
     def motor_reference(self) -> dict[str, Any]: ...
     @property
     def realisation(self) -> str: ...
+    @property
+    def discretisation(self) -> str: ...
 
 @final
 class Swarm:

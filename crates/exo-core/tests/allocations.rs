@@ -76,10 +76,10 @@ fn a_continuous_time_run_with_ros2_does_not_allocate() {
     let r0 = reference.sample(0.0);
     let x0 = plant.state_on(&r0.q, &r0.qd);
     let config = SimConfig::new(0.05, 1e-4);
-    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 10, 2, 10);
-    let mut integrator = Ros2::<10>::new();
+    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 18, 2, 10);
+    let mut integrator = Ros2::<18>::new();
     let (n, summary) = allocations(|| {
-        simulate_continuous::<_, _, _, _, 8, 2, 2, 10>(
+        simulate_continuous::<_, _, _, _, 8, 10, 2, 18>(
             &plant,
             &law,
             &reference,

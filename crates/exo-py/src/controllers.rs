@@ -8,8 +8,9 @@
 
 use exo_core::control::{
     sampled, BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, Controller, CtSmc,
-    CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, MotorLoopGains, MotorReference, PdGravity,
-    PdGravityGains, Pid, PidGains, Sampled, SwitchingFeedforward, CASCADE_STATES,
+    CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, Discretisation, MotorLoopGains,
+    MotorReference, PdGravity, PdGravityGains, Pid, PidGains, Sampled, SwitchingFeedforward,
+    CASCADE_STATES,
 };
 use exo_core::model::SeaLeg;
 use nalgebra::Vector2;
@@ -145,6 +146,26 @@ fn realisation_of(
     }
 }
 
+/// The discretisation of the super-twisting terms from the keywords `discretisation`
+/// (`"explicit"` or `"implicit"`) and `period` (the sampling period of the implicit form, s).
+fn discretisation_of(kind: &str, period: Option<f64>) -> PyResult<Discretisation> {
+    match kind {
+        "explicit" => {
+            if period.is_some() {
+                return Err(value_err("period", "applies to discretisation='implicit'"));
+            }
+            Ok(Discretisation::Explicit)
+        }
+        "implicit" => Ok(Discretisation::Implicit {
+            period: positive("period", period.unwrap_or(1e-3))?,
+        }),
+        other => Err(value_err(
+            "discretisation",
+            format!("unknown discretisation {other:?}; expected 'explicit' or 'implicit'"),
+        )),
+    }
+}
+
 /// `{"kind": ..., "order": ..., "bandwidth" | "lipschitz": ...}`.
 fn realisation_dict<'py>(py: Python<'py>, r: &MotorReference) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -189,10 +210,24 @@ macro_rules! realisation_methods {
                 realisation_dict(py, &self.inner.law().realisation())
             }
 
-            /// The realisation as a short label (recorded in a result's ``setting``).
+            /// The realisation as a short label (recorded in a result's ``setting``), with
+            /// the discretisation when it is implicit.
             #[getter]
             fn realisation(&self) -> String {
-                realisation_label(&self.inner.law().realisation())
+                let law = self.inner.law();
+                let label = realisation_label(&law.realisation());
+                match law.discretisation() {
+                    Discretisation::Explicit => label,
+                    Discretisation::Implicit { period } => {
+                        format!("{label}, implicit super-twisting at h={period} s")
+                    }
+                }
+            }
+
+            /// ``"explicit"`` or ``"implicit"`` (backward-Euler super-twisting terms).
+            #[getter]
+            fn discretisation(&self) -> &'static str {
+                self.inner.law().discretisation().kind()
             }
         }
     };
@@ -471,7 +506,7 @@ impl PyCtSuperTwisting {
 #[pymethods]
 impl PyCtSuperTwisting {
     #[new]
-    #[pyo3(signature = (k1 = None, k2 = None, lambda_ = None, kp_motor = None, kv_motor = None, sqrt_floor = 1e-6, feedforward = "full", model = None, tau_max = 50.0, motor_reference = None, reference_order = None, bandwidth = None, lipschitz = None))]
+    #[pyo3(signature = (k1 = None, k2 = None, lambda_ = None, kp_motor = None, kv_motor = None, sqrt_floor = 1e-6, feedforward = "full", model = None, tau_max = 50.0, motor_reference = None, reference_order = None, bandwidth = None, lipschitz = None, discretisation = "explicit", period = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         k1: Option<&Bound<'_, PyAny>>,
@@ -487,7 +522,10 @@ impl PyCtSuperTwisting {
         reference_order: Option<i64>,
         bandwidth: Option<f64>,
         lipschitz: Option<f64>,
+        discretisation: &str,
+        period: Option<f64>,
     ) -> PyResult<Self> {
+        let discretisation = discretisation_of(discretisation, period)?;
         let realisation = realisation_of(
             motor_reference,
             reference_order,
@@ -519,6 +557,7 @@ impl PyCtSuperTwisting {
         };
         let law = CtSuperTwisting::new(gains, model_of(model), positive("tau_max", tau_max)?)
             .and_then(|l| l.with_realisation(realisation))
+            .and_then(|l| l.with_discretisation(discretisation))
             .map_err(core_err)?;
         Ok(Self {
             inner: sampled(law),
@@ -558,7 +597,7 @@ impl PyBacksteppingSuperTwisting {
 #[pymethods]
 impl PyBacksteppingSuperTwisting {
     #[new]
-    #[pyo3(signature = (kd = None, lambda_ = None, k1 = None, k2 = None, model = None, tau_max = 50.0, motor_reference = None, reference_order = None, bandwidth = None, lipschitz = None))]
+    #[pyo3(signature = (kd = None, lambda_ = None, k1 = None, k2 = None, model = None, tau_max = 50.0, motor_reference = None, reference_order = None, bandwidth = None, lipschitz = None, discretisation = "explicit", period = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         kd: Option<&Bound<'_, PyAny>>,
@@ -571,7 +610,10 @@ impl PyBacksteppingSuperTwisting {
         reference_order: Option<i64>,
         bandwidth: Option<f64>,
         lipschitz: Option<f64>,
+        discretisation: &str,
+        period: Option<f64>,
     ) -> PyResult<Self> {
+        let discretisation = discretisation_of(discretisation, period)?;
         let realisation = realisation_of(
             motor_reference,
             reference_order,
@@ -589,6 +631,7 @@ impl PyBacksteppingSuperTwisting {
         let law =
             BacksteppingSuperTwisting::new(gains, model_of(model), positive("tau_max", tau_max)?)
                 .and_then(|l| l.with_realisation(realisation))
+                .and_then(|l| l.with_discretisation(discretisation))
                 .map_err(core_err)?;
         Ok(Self {
             inner: sampled(law),

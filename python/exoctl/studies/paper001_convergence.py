@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from exoctl import GaitReference, SeaLeg, simulate_batch
+from exoctl.conditions import Condition, condition_named
 from exoctl.controllers import ALL
 from exoctl.simulation import JOINTS, SimulationResult
 from exoctl.studies._report import markdown_table
@@ -66,6 +67,14 @@ REALISATIONS: dict[str, dict[str, dict[str, Any]]] = {
         "filter": {"motor_reference": "filter", "reference_order": 2, "bandwidth": 2e4},
     },
 }
+
+
+def _continuous(condition: str) -> Condition:
+    """The condition's plant without its sampling and sensor (a continuous-time run)."""
+    c = condition_named(condition)
+    return Condition(
+        name=c.name, mass_scale=c.mass_scale, link_damping=c.link_damping, inner_loop="sampled"
+    )
 
 
 def _controller(name: str, kwargs: dict[str, Any]) -> Any:
@@ -154,7 +163,7 @@ def run_convergence(
                             "dt": dt,
                             "continuous": True,
                             "integrator": "rk4",
-                            "condition": cond,
+                            "condition": _continuous(cond),
                             "log_every": max(1, round(1e-4 / dt)),
                         }
                     )

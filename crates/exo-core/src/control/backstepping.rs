@@ -5,6 +5,7 @@ use nalgebra::Vector2;
 use super::cascade::{
     link_jets, model_based_law, motor_reference, reference_jets, signed_sqrt, CascadeLaw, Pair,
 };
+use super::discretisation::{implicit_twisting_integral, Discretisation};
 use super::realisation::MotorReference;
 use super::{check_gains, check_limit, ContinuousController};
 use crate::error::Result;
@@ -59,11 +60,15 @@ pub struct BacksteppingSuperTwisting {
     model: SeaLeg,
     tau_max: Vector2<f64>,
     realisation: MotorReference,
+    discretisation: Discretisation,
 }
 
 model_based_law!(BacksteppingSuperTwisting, BacksteppingSuperTwistingGains);
 
 impl BacksteppingSuperTwisting {
+    /// Eq. (43).
+    pub const HAS_SUPER_TWISTING: bool = true;
+
     /// Analytic: the backstepping reference (35) is smooth in the state (the non-smooth
     /// super-twisting acts in the motor loop, on `e_m`, and is never differentiated).
     pub const DEFAULT_REALISATION: MotorReference = MotorReference::Analytic;
@@ -113,11 +118,21 @@ impl CascadeLaw for BacksteppingSuperTwisting {
         let tau = Vector2::from_fn(|i, _| {
             let em = qm[i] - qm_des[i].d[0];
             let emd = qdm[i] - qm_des[i].d[1];
-            let phi = signed_sqrt(emd + em);
+            let phi = match self.discretisation {
+                Discretisation::Explicit => signed_sqrt(emd + em),
+                // One backward-Euler step of (44): phi(s+), and the integral at I + h phi(s+).
+                Discretisation::Implicit { period } => {
+                    implicit_twisting_integral(emd + em, integral[i], g.k1[i], g.k2[i], period)
+                }
+            };
+            let integral_next = match self.discretisation {
+                Discretisation::Explicit => integral[i],
+                Discretisation::Implicit { period } => integral[i] + period * phi,
+            };
             rate[i] = phi;
             p.b[i] * qdm[i] + p.k[i] * (qm[i] - q[i]) + p.j[i] * qm_des[i].d[2]
                 - p.j[i] * emd
-                - p.j[i] * (g.k1[i] * phi + g.k2[i] * integral[i])
+                - p.j[i] * (g.k1[i] * phi + g.k2[i] * integral_next)
         });
         (tau, rate)
     }

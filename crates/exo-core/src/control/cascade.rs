@@ -289,6 +289,7 @@ macro_rules! model_based_law {
                     model,
                     tau_max: check_limit(tau_max)?,
                     realisation: Self::DEFAULT_REALISATION,
+                    discretisation: $crate::control::Discretisation::Explicit,
                 })
             }
 
@@ -299,6 +300,7 @@ macro_rules! model_based_law {
                     model: SeaLeg::paper(),
                     tau_max: Vector2::repeat(50.0),
                     realisation: Self::DEFAULT_REALISATION,
+                    discretisation: $crate::control::Discretisation::Explicit,
                 }
             }
 
@@ -310,6 +312,30 @@ macro_rules! model_based_law {
                 realisation.validate()?;
                 self.realisation = realisation;
                 Ok(self)
+            }
+
+            /// The same law with its super-twisting terms discretised as given (checked; CT-SMC
+            /// has none and refuses the implicit form).
+            pub fn with_discretisation(
+                mut self,
+                discretisation: $crate::control::Discretisation,
+            ) -> Result<Self> {
+                discretisation.validate()?;
+                if !Self::HAS_SUPER_TWISTING
+                    && discretisation != $crate::control::Discretisation::Explicit
+                {
+                    return Err($crate::error::ExoError::invalid(
+                        "discretisation",
+                        "this law has no super-twisting term to discretise",
+                    ));
+                }
+                self.discretisation = discretisation;
+                Ok(self)
+            }
+
+            /// How the super-twisting terms are discretised.
+            pub fn discretisation(&self) -> $crate::control::Discretisation {
+                self.discretisation
             }
 
             /// The gains.

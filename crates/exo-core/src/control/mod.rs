@@ -15,6 +15,7 @@
 pub mod arm_pd;
 pub mod backstepping;
 pub mod cascade;
+pub mod discretisation;
 pub mod hybrid;
 pub mod nn_ilc;
 pub mod pd_gravity;
@@ -28,6 +29,7 @@ use nalgebra::SVector;
 pub use arm_pd::ArmPdGravity;
 pub use backstepping::{BacksteppingSuperTwisting, BacksteppingSuperTwistingGains};
 pub use cascade::{CascadeLaw, MotorLoopGains};
+pub use discretisation::Discretisation;
 pub use hybrid::{FesMotorSplit, HybridComputedTorque, HybridGains};
 pub use nn_ilc::{EbSign, NnIlc, NnIlcParams};
 pub use pd_gravity::{PdGravity, PdGravityGains};

@@ -8,6 +8,7 @@ use super::cascade::{
     computed_torque_motor_loop, link_jets, model_based_law, motor_reference, reference_jets,
     sat_jet, sign, signed_sqrt_jet, CascadeLaw, MotorLoopGains, Pair, J3,
 };
+use super::discretisation::{implicit_super_twisting, Discretisation};
 use super::realisation::MotorReference;
 use super::{check_gains, check_limit, ContinuousController};
 use crate::error::{ensure_positive, Result};
@@ -60,11 +61,15 @@ pub struct CtSmc {
     model: SeaLeg,
     tau_max: Vector2<f64>,
     realisation: MotorReference,
+    discretisation: Discretisation,
 }
 
 model_based_law!(CtSmc, CtSmcGains);
 
 impl CtSmc {
+    /// CT-SMC's switching term is the boundary-layer `sat`, not super-twisting.
+    pub const HAS_SUPER_TWISTING: bool = false;
+
     /// Analytic: the boundary-layer law is Lipschitz, and its jets are exact almost
     /// everywhere (`docs/assumptions.md` H2).
     pub const DEFAULT_REALISATION: MotorReference = MotorReference::Analytic;
@@ -198,11 +203,15 @@ pub struct CtSuperTwisting {
     model: SeaLeg,
     tau_max: Vector2<f64>,
     realisation: MotorReference,
+    discretisation: Discretisation,
 }
 
 model_based_law!(CtSuperTwisting, CtSuperTwistingGains);
 
 impl CtSuperTwisting {
+    /// Eq. (31)-(32).
+    pub const HAS_SUPER_TWISTING: bool = true;
+
     /// A second-order critically damped command filter at 2e4 rad/s: the analytic derivative
     /// of `|s|^(1/2) sign(s)` is unbounded at `s = 0` (ill-posed), so the jets cannot be
     /// exact; a filter realises bounded derivatives of the value. 2e4 rad/s puts the filter's
@@ -217,7 +226,10 @@ impl CtSuperTwisting {
         self.realisation
     }
 
-    /// `(q_m^des with two derivatives, s)` for internal states `z`.
+    /// `(q_m^des with two derivatives, z')` for internal states `z`. Implicit discretisation
+    /// (period `h`): `v = -k1 phi+ + z+` from one backward-Euler step of (32)
+    /// ([`implicit_super_twisting`]), `z' = (z+ - z) / h`, and only the value of `v` enters
+    /// `q_m^des` (its derivatives are the realisation's).
     pub fn motor_reference(
         &self,
         y: &SeaLegState,
@@ -227,12 +239,18 @@ impl CtSuperTwisting {
         let g = &self.gains;
         let (q, qd) = link_jets(&self.model, y);
         let (qr, qdr, qddr) = reference_jets(r);
-        let mut surface = Vector2::zeros();
+        let mut zdot = Vector2::zeros();
         let a: Pair = [0, 1].map(|i| {
             let e = q[i] - qr[i];
             let ed = qd[i] - qdr[i];
             let s = ed + e * g.lambda[i];
-            surface[i] = s.value();
+            zdot[i] = -g.k2[i] * sign(s.value());
+            if let Discretisation::Implicit { period } = self.discretisation {
+                let (phi, z_next) =
+                    implicit_super_twisting(s.value(), z[i], g.k1[i], g.k2[i], period);
+                zdot[i] = (z_next - z[i]) / period;
+                return qddr[i] - ed * g.lambda[i] + J3::constant(z_next - g.k1[i] * phi);
+            }
             let v = match g.feedforward {
                 SwitchingFeedforward::Full => {
                     // z' = -k2 sign(s) is piecewise constant: z'' = 0 almost everywhere.
@@ -246,7 +264,7 @@ impl CtSuperTwisting {
             qddr[i] - ed * g.lambda[i] + v
         });
         let u = self.model.rigid_torque(q, qd, qd, a);
-        (motor_reference(&self.model, &q, &u), surface)
+        (motor_reference(&self.model, &q, &u), zdot)
     }
 }
 
@@ -257,9 +275,7 @@ impl CascadeLaw for CtSuperTwisting {
         z: &Vector2<f64>,
         r: &JointTrajectory<2>,
     ) -> (Pair, Vector2<f64>) {
-        let (qm_des, s) = self.motor_reference(y, z, r);
-        let zdot = Vector2::from_fn(|i, _| -self.gains.k2[i] * sign(s[i]));
-        (qm_des, zdot)
+        self.motor_reference(y, z, r)
     }
 
     fn inner(
