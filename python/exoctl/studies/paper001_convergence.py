@@ -44,8 +44,9 @@ DTS = (1e-5, 5e-6, 2.5e-6)
 #: Relative change of MSEp per halving below which a halving counts as converged.
 TOLERANCE = 0.10
 
-#: MSEp below this (rad^2) is at the numerical floor: two such values count as converged.
-FLOOR = 1e-20
+#: MSEp below this (rad^2, an RMS error of 3e-8 rad, far below an encoder count) is at the
+#: numerical floor: two such values count as converged.
+FLOOR = 1e-15
 
 CONDITIONS = ("ideal", "nonideal", "hardware_like")
 
