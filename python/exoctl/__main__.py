@@ -16,6 +16,7 @@ def main(argv: list[str] | None = None) -> int:
         ("paper001", "paper 001: SEA leg, five controllers, Tables 5-7, stability"),
         ("paper002", "paper 002: arm tracking M1/M2/M3 (Figs. 5-10), HRI C1/C2/C3 (Tables I-IV)"),
         ("tune", "paper 001: re-tune the five controllers with the PSO (long at full budget)"),
+        ("convergence", "paper 001: MSEp against dt per law, condition, realisation (long)"),
     ):
         p = sub.add_parser(name, help=help_text)
         p.add_argument("--out", type=Path, default=Path("out"), help="output folder")
@@ -27,6 +28,14 @@ def main(argv: list[str] | None = None) -> int:
             p.add_argument("--seed", type=int, default=42)
             p.add_argument("--controllers", nargs="*", default=None)
     args = parser.parse_args(argv)
+
+    if args.command == "convergence":
+        from exoctl.studies import paper001_convergence
+
+        study = paper001_convergence.run_convergence(args.out)
+        print((args.out / "paper001" / "convergence.md").read_text())
+        _list(study.files)
+        return 0
 
     if args.command == "tune":
         from exoctl.studies import paper001_tuning

@@ -3,10 +3,16 @@
 Every run states how it was simulated (integrator, step, continuous law or sampling period),
 and the tables are produced for each simulation setting studied, not one hand-picked:
 
-- ``continuous``: the law integrated with the plant (ROS2, dt = 1e-4 s): the faithful
-  continuous-time reading of the paper's equations with Table 4's gains;
+- ``continuous``: the law integrated with the plant (RK4, dt = 5e-6 s, inside the converged
+  range of the convergence study, :mod:`exoctl.studies.paper001_convergence`), each cascade
+  with its default realisation of ``q_m^des'``, ``q_m^des''`` (CT-ST-SMC: command filter;
+  CT-SMC, BS-ST-SMC: analytic);
+- ``continuous_analytic`` / ``continuous_filter``: the same with every cascade's
+  realisation analytic / an order-2 command filter at 2e4 rad/s, so that a reader sees which
+  verdicts depend on the realisation;
 - ``sampled_1khz``: the law sampled at 1 kHz with zero-order hold (RK4, dt = 1e-3 s), as a
-  fast embedded loop would run it;
+  fast embedded loop would run it; ``sampled_1khz_implicit``: the same with CT-ST-SMC's and
+  BS-ST-SMC's super-twisting terms discretised implicitly (backward Euler);
 - Table 7 (``hardware_like``): sampled at 21 Hz through seeded encoders on the non-ideal plant
   (RK4, dt = 1/2100 s).
 
@@ -32,24 +38,67 @@ from exoctl.controllers import ALL
 from exoctl.metrics import METRIC_NAMES
 from exoctl.simulation import JOINTS, SimulationResult
 from exoctl.studies._report import markdown_table as _markdown
+from exoctl.studies._report import verdict
 from exoctl.studies.paper001 import compare_with_paper, paper_rows
 
 __all__ = [
     "SETTINGS",
     "TABLES",
     "TableStudy",
+    "claim_verdicts",
     "claims",
     "claims_report",
     "run_tables",
     "stability_table",
 ]
 
-#: Simulation settings for the simulated tables (5, 6).
+_CONTINUOUS = {"dt": 5e-6, "integrator": "rk4", "continuous": True, "log_every": 20}
+
+#: Simulation settings for the simulated tables (5, 6). Continuous time: RK4 at dt = 5e-6 s
+#: (stable for the motor loops' poles near -2.5e5 rad/s, and inside the range the convergence
+#: study checked, 1e-5 to 2.5e-6 s), logged at 10 kHz.
 SETTINGS: dict[str, dict[str, Any]] = {
-    # dt = 1e-5: CT-ST-SMC's non-smooth loop is not converged at 1e-4 or 2e-5 (its hip MSEp
-    # falls from 0.13 to 1e-2 to 6e-9 rad^2); logged at 10 kHz.
-    "continuous": {"dt": 1e-5, "integrator": "ros2", "continuous": True, "log_every": 10},
+    "continuous": _CONTINUOUS,
+    "continuous_analytic": _CONTINUOUS,
+    "continuous_filter": _CONTINUOUS,
     "sampled_1khz": {"dt": 1e-3},
+    "sampled_1khz_implicit": {"dt": 1e-3},
+}
+
+#: Controller keyword arguments per setting and cascaded law (PD+G and PID use the preset).
+FILTER = {"motor_reference": "filter", "reference_order": 2, "bandwidth": 2e4}
+# Sampled at 1 kHz a command filter at 2e4 rad/s would be stepped by forward Euler with
+# w h = 20 (unstable beyond 2), so the sampled settings keep the analytic jets throughout.
+_ANALYTIC = {"motor_reference": "analytic"}
+_IMPLICIT = {"discretisation": "implicit", "period": 1e-3}
+VARIANTS: dict[str, dict[str, dict[str, Any]]] = {
+    "continuous": {},
+    "continuous_analytic": {c: _ANALYTIC for c in ALL if "smc" in c},
+    "continuous_filter": {c: FILTER for c in ALL if "smc" in c},
+    "sampled_1khz": {"ct_stsmc": _ANALYTIC},
+    "sampled_1khz_implicit": {
+        "ct_stsmc": {**_ANALYTIC, **_IMPLICIT},
+        "bs_stsmc": _IMPLICIT,
+    },
+}
+
+#: Measured by :func:`exoctl.studies.paper001_convergence.run_convergence` (RK4, dt = 1e-5,
+#: 5e-6, 2.5e-6 s; ``python -m exoctl convergence``): the (controller, condition,
+#: realisation) cases that did NOT converge; their rows are marked in the tables.
+NOT_CONVERGED: set[tuple[str, str, str]] = set()
+
+#: Two values within this relative margin are a tie: a ranking between them is undecided.
+TIE = 0.01
+
+#: Metric units for table headers.
+UNITS = {
+    "mse_pos": "rad^2",
+    "mse_vel": "rad^2/s^2",
+    "peak_error": "rad",
+    "jerk_index": "rad^2/s^5",
+    "peak_torque": "N m",
+    "peak_power": "W",
+    "phase_lag_deg": "deg",
 }
 
 #: Table 7's setting: 21 Hz through encoders; dt divides 1/21 s.
@@ -70,7 +119,7 @@ class TableStudy:
     def metrics(self, condition: str, setting: str) -> dict[str, pd.DataFrame]:
         """Our metrics per controller for one condition and setting."""
         return {
-            c: r.metrics()
+            c: _metrics(r)
             for (cond, s, c), r in self.results.items()
             if cond == condition and s == setting
         }
@@ -105,44 +154,112 @@ def stability_table(leg: SeaLeg, reference: GaitReference) -> pd.DataFrame:
     return pd.DataFrame.from_records(rows)
 
 
-def _wide(comparison: pd.DataFrame) -> pd.DataFrame:
-    """One row per (controller, joint), ``ours / paper`` per metric."""
+def _controller(setting: str, name: str) -> Any:
+    kwargs = VARIANTS[setting].get(name, {})
+    return ALL[name](**kwargs) if kwargs else ALL[name].paper()
+
+
+def _realisation_key(res: SimulationResult) -> str:
+    """``analytic`` / ``filter`` / ``levant`` from a result's realisation label."""
+    label = res.realisation
+    if "filter" in label:
+        return "filter"
+    if "Levant" in label:
+        return "levant"
+    return "analytic" if label else "-"
+
+
+def _converged(res: SimulationResult, name: str) -> str:
+    """``yes`` / ``not converged`` / ``n/a`` (sampled runs: the sample period, not dt, sets
+    the answer) for one continuous-time run, from the convergence study's measured list."""
+    if not res.continuous:
+        return "n/a (sampled)"
+    key = (name, res.condition, _realisation_key(res))
+    return "not converged" if key in NOT_CONVERGED else "yes"
+
+
+def _inline(comparison: pd.DataFrame) -> str:
+    """The comparison as one Markdown table per metric group: controller, joint, status,
+    converged, then ours | paper | ratio per metric with units in the headers."""
     df = comparison.copy()
-    df["cell"] = [f"{o:.3g} / {p:.3g}" for o, p in zip(df["ours"], df["paper"], strict=True)]
-    wide = df.pivot_table(
-        index=["controller", "joint"], columns="metric", values="cell", aggfunc="first"
-    )
-    order = [(c, j) for c in ALL for j in JOINTS]
-    return wide.reindex(order)[list(METRIC_NAMES)].reset_index()
+    cols = ["controller", "joint", "status", "converged"]
+    blocks = []
+    for group in (METRIC_NAMES[:4], METRIC_NAMES[4:]):
+        rows = []
+        for (ctl, joint), sub in df.groupby(["controller", "joint"], sort=False):
+            row: dict[str, Any] = {
+                "controller": ctl,
+                "joint": joint,
+                "status": sub["status"].iloc[0],
+                "converged": sub["converged"].iloc[0],
+            }
+            for m in group:
+                r = sub[sub["metric"] == m].iloc[0]
+                row[f"{m} ours [{UNITS[m]}]"] = r["ours"]
+                row[f"{m} paper [{UNITS[m]}]"] = r["paper"]
+                row[f"{m} ratio"] = r["ratio"]
+            rows.append(row)
+        table = pd.DataFrame.from_records(rows)
+        blocks.append(_markdown(table[cols + [c for c in table.columns if c not in cols]], ".3g"))
+    return "\n".join(blocks)
+
+
+_STYLES = [("-", "o"), ("--", "s"), (":", "^"), ("-.", "D"), ((0, (5, 1)), "v")]
 
 
 def _figure(study: TableStudy, condition: str, setting: str, path: Path) -> None:
+    """One panel per law and joint, reference dashed, the axis clipped to the reference's
+    range and a run that leaves it (or fails) marked in its panel's title."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(12, 7))
-    axes = fig.subplots(2, 1, sharex=True)
-    any_res = study.results[(condition, setting, "pd_gravity")]
-    first = True
-    for name in ALL:
+    names = list(ALL)
+    fig = Figure(figsize=(13, 2.3 * len(names) + 1.2))
+    axes = fig.subplots(len(names), 2, sharex=True, squeeze=False)
+    for i, name in enumerate(names):
         res = study.results[(condition, setting, name)]
+        style, marker = _STYLES[i % len(_STYLES)]
         for j, joint in enumerate(JOINTS):
-            if first:
-                axes[j].plot(res.t, np.degrees(res.q_ref[:, j]), "k--", lw=1.5, label="reference")
-            axes[j].plot(res.t, np.degrees(res.q[:, j]), lw=0.9, label=name)
-            axes[j].set_ylabel(f"{joint} [deg]")
-        first = False
-    for j, ax in enumerate(axes):
-        ax.grid(True, alpha=0.3)
-        # Diverging runs wind far past the range of motion; keep the reference readable.
-        ref = np.degrees(any_res.q_ref[:, j])
-        span = max(float(np.ptp(ref)), 10.0)
-        ax.set_ylim(float(ref.min()) - span, float(ref.max()) + span)
-    axes[0].legend(fontsize=8, ncol=3)
-    axes[1].set_xlabel("time [s]")
-    settings = sorted({study.results[(condition, setting, n)].setting for n in ALL})
-    fig.suptitle(f"Paper 001, {condition}: " + "\n".join(settings), fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+            ax = axes[i, j]
+            ref = np.degrees(res.q_ref[:, j])
+            q = np.degrees(res.q[:, j])
+            ax.plot(res.t, ref, "k--", lw=1.3, label="reference")
+            ax.plot(
+                res.t,
+                q,
+                linestyle=style,
+                marker=marker,
+                markevery=max(1, len(res.t) // 12),
+                ms=4,
+                lw=1.0,
+                color=f"C{i}",
+                label=name,
+            )
+            span = max(float(np.ptp(ref)), 10.0)
+            lo, hi = float(ref.min()) - 0.5 * span, float(ref.max()) + 0.5 * span
+            ax.set_ylim(lo, hi)
+            off = bool(np.any((q < lo) | (q > hi)) or not np.all(np.isfinite(q)))
+            mse = float(_metrics(res).loc[joint, "mse_pos"])
+            note = f"MSEp {mse:.2g} rad^2, {res.status}"
+            if off:
+                note += ", leaves the axis (clipped)"
+            ax.set_title(f"{name}, {joint}: {note}", fontsize=8)
+            ax.set_ylabel("[deg]")
+            ax.grid(True, alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    handles = [axes[i, 0].get_lines()[1] for i in range(len(names))]
+    handles.insert(0, axes[0, 0].get_lines()[0])
+    fig.legend(handles, ["reference", *names], loc="upper right", fontsize=8, ncol=6)
+    settings = sorted({study.results[(condition, setting, n)].setting for n in names})
+    title = f"Paper 001, {condition} condition, setting '{setting}'"
+    fig.suptitle(title + "\n" + "; ".join(sorted(set(_short(x) for x in settings))), fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    fig.savefig(path, dpi=100)
+
+
+def _short(setting: str) -> str:
+    """A setting without the per-law realisation (the panels say which law is which)."""
+    return setting.split(", order-")[0].split(", analytic")[0]
 
 
 def run_tables(
@@ -157,31 +274,45 @@ def run_tables(
     study = TableStudy()
     jobs = [(cond, s, kw) for cond in ("ideal", "nonideal") for s, kw in SETTINGS.items()]
     jobs.append(("hardware_like", "hardware_like", HARDWARE))
-    keys = [(cond, s, name) for cond, s, _ in jobs for name in ALL]
-    runs = [
-        {
-            "plant": leg,
-            "controller": ALL[name].paper(),
-            "reference": reference,
-            "duration": T,
-            "condition": cond,
-            **kwargs,
-        }
-        for cond, s, kwargs in jobs
-        for name in ALL
-    ]
+    # A run shared by several settings (same law, same keyword arguments, same timing) is run
+    # once: PD+G and PID, and a cascade whose default is the variant's realisation.
+    unique: dict[tuple[str, str, str], int] = {}
+    runs: list[dict[str, Any]] = []
+    where: dict[tuple[str, str, str], int] = {}
+    for cond, setting, kwargs in jobs:
+        for name in ALL:
+            variant = VARIANTS.get(setting, {}).get(name, {})
+            ident = (cond, repr(sorted(kwargs.items())), name + repr(sorted(variant.items())))
+            if ident not in unique:
+                unique[ident] = len(runs)
+                runs.append(
+                    {
+                        "plant": leg,
+                        "controller": _controller(setting, name)
+                        if setting in VARIANTS
+                        else ALL[name].paper(),
+                        "reference": reference,
+                        "duration": T,
+                        "condition": cond,
+                        **kwargs,
+                    }
+                )
+            where[(cond, setting, name)] = unique[ident]
     # All runs at once, in parallel in Rust; results do not depend on the thread count.
-    with tqdm(total=1, desc="paper 001 tables (batch)", disable=not progress) as bar:
-        for key, res in zip(keys, simulate_batch(runs), strict=True):
-            study.results[key] = res
+    with tqdm(total=1, desc=f"paper 001 tables ({len(runs)} runs)", disable=not progress) as bar:
+        outs = simulate_batch(runs)
+        for key, idx in where.items():
+            study.results[key] = outs[idx]
         bar.update()
     for condition, setting, _ in jobs:
         comparisons = []
         for name in ALL:
             res = study.results[(condition, setting, name)]
-            cmp = compare_with_paper(res.metrics(), paper_rows(TABLES[condition], name))
+            cmp = compare_with_paper(_metrics(res), paper_rows(TABLES[condition], name))
             cmp.insert(0, "controller", name)
             cmp.insert(1, "setting", res.setting)
+            cmp.insert(2, "status", res.status)
+            cmp.insert(3, "converged", _converged(res, name))
             comparisons.append(cmp)
         table = pd.concat(comparisons, ignore_index=True)
         study.comparisons[(condition, setting)] = table
@@ -191,14 +322,7 @@ def run_tables(
         csv = out_dir / f"{stem}.csv"
         md = out_dir / f"{stem}.md"
         table.to_csv(csv, index=False)
-        md.write_text(
-            f"# Paper 001 {TABLES[condition].capitalize()} ({condition}), ours / paper\n\n"
-            "Settings: "
-            + "; ".join(sorted(set(table["setting"])))
-            + f". Metrics over {T:g} s from a state on the reference; each cell is"
-            " ours / paper (the CSV has the ratio and each row's setting).\n\n"
-            + _markdown(_wide(table))
-        )
+        md.write_text(_table_markdown(table, condition, setting, T))
         fig_name = {
             "ideal": f"fig5_ideal_{setting}.png",
             "nonideal": f"fig6_nonideal_{setting}.png",
@@ -224,87 +348,197 @@ def run_tables(
     return study
 
 
+def _table_markdown(table: pd.DataFrame, condition: str, setting: str, T: float) -> str:
+    return (
+        f"# Paper 001 {TABLES[condition].capitalize()} ({condition}, setting `{setting}`)\n\n"
+        "Settings: "
+        + "; ".join(sorted(set(table["setting"])))
+        + f". Metrics over {T:g} s from a state on the reference; each run's status"
+        " (`res.status`) and whether its setting converged in dt are printed beside its"
+        " numbers.\n\n" + _inline(table)
+    )
+
+
+def _metrics(res: SimulationResult) -> pd.DataFrame:
+    """A run's metrics; NaN when the result refuses them (a failed run: its status, printed
+    beside the numbers, says why)."""
+    try:
+        return res.metrics()
+    except (ValueError, RuntimeError):
+        return pd.DataFrame(np.nan, index=list(JOINTS), columns=list(METRIC_NAMES))
+
+
 def _value(study: TableStudy, condition: str, setting: str, ctl: str, joint: str, m: str) -> float:
-    return float(study.results[(condition, setting, ctl)].metrics().loc[joint, m])
+    return float(_metrics(study.results[(condition, setting, ctl)]).loc[joint, m])
 
 
-def claims(study: TableStudy, setting: str) -> dict[str, bool]:
-    """The paper's qualitative claims (section 3-4) evaluated on our runs."""
+def claim_verdicts(study: TableStudy, setting: str) -> dict[str, str]:
+    """The paper's qualitative claims (sections 3-4) on our runs, each as a verdict of
+    :func:`exoctl.studies._report.verdict`: ``undecided (reason)`` when a run it rests on did
+    not complete or did not converge, or when a ranking is a tie (within :data:`TIE`)."""
+
+    def res(condition: str, ctl: str) -> SimulationResult:
+        s = "hardware_like" if condition == "hardware_like" else setting
+        return study.results[(condition, s, ctl)]
 
     def v(condition: str, ctl: str, joint: str, metric: str) -> float:
         s = "hardware_like" if condition == "hardware_like" else setting
         return _value(study, condition, s, ctl, joint, metric)
 
-    def best(condition: str, joint: str, metric: str, largest: bool = False) -> str:
-        ranked = sorted(ALL, key=lambda c: abs(v(condition, c, joint, metric)))
-        return ranked[-1] if largest else ranked[0]
+    def doubt(pairs: list[tuple[str, str]]) -> str:
+        """Why runs cannot decide: not completed or not converged (empty when they can)."""
+        bad = []
+        for condition, ctl in pairs:
+            r = res(condition, ctl)
+            if r.status != "completed":
+                bad.append(f"{ctl} {condition} {r.status}")
+            elif _converged(r, ctl) == "not converged":
+                bad.append(f"{ctl} {condition} not converged in dt")
+        return ", ".join(bad)
 
-    def paper_hip_torque(ctl: str) -> float:
-        return float(paper_rows("table5", ctl).loc["hip", "peak_torque"])
+    def ranked(condition: str, joint: str, metric: str, claimed: str, largest: bool) -> str:
+        values = {c: abs(v(condition, c, joint, metric)) for c in ALL}
+        order = sorted(values, key=values.__getitem__, reverse=largest)
+        first, second = order[0], order[1]
+        why = doubt([(condition, first), (condition, second), (condition, claimed)])
+        if why:
+            return verdict(None, why)
+        a, b = values[first], values[second]
+        if abs(a - b) <= TIE * max(a, b):
+            return verdict(None, f"tie: {first} {a:.4g} vs {second} {b:.4g} (ratio {b / a:.4f})")
+        return verdict(first == claimed, f"{first} {a:.3g}, then {second} {b:.3g}")
 
-    def sign_flips(ctl: str) -> float:
-        """Fraction of consecutive logged samples, in the second half of the ideal run, at
-        which a joint's torque command changes sign (chattering)."""
-        res = study.results[("ideal", setting, ctl)]
-        u = res.u[len(res.u) // 2 :]
-        flips = np.sign(u[1:]) * np.sign(u[:-1]) < 0
-        return float(np.max(np.mean(flips, axis=0)))
+    def flips(ctl: str) -> float:
+        r = study.results[("ideal", setting, ctl)]
+        u = r.u[len(r.u) // 2 :]
+        return float(np.max(np.mean(np.sign(u[1:]) * np.sign(u[:-1]) < 0, axis=0)))
 
     def ratio(ctl: str, joint: str) -> float:
         return v("nonideal", ctl, joint, "mse_pos") / v("ideal", ctl, joint, "mse_pos")
 
+    def simple(holds: bool, pairs: list[tuple[str, str]], detail: str) -> str:
+        why = doubt(pairs)
+        return verdict(None, why) if why else verdict(holds, detail)
+
+    pd_r = ratio("pd_gravity", "knee")
+    bs_r = [ratio("bs_stsmc", j) for j in JOINTS]
+    paper_hip = {c: float(paper_rows("table5", c).loc["hip", "peak_torque"]) for c in ALL}
+    hip_ratio = {
+        c: v("ideal", c, "hip", "peak_torque") / paper_hip[c] for c in ("pd_gravity", "pid")
+    }
+    jerk = [ranked(c, "knee", "jerk_index", "ct_smc", True) for c in ("ideal", "nonideal")]
+    hw_mse = [ranked("hardware_like", j, "mse_pos", "bs_stsmc", False) for j in JOINTS]
+    both = ("ideal", "nonideal")
     return {
-        "ideal: CT-ST-SMC has the lowest hip MSEp": best("ideal", "hip", "mse_pos") == "ct_stsmc",
-        "nonideal: PD+G knee MSEp grows > 10x": ratio("pd_gravity", "knee") > 10,
-        "nonideal: BS-ST-SMC MSEp changes < 2x at both joints": all(
-            0.5 < ratio("bs_stsmc", j) < 2 for j in JOINTS
+        "ideal: CT-ST-SMC has the lowest hip MSEp": ranked(
+            "ideal", "hip", "mse_pos", "ct_stsmc", False
         ),
-        "CT-SMC has the largest knee jerk index (both conditions)": all(
-            best(c, "knee", "jerk_index", largest=True) == "ct_smc" for c in ("ideal", "nonideal")
+        "nonideal: PD+G knee MSEp grows > 10x": simple(
+            pd_r > 10, [(c, "pd_gravity") for c in both], f"{pd_r:.3g}x"
         ),
-        "CT-ST-SMC and BS-ST-SMC torques are continuous (sign flips < 1 % of samples)": all(
-            sign_flips(c) < 0.01 for c in ("ct_stsmc", "bs_stsmc")
+        "nonideal: BS-ST-SMC MSEp changes < 2x at both joints": simple(
+            all(0.5 < r < 2 for r in bs_r),
+            [(c, "bs_stsmc") for c in both],
+            "hip {:.3g}x, knee {:.3g}x".format(*bs_r),
         ),
-        "SMC-family controllers reach 50 N m": all(
-            v("ideal", c, j, "peak_torque") >= 49.99
-            for c in ("ct_smc", "ct_stsmc", "bs_stsmc")
-            for j in JOINTS
+        "CT-SMC has the largest knee jerk index (both conditions)": _all_of(jerk),
+        "CT-ST-SMC and BS-ST-SMC torques are continuous (sign flips < 1 % of samples)": simple(
+            all(flips(c) < 0.01 for c in ("ct_stsmc", "bs_stsmc")),
+            [("ideal", "ct_stsmc"), ("ideal", "bs_stsmc")],
+            f"CT-ST-SMC {flips('ct_stsmc'):.2%}, BS-ST-SMC {flips('bs_stsmc'):.2%}",
         ),
-        "PD+G and PID hip peak torques within 2x of the paper": all(
-            0.5 <= v("ideal", c, "hip", "peak_torque") / paper_hip_torque(c) <= 2.0
-            for c in ("pd_gravity", "pid")
+        "SMC-family controllers reach 50 N m": simple(
+            all(
+                v("ideal", c, j, "peak_torque") >= 49.99
+                for c in ("ct_smc", "ct_stsmc", "bs_stsmc")
+                for j in JOINTS
+            ),
+            [("ideal", c) for c in ("ct_smc", "ct_stsmc", "bs_stsmc")],
+            ", ".join(
+                f"{c} {max(v('ideal', c, j, 'peak_torque') for j in JOINTS):.3g} N m"
+                for c in ("ct_smc", "ct_stsmc", "bs_stsmc")
+            ),
         ),
-        "hardware-like: BS-ST-SMC lowest MSEp at both joints": all(
-            best("hardware_like", j, "mse_pos") == "bs_stsmc" for j in JOINTS
+        "PD+G and PID hip peak torques within 2x of the paper": simple(
+            all(0.5 <= r <= 2.0 for r in hip_ratio.values()),
+            [("ideal", "pd_gravity"), ("ideal", "pid")],
+            ", ".join(f"{c} ratio {r:.3g}" for c, r in hip_ratio.items()),
         ),
-        "hardware-like: BS-ST-SMC lowest knee phase lag": best(
-            "hardware_like", "knee", "phase_lag_deg"
-        )
-        == "bs_stsmc",
-        "hardware-like: PID phase lag > 10 deg at both joints": all(
-            abs(v("hardware_like", "pid", j, "phase_lag_deg")) > 10 for j in JOINTS
+        "hardware-like: BS-ST-SMC lowest MSEp at both joints": _all_of(hw_mse),
+        "hardware-like: BS-ST-SMC lowest knee phase lag": ranked(
+            "hardware_like", "knee", "phase_lag_deg", "bs_stsmc", False
+        ),
+        "hardware-like: PID phase lag > 10 deg at both joints": simple(
+            all(abs(v("hardware_like", "pid", j, "phase_lag_deg")) > 10 for j in JOINTS),
+            [("hardware_like", "pid")],
+            ", ".join(
+                f"{j} {v('hardware_like', 'pid', j, 'phase_lag_deg'):.3g} deg" for j in JOINTS
+            ),
         ),
     }
 
 
+def _all_of(parts: list[str]) -> str:
+    """The verdict of a conjunction of verdicts: does not hold if one does not, undecided if
+    one is undecided, else holds; the reasons joined."""
+    reasons = "; ".join(p.split("(", 1)[1].rstrip(")") for p in parts if "(" in p)
+    if any(p.startswith("does not hold") for p in parts):
+        return verdict(False, reasons)
+    if any(p.startswith("undecided") for p in parts):
+        return verdict(None, reasons)
+    return verdict(True, reasons)
+
+
+def claims(study: TableStudy, setting: str) -> dict[str, bool | None]:
+    """:func:`claim_verdicts` as ``True`` (holds), ``False`` (does not hold) or ``None``
+    (undecided)."""
+    out: dict[str, bool | None] = {}
+    for name, word in claim_verdicts(study, setting).items():
+        out[name] = None if word.startswith("undecided") else word.startswith("holds")
+    return out
+
+
+HARDWARE_CLAIMS = "hardware-like:"
+
+
 def claims_report(study: TableStudy) -> str:
-    lines = ["# Paper 001: the paper's claims under our simulation\n"]
-    for setting in SETTINGS:
-        any_res = study.results[("ideal", setting, "pd_gravity")]
-        lines.append(f"\n## Setting `{setting}`: {any_res.setting}\n")
-        for claim, holds in claims(study, setting).items():
-            lines.append(f"- {'HOLDS' if holds else 'does not hold'}: {claim}")
-        lines.append("")
+    lines = [
+        "# Paper 001: the paper's claims under our simulation\n",
+        "Verdicts: holds / does not hold / undecided (reason); a ranking within"
+        f" {TIE:.0%} is a tie (undecided). Each table prints every run's status and whether"
+        " its continuous-time setting converged in dt (docs/assumptions.md H; the convergence"
+        " study: `python -m exoctl convergence`).\n",
+        "\n## Claims per setting and realisation (Tables 5 and 6)\n",
+    ]
+    per = {s: claim_verdicts(study, s) for s in SETTINGS}
+    names = [n for n in per["continuous"] if not n.startswith(HARDWARE_CLAIMS)]
+    header = "| claim | " + " | ".join(f"`{s}`" for s in SETTINGS) + " |"
+    lines += [header, "|" + "---|" * (len(SETTINGS) + 1)]
+    for n in names:
+        lines.append(f"| {n} | " + " | ".join(per[s][n] for s in SETTINGS) + " |")
+    lines.append("\nSettings:\n")
+    for s in SETTINGS:
+        lines.append(
+            f"- `{s}`: "
+            + "; ".join(sorted({study.results[(c, s, n)].setting for c in ("ideal",) for n in ALL}))
+        )
+    lines.append("\n## Hardware-like claims (Table 7)\n")
+    for n, word in per["continuous"].items():
+        if n.startswith(HARDWARE_CLAIMS):
+            lines.append(f"- {n}: {word}")
+    for condition, setting in study.comparisons:
+        title = TABLES[condition].capitalize()
+        lines.append(f"\n## {title}, {condition}, setting `{setting}`\n")
+        lines.append(_inline(study.comparisons[(condition, setting)]))
     if study.stability is not None:
         lines.append("\n## Stability with Table 4's gains\n")
         lines.append(_markdown(study.stability))
     lines.append(
-        "\nWhy claims fail where they do is discussed in docs/assumptions.md (A7, A8, B1-B7):"
-        " PD+G and PID are unstable as published; every law is unstable sampled at 1 kHz or"
-        " 21 Hz with Table 4's gains (spectral radii above); in continuous time CT-SMC and"
-        " BS-ST-SMC track almost perfectly (far better than Table 5) and CT-ST-SMC's non-smooth"
-        " loop only converges as dt -> 0 (B4); model mismatch enters the cascades through the"
-        " predicted link acceleration, amplified by k/phi and by the slow motor-loop pole"
-        " -Kp/Kv of Table 4's gains (B2).\n"
+        "\nWhy claims fail where they do is discussed in docs/assumptions.md (A7, A8, B1-B7,"
+        " H): PD+G and PID are unstable as published; every law is unstable sampled at 1 kHz"
+        " or 21 Hz with Table 4's gains (spectral radii above); in continuous time CT-SMC and"
+        " BS-ST-SMC track almost perfectly (far better than Table 5), and CT-ST-SMC tracks"
+        " once its q_m^des derivatives are realised by a command filter (its analytic jets"
+        " differentiate |s|^(1/2) sign(s), ill-posed at s = 0).\n"
     )
     return "\n".join(lines)
