@@ -137,6 +137,7 @@ HELP = {
     "paper002": "paper 002: arm tracking M1/M2/M3 (Figs. 5-10), HRI C1/C2/C3 (Tables I-IV)",
     "tune": "paper 001: re-tune the five controllers with the PSO (minutes per controller "
     "at the paper's budget)",
+    "convergence": "paper 001: MSEp against dt per law, condition and realisation (long)",
 }
 
 
@@ -161,7 +162,7 @@ def _parser() -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_text, description=help_text, formatter_class=fmt)
         p.add_argument("--out", type=Path, default=Path("out"), help="output folder")
         p.add_argument("--no-progress", action="store_true", help="hide the progress bars (stderr)")
-        if name != "tune":
+        if name not in ("tune", "convergence"):
             p.add_argument(
                 "--quick",
                 action="store_true",
@@ -188,6 +189,17 @@ def main(argv: list[str] | None = None) -> int:
     """Run a command; returns the exit status."""
     args = _parser().parse_args(argv)
     progress = not args.no_progress
+
+    if args.command == "convergence":
+        from exoctl.studies import paper001_convergence
+
+        started = time.monotonic()
+        study = paper001_convergence.run_convergence(args.out)
+        print(
+            f"convergence study done in {time.monotonic() - started:.0f} s: "
+            f"{len(study.files)} files, the report is {args.out / 'paper001' / 'convergence.md'}"
+        )
+        return 0
 
     if args.command == "tune":
         from exoctl.studies import paper001_tuning

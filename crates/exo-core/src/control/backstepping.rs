@@ -3,9 +3,10 @@
 use nalgebra::Vector2;
 
 use super::cascade::{
-    link_jets, model_based_law, motor_reference, reference_jets, signed_sqrt,
-    start_on_motor_reference, CascadeLaw, Pair,
+    link_jets, model_based_law, motor_reference, reference_jets, signed_sqrt, CascadeLaw, Pair,
 };
+use super::discretisation::{implicit_twisting_integral, Discretisation};
+use super::realisation::MotorReference;
 use super::{check_gains, check_limit, ContinuousController};
 use crate::error::Result;
 use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
@@ -58,11 +59,25 @@ pub struct BacksteppingSuperTwisting {
     gains: BacksteppingSuperTwistingGains,
     model: SeaLeg,
     tau_max: Vector2<f64>,
+    realisation: MotorReference,
+    discretisation: Discretisation,
 }
 
 model_based_law!(BacksteppingSuperTwisting, BacksteppingSuperTwistingGains);
 
 impl BacksteppingSuperTwisting {
+    /// Eq. (43).
+    pub const HAS_SUPER_TWISTING: bool = true;
+
+    /// Analytic: the backstepping reference (35) is smooth in the state (the non-smooth
+    /// super-twisting acts in the motor loop, on `e_m`, and is never differentiated).
+    pub const DEFAULT_REALISATION: MotorReference = MotorReference::Analytic;
+
+    /// How `q_m^des'`, `q_m^des''` are realised.
+    pub fn realisation(&self) -> MotorReference {
+        self.realisation
+    }
+
     /// The backstepping virtual motor reference (35) with two derivatives.
     pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
         let g = &self.gains;
@@ -75,35 +90,6 @@ impl BacksteppingSuperTwisting {
         let rigid = self.model.rigid_torque(q, qd, v, vd);
         let u: Pair = [0, 1].map(|i| rigid[i] - (qd[i] - v[i]) * g.kd[i]);
         motor_reference(&self.model, &q, &u)
-    }
-}
-
-impl ContinuousController<8, 2, 2> for BacksteppingSuperTwisting {
-    type Reference = JointTrajectory<2>;
-
-    fn initial_state(&self) -> Vector2<f64> {
-        Vector2::zeros()
-    }
-
-    fn consistent_start(
-        &self,
-        _t: f64,
-        y: &SeaLegState,
-        _xc: &Vector2<f64>,
-        r: &JointTrajectory<2>,
-    ) -> SeaLegState {
-        start_on_motor_reference(y, |x| self.motor_reference(x, r))
-    }
-
-    fn evaluate(
-        &self,
-        _t: f64,
-        y: &SeaLegState,
-        integral: &Vector2<f64>,
-        r: &JointTrajectory<2>,
-    ) -> (Vector2<f64>, Vector2<f64>) {
-        let (tau, _, rate) = self.both(y, &Vector2::zeros(), integral, r);
-        (tau, rate)
     }
 }
 
@@ -132,16 +118,34 @@ impl CascadeLaw for BacksteppingSuperTwisting {
         let tau = Vector2::from_fn(|i, _| {
             let em = qm[i] - qm_des[i].d[0];
             let emd = qdm[i] - qm_des[i].d[1];
-            let phi = signed_sqrt(emd + em);
+            let phi = match self.discretisation {
+                Discretisation::Explicit => signed_sqrt(emd + em),
+                // One backward-Euler step of (44): phi(s+), and the integral at I + h phi(s+).
+                Discretisation::Implicit { period } => {
+                    implicit_twisting_integral(emd + em, integral[i], g.k1[i], g.k2[i], period)
+                }
+            };
+            let integral_next = match self.discretisation {
+                Discretisation::Explicit => integral[i],
+                Discretisation::Implicit { period } => integral[i] + period * phi,
+            };
             rate[i] = phi;
             p.b[i] * qdm[i] + p.k[i] * (qm[i] - q[i]) + p.j[i] * qm_des[i].d[2]
                 - p.j[i] * emd
-                - p.j[i] * (g.k1[i] * phi + g.k2[i] * integral[i])
+                - p.j[i] * (g.k1[i] * phi + g.k2[i] * integral_next)
         });
         (tau, rate)
     }
 
     fn output_limit(&self) -> Vector2<f64> {
         self.tau_max
+    }
+
+    fn realisation(&self) -> MotorReference {
+        self.realisation
+    }
+
+    fn own_states_are_outer(&self) -> bool {
+        false
     }
 }

@@ -2,12 +2,14 @@
 //! sliding mode (CT-ST-SMC, eq. (27)-(33)) for the SEA leg, each with the motor loop of
 //! eq. (26).
 
-use nalgebra::{SVector, Vector2};
+use nalgebra::Vector2;
 
 use super::cascade::{
     computed_torque_motor_loop, link_jets, model_based_law, motor_reference, reference_jets,
-    sat_jet, sign, signed_sqrt_jet, start_on_motor_reference, CascadeLaw, MotorLoopGains, Pair, J3,
+    sat_jet, sign, signed_sqrt_jet, CascadeLaw, MotorLoopGains, Pair, J3,
 };
+use super::discretisation::{implicit_super_twisting, Discretisation};
+use super::realisation::MotorReference;
 use super::{check_gains, check_limit, ContinuousController};
 use crate::error::{ensure_positive, Result};
 use crate::math::Real;
@@ -58,11 +60,25 @@ pub struct CtSmc {
     gains: CtSmcGains,
     model: SeaLeg,
     tau_max: Vector2<f64>,
+    realisation: MotorReference,
+    discretisation: Discretisation,
 }
 
 model_based_law!(CtSmc, CtSmcGains);
 
 impl CtSmc {
+    /// CT-SMC's switching term is the boundary-layer `sat`, not super-twisting.
+    pub const HAS_SUPER_TWISTING: bool = false;
+
+    /// Analytic: the boundary-layer law is Lipschitz, and its jets are exact almost
+    /// everywhere (`docs/assumptions.md` H2).
+    pub const DEFAULT_REALISATION: MotorReference = MotorReference::Analytic;
+
+    /// How `q_m^des'`, `q_m^des''` are realised.
+    pub fn realisation(&self) -> MotorReference {
+        self.realisation
+    }
+
     /// The virtual motor reference `q_m^des` with two derivatives (eq. (21), (25)).
     pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
         let g = &self.gains;
@@ -76,35 +92,6 @@ impl CtSmc {
         });
         let u = self.model.rigid_torque(q, qd, qd, a);
         motor_reference(&self.model, &q, &u)
-    }
-}
-
-impl ContinuousController<8, 2, 0> for CtSmc {
-    type Reference = JointTrajectory<2>;
-
-    fn initial_state(&self) -> SVector<f64, 0> {
-        SVector::zeros()
-    }
-
-    fn consistent_start(
-        &self,
-        _t: f64,
-        y: &SeaLegState,
-        _xc: &SVector<f64, 0>,
-        r: &JointTrajectory<2>,
-    ) -> SeaLegState {
-        start_on_motor_reference(y, |x| self.motor_reference(x, r))
-    }
-
-    fn evaluate(
-        &self,
-        _t: f64,
-        y: &SeaLegState,
-        _xc: &SVector<f64, 0>,
-        r: &JointTrajectory<2>,
-    ) -> (Vector2<f64>, SVector<f64, 0>) {
-        let zero = Vector2::zeros();
-        (self.both(y, &zero, &zero, r).0, SVector::zeros())
     }
 }
 
@@ -132,6 +119,18 @@ impl CascadeLaw for CtSmc {
 
     fn output_limit(&self) -> Vector2<f64> {
         self.tau_max
+    }
+
+    fn realisation(&self) -> MotorReference {
+        self.realisation
+    }
+
+    fn own_states_are_outer(&self) -> bool {
+        true
+    }
+
+    fn own_states(&self) -> usize {
+        0
     }
 }
 
@@ -203,12 +202,34 @@ pub struct CtSuperTwisting {
     gains: CtSuperTwistingGains,
     model: SeaLeg,
     tau_max: Vector2<f64>,
+    realisation: MotorReference,
+    discretisation: Discretisation,
 }
 
 model_based_law!(CtSuperTwisting, CtSuperTwistingGains);
 
 impl CtSuperTwisting {
-    /// `(q_m^des with two derivatives, s)` for internal states `z`.
+    /// Eq. (31)-(32).
+    pub const HAS_SUPER_TWISTING: bool = true;
+
+    /// A second-order critically damped command filter at 2e4 rad/s: the analytic derivative
+    /// of `|s|^(1/2) sign(s)` is unbounded at `s = 0` (ill-posed), so the jets cannot be
+    /// exact; a filter realises bounded derivatives of the value. 2e4 rad/s puts the filter's
+    /// lag floor below 1e-11 rad^2 of knee MSEp on the ideal plant (`docs/assumptions.md` H2).
+    pub const DEFAULT_REALISATION: MotorReference = MotorReference::CommandFilter {
+        order: 2,
+        bandwidth: 2.0e4,
+    };
+
+    /// How `q_m^des'`, `q_m^des''` are realised.
+    pub fn realisation(&self) -> MotorReference {
+        self.realisation
+    }
+
+    /// `(q_m^des with two derivatives, z')` for internal states `z`. Implicit discretisation
+    /// (period `h`): `v = -k1 phi+ + z+` from one backward-Euler step of (32)
+    /// ([`implicit_super_twisting`]), `z' = (z+ - z) / h`, and only the value of `v` enters
+    /// `q_m^des` (its derivatives are the realisation's).
     pub fn motor_reference(
         &self,
         y: &SeaLegState,
@@ -218,12 +239,18 @@ impl CtSuperTwisting {
         let g = &self.gains;
         let (q, qd) = link_jets(&self.model, y);
         let (qr, qdr, qddr) = reference_jets(r);
-        let mut surface = Vector2::zeros();
+        let mut zdot = Vector2::zeros();
         let a: Pair = [0, 1].map(|i| {
             let e = q[i] - qr[i];
             let ed = qd[i] - qdr[i];
             let s = ed + e * g.lambda[i];
-            surface[i] = s.value();
+            zdot[i] = -g.k2[i] * sign(s.value());
+            if let Discretisation::Implicit { period } = self.discretisation {
+                let (phi, z_next) =
+                    implicit_super_twisting(s.value(), z[i], g.k1[i], g.k2[i], period);
+                zdot[i] = (z_next - z[i]) / period;
+                return qddr[i] - ed * g.lambda[i] + J3::constant(z_next - g.k1[i] * phi);
+            }
             let v = match g.feedforward {
                 SwitchingFeedforward::Full => {
                     // z' = -k2 sign(s) is piecewise constant: z'' = 0 almost everywhere.
@@ -237,36 +264,7 @@ impl CtSuperTwisting {
             qddr[i] - ed * g.lambda[i] + v
         });
         let u = self.model.rigid_torque(q, qd, qd, a);
-        (motor_reference(&self.model, &q, &u), surface)
-    }
-}
-
-impl ContinuousController<8, 2, 2> for CtSuperTwisting {
-    type Reference = JointTrajectory<2>;
-
-    fn initial_state(&self) -> Vector2<f64> {
-        Vector2::zeros()
-    }
-
-    fn consistent_start(
-        &self,
-        _t: f64,
-        y: &SeaLegState,
-        z: &Vector2<f64>,
-        r: &JointTrajectory<2>,
-    ) -> SeaLegState {
-        start_on_motor_reference(y, |x| self.motor_reference(x, z, r).0)
-    }
-
-    fn evaluate(
-        &self,
-        _t: f64,
-        y: &SeaLegState,
-        z: &Vector2<f64>,
-        r: &JointTrajectory<2>,
-    ) -> (Vector2<f64>, Vector2<f64>) {
-        let (tau, zdot, _) = self.both(y, z, &Vector2::zeros(), r);
-        (tau, zdot)
+        (motor_reference(&self.model, &q, &u), zdot)
     }
 }
 
@@ -277,9 +275,7 @@ impl CascadeLaw for CtSuperTwisting {
         z: &Vector2<f64>,
         r: &JointTrajectory<2>,
     ) -> (Pair, Vector2<f64>) {
-        let (qm_des, s) = self.motor_reference(y, z, r);
-        let zdot = Vector2::from_fn(|i, _| -self.gains.k2[i] * sign(s[i]));
-        (qm_des, zdot)
+        self.motor_reference(y, z, r)
     }
 
     fn inner(
@@ -296,5 +292,13 @@ impl CascadeLaw for CtSuperTwisting {
 
     fn output_limit(&self) -> Vector2<f64> {
         self.tau_max
+    }
+
+    fn realisation(&self) -> MotorReference {
+        self.realisation
+    }
+
+    fn own_states_are_outer(&self) -> bool {
+        true
     }
 }
