@@ -31,6 +31,22 @@ pub enum ExoError {
         /// Name of the offending argument.
         name: &'static str,
     },
+    /// A call would allocate or loop over more than a settable limit (see
+    /// [`crate::limits`]), or more memory than the machine could reserve.
+    TooLarge {
+        /// Name of the argument that sets the size.
+        name: &'static str,
+        /// How much the call asked for, in `unit`.
+        asked: u64,
+        /// The limit, in `unit`.
+        limit: u64,
+        /// What is counted (`"bytes"`, `"steps"`, ...).
+        unit: &'static str,
+        /// How to ask for less, or which limit to raise.
+        hint: &'static str,
+    },
+    /// The run was stopped by an interrupt request ([`crate::limits::request_interrupt`]).
+    Interrupted,
 }
 
 impl ExoError {
@@ -44,7 +60,9 @@ impl ExoError {
         match self {
             Self::InvalidArgument { name, .. }
             | Self::ShapeMismatch { name, .. }
-            | Self::NonFinite { name } => name,
+            | Self::NonFinite { name }
+            | Self::TooLarge { name, .. } => name,
+            Self::Interrupted => "interrupt",
         }
     }
 }
@@ -59,6 +77,17 @@ impl fmt::Display for ExoError {
                 got,
             } => write!(f, "{name}: expected length {expected}, got {got}"),
             Self::NonFinite { name } => write!(f, "{name}: must be finite (no NaN or infinity)"),
+            Self::TooLarge {
+                name,
+                asked,
+                limit,
+                unit,
+                hint,
+            } => write!(
+                f,
+                "{name}: asks for {asked} {unit}, above the limit of {limit} {unit}; {hint}"
+            ),
+            Self::Interrupted => write!(f, "interrupted"),
         }
     }
 }

@@ -45,6 +45,7 @@ pub mod allocation;
 pub mod control;
 pub mod error;
 pub mod hri;
+pub mod limits;
 pub mod math;
 pub mod metrics;
 pub mod model;

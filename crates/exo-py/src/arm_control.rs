@@ -533,7 +533,7 @@ fn run_one<C: Controller<8, 4, Reference = JointTrajectory<4>>>(
     config: &SimConfig,
     rows: usize,
 ) -> exo_core::Result<(RunSummary, TrajectoryLog)> {
-    let mut log = TrajectoryLog::new(rows, 8, 4, 0);
+    let mut log = TrajectoryLog::try_new(rows, 8, 4, 0)?;
     let s = simulate(
         plant,
         c,
@@ -597,7 +597,7 @@ pub fn simulate_arm<'py>(
     let counts = config.counts().map_err(core_err)?;
     let x0: SVector<f64, 8> = join_state(&q0, &qd0);
     let reference_run = reference.clone();
-    let (result, ppc) = py.detach(move || match law {
+    let (result, ppc) = crate::guard::interruptible(py, move || match law {
         ArmLaw::Pd(mut c) => (
             run_one(
                 &plant,
@@ -615,8 +615,8 @@ pub fn simulate_arm<'py>(
                 run_one(&plant, law, &reference_run, &x0, &limit, &config, counts.rows));
             (r, Some(c))
         }
-    });
-    let (summary, log) = result.map_err(core_err)?;
+    })?;
+    let (mut summary, log) = result.map_err(core_err)?;
     let out = PyDict::new(py);
     let rows = log.rows();
     let mut q_ref = Vec::with_capacity(rows * 4);
@@ -626,21 +626,23 @@ pub fn simulate_arm<'py>(
         q_ref.extend_from_slice(s.q.as_slice());
         qd_ref.extend_from_slice(s.qd.as_slice());
     }
-    out.set_item("q_ref", to_numpy2(py, q_ref, 4)?)?;
+    out.set_item("q_ref", to_numpy2(py, q_ref.clone(), 4)?)?;
     out.set_item("qd_ref", to_numpy2(py, qd_ref, 4)?)?;
-    out.set_item("t", to_numpy1(py, log.t))?;
-    out.set_item("x", to_numpy2(py, log.x, 8)?)?;
-    out.set_item("u", to_numpy2(py, log.u, 4)?)?;
-    match summary.status {
-        RunStatus::Completed => {
-            out.set_item("status", "completed")?;
-            out.set_item("diverged_at", py.None())?;
-        }
-        RunStatus::Diverged { t } => {
-            out.set_item("status", "diverged")?;
-            out.set_item("diverged_at", t)?;
-        }
-    }
+    out.set_item("t", to_numpy1(py, log.t.clone()))?;
+    out.set_item("x", to_numpy2(py, log.x.clone(), 8)?)?;
+    out.set_item("u", to_numpy2(py, log.u.clone(), 4)?)?;
+    let checks = exo_core::sim::RunChecks::default();
+    summary.check_log(&log, &[0, 1, 2, 3], &[4, 5, 6, 7], limit.as_slice(), &checks);
+    summary.check_tracking(
+        &log,
+        |i| {
+            (0..4)
+                .map(|j| (q_ref[i * 4 + j] - log.x[i * 8 + j]).abs())
+                .fold(0.0, f64::max)
+        },
+        &checks,
+    );
+    crate::convert::set_status(&out, &summary)?;
     out.set_item("saturated_samples", summary.saturated_samples)?;
     out.set_item("control_samples", summary.control_samples)?;
     if let Some(c) = ppc {

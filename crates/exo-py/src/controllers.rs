@@ -121,6 +121,24 @@ macro_rules! common_methods {
                 self.inner.reset();
             }
 
+            /// ``"ok"``, or ``"held"`` when the latest ``step`` met a non-finite value inside
+            /// the law (its command, or its states after a time jump): the states were not
+            /// advanced and the last finite command (zero before the first) was returned.
+            #[getter]
+            fn step_status(&self) -> &'static str {
+                if self.inner.last_step_held() {
+                    "held"
+                } else {
+                    "ok"
+                }
+            }
+
+            /// Steps since the last reset that held the last finite command.
+            #[getter]
+            fn held_steps(&self) -> usize {
+                self.inner.held_steps()
+            }
+
             fn __repr__(&self) -> String {
                 repr($label, &self.gain_items())
             }

@@ -18,9 +18,37 @@ pyo3::create_exception!(
     "An argument has a value the library cannot accept (names the argument)."
 );
 
-/// Maps a core error to the Python exception hierarchy.
+/// Maps a core error to the Python exception hierarchy (an interrupted run raises
+/// `KeyboardInterrupt`).
 pub fn core_err(e: ExoError) -> PyErr {
-    InvalidArgumentError::new_err(e.to_string())
+    match e {
+        ExoError::Interrupted => pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"),
+        e => InvalidArgumentError::new_err(e.to_string()),
+    }
+}
+
+/// An integer argument (a Python `int` or numpy integer, not a bool), as `i128` so that any
+/// value a caller can pass is compared, never wrapped: out-of-range values are the caller's
+/// range checks' business, and they raise `ValueError` naming `name` (not `OverflowError`).
+pub fn int_arg(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<i128> {
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(PyTypeError::new_err(format!("{name}: expected an integer, got bool")));
+    }
+    let index = obj
+        .call_method0("__index__")
+        .map_err(|_| PyTypeError::new_err(format!("{name}: expected an integer")))?;
+    index.extract::<i128>().map_err(|_| {
+        value_err(name, "is out of range (far larger than any admissible value)")
+    })
+}
+
+/// A count argument in `[min, max]`, `ValueError` naming `name` otherwise.
+pub fn count_arg(name: &str, obj: &Bound<'_, PyAny>, min: i128, max: i128) -> PyResult<usize> {
+    let v = int_arg(name, obj)?;
+    if v < min || v > max {
+        return Err(value_err(name, format!("must be an integer in [{min}, {max}], got {v}")));
+    }
+    usize::try_from(v).map_err(|_| value_err(name, "does not fit this machine's word size"))
 }
 
 /// `ValueError` naming `name`.
@@ -38,6 +66,7 @@ fn check_finite(name: &str, values: &[f64]) -> PyResult<()> {
 
 /// A finite float.
 pub fn scalar(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+    refuse_complex(name, obj)?;
     let v: f64 = obj
         .extract()
         .map_err(|_| PyTypeError::new_err(format!("{name}: expected a real number")))?;
@@ -54,8 +83,35 @@ pub fn positive(name: &str, v: f64) -> PyResult<f64> {
     Ok(v)
 }
 
+/// `TypeError` naming `name` when `obj` holds complex numbers: converting them to float would
+/// silently drop the imaginary part.
+pub fn refuse_complex(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<()> {
+    let complex = if obj.is_instance_of::<pyo3::types::PyComplex>() {
+        true
+    } else if let Ok(kind) = obj.getattr("dtype").and_then(|d| d.getattr("kind")) {
+        kind.extract::<String>().is_ok_and(|k| k == "c")
+    } else if obj.is_instance_of::<pyo3::types::PyList>()
+        || obj.is_instance_of::<pyo3::types::PyTuple>()
+    {
+        let py = obj.py();
+        let np = py.import("numpy")?;
+        np.call_method1("iscomplexobj", (obj,))
+            .and_then(|v| v.extract::<bool>())
+            .unwrap_or(false)
+    } else {
+        false
+    };
+    if complex {
+        return Err(PyTypeError::new_err(format!(
+            "{name}: expected real numbers, got complex (pass the real part explicitly)"
+        )));
+    }
+    Ok(())
+}
+
 /// A finite 1-D array-like of any length, copied into a `Vec`.
 pub fn vector(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    refuse_complex(name, obj)?;
     let arr: PyArrayLike1<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
         PyTypeError::new_err(format!("{name}: expected a 1-D array of real numbers"))
     })?;
@@ -70,6 +126,7 @@ pub fn fixed<const N: usize>(
     obj: &Bound<'_, PyAny>,
     broadcast: bool,
 ) -> PyResult<SVector<f64, N>> {
+    refuse_complex(name, obj)?;
     if broadcast {
         if let Ok(v) = obj.extract::<f64>() {
             check_finite(name, &[v])?;
@@ -88,6 +145,7 @@ pub fn fixed<const N: usize>(
 
 /// A finite 2-D array-like with `cols` columns; returns the row count and row-major data.
 pub fn matrix(name: &str, obj: &Bound<'_, PyAny>, cols: usize) -> PyResult<(usize, Vec<f64>)> {
+    refuse_complex(name, obj)?;
     let arr: PyArrayLike2<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
         PyTypeError::new_err(format!("{name}: expected a 2-D array of real numbers"))
     })?;
@@ -126,4 +184,22 @@ pub fn svector_to_numpy<'py, const N: usize>(
 /// The value of `key` in `d`, `None` when absent or `None`.
 pub fn kwarg<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
     Ok(d.get_item(key)?.filter(|v| !v.is_none()))
+}
+
+/// Writes a run's status into a result dict: ``status`` (the most severe condition's name),
+/// ``status_at`` (when it first held, ``None`` if completed), ``events`` (every condition that
+/// held, name to first time) and ``diverged_at``.
+pub fn set_status(out: &Bound<'_, PyDict>, summary: &exo_core::sim::RunSummary) -> PyResult<()> {
+    let events = PyDict::new(out.py());
+    for e in summary.events().into_iter().flatten() {
+        events.set_item(e.name(), e.time())?;
+    }
+    out.set_item("status", summary.status.name())?;
+    out.set_item("status_at", summary.status.time())?;
+    out.set_item("events", events)?;
+    let diverged_at = match summary.status {
+        exo_core::sim::RunStatus::Diverged { t } => Some(t),
+        _ => None,
+    };
+    out.set_item("diverged_at", diverged_at)
 }

@@ -149,7 +149,7 @@ pub fn simulate_hri<'py>(
     log_every: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cfg = config_of(strategy, subject, params, duration, dt, nominal_scale)?;
-    let log = py.detach(move || run(&cfg, log_every)).map_err(core_err)?;
+    let log = crate::guard::interruptible(py, move || run(&cfg, log_every))?.map_err(core_err)?;
     log_dict(py, log)
 }
 
@@ -211,7 +211,7 @@ pub fn simulate_hri_batch<'py>(
         }
         configs.push(config_of(&strategy, subject, params, duration, dt, scale)?);
     }
-    let logs = py.detach(move || run_batch(&configs, log_every));
+    let logs = crate::guard::interruptible(py, move || run_batch(&configs, log_every))?;
     logs.into_iter()
         .map(|r| log_dict(py, r.map_err(core_err)?))
         .collect()

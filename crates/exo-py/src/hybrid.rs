@@ -8,7 +8,6 @@ use exo_core::control::{EbSign, HybridGains, NnIlc, NnIlcParams};
 use exo_core::model::hybrid::posture;
 use exo_core::model::{JointDynamics, Plant, SitToStandExo};
 use exo_core::sim::sit_to_stand::{rest, run_ilc_trial, run_trial, TrialSpec};
-use exo_core::sim::RunStatus;
 use nalgebra::{SVector, Vector2};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyTypeError;
@@ -222,6 +221,10 @@ impl PyHybridSitToStand {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = fixed::<12>("x", x, false)?;
         let u = fixed::<6>("u", u, false)?;
+        // One rule for every plant's derivative: `t` must be finite (SeaLeg, SerialArm).
+        if !t.is_finite() {
+            return Err(value_err("t", "must be finite"));
+        }
         let dx = <SitToStandExo as Plant<12, 6>>::derivative(&self.inner, t, &x, &u);
         Ok(svector_to_numpy(py, &dx))
     }
@@ -652,8 +655,16 @@ impl PyMpcAllocator {
         let Some(data) = self.inner.qp_data() else {
             return Ok(None);
         };
-        let dense = |m: &clarabel_csc::Csc<'_>, symmetric: bool| -> Vec<f64> {
-            let mut out = vec![0.0; m.rows * m.cols];
+        let dense = |m: &clarabel_csc::Csc<'_>, symmetric: bool| -> PyResult<Vec<f64>> {
+            let len = m.rows.checked_mul(m.cols).unwrap_or(usize::MAX);
+            let mut out = exo_core::limits::try_vec(
+                "horizon",
+                len,
+                0.0,
+                "the dense copy grows with the square of the horizon: use a shorter horizon, \
+                 or raise exoctl.set_limits(max_bytes=...)",
+            )
+            .map_err(core_err)?;
             for c in 0..m.cols {
                 for idx in m.colptr[c]..m.colptr[c + 1] {
                     let r = m.rowval[idx];
@@ -663,14 +674,14 @@ impl PyMpcAllocator {
                     }
                 }
             }
-            out
+            Ok(out)
         };
         let p = clarabel_csc::Csc::of(data.p);
         let a = clarabel_csc::Csc::of(data.a);
         let d = PyDict::new(py);
-        d.set_item("P", to_numpy2(py, dense(&p, true), p.cols)?)?;
+        d.set_item("P", to_numpy2(py, dense(&p, true)?, p.cols)?)?;
         d.set_item("q", PyArray1::from_slice(py, data.q))?;
-        d.set_item("A", to_numpy2(py, dense(&a, false), a.cols)?)?;
+        d.set_item("A", to_numpy2(py, dense(&a, false)?, a.cols)?)?;
         d.set_item("b", PyArray1::from_slice(py, data.b))?;
         d.set_item("equalities", data.equalities)?;
         d.set_item("x", PyArray1::from_slice(py, data.x))?;
@@ -737,16 +748,28 @@ fn trial_dict<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let log = run.log;
+    let mut summary = run.summary;
+    // Joint angles and velocities (the muscle states are bounded by construction). The
+    // stimulation sitting at 1 is the allocation's design, not a fault: no saturation check.
+    let checks = exo_core::sim::RunChecks {
+        saturation_share: 1.0,
+        ..exo_core::sim::RunChecks::default()
+    };
+    summary.check_log(&log, &[0, 1], &[2, 3], &[], &checks);
+    summary.check_tracking(
+        &log,
+        |i| {
+            (0..2)
+                .map(|j| (log.r[i * 6 + j] - log.x[i * 12 + j]).abs())
+                .fold(0.0, f64::max)
+        },
+        &checks,
+    );
+    crate::convert::set_status(&d, &summary)?;
     d.set_item("t", to_numpy1(py, log.t))?;
     d.set_item("x", to_numpy2(py, log.x, 12)?)?;
     d.set_item("u", to_numpy2(py, log.u, 6)?)?;
     d.set_item("r", to_numpy2(py, log.r, 6)?)?;
-    let (status, diverged_at) = match run.summary.status {
-        RunStatus::Completed => ("completed", None),
-        RunStatus::Diverged { t } => ("diverged", Some(t)),
-    };
-    d.set_item("status", status)?;
-    d.set_item("diverged_at", diverged_at)?;
     d.set_item("saturated_samples", run.summary.saturated_samples)?;
     d.set_item("control_samples", run.summary.control_samples)?;
     d.set_item("counters", run.counters.to_vec())?;
@@ -840,7 +863,7 @@ pub fn simulate_sit_to_stand<'py>(
         return Err(value_err("log_every", "must be a positive integer"));
     }
     spec.log_every = log_every as usize;
-    let mut run = py.detach(move || run_trial(&spec)).map_err(core_err)?;
+    let mut run = crate::guard::interruptible(py, move || run_trial(&spec))?.map_err(core_err)?;
     let records = core::mem::take(&mut run.allocations);
     let d = trial_dict(py, run)?;
     let n = records.len();
@@ -1028,8 +1051,7 @@ impl PyNnIlc {
         }
         spec.log_every = log_every as usize;
         let inner = &mut self.inner;
-        let run = py
-            .detach(move || run_ilc_trial(&spec, inner))
+        let run = crate::guard::interruptible(py, move || run_ilc_trial(&spec, inner))?
             .map_err(core_err)?;
         trial_dict(py, run)
     }

@@ -6,6 +6,7 @@ mod arm;
 mod arm_control;
 mod controllers;
 mod convert;
+mod guard;
 mod hri;
 mod hybrid;
 mod metrics;
@@ -23,6 +24,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "InvalidArgumentError",
         m.py().get_type::<convert::InvalidArgumentError>(),
     )?;
+    m.add_function(wrap_pyfunction!(guard::set_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(guard::get_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(guard::default_limits, m)?)?;
     m.add_class::<sea_leg::PySeaLeg>()?;
     m.add_class::<arm::PySerialArm>()?;
     m.add_class::<arm_control::PyArmPdGravity>()?;

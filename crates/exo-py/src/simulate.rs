@@ -8,7 +8,7 @@ use exo_core::prelude::*;
 use exo_core::reference::JointTrajectory;
 use exo_core::sim::{
     continuous_closed_loop_jacobian, sampled_closed_loop_jacobian, simulate as simulate_sampled,
-    simulate_continuous, RunSummary,
+    simulate_continuous, RunChecks, RunSummary,
 };
 use exo_core::sim::{simulate_multirate, EncoderSensor, Sensor};
 use nalgebra::{SVector, Vector2};
@@ -214,21 +214,21 @@ fn method_of(integrator: &str, jacobian_every: i64) -> PyResult<Method> {
 type Run = exo_core::Result<(RunSummary, TrajectoryLog)>;
 
 macro_rules! sampled_run {
-    ($law:expr, $nc:literal, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
+    ($law:expr, $nc:literal, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
         // The perfect sensor gets its own monomorphised loop: dispatching on the sensor at
         // every sample costs about 20 % of a PD+G step.
         match $sensor {
             AnySensor::Identity => {
-                sampled_run!(@with $law, $nc, $plant, $reference, &mut IdentitySensor, $method, $x0, $limit, $config, $rows)
+                sampled_run!(@with $law, $nc, $plant, $reference, &mut IdentitySensor, $method, $x0, $limit, $config, $log)
             }
             AnySensor::Encoder(encoder) => {
-                sampled_run!(@with $law, $nc, $plant, $reference, encoder.as_mut(), $method, $x0, $limit, $config, $rows)
+                sampled_run!(@with $law, $nc, $plant, $reference, encoder.as_mut(), $method, $x0, $limit, $config, $log)
             }
         }
     }};
-    (@with $law:expr, $nc:literal, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
+    (@with $law:expr, $nc:literal, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
         let mut controller = sampled::<_, 8, 2, $nc>($law);
-        let mut log = TrajectoryLog::new($rows, 8, 2, 0);
+        let mut log = $log;
         let s = match $method {
             Method::Rk4 => simulate_sampled(
                 $plant,
@@ -258,8 +258,8 @@ macro_rules! sampled_run {
 }
 
 macro_rules! multirate_run {
-    ($law:expr, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
-        let mut log = TrajectoryLog::new($rows, 10, 2, 0);
+    ($law:expr, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
+        let mut log = $log;
         let s = match $method {
             Method::Rk4 => simulate_multirate(
                 $plant, &$law, $reference, $sensor, &mut Rk4, $x0, $limit, $config, &mut log,
@@ -281,8 +281,8 @@ macro_rules! multirate_run {
 }
 
 macro_rules! continuous_run {
-    ($law:expr, $nc:literal, $na:literal, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $rows:expr) => {{
-        let mut log = TrajectoryLog::new($rows, $na, 2, 0);
+    ($law:expr, $nc:literal, $na:literal, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
+        let mut log = $log;
         let s = match $method {
             Method::Rk4 => simulate_continuous::<_, _, _, _, 8, $nc, 2, $na>(
                 $plant, &$law, $reference, &mut Rk4, $x0, $limit, $config, &mut log,
@@ -312,7 +312,8 @@ struct RunSpec {
     two_rate: bool,
     continuous: bool,
     config: SimConfig,
-    rows: usize,
+    log: TrajectoryLog,
+    checks: RunChecks,
     limit: Vector2<f64>,
     x0: SVector<f64, 8>,
 }
@@ -335,7 +336,9 @@ impl RunSpec {
         jacobian_every: i64,
         sensor: Option<&Bound<'_, PyDict>>,
         inner_loop: &str,
+        checks: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
+        let checks = checks_of(checks)?;
         let plant = plant_of(plant)?;
         let law = law_of(controller)?;
         let reference = reference_of(reference)?;
@@ -383,6 +386,16 @@ impl RunSpec {
         let rows = config.counts().map_err(core_err)?.rows;
         let limit = limit_of(u_limit, &plant)?;
         let x0 = x0_of(x0, &plant, &law, &reference, t0)?;
+        let logged = if continuous {
+            law.states()
+        } else if two_rate {
+            2
+        } else {
+            0
+        };
+        // Reserved here, before any run of a batch starts: a log too large for the limit or
+        // the machine is a ValueError naming log_every, never an abort.
+        let log = TrajectoryLog::try_new(rows, 8 + logged, 2, 0).map_err(core_err)?;
         Ok(Self {
             plant,
             law,
@@ -392,7 +405,8 @@ impl RunSpec {
             two_rate,
             continuous,
             config,
-            rows,
+            log,
+            checks,
             limit,
             x0,
         })
@@ -416,15 +430,23 @@ impl RunSpec {
         }
     }
 
-    /// Runs the simulation (no Python involved: safe to call with the GIL released).
-    fn execute(mut self) -> Run {
+    /// Runs the simulation and applies the run checks (no Python involved: safe to call
+    /// with the GIL released).
+    fn execute(self) -> Run {
+        let (checks, limit, reference) = (self.checks, self.limit, self.reference.clone());
+        let (mut summary, log) = self.run()?;
+        assess(&mut summary, &log, &limit, &reference, &checks);
+        Ok((summary, log))
+    }
+
+    fn run(mut self) -> Run {
         let (p, r, x, l, c, rows) = (
             &self.plant,
             &self.reference,
             &self.x0,
             &self.limit,
             &self.config,
-            self.rows,
+            self.log,
         );
         let method = self.method;
         let se = &mut self.sensor;
@@ -468,13 +490,69 @@ impl RunSpec {
     }
 }
 
+/// The run checks from a `checks` dict (keys: saturation_share, tracking_bound, max_angle,
+/// max_velocity; missing keys keep their defaults).
+fn checks_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<RunChecks> {
+    let mut checks = RunChecks::default();
+    if let Some(d) = obj {
+        for (key, value) in d.iter() {
+            let name: String = key.extract()?;
+            let full = format!("checks.{name}");
+            let v: f64 = value
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("{full}: expected a real number")))?;
+            match name.as_str() {
+                "saturation_share" => checks.saturation_share = v,
+                "tracking_bound" => checks.tracking_bound = v,
+                "max_angle" => checks.max_angle = v,
+                "max_velocity" => checks.max_velocity = v,
+                _ => {
+                    return Err(value_err(
+                        "checks",
+                        format!(
+                            "unknown key {name:?}; known: saturation_share, tracking_bound, \
+                             max_angle, max_velocity"
+                        ),
+                    ))
+                }
+            }
+        }
+    }
+    checks.validate().map_err(core_err)?;
+    Ok(checks)
+}
+
+/// The checks beyond divergence on a SEA-leg run's log: link and motor angles and velocities
+/// inside the envelope, the torque at its limit for at most the settable share of the control
+/// samples, the link angles within the tracking bound of the reference.
+fn assess(
+    summary: &mut RunSummary,
+    log: &TrajectoryLog,
+    limit: &Vector2<f64>,
+    reference: &exo_core::reference::FourierReference<2>,
+    checks: &RunChecks,
+) {
+    summary.check_log(log, &[0, 1, 4, 5], &[2, 3, 6, 7], limit.as_slice(), checks);
+    let width = log.widths().0;
+    summary.check_tracking(
+        log,
+        |i| {
+            let q = reference.sample(log.t[i]).q;
+            (0..2)
+                .map(|j| (q[j] - log.x[i * width + j]).abs())
+                .fold(0.0, f64::max)
+        },
+        checks,
+    );
+}
+
 /// Runs one closed-loop simulation; returns a dict of numpy arrays and run facts.
 ///
 /// Rows are every ``log_every`` integration steps: ``t`` (n,), ``x`` (n, 8), ``xc`` (n, NC) the
 /// law's internal states (continuous and two-rate runs; empty for sampled runs), ``u`` (n, 2)
 /// the applied (saturated) torque. The reference is not logged (sample it at ``t``).
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = "rk4", continuous = false, jacobian_every = 1, sensor = None, inner_loop = "sampled"))]
+#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = "rk4", continuous = false, jacobian_every = 1, sensor = None, inner_loop = "sampled", checks = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -493,6 +571,7 @@ pub fn simulate<'py>(
     jacobian_every: i64,
     sensor: Option<&Bound<'py, PyDict>>,
     inner_loop: &str,
+    checks: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let spec = RunSpec::parse(
         plant,
@@ -510,9 +589,10 @@ pub fn simulate<'py>(
         jacobian_every,
         sensor,
         inner_loop,
+        checks,
     )?;
     let (name, states) = (spec.integrator_name(), spec.logged_states());
-    let (summary, log) = py.detach(move || spec.execute()).map_err(core_err)?;
+    let (summary, log) = crate::guard::interruptible(py, move || spec.execute())?.map_err(core_err)?;
     result_dict(py, summary, log, name, states)
 }
 
@@ -524,9 +604,10 @@ pub fn simulate<'py>(
 pub fn simulate_batch<'py>(
     py: Python<'py>,
     runs: Vec<Bound<'py, PyDict>>,
-    threads: Option<usize>,
+    threads: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    const KNOWN: [&str; 15] = [
+    let threads = crate::guard::threads_arg("threads", threads)?;
+    const KNOWN: [&str; 16] = [
         "plant",
         "controller",
         "reference",
@@ -542,6 +623,7 @@ pub fn simulate_batch<'py>(
         "jacobian_every",
         "sensor",
         "inner_loop",
+        "checks",
     ];
     let mut specs = Vec::with_capacity(runs.len());
     for (i, d) in runs.iter().enumerate() {
@@ -573,17 +655,23 @@ pub fn simulate_batch<'py>(
         };
         let int_of = |k: &str| -> PyResult<i64> {
             match kwarg(d, k)? {
-                Some(v) => v.extract::<i64>(),
+                Some(v) => {
+                    let n = crate::convert::int_arg(&format!("runs[{i}].{k}"), &v)?;
+                    Ok(n.clamp(i64::MIN as i128, i64::MAX as i128) as i64)
+                }
                 None => Ok(1),
             }
         };
-        let sensor =
-            match kwarg(d, "sensor")? {
-                Some(v) => Some(v.cast_into::<PyDict>().map_err(|_| {
-                    PyTypeError::new_err(format!("runs[{i}].sensor: expected a dict"))
-                })?),
-                None => None,
-            };
+        let dict_of = |k: &str| -> PyResult<Option<Bound<'py, PyDict>>> {
+            match kwarg(d, k)? {
+                Some(v) => Ok(Some(v.cast_into::<PyDict>().map_err(|_| {
+                    PyTypeError::new_err(format!("runs[{i}].{k}: expected a dict"))
+                })?)),
+                None => Ok(None),
+            }
+        };
+        let sensor = dict_of("sensor")?;
+        let checks = dict_of("checks")?;
         let spec = RunSpec::parse(
             &need("plant")?,
             &need("controller")?,
@@ -604,6 +692,7 @@ pub fn simulate_batch<'py>(
             int_of("jacobian_every")?,
             sensor.as_ref(),
             &str_of("inner_loop", "sampled")?,
+            checks.as_ref(),
         )
         .map_err(|e| {
             let msg = e.to_string();
@@ -611,14 +700,11 @@ pub fn simulate_batch<'py>(
         })?;
         specs.push(spec);
     }
-    if threads == Some(0) {
-        return Err(value_err("threads", "must be at least 1"));
-    }
     let meta: Vec<(&'static str, usize)> = specs
         .iter()
         .map(|s| (s.integrator_name(), s.logged_states()))
         .collect();
-    let outcomes = py.detach(move || -> core::result::Result<Vec<Run>, String> {
+    let outcomes = crate::guard::interruptible(py, move || -> core::result::Result<Vec<Run>, String> {
         use rayon::prelude::*;
         let work = move || {
             specs
@@ -634,15 +720,17 @@ pub fn simulate_batch<'py>(
                 .map_err(|e| e.to_string()),
             None => Ok(work()),
         }
-    });
+    })?;
     let outcomes = outcomes.map_err(|e| value_err("threads", e))?;
     outcomes
         .into_iter()
         .zip(meta)
         .enumerate()
         .map(|(i, (run, (name, states)))| {
-            let (summary, log) =
-                run.map_err(|e| value_err(&format!("runs[{i}]"), e.to_string()))?;
+            let (summary, log) = run.map_err(|e| match e {
+                exo_core::ExoError::Interrupted => core_err(e),
+                e => value_err(&format!("runs[{i}]"), e.to_string()),
+            })?;
             result_dict(py, summary, log, name, states)
         })
         .collect()
@@ -679,12 +767,7 @@ fn result_dict<'py>(
             .map(|a| a.into_any())?,
     )?;
     out.set_item("u", to_numpy2(py, u, 2)?)?;
-    let (status, diverged_at) = match summary.status {
-        RunStatus::Completed => ("completed", None),
-        RunStatus::Diverged { t } => ("diverged", Some(t)),
-    };
-    out.set_item("status", status)?;
-    out.set_item("diverged_at", diverged_at)?;
+    crate::convert::set_status(&out, &summary)?;
     out.set_item("steps", summary.steps)?;
     out.set_item("saturated_samples", summary.saturated_samples)?;
     out.set_item("control_samples", summary.control_samples)?;

@@ -37,11 +37,10 @@ impl PySwarm {
         seed: u64,
     ) -> PyResult<Self> {
         let count = |name: &str, v: i64| -> PyResult<usize> {
-            if v < 1 {
-                Err(value_err(name, "must be at least 1"))
-            } else {
-                Ok(v as usize)
-            }
+            usize::try_from(v)
+                .ok()
+                .filter(|n| *n >= 1)
+                .ok_or_else(|| value_err(name, format!("must be at least 1, got {v}")))
         };
         let config = PsoConfig {
             particles: count("particles", particles)?,
@@ -103,6 +102,13 @@ impl PySwarm {
     #[getter]
     fn best_cost(&self) -> f64 {
         self.inner.best_cost()
+    }
+
+    /// Evaluations told so far that returned a finite cost (0: nothing was evaluated
+    /// successfully, and ``best`` is only the first particle's starting point).
+    #[getter]
+    fn finite_evaluations(&self) -> usize {
+        self.inner.finite_evaluations()
     }
 
     #[getter]
@@ -247,19 +253,23 @@ impl PyGainProblem {
         &self,
         py: Python<'py>,
         positions: &Bound<'py, PyAny>,
-        threads: Option<usize>,
+        threads: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let threads = crate::guard::threads_arg("threads", threads)?;
         let dims = 2 * self.family.names().len();
         let (_, data) = matrix("positions", positions, dims)?;
-        if threads == Some(0) {
-            return Err(value_err("threads", "must be at least 1"));
-        }
         let (family, problem) = (self.family, &self.inner);
-        let costs = py.detach(|| -> Result<Vec<f64>, String> {
+        let costs = crate::guard::interruptible(py, || -> Result<Vec<f64>, String> {
             use rayon::prelude::*;
             let work = || -> Vec<f64> {
                 data.par_chunks(dims)
-                    .map(|g| family.cost(problem, g))
+                    .map(|g| {
+                        if exo_core::limits::interrupt_requested() {
+                            f64::NAN
+                        } else {
+                            family.cost(problem, g)
+                        }
+                    })
                     .collect()
             };
             match threads {
@@ -270,7 +280,7 @@ impl PyGainProblem {
                     .map_err(|e| e.to_string()),
                 None => Ok(work()),
             }
-        });
+        })?;
         let costs = costs.map_err(|e| value_err("threads", e))?;
         Ok(to_numpy1(py, costs))
     }

@@ -164,9 +164,15 @@ impl AllocatorConfig {
 
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
-        if self.horizon == 0 || self.horizon > 10_000 {
-            return Err(ExoError::invalid("horizon", "must lie in 1..=10000"));
+        if self.horizon == 0 {
+            return Err(ExoError::invalid("horizon", "must be at least 1"));
         }
+        crate::limits::Limit::MaxHorizon.check(
+            "horizon",
+            crate::limits::product(&[self.horizon]),
+            "steps",
+            "use a shorter horizon (the paper's is 20), or raise exoctl.set_limits(max_horizon=...)",
+        )?;
         ensure_finite("step", &[self.step])?;
         if self.step <= 0.0 {
             return Err(ExoError::invalid("step", "must be positive"));

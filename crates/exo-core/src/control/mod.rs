@@ -81,7 +81,14 @@ pub struct Sampled<C, const NC: usize> {
     xc: SVector<f64, NC>,
     rate: SVector<f64, NC>,
     t_last: Option<f64>,
+    /// The last finite command (first `NU` entries), held when a step's is not finite.
+    last: [f64; MAX_HELD],
+    held: usize,
+    last_held: bool,
 }
+
+/// The widest command [`Sampled`] can hold (the laws of this crate have 2, 4 or 6 channels).
+pub const MAX_HELD: usize = 8;
 
 impl<C, const NC: usize> Sampled<C, NC> {
     /// Wraps `law`, its internal states at `initial`.
@@ -91,7 +98,23 @@ impl<C, const NC: usize> Sampled<C, NC> {
             xc: initial,
             rate: SVector::zeros(),
             t_last: None,
+            last: [0.0; MAX_HELD],
+            held: 0,
+            last_held: false,
         }
+    }
+
+    /// Steps since the last reset at which a non-finite value inside the law (its command,
+    /// or its internal states after a time jump) was refused: the state was not advanced
+    /// and the last finite command (zero before the first) was returned instead.
+    pub fn held_steps(&self) -> usize {
+        self.held
+    }
+
+    /// True when the latest step held the last finite command (a device loop should treat
+    /// the measurement or the timing that caused it as a fault).
+    pub fn last_step_held(&self) -> bool {
+        self.last_held
     }
 
     /// The wrapped law.
@@ -111,15 +134,36 @@ where
 {
     type Reference = C::Reference;
 
+    /// One sample. Rule for non-finite internals (docs/assumptions.md I5): a state update
+    /// that would make the internal states non-finite is not applied, and a command that is
+    /// not finite is replaced by the last finite one (zero before the first); either counts in
+    /// [`Sampled::held_steps`] and sets [`Sampled::last_step_held`].
     #[inline]
     fn step(&mut self, t: f64, y: &SVector<f64, NY>, r: &C::Reference) -> SVector<f64, NU> {
+        const { assert!(NU <= MAX_HELD, "Sampled holds at most MAX_HELD channels") };
+        let mut fault = false;
         if let Some(t_last) = self.t_last {
             let h = t - t_last;
             if h > 0.0 && h.is_finite() {
-                self.xc += self.rate * h;
+                let next = self.xc + self.rate * h;
+                if next.iter().all(|v| v.is_finite()) {
+                    self.xc = next;
+                } else {
+                    fault = true;
+                }
             }
         }
-        let (u, rate) = self.law.evaluate(t, y, &self.xc, r);
+        let (mut u, rate) = self.law.evaluate(t, y, &self.xc, r);
+        if u.iter().all(|v| v.is_finite()) {
+            self.last[..NU].copy_from_slice(u.as_slice());
+        } else {
+            fault = true;
+            u = SVector::<f64, NU>::from_fn(|i, _| self.last[i]);
+        }
+        self.last_held = fault;
+        if fault {
+            self.held += 1;
+        }
         // A non-finite rate (from non-finite input) must not poison the states for good.
         self.rate = if rate.iter().all(|v| v.is_finite()) {
             rate
@@ -134,6 +178,9 @@ where
         self.xc = self.law.initial_state();
         self.rate = SVector::zeros();
         self.t_last = None;
+        self.last = [0.0; MAX_HELD];
+        self.held = 0;
+        self.last_held = false;
     }
 }
 

@@ -155,6 +155,13 @@ impl NnIlcParams {
                 "need at least one node of positive width",
             ));
         }
+        crate::limits::Limit::MaxNodes.check(
+            "omega_nodes",
+            crate::limits::product(&[self.omega_nodes]),
+            "nodes",
+            "use fewer omega_nodes (the paper's grid has 9), or raise \
+             exoctl.set_limits(max_nodes=...)",
+        )?;
         if let Some(s) = self.fixed_share {
             ensure_finite("fixed_share", &s)?;
             if s.iter().any(|v| !(0.0..=1.0).contains(v)) {

@@ -535,27 +535,34 @@ pub struct HriLog {
 }
 
 impl HriLog {
-    fn with_capacity(rows: usize) -> Self {
-        let v = |k: usize| Vec::with_capacity(rows * k);
-        Self {
-            t: v(1),
-            x: v(2),
-            v: v(2),
-            x_d: v(2),
-            x_c: v(2),
-            x_hat: v(2),
-            force: v(2),
-            k_x: v(1),
-            k_h: v(1),
-            mu_bar: v(1),
-            damping: v(2),
-            tau: v(4),
-            q: v(4),
-            qd: v(4),
-            q_c: v(4),
+    /// Floats per logged row (every column of every field).
+    const WIDTH: usize = 34;
+
+    fn try_with_capacity(rows: usize) -> Result<Self> {
+        const HINT: &str = "log fewer rows (a larger log_every or dt, a shorter duration), \
+                            or raise exoctl.set_limits(max_bytes=...)";
+        let bytes = crate::limits::product(&[rows, Self::WIDTH, core::mem::size_of::<f64>()]);
+        crate::limits::Limit::MaxBytes.check("log_every", bytes, "bytes of log", HINT)?;
+        let v = |k: usize| crate::limits::try_with_capacity("log_every", rows * k, HINT);
+        Ok(Self {
+            t: v(1)?,
+            x: v(2)?,
+            v: v(2)?,
+            x_d: v(2)?,
+            x_c: v(2)?,
+            x_hat: v(2)?,
+            force: v(2)?,
+            k_x: v(1)?,
+            k_h: v(1)?,
+            mu_bar: v(1)?,
+            damping: v(2)?,
+            tau: v(4)?,
+            q: v(4)?,
+            qd: v(4)?,
+            q_c: v(4)?,
             diverged_at: None,
             bound_samples: 0,
-        }
+        })
     }
 
     fn push(&mut self, s: &HriSample) {
@@ -585,18 +592,21 @@ impl HriLog {
 /// Runs `config` to its end (or until the state is not finite), logging every `log_every`
 /// samples.
 pub fn run(config: &HriConfig, log_every: usize) -> Result<HriLog> {
-    let steps = (config.duration / config.dt).round();
-    if !(1.0..=1e9).contains(&steps) {
-        return Err(crate::ExoError::invalid(
-            "duration",
-            "must be 1 to 1e9 steps of dt",
-        ));
+    // One timing rule with the SEA-leg engine: duration a positive integer multiple of dt,
+    // within the step limit, log_every at least 1.
+    let steps = crate::sim::SimConfig {
+        log_every,
+        ..crate::sim::SimConfig::new(config.duration, config.dt)
     }
-    let steps = steps as usize;
-    let every = log_every.max(1);
+    .counts()?
+    .steps;
+    let every = log_every;
     let mut lp = HriLoop::new(config)?;
-    let mut log = HriLog::with_capacity(steps / every + 1);
+    let mut log = HriLog::try_with_capacity(steps / every + 1)?;
     for k in 0..steps {
+        if k % crate::limits::CHECK_EVERY == 0 {
+            crate::limits::check_interrupt()?;
+        }
         let s = lp.step();
         if k % every == 0 {
             log.push(&s);

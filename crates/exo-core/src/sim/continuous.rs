@@ -169,6 +169,9 @@ where
         if k == counts.steps {
             break;
         }
+        if k % crate::limits::CHECK_EVERY == 0 {
+            crate::limits::check_interrupt()?;
+        }
         z = integrator.step(&system, t, &z, dt);
         summary.steps += 1;
         if !z.iter().all(|v| v.is_finite()) {

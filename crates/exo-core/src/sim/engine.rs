@@ -13,6 +13,7 @@ use nalgebra::SVector;
 use super::integrator::{HeldInput, Integrator};
 use crate::control::{saturate, Controller};
 use crate::error::{ensure_finite, ensure_positive, ExoError, Result};
+use crate::limits::{self, Limit};
 use crate::model::Plant;
 use crate::reference::{LogRow, ReferenceSignal};
 
@@ -78,7 +79,7 @@ pub struct StepCounts {
 /// Relative tolerance for "is an integer multiple of".
 const MULTIPLE_TOL: f64 = 1e-9;
 
-fn integer_ratio(name: &'static str, num: f64, den: f64) -> Result<usize> {
+pub(crate) fn integer_ratio(name: &'static str, num: f64, den: f64) -> Result<usize> {
     let r = num / den;
     let n = r.round();
     if n < 1.0 || (r - n).abs() > MULTIPLE_TOL * n.max(1.0) {
@@ -119,6 +120,12 @@ impl SimConfig {
         }
         let steps = integer_ratio("duration", self.duration, self.dt)?;
         let steps_per_control = integer_ratio("control_period", self.control_period, self.dt)?;
+        Limit::MaxSteps.check(
+            "duration",
+            limits::product(&[steps]),
+            "integration steps",
+            "shorten duration or lengthen dt, or raise exoctl.set_limits(max_steps=...)",
+        )?;
         Ok(StepCounts {
             steps,
             steps_per_control,
@@ -148,7 +155,29 @@ pub struct TrajectoryLog {
 }
 
 impl TrajectoryLog {
-    /// Buffers for `capacity` rows of the given widths.
+    /// Buffers for `capacity` rows of the given widths, their size checked against
+    /// [`Limit::MaxBytes`] and reserved fallibly: a log too large for the limit or the machine
+    /// is an [`ExoError::TooLarge`] on `log_every` (log fewer rows), never an abort.
+    pub fn try_new(capacity: usize, nx: usize, nu: usize, nr: usize) -> Result<Self> {
+        const HINT: &str = "log fewer rows (a larger log_every or dt, a shorter duration), \
+                            or raise exoctl.set_limits(max_bytes=...)";
+        let width = 1 + nx + nu + nr;
+        let bytes = limits::product(&[capacity, width, core::mem::size_of::<f64>()]);
+        Limit::MaxBytes.check("log_every", bytes, "bytes of log", HINT)?;
+        Ok(Self {
+            nx,
+            nu,
+            nr,
+            capacity,
+            t: limits::try_with_capacity("log_every", capacity, HINT)?,
+            x: limits::try_with_capacity("log_every", capacity * nx, HINT)?,
+            u: limits::try_with_capacity("log_every", capacity * nu, HINT)?,
+            r: limits::try_with_capacity("log_every", capacity * nr, HINT)?,
+        })
+    }
+
+    /// Buffers for `capacity` rows of the given widths (infallible: aborts if the memory
+    /// cannot be reserved; library code uses [`TrajectoryLog::try_new`]).
     pub fn new(capacity: usize, nx: usize, nu: usize, nr: usize) -> Self {
         Self {
             nx,
@@ -207,10 +236,16 @@ impl TrajectoryLog {
     }
 }
 
-/// How a run ended.
+/// How a run ended: one vocabulary for every engine and every plant.
+///
+/// A run that did not complete keeps its log up to the end (or, when diverged, up to the
+/// last finite row); the variants other than [`RunStatus::Completed`] carry the time the
+/// condition first held. When several conditions hold, [`RunSummary::status`] is the most
+/// severe (diverged, left envelope, lost tracking, saturated) and [`RunSummary::events`]
+/// lists them all.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RunStatus {
-    /// The full duration was simulated.
+    /// The full duration was simulated and no check failed.
     Completed,
     /// The state became non-finite (NaN or infinite) after the step ending at this time; the
     /// log holds every row before it.
@@ -218,12 +253,126 @@ pub enum RunStatus {
         /// Time at which the state was first non-finite, s.
         t: f64,
     },
+    /// The state left the physically plausible envelope, or the integration step lies
+    /// outside the integrator's stable region for the linearised loop (then `t` is the start).
+    LeftEnvelope {
+        /// First time outside the envelope, s.
+        t: f64,
+    },
+    /// The tracking error exceeded the settable bound.
+    LostTracking {
+        /// First time above the bound, s.
+        t: f64,
+    },
+    /// A command channel sat at its limit for more than the settable share of the samples.
+    Saturated {
+        /// First logged time at the limit, s.
+        t: f64,
+    },
+}
+
+impl RunStatus {
+    /// The name users see (`"completed"`, `"diverged"`, `"left_envelope"`,
+    /// `"lost_tracking"`, `"saturated"`).
+    pub const fn name(&self) -> &'static str {
+        match self {
+            Self::Completed => "completed",
+            Self::Diverged { .. } => "diverged",
+            Self::LeftEnvelope { .. } => "left_envelope",
+            Self::LostTracking { .. } => "lost_tracking",
+            Self::Saturated { .. } => "saturated",
+        }
+    }
+
+    /// When the condition first held (`None` for a completed run).
+    pub const fn time(&self) -> Option<f64> {
+        match self {
+            Self::Completed => None,
+            Self::Diverged { t }
+            | Self::LeftEnvelope { t }
+            | Self::LostTracking { t }
+            | Self::Saturated { t } => Some(*t),
+        }
+    }
+
+    const fn severity(&self) -> u8 {
+        match self {
+            Self::Completed => 0,
+            Self::Saturated { .. } => 1,
+            Self::LostTracking { .. } => 2,
+            Self::LeftEnvelope { .. } => 3,
+            Self::Diverged { .. } => 4,
+        }
+    }
+
+    const fn slot(&self) -> Option<usize> {
+        match self {
+            Self::Completed => None,
+            Self::Diverged { .. } => Some(0),
+            Self::LeftEnvelope { .. } => Some(1),
+            Self::LostTracking { .. } => Some(2),
+            Self::Saturated { .. } => Some(3),
+        }
+    }
+}
+
+/// Settings of the checks that decide a run's [`RunStatus`] beyond divergence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunChecks {
+    /// A run is `saturated` when more than this share of its control samples had a channel
+    /// at its limit (default 0.25).
+    pub saturation_share: f64,
+    /// A run has `lost_tracking` when the tracking error exceeds this bound (default 0.5,
+    /// in the plant's angle unit, rad).
+    pub tracking_bound: f64,
+    /// A run has `left_envelope` when an angle exceeds this magnitude (default 10 rad, more
+    /// than a turn and a half of any human joint).
+    pub max_angle: f64,
+    /// ... or a velocity this magnitude (default 200 rad/s).
+    pub max_velocity: f64,
+}
+
+impl Default for RunChecks {
+    fn default() -> Self {
+        Self {
+            saturation_share: 0.25,
+            tracking_bound: 0.5,
+            max_angle: 10.0,
+            max_velocity: 200.0,
+        }
+    }
+}
+
+impl RunChecks {
+    /// Checks the settings: the share in `[0, 1]`, the bounds positive (infinity disables a
+    /// check).
+    pub fn validate(&self) -> Result<()> {
+        if !(0.0..=1.0).contains(&self.saturation_share) {
+            return Err(ExoError::invalid(
+                "checks.saturation_share",
+                "must lie in [0, 1]",
+            ));
+        }
+        for (name, v) in [
+            ("checks.tracking_bound", self.tracking_bound),
+            ("checks.max_angle", self.max_angle),
+            ("checks.max_velocity", self.max_velocity),
+        ] {
+            if v.is_nan() || v <= 0.0 {
+                return Err(ExoError::invalid(
+                    name,
+                    "must be strictly positive (inf disables the check)",
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// What a run did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunSummary {
-    /// How the run ended.
+    /// How the run ended (the most severe of [`RunSummary::events`]).
     pub status: RunStatus,
     /// Integration steps taken.
     pub steps: usize,
@@ -233,6 +382,7 @@ pub struct RunSummary {
     pub saturated_samples: usize,
     /// Control samples computed.
     pub control_samples: usize,
+    flags: [Option<f64>; 4],
 }
 
 impl RunSummary {
@@ -244,6 +394,87 @@ impl RunSummary {
             rows: 0,
             saturated_samples: 0,
             control_samples: 0,
+            flags: [None; 4],
+        }
+    }
+
+    /// Records that `status` held (the first time of each kind is kept); the run's
+    /// [`RunSummary::status`] becomes the most severe recorded.
+    pub fn flag(&mut self, status: RunStatus) {
+        let (Some(slot), Some(t)) = (status.slot(), status.time()) else {
+            return;
+        };
+        if self.flags[slot].is_none() {
+            self.flags[slot] = Some(t);
+        }
+        if status.severity() > self.status.severity() {
+            self.status = status;
+        }
+    }
+
+    /// Every condition that held, most severe first, with the time it first held (`None`
+    /// slots for the conditions that did not hold).
+    pub fn events(&self) -> [Option<RunStatus>; 4] {
+        let mut flags = self.flags;
+        if let RunStatus::Diverged { t } = self.status {
+            flags[0] = flags[0].or(Some(t));
+        }
+        [
+            flags[0].map(|t| RunStatus::Diverged { t }),
+            flags[1].map(|t| RunStatus::LeftEnvelope { t }),
+            flags[2].map(|t| RunStatus::LostTracking { t }),
+            flags[3].map(|t| RunStatus::Saturated { t }),
+        ]
+    }
+
+    /// Applies the envelope and saturation checks to a finished run's log: `angles` and
+    /// `velocities` are the state columns holding angles and velocities, `limit` the command
+    /// limit per channel. Rows are checked as logged (every `log_every` steps).
+    pub fn check_log(
+        &mut self,
+        log: &TrajectoryLog,
+        angles: &[usize],
+        velocities: &[usize],
+        limit: &[f64],
+        checks: &RunChecks,
+    ) {
+        let (nx, nu, _) = log.widths();
+        if nx > 0 {
+            let beyond = |row: &[f64], cols: &[usize], bound: f64| {
+                cols.iter()
+                    .any(|c| row.get(*c).is_some_and(|v| v.abs() > bound))
+            };
+            let outside = log.x.chunks_exact(nx).zip(&log.t).find(|(row, _)| {
+                beyond(row, angles, checks.max_angle)
+                    || beyond(row, velocities, checks.max_velocity)
+            });
+            if let Some((_, t)) = outside {
+                self.flag(RunStatus::LeftEnvelope { t: *t });
+            }
+        }
+        let share = self.saturated_samples as f64 / self.control_samples.max(1) as f64;
+        if nu > 0 && share > checks.saturation_share {
+            let first = log.u.chunks_exact(nu).zip(&log.t).find(|(row, _)| {
+                row.iter().zip(limit).any(|(v, l)| v.abs() >= *l)
+            });
+            let t = first.map_or_else(|| log.t.first().copied().unwrap_or(0.0), |(_, t)| *t);
+            self.flag(RunStatus::Saturated { t });
+        }
+    }
+
+    /// Applies the tracking check: `error(i)` is the largest tracking error magnitude at log
+    /// row `i`.
+    pub fn check_tracking(
+        &mut self,
+        log: &TrajectoryLog,
+        mut error: impl FnMut(usize) -> f64,
+        checks: &RunChecks,
+    ) {
+        if let Some(i) = (0..log.rows()).find(|i| {
+            let e = error(*i);
+            e.is_nan() || e > checks.tracking_bound
+        }) {
+            self.flag(RunStatus::LostTracking { t: log.t[i] });
         }
     }
 }
@@ -322,6 +553,9 @@ where
         }
         if k == counts.steps {
             break;
+        }
+        if k % limits::CHECK_EVERY == 0 {
+            limits::check_interrupt()?;
         }
         x = integrator.step(&HeldInput { plant, u }, t, &x, dt);
         summary.steps += 1;

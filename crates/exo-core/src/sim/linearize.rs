@@ -111,6 +111,15 @@ where
 {
     crate::error::ensure_positive("control_period", period)?;
     crate::error::ensure_positive("dt", dt)?;
+    // The same timing rule as the engine (a period that is not a multiple of dt is refused,
+    // not rounded), and a bounded amount of work: 2 NA one-period maps of `steps` RK4 steps.
+    let steps = super::engine::integer_ratio("control_period", period, dt)?;
+    crate::limits::Limit::MaxSteps.check(
+        "control_period",
+        crate::limits::product(&[steps, 2 * NA]),
+        "integration steps",
+        "use a shorter control_period or a larger dt, or raise exoctl.set_limits(max_steps=...)",
+    )?;
     if NA != NX + NC {
         return Err(crate::ExoError::ShapeMismatch {
             name: "augmented state",

@@ -10,7 +10,7 @@ pub mod sit_to_stand;
 
 pub use continuous::{simulate_continuous, ClosedLoop};
 pub use engine::{
-    simulate, IdentitySensor, LeadingStateSensor, RunStatus, RunSummary, Sensor, SimConfig,
+    simulate, IdentitySensor, LeadingStateSensor, RunChecks, RunStatus, RunSummary, Sensor, SimConfig,
     TrajectoryLog,
 };
 pub use integrator::{HeldInput, Integrator, OdeSystem, Rk4, Ros2};

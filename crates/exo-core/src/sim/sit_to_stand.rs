@@ -239,7 +239,7 @@ fn simulate_trial<C>(
 where
     C: crate::control::Controller<4, 6, Reference = crate::reference::ManifoldSample<2>>,
 {
-    let mut log = TrajectoryLog::new(prepared.rows, 12, 6, 6);
+    let mut log = TrajectoryLog::try_new(prepared.rows, 12, 6, 6)?;
     let summary = simulate::<_, _, _, _, _, 12, 4, 6>(
         &spec.plant,
         controller,
@@ -322,16 +322,41 @@ pub fn rest(
     if duration < 0.0 {
         return Err(ExoError::invalid("duration", "must not be negative"));
     }
+    for (name, v) in [("activation", &activation), ("fatigue", &fatigue)] {
+        ensure_finite(name, v)?;
+        if v.iter().any(|x| !(0.0..=1.0).contains(x)) {
+            return Err(ExoError::invalid(name, "must lie in [0, 1]"));
+        }
+    }
     let (mut a, mut mu) = (activation, fatigue);
-    // Activation decays within ~T_a, fatigue recovers over T_rec: 1 ms steps of the exact
-    // held-activation fatigue step are accurate to far below the model's own uncertainty.
-    let steps = (duration / 1e-3).ceil().max(1.0) as usize;
-    let h = duration / steps as f64;
-    for _ in 0..steps {
+    // Activation decays as exp(-t / T_a) while fatigue recovers over T_rec. While the
+    // activation is still appreciable, 1 ms steps of the exact held-activation fatigue step
+    // are accurate far below the model's own uncertainty; after REST_DECAY time constants
+    // (a below e^-40 of its start) the activation is held at its value and one exact step
+    // covers the rest, so a rest of any length costs a bounded number of steps.
+    const REST_DECAY: f64 = 40.0;
+    const MAX_FINE_STEPS: f64 = 100_000.0;
+    let t_a = (0..4)
+        .map(|m| plant.muscle(m).t_activation)
+        .fold(0.0_f64, f64::max);
+    let fine = duration.min(REST_DECAY * t_a);
+    if fine > 0.0 {
+        let steps = (fine / 1e-3).ceil().clamp(1.0, MAX_FINE_STEPS) as usize;
+        let h = fine / steps as f64;
+        for _ in 0..steps {
+            for m in 0..4 {
+                let muscle = plant.muscle(m);
+                mu[m] = muscle.fatigue_step(mu[m], a[m], h).0;
+                a[m] = muscle.activation_step(a[m], 0.0, h);
+            }
+        }
+    }
+    let coarse = duration - fine;
+    if coarse > 0.0 {
         for m in 0..4 {
             let muscle = plant.muscle(m);
-            mu[m] = muscle.fatigue_step(mu[m], a[m], h).0;
-            a[m] = muscle.activation_step(a[m], 0.0, h);
+            mu[m] = muscle.fatigue_step(mu[m], a[m], coarse).0;
+            a[m] = muscle.activation_step(a[m], 0.0, coarse);
         }
     }
     Ok((a, mu))

@@ -482,7 +482,7 @@ impl GainProblem {
         let config = self.config();
         let counts = config.counts()?;
         let width = if self.continuous { 8 + L::STATES } else { 8 };
-        let mut log = TrajectoryLog::new(counts.rows, width, 2, 10);
+        let mut log = TrajectoryLog::try_new(counts.rows, width, 2, 10)?;
         let status = law.run(
             &self.plant,
             &self.reference,

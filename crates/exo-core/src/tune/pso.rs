@@ -106,12 +106,22 @@ impl PsoConfig {
         ensure_non_negative("w_end", self.w_end)?;
         ensure_non_negative("c1", self.c1)?;
         ensure_non_negative("c2", self.c2)?;
-        ensure_positive("max_velocity", self.max_velocity)
+        ensure_positive("max_velocity", self.max_velocity)?;
+        crate::limits::Limit::MaxEvaluations.check(
+            "particles",
+            crate::limits::product(&[self.particles, self.iterations, self.cycles]),
+            "objective evaluations (particles x iterations x cycles)",
+            "use fewer particles, iterations or cycles, or raise \
+             exoctl.set_limits(max_evaluations=...)",
+        )?;
+        Ok(())
     }
 
-    /// Total number of objective evaluations.
+    /// Total number of objective evaluations (saturating; [`PsoConfig::validate`] bounds it).
     pub fn budget(&self) -> usize {
-        self.particles * self.iterations * self.cycles
+        self.particles
+            .saturating_mul(self.iterations)
+            .saturating_mul(self.cycles)
     }
 }
 
@@ -132,6 +142,7 @@ pub struct Swarm {
     cycle: usize,
     iteration: usize,
     history: Vec<f64>,
+    finite: usize,
 }
 
 impl Swarm {
@@ -139,24 +150,38 @@ impl Swarm {
     pub fn new(config: PsoConfig) -> Result<Self> {
         config.validate()?;
         let dims = config.lower.len();
-        let n = config.particles * dims;
+        const HINT: &str = "use fewer particles, or raise exoctl.set_limits(max_bytes=...)";
+        let n = config
+            .particles
+            .checked_mul(dims)
+            .ok_or(ExoError::invalid("particles", "too many particles x gains"))?;
+        let vec = |len: usize, v: f64| crate::limits::try_vec("particles", len, v, HINT);
         let mut swarm = Self {
             rng: Xoshiro256PlusPlus::seed_from_u64(config.seed),
             lo: config.lower.clone(),
             hi: config.upper.clone(),
-            x: vec![0.0; n],
-            v: vec![0.0; n],
-            pbest: vec![0.0; n],
-            pbest_cost: vec![f64::INFINITY; config.particles],
-            gbest: vec![0.0; dims],
+            x: vec(n, 0.0)?,
+            v: vec(n, 0.0)?,
+            pbest: vec(n, 0.0)?,
+            pbest_cost: vec(config.particles, f64::INFINITY)?,
+            gbest: vec(dims, 0.0)?,
             gbest_cost: f64::INFINITY,
             cycle: 0,
             iteration: 0,
-            history: Vec::with_capacity(config.iterations * config.cycles),
+            history: crate::limits::try_with_capacity(
+                "iterations",
+                config.iterations.saturating_mul(config.cycles),
+                "use fewer iterations or cycles",
+            )?,
+            finite: 0,
             dims,
             config,
         };
         swarm.scatter();
+        // Until a particle returns a finite cost the best is the first particle's position:
+        // always inside the box, never an arbitrary point outside it.
+        swarm.gbest.copy_from_slice(&swarm.x[..dims]);
+        swarm.pbest.copy_from_slice(&swarm.x);
         Ok(swarm)
     }
 
@@ -201,6 +226,9 @@ impl Swarm {
         let d = self.dims;
         for (p, &c) in costs.iter().enumerate() {
             let c = if c.is_nan() { f64::INFINITY } else { c };
+            if c.is_finite() {
+                self.finite += 1;
+            }
             if c < self.pbest_cost[p] {
                 self.pbest_cost[p] = c;
                 self.pbest[p * d..(p + 1) * d].copy_from_slice(&self.x[p * d..(p + 1) * d]);
@@ -265,9 +293,15 @@ impl Swarm {
         &self.gbest
     }
 
-    /// Its cost.
+    /// Its cost (+infinity while no particle returned a finite cost).
     pub fn best_cost(&self) -> f64 {
         self.gbest_cost
+    }
+
+    /// Evaluations told so far that returned a finite cost (0 means the best is only the
+    /// first particle's starting point: nothing was evaluated successfully).
+    pub fn finite_evaluations(&self) -> usize {
+        self.finite
     }
 
     /// The best cost after each iteration.
@@ -296,6 +330,7 @@ where
     let total = swarm.config.iterations * swarm.config.cycles;
     let mut done = 0;
     while !swarm.finished() {
+        crate::limits::check_interrupt()?;
         let costs: Vec<f64> = swarm.ask().par_chunks(swarm.dims).map(&objective).collect();
         swarm.tell(&costs)?;
         done += 1;

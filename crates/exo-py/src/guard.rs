@@ -1,0 +1,138 @@
+//! Long calls that stay responsive: the work runs on a worker thread with the GIL released
+//! while the calling thread checks for signals every few milliseconds, so Ctrl-C stops any
+//! run within a fraction of a second with `KeyboardInterrupt`; and the settable limits of
+//! `exo_core::limits` as `exoctl.set_limits` / `exoctl.get_limits`.
+
+use std::sync::{Condvar, Mutex, PoisonError};
+use std::time::Duration;
+
+use exo_core::limits::{self, ActiveRun, Limit};
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyDictMethods};
+
+use crate::convert::value_err;
+
+/// How often the calling thread looks for a pending signal.
+const POLL: Duration = Duration::from_millis(20);
+
+/// Runs `work` on a worker thread, the GIL released, checking for signals (Ctrl-C) every
+/// 20 ms on the calling thread. On a signal, every run in flight is asked to stop
+/// (`exo_core::limits::request_interrupt`), the worker is joined, and the signal's exception
+/// (`KeyboardInterrupt`) is raised.
+pub fn interruptible<T, F>(py: Python<'_>, work: F) -> PyResult<T>
+where
+    T: Send,
+    F: FnOnce() -> T + Send,
+{
+    let _active = ActiveRun::enter();
+    let slot: (Mutex<Option<T>>, Condvar) = (Mutex::new(None), Condvar::new());
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            let value = work();
+            let (lock, ready) = &slot;
+            *lock.lock().unwrap_or_else(PoisonError::into_inner) = Some(value);
+            ready.notify_one();
+        });
+        loop {
+            let value = py.detach(|| {
+                let (lock, ready) = &slot;
+                let guard = lock.lock().unwrap_or_else(PoisonError::into_inner);
+                let (mut guard, _) = ready
+                    .wait_timeout_while(guard, POLL, |v| v.is_none() && !worker.is_finished())
+                    .unwrap_or_else(PoisonError::into_inner);
+                guard.take()
+            });
+            if let Some(value) = value {
+                let _ = py.detach(|| worker.join());
+                return Ok(value);
+            }
+            if worker.is_finished() {
+                let _ = py.detach(|| worker.join());
+                return Err(PyRuntimeError::new_err(
+                    "the worker thread stopped without a result (a bug: please report it)",
+                ));
+            }
+            if let Err(signal) = py.check_signals() {
+                limits::request_interrupt();
+                let _ = py.detach(|| worker.join());
+                return Err(signal);
+            }
+        }
+    })
+}
+
+/// A `threads` argument: `None` (all cores) or an integer in `[1, max_threads]`.
+pub fn threads_arg(name: &str, threads: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    let Some(obj) = threads.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    let n = crate::convert::int_arg(name, obj)?;
+    let max = Limit::MaxThreads.get();
+    if n < 1 {
+        return Err(value_err(name, format!("must be at least 1, got {n}")));
+    }
+    if n as u128 > max as u128 {
+        return Err(value_err(
+            name,
+            format!(
+                "asks for {n} threads, above the limit of {max}; use fewer (None uses every \
+                 core), or raise exoctl.set_limits(max_threads=...)"
+            ),
+        ));
+    }
+    Ok(Some(n as usize))
+}
+
+/// Sets process-wide limits on what one call may allocate or loop over (keys: ``max_bytes``,
+/// ``max_steps``, ``max_threads``, ``max_evaluations``, ``max_nodes``, ``max_horizon``; each a
+/// positive integer). Returns the limits now in force.
+#[pyfunction]
+#[pyo3(signature = (**limits))]
+pub fn set_limits<'py>(
+    py: Python<'py>,
+    limits: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    if let Some(d) = limits {
+        let mut parsed = Vec::new();
+        for (key, value) in d.iter() {
+            let name: String = key.extract()?;
+            let Some(limit) = Limit::from_key(&name) else {
+                let known: Vec<&str> = limits::ALL.iter().map(|l| l.key()).collect();
+                return Err(value_err(
+                    &name,
+                    format!("unknown limit; known: {}", known.join(", ")),
+                ));
+            };
+            let v = crate::convert::int_arg(&name, &value)?;
+            if v < 1 || v > u64::MAX as i128 {
+                return Err(value_err(&name, "must be a positive integer"));
+            }
+            parsed.push((limit, v as u64));
+        }
+        for (limit, v) in parsed {
+            limit.set(v).map_err(crate::convert::core_err)?;
+        }
+    }
+    get_limits(py)
+}
+
+/// The limits in force, as a dict (see :func:`set_limits`).
+#[pyfunction]
+pub fn get_limits(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for limit in limits::ALL {
+        d.set_item(limit.key(), limit.get())?;
+    }
+    Ok(d)
+}
+
+/// The limits' default values, as a dict.
+#[pyfunction]
+pub fn default_limits(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for limit in limits::ALL {
+        d.set_item(limit.key(), limit.default_value())?;
+    }
+    Ok(d)
+}
