@@ -28,7 +28,11 @@ from exoctl._core import (
     SeaLeg,
     SerialArm,
     __version__,
+    default_limits,
+    get_limits,
+    set_limits,
 )
+from exoctl._validate import RunStatusWarning
 from exoctl.analysis import Linearization, linearize
 from exoctl.arm import ArmResult, simulate_arm
 from exoctl.hri import HriResult, process_emg, simulate_hri, simulate_hri_batch
@@ -42,6 +46,7 @@ __all__ = [
     "HybridSitToStand",
     "InvalidArgumentError",
     "Linearization",
+    "RunStatusWarning",
     "SeaLeg",
     "SerialArm",
     "SimulationResult",
@@ -49,11 +54,14 @@ __all__ = [
     "allocation",
     "conditions",
     "controllers",
+    "default_limits",
+    "get_limits",
     "hri",
     "hybrid",
     "linearize",
     "metrics",
     "process_emg",
+    "set_limits",
     "simulate",
     "simulate_arm",
     "simulate_batch",

@@ -57,3 +57,38 @@ def uniform_step(name: str, t: NDArray[np.float64]) -> float:
     if np.max(np.abs(steps - dt)) > 1e-6 * dt:
         raise InvalidArgumentError(f"{name}: must be uniformly sampled (resample the log first)")
     return dt
+
+
+class RunStatusWarning(RuntimeWarning):
+    """A run did not complete cleanly: it diverged, left the plausible envelope, lost tracking
+    or saturated (its ``status`` says which and ``status_at`` when)."""
+
+
+STATUSES = ("completed", "diverged", "left_envelope", "lost_tracking", "saturated")
+
+
+def warn_status(what: str, status: str, events: dict[str, float] | None, stacklevel: int = 3) -> None:
+    """Emit a :class:`RunStatusWarning` for each condition of a run that is not completed."""
+    import warnings
+
+    if status == "completed":
+        return
+    for name, t in (events or {status: float("nan")}).items():
+        warnings.warn(
+            f"{what}: run {name} (first at t = {t:.6g} s); its numbers describe a failed run",
+            RunStatusWarning,
+            stacklevel=stacklevel,
+        )
+
+
+def integer(name: str, value: Any, *, minimum: int = 1, maximum: int | None = None) -> int:
+    """``value`` as a Python int in ``[minimum, maximum]`` (``TypeError`` for non-integers,
+    ``ValueError`` naming ``name`` out of range, never ``OverflowError``)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name}: expected an integer, got {type(value).__name__}")
+    v = int(value)
+    if v < minimum:
+        raise InvalidArgumentError(f"{name}: must be at least {minimum}, got {v}")
+    if maximum is not None and v > maximum:
+        raise InvalidArgumentError(f"{name}: must be at most {maximum}, got {v}")
+    return v

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from exoctl import _core
-from exoctl._validate import positive
+from exoctl._validate import integer, positive, warn_status
 
 __all__ = ["Q0_PAPER", "ArmResult", "simulate_arm"]
 
@@ -35,7 +35,12 @@ class ArmResult:
     q, qd : (n, 4) joint positions and velocities.
     u : (n, 4) applied (saturated) torques, N m.
     q_ref, qd_ref : (n, 4) the desired trajectory (eq. (44) by default).
-    status : ``"completed"`` or ``"diverged"`` (state non-finite at ``diverged_at``).
+    status : ``"completed"``, ``"diverged"`` (state non-finite at ``diverged_at``),
+        ``"left_envelope"`` (an angle beyond 10 rad or a velocity beyond 200 rad/s),
+        ``"lost_tracking"`` (a joint's error above 0.5 rad) or ``"saturated"`` (a torque at
+        ``u_limit`` in more than a quarter of the samples); the most severe that held.
+        :func:`simulate_arm` warns (:class:`exoctl.RunStatusWarning`) for each.
+    status_at, events : when that condition first held; every condition with its time.
     ppc_status : for M2/M3, the controller's bound events (``bound_samples``,
         ``first_bound_time``, ``first_bound_joint``, ``nonfinite_samples``, ``samples``);
         ``None`` for M1.
@@ -53,6 +58,8 @@ class ArmResult:
     saturated_samples: int
     ppc_status: dict[str, Any] | None
     initial_error: FloatArray
+    status_at: float | None = None
+    events: dict[str, float] | None = None
 
     @property
     def error(self) -> FloatArray:
@@ -108,13 +115,13 @@ def simulate_arm(
         qd0=qd0,
         u_limit=u_limit,
         reference=reference,
-        log_every=log_every,
+        log_every=integer("log_every", log_every, maximum=2**62),
     )
     x = raw["x"]
     e0 = raw.get("initial_error")
     if e0 is None:
         e0 = x[0, :4] - raw["q_ref"][0]
-    return ArmResult(
+    result = ArmResult(
         t=raw["t"],
         q=x[:, :4],
         qd=x[:, 4:],
@@ -126,4 +133,8 @@ def simulate_arm(
         saturated_samples=raw["saturated_samples"],
         ppc_status=raw.get("ppc_status"),
         initial_error=np.asarray(e0, dtype=np.float64),
+        status_at=raw["status_at"],
+        events=dict(raw["events"]),
     )
+    warn_status("simulate_arm", result.status, result.events)
+    return result

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from exoctl import _core
 from exoctl._core import InvalidArgumentError
-from exoctl._validate import positive
+from exoctl._validate import integer, positive, warn_status
 
 __all__ = [
     "DEFAULT_PARAMS",
@@ -118,6 +118,12 @@ class HriResult:
     bound_samples: int
 
     @property
+    def status(self) -> str:
+        """``"completed"`` or ``"diverged"`` (the state became non-finite at
+        ``diverged_at``); the shared vocabulary of :class:`exoctl.SimulationResult`."""
+        return "completed" if self.diverged_at is None else "diverged"
+
+    @property
     def position_error(self) -> FloatArray:
         """(n, 2) ``x - x_d``, m."""
         return np.asarray(self.x - self.x_d)
@@ -146,10 +152,13 @@ class HriResult:
 
 
 def _result(strategy: str, raw: dict[str, Any]) -> HriResult:
-    return HriResult(
+    result = HriResult(
         strategy=strategy.upper(),
         **{k: raw[k] for k in HriResult.__dataclass_fields__ if k != "strategy"},
     )
+    if result.diverged_at is not None:
+        warn_status("simulate_hri", "diverged", {"diverged": result.diverged_at}, stacklevel=4)
+    return result
 
 
 def simulate_hri(
@@ -177,6 +186,7 @@ def simulate_hri(
     log_every : log every this many samples.
     """
     positive("dt", dt)
+    log_every = integer("log_every", log_every, maximum=2**62)
     raw = _core.simulate_hri(
         strategy,
         subject=subject,
@@ -192,6 +202,7 @@ def simulate_hri(
 def simulate_hri_batch(runs: list[dict[str, Any]], *, log_every: int = 1) -> list[HriResult]:
     """Run many tasks in parallel; each dict holds :func:`simulate_hri`'s keyword arguments
     and ``strategy``. Results in input order, independent of the number of threads."""
+    log_every = integer("log_every", log_every, maximum=2**62)
     raws = _core.simulate_hri_batch(list(runs), log_every=log_every)
     return [_result(str(r["strategy"]), raw) for r, raw in zip(runs, raws, strict=True)]
 

@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from exoctl import _core
 from exoctl._core import HybridSitToStand
-from exoctl._validate import positive
+from exoctl._validate import integer, positive, warn_status
 from exoctl.allocation import AllocationSettings
 
 __all__ = [
@@ -80,6 +80,8 @@ class TrialResult:
     status: str
     plant: HybridSitToStand
     timing: TrialTiming
+    status_at: float | None = None
+    events: dict[str, float] | None = None
 
     @property
     def theta(self) -> FloatArray:
@@ -172,7 +174,20 @@ def simulate_sit_to_stand(
         estimate starts there too. Defaults: resting (0) and fresh (1).
     dt, control_period, log_every : RK4 step, control period (default ``dt``), log decimation.
     """
-    timing = timing or TrialTiming()
+    if timing is None:
+        timing = TrialTiming()
+    elif not isinstance(timing, TrialTiming):
+        raise TypeError(f"timing: expected an exoctl.hybrid.TrialTiming, got {type(timing).__name__}")
+    if isinstance(allocation, dict):
+        try:
+            allocation = AllocationSettings(**allocation)
+        except TypeError as exc:
+            raise TypeError(f"allocation: {exc}") from None
+    elif allocation is not None and not isinstance(allocation, AllocationSettings):
+        raise TypeError(
+            "allocation: expected an exoctl.allocation.AllocationSettings or a dict of its fields"
+        )
+    log_every = integer("log_every", log_every, maximum=2**62)
     plant = plant if plant is not None else HybridSitToStand()
     for j in fes_joints:
         if j not in JOINTS:
@@ -194,7 +209,7 @@ def simulate_sit_to_stand(
         control_period=control_period,
         log_every=log_every,
     )
-    return TrialResult(
+    result = TrialResult(
         t=out["t"],
         x=out["x"],
         u=out["u"],
@@ -205,7 +220,11 @@ def simulate_sit_to_stand(
         status=out["status"],
         plant=plant,
         timing=timing,
+        status_at=out["status_at"],
+        events=dict(out["events"]),
     )
+    warn_status("simulate_sit_to_stand", result.status, result.events)
+    return result
 
 
 def _repeat(
@@ -338,7 +357,7 @@ class NnIlc:
             fatigue=_per_muscle("fatigue", fatigue),
             log_every=log_every,
         )
-        return TrialResult(
+        result = TrialResult(
             t=out["t"],
             x=out["x"],
             u=out["u"],
@@ -349,7 +368,11 @@ class NnIlc:
             status=out["status"],
             plant=plant,
             timing=self.timing,
+            status_at=out["status_at"],
+            events=dict(out["events"]),
         )
+        warn_status("NnIlc.run_trial", result.status, result.events)
+        return result
 
     def reset_trial(self) -> None:
         """End a trial: its ``sigma(t)`` and ``v_f2(t)`` become the previous trial's; the

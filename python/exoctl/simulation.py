@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoctl import _core
-from exoctl._validate import positive
+from exoctl._validate import RunStatusWarning, integer, positive, warn_status
 from exoctl.conditions import Condition, condition_named
 from exoctl.metrics import METRIC_NAMES, tracking_metrics
 
@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
-__all__ = ["JOINTS", "SimulationResult", "simulate", "simulate_batch"]
+__all__ = ["JOINTS", "RunStatusWarning", "SimulationResult", "simulate", "simulate_batch"]
 
 JOINTS = ("hip", "knee")
 
@@ -38,7 +38,14 @@ class SimulationResult:
     reference : the reference tracked; :attr:`r` re-samples it at ``t`` on first use (the
         engine does not log it: that halves the memory a run touches).
     xc : (n, NC) the control law's internal states (continuous-time runs; (n, 0) otherwise).
-    status : ``"completed"`` or ``"diverged"`` (the state became non-finite at ``diverged_at``).
+    status : how the run ended, the most severe condition that held: ``"completed"``,
+        ``"diverged"`` (the state became non-finite at ``diverged_at``), ``"left_envelope"``
+        (an angle or velocity beyond the plausible envelope), ``"lost_tracking"`` (a link's
+        error above ``checks["tracking_bound"]``) or ``"saturated"`` (torque at its limit in
+        more than ``checks["saturation_share"]`` of the control samples). :func:`simulate`
+        warns (:class:`exoctl.RunStatusWarning`) for each.
+    status_at : when that condition first held, s (``None`` if completed).
+    events : every condition that held, name to the time it first held.
     integrator, continuous, dt, control_period : how the run was simulated (reported by every
     study next to its numbers).
     """
@@ -61,6 +68,13 @@ class SimulationResult:
     continuous: bool = False
     condition: str = "ideal"
     inner_loop: str = "sampled"
+    status_at: float | None = None
+    events: dict[str, float] | None = None
+
+    @property
+    def completed(self) -> bool:
+        """True when the run completed and no check failed."""
+        return self.status == "completed"
 
     @property
     def setting(self) -> str:
@@ -140,9 +154,13 @@ class SimulationResult:
         """The seven metrics of paper 001 per joint over ``[start, end]`` (default: all).
 
         Returns a DataFrame indexed by joint (hip, knee) with columns ``mse_pos, mse_vel,
-        peak_error, jerk_index, peak_torque, peak_power, phase_lag_deg``.
+        peak_error, jerk_index, peak_torque, peak_power, phase_lag_deg``. Warns
+        (:class:`exoctl.RunStatusWarning`) when the run is not ``completed``: the numbers then
+        describe a failed run.
         """
         import pandas as pd
+
+        warn_status("metrics", self.status, self.events)
 
         w = self.window(start, end)
         rows = {}
@@ -201,6 +219,7 @@ def simulate(
     jacobian_every: int = 1,
     condition: str | Condition = "ideal",
     inner_loop: str | None = None,
+    checks: dict[str, float] | None = None,
 ) -> SimulationResult:
     """Simulate ``plant`` under ``controller`` tracking ``reference``.
 
@@ -233,6 +252,10 @@ def simulate(
         a sampled run: ``"sampled"`` (the whole law every ``control_period``) or
         ``"continuous"`` (outer link stage sampled, motor loop integrated with the plant, as a
         fast drive would run it). Default: the condition's (``hardware_like``: continuous).
+    checks : the run checks that decide ``status`` beyond divergence, any of
+        ``saturation_share`` (default 0.25), ``tracking_bound`` (rad, 0.5), ``max_angle``
+        (rad, 10) and ``max_velocity`` (rad/s, 200); ``inf`` disables a bound. A run that is
+        not ``completed`` emits a :class:`exoctl.RunStatusWarning` per condition.
 
     The default initial state puts the links on the reference, the springs deflected against
     gravity and, for the cascaded laws, the motors on their virtual reference. The GIL is
@@ -253,8 +276,11 @@ def simulate(
         jacobian_every,
         condition,
         inner_loop,
+        checks,
     )
-    return _result(_core.simulate(**kwargs), meta)
+    result = _result(_core.simulate(**kwargs), meta)
+    warn_status("simulate", result.status, result.events)
+    return result
 
 
 def simulate_batch(
@@ -277,10 +303,13 @@ def simulate_batch(
             prepared.append(_prepare(**run))
         except TypeError as exc:
             raise TypeError(f"runs[{i}]: {exc}") from None
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)):
-        raise TypeError("threads: expected an integer")
+    if threads is not None:
+        threads = integer("threads", threads, maximum=_core.get_limits()["max_threads"])
     outs = _core.simulate_batch([k for k, _ in prepared], threads=threads)
-    return [_result(out, meta) for out, (_, meta) in zip(outs, prepared, strict=True)]
+    results = [_result(out, meta) for out, (_, meta) in zip(outs, prepared, strict=True)]
+    for i, r in enumerate(results):
+        warn_status(f"simulate_batch runs[{i}]", r.status, r.events)
+    return results
 
 
 @dataclass(frozen=True)
@@ -310,6 +339,7 @@ def _prepare(
     jacobian_every: int = 1,
     condition: str | Condition = "ideal",
     inner_loop: str | None = None,
+    checks: dict[str, float] | None = None,
 ) -> tuple[dict[str, Any], _Meta]:
     """Checks the arguments, applies the condition, fills defaults: the keyword arguments of
     ``_core.simulate`` and what the result object needs."""
@@ -332,9 +362,10 @@ def _prepare(
         )
     if control_period is not None:
         control_period = positive("control_period", control_period)
-    for name, value in (("log_every", log_every), ("jacobian_every", jacobian_every)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-            raise TypeError(f"{name}: expected an integer")
+    log_every = integer("log_every", log_every, maximum=2**62)
+    jacobian_every = integer("jacobian_every", jacobian_every, maximum=2**62)
+    if checks is not None and not isinstance(checks, dict):
+        raise TypeError("checks: expected a dict of run-check settings")
     cascade = isinstance(
         controller, (_core.CtSmc, _core.CtSuperTwisting, _core.BacksteppingSuperTwisting)
     )
@@ -360,6 +391,7 @@ def _prepare(
         "jacobian_every": int(jacobian_every),
         "sensor": sensor,
         "inner_loop": inner_loop,
+        "checks": checks,
     }
     meta = _Meta(
         reference=reference,
@@ -394,4 +426,6 @@ def _result(out: dict[str, Any], meta: _Meta) -> SimulationResult:
         continuous=meta.continuous,
         condition=meta.condition,
         inner_loop=meta.inner_loop,
+        status_at=out["status_at"],
+        events=dict(out["events"]),
     )

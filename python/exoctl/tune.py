@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 from tqdm.auto import tqdm
 
 from exoctl import _core
-from exoctl._validate import positive
+from exoctl._validate import integer, positive
 from exoctl.conditions import Condition, condition_named
 from exoctl.controllers import ALL
 
@@ -191,11 +191,25 @@ class PsoResult:
 
 
 def _count(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name}: expected an integer")
-    if value < 1:
-        raise _core.InvalidArgumentError(f"{name}: must be at least 1, got {value}")
-    return int(value)
+    return integer(name, value, minimum=1, maximum=2**63 - 1)
+
+
+def _box(name: str, value: Any, dims: int, names: Sequence[str]) -> NDArray[np.float64]:
+    """A search-box bound: a scalar for every gain or one value per gain coordinate."""
+    if np.iscomplexobj(value):
+        raise TypeError(f"{name}: expected real numbers, got complex")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name}: expected a number or a sequence of numbers") from exc
+    if arr.ndim == 0:
+        return np.full(dims, float(arr))
+    if arr.shape != (dims,):
+        raise _core.InvalidArgumentError(
+            f"{name}: expected a scalar or {dims} values ({', '.join(names)}), got shape "
+            f"{arr.shape}"
+        )
+    return arr.copy()
 
 
 def pso(
@@ -242,15 +256,20 @@ def pso(
     spec = _spec(controller, condition, dt, continuous, weights, normalization)
     local = spec.build()
     dims = len(local.gain_names)
-    lo = np.broadcast_to(np.asarray(lower, dtype=float), (dims,)).copy()
-    hi = np.broadcast_to(np.asarray(upper, dtype=float), (dims,)).copy()
+    lo = _box("lower", lower, dims, local.gain_names)
+    hi = _box("upper", upper, dims, local.gain_names)
+    seed = integer("seed", seed, minimum=0, maximum=2**64 - 1)
+    if threads is not None:
+        threads = integer("threads", threads, maximum=_core.get_limits()["max_threads"])
+    if objective is not None and not callable(objective):
+        raise TypeError("objective: expected a callable of a gain vector")
     swarm = _core.Swarm(
         lo,
         hi,
         particles=_count("particles", particles),
         iterations=_count("iterations", iterations),
         cycles=_count("cycles", cycles),
-        seed=int(seed),
+        seed=seed,
         **swarm_options,
     )
     if executor is not None and not isinstance(executor, Executor):
@@ -276,6 +295,11 @@ def pso(
         bar.update()
         bar.set_postfix(best=f"{swarm.best_cost:.4g}")
     bar.close()
+    if swarm.finite_evaluations == 0:
+        raise _core.InvalidArgumentError(
+            f"objective: returned no finite cost in {evaluations} evaluations (NaN or "
+            "infinity everywhere in the box); nothing was evaluated successfully"
+        )
     best = np.asarray(swarm.best)
     names = [n.split("[")[0] for n in local.gain_names[::2]]
     gains = {name: best[2 * i : 2 * i + 2].copy() for i, name in enumerate(names)}

@@ -224,4 +224,4 @@ impl Drop for ActiveRun {
 }
 
 /// Steps between two interrupt checks in the engines' loops.
-pub const CHECK_EVERY: usize = 4096;
+pub const CHECK_EVERY: usize = 256;

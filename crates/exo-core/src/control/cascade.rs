@@ -10,7 +10,7 @@
 
 use nalgebra::Vector2;
 
-use super::saturate;
+use super::clip;
 
 use crate::math::{Jet, Real};
 use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
@@ -177,7 +177,7 @@ pub trait CascadeLaw {
     ) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
         let (reference, outer_rate) = self.outer(y, outer_state, r);
         let (tau, inner_rate) = self.inner(y, &reference, inner_state);
-        (saturate(&tau, &self.output_limit()), outer_rate, inner_rate)
+        (clip(&tau, &self.output_limit()), outer_rate, inner_rate)
     }
 }
 

@@ -193,8 +193,17 @@ where
     Sampled::with_state(law, x0)
 }
 
+/// A law's own output limit: clips every channel of `u` to `[-limit_i, limit_i]` and keeps
+/// NaN as NaN, so that a non-finite value inside the law stays visible to [`Sampled`] (which
+/// then holds the last finite command) instead of silently becoming zero torque. The engines
+/// apply [`saturate`] after the law.
+#[inline]
+pub fn clip<const N: usize>(u: &SVector<f64, N>, limit: &SVector<f64, N>) -> SVector<f64, N> {
+    SVector::<f64, N>::from_fn(|i, _| u[i].clamp(-limit[i], limit[i]))
+}
+
 /// Clips every channel of `u` to `[-limit_i, limit_i]`; NaN commands become 0 so that a fault
-/// upstream can never command an unbounded torque.
+/// upstream can never command an unbounded torque (the engines' last line of defence).
 #[inline]
 pub fn saturate<const N: usize>(u: &SVector<f64, N>, limit: &SVector<f64, N>) -> SVector<f64, N> {
     SVector::<f64, N>::from_fn(|i, _| {

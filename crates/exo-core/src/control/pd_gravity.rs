@@ -2,7 +2,7 @@
 
 use nalgebra::{SVector, Vector2};
 
-use super::{saturate, ContinuousController};
+use super::{clip, ContinuousController};
 use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, Result};
 use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
 use crate::reference::JointTrajectory;
@@ -111,6 +111,6 @@ impl ContinuousController<8, 2, 0> for PdGravity {
         let ed = r.qd - qd;
         let tau = g.kp.component_mul(&e) + g.kd.component_mul(&ed) + self.model.gravity(&q)
             - g.motor_damping.component_mul(&(qdm - r.qd));
-        (saturate(&tau, &self.tau_max), SVector::zeros())
+        (clip(&tau, &self.tau_max), SVector::zeros())
     }
 }

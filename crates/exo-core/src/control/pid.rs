@@ -2,7 +2,7 @@
 
 use nalgebra::Vector2;
 
-use super::{check_gains, check_limit, saturate, ContinuousController};
+use super::{check_gains, check_limit, clip, ContinuousController};
 use crate::error::Result;
 use crate::model::sea_leg::{split, SeaLegState};
 use crate::reference::JointTrajectory;
@@ -103,6 +103,6 @@ impl ContinuousController<8, 2, 2> for Pid {
                 e[i]
             }
         });
-        (saturate(&raw, &self.tau_max), rate)
+        (clip(&raw, &self.tau_max), rate)
     }
 }

@@ -197,6 +197,7 @@ fn prepare(spec: &TrialSpec) -> Result<Prepared> {
             return Err(ExoError::invalid(name, "must lie in [0, 1]"));
         }
     }
+    check_fatigue_floor(&spec.plant, &spec.fatigue)?;
     let mut sim = SimConfig::new(spec.duration(), spec.dt);
     sim.control_period = spec.control_period;
     sim.log_every = spec.log_every;
@@ -310,6 +311,18 @@ pub fn run_ilc_trial(spec: &TrialSpec, controller: &mut NnIlc) -> Result<TrialRu
     })
 }
 
+/// A muscle's fatigue cannot lie below its floor `mu_min` (the fatigue model's fixed point
+/// under full activation): a start below it is refused rather than run.
+fn check_fatigue_floor(plant: &SitToStandExo, fatigue: &[f64; 4]) -> Result<()> {
+    if (0..4).any(|m| fatigue[m] < plant.muscle(m).mu_min) {
+        return Err(ExoError::invalid(
+            "fatigue",
+            "must not lie below the muscle's mu_min (the fatigue floor)",
+        ));
+    }
+    Ok(())
+}
+
 /// The muscle states after resting `duration` s with no stimulation (seated between trials):
 /// activation and fatigue of the four muscles, by the plant's exact steps.
 pub fn rest(
@@ -328,6 +341,7 @@ pub fn rest(
             return Err(ExoError::invalid(name, "must lie in [0, 1]"));
         }
     }
+    check_fatigue_floor(plant, &fatigue)?;
     let (mut a, mut mu) = (activation, fatigue);
     // Activation decays as exp(-t / T_a) while fatigue recovers over T_rec. While the
     // activation is still appreciable, 1 ms steps of the exact held-activation fatigue step
