@@ -136,7 +136,7 @@ class MpcAllocator:
     ) -> None:
         if settings is not None and kwargs:
             raise TypeError("pass either settings or keyword arguments, not both")
-        self.settings = settings if settings is not None else AllocationSettings(**kwargs)
+        self.settings = settings_of("settings", settings if settings is not None else kwargs)
         self.joint = joint
         self._inner = _core.MpcAllocator(plant, joint, **self.settings.as_dict())
 
@@ -193,3 +193,19 @@ class MpcAllocator:
         Clarabel's form ``min x'Px/2 + q'x, A x + s = b, s in {0}^equalities x R+``; ``None``
         for the gradient method."""
         return self._inner.qp_data()
+
+
+def settings_of(name: str, value: Any) -> AllocationSettings:
+    """``value`` as :class:`AllocationSettings`: itself, or a dict of its fields (unknown or
+    ill-typed fields raise ``TypeError`` naming ``name``)."""
+    if isinstance(value, AllocationSettings):
+        return value
+    if isinstance(value, dict):
+        try:
+            return AllocationSettings(**value)
+        except TypeError as exc:
+            raise TypeError(f"{name}: {exc}") from None
+    raise TypeError(
+        f"{name}: expected an exoctl.allocation.AllocationSettings or a dict of its fields, "
+        f"got {type(value).__name__}"
+    )

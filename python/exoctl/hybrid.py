@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 from exoctl import _core
 from exoctl._core import HybridSitToStand
 from exoctl._validate import integer, positive, warn_status
-from exoctl.allocation import AllocationSettings
+from exoctl.allocation import AllocationSettings, settings_of
 
 __all__ = [
     "MUSCLES",
@@ -178,15 +178,8 @@ def simulate_sit_to_stand(
         timing = TrialTiming()
     elif not isinstance(timing, TrialTiming):
         raise TypeError(f"timing: expected an exoctl.hybrid.TrialTiming, got {type(timing).__name__}")
-    if isinstance(allocation, dict):
-        try:
-            allocation = AllocationSettings(**allocation)
-        except TypeError as exc:
-            raise TypeError(f"allocation: {exc}") from None
-    elif allocation is not None and not isinstance(allocation, AllocationSettings):
-        raise TypeError(
-            "allocation: expected an exoctl.allocation.AllocationSettings or a dict of its fields"
-        )
+    if allocation is not None:
+        allocation = settings_of("allocation", allocation)
     log_every = integer("log_every", log_every, maximum=2**62)
     plant = plant if plant is not None else HybridSitToStand()
     for j in fes_joints:
@@ -317,6 +310,10 @@ class NnIlc:
         allocation: AllocationSettings | None = None,
         **params: Any,
     ) -> None:
+        if timing is not None and not isinstance(timing, TrialTiming):
+            raise TypeError(
+                f"timing: expected an exoctl.hybrid.TrialTiming, got {type(timing).__name__}"
+            )
         self.timing = timing or TrialTiming()
         self.nominal = nominal if nominal is not None else HybridSitToStand()
         tm = self.timing
@@ -326,7 +323,9 @@ class NnIlc:
             timing=[tm.start, tm.rise, tm.stand, tm.descend],
             settle=tm.settle,
             dt=positive("dt", dt),
-            allocation=(allocation or AllocationSettings()).as_dict(),
+            allocation=settings_of(
+                "allocation", allocation if allocation is not None else AllocationSettings()
+            ).as_dict(),
             **params,
         )
 
