@@ -50,7 +50,9 @@ def test_other_runs_refuse_oversized_logs():
 
 
 def test_step_limit_bounds_the_loop_even_with_a_decimated_log():
-    _too_large("duration", exoctl.simulate, LEG, PdGravity.paper(), REF, 1e7, dt=1e-3, log_every=10**9)
+    _too_large(
+        "duration", exoctl.simulate, LEG, PdGravity.paper(), REF, 1e7, dt=1e-3, log_every=10**9
+    )
 
 
 @pytest.mark.parametrize(
@@ -104,7 +106,9 @@ def test_threads_are_bounded(threads):
     with pytest.raises(ValueError, match="threads"):
         exoctl.simulate_batch([run], threads=threads)
     with pytest.raises(ValueError, match="threads"):
-        exoctl.tune.pso(PdGravity, particles=2, iterations=1, cycles=1, progress=False, threads=threads)
+        exoctl.tune.pso(
+            PdGravity, particles=2, iterations=1, cycles=1, progress=False, threads=threads
+        )
     assert time.perf_counter() - t0 < 1.0
 
 

@@ -67,7 +67,9 @@ class RunStatusWarning(RuntimeWarning):
 STATUSES = ("completed", "diverged", "left_envelope", "lost_tracking", "saturated")
 
 
-def warn_status(what: str, status: str, events: dict[str, float] | None, stacklevel: int = 3) -> None:
+def warn_status(
+    what: str, status: str, events: dict[str, float] | None, stacklevel: int = 3
+) -> None:
     """Emit a :class:`RunStatusWarning` for each condition of a run that is not completed."""
     import warnings
 

@@ -105,6 +105,8 @@ def simulate_arm(
     """
     positive("duration", duration)
     positive("dt", dt)
+    positive("duration", duration)
+    positive("u_limit", u_limit)
     arm = plant if plant is not None else _core.SerialArm()
     raw = _core.simulate_arm(
         arm,

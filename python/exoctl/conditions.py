@@ -19,6 +19,7 @@ Use a name, or a :class:`Condition` for custom settings.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from exoctl._core import InvalidArgumentError, SeaLeg
 
@@ -51,6 +52,37 @@ class Condition:
     seed: int = 42
     inner_loop: str = "sampled"
 
+    def __post_init__(self) -> None:
+        """Checks every field under its own name (not as the plant parameter it scales)."""
+        import math
+
+        from exoctl._validate import integer
+
+        def real(name: str, v: Any) -> float:
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise TypeError(f"{name}: expected a real number, got {type(v).__name__}")
+            if not math.isfinite(v):
+                raise InvalidArgumentError(f"{name}: must be finite")
+            return float(v)
+
+        if not 1e-3 <= real("mass_scale", self.mass_scale) <= 1e3:
+            raise InvalidArgumentError(
+                f"mass_scale: must lie in [1e-3, 1e3] (a plausible leg), got {self.mass_scale}"
+            )
+        if real("link_damping", self.link_damping) < 0.0:
+            raise InvalidArgumentError("link_damping: must not be negative")
+        if real("angle_noise_std", self.angle_noise_std) < 0.0:
+            raise InvalidArgumentError("angle_noise_std: must not be negative")
+        for name in ("control_period", "counts_per_rev"):
+            v = getattr(self, name)
+            if v is not None and real(name, v) <= 0.0:
+                raise InvalidArgumentError(f"{name}: must be strictly positive")
+        integer("seed", self.seed, minimum=0, maximum=2**64 - 1)
+        if self.inner_loop not in ("sampled", "continuous"):
+            raise InvalidArgumentError(
+                f"inner_loop: expected 'sampled' or 'continuous', got {self.inner_loop!r}"
+            )
+
     def plant(self, base: SeaLeg) -> SeaLeg:
         """The plant under this condition, built from ``base``."""
         if self.mass_scale == 1.0 and self.link_damping == 0.0:
@@ -62,7 +94,8 @@ class Condition:
             p["human"] = {**p["human"], "mass_scale": p["human"]["mass_scale"] * s}
         d0, d1 = p["link_damping"]
         p["link_damping"] = (d0 + self.link_damping, d1 + self.link_damping)
-        return SeaLeg(**p)
+        # The base passed its own checks and the condition's scale is bounded above.
+        return SeaLeg(unchecked=True, **p)
 
     def sensor(self) -> dict[str, float | int] | None:
         """Encoder settings for the engine, or ``None`` for perfect measurement."""

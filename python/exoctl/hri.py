@@ -269,4 +269,5 @@ def synthesize_emg(
     """Synthetic 8-channel sEMG (one row per entry of the co-contraction ``c``): channel ``i``
     is ``g_i (rest + c) n_i + noise w_i`` with seeded standard normal ``n, w`` and gains
     ``g_i`` uniform in [0.5, 1.5]."""
+    seed = integer("seed", seed, minimum=0, maximum=2**64 - 1)
     return _core.synthesize_emg(c, seed=seed, rest=rest, noise=noise)

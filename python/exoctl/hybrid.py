@@ -140,7 +140,14 @@ class TrialResult:
 def _per_muscle(name: str, value: ArrayLike | None) -> list[float] | None:
     if value is None:
         return None
-    arr = np.broadcast_to(np.asarray(value, dtype=np.float64), (4,))
+    if np.iscomplexobj(value):
+        raise TypeError(f"{name}: expected real numbers, got complex")
+    try:
+        arr = np.broadcast_to(np.asarray(value, dtype=np.float64), (4,))
+    except (TypeError, ValueError) as exc:
+        raise _core.InvalidArgumentError(
+            f"{name}: expected a scalar or four values (one per muscle)"
+        ) from exc
     return [float(v) for v in arr]
 
 
@@ -177,10 +184,15 @@ def simulate_sit_to_stand(
     if timing is None:
         timing = TrialTiming()
     elif not isinstance(timing, TrialTiming):
-        raise TypeError(f"timing: expected an exoctl.hybrid.TrialTiming, got {type(timing).__name__}")
+        raise TypeError(
+            f"timing: expected an exoctl.hybrid.TrialTiming, got {type(timing).__name__}"
+        )
     if allocation is not None:
         allocation = settings_of("allocation", allocation)
     log_every = integer("log_every", log_every, maximum=2**62)
+    dt = positive("dt", dt)
+    if control_period is not None:
+        control_period = positive("control_period", control_period)
     plant = plant if plant is not None else HybridSitToStand()
     for j in fes_joints:
         if j not in JOINTS:

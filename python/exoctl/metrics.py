@@ -18,7 +18,10 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from exoctl import _core
+from exoctl._core import InvalidArgumentError
 from exoctl._validate import array_1d, positive, same_length, uniform_step
 
 __all__ = [
@@ -108,8 +111,20 @@ def tracking_metrics(
     omega: Any,
     period: float,
 ) -> dict[str, float]:
-    """All seven metrics of one joint, keyed as in :data:`METRIC_NAMES`."""
-    return {
+    """All seven metrics of one joint, keyed as in :data:`METRIC_NAMES`.
+
+    Each input is checked under its own name; values so large that a metric overflows
+    float64 are refused (``ValueError``) rather than reported as infinity."""
+    arrays = {"t": t, "q_ref": q_ref, "q": q, "qd_ref": qd_ref, "qd": qd, "tau": tau}
+    arrays["omega"] = omega
+    checked = {
+        name: array_1d(name, v, min_len=5 if name in ("t", "q") else 1)
+        for name, v in arrays.items()
+    }
+    t, q_ref, q, qd_ref, qd, tau, omega = checked.values()
+    for name, ref in (("q", "q_ref"), ("qd", "qd_ref"), ("tau", "t"), ("omega", "t")):
+        same_length(("t" if ref == "t" else ref, name), checked[ref], checked[name])
+    out = {
         "mse_pos": mse(q_ref, q),
         "mse_vel": mse(qd_ref, qd),
         "peak_error": peak_error(q_ref, q),
@@ -118,3 +133,9 @@ def tracking_metrics(
         "peak_power": peak_power(tau, omega),
         "phase_lag_deg": phase_lag(t, q_ref, q, period),
     }
+    overflow = [k for k, v in out.items() if not np.isfinite(v)]
+    if overflow:
+        raise InvalidArgumentError(
+            f"q: values too large, the metrics {', '.join(overflow)} overflow float64"
+        )
+    return out

@@ -632,7 +632,13 @@ pub fn simulate_arm<'py>(
     out.set_item("x", to_numpy2(py, log.x.clone(), 8)?)?;
     out.set_item("u", to_numpy2(py, log.u.clone(), 4)?)?;
     let checks = exo_core::sim::RunChecks::default();
-    summary.check_log(&log, &[0, 1, 2, 3], &[4, 5, 6, 7], limit.as_slice(), &checks);
+    summary.check_log(
+        &log,
+        &[0, 1, 2, 3],
+        &[4, 5, 6, 7],
+        limit.as_slice(),
+        &checks,
+    );
     summary.check_tracking(
         &log,
         |i| {

@@ -283,22 +283,31 @@ impl PyCtSmc {
 #[pymethods]
 impl PyCtSmc {
     #[new]
-    #[pyo3(signature = (k = None, lambda_ = None, kp_motor = None, kv_motor = None, phi = 0.01, model = None, tau_max = 50.0))]
+    #[pyo3(signature = (k = None, lambda_ = None, kp_motor = None, kv_motor = None, phi = None, model = None, tau_max = 50.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         k: Option<&Bound<'_, PyAny>>,
         lambda_: Option<&Bound<'_, PyAny>>,
         kp_motor: Option<&Bound<'_, PyAny>>,
         kv_motor: Option<&Bound<'_, PyAny>>,
-        phi: f64,
+        phi: Option<&Bound<'_, PyAny>>,
         model: Option<PySeaLeg>,
         tau_max: f64,
     ) -> PyResult<Self> {
         let p = CtSmcGains::paper();
+        // One boundary layer for both joints; `gains` reports it as a pair like every gain,
+        // so a pair of equal values is accepted too (params round-trip into the constructor).
+        let phi = pair("phi", phi, Vector2::repeat(p.phi))?;
+        if phi[0] != phi[1] {
+            return Err(value_err(
+                "phi",
+                "one boundary layer for both joints (equal values)",
+            ));
+        }
         let gains = CtSmcGains {
             k: pair("k", k, p.k)?,
             lambda: pair("lambda_", lambda_, p.lambda)?,
-            phi: positive("phi", phi)?,
+            phi: positive("phi", phi[0])?,
             motor: MotorLoopGains {
                 kp: pair("kp_motor", kp_motor, p.motor.kp)?,
                 kv: pair("kv_motor", kv_motor, p.motor.kv)?,

@@ -32,13 +32,18 @@ pub fn core_err(e: ExoError) -> PyErr {
 /// range checks' business, and they raise `ValueError` naming `name` (not `OverflowError`).
 pub fn int_arg(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<i128> {
     if obj.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(PyTypeError::new_err(format!("{name}: expected an integer, got bool")));
+        return Err(PyTypeError::new_err(format!(
+            "{name}: expected an integer, got bool"
+        )));
     }
     let index = obj
         .call_method0("__index__")
         .map_err(|_| PyTypeError::new_err(format!("{name}: expected an integer")))?;
     index.extract::<i128>().map_err(|_| {
-        value_err(name, "is out of range (far larger than any admissible value)")
+        value_err(
+            name,
+            "is out of range (far larger than any admissible value)",
+        )
     })
 }
 
@@ -46,7 +51,10 @@ pub fn int_arg(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<i128> {
 pub fn count_arg(name: &str, obj: &Bound<'_, PyAny>, min: i128, max: i128) -> PyResult<usize> {
     let v = int_arg(name, obj)?;
     if v < min || v > max {
-        return Err(value_err(name, format!("must be an integer in [{min}, {max}], got {v}")));
+        return Err(value_err(
+            name,
+            format!("must be an integer in [{min}, {max}], got {v}"),
+        ));
     }
     usize::try_from(v).map_err(|_| value_err(name, "does not fit this machine's word size"))
 }

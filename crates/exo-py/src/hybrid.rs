@@ -21,8 +21,8 @@ use crate::convert::{
 
 const PLANT_NAMES: &str = "masses, inertias, lengths, coms, gravity, t_activation, t_fatigue, \
                            t_recovery, mu_min, peak_torque, optimal_angle, angle_width, \
-                           max_speed, passive_damping, motor_limit, disturbance_amplitude, \
-                           disturbance_frequency";
+                           max_speed, direction, passive_damping, motor_limit, \
+                           disturbance_amplitude, disturbance_frequency";
 
 /// Four per-muscle values (a scalar is broadcast), order: knee extensor, knee flexor, hip
 /// extensor, hip flexor.
@@ -69,7 +69,7 @@ fn apply_plant_overrides(
                 plant.disturbance_frequency = fixed::<2>(&name, &value, true)?
             }
             "t_activation" | "t_fatigue" | "t_recovery" | "mu_min" | "peak_torque"
-            | "optimal_angle" | "angle_width" | "max_speed" => {
+            | "optimal_angle" | "angle_width" | "max_speed" | "direction" => {
                 let v = per_muscle(&name, &value)?;
                 for (m, value) in v.iter().enumerate() {
                     let muscle = &mut plant.muscles[m / 2][m % 2];
@@ -81,6 +81,7 @@ fn apply_plant_overrides(
                         "peak_torque" => &mut muscle.peak_torque,
                         "optimal_angle" => &mut muscle.optimal_angle,
                         "angle_width" => &mut muscle.angle_width,
+                        "direction" => &mut muscle.direction,
                         _ => &mut muscle.max_speed,
                     };
                     *slot = *value;
@@ -165,6 +166,14 @@ impl PyHybridSitToStand {
         d.set_item("angle_width", muscle(|m| m.angle_width))?;
         d.set_item("max_speed", muscle(|m| m.max_speed))?;
         d.set_item("direction", muscle(|m| m.direction))?;
+        d.set_item(
+            "disturbance_amplitude",
+            [p.disturbance_amplitude[0], p.disturbance_amplitude[1]],
+        )?;
+        d.set_item(
+            "disturbance_frequency",
+            [p.disturbance_frequency[0], p.disturbance_frequency[1]],
+        )?;
         Ok(d)
     }
 
@@ -656,7 +665,7 @@ impl PyMpcAllocator {
             return Ok(None);
         };
         let dense = |m: &clarabel_csc::Csc<'_>, symmetric: bool| -> PyResult<Vec<f64>> {
-            let len = m.rows.checked_mul(m.cols).unwrap_or(usize::MAX);
+            let len = m.rows.saturating_mul(m.cols);
             let mut out = exo_core::limits::try_vec(
                 "horizon",
                 len,
@@ -921,13 +930,7 @@ fn nn_ilc_params(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<NnIlcParams>
         return Ok(p);
     };
     let count = |name: &str, v: &Bound<'_, PyAny>| -> PyResult<usize> {
-        let n: i64 = v
-            .extract()
-            .map_err(|_| PyTypeError::new_err(format!("{name}: expected an integer")))?;
-        if n <= 0 {
-            return Err(value_err(name, "must be a positive integer"));
-        }
-        Ok(n as usize)
+        crate::convert::count_arg(name, v, 1, u64::MAX as i128)
     };
     for (key, value) in d.iter() {
         let name: String = key.extract()?;

@@ -87,6 +87,69 @@ pub fn apply_overrides(
     Ok(())
 }
 
+/// How far (a factor, either way) a positive parameter may sit from Table 2's (or Table 3's)
+/// value before the constructor asks for `unchecked=True`.
+const PLAUSIBLE_FACTOR: f64 = 1e3;
+
+/// Refuses parameters far outside a physically plausible range: every positive mass, length,
+/// inertia, stiffness and damping within a factor of 1e3 of the preset (so six orders of
+/// magnitude in all), gravity within [0, 1e3] m/s^2, the human's segment masses and
+/// `mass_scale` likewise. `SeaLeg(..., unchecked=True)` skips this (not the core's sign and
+/// finiteness checks) for users who know better.
+fn plausible(p: &SeaLegParams) -> PyResult<()> {
+    let preset = SeaLegParams::paper_with_human();
+    let check = |name: &str, v: f64, reference: f64| -> PyResult<()> {
+        if v > 0.0
+            && reference > 0.0
+            && !(reference / PLAUSIBLE_FACTOR..=reference * PLAUSIBLE_FACTOR).contains(&v)
+        {
+            return Err(value_err(
+                name,
+                format!(
+                    "{v:e} is more than a factor {PLAUSIBLE_FACTOR:e} from the preset \
+                     {reference:e}: physically implausible (pass unchecked=True to accept it)"
+                ),
+            ));
+        }
+        Ok(())
+    };
+    for (name, v, r) in [
+        ("m1", p.m1, preset.m1),
+        ("m2", p.m2, preset.m2),
+        ("lc1", p.lc1, preset.lc1),
+        ("lc2", p.lc2, preset.lc2),
+        ("l1", p.l1, preset.l1),
+        ("l2", p.l2, preset.l2),
+        ("i1", p.i1, preset.i1),
+        ("i2", p.i2, preset.i2),
+        ("tau_rated", p.tau_rated, preset.tau_rated),
+    ] {
+        check(name, v, r)?;
+    }
+    for i in 0..2 {
+        check("j", p.j[i], preset.j[i])?;
+        check("b", p.b[i], preset.b[i])?;
+        check("k", p.k[i], preset.k[i])?;
+    }
+    if !(0.0..=1e3).contains(&p.gravity) {
+        return Err(value_err(
+            "gravity",
+            "must lie in [0, 1e3] m/s^2 (pass unchecked=True to accept it)",
+        ));
+    }
+    if let (Some(h), Some(r)) = (&p.human, &preset.human) {
+        for (name, v, rv) in [
+            ("human.thigh_mass", h.thigh_mass, r.thigh_mass),
+            ("human.shank_mass", h.shank_mass, r.shank_mass),
+            ("human.foot_mass", h.foot_mass, r.foot_mass),
+            ("human.mass_scale", h.mass_scale, r.mass_scale),
+        ] {
+            check(name, v, rv)?;
+        }
+    }
+    Ok(())
+}
+
 fn matrix_to_numpy<'py>(py: Python<'py>, m: &Matrix2<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     Ok(PyArray2::from_vec2(
         py,
@@ -109,10 +172,13 @@ pub struct PySeaLeg {
 #[pymethods]
 impl PySeaLeg {
     #[new]
-    #[pyo3(signature = (**overrides))]
-    fn new(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+    #[pyo3(signature = (unchecked = false, **overrides))]
+    fn new(unchecked: bool, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut params = SeaLegParams::paper();
         apply_overrides(&mut params, overrides)?;
+        if !unchecked {
+            plausible(&params)?;
+        }
         Ok(Self {
             inner: SeaLeg::new(params).map_err(core_err)?,
         })

@@ -592,7 +592,8 @@ pub fn simulate<'py>(
         checks,
     )?;
     let (name, states) = (spec.integrator_name(), spec.logged_states());
-    let (summary, log) = crate::guard::interruptible(py, move || spec.execute())?.map_err(core_err)?;
+    let (summary, log) =
+        crate::guard::interruptible(py, move || spec.execute())?.map_err(core_err)?;
     result_dict(py, summary, log, name, states)
 }
 
@@ -704,23 +705,24 @@ pub fn simulate_batch<'py>(
         .iter()
         .map(|s| (s.integrator_name(), s.logged_states()))
         .collect();
-    let outcomes = crate::guard::interruptible(py, move || -> core::result::Result<Vec<Run>, String> {
-        use rayon::prelude::*;
-        let work = move || {
-            specs
-                .into_par_iter()
-                .map(RunSpec::execute)
-                .collect::<Vec<_>>()
-        };
-        match threads {
-            Some(n) => rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map(|pool| pool.install(work))
-                .map_err(|e| e.to_string()),
-            None => Ok(work()),
-        }
-    })?;
+    let outcomes =
+        crate::guard::interruptible(py, move || -> core::result::Result<Vec<Run>, String> {
+            use rayon::prelude::*;
+            let work = move || {
+                specs
+                    .into_par_iter()
+                    .map(RunSpec::execute)
+                    .collect::<Vec<_>>()
+            };
+            match threads {
+                Some(n) => rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map(|pool| pool.install(work))
+                    .map_err(|e| e.to_string()),
+                None => Ok(work()),
+            }
+        })?;
     let outcomes = outcomes.map_err(|e| value_err("threads", e))?;
     outcomes
         .into_iter()

@@ -119,6 +119,18 @@ impl HriParams {
         ensure_finite("mp_weight", &[self.mp_weight])?;
         ensure_positive("emg_window", self.emg_window)?;
         ensure_non_negative("emg_mu_max", self.emg_mu_max)?;
+        ensure_positive("emg_cutoff", self.emg_cutoff)?;
+        // The synthetic sEMG is in units of maximal contraction (rest 0.05, noise 0.01): a
+        // level beyond 1e6 of them overflows the envelope's squares and is no signal.
+        for (name, v) in [("emg_rest", self.emg_rest), ("emg_noise", self.emg_noise)] {
+            ensure_non_negative(name, v)?;
+            if v > 1e6 {
+                return Err(crate::ExoError::invalid(
+                    name,
+                    "must not exceed 1e6 (units of maximal contraction)",
+                ));
+            }
+        }
         StiffnessMap::new(
             self.stiffness.varphi,
             self.stiffness.k_min,

@@ -454,9 +454,11 @@ impl RunSummary {
         }
         let share = self.saturated_samples as f64 / self.control_samples.max(1) as f64;
         if nu > 0 && share > checks.saturation_share {
-            let first = log.u.chunks_exact(nu).zip(&log.t).find(|(row, _)| {
-                row.iter().zip(limit).any(|(v, l)| v.abs() >= *l)
-            });
+            let first = log
+                .u
+                .chunks_exact(nu)
+                .zip(&log.t)
+                .find(|(row, _)| row.iter().zip(limit).any(|(v, l)| v.abs() >= *l));
             let t = first.map_or_else(|| log.t.first().copied().unwrap_or(0.0), |(_, t)| *t);
             self.flag(RunStatus::Saturated { t });
         }

@@ -10,8 +10,8 @@ pub mod sit_to_stand;
 
 pub use continuous::{simulate_continuous, ClosedLoop};
 pub use engine::{
-    simulate, IdentitySensor, LeadingStateSensor, RunChecks, RunStatus, RunSummary, Sensor, SimConfig,
-    TrajectoryLog,
+    simulate, IdentitySensor, LeadingStateSensor, RunChecks, RunStatus, RunSummary, Sensor,
+    SimConfig, TrajectoryLog,
 };
 pub use integrator::{HeldInput, Integrator, OdeSystem, Rk4, Ros2};
 pub use linearize::{
