@@ -48,10 +48,16 @@ where
                 return Ok(value);
             }
             if worker.is_finished() {
+                // It may have stored its value after the wait timed out: look once more.
                 let _ = py.detach(|| worker.join());
-                return Err(PyRuntimeError::new_err(
-                    "the worker thread stopped without a result (a bug: please report it)",
-                ));
+                let (lock, _) = &slot;
+                let value = lock.lock().unwrap_or_else(PoisonError::into_inner).take();
+                return value.ok_or_else(|| {
+                    PyRuntimeError::new_err(
+                        "the worker thread stopped without a result (it panicked: a bug, \
+                         please report it)",
+                    )
+                });
             }
             if let Err(signal) = py.check_signals() {
                 limits::request_interrupt();
