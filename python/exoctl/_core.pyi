@@ -25,7 +25,9 @@ __all__ = [
     "Swarm",
     "__version__",
     "closed_loop_jacobian",
+    "default_limits",
     "emg_stiffness",
+    "get_limits",
     "hri_start_point",
     "jerk_index",
     "mse",
@@ -34,6 +36,7 @@ __all__ = [
     "peak_torque",
     "phase_lag_deg",
     "process_emg",
+    "set_limits",
     "simulate",
     "simulate_arm",
     "simulate_batch",
@@ -48,9 +51,13 @@ __version__: str
 
 class InvalidArgumentError(ValueError): ...
 
+def set_limits(**limits: int) -> dict[str, int]: ...
+def get_limits() -> dict[str, int]: ...
+def default_limits() -> dict[str, int]: ...
+
 @final
 class SeaLeg:
-    def __new__(cls, **overrides: Any) -> SeaLeg: ...
+    def __new__(cls, unchecked: bool = False, **overrides: Any) -> SeaLeg: ...
     @staticmethod
     def paper(human: bool = False) -> SeaLeg: ...
     @property
@@ -237,6 +244,10 @@ class PdGravity:
     def state(self) -> NDArray[np.float64]: ...
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
+    @property
+    def step_status(self) -> str: ...
+    @property
+    def held_steps(self) -> int: ...
 
 @final
 class Pid:
@@ -251,6 +262,10 @@ class Pid:
     def state(self) -> NDArray[np.float64]: ...
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
+    @property
+    def step_status(self) -> str: ...
+    @property
+    def held_steps(self) -> int: ...
 
 @final
 class CtSmc:
@@ -260,7 +275,7 @@ class CtSmc:
         lambda_: ArrayLike | None = None,
         kp_motor: ArrayLike | None = None,
         kv_motor: ArrayLike | None = None,
-        phi: float = 0.01,
+        phi: ArrayLike | None = None,
         model: SeaLeg | None = None,
         tau_max: float = 50.0,
         motor_reference: str | None = None,
@@ -284,6 +299,10 @@ class CtSmc:
     def realisation(self) -> str: ...
     @property
     def discretisation(self) -> str: ...
+    @property
+    def step_status(self) -> str: ...
+    @property
+    def held_steps(self) -> int: ...
 
 @final
 class CtSuperTwisting:
@@ -321,6 +340,10 @@ class CtSuperTwisting:
     def realisation(self) -> str: ...
     @property
     def discretisation(self) -> str: ...
+    @property
+    def step_status(self) -> str: ...
+    @property
+    def held_steps(self) -> int: ...
 
 @final
 class BacksteppingSuperTwisting:
@@ -355,6 +378,10 @@ class BacksteppingSuperTwisting:
     def realisation(self) -> str: ...
     @property
     def discretisation(self) -> str: ...
+    @property
+    def step_status(self) -> str: ...
+    @property
+    def held_steps(self) -> int: ...
 
 @final
 class Swarm:
@@ -381,6 +408,8 @@ class Swarm:
     def best(self) -> NDArray[np.float64]: ...
     @property
     def best_cost(self) -> float: ...
+    @property
+    def finite_evaluations(self) -> int: ...
     @property
     def history(self) -> NDArray[np.float64]: ...
 
@@ -423,6 +452,7 @@ def simulate(
     jacobian_every: int = 1,
     sensor: dict[str, Any] | None = None,
     inner_loop: str = "sampled",
+    checks: dict[str, float] | None = None,
 ) -> dict[str, Any]: ...
 def simulate_batch(
     runs: list[dict[str, Any]], threads: int | None = None

@@ -19,8 +19,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from exoctl import _core
 from exoctl._core import HybridSitToStand
-from exoctl._validate import positive
-from exoctl.allocation import AllocationSettings
+from exoctl._validate import integer, positive, warn_status
+from exoctl.allocation import AllocationSettings, settings_of
 
 __all__ = [
     "MUSCLES",
@@ -80,6 +80,8 @@ class TrialResult:
     status: str
     plant: HybridSitToStand
     timing: TrialTiming
+    status_at: float | None = None
+    events: dict[str, float] | None = None
 
     @property
     def theta(self) -> FloatArray:
@@ -138,7 +140,14 @@ class TrialResult:
 def _per_muscle(name: str, value: ArrayLike | None) -> list[float] | None:
     if value is None:
         return None
-    arr = np.broadcast_to(np.asarray(value, dtype=np.float64), (4,))
+    if np.iscomplexobj(value):
+        raise TypeError(f"{name}: expected real numbers, got complex")
+    try:
+        arr = np.broadcast_to(np.asarray(value, dtype=np.float64), (4,))
+    except (TypeError, ValueError) as exc:
+        raise _core.InvalidArgumentError(
+            f"{name}: expected a scalar or four values (one per muscle)"
+        ) from exc
     return [float(v) for v in arr]
 
 
@@ -172,7 +181,18 @@ def simulate_sit_to_stand(
         estimate starts there too. Defaults: resting (0) and fresh (1).
     dt, control_period, log_every : RK4 step, control period (default ``dt``), log decimation.
     """
-    timing = timing or TrialTiming()
+    if timing is None:
+        timing = TrialTiming()
+    elif not isinstance(timing, TrialTiming):
+        raise TypeError(
+            f"timing: expected an exoctl.hybrid.TrialTiming, got {type(timing).__name__}"
+        )
+    if allocation is not None:
+        allocation = settings_of("allocation", allocation)
+    log_every = integer("log_every", log_every, maximum=2**62)
+    dt = positive("dt", dt)
+    if control_period is not None:
+        control_period = positive("control_period", control_period)
     plant = plant if plant is not None else HybridSitToStand()
     for j in fes_joints:
         if j not in JOINTS:
@@ -194,7 +214,7 @@ def simulate_sit_to_stand(
         control_period=control_period,
         log_every=log_every,
     )
-    return TrialResult(
+    result = TrialResult(
         t=out["t"],
         x=out["x"],
         u=out["u"],
@@ -205,7 +225,11 @@ def simulate_sit_to_stand(
         status=out["status"],
         plant=plant,
         timing=timing,
+        status_at=out["status_at"],
+        events=dict(out["events"]),
     )
+    warn_status("simulate_sit_to_stand", result.status, result.events)
+    return result
 
 
 def _repeat(
@@ -298,6 +322,10 @@ class NnIlc:
         allocation: AllocationSettings | None = None,
         **params: Any,
     ) -> None:
+        if timing is not None and not isinstance(timing, TrialTiming):
+            raise TypeError(
+                f"timing: expected an exoctl.hybrid.TrialTiming, got {type(timing).__name__}"
+            )
         self.timing = timing or TrialTiming()
         self.nominal = nominal if nominal is not None else HybridSitToStand()
         tm = self.timing
@@ -307,7 +335,9 @@ class NnIlc:
             timing=[tm.start, tm.rise, tm.stand, tm.descend],
             settle=tm.settle,
             dt=positive("dt", dt),
-            allocation=(allocation or AllocationSettings()).as_dict(),
+            allocation=settings_of(
+                "allocation", allocation if allocation is not None else AllocationSettings()
+            ).as_dict(),
             **params,
         )
 
@@ -338,7 +368,7 @@ class NnIlc:
             fatigue=_per_muscle("fatigue", fatigue),
             log_every=log_every,
         )
-        return TrialResult(
+        result = TrialResult(
             t=out["t"],
             x=out["x"],
             u=out["u"],
@@ -349,7 +379,11 @@ class NnIlc:
             status=out["status"],
             plant=plant,
             timing=self.timing,
+            status_at=out["status_at"],
+            events=dict(out["events"]),
         )
+        warn_status("NnIlc.run_trial", result.status, result.events)
+        return result
 
     def reset_trial(self) -> None:
         """End a trial: its ``sigma(t)`` and ``v_f2(t)`` become the previous trial's; the

@@ -293,6 +293,24 @@ macro_rules! common_methods {
                 self.inner.reset();
             }
 
+            /// ``"ok"``, or ``"held"`` when the latest ``step`` met a non-finite value inside
+            /// the law (its command, or its states after a time jump): the states were not
+            /// advanced and the last finite command (zero before the first) was returned.
+            #[getter]
+            fn step_status(&self) -> &'static str {
+                if self.inner.last_step_held() {
+                    "held"
+                } else {
+                    "ok"
+                }
+            }
+
+            /// Steps since the last reset that held the last finite command.
+            #[getter]
+            fn held_steps(&self) -> usize {
+                self.inner.held_steps()
+            }
+
             fn __repr__(&self) -> String {
                 repr($label, &self.gain_items())
             }
@@ -437,14 +455,14 @@ impl PyCtSmc {
 #[pymethods]
 impl PyCtSmc {
     #[new]
-    #[pyo3(signature = (k = None, lambda_ = None, kp_motor = None, kv_motor = None, phi = 0.01, model = None, tau_max = 50.0, motor_reference = None, reference_order = None, bandwidth = None, lipschitz = None))]
+    #[pyo3(signature = (k = None, lambda_ = None, kp_motor = None, kv_motor = None, phi = None, model = None, tau_max = 50.0, motor_reference = None, reference_order = None, bandwidth = None, lipschitz = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         k: Option<&Bound<'_, PyAny>>,
         lambda_: Option<&Bound<'_, PyAny>>,
         kp_motor: Option<&Bound<'_, PyAny>>,
         kv_motor: Option<&Bound<'_, PyAny>>,
-        phi: f64,
+        phi: Option<&Bound<'_, PyAny>>,
         model: Option<PySeaLeg>,
         tau_max: f64,
         motor_reference: Option<&str>,
@@ -460,10 +478,19 @@ impl PyCtSmc {
             CtSmc::DEFAULT_REALISATION,
         )?;
         let p = CtSmcGains::paper();
+        // One boundary layer for both joints; `gains` reports it as a pair like every gain,
+        // so a pair of equal values is accepted too (params round-trip into the constructor).
+        let phi = pair("phi", phi, Vector2::repeat(p.phi))?;
+        if phi[0] != phi[1] {
+            return Err(value_err(
+                "phi",
+                "one boundary layer for both joints (equal values)",
+            ));
+        }
         let gains = CtSmcGains {
             k: pair("k", k, p.k)?,
             lambda: pair("lambda_", lambda_, p.lambda)?,
-            phi: positive("phi", phi)?,
+            phi: positive("phi", phi[0])?,
             motor: MotorLoopGains {
                 kp: pair("kp_motor", kp_motor, p.motor.kp)?,
                 kv: pair("kv_motor", kv_motor, p.motor.kv)?,

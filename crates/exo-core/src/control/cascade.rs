@@ -12,8 +12,8 @@
 
 use nalgebra::Vector2;
 
+use super::clip;
 use super::realisation::{CascadeState, MotorReference};
-use super::saturate;
 
 use crate::math::{Jet, Real};
 use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
@@ -192,7 +192,7 @@ pub trait CascadeLaw {
     ) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
         let (reference, outer_rate) = self.outer(y, outer_state, r);
         let (tau, inner_rate) = self.inner(y, &reference, inner_state);
-        (saturate(&tau, &self.output_limit()), outer_rate, inner_rate)
+        (clip(&tau, &self.output_limit()), outer_rate, inner_rate)
     }
 }
 
@@ -220,7 +220,7 @@ pub fn evaluate_cascade<L: CascadeLaw>(
     let own_rate = if outer_is_own { outer_rate } else { inner_rate };
     rates[0] = own_rate[0];
     rates[1] = own_rate[1];
-    (saturate(&tau, &law.output_limit()), rates)
+    (clip(&tau, &law.output_limit()), rates)
 }
 
 /// `xc` with the realisation states in steady state on the value of `q_m^des` at `(y, r)`.

@@ -155,6 +155,9 @@ where
         if k == counts.steps {
             break;
         }
+        if k % crate::limits::CHECK_EVERY == 0 {
+            crate::limits::check_interrupt()?;
+        }
         z = integrator.step(&inner, t, &z, dt);
         if !analytic {
             filter = advance_realisation(&realisation, &sampled_reference, &filter, dt);
