@@ -22,8 +22,11 @@ from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernel
 NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(p for p in NOTEBOOK_DIR.rglob("*.ipynb") if ".ipynb_checkpoints" not in p.parts)
 
-#: Wall-clock budget for one whole notebook (kernel start-up aside), s.
+#: Wall-clock budget for one whole notebook (kernel start-up aside), s. Both limits only
+#: catch a hang: no test here asserts a speed.
 NOTEBOOK_TIMEOUT = 300
+#: Wall-clock limit for the kernel to start, s.
+KERNEL_STARTUP_TIMEOUT = 300
 
 #: Parameter overrides per notebook (path relative to notebooks/), to keep the test small.
 SMALL_PARAMETERS: dict[str, dict[str, object]] = {
@@ -106,7 +109,9 @@ def test_notebook_runs(path: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPat
         timeout=NOTEBOOK_TIMEOUT,
         # Each cell gets what is left of the notebook's budget.
         timeout_func=lambda cell: max(1, int(deadline - time.monotonic())),
-        startup_timeout=60,
+        # A hang guard, not a speed test: on a loaded 2-core machine an ipykernel start-up
+        # has taken most of a minute, so it gets the notebook's whole budget.
+        startup_timeout=KERNEL_STARTUP_TIMEOUT,
         resources={"metadata": {"path": str(work)}},
         on_cell_execute=on_cell_execute,
     )

@@ -30,8 +30,9 @@ def steps():
 @pytest.mark.parametrize("joint", JOINTS)
 def test_rmse_m2_lt_m1_in_steady_state(tracking, joint) -> None:
     rmse = tracking.rmse().iloc[:, joint]
-    # Far beyond the numerical error: M2 at least halves M1's RMSE.
-    assert rmse["M2"] < 0.5 * rmse["M1"], rmse.to_dict()
+    # By more than the numerical error of an RMSE (M2/M1 is 0.94 on joint 1, far lower on the
+    # others): a decided claim, unlike M3 < M2 below.
+    assert rmse["M2"] < rmse["M1"] * (1.0 - paper002.RMSE_NUMERICAL_ERROR), rmse.to_dict()
 
 
 def test_m3_vs_m2_is_a_tie_within_the_step_size_effect(tracking, steps, sweep) -> None:

@@ -399,3 +399,28 @@ fn backstepping_super_twisting_tracks_in_continuous_time() {
     }
     assert!(peak < 1e-5, "peak link error {peak}");
 }
+
+#[test]
+fn ct_super_twisting_integral_state_follows_minus_k2_sign_s() {
+    // Eq. (30)'s integral term z' = -K_2 sign(s), s = e' + Lambda e (e = q - q_r) per joint,
+    // for either sign of s.
+    let law = CtSuperTwisting::paper();
+    let plant = SeaLeg::paper();
+    let gait = GaitReference::paper().build().unwrap();
+    let r = gait.sample(0.8);
+    let g = *law.gains();
+    for (dq, dqd) in [
+        (Vector2::new(0.01, -0.02), Vector2::new(0.1, 0.3)),
+        (Vector2::new(-0.02, 0.01), Vector2::new(-0.4, -0.2)),
+    ] {
+        let y = plant.state_on(&(r.q + dq), &(r.qd + dqd));
+        let z = Vector2::new(0.2, -0.1);
+        let (_, zdot) = law.evaluate(0.8, &y, &z, &r);
+        let (_, s) = law.motor_reference(&y, &z, &r);
+        for i in 0..2 {
+            let s_i = dqd[i] + g.lambda[i] * dq[i];
+            assert!((s[i] - s_i).abs() < 1e-9 * s_i.abs().max(1.0), "s[{i}]");
+            assert_eq!(zdot[i], -g.k2[i] * s_i.signum(), "z'[{i}], s = {s_i}");
+        }
+    }
+}

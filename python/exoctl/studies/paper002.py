@@ -59,9 +59,9 @@ NOMINAL_SCALE = 0.8
 STEADY_FROM = 5.0
 #: Relative change of the steady-state RMSE when the 1 ms step is cut to 0.25 ms, largest over
 #: methods and joints: the numerical error of an RMSE here. Measured by ``step_size_check``
-#: (1.3e-3 at commit 9c6d4c8; ``tests/test_paper002_claims.py`` re-measures it and checks
-#: that this value still bounds it). An RMSE difference below it is a tie.
-RMSE_NUMERICAL_ERROR = 1.3e-3
+#: (1.313e-3 at commit 9c6d4c8, rounded up; ``tests/test_paper002_claims.py`` re-measures it
+#: and checks that this value still bounds it). An RMSE difference below it is a tie.
+RMSE_NUMERICAL_ERROR = 1.4e-3
 #: Run length, s.
 DURATION = 20.0
 #: Method names as the paper writes them.
@@ -342,7 +342,12 @@ def claims(tr: Tracking, sweep: pd.DataFrame) -> pd.DataFrame:
         rows.append(
             {
                 "claim": f"RMSE(M2) < RMSE(M1), {joint}",
-                "holds": verdict(bool(r2 < r1)),
+                "holds": verdict(
+                    None if abs(r2 / r1 - 1.0) <= RMSE_NUMERICAL_ERROR else bool(r2 < r1),
+                    "a tie within the step-size effect"
+                    if abs(r2 / r1 - 1.0) <= RMSE_NUMERICAL_ERROR
+                    else "",
+                ),
                 "evidence": f"M1 {r1:.3e}, M2 {r2:.3e} rad (M2/M1 = {r2 / r1:.3f})",
             }
         )
