@@ -162,3 +162,51 @@ fn controllers_can_move_between_threads() {
     is_send::<NnIlc>();
     is_send::<exo_core::allocation::Allocator>();
 }
+
+#[test]
+fn one_step_of_the_learning_laws_moves_each_estimate_the_right_way() {
+    use exo_core::control::Controller;
+    use exo_core::reference::ReferenceSignal;
+    // The same measurement and reference sample three times, so the networks see the same
+    // input (same basis phi). No MLP learning (kappa = 0, its output stays 0): the learned
+    // drift is sigma . v_f1 alone.
+    let spec = TrialSpec::new(mismatched());
+    let mut c = controller(
+        NnIlcParams {
+            fixed_share: Some([0.5, 0.5]),
+            kappa: (0.0, 0.0),
+            ..NnIlcParams::default()
+        },
+        &spec,
+    );
+    let motion = *c.motion();
+    let y = nalgebra::SVector::<f64, 4>::from([-1.5, 2.2, 0.1, -0.1]);
+    let r = motion.sample(0.0);
+    let _: nalgebra::SVector<f64, 6> = c.step(0.0, &y, &r);
+    let first = *c.last_step();
+    let _: nalgebra::SVector<f64, 6> = c.step(1e-3, &y, &r);
+    let second = *c.last_step();
+    let _: nalgebra::SVector<f64, 6> = c.step(2e-3, &y, &r);
+    let third = *c.last_step();
+    for i in 0..2 {
+        // Eq. (21), first trial (sigma_prev = 0): sigma = -b_q gamma s v_f1, so the learned
+        // drift sigma . v_f1 = -b_q gamma s |v_f1|^2 has the sign of -s.
+        assert!(first.s[i] != 0.0);
+        assert!(
+            first.learned_drift[i] * first.s[i] < 0.0,
+            "joint {i}: drift {} for s {}",
+            first.learned_drift[i],
+            first.s[i]
+        );
+        // Eq. (20): R' = -gamma phi u_1 s, so Omega_hat = phi . R moves by
+        // -dt gamma |phi|^2 u_1 s between the second and the third step (the first has
+        // dt = 0).
+        let push = second.u1[i] * second.s[i];
+        assert!(push != 0.0, "joint {i}");
+        let moved = third.omega[i] - second.omega[i];
+        assert!(
+            moved != 0.0 && moved.signum() == -push.signum(),
+            "joint {i}: Omega moved {moved} for u1 s = {push}"
+        );
+    }
+}
