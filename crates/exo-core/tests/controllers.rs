@@ -424,3 +424,42 @@ fn ct_super_twisting_integral_state_follows_minus_k2_sign_s() {
         }
     }
 }
+
+#[test]
+fn pd_gravity_evaluates_eq_5_with_the_gradient_of_the_potential() {
+    // tau = Kp e + Kd e' + G(q) - B_m (q_m' - q_r'), G = dU/dq taken here by a central
+    // difference of the leg's potential energy (not by the model's gravity()).
+    use exo_core::control::PdGravityGains;
+    let plant = SeaLeg::paper();
+    let gains = PdGravityGains {
+        kp: Vector2::new(40.0, 6.0),
+        kd: Vector2::new(0.4, 0.1),
+        motor_damping: Vector2::new(0.05, 0.02),
+    };
+    let law = PdGravity::new(gains, plant, 50.0).unwrap();
+    let r = JointTrajectory {
+        q: Vector2::new(-1.1, -0.4),
+        qd: Vector2::new(0.3, -0.2),
+        ..JointTrajectory::hold(Vector2::zeros())
+    };
+    let q = Vector2::new(-1.05, -0.45);
+    let qd = Vector2::new(0.1, 0.05);
+    let mut y = plant.state_on(&q, &qd);
+    y[6] = 0.7; // motor speeds
+    y[7] = -0.3;
+    let (tau, _) = law.evaluate(0.0, &y, &SVector::zeros(), &r);
+    let h = 1e-6;
+    let grad = Vector2::from_fn(|i, _| {
+        let mut p = q;
+        let mut m = q;
+        p[i] += h;
+        m[i] -= h;
+        (plant.potential_energy(&p) - plant.potential_energy(&m)) / (2.0 * h)
+    });
+    let want = gains.kp.component_mul(&(r.q - q)) + gains.kd.component_mul(&(r.qd - qd)) + grad
+        - gains
+            .motor_damping
+            .component_mul(&(Vector2::new(0.7, -0.3) - r.qd));
+    assert!((tau - want).abs().max() < 1e-6, "{tau} vs {want}");
+    assert!(grad.abs().max() > 1.0, "gravity matters here: {grad}");
+}

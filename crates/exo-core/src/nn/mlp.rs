@@ -153,12 +153,12 @@ mod tests {
             n0.clone().forward(&x),
             "returns the output before the step"
         );
-        for k in 0..5 {
-            let want = n0.w[k] - k1 * grad_w[k];
+        for (k, g) in grad_w.iter().enumerate() {
+            let want = n0.w[k] - k1 * g;
             assert!((n.w[k] - want).abs() < 1e-9, "w[{k}]: {} vs {want}", n.w[k]);
         }
-        for k in 0..4 * L {
-            let want = n0.v[k] - k2 * grad_v[k];
+        for (k, g) in grad_v.iter().enumerate() {
+            let want = n0.v[k] - k2 * g;
             assert!((n.v[k] - want).abs() < 1e-9, "v[{k}]: {} vs {want}", n.v[k]);
         }
         // A small step lowers the error; a non-finite target changes nothing.
