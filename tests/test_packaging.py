@@ -88,6 +88,8 @@ def test_verdict_words_and_counting() -> None:
     )
     assert _report.count_verdicts(table) == {"holds": 2, "does not hold": 1, "undecided": 1}
     assert "undecided (a tie)" in table and "True" not in table
+    listed = "- holds: a\n- does not hold: b\n- undecided (a tie): c\n- HOLDS: d\n"
+    assert _report.count_verdicts(listed) == {"holds": 1, "does not hold": 1, "undecided": 1}
 
 
 @pytest.mark.parametrize(
@@ -115,7 +117,7 @@ def test_cli_summary_is_short(tmp_path: Path) -> None:
     (folder / "fig.png").write_bytes(b"")
     stage = _Stage("demo", lambda out, progress: [], ("paper000/REPORT.md",))
     text = _summary(tmp_path, [stage], [folder / "REPORT.md", folder / "fig.png"], 1.0)
-    assert "2 files (1 md, 1 png)" in text and "1 claims: 1 holds" in text
+    assert "2 files (1 md, 1 png)" in text and "1 claim: 1 holds" in text
     assert len(text.splitlines()) < 8
 
 

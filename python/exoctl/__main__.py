@@ -219,8 +219,9 @@ def _describe(counts: dict[str, Any]) -> str:
     total = sum(counts.values())
     if total == 0:
         return "no verdicts (see the file)"
-    parts = [f"{n} {word}" for word, n in counts.items() if n]
-    return f"{total} claims: " + ", ".join(parts)
+    plural = {"holds": "hold", "does not hold": "do not hold"}
+    parts = [f"{n} {word if n == 1 else plural.get(word, word)}" for word, n in counts.items() if n]
+    return f"{total} claim{'' if total == 1 else 's'}: " + ", ".join(parts)
 
 
 if __name__ == "__main__":

@@ -48,17 +48,23 @@ def as_verdict(value: object, reason: str = "") -> str:
 
 
 def count_verdicts(markdown: str) -> dict[str, int]:
-    """How many table cells of a Markdown report are verdicts, per word (``holds``,
-    ``does not hold``, ``undecided``); a cell counts if it is a verdict, optionally followed by
-    its reason in parentheses."""
+    """How many verdicts a Markdown report gives, per word (``holds``, ``does not hold``,
+    ``undecided``): table cells that are a verdict (optionally followed by its reason in
+    parentheses), and list items that start with one (``- holds: the claim``)."""
     counts = {HOLDS: 0, DOES_NOT_HOLD: 0, UNDECIDED: 0}
     for line in markdown.splitlines():
-        if not line.lstrip().startswith("|"):
-            continue
-        for cell in line.strip().strip("|").split("|"):
-            word = cell.strip().split(" (", 1)[0]
-            if word in counts:
-                counts[word] += 1
+        text = line.strip()
+        if text.startswith("|"):
+            for cell in text.strip("|").split("|"):
+                word = cell.strip().split(" (", 1)[0]
+                if word in counts:
+                    counts[word] += 1
+        elif text.startswith(("- ", "* ")):
+            item = text[2:]
+            for word in counts:
+                if item.startswith((f"{word}:", f"{word} (")):
+                    counts[word] += 1
+                    break
     return counts
 
 
