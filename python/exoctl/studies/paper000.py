@@ -375,7 +375,10 @@ def _sweep_figure(sweep: pd.DataFrame, path: Path) -> Path:
         )
     from matplotlib.ticker import NullFormatter
 
-    ax.xaxis.set_minor_formatter(NullFormatter())  # decade labels only: no overlapping ticks
+    # Ticks at the swept values, labelled plainly (log-axis minor labels overlap).
+    ws = sorted(float(v) for v in sweep["w"].unique())
+    ax.set_xticks(ws, [f"{v:g}" for v in ws])
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("w of eq. (49) [-]")
     ax.set_ylabel("FES share of knee actuation, rise [-]")
     ax.set_ylim(0, 1)
