@@ -1,9 +1,13 @@
 """Paper 001's claims (sections 3-4) under our simulation of Tables 5-7.
 
 The study runs the five controllers with Table 4's gains under the three conditions, with the
-laws integrated in continuous time (ROS2, dt = 1e-4 s) for Tables 5 and 6 and sampled at
-21 Hz through encoders for Table 7. A claim that does not hold is an expected failure with its
-reason (strict: if it starts to hold, the test says so). docs/assumptions.md has the evidence.
+laws integrated in continuous time (RK4, dt = 5e-6 s; each cascade with its default
+realisation of q_m^des', q_m^des'': CT-ST-SMC a command filter, CT-SMC and BS-ST-SMC analytic,
+docs/assumptions.md H) for Tables 5 and 6 and sampled at 21 Hz through encoders for Table 7.
+Each claim has a verdict (holds / does not hold / undecided (reason)); a claim that does not
+hold, or that the numbers cannot decide, is a strict expected failure with the measured
+reason (if it starts to hold, the test says so). The report shows the verdicts per
+realisation side by side (TABLES_REPORT.md).
 """
 
 from __future__ import annotations
@@ -16,29 +20,53 @@ SETTING = "continuous"
 
 
 @pytest.fixture(scope="module")
-def claims(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bool]:
-    study = paper001_tables.run_tables(tmp_path_factory.mktemp("tables"), progress=False)
-    for f in study.files:
+def study(tmp_path_factory: pytest.TempPathFactory) -> paper001_tables.TableStudy:
+    s = paper001_tables.run_tables(tmp_path_factory.mktemp("tables"), progress=False)
+    for f in s.files:
         assert f.exists() and f.stat().st_size > 0
-    return paper001_tables.claims(study, SETTING)
+    return s
 
 
-def check(claims: dict[str, bool], name: str) -> None:
+@pytest.fixture(scope="module")
+def claims(study: paper001_tables.TableStudy) -> dict[str, str]:
+    return paper001_tables.claim_verdicts(study, SETTING)
+
+
+def check(claims: dict[str, str], name: str) -> None:
     assert name in claims, sorted(claims)
-    assert claims[name], name
+    assert claims[name].startswith("holds"), f"{name}: {claims[name]}"
+
+
+def test_report_has_inline_tables_and_one_vocabulary(study: paper001_tables.TableStudy) -> None:
+    files = {f.name: f for f in study.files}
+    text = files["TABLES_REPORT.md"].read_text()
+    assert "| mse_pos ours [rad^2] | mse_pos paper [rad^2] | mse_pos ratio |" in text
+    assert "## Hardware-like claims (Table 7)" in text
+    for word in ("True", "False", "HOLDS"):
+        assert word not in text
+    for setting in paper001_tables.SETTINGS:
+        assert f"`{setting}`" in text
+
+
+def test_a_tie_is_undecided_not_a_win() -> None:
+    """A ranking whose two best values differ by less than TIE is called undecided."""
+    assert paper001_tables.TIE == 0.01
+    assert paper001_tables._all_of(["holds (a)", "undecided (tie)"]).startswith("undecided")
+    assert paper001_tables._all_of(["holds (a)", "does not hold (b)"]).startswith("does not")
 
 
 def test_pd_gravity_knee_degrades_under_nonideal_conditions(claims) -> None:
-    # paper: about 144x; ours about 120x
+    # paper: about 144x; ours 121x (measured, continuous)
     check(claims, "nonideal: PD+G knee MSEp grows > 10x")
 
 
 @pytest.mark.xfail(
     strict=True,
-    reason="in continuous time CT-SMC (hip MSEp 4e-22) and BS-ST-SMC (5e-13) track better "
-    "than CT-ST-SMC (1.7e-9 at dt = 1e-5 s, still falling with dt: its non-smooth loop is not "
-    "converged, docs/assumptions.md B4); Table 5's ranking needs whatever floor limited the "
-    "paper's CT-SMC and BS-ST-SMC to ~1e-6.",
+    reason="undecided: in continuous time at a converged setting CT-ST-SMC (command filter, hip"
+    " MSEp 7.3e-16 rad^2), CT-SMC (3.2e-28) and BS-ST-SMC (1.1e-14) all track at or below the"
+    " numerical floor (1e-15), so the ranking cannot be decided; with every cascade on the"
+    " same filter CT-ST-SMC ranks first (setting continuous_filter), with analytic jets CT-SMC"
+    " does (continuous_analytic).",
 )
 def test_ct_stsmc_has_the_lowest_ideal_hip_mse(claims) -> None:
     check(claims, "ideal: CT-ST-SMC has the lowest hip MSEp")
@@ -47,8 +75,9 @@ def test_ct_stsmc_has_the_lowest_ideal_hip_mse(claims) -> None:
 @pytest.mark.xfail(
     strict=True,
     reason="in continuous time the ideal BS-ST-SMC error is ~1e-14 rad^2, so any model "
-    "mismatch multiplies it by orders of magnitude; the paper's near-constant MSEp needs its "
-    "(unreported) sampling and filtering floor (docs/assumptions.md B5).",
+    "mismatch multiplies it by orders of magnitude (3e10x hip, 4e11x knee analytic; 9e3x /"
+    " 1.4e3x with the filter): the paper's near-constant MSEp needs its (unreported) sampling"
+    " and filtering floor (docs/assumptions.md B5).",
 )
 def test_bs_stsmc_is_insensitive_to_the_nonideal_plant(claims) -> None:
     check(claims, "nonideal: BS-ST-SMC MSEp changes < 2x at both joints")
@@ -56,8 +85,8 @@ def test_bs_stsmc_is_insensitive_to_the_nonideal_plant(claims) -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="with the boundary layer (phi = 0.01 rad/s) CT-SMC's command is smooth in "
-    "continuous time; the chattering CT-ST-SMC and the unstable PID have larger jerk indexes.",
+    reason="PID, unstable as published, has by far the largest knee jerk index (4e10 ideal,"
+    " 3e10 non-ideal); CT-SMC's boundary-layer command is smooth in continuous time.",
 )
 def test_ct_smc_has_the_largest_knee_jerk(claims) -> None:
     check(claims, "CT-SMC has the largest knee jerk index (both conditions)")
@@ -65,11 +94,9 @@ def test_ct_smc_has_the_largest_knee_jerk(claims) -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="BS-ST-SMC tracks to 1e-15 rad^2 in continuous time, but its hip torque "
-    "alternates sample to sample (0.54 / 1.72 N m at dt = 1e-5 s, also at 5e-6): numerical "
-    "chatter of the integrated super-twisting motor loop, whose |s|^(1/2) term is not Lipschitz "
-    "at s = 0, so the setting cannot decide the claim; CT-ST-SMC's torque flips on under 1 % "
-    "of samples (docs/assumptions.md B4).",
+    reason="CT-ST-SMC's torque changes sign on 19 % of the logged samples of the ideal run"
+    " (command filter; 17 % analytic): its super-twisting term switches around s = 0 at the"
+    " numerical floor, where its small torque crosses zero; BS-ST-SMC's flips on 0 %.",
 )
 def test_super_twisting_torques_are_continuous(claims) -> None:
     check(claims, "CT-ST-SMC and BS-ST-SMC torques are continuous (sign flips < 1 % of samples)")
@@ -78,8 +105,8 @@ def test_super_twisting_torques_are_continuous(claims) -> None:
 @pytest.mark.xfail(
     strict=True,
     reason="in continuous time, started on the reference, CT-SMC and BS-ST-SMC need far less "
-    "than 50 N m (peaks 2.4 and 14.3 N m); only CT-ST-SMC, not converged at dt = 1e-5 s, "
-    "saturates.",
+    "than 50 N m (peaks 2.4 and 3.0 N m), CT-ST-SMC with its command filter 34 N m (50 with"
+    " analytic jets).",
 )
 def test_smc_family_reaches_the_torque_limit(claims) -> None:
     check(claims, "SMC-family controllers reach 50 N m")
@@ -87,9 +114,8 @@ def test_smc_family_reaches_the_torque_limit(claims) -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="PD+G's hip peak is 2.4 N m on the hanging leg (8.2 with unmapped clinical angles, "
-    "docs/assumptions.md A1); PID is unstable as published (+2.4 rad/s at 17 Hz) and "
-    "saturates at 50 N m against the paper's 14.6.",
+    reason="PD+G's hip peak is 0.30x the paper's on the hanging leg (docs/assumptions.md A1);"
+    " PID is unstable as published (+2.4 rad/s at 17 Hz) and peaks at 3.4x the paper's 14.6.",
 )
 def test_classical_hip_peak_torques_match_within_2x(claims) -> None:
     check(claims, "PD+G and PID hip peak torques within 2x of the paper")
@@ -99,8 +125,8 @@ def test_classical_hip_peak_torques_match_within_2x(claims) -> None:
     strict=True,
     reason="at 21 Hz the link stage of every law is unstable with Table 4's gains, even with "
     "the cascades' motor loop run in continuous time as a fast drive would (e.g. BS-ST-SMC's "
-    "hip Lambda T = 96.5 / 21 = 4.6, CT-SMC's 142.5 / 21 = 6.8, far beyond a discrete loop's "
-    "stable range); all five saturate (docs/assumptions.md B6).",
+    "hip Lambda T = 96.5 / 21 = 4.6, CT-SMC's 142.5 / 21 = 6.8); CT-SMC has the lowest hip"
+    " MSEp (0.053), PD+G the lowest knee (0.14) (docs/assumptions.md B6).",
 )
 def test_bs_stsmc_is_best_on_hardware(claims) -> None:
     check(claims, "hardware-like: BS-ST-SMC lowest MSEp at both joints")
@@ -108,7 +134,8 @@ def test_bs_stsmc_is_best_on_hardware(claims) -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="same as above: every law saturates at 21 Hz with Table 4's gains.",
+    reason="same as above: every law with Table 4's gains is unstable at 21 Hz; PD+G has the"
+    " lowest knee phase lag.",
 )
 def test_bs_stsmc_has_the_lowest_hardware_knee_lag(claims) -> None:
     check(claims, "hardware-like: BS-ST-SMC lowest knee phase lag")
@@ -117,7 +144,7 @@ def test_bs_stsmc_has_the_lowest_hardware_knee_lag(claims) -> None:
 @pytest.mark.xfail(
     strict=True,
     reason="at 21 Hz PID diverges into saturation, so its phase lag is not a meaningful "
-    "delay (the hip lag is about 8 deg, the knee's 15).",
+    "delay (hip -8.4 deg, knee 15.4).",
 )
 def test_pid_lags_more_than_10_degrees_on_hardware(claims) -> None:
     check(claims, "hardware-like: PID phase lag > 10 deg at both joints")

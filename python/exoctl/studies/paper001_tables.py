@@ -87,6 +87,10 @@ VARIANTS: dict[str, dict[str, dict[str, Any]]] = {
 #: realisation) cases that did NOT converge; their rows are marked in the tables.
 NOT_CONVERGED: set[tuple[str, str, str]] = set()
 
+#: MSEp below this (rad^2; RMS 3e-8 rad) is at the numerical floor: two such values cannot be
+#: ranked (the convergence study's floor).
+MSE_FLOOR = 1e-15
+
 #: Two values within this relative margin are a tie: a ranking between them is undecided.
 TIE = 0.01
 
@@ -359,13 +363,21 @@ def _table_markdown(table: pd.DataFrame, condition: str, setting: str, T: float)
     )
 
 
+_METRICS_CACHE: dict[int, tuple[SimulationResult, pd.DataFrame]] = {}
+
+
 def _metrics(res: SimulationResult) -> pd.DataFrame:
-    """A run's metrics; NaN when the result refuses them (a failed run: its status, printed
-    beside the numbers, says why)."""
+    """A run's metrics (computed once per result); NaN when the result refuses them (a failed
+    run: its status, printed beside the numbers, says why)."""
+    hit = _METRICS_CACHE.get(id(res))
+    if hit is not None and hit[0] is res:
+        return hit[1]
     try:
-        return res.metrics()
+        m = res.metrics()
     except (ValueError, RuntimeError):
-        return pd.DataFrame(np.nan, index=list(JOINTS), columns=list(METRIC_NAMES))
+        m = pd.DataFrame(np.nan, index=list(JOINTS), columns=list(METRIC_NAMES))
+    _METRICS_CACHE[id(res)] = (res, m)
+    return m
 
 
 def _value(study: TableStudy, condition: str, setting: str, ctl: str, joint: str, m: str) -> float:
@@ -404,6 +416,12 @@ def claim_verdicts(study: TableStudy, setting: str) -> dict[str, str]:
         if why:
             return verdict(None, why)
         a, b = values[first], values[second]
+        if metric.startswith("mse") and max(a, b) < MSE_FLOOR:
+            return verdict(
+                None,
+                f"both at the numerical floor: {first} {a:.3g}, {second} {b:.3g} rad^2"
+                f" < {MSE_FLOOR:g}",
+            )
         if abs(a - b) <= TIE * max(a, b):
             return verdict(None, f"tie: {first} {a:.4g} vs {second} {b:.4g} (ratio {b / a:.4f})")
         return verdict(first == claimed, f"{first} {a:.3g}, then {second} {b:.3g}")
