@@ -63,7 +63,7 @@ def test_pd_gravity_knee_degrades_under_nonideal_conditions(claims) -> None:
 @pytest.mark.xfail(
     strict=True,
     reason="undecided: in continuous time at a converged setting CT-ST-SMC (command filter, hip"
-    " MSEp 7.3e-16 rad^2), CT-SMC (3.2e-28) and BS-ST-SMC (1.1e-14) all track at or below the"
+    " MSEp 7.3e-16 rad^2, knee 2.8e-12), CT-SMC (3.2e-28) and BS-ST-SMC (1.7e-15) all track near"
     " numerical floor (1e-15), so the ranking cannot be decided; with every cascade on the"
     " same filter CT-ST-SMC ranks first (setting continuous_filter), with analytic jets CT-SMC"
     " does (continuous_analytic).",
