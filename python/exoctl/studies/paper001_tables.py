@@ -213,12 +213,14 @@ _STYLES = [("-", "o"), ("--", "s"), (":", "^"), ("-.", "D"), ((0, (5, 1)), "v")]
 
 def _figure(study: TableStudy, condition: str, setting: str, path: Path) -> None:
     """One panel per law and joint, reference dashed, the axis clipped to the reference's
-    range and a run that leaves it (or fails) marked in its panel's title."""
+    range and a run that leaves it (or fails) marked in its panel's title; a third column
+    shows each law's torques (hip solid, knee dotted) against the 50 N m limit, so that
+    chattering is visible."""
     from matplotlib.figure import Figure
 
     names = list(ALL)
-    fig = Figure(figsize=(13, 2.3 * len(names) + 1.2))
-    axes = fig.subplots(len(names), 2, sharex=True, squeeze=False)
+    fig = Figure(figsize=(16, 2.3 * len(names) + 1.2))
+    axes = fig.subplots(len(names), 3, sharex=True, squeeze=False)
     for i, name in enumerate(names):
         res = study.results[(condition, setting, name)]
         style, marker = _STYLES[i % len(_STYLES)]
@@ -249,9 +251,22 @@ def _figure(study: TableStudy, condition: str, setting: str, path: Path) -> None
             ax.set_title(f"{name}, {joint}: {note}", fontsize=8)
             ax.set_ylabel("[deg]")
             ax.grid(True, alpha=0.3)
+        tax = axes[i, 2]
+        tax.plot(res.t, res.u[:, 0], "-", lw=0.6, color=f"C{i}", label="hip")
+        tax.plot(res.t, res.u[:, 1], ":", lw=0.9, color="0.3", label="knee")
+        tax.axhline(50.0, color="r", lw=0.6, ls="--")
+        tax.axhline(-50.0, color="r", lw=0.6, ls="--")
+        tax.set_ylim(-55.0, 55.0)
+        jumps = np.max(np.abs(np.diff(res.u[len(res.u) // 2 :], axis=0)), axis=0)
+        tax.set_title(
+            f"{name} torque [N m]; max jump/sample: hip {jumps[0]:.2g}, knee {jumps[1]:.2g}",
+            fontsize=8,
+        )
+        tax.legend(loc="upper right", fontsize=6)
+        tax.grid(True, alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    handles = [axes[i, 0].get_lines()[1] for i in range(len(names))]
+    handles = [axes[i, 0].get_lines()[1] for i in range(len(names))]  # the law's curve
     handles.insert(0, axes[0, 0].get_lines()[0])
     fig.legend(handles, ["reference", *names], loc="upper right", fontsize=8, ncol=6)
     settings = sorted({study.results[(condition, setting, n)].setting for n in names})
