@@ -125,9 +125,9 @@ fn presets_carry_table4() {
 }
 
 /// Every law saturates, and `reset` restores the sampled controller's initial state.
-fn saturates_and_resets<C>(law: C)
+fn saturates_and_resets<C, const NC: usize>(law: C)
 where
-    C: ContinuousController<8, 2, 2, Reference = JointTrajectory<2>> + Clone,
+    C: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>> + Clone,
 {
     let plant = SeaLeg::paper();
     let reference = GaitReference::paper().build().unwrap();
@@ -197,14 +197,14 @@ fn ros2_converges_to_tiny_step_rk4_on_the_stiff_cascade() {
             log_every: (1e-2 / dt).round() as usize,
             ..SimConfig::new(duration, dt)
         };
-        let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 8, 2, 10);
+        let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 18, 2, 10);
         let limit = Vector2::repeat(1e6);
         if ros2 {
-            simulate_continuous::<_, _, _, _, 8, 0, 2, 8>(
+            simulate_continuous::<_, _, _, _, 8, 10, 2, 18>(
                 &plant,
                 &law,
                 &reference,
-                &mut Ros2::<8>::new(),
+                &mut Ros2::<18>::new(),
                 &x0,
                 &limit,
                 &config,
@@ -212,7 +212,7 @@ fn ros2_converges_to_tiny_step_rk4_on_the_stiff_cascade() {
             )
             .unwrap();
         } else {
-            simulate_continuous::<_, _, _, _, 8, 0, 2, 8>(
+            simulate_continuous::<_, _, _, _, 8, 10, 2, 18>(
                 &plant, &law, &reference, &mut Rk4, &x0, &limit, &config, &mut log,
             )
             .unwrap();
@@ -227,7 +227,7 @@ fn ros2_converges_to_tiny_step_rk4_on_the_stiff_cascade() {
             .iter()
             .zip(truth.iter())
             .enumerate()
-            .filter(|(i, _)| i % 8 < 2)
+            .filter(|(i, _)| i % 18 < 2)
             .map(|(_, (a, b))| (a - b).abs())
             .fold(0.0, f64::max);
         errors.push(err);

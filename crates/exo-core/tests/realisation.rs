@@ -1,5 +1,6 @@
 //! Realisations of the cascades' motor-reference derivatives (docs/assumptions.md H): Levant's
 //! differentiator on a known signal with bounded noise, the command filter's known response.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use exo_core::control::cascade::J3;
 use exo_core::control::{LevantDifferentiator, MotorReference};
