@@ -83,9 +83,16 @@ VARIANTS: dict[str, dict[str, dict[str, Any]]] = {
 }
 
 #: Measured by :func:`exoctl.studies.paper001_convergence.run_convergence` (RK4, dt = 1e-5,
-#: 5e-6, 2.5e-6 s; ``python -m exoctl convergence``): the (controller, condition,
-#: realisation) cases that did NOT converge; their rows are marked in the tables.
-NOT_CONVERGED: set[tuple[str, str, str]] = set()
+#: 5e-6, 2.5e-6 s, one cycle; ``python -m exoctl convergence``; docs/paper001_convergence.md):
+#: the (controller, condition, realisation) cases that did NOT converge; their rows are marked
+#: in the tables. BS-ST-SMC on the ideal plant converges towards the exact zero at RK4's order
+#: (MSEp /16 per halving) without reaching the 1e-15 floor at both joints; with the filter its
+#: hip sits near 1e-14 and still moves by 20 %; Levant's ideal CT-ST-SMC run is lost.
+NOT_CONVERGED: set[tuple[str, str, str]] = {
+    ("ct_stsmc", "ideal", "levant"),
+    ("bs_stsmc", "ideal", "analytic"),
+    ("bs_stsmc", "ideal", "filter"),
+}
 
 #: MSEp below this (rad^2; RMS 3e-8 rad) is at the numerical floor: two such values cannot be
 #: ranked (the convergence study's floor).
