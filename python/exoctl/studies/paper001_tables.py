@@ -83,9 +83,20 @@ VARIANTS: dict[str, dict[str, dict[str, Any]]] = {
 }
 
 #: Measured by :func:`exoctl.studies.paper001_convergence.run_convergence` (RK4, dt = 1e-5,
-#: 5e-6, 2.5e-6 s; ``python -m exoctl convergence``): the (controller, condition,
-#: realisation) cases that did NOT converge; their rows are marked in the tables.
-NOT_CONVERGED: set[tuple[str, str, str]] = set()
+#: 5e-6, 2.5e-6 s, one cycle; ``python -m exoctl convergence``; docs/paper001_convergence.md):
+#: the (controller, condition, realisation) cases that did NOT converge; their rows are marked
+#: in the tables. BS-ST-SMC on the ideal plant converges towards the exact zero at RK4's order
+#: (MSEp /16 per halving) without reaching the 1e-15 floor at both joints; with the filter its
+#: hip sits near 1e-14 and still moves by 20 %; Levant's ideal CT-ST-SMC run is lost.
+NOT_CONVERGED: set[tuple[str, str, str]] = {
+    ("ct_stsmc", "ideal", "levant"),
+    ("bs_stsmc", "ideal", "analytic"),
+    ("bs_stsmc", "ideal", "filter"),
+}
+
+#: MSEp below this (rad^2; RMS 3e-8 rad) is at the numerical floor: two such values cannot be
+#: ranked (the convergence study's floor).
+MSE_FLOOR = 1e-15
 
 #: Two values within this relative margin are a tie: a ranking between them is undecided.
 TIE = 0.01
@@ -209,12 +220,14 @@ _STYLES = [("-", "o"), ("--", "s"), (":", "^"), ("-.", "D"), ((0, (5, 1)), "v")]
 
 def _figure(study: TableStudy, condition: str, setting: str, path: Path) -> None:
     """One panel per law and joint, reference dashed, the axis clipped to the reference's
-    range and a run that leaves it (or fails) marked in its panel's title."""
+    range and a run that leaves it (or fails) marked in its panel's title; a third column
+    shows each law's torques (hip solid, knee dotted) against the 50 N m limit, so that
+    chattering is visible."""
     from matplotlib.figure import Figure
 
     names = list(ALL)
-    fig = Figure(figsize=(13, 2.3 * len(names) + 1.2))
-    axes = fig.subplots(len(names), 2, sharex=True, squeeze=False)
+    fig = Figure(figsize=(16, 2.3 * len(names) + 1.2))
+    axes = fig.subplots(len(names), 3, sharex=True, squeeze=False)
     for i, name in enumerate(names):
         res = study.results[(condition, setting, name)]
         style, marker = _STYLES[i % len(_STYLES)]
@@ -245,9 +258,22 @@ def _figure(study: TableStudy, condition: str, setting: str, path: Path) -> None
             ax.set_title(f"{name}, {joint}: {note}", fontsize=8)
             ax.set_ylabel("[deg]")
             ax.grid(True, alpha=0.3)
+        tax = axes[i, 2]
+        tax.plot(res.t, res.u[:, 0], "-", lw=0.6, color=f"C{i}", label="hip")
+        tax.plot(res.t, res.u[:, 1], ":", lw=0.9, color="0.3", label="knee")
+        tax.axhline(50.0, color="r", lw=0.6, ls="--")
+        tax.axhline(-50.0, color="r", lw=0.6, ls="--")
+        tax.set_ylim(-55.0, 55.0)
+        jumps = np.max(np.abs(np.diff(res.u[len(res.u) // 2 :], axis=0)), axis=0)
+        tax.set_title(
+            f"{name} torque [N m]; max jump/sample: hip {jumps[0]:.2g}, knee {jumps[1]:.2g}",
+            fontsize=8,
+        )
+        tax.legend(loc="upper right", fontsize=6)
+        tax.grid(True, alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    handles = [axes[i, 0].get_lines()[1] for i in range(len(names))]
+    handles = [axes[i, 0].get_lines()[1] for i in range(len(names))]  # the law's curve
     handles.insert(0, axes[0, 0].get_lines()[0])
     fig.legend(handles, ["reference", *names], loc="upper right", fontsize=8, ncol=6)
     settings = sorted({study.results[(condition, setting, n)].setting for n in names})
@@ -359,13 +385,21 @@ def _table_markdown(table: pd.DataFrame, condition: str, setting: str, T: float)
     )
 
 
+_METRICS_CACHE: dict[int, tuple[SimulationResult, pd.DataFrame]] = {}
+
+
 def _metrics(res: SimulationResult) -> pd.DataFrame:
-    """A run's metrics; NaN when the result refuses them (a failed run: its status, printed
-    beside the numbers, says why)."""
+    """A run's metrics (computed once per result); NaN when the result refuses them (a failed
+    run: its status, printed beside the numbers, says why)."""
+    hit = _METRICS_CACHE.get(id(res))
+    if hit is not None and hit[0] is res:
+        return hit[1]
     try:
-        return res.metrics()
+        m = res.metrics()
     except (ValueError, RuntimeError):
-        return pd.DataFrame(np.nan, index=list(JOINTS), columns=list(METRIC_NAMES))
+        m = pd.DataFrame(np.nan, index=list(JOINTS), columns=list(METRIC_NAMES))
+    _METRICS_CACHE[id(res)] = (res, m)
+    return m
 
 
 def _value(study: TableStudy, condition: str, setting: str, ctl: str, joint: str, m: str) -> float:
@@ -404,6 +438,12 @@ def claim_verdicts(study: TableStudy, setting: str) -> dict[str, str]:
         if why:
             return verdict(None, why)
         a, b = values[first], values[second]
+        if metric.startswith("mse") and max(a, b) < MSE_FLOOR:
+            return verdict(
+                None,
+                f"both at the numerical floor: {first} {a:.3g}, {second} {b:.3g} rad^2"
+                f" < {MSE_FLOOR:g}",
+            )
         if abs(a - b) <= TIE * max(a, b):
             return verdict(None, f"tie: {first} {a:.4g} vs {second} {b:.4g} (ratio {b / a:.4f})")
         return verdict(first == claimed, f"{first} {a:.3g}, then {second} {b:.3g}")
