@@ -186,6 +186,15 @@ def simulate_hri(
     log_every : log every this many samples.
     """
     positive("dt", dt)
+    if duration is not None:
+        positive("duration", duration)
+    cutoff = (params or {}).get("emg_cutoff", DEFAULT_PARAMS.get("emg_cutoff", 2.5))
+    if isinstance(cutoff, (int, float)) and cutoff > 0 and dt >= 0.5 / cutoff:
+        # The sEMG envelope's low-pass (eq. (41)) must lie below half the sampling rate.
+        raise _core.InvalidArgumentError(
+            f"dt: must be below 1 / (2 emg_cutoff) = {0.5 / cutoff:g} s, got {dt}"
+        )
+    positive("nominal_scale", nominal_scale)
     log_every = integer("log_every", log_every, maximum=2**62)
     raw = _core.simulate_hri(
         strategy,

@@ -89,10 +89,10 @@ pub fn apply_overrides(
 
 /// How far (a factor, either way) a positive parameter may sit from Table 2's (or Table 3's)
 /// value before the constructor asks for `unchecked=True`.
-const PLAUSIBLE_FACTOR: f64 = 1e3;
+const PLAUSIBLE_FACTOR: f64 = 1e4;
 
 /// Refuses parameters far outside a physically plausible range: every positive mass, length,
-/// inertia, stiffness and damping within a factor of 1e3 of the preset (so six orders of
+/// inertia, stiffness and damping within a factor of 1e4 of the preset (so eight orders of
 /// magnitude in all), gravity within [0, 1e3] m/s^2, the human's segment masses and
 /// `mass_scale` likewise. `SeaLeg(..., unchecked=True)` skips this (not the core's sign and
 /// finiteness checks) for users who know better.

@@ -94,7 +94,9 @@ def stability_table(leg: SeaLeg, reference: GaitReference) -> pd.DataFrame:
             "largest_abs_eigenvalue": float(np.max(np.abs(worst.eigenvalues))),
             "stable": worst.stable,
         }
-        for label, period, dt in (("1khz", 1e-3, 1e-5), ("21hz", 1.0 / 21.0, 1e-4)):
+        # dt divides the period (linearize refuses a period that is not a multiple of dt):
+        # at 21 Hz, 476 RK4 steps of 1.0004e-4 s rather than a rounded 1e-4.
+        for label, period, dt in (("1khz", 1e-3, 1e-5), ("21hz", 1.0 / 21.0, 1.0 / 21.0 / 476)):
             radius = max(
                 linearize(leg, law, reference, t=t, control_period=period, dt=dt).spectral_radius
                 for t in instants
