@@ -74,6 +74,8 @@ def _targets() -> dict[str, tuple[Callable[..., Any], dict[str, Any]]]:
     laws = sorted(controllers.ALL)
 
     def simulate(law: str, **kw: Any) -> Any:
+        if not hasattr(exoctl, "set_limits"):  # a build from before issue 14 (the "before" count)
+            kw.pop("checks", None)
         return exoctl.simulate(leg, controllers.ALL[law].paper(), ref, **kw)
 
     def batch(law: str, threads: Any, **kw: Any) -> Any:
