@@ -70,6 +70,7 @@ LONG_RUNS = {
         timing=exoctl.hybrid.TrialTiming(rise=3000.0), log_every=1000
     ),
     "run_trials": lambda: exoctl.hybrid.run_trials(50, progress=False),
+    "run_learning": lambda: exoctl.hybrid.run_learning(exoctl.hybrid.NnIlc(), 50),
     "simulate_arm": lambda: exoctl.simulate_arm(
         exoctl.controllers.m1(), duration=20_000.0, dt=1e-3, log_every=10**4
     ),
