@@ -463,3 +463,41 @@ fn pd_gravity_evaluates_eq_5_with_the_gradient_of_the_potential() {
     assert!((tau - want).abs().max() < 1e-6, "{tau} vs {want}");
     assert!(grad.abs().max() > 1.0, "gravity matters here: {grad}");
 }
+
+#[test]
+fn backstepping_super_twisting_integral_term_follows_eq_43() {
+    // The integral state's rate is |s_m|^(1/2) sign(s_m), s_m = e_m' + e_m against the motor
+    // reference (35), and it enters the torque as -J K_2 integral (eq. (43)).
+    let plant = SeaLeg::paper();
+    let law = BacksteppingSuperTwisting::paper();
+    let gait = GaitReference::paper().build().unwrap();
+    let r = gait.sample(1.3);
+    let zero = Vector2::zeros();
+    // Near the motor reference (the stiff inner loop saturates far from it).
+    let mut y = law.consistent_start(1.3, &plant.state_on(&r.q, &r.qd), &zero, &r);
+    y[4] += 1e-7;
+    y[7] -= 1e-5;
+    let (tau0, rate) = law.evaluate(1.3, &y, &zero, &r);
+    let jets = law.motor_reference(&y, &r);
+    let j = SeaLegParams::paper().j;
+    let k2 = law.gains().k2;
+    for i in 0..2 {
+        let sm = (y[6 + i] - jets[i].d[1]) + (y[4 + i] - jets[i].d[0]);
+        let want = sm.signum() * sm.abs().sqrt();
+        assert!(
+            (rate[i] - want).abs() < 1e-9,
+            "rate[{i}] {} vs {want}",
+            rate[i]
+        );
+        let mut integral = Vector2::zeros();
+        integral[i] = 1e-3;
+        let (tau, _) = law.evaluate(1.3, &y, &integral, &r);
+        assert!(
+            tau0.abs().max() < 49.0 && tau.abs().max() < 49.0,
+            "unsaturated"
+        );
+        let d = tau - tau0;
+        assert!((d[i] + j[i] * k2[i] * 1e-3).abs() < 1e-9 * (j[i] * k2[i]).max(1.0));
+        assert_eq!(d[1 - i], 0.0);
+    }
+}
