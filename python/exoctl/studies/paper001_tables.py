@@ -152,7 +152,7 @@ def stability_table(leg: SeaLeg, reference: GaitReference) -> pd.DataFrame:
             "max_real": worst.max_real,
             "frequency_hz": worst.dominant_frequency_hz,
             "largest_abs_eigenvalue": float(np.max(np.abs(worst.eigenvalues))),
-            "stable": worst.stable,
+            "stable": "stable" if worst.stable else "unstable",
         }
         for label, period, dt in (("1khz", 1e-3, 1e-5), ("21hz", 1.0 / 21.0, 1e-4)):
             radius = max(
@@ -160,7 +160,7 @@ def stability_table(leg: SeaLeg, reference: GaitReference) -> pd.DataFrame:
                 for t in instants
             )
             row[f"radius_{label}"] = radius
-            row[f"stable_{label}"] = radius < 1.0
+            row[f"stable_{label}"] = "stable" if radius < 1.0 else "unstable"
         rows.append(row)
     return pd.DataFrame.from_records(rows)
 
