@@ -152,7 +152,7 @@ def stability_table(leg: SeaLeg, reference: GaitReference) -> pd.DataFrame:
             "max_real": worst.max_real,
             "frequency_hz": worst.dominant_frequency_hz,
             "largest_abs_eigenvalue": float(np.max(np.abs(worst.eigenvalues))),
-            "stable": worst.stable,
+            "stable": "stable" if worst.stable else "unstable",
         }
         # dt divides the period (linearize refuses a period that is not a multiple of dt):
         # at 21 Hz, 476 RK4 steps of 1.0004e-4 s rather than a rounded 1e-4.
@@ -162,7 +162,7 @@ def stability_table(leg: SeaLeg, reference: GaitReference) -> pd.DataFrame:
                 for t in instants
             )
             row[f"radius_{label}"] = radius
-            row[f"stable_{label}"] = radius < 1.0
+            row[f"stable_{label}"] = "stable" if radius < 1.0 else "unstable"
         rows.append(row)
     return pd.DataFrame.from_records(rows)
 
