@@ -376,14 +376,14 @@ fn backstepping_super_twisting_tracks_in_continuous_time() {
     let law = BacksteppingSuperTwisting::paper();
     let gait = GaitReference::paper().build().unwrap();
     let r0 = gait.sample(0.0);
-    let x0 = law.consistent_start(0.0, &plant.state_on(&r0.q, &r0.qd), &Vector2::zeros(), &r0);
+    let x0 = law.consistent_start(0.0, &plant.state_on(&r0.q, &r0.qd), &SVector::zeros(), &r0);
     let config = SimConfig::new(1.0, 1e-4);
-    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 10, 2, 10);
-    let s = simulate_continuous::<_, _, _, _, 8, 2, 2, 10>(
+    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 18, 2, 10);
+    let s = simulate_continuous::<_, _, _, _, 8, 10, 2, 18>(
         &plant,
         &law,
         &gait,
-        &mut Ros2::<10>::new(),
+        &mut Ros2::<18>::new(),
         &x0,
         &Vector2::repeat(50.0),
         &config,
@@ -394,7 +394,7 @@ fn backstepping_super_twisting_tracks_in_continuous_time() {
     let mut peak: f64 = 0.0;
     for k in 0..log.rows() {
         for i in 0..2 {
-            peak = peak.max((log.x[k * 10 + i] - log.r[k * 10 + i]).abs());
+            peak = peak.max((log.x[k * 18 + i] - log.r[k * 10 + i]).abs());
         }
     }
     assert!(peak < 1e-5, "peak link error {peak}");
@@ -415,12 +415,18 @@ fn ct_super_twisting_integral_state_follows_minus_k2_sign_s() {
     ] {
         let y = plant.state_on(&(r.q + dq), &(r.qd + dqd));
         let z = Vector2::new(0.2, -0.1);
-        let (_, zdot) = law.evaluate(0.8, &y, &z, &r);
-        let (_, s) = law.motor_reference(&y, &z, &r);
+        // The law's own states come first in its internal state vector (then the
+        // realisation's, left at zero: they do not enter z').
+        let mut xc = SVector::zeros();
+        xc[0] = z[0];
+        xc[1] = z[1];
+        let (_, zdot) = law.evaluate(0.8, &y, &xc, &r);
+        // motor_reference returns (q_m^des jets, z'), the same z' the law integrates.
+        let (_, zdot_reference) = law.motor_reference(&y, &z, &r);
         for i in 0..2 {
             let s_i = dqd[i] + g.lambda[i] * dq[i];
-            assert!((s[i] - s_i).abs() < 1e-9 * s_i.abs().max(1.0), "s[{i}]");
             assert_eq!(zdot[i], -g.k2[i] * s_i.signum(), "z'[{i}], s = {s_i}");
+            assert_eq!(zdot_reference[i], zdot[i], "motor_reference's z'[{i}]");
         }
     }
 }
@@ -472,7 +478,8 @@ fn backstepping_super_twisting_integral_term_follows_eq_43() {
     let law = BacksteppingSuperTwisting::paper();
     let gait = GaitReference::paper().build().unwrap();
     let r = gait.sample(1.3);
-    let zero = Vector2::zeros();
+    // The law's internal states: its own integral first, then the realisation's.
+    let zero = SVector::zeros();
     // Near the motor reference (the stiff inner loop saturates far from it).
     let mut y = law.consistent_start(1.3, &plant.state_on(&r.q, &r.qd), &zero, &r);
     y[4] += 1e-7;
@@ -489,7 +496,7 @@ fn backstepping_super_twisting_integral_term_follows_eq_43() {
             "rate[{i}] {} vs {want}",
             rate[i]
         );
-        let mut integral = Vector2::zeros();
+        let mut integral = SVector::zeros();
         integral[i] = 1e-3;
         let (tau, _) = law.evaluate(1.3, &y, &integral, &r);
         assert!(
