@@ -47,7 +47,13 @@ def test_step_saturates_and_reset_restores(name: str, leg, gait) -> None:
     near = leg.state_on(r["q"] + [1e-3, -1e-3])
     for k in range(1, 20):
         c.step(k * 1e-3, near, ref)
-    if fresh.size:  # a law with internal states: stepping must have moved them
+    # A law with internal states in use: stepping must have moved them. CT-SMC has no state of
+    # its own, and with the analytic realisation its cascade slots (the filter's or
+    # differentiator's states, docs/assumptions.md H) are unused.
+    in_use = fresh.size and not (
+        name == "ct_smc" and getattr(c, "motor_reference", {}).get("kind") == "analytic"
+    )
+    if in_use:
         assert not np.array_equal(c.state, fresh), c.state
     c.reset()
     np.testing.assert_array_equal(c.state, fresh)

@@ -296,8 +296,10 @@ def test_trial_is_deterministic_and_releases_the_gil(exo, assert_releases_the_gi
     a = simulate_sit_to_stand(exo)
     b = simulate_sit_to_stand(exo)
     np.testing.assert_array_equal(a.x, b.x)
+    # Four trials (about 0.17 s each on a quiet machine): long enough for the check to tell.
+    frozen = AllocationSettings(formulation="frozen")
     assert_releases_the_gil(
-        lambda: simulate_sit_to_stand(exo, allocation=AllocationSettings(formulation="frozen"))
+        lambda: [simulate_sit_to_stand(exo, allocation=frozen) for _ in range(4)]
     )
 
 

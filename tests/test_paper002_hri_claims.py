@@ -69,7 +69,7 @@ def test_study_writes_its_report(tmp_path: Path) -> None:
     ):
         assert (out / name).stat().st_size > 0, name
     report = (out / "REPORT.md").read_text()
-    assert "Table I, position error (cm)" in report and "MaxE paper" in report
+    assert "Table I, position error (cm)" in report and "MaxE paper [cm]" in report
     # Table I cell by cell: the paper's columns are the data file's, ours are the metrics of
     # S1's first trial re-simulated here (10 s in the quick study).
     import pandas as pd
@@ -87,8 +87,15 @@ def test_study_writes_its_report(tmp_path: Path) -> None:
         ours = simulate_hri(row["controller"], subject=s1, duration=10.0).metrics()
         columns = ("max_error", "mean_error", "abs_error", "std_dev")
         for name, col in zip(METRICS, columns, strict=True):
-            assert row[f"{name} paper"] == pytest.approx(float(prow[col].iloc[0]), abs=1e-12)
-            assert row[name] == pytest.approx(ours["position_cm"][row["axis"]][name], rel=1e-9)
+            assert row[f"{name} paper [cm]"] == pytest.approx(
+                float(prow[col].iloc[0]), abs=1e-12
+            )
+            assert row[f"{name} ours [cm]"] == pytest.approx(
+                ours["position_cm"][row["axis"]][name], rel=1e-9
+            )
+            assert row[f"{name} ratio"] == pytest.approx(
+                row[f"{name} ours [cm]"] / row[f"{name} paper [cm]"], rel=1e-12
+            )
 
 
 @pytest.mark.xfail(

@@ -9,6 +9,7 @@ __all__ = [
     "paper000",
     "paper000_ilc",
     "paper001",
+    "paper001_convergence",
     "paper001_tables",
     "paper001_tuning",
     "paper002",
