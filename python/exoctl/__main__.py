@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -221,11 +222,24 @@ def main(argv: list[str] | None = None) -> int:
     stages = STAGES[args.command]
     files: list[Path] = []
     started = time.monotonic()
+    from exoctl._validate import RunStatusWarning
+
     for i, stage in enumerate(stages, start=1):
         print(f"[{i}/{len(stages)}] {stage.label} ...", flush=True)
         t0 = time.monotonic()
-        files += stage.run(args.out, progress, getattr(args, "quick", False))
-        print(f"[{i}/{len(stages)}] done in {time.monotonic() - t0:.0f} s", flush=True)
+        # The studies run failing cases on purpose (sweeps of initial errors, gains that are
+        # unstable as published) and print each run's status in their reports: count the
+        # warnings here instead of printing one line per failed run.
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", RunStatusWarning)
+            files += stage.run(args.out, progress, getattr(args, "quick", False))
+        failed = sum(issubclass(w.category, RunStatusWarning) for w in caught)
+        for w in caught:
+            if not issubclass(w.category, RunStatusWarning):
+                warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+        note = f"; {failed} warnings of runs that did not complete (status in the reports)"
+        note = note if failed else ""
+        print(f"[{i}/{len(stages)}] done in {time.monotonic() - t0:.0f} s{note}", flush=True)
     print(_summary(args.out, stages, files, time.monotonic() - started))
     return 0
 
