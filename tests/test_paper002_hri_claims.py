@@ -87,9 +87,7 @@ def test_study_writes_its_report(tmp_path: Path) -> None:
         ours = simulate_hri(row["controller"], subject=s1, duration=10.0).metrics()
         columns = ("max_error", "mean_error", "abs_error", "std_dev")
         for name, col in zip(METRICS, columns, strict=True):
-            assert row[f"{name} paper [cm]"] == pytest.approx(
-                float(prow[col].iloc[0]), abs=1e-12
-            )
+            assert row[f"{name} paper [cm]"] == pytest.approx(float(prow[col].iloc[0]), abs=1e-12)
             assert row[f"{name} ours [cm]"] == pytest.approx(
                 ours["position_cm"][row["axis"]][name], rel=1e-9
             )
