@@ -9,7 +9,7 @@ import pytest
 import exoctl
 from exoctl import InvalidArgumentError
 from exoctl.allocation import AllocationSettings, MpcAllocator
-from exoctl.hybrid import HybridSitToStand, run_trials, simulate_sit_to_stand
+from exoctl.hybrid import HybridSitToStand, TrialTiming, run_trials, simulate_sit_to_stand
 
 H = 20
 #: How far the MPC's FES share may sit from eq. (49)'s closed form (the penalties, the lag).
@@ -296,10 +296,13 @@ def test_trial_is_deterministic_and_releases_the_gil(exo, assert_releases_the_gi
     a = simulate_sit_to_stand(exo)
     b = simulate_sit_to_stand(exo)
     np.testing.assert_array_equal(a.x, b.x)
-    # Four trials (about 0.17 s each on a quiet machine): long enough for the check to tell.
+    # One call, not several: a held GIL pauses the main thread for one call at a time, so a
+    # list of short calls would pass the check even if each held it. Standing 40 s makes the
+    # one trial about 47 s simulated (about 1.3 s of wall time here).
     frozen = AllocationSettings(formulation="frozen")
+    long_stand = TrialTiming(stand=40.0)
     assert_releases_the_gil(
-        lambda: [simulate_sit_to_stand(exo, allocation=frozen) for _ in range(4)]
+        lambda: simulate_sit_to_stand(exo, allocation=frozen, timing=long_stand, log_every=100)
     )
 
 

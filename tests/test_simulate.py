@@ -71,10 +71,11 @@ def test_parallel_threads_give_identical_results(leg, gait) -> None:
 
 
 def test_the_gil_is_released_during_a_run(leg, gait, assert_releases_the_gil) -> None:
+    # One call of 3e6 steps (about 1.3 s here, 0.9 s on a quick machine) with the damped
+    # PD+G of the linearisation test below, so that the long run stays on the gait.
+    damped = PdGravity(kp=[209.4915, 8.9701], kd=[0.3, 0.0])
     assert_releases_the_gil(
-        lambda: exoctl.simulate(
-            leg, PdGravity.paper(), gait, duration=600.0, dt=1e-3, log_every=1000
-        )
+        lambda: exoctl.simulate(leg, damped, gait, duration=3000.0, dt=1e-3, log_every=1000)
     )
 
 
