@@ -25,8 +25,13 @@ from exoctl._core import (
     GaitReference,
     HybridSitToStand,
     InvalidArgumentError,
+    NonFiniteError,
+    OutOfRangeError,
     SeaLeg,
     SerialArm,
+    ShapeError,
+    SolverError,
+    TooLargeError,
     __version__,
     default_limits,
     get_limits,
@@ -37,6 +42,7 @@ from exoctl.analysis import Linearization, linearize
 from exoctl.arm import ArmResult, simulate_arm
 from exoctl.hri import HriResult, process_emg, simulate_hri, simulate_hri_batch
 from exoctl.hybrid import simulate_sit_to_stand
+from exoctl.response import TimeResponse
 from exoctl.simulation import SimulationResult, simulate, simulate_batch
 
 __all__ = [
@@ -46,10 +52,16 @@ __all__ = [
     "HybridSitToStand",
     "InvalidArgumentError",
     "Linearization",
+    "NonFiniteError",
+    "OutOfRangeError",
     "RunStatusWarning",
     "SeaLeg",
     "SerialArm",
+    "ShapeError",
     "SimulationResult",
+    "SolverError",
+    "TimeResponse",
+    "TooLargeError",
     "__version__",
     "allocation",
     "conditions",

@@ -17,12 +17,17 @@ __all__ = [
     "InvalidArgumentError",
     "MpcAllocator",
     "NnIlc",
+    "NonFiniteError",
+    "OutOfRangeError",
     "PdGravity",
     "Pid",
     "PrescribedPerformance",
     "SeaLeg",
     "SerialArm",
+    "ShapeError",
+    "SolverError",
     "Swarm",
+    "TooLargeError",
     "__version__",
     "closed_loop_jacobian",
     "default_limits",
@@ -50,6 +55,11 @@ __all__ = [
 __version__: str
 
 class InvalidArgumentError(ValueError): ...
+class ShapeError(InvalidArgumentError): ...
+class NonFiniteError(InvalidArgumentError): ...
+class OutOfRangeError(InvalidArgumentError): ...
+class TooLargeError(OutOfRangeError): ...
+class SolverError(RuntimeError): ...
 
 def set_limits(**limits: int) -> dict[str, int]: ...
 def get_limits() -> dict[str, int]: ...

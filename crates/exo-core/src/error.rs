@@ -17,6 +17,20 @@ pub enum ExoError {
         /// What was expected of it.
         reason: &'static str,
     },
+    /// A number lies outside its admissible interval (a non-positive step, a share above 1).
+    OutOfRange {
+        /// Name of the offending argument.
+        name: &'static str,
+        /// The interval it must lie in, in words.
+        reason: &'static str,
+    },
+    /// A numerical solver (Clarabel) refused or failed a problem that passed the checks.
+    SolverFailed {
+        /// What was being solved, as the caller names it.
+        name: &'static str,
+        /// What the solver reported.
+        reason: &'static str,
+    },
     /// A slice or buffer has the wrong length.
     ShapeMismatch {
         /// Name of the offending argument.
@@ -55,10 +69,17 @@ impl ExoError {
         Self::InvalidArgument { name, reason }
     }
 
+    /// Shorthand for [`ExoError::OutOfRange`].
+    pub const fn out_of_range(name: &'static str, reason: &'static str) -> Self {
+        Self::OutOfRange { name, reason }
+    }
+
     /// The name of the argument the error is about.
     pub const fn argument(&self) -> &'static str {
         match self {
             Self::InvalidArgument { name, .. }
+            | Self::OutOfRange { name, .. }
+            | Self::SolverFailed { name, .. }
             | Self::ShapeMismatch { name, .. }
             | Self::NonFinite { name }
             | Self::TooLarge { name, .. } => name,
@@ -70,7 +91,10 @@ impl ExoError {
 impl fmt::Display for ExoError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::InvalidArgument { name, reason } => write!(f, "{name}: {reason}"),
+            Self::InvalidArgument { name, reason } | Self::OutOfRange { name, reason } => {
+                write!(f, "{name}: {reason}")
+            }
+            Self::SolverFailed { name, reason } => write!(f, "{name}: solver failed: {reason}"),
             Self::ShapeMismatch {
                 name,
                 expected,
@@ -111,7 +135,7 @@ pub fn ensure_positive(name: &'static str, value: f64) -> Result<()> {
     if !value.is_finite() {
         Err(ExoError::NonFinite { name })
     } else if value <= 0.0 {
-        Err(ExoError::invalid(name, "must be strictly positive"))
+        Err(ExoError::out_of_range(name, "must be strictly positive"))
     } else {
         Ok(())
     }
@@ -122,7 +146,7 @@ pub fn ensure_non_negative(name: &'static str, value: f64) -> Result<()> {
     if !value.is_finite() {
         Err(ExoError::NonFinite { name })
     } else if value < 0.0 {
-        Err(ExoError::invalid(name, "must not be negative"))
+        Err(ExoError::out_of_range(name, "must not be negative"))
     } else {
         Ok(())
     }

@@ -50,6 +50,7 @@ pub mod math;
 pub mod metrics;
 pub mod model;
 pub mod nn;
+pub mod papers;
 pub mod reference;
 pub mod sim;
 pub mod tune;

@@ -7,24 +7,16 @@
 use exo_core::ExoError;
 use nalgebra::SVector;
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2, PyArrayMethods};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
 
-pyo3::create_exception!(
-    _core,
-    InvalidArgumentError,
-    PyValueError,
-    "An argument has a value the library cannot accept (names the argument)."
-);
+pub use crate::errors::InvalidArgumentError;
+use crate::errors::{NonFiniteError, OutOfRangeError, ShapeError};
 
-/// Maps a core error to the Python exception hierarchy (an interrupted run raises
-/// `KeyboardInterrupt`).
+/// Maps a core error to its Python exception ([`crate::errors::to_pyerr`], the one mapping).
 pub fn core_err(e: ExoError) -> PyErr {
-    match e {
-        ExoError::Interrupted => pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"),
-        e => InvalidArgumentError::new_err(e.to_string()),
-    }
+    crate::errors::to_pyerr(e)
 }
 
 /// An integer argument (a Python `int` or numpy integer, not a bool), as `i128` so that any
@@ -40,7 +32,7 @@ pub fn int_arg(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<i128> {
         .call_method0("__index__")
         .map_err(|_| PyTypeError::new_err(format!("{name}: expected an integer")))?;
     index.extract::<i128>().map_err(|_| {
-        value_err(
+        range_err(
             name,
             "is out of range (far larger than any admissible value)",
         )
@@ -51,7 +43,7 @@ pub fn int_arg(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<i128> {
 pub fn count_arg(name: &str, obj: &Bound<'_, PyAny>, min: i128, max: i128) -> PyResult<usize> {
     let v = int_arg(name, obj)?;
     if v < min || v > max {
-        return Err(value_err(
+        return Err(range_err(
             name,
             format!("must be an integer in [{min}, {max}], got {v}"),
         ));
@@ -64,11 +56,23 @@ pub fn value_err(name: &str, reason: impl std::fmt::Display) -> PyErr {
     InvalidArgumentError::new_err(format!("{name}: {reason}"))
 }
 
+/// `OutOfRangeError` (a `ValueError`) naming `name`: a number outside its interval.
+pub fn range_err(name: &str, reason: impl std::fmt::Display) -> PyErr {
+    OutOfRangeError::new_err(format!("{name}: {reason}"))
+}
+
+/// `ShapeError` (a `ValueError`) naming `name`: an array of the wrong shape.
+pub fn shape_err(name: &str, reason: impl std::fmt::Display) -> PyErr {
+    ShapeError::new_err(format!("{name}: {reason}"))
+}
+
 fn check_finite(name: &str, values: &[f64]) -> PyResult<()> {
     if values.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(value_err(name, "must be finite (no NaN or infinity)"))
+        Err(NonFiniteError::new_err(format!(
+            "{name}: must be finite (no NaN or infinity)"
+        )))
     }
 }
 
@@ -86,7 +90,7 @@ pub fn scalar(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
 pub fn positive(name: &str, v: f64) -> PyResult<f64> {
     check_finite(name, &[v])?;
     if v <= 0.0 {
-        return Err(value_err(name, "must be strictly positive"));
+        return Err(range_err(name, "must be strictly positive"));
     }
     Ok(v)
 }
@@ -143,7 +147,7 @@ pub fn fixed<const N: usize>(
     }
     let v = vector(name, obj)?;
     if v.len() != N {
-        return Err(value_err(
+        return Err(shape_err(
             name,
             format!("expected shape ({N},), got ({},)", v.len()),
         ));
@@ -160,7 +164,7 @@ pub fn matrix(name: &str, obj: &Bound<'_, PyAny>, cols: usize) -> PyResult<(usiz
     let view = arr.as_array();
     let (rows, c) = view.dim();
     if c != cols {
-        return Err(value_err(
+        return Err(shape_err(
             name,
             format!("expected shape (n, {cols}), got ({rows}, {c})"),
         ));

@@ -6,6 +6,7 @@ mod arm;
 mod arm_control;
 mod controllers;
 mod convert;
+mod errors;
 mod guard;
 mod hri;
 mod hybrid;
@@ -20,10 +21,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add(
-        "InvalidArgumentError",
-        m.py().get_type::<convert::InvalidArgumentError>(),
-    )?;
+    errors::register(m)?;
     m.add_function(wrap_pyfunction!(guard::set_limits, m)?)?;
     m.add_function(wrap_pyfunction!(guard::get_limits, m)?)?;
     m.add_function(wrap_pyfunction!(guard::default_limits, m)?)?;

@@ -3,44 +3,45 @@
 use exo_core::metrics;
 use pyo3::prelude::*;
 
-use crate::convert::{core_err, positive, vector};
+use crate::convert::{positive, vector};
+use crate::errors::BindResult;
 
 /// Mean squared error between two equally long signals.
 #[pyfunction]
-pub fn mse(reference: &Bound<'_, PyAny>, actual: &Bound<'_, PyAny>) -> PyResult<f64> {
+pub fn mse(reference: &Bound<'_, PyAny>, actual: &Bound<'_, PyAny>) -> BindResult<f64> {
     let r = vector("reference", reference)?;
     let a = vector("actual", actual)?;
-    metrics::mse(r.as_slice(), a.as_slice()).map_err(core_err)
+    Ok(metrics::mse(r.as_slice(), a.as_slice())?)
 }
 
 /// Largest absolute error.
 #[pyfunction]
-pub fn peak_error(reference: &Bound<'_, PyAny>, actual: &Bound<'_, PyAny>) -> PyResult<f64> {
+pub fn peak_error(reference: &Bound<'_, PyAny>, actual: &Bound<'_, PyAny>) -> BindResult<f64> {
     let r = vector("reference", reference)?;
     let a = vector("actual", actual)?;
-    metrics::peak_error(r.as_slice(), a.as_slice()).map_err(core_err)
+    Ok(metrics::peak_error(r.as_slice(), a.as_slice())?)
 }
 
 /// Jerk index, integral of the squared third derivative, for a signal sampled every ``dt``.
 #[pyfunction]
-pub fn jerk_index(dt: f64, q: &Bound<'_, PyAny>) -> PyResult<f64> {
+pub fn jerk_index(dt: f64, q: &Bound<'_, PyAny>) -> BindResult<f64> {
     let q = vector("q", q)?;
-    metrics::jerk_index(positive("dt", dt)?, q.as_slice()).map_err(core_err)
+    Ok(metrics::jerk_index(positive("dt", dt)?, q.as_slice())?)
 }
 
 /// Largest absolute torque.
 #[pyfunction]
-pub fn peak_torque(tau: &Bound<'_, PyAny>) -> PyResult<f64> {
+pub fn peak_torque(tau: &Bound<'_, PyAny>) -> BindResult<f64> {
     let tau = vector("tau", tau)?;
-    metrics::peak_torque(tau.as_slice()).map_err(core_err)
+    Ok(metrics::peak_torque(tau.as_slice())?)
 }
 
 /// Largest absolute mechanical power ``|tau * omega|``.
 #[pyfunction]
-pub fn peak_power(tau: &Bound<'_, PyAny>, omega: &Bound<'_, PyAny>) -> PyResult<f64> {
+pub fn peak_power(tau: &Bound<'_, PyAny>, omega: &Bound<'_, PyAny>) -> BindResult<f64> {
     let tau = vector("tau", tau)?;
     let omega = vector("omega", omega)?;
-    metrics::peak_power(tau.as_slice(), omega.as_slice()).map_err(core_err)
+    Ok(metrics::peak_power(tau.as_slice(), omega.as_slice())?)
 }
 
 /// Phase lag of ``actual`` behind ``reference`` in degrees of a cycle of length ``period``.
@@ -52,15 +53,14 @@ pub fn phase_lag_deg(
     actual: &Bound<'_, PyAny>,
     period: f64,
     max_lag: Option<f64>,
-) -> PyResult<f64> {
+) -> BindResult<f64> {
     let r = vector("reference", reference)?;
     let a = vector("actual", actual)?;
-    metrics::phase_lag_deg(
+    Ok(metrics::phase_lag_deg(
         positive("dt", dt)?,
         r.as_slice(),
         a.as_slice(),
         positive("period", period)?,
         max_lag.map(|m| positive("max_lag", m)).transpose()?,
-    )
-    .map_err(core_err)
+    )?)
 }

@@ -308,8 +308,12 @@ impl AllocationQp {
             ..DefaultSettings::default()
         };
         let mut qp = Self {
-            solver: DefaultSolver::new(&p_csc, &q, &a_csc, &b, &cones, settings.clone())
-                .map_err(|_| ExoError::invalid("config", "Clarabel refused the allocation QP"))?,
+            solver: DefaultSolver::new(&p_csc, &q, &a_csc, &b, &cones, settings.clone()).map_err(
+                |_| ExoError::SolverFailed {
+                    name: "config",
+                    reason: "Clarabel refused the allocation QP",
+                },
+            )?,
             horizon: h,
             layout,
             p_values: p_csc.nzval.clone(),
@@ -344,8 +348,13 @@ impl AllocationQp {
         qp.linearise(&typical, &input);
         qp.p.nzval.copy_from_slice(&qp.p_values);
         qp.a.nzval.copy_from_slice(&qp.a_values);
-        qp.solver = DefaultSolver::new(&qp.p, &qp.q, &qp.a, &qp.b, &cones, settings)
-            .map_err(|_| ExoError::invalid("config", "Clarabel refused the allocation QP"))?;
+        qp.solver =
+            DefaultSolver::new(&qp.p, &qp.q, &qp.a, &qp.b, &cones, settings).map_err(|_| {
+                ExoError::SolverFailed {
+                    name: "config",
+                    reason: "Clarabel refused the allocation QP",
+                }
+            })?;
         Ok(qp)
     }
 

@@ -1,0 +1,1 @@
+//! Paper 000: a hybrid FES + motor exoskeleton for sit-to-stand (NN-ILC, MPC allocation).

@@ -1,0 +1,1 @@
+//! Paper 002: neuroadaptive admittance control with intention estimation and sEMG stiffness.

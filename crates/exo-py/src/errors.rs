@@ -1,0 +1,110 @@
+//! The one mapping from core errors to Python exceptions.
+//!
+//! Every [`ExoError`] variant has its own exception class, so that a caller can catch exactly
+//! what it can handle. The argument errors derive from `InvalidArgumentError` (itself a
+//! `ValueError`); a solver failure is a `RuntimeError`; an interrupted run re-raises
+//! `KeyboardInterrupt`. Bindings return [`BindResult`], so `?` works on core results and on
+//! PyO3 results alike, and the mapping below is the only place an `ExoError` becomes a `PyErr`.
+
+use exo_core::ExoError;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+
+pyo3::create_exception!(
+    _core,
+    InvalidArgumentError,
+    PyValueError,
+    "An argument has a value the library cannot accept (names the argument)."
+);
+pyo3::create_exception!(
+    _core,
+    ShapeError,
+    InvalidArgumentError,
+    "An array argument has the wrong length or shape."
+);
+pyo3::create_exception!(
+    _core,
+    NonFiniteError,
+    InvalidArgumentError,
+    "A numeric argument holds NaN or an infinity."
+);
+pyo3::create_exception!(
+    _core,
+    OutOfRangeError,
+    InvalidArgumentError,
+    "A number lies outside its admissible interval."
+);
+pyo3::create_exception!(
+    _core,
+    TooLargeError,
+    OutOfRangeError,
+    "A call would allocate or loop over more than the limits allow (see exoctl.set_limits)."
+);
+pyo3::create_exception!(
+    _core,
+    SolverError,
+    PyRuntimeError,
+    "A numerical solver refused or failed a problem that passed the argument checks."
+);
+
+/// The Python exception of a core error.
+pub fn to_pyerr(e: ExoError) -> PyErr {
+    let message = e.to_string();
+    match e {
+        ExoError::InvalidArgument { .. } => InvalidArgumentError::new_err(message),
+        ExoError::ShapeMismatch { .. } => ShapeError::new_err(message),
+        ExoError::NonFinite { .. } => NonFiniteError::new_err(message),
+        ExoError::OutOfRange { .. } => OutOfRangeError::new_err(message),
+        ExoError::TooLarge { .. } => TooLargeError::new_err(message),
+        ExoError::SolverFailed { .. } => SolverError::new_err(message),
+        ExoError::Interrupted => PyKeyboardInterrupt::new_err(message),
+    }
+}
+
+/// An error on its way to Python: a core error (mapped by [`to_pyerr`]) or one PyO3 raised.
+#[derive(Debug)]
+pub enum BindError {
+    /// A core operation failed.
+    Core(ExoError),
+    /// A conversion or a Python call failed.
+    Py(PyErr),
+}
+
+impl From<ExoError> for BindError {
+    fn from(e: ExoError) -> Self {
+        Self::Core(e)
+    }
+}
+
+impl From<PyErr> for BindError {
+    fn from(e: PyErr) -> Self {
+        Self::Py(e)
+    }
+}
+
+impl From<BindError> for PyErr {
+    fn from(e: BindError) -> Self {
+        match e {
+            BindError::Core(e) => to_pyerr(e),
+            BindError::Py(e) => e,
+        }
+    }
+}
+
+/// What a binding returns: `?` converts core and PyO3 errors alike.
+pub type BindResult<T> = Result<T, BindError>;
+
+/// Registers the exception classes on the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add(
+        "InvalidArgumentError",
+        py.get_type::<InvalidArgumentError>(),
+    )?;
+    m.add("ShapeError", py.get_type::<ShapeError>())?;
+    m.add("NonFiniteError", py.get_type::<NonFiniteError>())?;
+    m.add("OutOfRangeError", py.get_type::<OutOfRangeError>())?;
+    m.add("TooLargeError", py.get_type::<TooLargeError>())?;
+    m.add("SolverError", py.get_type::<SolverError>())?;
+    Ok(())
+}

@@ -1,0 +1,159 @@
+"""One time response for every run: :class:`TimeResponse`.
+
+Every simulation result (:class:`exoctl.SimulationResult`, :class:`exoctl.hybrid.TrialResult`,
+:class:`exoctl.arm.ArmResult`, :class:`exoctl.hri.HriResult`) is a frozen dataclass that
+derives from it, in the spirit of python-control's ``TimeResponseData``: the logged time
+``t``, and the arrays a subclass names as its states, inputs and references, each with
+column labels. The base class gives them one :meth:`~TimeResponse.window`, one
+:meth:`~TimeResponse.to_pandas` and one :meth:`~TimeResponse.plot`; a subclass adds what its
+experiment needs (paper 001's seven metrics, paper 000's allocation log, ...).
+
+A subclass declares, as class attributes, which of its dataclass fields are time series
+(``_series``: every field whose first axis runs along ``t``, cut by :meth:`window`) and the
+labels of its states, inputs and references (``state_labels`` ...), and implements
+:attr:`states`, :attr:`inputs` and :attr:`references` (usually views of its fields).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, ClassVar, TypeVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoctl import _core
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+__all__ = ["TimeResponse"]
+
+FloatArray = NDArray[np.float64]
+Response = TypeVar("Response", bound="TimeResponse")
+
+
+class TimeResponse:
+    """The common shape of a logged run: time, states, inputs, references and a status.
+
+    Attributes a subclass provides
+    ------------------------------
+    t : (n,) logged times, s.
+    status : how the run ended: ``"completed"``, or the most severe check that failed
+        (``"diverged"``, ``"left_envelope"``, ``"lost_tracking"``, ``"saturated"``, or a
+        result-specific one such as ``"bound_reached"``).
+    status_at : when that condition first held, s (``None`` if completed).
+    events : every condition that held, name to the time it first held.
+    """
+
+    #: Dataclass fields that are time series along ``t`` (cut by :meth:`window`).
+    _series: ClassVar[tuple[str, ...]] = ("t",)
+    #: Column labels of :attr:`states`, :attr:`inputs` and :attr:`references`.
+    state_labels: ClassVar[tuple[str, ...]] = ()
+    input_labels: ClassVar[tuple[str, ...]] = ()
+    reference_labels: ClassVar[tuple[str, ...]] = ()
+
+    t: FloatArray
+    status: str
+    status_at: float | None
+    events: dict[str, float] | None
+
+    @property
+    def states(self) -> FloatArray:
+        """(n, len(state_labels)) the logged plant state."""
+        raise NotImplementedError
+
+    @property
+    def inputs(self) -> FloatArray:
+        """(n, len(input_labels)) the applied command."""
+        raise NotImplementedError
+
+    @property
+    def references(self) -> FloatArray:
+        """(n, len(reference_labels)) what the run tracked (empty columns if nothing)."""
+        return np.empty((len(self.t), 0))
+
+    @property
+    def completed(self) -> bool:
+        """True when the run completed and no check failed."""
+        return self.status == "completed"
+
+    def window(self: Response, start: float | None = None, end: float | None = None) -> Response:
+        """The rows with ``start <= t <= end`` (either bound optional), as the same type.
+
+        Half a logged sample of slack keeps a row whose time was computed in floating point.
+        Raises ``InvalidArgumentError`` when ``start > end`` or no row falls in between.
+        """
+        lo = -np.inf if start is None else float(start)
+        hi = np.inf if end is None else float(end)
+        if np.isnan(lo) or np.isnan(hi):
+            raise _core.InvalidArgumentError("start: the window's bounds must not be NaN")
+        if lo > hi:
+            raise _core.InvalidArgumentError(f"start: {lo} is after end {hi}")
+        step = float(np.median(np.diff(self.t))) if len(self.t) > 1 else 0.0
+        slack = 0.5 * step
+        keep = (self.t >= lo - slack) & (self.t <= hi + slack)
+        if not np.any(keep):
+            raise _core.InvalidArgumentError(f"start: no samples between {lo} and {hi}")
+        cut = {name: getattr(self, name)[keep] for name in self._series}
+        return dataclasses.replace(self, **cut)  # type: ignore[type-var]
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row per logged time (index ``t``, s), one labelled column per state, input
+        and reference."""
+        import pandas as pd
+
+        blocks = [
+            (self.state_labels, self.states),
+            (self.input_labels, self.inputs),
+            (self.reference_labels, self.references),
+        ]
+        columns: dict[str, FloatArray] = {}
+        for labels, values in blocks:
+            for j, label in enumerate(labels):
+                columns[label] = values[:, j]
+        return pd.DataFrame(columns, index=pd.Index(self.t, name="t"))
+
+    def plot(self, path: str | Path | None = None, title: str | None = None) -> Figure:
+        """States (with their references where labels pair up) over inputs against time;
+        saved as PNG when ``path`` is given. Subclasses may draw richer figures."""
+        import matplotlib
+
+        if path is not None:
+            matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+        styles = ["-", "--", "-.", ":"]
+        _lines(top, self.t, self.states, self.state_labels, styles)
+        _lines(top, self.t, self.references, self.reference_labels, styles, alpha=0.6)
+        _lines(bottom, self.t, self.inputs, self.input_labels, styles)
+        top.set_ylabel("state")
+        bottom.set_ylabel("input")
+        bottom.set_xlabel("t (s)")
+        for ax in (top, bottom):
+            if ax.lines:
+                ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize="small")
+            ax.grid(True, alpha=0.3)
+        status = "" if self.completed else f" [{self.status}]"
+        fig.suptitle(f"{title or type(self).__name__}{status}")
+        fig.tight_layout()
+        if path is not None:
+            fig.savefig(path, dpi=120)
+            plt.close(fig)
+        return fig
+
+
+def _lines(
+    ax: object,
+    t: FloatArray,
+    values: FloatArray,
+    labels: Sequence[str],
+    styles: Sequence[str],
+    alpha: float = 1.0,
+) -> None:
+    for j, label in enumerate(labels):
+        ax.plot(t, values[:, j], styles[j % len(styles)], label=label, alpha=alpha)  # type: ignore[attr-defined]
