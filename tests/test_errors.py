@@ -39,3 +39,12 @@ def test_each_kind_is_raised_where_it_belongs() -> None:
             1e12,
             dt=1e-3,
         )
+
+
+def test_run_status_is_an_enum_that_equals_its_name() -> None:
+    s = exoctl.RunStatus.LEFT_ENVELOPE
+    assert s == "left_envelope" and s != "completed" and s.value == "left_envelope"
+    assert s == exoctl.RunStatus.LEFT_ENVELOPE and s != exoctl.RunStatus.COMPLETED
+    assert str(s) == "left_envelope" and repr(s) == "RunStatus.LEFT_ENVELOPE"
+    assert {"left_envelope": 1}[s] == 1  # hashes like its name
+    assert (s == 3) is False

@@ -12,6 +12,7 @@ mod hri;
 mod hybrid;
 mod metrics;
 mod reference;
+mod results;
 mod sea_leg;
 mod simulate;
 mod tune;
@@ -22,6 +23,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    results::register(m)?;
     m.add_function(wrap_pyfunction!(guard::set_limits, m)?)?;
     m.add_function(wrap_pyfunction!(guard::get_limits, m)?)?;
     m.add_function(wrap_pyfunction!(guard::default_limits, m)?)?;

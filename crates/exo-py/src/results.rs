@@ -1,0 +1,153 @@
+//! Typed result pieces every wing's bindings share: the run status enum and a run's outcome.
+//!
+//! Results cross into Python as frozen pyclasses, not dicts. [`RunStatus`] is an enum that
+//! also compares equal to its name (`RunStatus.COMPLETED == "completed"`), so that code
+//! written against the string statuses keeps working, and hashes like that name.
+
+use exo_core::sim::{RunStatus as CoreStatus, RunSummary};
+use pyo3::basic::CompareOp;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyString};
+
+/// How a run ended: the most severe check that failed, or `COMPLETED`.
+#[pyclass(module = "exoctl._core", name = "RunStatus", frozen)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RunStatus {
+    /// The full duration was simulated and no check failed.
+    #[pyo3(name = "COMPLETED")]
+    Completed,
+    /// The state became non-finite.
+    #[pyo3(name = "DIVERGED")]
+    Diverged,
+    /// The state left the plausible envelope (or the step lies outside the stable region).
+    #[pyo3(name = "LEFT_ENVELOPE")]
+    LeftEnvelope,
+    /// A tracking error exceeded its bound.
+    #[pyo3(name = "LOST_TRACKING")]
+    LostTracking,
+    /// A command sat at its limit for more than the allowed share of the samples.
+    #[pyo3(name = "SATURATED")]
+    Saturated,
+}
+
+impl std::fmt::Display for RunStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.value())
+    }
+}
+
+impl RunStatus {
+    /// The status's name as the core spells it (`"completed"`, `"left_envelope"`, ...).
+    pub const fn value(&self) -> &'static str {
+        match self {
+            Self::Completed => "completed",
+            Self::Diverged => "diverged",
+            Self::LeftEnvelope => "left_envelope",
+            Self::LostTracking => "lost_tracking",
+            Self::Saturated => "saturated",
+        }
+    }
+}
+
+impl From<CoreStatus> for RunStatus {
+    fn from(s: CoreStatus) -> Self {
+        match s {
+            CoreStatus::Completed => Self::Completed,
+            CoreStatus::Diverged { .. } => Self::Diverged,
+            CoreStatus::LeftEnvelope { .. } => Self::LeftEnvelope,
+            CoreStatus::LostTracking { .. } => Self::LostTracking,
+            CoreStatus::Saturated { .. } => Self::Saturated,
+        }
+    }
+}
+
+#[pymethods]
+impl RunStatus {
+    /// The status's name (`"completed"`, `"diverged"`, ...).
+    #[getter(value)]
+    fn py_value(&self) -> &'static str {
+        self.value()
+    }
+
+    /// Equal to another `RunStatus` of the same kind, or to its name as a string.
+    fn __richcmp__(&self, other: &Bound<'_, PyAny>, op: CompareOp) -> Py<PyAny> {
+        let py = other.py();
+        let same = if let Ok(s) = other.cast::<PyString>() {
+            s.to_str().is_ok_and(|s| s == self.value())
+        } else if let Ok(o) = other.cast::<RunStatus>() {
+            *o.get() == *self
+        } else {
+            return py.NotImplemented();
+        };
+        match op {
+            CompareOp::Eq => PyBool::new(py, same).to_owned().into_any().unbind(),
+            CompareOp::Ne => PyBool::new(py, !same).to_owned().into_any().unbind(),
+            _ => py.NotImplemented(),
+        }
+    }
+
+    /// Hashes like its name, so that it finds the same dict entries as the string does.
+    fn __hash__(&self, py: Python<'_>) -> PyResult<isize> {
+        PyString::new(py, self.value()).hash()
+    }
+
+    fn __str__(&self) -> &'static str {
+        self.value()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("RunStatus.{}", self.value().to_uppercase())
+    }
+}
+
+/// How a run ended, typed: its status, when it first held, and every check that failed.
+#[pyclass(module = "exoctl._core", name = "RunOutcome", frozen, get_all)]
+#[derive(Clone, Debug)]
+pub struct RunOutcome {
+    /// The most severe condition that held (`COMPLETED` if none).
+    pub status: RunStatus,
+    /// When it first held, s (`None` if completed).
+    pub status_at: Option<f64>,
+    /// When the state first became non-finite, s (`None` if it never did).
+    pub diverged_at: Option<f64>,
+    /// Every condition that held, with the time it first held, most severe first.
+    pub events: Vec<(RunStatus, f64)>,
+}
+
+impl From<&RunSummary> for RunOutcome {
+    fn from(summary: &RunSummary) -> Self {
+        let events = summary
+            .events()
+            .into_iter()
+            .flatten()
+            .map(|e| (RunStatus::from(e), e.time().unwrap_or(f64::NAN)))
+            .collect();
+        let diverged_at = match summary.status {
+            CoreStatus::Diverged { t } => Some(t),
+            _ => None,
+        };
+        Self {
+            status: summary.status.into(),
+            status_at: summary.status.time(),
+            diverged_at,
+            events,
+        }
+    }
+}
+
+#[pymethods]
+impl RunOutcome {
+    fn __repr__(&self) -> String {
+        match self.status_at {
+            Some(t) => format!("RunOutcome({}, at t = {t} s)", self.status),
+            None => format!("RunOutcome({})", self.status),
+        }
+    }
+}
+
+/// Registers the shared result classes on the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<RunStatus>()?;
+    m.add_class::<RunOutcome>()?;
+    Ok(())
+}
