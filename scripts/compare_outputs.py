@@ -22,7 +22,7 @@ from pathlib import Path
 import pandas as pd
 
 #: Column-name fragments of machine measurements (they change from run to run).
-MACHINE_COLUMNS = ("micros", "seconds", "wall", "time_s", "per_s", "throughput", "elapsed")
+MACHINE_COLUMNS = ("_us_", "_us", "micros", "seconds", "wall", "time_s", "per_s", "throughput", "elapsed")
 
 
 def _is_machine_column(name: str) -> bool:
