@@ -3,19 +3,27 @@
 //! Allocation-free models, controllers, references, integrators and metrics for rehabilitation
 //! exoskeletons and physical human-robot interaction.
 //!
-//! - [`model`]: plants `x' = f(t, x, u)` over fixed-size vectors (the SEA leg of paper 001,
-//!   the hybrid FES + motor exoskeleton of paper 000).
-//! - [`allocation`]: the model-predictive FES / motor torque allocation of paper 000 (Clarabel
-//!   QP, SQP, and the paper's gradient method).
-//! - [`control`]: control laws (paper 001: PD+G, PID, CT-SMC, CT-ST-SMC, BS-ST-SMC), run
-//!   sampled or in continuous time.
-//! - [`math`]: Taylor jets (exact time derivatives), a fixed-size LU.
-//! - [`nn`]: the Gaussian RBF network of paper 002.
-//! - [`hri`]: paper 002 part 2, admittance + CLIK + intention estimate + sEMG stiffness.
-//! - [`mod@reference`]: references with analytic derivatives (Fourier series, Winter gait).
+//! General rooms (they know no paper; a paper named here is a citation):
+//!
+//! - [`math`], [`error`], [`limits`]: Taylor jets, a fixed-size LU, the error type, run limits.
+//! - [`model`]: plants `x' = f(t, x, u)` over fixed-size vectors (SEA chains, serial arms, the
+//!   hybrid FES + motor joint and its muscles).
+//! - [`mod@reference`]: references with analytic derivatives (Fourier series, Winter gait,
+//!   virtual constraints).
+//! - [`nn`]: function approximators (the Gaussian RBF network, the MLP).
+//! - [`controller`]: the [`controller::Controller`] and [`controller::ContinuousController`]
+//!   traits, [`controller::Sampled`] and saturation: what the engines depend on.
+//! - [`control`]: control laws written against the traits (PD+G, PID, the cascaded sliding
+//!   mode and backstepping laws, PPC, hybrid computed torque, NN-ILC).
 //! - [`sim`]: integrators (RK4, ROS2), the sampled and continuous-time engines, sensors,
 //!   linearisation.
-//! - [`metrics`]: the seven tracking metrics of paper 001.
+//! - [`allocation`]: the FES / motor horizon QP (Clarabel), SQP and the gradient method.
+//! - [`tune`]: the particle swarm (ask/tell) and an objective trait over any plant and law.
+//! - [`metrics`]: tracking metrics on any log.
+//! - [`hri`]: admittance + CLIK + intention estimate + sEMG stiffness.
+//!
+//! Wings ([`papers`]): one per paper, built on the general rooms; no general room imports a
+//! wing, and `sim` never imports `control` (`tests/architecture.rs` enforces both).
 //!
 //! Nothing here allocates in a plant derivative or a controller step, and nothing panics on
 //! finite input: fallible operations return [`ExoError`].
@@ -43,6 +51,7 @@
 
 pub mod allocation;
 pub mod control;
+pub mod controller;
 pub mod error;
 pub mod hri;
 pub mod limits;

@@ -159,7 +159,8 @@ fn a_whole_simulation_run_does_not_allocate() {
 
 #[test]
 fn a_two_rate_hardware_like_run_does_not_allocate() {
-    use exo_core::sim::{simulate_multirate, EncoderSensor};
+    use exo_core::papers::p001::simulate_multirate;
+    use exo_core::sim::EncoderSensor;
     let plant = SeaLeg::paper();
     let law = CtSuperTwisting::paper();
     let reference = GaitReference::paper().build().unwrap();

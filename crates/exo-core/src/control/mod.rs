@@ -1,14 +1,15 @@
-//! Controllers of paper 001 (and, in `arm_pd` and `ppc`, paper 002's M1-M3), written once in continuous time and run either sampled (as on a
-//! device) or inside the integrator (continuous-time closed loop).
+//! Control laws written once in continuous time against the plant traits, run either sampled
+//! (as on a device, through [`Sampled`]) or inside the integrator (continuous-time closed
+//! loop, `sim::simulate_continuous`).
 //!
-//! A law implements [`ContinuousController`]: from the measurement, its `NC` internal states
-//! (integrators) and the reference it returns the saturated command and the internal states'
-//! rates. [`Sampled`] turns a law into a [`Controller`], the state machine a device loop steps
-//! once per sample (internal states advanced by forward Euler over the time between samples,
-//! as an embedded implementation does). The continuous-time engine integrates the law's states
-//! together with the plant's (`sim::simulate_continuous`), which is how the cascaded laws with
-//! Table 4's inner-loop gains (poles near -2.5e5 rad/s) can be simulated faithfully.
+//! - SEA-leg laws: [`PdGravity`] (eq. (5) of paper 001), [`Pid`], the cascaded
+//!   [`CtSmc`], [`CtSuperTwisting`], [`BacksteppingSuperTwisting`] (their shared pieces in
+//!   [`cascade`], the realisations of the virtual motor reference in [`realisation`]).
+//! - Serial-arm laws: [`ArmPdGravity`], [`PrescribedPerformance`].
+//! - Hybrid FES + motor laws: [`HybridComputedTorque`], [`NnIlc`].
 //!
+//! The traits ([`Controller`], [`ContinuousController`]), [`Sampled`] and the saturation
+//! helpers live in `crate::controller`, below the engines, and are re-exported here.
 //! All working memory is taken at construction; nothing allocates or panics on finite input.
 //! Output saturation to the actuator limit is each law's last stage.
 
@@ -24,8 +25,9 @@ pub mod ppc;
 pub mod realisation;
 pub mod smc;
 
-use nalgebra::SVector;
-
+pub use crate::controller::{
+    clip, sampled, saturate, ContinuousController, Controller, Sampled, MAX_HELD,
+};
 pub use arm_pd::ArmPdGravity;
 pub use backstepping::{BacksteppingSuperTwisting, BacksteppingSuperTwistingGains};
 pub use cascade::{CascadeLaw, MotorLoopGains};
@@ -40,206 +42,6 @@ pub use realisation::{
     LEVANT_MAX_ORDER,
 };
 pub use smc::{CtSmc, CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, SwitchingFeedforward};
-
-/// A sampled feedback controller producing `NU` commands from an `NY`-dimensional measurement.
-pub trait Controller<const NY: usize, const NU: usize> {
-    /// The reference sample the controller tracks.
-    type Reference: Copy;
-    /// Computes the command at time `t`. Called once per control period.
-    fn step(&mut self, t: f64, y: &SVector<f64, NY>, r: &Self::Reference) -> SVector<f64, NU>;
-    /// Restores the state the controller had right after construction.
-    fn reset(&mut self);
-}
-
-/// A control law in continuous time with `NC` internal states.
-pub trait ContinuousController<const NY: usize, const NU: usize, const NC: usize> {
-    /// The reference sample the law tracks.
-    type Reference: Copy;
-    /// Internal states at the start of a run.
-    fn initial_state(&self) -> SVector<f64, NC>;
-    /// The state a run should start from when it starts "on the reference": `y` with the
-    /// parts the law drives through an inner loop (the motor states of a cascade) moved to
-    /// where the law commands them. Default: `y` unchanged.
-    fn consistent_start(
-        &self,
-        _t: f64,
-        y: &SVector<f64, NY>,
-        _xc: &SVector<f64, NC>,
-        _r: &Self::Reference,
-    ) -> SVector<f64, NY> {
-        *y
-    }
-
-    /// The internal states at the first sample of a run, from `xc` (the
-    /// [`Self::initial_state`]) and the first measurement: a cascade's command filter starts
-    /// in steady state on its first input. Default: `xc` unchanged.
-    fn start_states(
-        &self,
-        _t: f64,
-        _y: &SVector<f64, NY>,
-        xc: &SVector<f64, NC>,
-        _r: &Self::Reference,
-    ) -> SVector<f64, NC> {
-        *xc
-    }
-
-    /// `(command, d/dt internal states)` at time `t`; the command is already saturated.
-    fn evaluate(
-        &self,
-        t: f64,
-        y: &SVector<f64, NY>,
-        xc: &SVector<f64, NC>,
-        r: &Self::Reference,
-    ) -> (SVector<f64, NU>, SVector<f64, NC>);
-}
-
-/// A continuous-time law run as a sampled controller: its internal states advance by forward
-/// Euler over the time elapsed between two calls of [`Controller::step`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sampled<C, const NC: usize> {
-    law: C,
-    xc: SVector<f64, NC>,
-    rate: SVector<f64, NC>,
-    t_last: Option<f64>,
-    /// The last finite command (first `NU` entries), held when a step's is not finite.
-    last: [f64; MAX_HELD],
-    held: usize,
-    last_held: bool,
-}
-
-/// The widest command [`Sampled`] can hold (the laws of this crate have 2, 4 or 6 channels).
-pub const MAX_HELD: usize = 8;
-
-impl<C, const NC: usize> Sampled<C, NC> {
-    /// Wraps `law`, its internal states at `initial`.
-    pub fn with_state(law: C, initial: SVector<f64, NC>) -> Self {
-        Self {
-            law,
-            xc: initial,
-            rate: SVector::zeros(),
-            t_last: None,
-            last: [0.0; MAX_HELD],
-            held: 0,
-            last_held: false,
-        }
-    }
-
-    /// Steps since the last reset at which a non-finite value inside the law (its command,
-    /// or its internal states after a time jump) was refused: the state was not advanced
-    /// and the last finite command (zero before the first) was returned instead.
-    pub fn held_steps(&self) -> usize {
-        self.held
-    }
-
-    /// True when the latest step held the last finite command (a device loop should treat
-    /// the measurement or the timing that caused it as a fault).
-    pub fn last_step_held(&self) -> bool {
-        self.last_held
-    }
-
-    /// The wrapped law.
-    pub fn law(&self) -> &C {
-        &self.law
-    }
-
-    /// The current internal states.
-    pub fn state(&self) -> &SVector<f64, NC> {
-        &self.xc
-    }
-}
-
-impl<C, const NY: usize, const NU: usize, const NC: usize> Controller<NY, NU> for Sampled<C, NC>
-where
-    C: ContinuousController<NY, NU, NC>,
-{
-    type Reference = C::Reference;
-
-    /// One sample. Rule for non-finite internals (docs/assumptions.md I5): a state update
-    /// that would make the internal states non-finite is not applied, and a command that is
-    /// not finite is replaced by the last finite one (zero before the first); either counts in
-    /// [`Sampled::held_steps`] and sets [`Sampled::last_step_held`].
-    #[inline]
-    fn step(&mut self, t: f64, y: &SVector<f64, NY>, r: &C::Reference) -> SVector<f64, NU> {
-        const { assert!(NU <= MAX_HELD, "Sampled holds at most MAX_HELD channels") };
-        let mut fault = false;
-        if let Some(t_last) = self.t_last {
-            let h = t - t_last;
-            if h > 0.0 && h.is_finite() {
-                let next = self.xc + self.rate * h;
-                if next.iter().all(|v| v.is_finite()) {
-                    self.xc = next;
-                } else {
-                    fault = true;
-                }
-            }
-        } else {
-            let start = self.law.start_states(t, y, &self.xc, r);
-            if start.iter().all(|v| v.is_finite()) {
-                self.xc = start;
-            }
-        }
-        let (mut u, rate) = self.law.evaluate(t, y, &self.xc, r);
-        if u.iter().all(|v| v.is_finite()) {
-            self.last[..NU].copy_from_slice(u.as_slice());
-        } else {
-            fault = true;
-            u = SVector::<f64, NU>::from_fn(|i, _| self.last[i]);
-        }
-        self.last_held = fault;
-        if fault {
-            self.held += 1;
-        }
-        // A non-finite rate (from non-finite input) must not poison the states for good.
-        self.rate = if rate.iter().all(|v| v.is_finite()) {
-            rate
-        } else {
-            SVector::zeros()
-        };
-        self.t_last = Some(t);
-        u
-    }
-
-    fn reset(&mut self) {
-        self.xc = self.law.initial_state();
-        self.rate = SVector::zeros();
-        self.t_last = None;
-        self.last = [0.0; MAX_HELD];
-        self.held = 0;
-        self.last_held = false;
-    }
-}
-
-/// Builds the sampled form of a law.
-pub fn sampled<C, const NY: usize, const NU: usize, const NC: usize>(law: C) -> Sampled<C, NC>
-where
-    C: ContinuousController<NY, NU, NC>,
-{
-    let x0 = law.initial_state();
-    Sampled::with_state(law, x0)
-}
-
-/// A law's own output limit: clips every channel of `u` to `[-limit_i, limit_i]` and keeps
-/// NaN as NaN, so that a non-finite value inside the law stays visible to [`Sampled`] (which
-/// then holds the last finite command) instead of silently becoming zero torque. The engines
-/// apply [`saturate`] after the law.
-#[inline]
-pub fn clip<const N: usize>(u: &SVector<f64, N>, limit: &SVector<f64, N>) -> SVector<f64, N> {
-    SVector::<f64, N>::from_fn(|i, _| u[i].clamp(-limit[i], limit[i]))
-}
-
-/// Clips every channel of `u` to `[-limit_i, limit_i]`; NaN commands become 0 so that a fault
-/// upstream can never command an unbounded torque (the engines' last line of defence).
-#[inline]
-pub fn saturate<const N: usize>(u: &SVector<f64, N>, limit: &SVector<f64, N>) -> SVector<f64, N> {
-    SVector::<f64, N>::from_fn(|i, _| {
-        let v = u[i];
-        if v.is_nan() {
-            0.0
-        } else {
-            v.clamp(-limit[i], limit[i])
-        }
-    })
-}
 
 /// Checks a pair of gains: finite and not negative.
 pub(crate) fn check_gains(name: &'static str, g: &nalgebra::Vector2<f64>) -> crate::Result<()> {

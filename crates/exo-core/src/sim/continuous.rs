@@ -9,7 +9,7 @@ use nalgebra::{SMatrix, SVector};
 
 use super::engine::{at_limit, RunStatus, RunSummary, SimConfig, TrajectoryLog};
 use super::integrator::{Integrator, OdeSystem};
-use crate::control::{saturate, ContinuousController};
+use crate::controller::{saturate, ContinuousController};
 use crate::error::{ensure_finite, ExoError, Result};
 use crate::model::{forward_difference_jacobian, Plant};
 use crate::reference::{LogRow, ReferenceSignal};

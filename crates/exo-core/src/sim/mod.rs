@@ -1,10 +1,11 @@
-//! Simulation: integrators, the closed-loop engine and closed-loop linearisation.
+//! Simulation: integrators, the sampled and continuous-time closed-loop engines, sensors and
+//! closed-loop linearisation, written against the plant and controller traits (never against
+//! a law or a paper). A paper's own set-ups (paper 001's two-rate loop) live in its wing.
 
 pub mod continuous;
 pub mod engine;
 pub mod integrator;
 pub mod linearize;
-pub mod multirate;
 pub mod sensor;
 pub mod sit_to_stand;
 
@@ -17,5 +18,4 @@ pub use integrator::{HeldInput, Integrator, OdeSystem, Rk4, Ros2};
 pub use linearize::{
     continuous_closed_loop_jacobian, sampled_closed_loop_jacobian, sampled_closed_loop_map,
 };
-pub use multirate::simulate_multirate;
 pub use sensor::EncoderSensor;

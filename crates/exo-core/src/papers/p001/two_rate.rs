@@ -1,4 +1,4 @@
-//! Two-rate simulation of a cascaded law: the outer link stage sampled (zero-order hold of the
+//! Paper 001's hardware-like two-rate loop of a cascaded law: the outer link stage sampled (zero-order hold of the
 //! motor reference, extrapolated with its derivatives), the inner motor stage in continuous
 //! time with the plant.
 //!
@@ -16,14 +16,15 @@
 
 use nalgebra::{SMatrix, SVector, Vector2};
 
-use super::engine::{at_limit, RunStatus, RunSummary, Sensor, SimConfig, TrajectoryLog};
-use super::integrator::{Integrator, OdeSystem};
-use crate::control::cascade::{extrapolate, Pair};
+use crate::control::cascade::{extrapolate, Pair, J3};
 use crate::control::realisation::{CascadeState, MotorReference};
-use crate::control::{saturate, CascadeLaw};
+use crate::control::CascadeLaw;
+use crate::controller::saturate;
 use crate::error::{ensure_finite, ExoError, Result};
 use crate::model::{forward_difference_jacobian, Plant};
 use crate::reference::{JointTrajectory, LogRow, ReferenceSignal};
+use crate::sim::engine::{at_limit, RunStatus, RunSummary, Sensor, SimConfig, TrajectoryLog};
+use crate::sim::integrator::{Integrator, OdeSystem};
 
 /// Plant plus inner stage, state `[x (8), inner states (2)]`, with the motor reference held
 /// from the last outer sample.
@@ -100,7 +101,7 @@ where
     let mut inner = InnerLoop {
         plant,
         law,
-        held: [crate::control::cascade::J3::new([0.0; 3]); 2],
+        held: [J3::new([0.0; 3]); 2],
         t_held: config.t0,
         limit,
     };
