@@ -7,9 +7,10 @@ use exo_core::control::{
     sampled, BacksteppingSuperTwisting, Controller, CtSmc, CtSuperTwisting, Discretisation,
     MotorReference,
 };
+use exo_core::papers::p001::simulate_multirate;
 use exo_core::prelude::*;
 use exo_core::reference::JointTrajectory;
-use exo_core::sim::{simulate_continuous, simulate_multirate, IdentitySensor};
+use exo_core::sim::{simulate_continuous, IdentitySensor};
 use nalgebra::Vector2;
 
 mod common;

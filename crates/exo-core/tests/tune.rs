@@ -3,10 +3,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use exo_core::control::{CtSmc, PdGravity};
+use exo_core::papers::p001::{CostWeights, GainProblem, Normalization, TunableLaw};
 use exo_core::prelude::*;
-use exo_core::tune::{
-    minimize, CostWeights, GainProblem, Normalization, PsoConfig, Swarm, TunableLaw,
-};
+use exo_core::tune::{minimize, PsoConfig, Swarm};
 
 fn small(dims: usize, seed: u64) -> PsoConfig {
     PsoConfig {

@@ -69,6 +69,25 @@ where
 }
 
 /// A `threads` argument: `None` (all cores) or an integer in `[1, max_threads]`.
+/// [`interruptible`] on a rayon pool of `threads` threads (`None`: the global pool, every
+/// core); a pool that cannot be built is a `ValueError` naming `threads`.
+pub fn interruptible_in_pool<T, F>(py: Python<'_>, threads: Option<usize>, work: F) -> PyResult<T>
+where
+    T: Send,
+    F: FnOnce() -> T + Send,
+{
+    let out = interruptible(py, move || match threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map(|pool| pool.install(work))
+            .map_err(|e| e.to_string()),
+        None => Ok(work()),
+    })?;
+    out.map_err(|e| value_err("threads", e))
+}
+
+/// The `threads` argument: `None`, or an integer in `1..=max_threads`.
 pub fn threads_arg(name: &str, threads: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
     let Some(obj) = threads.filter(|o| !o.is_none()) else {
         return Ok(None);

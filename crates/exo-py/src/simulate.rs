@@ -1,16 +1,12 @@
 //! `exoctl._core.simulate`: the closed-loop engines, the GIL released while they run.
 
-use exo_core::control::{
-    sampled, BacksteppingSuperTwisting, ContinuousController, CtSmc, CtSuperTwisting, PdGravity,
-    Pid,
-};
+use exo_core::controller::ContinuousController;
+use exo_core::papers::p001::{EncoderSettings, Integration, Law, RunSpec};
 use exo_core::prelude::*;
 use exo_core::reference::JointTrajectory;
 use exo_core::sim::{
-    continuous_closed_loop_jacobian, sampled_closed_loop_jacobian, simulate as simulate_sampled,
-    simulate_continuous, RunChecks, RunSummary,
+    continuous_closed_loop_jacobian, sampled_closed_loop_jacobian, RunChecks, RunSummary,
 };
-use exo_core::sim::{simulate_multirate, EncoderSensor, Sensor};
 use nalgebra::{SVector, Vector2};
 use numpy::PyArrayMethods;
 use pyo3::exceptions::PyTypeError;
@@ -35,71 +31,22 @@ fn reference_of(obj: &Bound<'_, PyAny>) -> PyResult<PyGaitReference> {
         .map_err(|_| PyTypeError::new_err("reference: expected an exoctl.GaitReference"))
 }
 
-/// The laws the engines can run, one variant per concrete type (a pyclass cannot be generic,
-/// so dispatch happens once per run, outside the loop).
-#[derive(Clone)]
-enum AnyLaw {
-    PdGravity(PdGravity),
-    Pid(Pid),
-    CtSmc(CtSmc),
-    CtSuperTwisting(CtSuperTwisting),
-    Backstepping(BacksteppingSuperTwisting),
-}
-
-impl AnyLaw {
-    /// `y` with the states a cascade drives through its inner loop moved onto the law's
-    /// command (see `ContinuousController::consistent_start`).
-    fn consistent_start(
-        &self,
-        t: f64,
-        y: &SVector<f64, 8>,
-        r: &JointTrajectory<2>,
-    ) -> SVector<f64, 8> {
-        fn with<
-            C: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>>,
-            const NC: usize,
-        >(
-            law: &C,
-            t: f64,
-            y: &SVector<f64, 8>,
-            r: &JointTrajectory<2>,
-        ) -> SVector<f64, 8> {
-            law.consistent_start(t, y, &law.initial_state(), r)
-        }
-        match self {
-            Self::PdGravity(l) => with(l, t, y, r),
-            Self::Pid(l) => with(l, t, y, r),
-            Self::CtSmc(l) => with(l, t, y, r),
-            Self::CtSuperTwisting(l) => with(l, t, y, r),
-            Self::Backstepping(l) => with(l, t, y, r),
-        }
-    }
-
-    /// Number of internal law states.
-    fn states(&self) -> usize {
-        match self {
-            Self::PdGravity(_) => 0,
-            Self::Pid(_) => 2,
-            Self::CtSmc(_) | Self::CtSuperTwisting(_) | Self::Backstepping(_) => 10,
-        }
-    }
-}
-
-fn law_of(obj: &Bound<'_, PyAny>) -> PyResult<AnyLaw> {
+/// The registry law of a controller object (dispatch happens once per run, outside the loop).
+fn law_of(obj: &Bound<'_, PyAny>) -> PyResult<Law> {
     if let Ok(c) = obj.extract::<PyPdGravity>() {
-        return Ok(AnyLaw::PdGravity(*c.inner.law()));
+        return Ok(Law::PdGravity(*c.inner.law()));
     }
     if let Ok(c) = obj.extract::<PyPid>() {
-        return Ok(AnyLaw::Pid(*c.inner.law()));
+        return Ok(Law::Pid(*c.inner.law()));
     }
     if let Ok(c) = obj.extract::<PyCtSmc>() {
-        return Ok(AnyLaw::CtSmc(*c.inner.law()));
+        return Ok(Law::CtSmc(*c.inner.law()));
     }
     if let Ok(c) = obj.extract::<PyCtSuperTwisting>() {
-        return Ok(AnyLaw::CtSuperTwisting(*c.inner.law()));
+        return Ok(Law::CtSuperTwisting(*c.inner.law()));
     }
     if let Ok(c) = obj.extract::<PyBacksteppingSuperTwisting>() {
-        return Ok(AnyLaw::Backstepping(*c.inner.law()));
+        return Ok(Law::Backstepping(*c.inner.law()));
     }
     Err(PyTypeError::new_err(
         "controller: expected a controller from exoctl.controllers",
@@ -123,7 +70,7 @@ fn limit_of(obj: Option<&Bound<'_, PyAny>>, plant: &SeaLeg) -> PyResult<Vector2<
 fn x0_of(
     obj: Option<&Bound<'_, PyAny>>,
     plant: &SeaLeg,
-    law: &AnyLaw,
+    law: &Law,
     reference: &PyGaitReference,
     t0: f64,
 ) -> PyResult<SVector<f64, 8>> {
@@ -136,30 +83,9 @@ fn x0_of(
     }
 }
 
-/// The sensors a sampled run can use (dispatch per measurement is negligible next to a step).
-enum AnySensor {
-    Identity,
-    Encoder(Box<EncoderSensor<8>>),
-}
-
-impl Sensor<8, 8> for AnySensor {
-    #[inline]
-    fn measure(&mut self, t: f64, x: &SVector<f64, 8>) -> SVector<f64, 8> {
-        match self {
-            Self::Identity => *x,
-            Self::Encoder(s) => s.measure(t, x),
-        }
-    }
-    fn reset(&mut self) {
-        if let Self::Encoder(s) = self {
-            s.reset();
-        }
-    }
-}
-
-fn sensor_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<AnySensor> {
+fn sensor_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<Option<EncoderSettings>> {
     let Some(d) = obj else {
-        return Ok(AnySensor::Identity);
+        return Ok(None);
     };
     let mut counts = None;
     let mut noise = 0.0;
@@ -185,24 +111,20 @@ fn sensor_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<AnySensor> {
         }
     }
     let counts = counts.ok_or_else(|| value_err("sensor", "needs counts_per_rev"))?;
-    let s = EncoderSensor::<8>::sea_leg(counts, noise, seed).map_err(core_err)?;
-    Ok(AnySensor::Encoder(Box::new(s)))
+    Ok(Some(EncoderSettings {
+        counts_per_rev: counts,
+        angle_noise_std: noise,
+        seed,
+    }))
 }
 
-/// Which engine and integrator a run uses.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Method {
-    Rk4,
-    Ros2 { refresh_every: usize },
-}
-
-fn method_of(integrator: &str, jacobian_every: i64) -> PyResult<Method> {
+fn method_of(integrator: &str, jacobian_every: i64) -> PyResult<Integration> {
     if jacobian_every < 1 {
         return Err(value_err("jacobian_every", "must be at least 1"));
     }
     match integrator {
-        "rk4" => Ok(Method::Rk4),
-        "ros2" => Ok(Method::Ros2 {
+        "rk4" => Ok(Integration::Rk4),
+        "ros2" => Ok(Integration::Ros2 {
             refresh_every: jacobian_every as usize,
         }),
         _ => Err(value_err(
@@ -214,283 +136,59 @@ fn method_of(integrator: &str, jacobian_every: i64) -> PyResult<Method> {
 
 type Run = exo_core::Result<(RunSummary, TrajectoryLog)>;
 
-macro_rules! sampled_run {
-    ($law:expr, $nc:literal, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
-        // The perfect sensor gets its own monomorphised loop: dispatching on the sensor at
-        // every sample costs about 20 % of a PD+G step.
-        match $sensor {
-            AnySensor::Identity => {
-                sampled_run!(@with $law, $nc, $plant, $reference, &mut IdentitySensor, $method, $x0, $limit, $config, $log)
-            }
-            AnySensor::Encoder(encoder) => {
-                sampled_run!(@with $law, $nc, $plant, $reference, encoder.as_mut(), $method, $x0, $limit, $config, $log)
-            }
-        }
-    }};
-    (@with $law:expr, $nc:literal, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
-        let mut controller = sampled::<_, 8, 2, $nc>($law);
-        let mut log = $log;
-        let s = match $method {
-            Method::Rk4 => simulate_sampled(
-                $plant,
-                &mut controller,
-                $reference,
-                $sensor,
-                &mut Rk4,
-                $x0,
-                $limit,
-                $config,
-                &mut log,
-            ),
-            Method::Ros2 { refresh_every } => simulate_sampled(
-                $plant,
-                &mut controller,
-                $reference,
-                $sensor,
-                &mut Ros2::<8>::with_refresh(refresh_every),
-                $x0,
-                $limit,
-                $config,
-                &mut log,
-            ),
-        };
-        s.map(|s| (s, log))
-    }};
-}
-
-macro_rules! multirate_run {
-    ($law:expr, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
-        let mut log = $log;
-        let s = match $method {
-            Method::Rk4 => simulate_multirate(
-                $plant, &$law, $reference, $sensor, &mut Rk4, $x0, $limit, $config, &mut log,
-            ),
-            Method::Ros2 { refresh_every } => simulate_multirate(
-                $plant,
-                &$law,
-                $reference,
-                $sensor,
-                &mut Ros2::<10>::with_refresh(refresh_every),
-                $x0,
-                $limit,
-                $config,
-                &mut log,
-            ),
-        };
-        s.map(|s| (s, log))
-    }};
-}
-
-macro_rules! continuous_run {
-    ($law:expr, $nc:literal, $na:literal, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
-        let mut log = $log;
-        let s = match $method {
-            Method::Rk4 => simulate_continuous::<_, _, _, _, 8, $nc, 2, $na>(
-                $plant, &$law, $reference, &mut Rk4, $x0, $limit, $config, &mut log,
-            ),
-            Method::Ros2 { refresh_every } => simulate_continuous::<_, _, _, _, 8, $nc, 2, $na>(
-                $plant,
-                &$law,
-                $reference,
-                &mut Ros2::<$na>::with_refresh(refresh_every),
-                $x0,
-                $limit,
-                $config,
-                &mut log,
-            ),
-        };
-        s.map(|s| (s, log))
-    }};
-}
-
-/// One run, parsed and checked on the GIL; `execute` needs no Python.
-struct RunSpec {
-    plant: SeaLeg,
-    law: AnyLaw,
-    reference: exo_core::reference::FourierReference<2>,
-    method: Method,
-    sensor: AnySensor,
-    two_rate: bool,
+/// Converts `simulate`'s arguments into the core run spec (which holds the defaults and the
+/// run-mode rules; `RunSpec::prepare` checks them and reserves the log, on the GIL).
+#[allow(clippy::too_many_arguments)]
+fn parse(
+    plant: &Bound<'_, PyAny>,
+    controller: &Bound<'_, PyAny>,
+    reference: &Bound<'_, PyAny>,
+    duration: f64,
+    dt: f64,
+    control_period: Option<f64>,
+    x0: Option<&Bound<'_, PyAny>>,
+    u_limit: Option<&Bound<'_, PyAny>>,
+    log_every: i64,
+    t0: f64,
+    integrator: &str,
     continuous: bool,
-    config: SimConfig,
-    log: TrajectoryLog,
-    checks: RunChecks,
-    limit: Vector2<f64>,
-    x0: SVector<f64, 8>,
-}
-
-impl RunSpec {
-    #[allow(clippy::too_many_arguments)]
-    fn parse(
-        plant: &Bound<'_, PyAny>,
-        controller: &Bound<'_, PyAny>,
-        reference: &Bound<'_, PyAny>,
-        duration: f64,
-        dt: f64,
-        control_period: Option<f64>,
-        x0: Option<&Bound<'_, PyAny>>,
-        u_limit: Option<&Bound<'_, PyAny>>,
-        log_every: i64,
-        t0: f64,
-        integrator: &str,
-        continuous: bool,
-        jacobian_every: i64,
-        sensor: Option<&Bound<'_, PyDict>>,
-        inner_loop: &str,
-        checks: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<Self> {
-        let checks = checks_of(checks)?;
-        let plant = plant_of(plant)?;
-        let law = law_of(controller)?;
-        let reference = reference_of(reference)?;
-        let method = method_of(integrator, jacobian_every)?;
-        let sensor = sensor_of(sensor)?;
-        let two_rate = match inner_loop {
-            "sampled" => false,
-            "continuous" => true,
-            _ => {
-                return Err(value_err(
-                    "inner_loop",
-                    format!("unknown mode {inner_loop:?}; expected 'sampled' or 'continuous'"),
-                ))
-            }
-        };
-        if two_rate && (continuous || matches!(law, AnyLaw::PdGravity(_) | AnyLaw::Pid(_))) {
+    jacobian_every: i64,
+    sensor: Option<&Bound<'_, PyDict>>,
+    inner_loop: &str,
+    checks: Option<&Bound<'_, PyDict>>,
+) -> PyResult<exo_core::papers::p001::PreparedRun> {
+    let checks = checks_of(checks)?;
+    let plant = plant_of(plant)?;
+    let law = law_of(controller)?;
+    let reference = reference_of(reference)?;
+    let integration = method_of(integrator, jacobian_every)?;
+    let sensor = sensor_of(sensor)?;
+    let two_rate = match inner_loop {
+        "sampled" => false,
+        "continuous" => true,
+        _ => {
             return Err(value_err(
                 "inner_loop",
-                "'continuous' applies to a sampled run of a cascaded law (CtSmc, \
-                 CtSuperTwisting, BacksteppingSuperTwisting)",
-            ));
+                format!("unknown mode {inner_loop:?}; expected 'sampled' or 'continuous'"),
+            ))
         }
-        if continuous && !matches!(sensor, AnySensor::Identity) {
-            return Err(value_err(
-                "sensor",
-                "a continuous-time run measures the state exactly (no sampled sensor)",
-            ));
-        }
-        if log_every < 1 {
-            return Err(value_err("log_every", "must be at least 1"));
-        }
-        if continuous && control_period.is_some() {
-            return Err(value_err(
-                "control_period",
-                "a continuous-time run has no control period (pass None)",
-            ));
-        }
-        let config = SimConfig {
-            t0,
-            duration,
-            dt,
-            control_period: control_period.unwrap_or(dt),
-            log_every: log_every as usize,
-        };
-        let rows = config.counts().map_err(core_err)?.rows;
-        let limit = limit_of(u_limit, &plant)?;
-        let x0 = x0_of(x0, &plant, &law, &reference, t0)?;
-        let logged = if continuous {
-            law.states()
-        } else if two_rate {
-            2
-        } else {
-            0
-        };
-        // Reserved here, before any run of a batch starts: a log too large for the limit or
-        // the machine is a ValueError naming log_every, never an abort.
-        let log = TrajectoryLog::try_new(rows, 8 + logged, 2, 0).map_err(core_err)?;
-        Ok(Self {
-            plant,
-            law,
-            reference: reference.inner,
-            method,
-            sensor,
-            two_rate,
-            continuous,
-            config,
-            log,
-            checks,
-            limit,
-            x0,
-        })
-    }
-
-    /// Internal law states logged beside the plant's.
-    fn logged_states(&self) -> usize {
-        if self.continuous {
-            self.law.states()
-        } else if self.two_rate {
-            2
-        } else {
-            0
-        }
-    }
-
-    fn integrator_name(&self) -> &'static str {
-        match self.method {
-            Method::Rk4 => "rk4",
-            Method::Ros2 { .. } => "ros2",
-        }
-    }
-
-    /// Runs the simulation and applies the run checks (no Python involved: safe to call
-    /// with the GIL released).
-    fn execute(self) -> Run {
-        let (checks, limit, reference) = (self.checks, self.limit, self.reference.clone());
-        let (mut summary, log) = self.run()?;
-        assess(&mut summary, &log, &limit, &reference, &checks);
-        Ok((summary, log))
-    }
-
-    fn run(mut self) -> Run {
-        let (p, r, x, l, c, rows) = (
-            &self.plant,
-            &self.reference,
-            &self.x0,
-            &self.limit,
-            &self.config,
-            self.log,
-        );
-        let method = self.method;
-        let se = &mut self.sensor;
-        if self.two_rate {
-            return match self.law {
-                AnyLaw::CtSmc(law) => multirate_run!(law, p, r, se, method, x, l, c, rows),
-                AnyLaw::CtSuperTwisting(law) => {
-                    multirate_run!(law, p, r, se, method, x, l, c, rows)
-                }
-                AnyLaw::Backstepping(law) => multirate_run!(law, p, r, se, method, x, l, c, rows),
-                AnyLaw::PdGravity(_) | AnyLaw::Pid(_) => Err(exo_core::ExoError::invalid(
-                    "inner_loop",
-                    "needs a cascaded law",
-                )),
-            };
-        }
-        match (self.continuous, self.law) {
-            (false, AnyLaw::PdGravity(law)) => {
-                sampled_run!(law, 0, p, r, se, method, x, l, c, rows)
-            }
-            (false, AnyLaw::Pid(law)) => sampled_run!(law, 2, p, r, se, method, x, l, c, rows),
-            (false, AnyLaw::CtSmc(law)) => sampled_run!(law, 10, p, r, se, method, x, l, c, rows),
-            (false, AnyLaw::CtSuperTwisting(law)) => {
-                sampled_run!(law, 10, p, r, se, method, x, l, c, rows)
-            }
-            (false, AnyLaw::Backstepping(law)) => {
-                sampled_run!(law, 10, p, r, se, method, x, l, c, rows)
-            }
-            (true, AnyLaw::PdGravity(law)) => {
-                continuous_run!(law, 0, 8, p, r, method, x, l, c, rows)
-            }
-            (true, AnyLaw::Pid(law)) => continuous_run!(law, 2, 10, p, r, method, x, l, c, rows),
-            (true, AnyLaw::CtSmc(law)) => {
-                continuous_run!(law, 10, 18, p, r, method, x, l, c, rows)
-            }
-            (true, AnyLaw::CtSuperTwisting(law)) => {
-                continuous_run!(law, 10, 18, p, r, method, x, l, c, rows)
-            }
-            (true, AnyLaw::Backstepping(law)) => {
-                continuous_run!(law, 10, 18, p, r, method, x, l, c, rows)
-            }
-        }
-    }
+    };
+    let spec = RunSpec {
+        control_period,
+        t0,
+        log_every: usize::try_from(log_every).unwrap_or(0),
+        x0: x0.map(|v| fixed::<8>("x0", v, false)).transpose()?,
+        u_limit: u_limit
+            .map(|v| fixed::<2>("u_limit", v, true))
+            .transpose()?,
+        integration,
+        continuous,
+        two_rate,
+        sensor,
+        checks,
+        ..RunSpec::new(plant, law, reference.inner, duration, dt)
+    };
+    spec.prepare().map_err(core_err)
 }
 
 /// The run checks from a `checks` dict (keys: saturation_share, tracking_bound, max_angle,
@@ -525,30 +223,6 @@ fn checks_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<RunChecks> {
     Ok(checks)
 }
 
-/// The checks beyond divergence on a SEA-leg run's log: link and motor angles and velocities
-/// inside the envelope, the torque at its limit for at most the settable share of the control
-/// samples, the link angles within the tracking bound of the reference.
-fn assess(
-    summary: &mut RunSummary,
-    log: &TrajectoryLog,
-    limit: &Vector2<f64>,
-    reference: &exo_core::reference::FourierReference<2>,
-    checks: &RunChecks,
-) {
-    summary.check_log(log, &[0, 1, 4, 5], &[2, 3, 6, 7], limit.as_slice(), checks);
-    let width = log.widths().0;
-    summary.check_tracking(
-        log,
-        |i| {
-            let q = reference.sample(log.t[i]).q;
-            (0..2)
-                .map(|j| (q[j] - log.x[i * width + j]).abs())
-                .fold(0.0, f64::max)
-        },
-        checks,
-    );
-}
-
 /// Runs one closed-loop simulation; returns a dict of numpy arrays and run facts.
 ///
 /// Rows are every ``log_every`` integration steps: ``t`` (n,), ``x`` (n, 8), ``xc`` (n, NC) the
@@ -576,7 +250,7 @@ pub fn simulate<'py>(
     inner_loop: &str,
     checks: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let spec = RunSpec::parse(
+    let spec = parse(
         plant,
         controller,
         reference,
@@ -594,7 +268,7 @@ pub fn simulate<'py>(
         inner_loop,
         checks,
     )?;
-    let (name, states) = (spec.integrator_name(), spec.logged_states());
+    let (name, states) = (spec.spec().integration.name(), spec.spec().logged_states());
     let (summary, log) =
         crate::guard::interruptible(py, move || spec.execute())?.map_err(core_err)?;
     result_dict(py, summary, log, name, states)
@@ -676,7 +350,7 @@ pub fn simulate_batch<'py>(
         };
         let sensor = dict_of("sensor")?;
         let checks = dict_of("checks")?;
-        let spec = RunSpec::parse(
+        let spec = parse(
             &need("plant")?,
             &need("controller")?,
             &need("reference")?,
@@ -706,27 +380,15 @@ pub fn simulate_batch<'py>(
     }
     let meta: Vec<(&'static str, usize)> = specs
         .iter()
-        .map(|s| (s.integrator_name(), s.logged_states()))
+        .map(|s| (s.spec().integration.name(), s.spec().logged_states()))
         .collect();
-    let outcomes =
-        crate::guard::interruptible(py, move || -> core::result::Result<Vec<Run>, String> {
-            use rayon::prelude::*;
-            let work = move || {
-                specs
-                    .into_par_iter()
-                    .map(RunSpec::execute)
-                    .collect::<Vec<_>>()
-            };
-            match threads {
-                Some(n) => rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build()
-                    .map(|pool| pool.install(work))
-                    .map_err(|e| e.to_string()),
-                None => Ok(work()),
-            }
-        })?;
-    let outcomes = outcomes.map_err(|e| value_err("threads", e))?;
+    let outcomes = crate::guard::interruptible_in_pool(py, threads, move || {
+        use rayon::prelude::*;
+        specs
+            .into_par_iter()
+            .map(exo_core::papers::p001::PreparedRun::execute)
+            .collect::<Vec<Run>>()
+    })?;
     outcomes
         .into_iter()
         .zip(meta)
@@ -909,17 +571,17 @@ pub fn closed_loop_jacobian<'py>(
     };
     let r = &reference.inner;
     let (rows, width) = match &law {
-        AnyLaw::PdGravity(l) => (
+        Law::PdGravity(l) => (
             jacobian_with::<_, 0, 8>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
             8,
         ),
-        AnyLaw::Pid(l) => (
+        Law::Pid(l) => (
             jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
             10,
         ),
-        AnyLaw::CtSmc(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
-        AnyLaw::CtSuperTwisting(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
-        AnyLaw::Backstepping(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
+        Law::CtSmc(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
+        Law::CtSuperTwisting(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
+        Law::Backstepping(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
     };
     to_numpy2(py, rows, width)
 }

@@ -1,8 +1,8 @@
 //! `exoctl._core` tuning: the swarm (ask/tell) and the gain problems, evaluated in parallel.
 
-use exo_core::control::{BacksteppingSuperTwisting, CtSmc, CtSuperTwisting, PdGravity, Pid};
+use exo_core::papers::p001::{CostWeights, GainObjective, GainProblem, LawKind, Normalization};
 use exo_core::reference::FourierReference;
-use exo_core::tune::{CostWeights, GainProblem, Normalization, PsoConfig, Swarm, TunableLaw};
+use exo_core::tune::{Objective, PsoConfig, Swarm};
 use pyo3::prelude::*;
 
 use crate::convert::{core_err, matrix, positive, to_numpy1, to_numpy2, value_err, vector};
@@ -117,59 +117,10 @@ impl PySwarm {
     }
 }
 
-/// The law families a problem can tune.
-#[derive(Clone, Copy)]
-enum Family {
-    PdGravity,
-    Pid,
-    CtSmc,
-    CtSuperTwisting,
-    Backstepping,
-}
-
-impl Family {
-    fn of(name: &str) -> PyResult<Self> {
-        Ok(match name {
-            "pd_gravity" => Self::PdGravity,
-            "pid" => Self::Pid,
-            "ct_smc" => Self::CtSmc,
-            "ct_stsmc" => Self::CtSuperTwisting,
-            "bs_stsmc" => Self::Backstepping,
-            _ => {
-                return Err(value_err(
-                    "controller",
-                    format!("unknown controller {name:?}; known: pd_gravity, pid, ct_smc, ct_stsmc, bs_stsmc"),
-                ))
-            }
-        })
-    }
-
-    fn names(self) -> &'static [&'static str] {
-        match self {
-            Self::PdGravity => PdGravity::NAMES,
-            Self::Pid => Pid::NAMES,
-            Self::CtSmc => CtSmc::NAMES,
-            Self::CtSuperTwisting => CtSuperTwisting::NAMES,
-            Self::Backstepping => BacksteppingSuperTwisting::NAMES,
-        }
-    }
-
-    fn cost(self, problem: &GainProblem, gains: &[f64]) -> f64 {
-        match self {
-            Self::PdGravity => problem.cost::<PdGravity>(gains),
-            Self::Pid => problem.cost::<Pid>(gains),
-            Self::CtSmc => problem.cost::<CtSmc>(gains),
-            Self::CtSuperTwisting => problem.cost::<CtSuperTwisting>(gains),
-            Self::Backstepping => problem.cost::<BacksteppingSuperTwisting>(gains),
-        }
-    }
-}
-
 /// One gain-tuning problem of paper 001: eq. (52) on one settling plus one scored gait cycle.
 #[pyclass(name = "GainProblem", module = "exoctl._core", frozen)]
 pub struct PyGainProblem {
-    family: Family,
-    inner: GainProblem,
+    inner: GainObjective,
 }
 
 #[pymethods]
@@ -193,7 +144,15 @@ impl PyGainProblem {
         window: Option<f64>,
         jacobian_every: i64,
     ) -> PyResult<Self> {
-        let family = Family::of(controller)?;
+        let kind = LawKind::from_name(controller).map_err(|_| {
+            value_err(
+                "controller",
+                format!(
+                    "unknown controller {controller:?}; known: pd_gravity, pid, ct_smc, \
+                     ct_stsmc, bs_stsmc"
+                ),
+            )
+        })?;
         let (rows, n) = matrix("normalization", normalization, 2)?;
         if rows != 3 {
             return Err(value_err(
@@ -233,14 +192,20 @@ impl PyGainProblem {
             tau_limit,
         };
         inner.validate().map_err(core_err)?;
-        Ok(Self { family, inner })
+        Ok(Self {
+            inner: GainObjective {
+                kind,
+                problem: inner,
+            },
+        })
     }
 
     /// Gain names in the order of a particle's coordinates (each a hip, knee pair).
     #[getter]
     fn gain_names(&self) -> Vec<String> {
-        self.family
-            .names()
+        self.inner
+            .kind
+            .gain_names()
             .iter()
             .flat_map(|n| [format!("{n}[hip]"), format!("{n}[knee]")])
             .collect()
@@ -256,32 +221,21 @@ impl PyGainProblem {
         threads: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
         let threads = crate::guard::threads_arg("threads", threads)?;
-        let dims = 2 * self.family.names().len();
+        let objective = &self.inner;
+        let dims = objective.dims();
         let (_, data) = matrix("positions", positions, dims)?;
-        let (family, problem) = (self.family, &self.inner);
-        let costs = crate::guard::interruptible(py, || -> Result<Vec<f64>, String> {
+        let costs = crate::guard::interruptible_in_pool(py, threads, || -> Vec<f64> {
             use rayon::prelude::*;
-            let work = || -> Vec<f64> {
-                data.par_chunks(dims)
-                    .map(|g| {
-                        if exo_core::limits::interrupt_requested() {
-                            f64::NAN
-                        } else {
-                            family.cost(problem, g)
-                        }
-                    })
-                    .collect()
-            };
-            match threads {
-                Some(n) => rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build()
-                    .map(|pool| pool.install(work))
-                    .map_err(|e| e.to_string()),
-                None => Ok(work()),
-            }
+            data.par_chunks(dims)
+                .map(|g| {
+                    if exo_core::limits::interrupt_requested() {
+                        f64::NAN
+                    } else {
+                        objective.cost(g)
+                    }
+                })
+                .collect()
         })?;
-        let costs = costs.map_err(|e| value_err("threads", e))?;
         Ok(to_numpy1(py, costs))
     }
 }

@@ -7,7 +7,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::engine::{at_limit, RunStatus, RunSummary, SimConfig, TrajectoryLog};
+use super::engine::{at_limit, check_run, RunStatus, RunSummary, SimConfig, TrajectoryLog};
 use super::integrator::{Integrator, OdeSystem};
 use crate::controller::{saturate, ContinuousController};
 use crate::error::{ensure_finite, ExoError, Result};
@@ -136,17 +136,13 @@ where
         ..*config
     }
     .counts()?;
-    ensure_finite("x0", x0.as_slice())?;
-    if u_limit.iter().any(|v| v.is_nan() || *v < 0.0) {
-        return Err(ExoError::invalid("u_limit", "must not be negative or NaN"));
-    }
-    if !log.fits(NA, NU, R::Sample::WIDTH, counts.rows) {
-        return Err(ExoError::ShapeMismatch {
-            name: "log",
-            expected: counts.rows,
-            got: log.capacity(),
-        });
-    }
+    check_run(
+        &counts,
+        x0.as_slice(),
+        u_limit.as_slice(),
+        log,
+        (NA, NU, R::Sample::WIDTH),
+    )?;
     let system = ClosedLoop::new::<NA>(plant, law, reference, *u_limit)?;
     integrator.reset();
     log.clear();

@@ -481,6 +481,31 @@ impl RunSummary {
     }
 }
 
+/// The checks every engine makes before it runs (one rule for all): `x0` finite, `u_limit`
+/// finite and not negative (an unbounded actuator is a large finite limit, `f64::MAX`), and
+/// `log` reserved for `counts.rows` rows of widths `(state, command, reference)`.
+pub(crate) fn check_run(
+    counts: &StepCounts,
+    x0: &[f64],
+    u_limit: &[f64],
+    log: &TrajectoryLog,
+    (nx, nu, nr): (usize, usize, usize),
+) -> Result<()> {
+    ensure_finite("x0", x0)?;
+    ensure_finite("u_limit", u_limit)?;
+    if u_limit.iter().any(|v| *v < 0.0) {
+        return Err(ExoError::invalid("u_limit", "must not be negative"));
+    }
+    if !log.fits(nx, nu, nr, counts.rows) {
+        return Err(ExoError::ShapeMismatch {
+            name: "log",
+            expected: counts.rows,
+            got: log.capacity(),
+        });
+    }
+    Ok(())
+}
+
 /// True when any channel of the applied command sits at its limit (the law saturates its own
 /// output, so comparing before and after the engine's clip would miss it).
 #[inline]
@@ -512,18 +537,13 @@ where
     I: Integrator<NX>,
 {
     let counts = config.counts()?;
-    ensure_finite("x0", x0.as_slice())?;
-    ensure_finite("u_limit", u_limit.as_slice())?;
-    if u_limit.iter().any(|v| *v < 0.0) {
-        return Err(ExoError::invalid("u_limit", "must not be negative"));
-    }
-    if !log.fits(NX, NU, R::Sample::WIDTH, counts.rows) {
-        return Err(ExoError::ShapeMismatch {
-            name: "log",
-            expected: counts.rows,
-            got: log.capacity(),
-        });
-    }
+    check_run(
+        &counts,
+        x0.as_slice(),
+        u_limit.as_slice(),
+        log,
+        (NX, NU, R::Sample::WIDTH),
+    )?;
     controller.reset();
     sensor.reset();
     integrator.reset();

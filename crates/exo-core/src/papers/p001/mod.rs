@@ -1,8 +1,20 @@
 //! Paper 001: a 2-DOF leg with series elastic actuators and five tracking laws.
 //!
+//! - [`laws`]: the five-law registry ([`LawKind`], [`Law`]), used by simulation, tuning and
+//!   the bindings alike.
+//! - [`objective`]: the tuning objective, eq. (52), and the problem each particle solves.
+//! - [`run`]: one run's spec (defaults and run-mode rules, `validate()`) and its execution.
 //! - [`two_rate`]: the hardware-like two-rate loop of a cascaded law (outer stage sampled at
 //!   the myRIO's 21 Hz, motor loop in continuous time).
 
+pub mod laws;
+pub mod objective;
+pub mod run;
 pub mod two_rate;
 
+pub use laws::{Law, LawKind};
+pub use objective::{
+    CostWeights, GainObjective, GainProblem, Normalization, TunableLaw, DIVERGED_COST,
+};
+pub use run::{EncoderSettings, Integration, PreparedRun, RunSpec};
 pub use two_rate::simulate_multirate;

@@ -20,10 +20,12 @@ use crate::control::cascade::{extrapolate, Pair, J3};
 use crate::control::realisation::{CascadeState, MotorReference};
 use crate::control::CascadeLaw;
 use crate::controller::saturate;
-use crate::error::{ensure_finite, ExoError, Result};
+use crate::error::Result;
 use crate::model::{forward_difference_jacobian, Plant};
 use crate::reference::{JointTrajectory, LogRow, ReferenceSignal};
-use crate::sim::engine::{at_limit, RunStatus, RunSummary, Sensor, SimConfig, TrajectoryLog};
+use crate::sim::engine::{
+    at_limit, check_run, RunStatus, RunSummary, Sensor, SimConfig, TrajectoryLog,
+};
 use crate::sim::integrator::{Integrator, OdeSystem};
 
 /// Plant plus inner stage, state `[x (8), inner states (2)]`, with the motor reference held
@@ -83,17 +85,13 @@ where
     I: Integrator<10>,
 {
     let counts = config.counts()?;
-    ensure_finite("x0", x0.as_slice())?;
-    if u_limit.iter().any(|v| v.is_nan() || *v < 0.0) {
-        return Err(ExoError::invalid("u_limit", "must not be negative or NaN"));
-    }
-    if !log.fits(10, 2, JointTrajectory::<2>::WIDTH, counts.rows) {
-        return Err(ExoError::ShapeMismatch {
-            name: "log",
-            expected: counts.rows,
-            got: log.capacity(),
-        });
-    }
+    check_run(
+        &counts,
+        x0.as_slice(),
+        u_limit.as_slice(),
+        log,
+        (10, 2, JointTrajectory::<2>::WIDTH),
+    )?;
     sensor.reset();
     integrator.reset();
     log.clear();

@@ -1,4 +1,5 @@
-//! Paper 001's tuning objective, eq. (52), and the closed-loop problem each particle solves.
+//! Paper 001's tuning objective, eq. (52), and the closed-loop problem each particle solves
+//! (a [`crate::tune::Objective`] over the five-law registry, [`super::laws`]).
 //!
 //! `J = W1 MSEp + W2 MSEv + W3 JI + W4 P_tau`, the three error terms min-max normalised
 //! (`Normalization`), each averaged over the two joints, and `P_tau = max(0, |tau| - 50)` the
@@ -9,18 +10,16 @@
 
 use nalgebra::Vector2;
 
+use super::laws::{Law, LawKind};
 use crate::control::{
-    sampled, BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, ContinuousController,
-    CtSmc, CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, MotorLoopGains, PdGravity,
-    PdGravityGains, Pid, PidGains,
+    BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, CtSmc, CtSmcGains, CtSuperTwisting,
+    CtSuperTwistingGains, MotorLoopGains, PdGravity, PdGravityGains, Pid, PidGains,
 };
 use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, ExoError, Result};
 use crate::metrics::{jerk_index, mse, Column};
 use crate::model::SeaLeg;
-use crate::reference::{FourierReference, JointTrajectory, ReferenceSignal};
-use crate::sim::{
-    simulate, simulate_continuous, IdentitySensor, Rk4, Ros2, RunStatus, SimConfig, TrajectoryLog,
-};
+use crate::reference::FourierReference;
+use crate::sim::{RunStatus, SimConfig, TrajectoryLog};
 
 /// The weights of eq. (52).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -113,7 +112,7 @@ impl Normalization {
 
 /// A law whose gains a swarm can tune: built from a flat gain vector (each named gain as a
 /// `[hip, knee]` pair, in `NAMES` order) and simulated on the SEA leg.
-pub trait TunableLaw: Sized + Send + Sync {
+pub trait TunableLaw: Sized + Send + Sync + Clone {
     /// Gain names, as Table 4 and the Python constructors spell them.
     const NAMES: &'static [&'static str];
     /// The law from `2 * NAMES.len()` gains, with `model` as its knowledge of the plant and an
@@ -121,19 +120,8 @@ pub trait TunableLaw: Sized + Send + Sync {
     fn from_gains(gains: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self>;
     /// The flat gain vector.
     fn gain_vector(&self) -> Vec<f64>;
-    /// Runs the law on `plant` (sampled every `config.control_period`, or in continuous time
-    /// with ROS2 when `continuous`), writing into `log` (width `8 + states`, 2, 10).
-    fn run(
-        &self,
-        plant: &SeaLeg,
-        reference: &FourierReference<2>,
-        config: &SimConfig,
-        continuous: bool,
-        jacobian_every: usize,
-        log: &mut TrajectoryLog,
-    ) -> Result<RunStatus>;
-    /// Internal law states logged beside the plant's in a continuous run.
-    const STATES: usize;
+    /// The law as a member of the five-law registry (which runs it).
+    fn into_law(self) -> Law;
 }
 
 fn pair(g: &[f64], i: usize) -> Vector2<f64> {
@@ -151,66 +139,16 @@ fn check_len(g: &[f64], n: usize) -> Result<()> {
     ensure_finite("gains", g)
 }
 
-/// Runs `law` from the gravity-consistent start on the reference (motors on a cascade's
-/// virtual reference), without saturation, sampled with RK4 or in continuous time with ROS2.
-#[allow(clippy::too_many_arguments)]
-fn run_law<L, const NC: usize, const NA: usize>(
-    law: &L,
-    plant: &SeaLeg,
-    reference: &FourierReference<2>,
-    config: &SimConfig,
-    continuous: bool,
-    jacobian_every: usize,
-    log: &mut TrajectoryLog,
-) -> Result<RunStatus>
-where
-    L: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>> + Copy,
-{
-    let r0 = reference.sample(config.t0);
-    let x0 = law.consistent_start(
-        config.t0,
-        &plant.state_on(&r0.q, &r0.qd),
-        &law.initial_state(),
-        &r0,
-    );
-    let limit = Vector2::repeat(f64::MAX);
-    let summary = if continuous {
-        let mut integrator = Ros2::<NA>::with_refresh(jacobian_every);
-        simulate_continuous::<_, _, _, _, 8, NC, 2, NA>(
-            plant,
-            law,
-            reference,
-            &mut integrator,
-            &x0,
-            &limit,
-            config,
-            log,
-        )?
-    } else {
-        let mut c = sampled::<_, 8, 2, NC>(*law);
-        simulate(
-            plant,
-            &mut c,
-            reference,
-            &mut IdentitySensor,
-            &mut Rk4,
-            &x0,
-            &limit,
-            config,
-            log,
-        )?
-    };
-    Ok(summary.status)
-}
-
 /// Flattens `[hip, knee]` pairs in order.
 fn flatten(pairs: &[Vector2<f64>]) -> Vec<f64> {
     pairs.iter().flat_map(|p| [p[0], p[1]]).collect()
 }
 
 impl TunableLaw for PdGravity {
+    fn into_law(self) -> Law {
+        Law::PdGravity(self)
+    }
     const NAMES: &'static [&'static str] = &["kp", "kd"];
-    const STATES: usize = 0;
     fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
         check_len(g, 2)?;
         let gains = PdGravityGains {
@@ -224,30 +162,13 @@ impl TunableLaw for PdGravity {
         let g = self.gains();
         flatten(&[g.kp, g.kd])
     }
-    fn run(
-        &self,
-        plant: &SeaLeg,
-        reference: &FourierReference<2>,
-        config: &SimConfig,
-        continuous: bool,
-        jacobian_every: usize,
-        log: &mut TrajectoryLog,
-    ) -> Result<RunStatus> {
-        run_law::<_, 0, 8>(
-            self,
-            plant,
-            reference,
-            config,
-            continuous,
-            jacobian_every,
-            log,
-        )
-    }
 }
 
 impl TunableLaw for Pid {
+    fn into_law(self) -> Law {
+        Law::Pid(self)
+    }
     const NAMES: &'static [&'static str] = &["kp", "ki", "kd"];
-    const STATES: usize = 2;
     fn from_gains(g: &[f64], _model: SeaLeg, tau_max: f64) -> Result<Self> {
         check_len(g, 3)?;
         Self::new(
@@ -263,30 +184,13 @@ impl TunableLaw for Pid {
         let g = self.gains();
         flatten(&[g.kp, g.ki, g.kd])
     }
-    fn run(
-        &self,
-        plant: &SeaLeg,
-        reference: &FourierReference<2>,
-        config: &SimConfig,
-        continuous: bool,
-        jacobian_every: usize,
-        log: &mut TrajectoryLog,
-    ) -> Result<RunStatus> {
-        run_law::<_, 2, 10>(
-            self,
-            plant,
-            reference,
-            config,
-            continuous,
-            jacobian_every,
-            log,
-        )
-    }
 }
 
 impl TunableLaw for CtSmc {
+    fn into_law(self) -> Law {
+        Law::CtSmc(self)
+    }
     const NAMES: &'static [&'static str] = &["k", "lambda_", "kp_motor", "kv_motor"];
-    const STATES: usize = crate::control::CASCADE_STATES;
     fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
         check_len(g, 4)?;
         let gains = CtSmcGains {
@@ -304,30 +208,13 @@ impl TunableLaw for CtSmc {
         let g = self.gains();
         flatten(&[g.k, g.lambda, g.motor.kp, g.motor.kv])
     }
-    fn run(
-        &self,
-        plant: &SeaLeg,
-        reference: &FourierReference<2>,
-        config: &SimConfig,
-        continuous: bool,
-        jacobian_every: usize,
-        log: &mut TrajectoryLog,
-    ) -> Result<RunStatus> {
-        run_law::<_, { crate::control::CASCADE_STATES }, { 8 + crate::control::CASCADE_STATES }>(
-            self,
-            plant,
-            reference,
-            config,
-            continuous,
-            jacobian_every,
-            log,
-        )
-    }
 }
 
 impl TunableLaw for CtSuperTwisting {
+    fn into_law(self) -> Law {
+        Law::CtSuperTwisting(self)
+    }
     const NAMES: &'static [&'static str] = &["k1", "k2", "lambda_", "kp_motor", "kv_motor"];
-    const STATES: usize = crate::control::CASCADE_STATES;
     fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
         check_len(g, 5)?;
         let gains = CtSuperTwistingGains {
@@ -346,30 +233,13 @@ impl TunableLaw for CtSuperTwisting {
         let g = self.gains();
         flatten(&[g.k1, g.k2, g.lambda, g.motor.kp, g.motor.kv])
     }
-    fn run(
-        &self,
-        plant: &SeaLeg,
-        reference: &FourierReference<2>,
-        config: &SimConfig,
-        continuous: bool,
-        jacobian_every: usize,
-        log: &mut TrajectoryLog,
-    ) -> Result<RunStatus> {
-        run_law::<_, { crate::control::CASCADE_STATES }, { 8 + crate::control::CASCADE_STATES }>(
-            self,
-            plant,
-            reference,
-            config,
-            continuous,
-            jacobian_every,
-            log,
-        )
-    }
 }
 
 impl TunableLaw for BacksteppingSuperTwisting {
+    fn into_law(self) -> Law {
+        Law::Backstepping(self)
+    }
     const NAMES: &'static [&'static str] = &["kd", "lambda_", "k1", "k2"];
-    const STATES: usize = crate::control::CASCADE_STATES;
     fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
         check_len(g, 4)?;
         let gains = BacksteppingSuperTwistingGains {
@@ -383,25 +253,6 @@ impl TunableLaw for BacksteppingSuperTwisting {
     fn gain_vector(&self) -> Vec<f64> {
         let g = self.gains();
         flatten(&[g.kd, g.lambda, g.k1, g.k2])
-    }
-    fn run(
-        &self,
-        plant: &SeaLeg,
-        reference: &FourierReference<2>,
-        config: &SimConfig,
-        continuous: bool,
-        jacobian_every: usize,
-        log: &mut TrajectoryLog,
-    ) -> Result<RunStatus> {
-        run_law::<_, { crate::control::CASCADE_STATES }, { 8 + crate::control::CASCADE_STATES }>(
-            self,
-            plant,
-            reference,
-            config,
-            continuous,
-            jacobian_every,
-            log,
-        )
     }
 }
 
@@ -468,6 +319,18 @@ impl GainProblem {
         }
     }
 
+    /// The cost of one gain vector for the law of registry kind `kind` (+infinity if the
+    /// gains are invalid).
+    pub fn cost_of_kind(&self, kind: LawKind, gains: &[f64]) -> f64 {
+        match kind {
+            LawKind::PdGravity => self.cost::<PdGravity>(gains),
+            LawKind::Pid => self.cost::<Pid>(gains),
+            LawKind::CtSmc => self.cost::<CtSmc>(gains),
+            LawKind::CtSuperTwisting => self.cost::<CtSuperTwisting>(gains),
+            LawKind::Backstepping => self.cost::<BacksteppingSuperTwisting>(gains),
+        }
+    }
+
     /// The cost of one gain vector for law `L` (+infinity if the gains are invalid or the run
     /// diverges).
     pub fn cost<L: TunableLaw>(&self, gains: &[f64]) -> f64 {
@@ -481,9 +344,10 @@ impl GainProblem {
     pub fn cost_of<L: TunableLaw>(&self, law: &L) -> Result<f64> {
         let config = self.config();
         let counts = config.counts()?;
-        let width = if self.continuous { 8 + L::STATES } else { 8 };
+        let law = law.clone().into_law();
+        let width = if self.continuous { 8 + law.states() } else { 8 };
         let mut log = TrajectoryLog::try_new(counts.rows, width, 2, 10)?;
-        let status = law.run(
+        let status = law.run_unsaturated(
             &self.plant,
             &self.reference,
             &config,
@@ -520,5 +384,24 @@ impl GainProblem {
             .fold(0.0, f64::max);
         let w = &self.weights;
         Ok(w.mse_pos * terms[0] + w.mse_vel * terms[1] + w.jerk * terms[2] + w.torque * excess)
+    }
+}
+
+/// Eq. (52) for one law of the registry: the [`crate::tune::Objective`] a swarm minimises.
+#[derive(Debug, Clone)]
+pub struct GainObjective {
+    /// Which law's gains a particle holds.
+    pub kind: LawKind,
+    /// The closed-loop problem each particle solves.
+    pub problem: GainProblem,
+}
+
+impl crate::tune::Objective for GainObjective {
+    fn dims(&self) -> usize {
+        2 * self.kind.gain_names().len()
+    }
+
+    fn cost(&self, x: &[f64]) -> f64 {
+        self.problem.cost_of_kind(self.kind, x)
     }
 }

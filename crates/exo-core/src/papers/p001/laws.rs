@@ -1,0 +1,241 @@
+//! Paper 001's five-law registry: one enum, used by simulation, tuning and the bindings.
+//!
+//! [`LawKind`] names a law as the paper's tables do (`pd_gravity`, `pid`, `ct_smc`,
+//! `ct_stsmc`, `bs_stsmc`); [`Law`] holds a built law of that kind. Dispatch happens once per
+//! run, outside the loop: every arm calls the same generic body.
+
+use nalgebra::{SVector, Vector2};
+
+use super::objective::TunableLaw;
+use crate::control::{BacksteppingSuperTwisting, CtSmc, CtSuperTwisting, PdGravity, Pid};
+use crate::controller::{sampled, ContinuousController};
+use crate::error::{ExoError, Result};
+use crate::model::SeaLeg;
+use crate::reference::{FourierReference, JointTrajectory, ReferenceSignal};
+use crate::sim::{
+    simulate, simulate_continuous, IdentitySensor, Rk4, Ros2, RunStatus, SimConfig, TrajectoryLog,
+};
+
+/// The five laws of paper 001, by the names its tables use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum LawKind {
+    /// PD with gravity compensation, eq. (5).
+    PdGravity,
+    /// PID, eq. (11)-(12).
+    Pid,
+    /// Computed-torque sliding mode, eq. (17)-(26).
+    CtSmc,
+    /// Computed-torque super-twisting sliding mode, eq. (27)-(33).
+    CtSuperTwisting,
+    /// Backstepping with a super-twisting motor loop, eq. (34)-(49).
+    Backstepping,
+}
+
+impl LawKind {
+    /// Every kind, in the order of the paper's tables.
+    pub const ALL: [Self; 5] = [
+        Self::PdGravity,
+        Self::Pid,
+        Self::CtSmc,
+        Self::CtSuperTwisting,
+        Self::Backstepping,
+    ];
+
+    /// The table name (`pd_gravity`, `pid`, `ct_smc`, `ct_stsmc`, `bs_stsmc`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::PdGravity => "pd_gravity",
+            Self::Pid => "pid",
+            Self::CtSmc => "ct_smc",
+            Self::CtSuperTwisting => "ct_stsmc",
+            Self::Backstepping => "bs_stsmc",
+        }
+    }
+
+    /// The kind of a table name.
+    pub fn from_name(name: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or(ExoError::invalid(
+                "controller",
+                "unknown controller; known: pd_gravity, pid, ct_smc, ct_stsmc, bs_stsmc",
+            ))
+    }
+
+    /// The tunable gains, as Table 4 and the Python constructors spell them (each a
+    /// `[hip, knee]` pair).
+    pub const fn gain_names(self) -> &'static [&'static str] {
+        match self {
+            Self::PdGravity => PdGravity::NAMES,
+            Self::Pid => Pid::NAMES,
+            Self::CtSmc => CtSmc::NAMES,
+            Self::CtSuperTwisting => CtSuperTwisting::NAMES,
+            Self::Backstepping => BacksteppingSuperTwisting::NAMES,
+        }
+    }
+
+    /// True for the cascaded laws (an outer link stage and an inner motor loop).
+    pub const fn is_cascade(self) -> bool {
+        matches!(
+            self,
+            Self::CtSmc | Self::CtSuperTwisting | Self::Backstepping
+        )
+    }
+
+    /// The law's internal states (`ContinuousController`'s `NC`).
+    pub const fn states(self) -> usize {
+        match self {
+            Self::PdGravity => 0,
+            Self::Pid => 2,
+            _ => crate::control::CASCADE_STATES,
+        }
+    }
+}
+
+/// A built law of paper 001.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Law {
+    /// PD with gravity compensation.
+    PdGravity(PdGravity),
+    /// PID.
+    Pid(Pid),
+    /// Computed-torque sliding mode.
+    CtSmc(CtSmc),
+    /// Computed-torque super-twisting sliding mode.
+    CtSuperTwisting(CtSuperTwisting),
+    /// Backstepping with a super-twisting motor loop.
+    Backstepping(BacksteppingSuperTwisting),
+}
+
+/// Runs `$body` with `$l` bound to the law inside `$law` (any variant).
+#[macro_export]
+#[doc(hidden)]
+macro_rules! with_p001_law {
+    ($law:expr, $l:ident => $body:expr) => {
+        match $law {
+            $crate::papers::p001::Law::PdGravity($l) => $body,
+            $crate::papers::p001::Law::Pid($l) => $body,
+            $crate::papers::p001::Law::CtSmc($l) => $body,
+            $crate::papers::p001::Law::CtSuperTwisting($l) => $body,
+            $crate::papers::p001::Law::Backstepping($l) => $body,
+        }
+    };
+}
+
+impl Law {
+    /// Its kind.
+    pub fn kind(&self) -> LawKind {
+        match self {
+            Self::PdGravity(_) => LawKind::PdGravity,
+            Self::Pid(_) => LawKind::Pid,
+            Self::CtSmc(_) => LawKind::CtSmc,
+            Self::CtSuperTwisting(_) => LawKind::CtSuperTwisting,
+            Self::Backstepping(_) => LawKind::Backstepping,
+        }
+    }
+
+    /// Number of internal law states.
+    pub fn states(&self) -> usize {
+        self.kind().states()
+    }
+
+    /// `y` with the states a cascade drives through its inner loop moved onto the law's
+    /// command (see `ContinuousController::consistent_start`).
+    pub fn consistent_start(
+        &self,
+        t: f64,
+        y: &SVector<f64, 8>,
+        r: &JointTrajectory<2>,
+    ) -> SVector<f64, 8> {
+        fn with<
+            C: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>>,
+            const NC: usize,
+        >(
+            law: &C,
+            t: f64,
+            y: &SVector<f64, 8>,
+            r: &JointTrajectory<2>,
+        ) -> SVector<f64, 8> {
+            law.consistent_start(t, y, &law.initial_state(), r)
+        }
+        with_p001_law!(self, l => with(l, t, y, r))
+    }
+
+    /// The tuning run of eq. (52): from the gravity-consistent start on the reference (motors
+    /// on a cascade's virtual reference), without saturation, sampled with RK4 or in
+    /// continuous time with ROS2, into `log` (width `8 + states` when `continuous`, else 8).
+    pub fn run_unsaturated(
+        &self,
+        plant: &SeaLeg,
+        reference: &FourierReference<2>,
+        config: &SimConfig,
+        continuous: bool,
+        jacobian_every: usize,
+        log: &mut TrajectoryLog,
+    ) -> Result<RunStatus> {
+        const C: usize = crate::control::CASCADE_STATES;
+        let args = (plant, reference, config, continuous, jacobian_every);
+        match self {
+            Self::PdGravity(l) => run_unsaturated::<_, 0, 8>(l, args, log),
+            Self::Pid(l) => run_unsaturated::<_, 2, 10>(l, args, log),
+            Self::CtSmc(l) => run_unsaturated::<_, C, { 8 + C }>(l, args, log),
+            Self::CtSuperTwisting(l) => run_unsaturated::<_, C, { 8 + C }>(l, args, log),
+            Self::Backstepping(l) => run_unsaturated::<_, C, { 8 + C }>(l, args, log),
+        }
+    }
+}
+
+type RunArgs<'a> = (
+    &'a SeaLeg,
+    &'a FourierReference<2>,
+    &'a SimConfig,
+    bool,
+    usize,
+);
+
+/// The one body of [`Law::run_unsaturated`].
+fn run_unsaturated<L, const NC: usize, const NA: usize>(
+    law: &L,
+    (plant, reference, config, continuous, jacobian_every): RunArgs<'_>,
+    log: &mut TrajectoryLog,
+) -> Result<RunStatus>
+where
+    L: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>> + Copy,
+{
+    let r0 = reference.sample(config.t0);
+    let x0 = law.consistent_start(
+        config.t0,
+        &plant.state_on(&r0.q, &r0.qd),
+        &law.initial_state(),
+        &r0,
+    );
+    let limit = Vector2::repeat(f64::MAX);
+    let summary = if continuous {
+        let mut integrator = Ros2::<NA>::with_refresh(jacobian_every);
+        simulate_continuous::<_, _, _, _, 8, NC, 2, NA>(
+            plant,
+            law,
+            reference,
+            &mut integrator,
+            &x0,
+            &limit,
+            config,
+            log,
+        )?
+    } else {
+        let mut c = sampled::<_, 8, 2, NC>(*law);
+        simulate(
+            plant,
+            &mut c,
+            reference,
+            &mut IdentitySensor,
+            &mut Rk4,
+            &x0,
+            &limit,
+            config,
+            log,
+        )?
+    };
+    Ok(summary.status)
+}

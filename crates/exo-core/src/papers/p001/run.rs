@@ -1,0 +1,429 @@
+//! One closed-loop run of paper 001's leg: the run spec (every default and every run-mode
+//! rule, checked by [`RunSpec::validate`]) and its execution on the sampled, continuous-time
+//! or two-rate engine. The bindings fill a spec from keyword arguments and call
+//! [`RunSpec::execute`]; nothing else checks the rules.
+
+use nalgebra::{SVector, Vector2};
+
+use super::laws::Law;
+use super::two_rate::simulate_multirate;
+use crate::controller::sampled;
+use crate::error::{ensure_finite, ExoError, Result};
+use crate::model::SeaLeg;
+use crate::reference::{FourierReference, ReferenceSignal};
+use crate::sim::{
+    simulate, simulate_continuous, EncoderSensor, IdentitySensor, Rk4, Ros2, RunChecks, RunSummary,
+    Sensor, SimConfig, TrajectoryLog,
+};
+
+/// The integrator of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Integration {
+    /// Explicit RK4.
+    Rk4,
+    /// L-stable Rosenbrock W-method, the Jacobian recomputed every `refresh_every` steps.
+    Ros2 {
+        /// At least 1.
+        refresh_every: usize,
+    },
+}
+
+impl Integration {
+    /// `"rk4"` or `"ros2"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Rk4 => "rk4",
+            Self::Ros2 { .. } => "ros2",
+        }
+    }
+}
+
+/// Seeded encoders on the four joint angles (velocities differenced from the counts).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EncoderSettings {
+    /// Counts per joint revolution.
+    pub counts_per_rev: f64,
+    /// Angle noise, rad.
+    pub angle_noise_std: f64,
+    /// Noise seed (42).
+    pub seed: u64,
+}
+
+/// One run of a paper-001 law on the SEA leg; [`RunSpec::new`] holds the defaults.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    /// The plant (the condition's).
+    pub plant: SeaLeg,
+    /// The law.
+    pub law: Law,
+    /// The gait.
+    pub reference: FourierReference<2>,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Integration step, s.
+    pub dt: f64,
+    /// Controller period, s (`None`: every step; must be `None` when `continuous`).
+    pub control_period: Option<f64>,
+    /// Start time, s (0).
+    pub t0: f64,
+    /// Log every this many steps (1).
+    pub log_every: usize,
+    /// Initial state (`None`: on the reference, springs deflected against gravity, a
+    /// cascade's motors on its virtual reference).
+    pub x0: Option<SVector<f64, 8>>,
+    /// Actuator limit per joint, N m (`None`: the plant's `tau_rated`).
+    pub u_limit: Option<Vector2<f64>>,
+    /// The integrator (RK4).
+    pub integration: Integration,
+    /// Integrate the law's states with the plant's (false).
+    pub continuous: bool,
+    /// A cascade's motor loop in continuous time, its link stage sampled (false).
+    pub two_rate: bool,
+    /// Encoders (`None`: perfect measurement).
+    pub sensor: Option<EncoderSettings>,
+    /// The run checks beyond divergence (their defaults).
+    pub checks: RunChecks,
+}
+
+impl RunSpec {
+    /// A sampled RK4 run with every default.
+    pub fn new(
+        plant: SeaLeg,
+        law: Law,
+        reference: FourierReference<2>,
+        duration: f64,
+        dt: f64,
+    ) -> Self {
+        Self {
+            plant,
+            law,
+            reference,
+            duration,
+            dt,
+            control_period: None,
+            t0: 0.0,
+            log_every: 1,
+            x0: None,
+            u_limit: None,
+            integration: Integration::Rk4,
+            continuous: false,
+            two_rate: false,
+            sensor: None,
+            checks: RunChecks::default(),
+        }
+    }
+
+    /// The run-mode rules: a two-rate loop needs a sampled run of a cascaded law; a
+    /// continuous-time run has neither a sampled sensor nor a control period; the counts, the
+    /// limit and the initial state are valid.
+    pub fn validate(&self) -> Result<()> {
+        self.checks.validate()?;
+        if let Integration::Ros2 { refresh_every: 0 } = self.integration {
+            return Err(ExoError::invalid("jacobian_every", "must be at least 1"));
+        }
+        if self.two_rate && (self.continuous || !self.law.kind().is_cascade()) {
+            return Err(ExoError::invalid(
+                "inner_loop",
+                "'continuous' applies to a sampled run of a cascaded law (CtSmc, \
+                 CtSuperTwisting, BacksteppingSuperTwisting)",
+            ));
+        }
+        if self.continuous && self.sensor.is_some() {
+            return Err(ExoError::invalid(
+                "sensor",
+                "a continuous-time run measures the state exactly (no sampled sensor)",
+            ));
+        }
+        if self.log_every < 1 {
+            return Err(ExoError::invalid("log_every", "must be at least 1"));
+        }
+        if self.continuous && self.control_period.is_some() {
+            return Err(ExoError::invalid(
+                "control_period",
+                "a continuous-time run has no control period (pass None)",
+            ));
+        }
+        self.config().counts()?;
+        if let Some(limit) = &self.u_limit {
+            ensure_finite("u_limit", limit.as_slice())?;
+            if limit.iter().any(|v| *v <= 0.0) {
+                return Err(ExoError::invalid("u_limit", "must be strictly positive"));
+            }
+        }
+        if let Some(x0) = &self.x0 {
+            ensure_finite("x0", x0.as_slice())?;
+        }
+        Ok(())
+    }
+
+    /// The engine's timing.
+    pub fn config(&self) -> SimConfig {
+        SimConfig {
+            t0: self.t0,
+            duration: self.duration,
+            dt: self.dt,
+            control_period: self.control_period.unwrap_or(self.dt),
+            log_every: self.log_every,
+        }
+    }
+
+    /// Internal law states logged beside the plant's (continuous: the law's; two-rate: the
+    /// inner stage's two; sampled: none).
+    pub fn logged_states(&self) -> usize {
+        if self.continuous {
+            self.law.states()
+        } else if self.two_rate {
+            2
+        } else {
+            0
+        }
+    }
+
+    /// The actuator limit the run applies.
+    pub fn limit(&self) -> Vector2<f64> {
+        self.u_limit
+            .unwrap_or_else(|| Vector2::repeat(self.plant.params().tau_rated))
+    }
+
+    /// The initial state the run starts from.
+    pub fn start(&self) -> SVector<f64, 8> {
+        self.x0.unwrap_or_else(|| {
+            let r0 = self.reference.sample(self.t0);
+            self.law
+                .consistent_start(self.t0, &self.plant.state_on(&r0.q, &r0.qd), &r0)
+        })
+    }
+
+    /// Checks the spec and reserves its log: everything that can fail before a run starts
+    /// (a log too large for the limit or the machine names `log_every`).
+    pub fn prepare(self) -> Result<PreparedRun> {
+        self.validate()?;
+        let rows = self.config().counts()?.rows;
+        let log = TrajectoryLog::try_new(rows, 8 + self.logged_states(), 2, 0)?;
+        let sensor = match self.sensor {
+            None => AnySensor::Identity,
+            Some(s) => AnySensor::Encoder(Box::new(EncoderSensor::<8>::sea_leg(
+                s.counts_per_rev,
+                s.angle_noise_std,
+                s.seed,
+            )?)),
+        };
+        let (x0, limit) = (self.start(), self.limit());
+        Ok(PreparedRun {
+            spec: self,
+            sensor,
+            log,
+            x0,
+            limit,
+        })
+    }
+
+    /// Prepares and runs.
+    pub fn execute(self) -> Result<(RunSummary, TrajectoryLog)> {
+        self.prepare()?.execute()
+    }
+}
+
+macro_rules! sampled_run {
+    ($law:expr, $nc:tt, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
+        // The perfect sensor gets its own monomorphised loop: dispatching on the sensor at
+        // every sample costs about 20 % of a PD+G step.
+        match $sensor {
+            AnySensor::Identity => {
+                sampled_run!(@with $law, $nc, $plant, $reference, &mut IdentitySensor, $method, $x0, $limit, $config, $log)
+            }
+            AnySensor::Encoder(encoder) => {
+                sampled_run!(@with $law, $nc, $plant, $reference, encoder.as_mut(), $method, $x0, $limit, $config, $log)
+            }
+        }
+    }};
+    (@with $law:expr, $nc:tt, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
+        let mut controller = sampled::<_, 8, 2, $nc>($law);
+        match $method {
+            Integration::Rk4 => simulate(
+                $plant, &mut controller, $reference, $sensor, &mut Rk4, $x0, $limit, $config,
+                $log,
+            ),
+            Integration::Ros2 { refresh_every } => simulate(
+                $plant,
+                &mut controller,
+                $reference,
+                $sensor,
+                &mut Ros2::<8>::with_refresh(refresh_every),
+                $x0,
+                $limit,
+                $config,
+                $log,
+            ),
+        }
+    }};
+}
+
+macro_rules! two_rate_run {
+    ($law:expr, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
+        match $method {
+            Integration::Rk4 => simulate_multirate(
+                $plant, &$law, $reference, $sensor, &mut Rk4, $x0, $limit, $config, $log,
+            ),
+            Integration::Ros2 { refresh_every } => simulate_multirate(
+                $plant,
+                &$law,
+                $reference,
+                $sensor,
+                &mut Ros2::<10>::with_refresh(refresh_every),
+                $x0,
+                $limit,
+                $config,
+                $log,
+            ),
+        }
+    }};
+}
+
+macro_rules! continuous_run {
+    ($law:expr, $nc:tt, $na:tt, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
+        match $method {
+            Integration::Rk4 => simulate_continuous::<_, _, _, _, 8, $nc, 2, $na>(
+                $plant, &$law, $reference, &mut Rk4, $x0, $limit, $config, $log,
+            ),
+            Integration::Ros2 { refresh_every } => {
+                simulate_continuous::<_, _, _, _, 8, $nc, 2, $na>(
+                    $plant,
+                    &$law,
+                    $reference,
+                    &mut Ros2::<$na>::with_refresh(refresh_every),
+                    $x0,
+                    $limit,
+                    $config,
+                    $log,
+                )
+            }
+        }
+    }};
+}
+
+/// The checks beyond divergence on a SEA-leg run's log: link and motor angles and velocities
+/// inside the envelope, the torque at its limit for at most the settable share of the control
+/// samples, the link angles within the tracking bound of the reference.
+fn assess(
+    summary: &mut RunSummary,
+    log: &TrajectoryLog,
+    limit: &Vector2<f64>,
+    reference: &FourierReference<2>,
+    checks: &RunChecks,
+) {
+    summary.check_log(log, &[0, 1, 4, 5], &[2, 3, 6, 7], limit.as_slice(), checks);
+    let width = log.widths().0;
+    summary.check_tracking(
+        log,
+        |i| {
+            let q = reference.sample(log.t[i]).q;
+            (0..2)
+                .map(|j| (q[j] - log.x[i * width + j]).abs())
+                .fold(0.0, f64::max)
+        },
+        checks,
+    );
+}
+
+/// The sensors a sampled run can use (dispatch per measurement is negligible next to a step).
+enum AnySensor {
+    Identity,
+    Encoder(Box<EncoderSensor<8>>),
+}
+
+impl Sensor<8, 8> for AnySensor {
+    #[inline]
+    fn measure(&mut self, t: f64, x: &SVector<f64, 8>) -> SVector<f64, 8> {
+        match self {
+            Self::Identity => *x,
+            Self::Encoder(s) => s.measure(t, x),
+        }
+    }
+    fn reset(&mut self) {
+        if let Self::Encoder(s) = self {
+            s.reset();
+        }
+    }
+}
+
+/// A checked run with its log reserved; [`PreparedRun::execute`] needs no allocation beyond
+/// what it holds.
+pub struct PreparedRun {
+    spec: RunSpec,
+    sensor: AnySensor,
+    log: TrajectoryLog,
+    x0: SVector<f64, 8>,
+    limit: Vector2<f64>,
+}
+
+impl PreparedRun {
+    /// The spec.
+    pub fn spec(&self) -> &RunSpec {
+        &self.spec
+    }
+
+    /// Runs the simulation and applies the run checks.
+    pub fn execute(self) -> Result<(RunSummary, TrajectoryLog)> {
+        let (checks, limit, reference) =
+            (self.spec.checks, self.limit, self.spec.reference.clone());
+        let (mut summary, log) = self.run()?;
+        assess(&mut summary, &log, &limit, &reference, &checks);
+        Ok((summary, log))
+    }
+
+    fn run(mut self) -> Result<(RunSummary, TrajectoryLog)> {
+        let spec = &self.spec;
+        let (p, r, x, l, c) = (
+            &spec.plant,
+            &spec.reference,
+            &self.x0,
+            &self.limit,
+            &spec.config(),
+        );
+        let mut log = self.log;
+        let method = spec.integration;
+        let se = &mut self.sensor;
+        if spec.two_rate {
+            let s = match spec.law {
+                Law::CtSmc(law) => two_rate_run!(law, p, r, se, method, x, l, c, &mut log),
+                Law::CtSuperTwisting(law) => {
+                    two_rate_run!(law, p, r, se, method, x, l, c, &mut log)
+                }
+                Law::Backstepping(law) => two_rate_run!(law, p, r, se, method, x, l, c, &mut log),
+                Law::PdGravity(_) | Law::Pid(_) => {
+                    Err(ExoError::invalid("inner_loop", "needs a cascaded law"))
+                }
+            };
+            return s.map(|s| (s, log));
+        }
+        const C: usize = crate::control::CASCADE_STATES;
+        let s = match (spec.continuous, spec.law) {
+            (false, Law::PdGravity(law)) => {
+                sampled_run!(law, 0, p, r, se, method, x, l, c, &mut log)
+            }
+            (false, Law::Pid(law)) => sampled_run!(law, 2, p, r, se, method, x, l, c, &mut log),
+            (false, Law::CtSmc(law)) => sampled_run!(law, C, p, r, se, method, x, l, c, &mut log),
+            (false, Law::CtSuperTwisting(law)) => {
+                sampled_run!(law, C, p, r, se, method, x, l, c, &mut log)
+            }
+            (false, Law::Backstepping(law)) => {
+                sampled_run!(law, C, p, r, se, method, x, l, c, &mut log)
+            }
+            (true, Law::PdGravity(law)) => {
+                continuous_run!(law, 0, 8, p, r, method, x, l, c, &mut log)
+            }
+            (true, Law::Pid(law)) => continuous_run!(law, 2, 10, p, r, method, x, l, c, &mut log),
+            (true, Law::CtSmc(law)) => {
+                continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut log)
+            }
+            (true, Law::CtSuperTwisting(law)) => {
+                continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut log)
+            }
+            (true, Law::Backstepping(law)) => {
+                continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut log)
+            }
+        };
+        s.map(|s| (s, log))
+    }
+}
