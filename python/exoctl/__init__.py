@@ -45,7 +45,14 @@ from exoctl.arm import ArmResult, simulate_arm
 from exoctl.hri import HriResult, process_emg, simulate_hri, simulate_hri_batch
 from exoctl.hybrid import simulate_sit_to_stand
 from exoctl.response import TimeResponse
-from exoctl.simulation import SimulationResult, simulate, simulate_batch
+from exoctl.simulation import (
+    SeaLegResult,
+    SimulationResult,
+    simulate,
+    simulate_batch,
+    simulate_sea_leg,
+    simulate_sea_leg_batch,
+)
 
 __all__ = [
     "ArmResult",
@@ -60,6 +67,7 @@ __all__ = [
     "RunStatus",
     "RunStatusWarning",
     "SeaLeg",
+    "SeaLegResult",
     "SerialArm",
     "ShapeError",
     "SimulationResult",
@@ -83,6 +91,8 @@ __all__ = [
     "simulate_batch",
     "simulate_hri",
     "simulate_hri_batch",
+    "simulate_sea_leg",
+    "simulate_sea_leg_batch",
     "simulate_sit_to_stand",
     "tune",
 ]

@@ -1,11 +1,16 @@
-"""Closed-loop simulation from Python: :func:`simulate` and its :class:`SimulationResult`."""
+"""Paper 001's closed-loop runs of the SEA leg: :func:`simulate` and its
+:class:`SimulationResult` (a :class:`exoctl.response.TimeResponse`).
+
+The names are general for history; the paper-001 names :func:`simulate_sea_leg` and
+:class:`SeaLegResult` are the same objects.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -14,12 +19,22 @@ from exoctl import _core
 from exoctl._validate import RunStatusWarning, integer, positive, warn_status
 from exoctl.conditions import Condition, condition_named
 from exoctl.metrics import METRIC_NAMES, tracking_metrics
+from exoctl.response import TimeResponse
 
 if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
-__all__ = ["JOINTS", "RunStatusWarning", "SimulationResult", "simulate", "simulate_batch"]
+__all__ = [
+    "JOINTS",
+    "RunStatusWarning",
+    "SeaLegResult",
+    "SimulationResult",
+    "simulate",
+    "simulate_batch",
+    "simulate_sea_leg",
+    "simulate_sea_leg_batch",
+]
 
 JOINTS = ("hip", "knee")
 
@@ -27,8 +42,9 @@ FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
-class SimulationResult:
-    """One closed-loop run, logged every ``log_every`` integration steps.
+class SimulationResult(TimeResponse):
+    """One closed-loop run of paper 001's SEA leg, logged every ``log_every`` integration
+    steps (a :class:`exoctl.response.TimeResponse`: :meth:`window`, :meth:`to_pandas`).
 
     Attributes
     ----------
@@ -72,10 +88,29 @@ class SimulationResult:
     status_at: float | None = None
     events: dict[str, float] | None = None
 
+    _series: ClassVar[tuple[str, ...]] = ("t", "x", "xc", "u")
+    state_labels: ClassVar[tuple[str, ...]] = tuple(
+        f"{q}_{j}" for q in ("q", "qd", "qm", "qdm") for j in JOINTS
+    )
+    input_labels: ClassVar[tuple[str, ...]] = tuple(f"u_{j}" for j in JOINTS)
+    reference_labels: ClassVar[tuple[str, ...]] = tuple(
+        f"{q}_ref_{j}" for q in ("q", "qd") for j in JOINTS
+    )
+
     @property
-    def completed(self) -> bool:
-        """True when the run completed and no check failed."""
-        return self.status == "completed"
+    def states(self) -> FloatArray:
+        """The plant state ``x`` (n, 8)."""
+        return self.x
+
+    @property
+    def inputs(self) -> FloatArray:
+        """The applied torque ``u`` (n, 2)."""
+        return self.u
+
+    @property
+    def references(self) -> FloatArray:
+        """Desired link angles and velocities (n, 4)."""
+        return self.r[:, 0:4]
 
     @property
     def setting(self) -> str:
@@ -139,19 +174,6 @@ class SimulationResult:
     def diverged(self) -> bool:
         """True when the run stopped because the state became non-finite."""
         return self.status == "diverged"
-
-    def window(self, start: float | None = None, end: float | None = None) -> SimulationResult:
-        """The rows with ``start <= t <= end`` (either bound optional)."""
-        lo = -np.inf if start is None else float(start)
-        hi = np.inf if end is None else float(end)
-        if lo > hi:
-            raise _core.InvalidArgumentError(f"start: {lo} is after end {hi}")
-        # Half a sample of slack so that bounds computed in floating point keep their row.
-        slack = 0.5 * self.sample_time
-        keep = (self.t >= lo - slack) & (self.t <= hi + slack)
-        if not np.any(keep):
-            raise _core.InvalidArgumentError(f"start: no samples between {lo} and {hi}")
-        return replace(self, t=self.t[keep], x=self.x[keep], xc=self.xc[keep], u=self.u[keep])
 
     def metrics(self, start: float | None = None, end: float | None = None) -> pd.DataFrame:
         """The seven metrics of paper 001 per joint over ``[start, end]`` (default: all).
@@ -411,19 +433,20 @@ def _prepare(
     return kwargs, meta
 
 
-def _result(out: dict[str, Any], meta: _Meta) -> SimulationResult:
+def _result(out: _core.SeaLegRun, meta: _Meta) -> SimulationResult:
+    outcome = out.outcome
     return SimulationResult(
-        t=out["t"],
-        x=out["x"],
-        xc=out["xc"],
-        u=out["u"],
+        t=out.t,
+        x=out.x,
+        xc=out.xc,
+        u=out.u,
         reference=meta.reference,
-        status=out["status"],
-        diverged_at=out["diverged_at"],
-        steps=out["steps"],
-        saturated_samples=out["saturated_samples"],
-        control_samples=out["control_samples"],
-        integrator=out["integrator"],
+        status=str(outcome.status),
+        diverged_at=outcome.diverged_at,
+        steps=out.steps,
+        saturated_samples=out.saturated_samples,
+        control_samples=out.control_samples,
+        integrator=out.integrator,
         dt=meta.dt,
         control_period=meta.control_period,
         log_every=meta.log_every,
@@ -432,6 +455,12 @@ def _result(out: dict[str, Any], meta: _Meta) -> SimulationResult:
         condition=meta.condition,
         inner_loop=meta.inner_loop,
         realisation=meta.realisation,
-        status_at=out["status_at"],
-        events=dict(out["events"]),
+        status_at=outcome.status_at,
+        events={str(name): t for name, t in outcome.events},
     )
+
+
+#: Paper 001's names for :func:`simulate`, :func:`simulate_batch` and :class:`SimulationResult`.
+simulate_sea_leg = simulate
+simulate_sea_leg_batch = simulate_batch
+SeaLegResult = SimulationResult

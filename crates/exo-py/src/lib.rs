@@ -1,6 +1,10 @@
 //! PyO3 bindings of exo-core: the `exoctl._core` extension module.
 //!
-//! Conversion and error mapping only; no control logic lives here.
+//! Conversion and error mapping only; no control logic lives here. Shared files: `convert`
+//! (numpy <-> nalgebra, argument checks), `errors` (the one `ExoError` -> exception
+//! mapping), `results` (`RunStatus`, `RunOutcome`), `guard` (GIL release, Ctrl-C, thread
+//! pools, limits). Paper 001's wing: `p001` (runs and their typed result), with its plant
+//! (`sea_leg`), laws (`controllers`), gait (`reference`) and tuning problem (`tune`).
 
 mod arm;
 mod arm_control;
@@ -11,10 +15,10 @@ mod guard;
 mod hri;
 mod hybrid;
 mod metrics;
+mod p001;
 mod reference;
 mod results;
 mod sea_leg;
-mod simulate;
 mod tune;
 
 use pyo3::prelude::*;
@@ -52,9 +56,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(hybrid::simulate_sit_to_stand, m)?)?;
     m.add_class::<tune::PySwarm>()?;
     m.add_class::<tune::PyGainProblem>()?;
-    m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate::simulate_batch, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate::closed_loop_jacobian, m)?)?;
+    m.add_class::<p001::PySeaLegRun>()?;
+    m.add_function(wrap_pyfunction!(p001::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(p001::simulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(p001::closed_loop_jacobian, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::mse, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::peak_error, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::jerk_index, m)?)?;

@@ -1,4 +1,7 @@
-//! `exoctl._core.simulate`: the closed-loop engines, the GIL released while they run.
+//! Paper 001's wing of the bindings: `simulate` / `simulate_batch` (a run of the SEA leg under
+//! one of the five laws, on the sampled, continuous-time or two-rate engine, the GIL released)
+//! with its typed result [`PySeaLegRun`], and `closed_loop_jacobian`. Keyword arguments go into
+//! the core's `papers::p001::RunSpec` (its defaults and rules); this file only converts.
 
 use exo_core::controller::ContinuousController;
 use exo_core::papers::p001::{EncoderSettings, Integration, Law, RunSpec};
@@ -8,7 +11,9 @@ use exo_core::sim::{
     continuous_closed_loop_jacobian, sampled_closed_loop_jacobian, RunChecks, RunSummary,
 };
 use nalgebra::{SVector, Vector2};
-use numpy::PyArrayMethods;
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+
+use crate::results::RunOutcome;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
@@ -223,7 +228,7 @@ fn checks_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<RunChecks> {
     Ok(checks)
 }
 
-/// Runs one closed-loop simulation; returns a dict of numpy arrays and run facts.
+/// Runs one closed-loop simulation; returns a :class:`SeaLegRun`.
 ///
 /// Rows are every ``log_every`` integration steps: ``t`` (n,), ``x`` (n, 8), ``xc`` (n, NC) the
 /// law's internal states (continuous and two-rate runs; empty for sampled runs), ``u`` (n, 2)
@@ -249,7 +254,7 @@ pub fn simulate<'py>(
     sensor: Option<&Bound<'py, PyDict>>,
     inner_loop: &str,
     checks: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<PySeaLegRun> {
     let spec = parse(
         plant,
         controller,
@@ -271,7 +276,7 @@ pub fn simulate<'py>(
     let (name, states) = (spec.spec().integration.name(), spec.spec().logged_states());
     let (summary, log) =
         crate::guard::interruptible(py, move || spec.execute())?.map_err(core_err)?;
-    result_dict(py, summary, log, name, states)
+    run_result(py, summary, log, name, states)
 }
 
 /// Runs many independent simulations in parallel (rayon), each described by a dict of
@@ -283,7 +288,7 @@ pub fn simulate_batch<'py>(
     py: Python<'py>,
     runs: Vec<Bound<'py, PyDict>>,
     threads: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Vec<Bound<'py, PyDict>>> {
+) -> PyResult<Vec<PySeaLegRun>> {
     let threads = crate::guard::threads_arg("threads", threads)?;
     const KNOWN: [&str; 16] = [
         "plant",
@@ -398,18 +403,44 @@ pub fn simulate_batch<'py>(
                 exo_core::ExoError::Interrupted => core_err(e),
                 e => value_err(&format!("runs[{i}]"), e.to_string()),
             })?;
-            result_dict(py, summary, log, name, states)
+            run_result(py, summary, log, name, states)
         })
         .collect()
 }
 
-fn result_dict<'py>(
-    py: Python<'py>,
+/// One run of the SEA leg, as logged by the engine: times ``t`` (n,), plant states ``x``
+/// (n, 8), the law's internal states ``xc`` (n, NC; continuous and two-rate runs, else
+/// (n, 0)), the applied torque ``u`` (n, 2), how the run ended (``outcome``) and its counts.
+#[pyclass(name = "SeaLegRun", module = "exoctl._core", frozen, get_all)]
+pub struct PySeaLegRun {
+    t: Py<PyArray1<f64>>,
+    x: Py<PyArray2<f64>>,
+    xc: Py<PyArray2<f64>>,
+    u: Py<PyArray2<f64>>,
+    outcome: RunOutcome,
+    steps: usize,
+    saturated_samples: usize,
+    control_samples: usize,
+    integrator: &'static str,
+}
+
+#[pymethods]
+impl PySeaLegRun {
+    fn __repr__(&self) -> String {
+        format!(
+            "SeaLegRun({} steps, {}, integrator={:?})",
+            self.steps, self.outcome.status, self.integrator
+        )
+    }
+}
+
+fn run_result(
+    py: Python<'_>,
     summary: RunSummary,
     log: TrajectoryLog,
-    integrator: &str,
+    integrator: &'static str,
     nc: usize,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<PySeaLegRun> {
     let TrajectoryLog { t, x, u, .. } = log;
     let width = 8 + nc;
     let (plant_x, law_x): (Vec<f64>, Vec<f64>) = if nc == 0 {
@@ -423,23 +454,21 @@ fn result_dict<'py>(
         }
         (px, lx)
     };
-    let out = PyDict::new(py);
     let rows = t.len();
-    out.set_item("t", to_numpy1(py, t))?;
-    out.set_item("x", to_numpy2(py, plant_x, 8)?)?;
-    out.set_item(
-        "xc",
-        to_numpy1(py, law_x)
-            .reshape([rows, nc])
-            .map(|a| a.into_any())?,
-    )?;
-    out.set_item("u", to_numpy2(py, u, 2)?)?;
-    crate::convert::set_status(&out, &summary)?;
-    out.set_item("steps", summary.steps)?;
-    out.set_item("saturated_samples", summary.saturated_samples)?;
-    out.set_item("control_samples", summary.control_samples)?;
-    out.set_item("integrator", integrator)?;
-    Ok(out)
+    let array2 = |v: Bound<'_, PyAny>| -> PyResult<Py<PyArray2<f64>>> {
+        Ok(v.cast_into::<PyArray2<f64>>()?.unbind())
+    };
+    Ok(PySeaLegRun {
+        t: to_numpy1(py, t).unbind(),
+        x: array2(to_numpy2(py, plant_x, 8)?)?,
+        xc: to_numpy1(py, law_x).reshape([rows, nc])?.unbind(),
+        u: array2(to_numpy2(py, u, 2)?)?,
+        outcome: RunOutcome::from(&summary),
+        steps: summary.steps,
+        saturated_samples: summary.saturated_samples,
+        control_samples: summary.control_samples,
+        integrator,
+    })
 }
 
 #[allow(clippy::too_many_arguments)]
