@@ -2,6 +2,8 @@
 //! paper's wing (`crate::papers` only inside `src/papers/`), and the engines never import the
 //! laws (`crate::control` nowhere in `src/sim/`; they depend on `crate::controller`).
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use std::path::{Path, PathBuf};
 
 /// Files not yet moved out of a general room by the wing helper that owns them. Each entry
