@@ -3,7 +3,8 @@
 use nalgebra::Vector2;
 
 use super::cascade::{
-    link_jets, model_based_law, motor_reference, reference_jets, signed_sqrt, CascadeLaw, Pair,
+    cascade_law_limits, link_jets, model_based_law, motor_reference, reference_jets, signed_sqrt,
+    CascadeLaw, Pair,
 };
 use super::discretisation::{implicit_twisting_integral, Discretisation};
 use super::realisation::MotorReference;
@@ -73,11 +74,6 @@ impl BacksteppingSuperTwisting {
     /// super-twisting acts in the motor loop, on `e_m`, and is never differentiated).
     pub const DEFAULT_REALISATION: MotorReference = MotorReference::Analytic;
 
-    /// How `q_m^des'`, `q_m^des''` are realised.
-    pub fn realisation(&self) -> MotorReference {
-        self.realisation
-    }
-
     /// The backstepping virtual motor reference (35) with two derivatives.
     pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
         let g = &self.gains;
@@ -137,13 +133,7 @@ impl CascadeLaw for BacksteppingSuperTwisting {
         (tau, rate)
     }
 
-    fn output_limit(&self) -> Vector2<f64> {
-        self.tau_max
-    }
-
-    fn realisation(&self) -> MotorReference {
-        self.realisation
-    }
+    cascade_law_limits!();
 
     fn own_states_are_outer(&self) -> bool {
         false

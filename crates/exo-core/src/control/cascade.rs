@@ -338,6 +338,11 @@ macro_rules! model_based_law {
                 self.discretisation
             }
 
+            /// How `q_m^des'`, `q_m^des''` are realised.
+            pub fn realisation(&self) -> $crate::control::realisation::MotorReference {
+                self.realisation
+            }
+
             /// The gains.
             pub fn gains(&self) -> &$gains {
                 &self.gains
@@ -395,3 +400,41 @@ macro_rules! model_based_law {
     };
 }
 pub(crate) use model_based_law;
+
+/// `CascadeLaw::output_limit` and `CascadeLaw::realisation` of a law built by
+/// [`model_based_law`] (fields `tau_max`, `realisation`).
+macro_rules! cascade_law_limits {
+    () => {
+        fn output_limit(&self) -> Vector2<f64> {
+            self.tau_max
+        }
+
+        fn realisation(&self) -> $crate::control::realisation::MotorReference {
+            self.realisation
+        }
+    };
+}
+pub(crate) use cascade_law_limits;
+
+/// `CascadeLaw::inner` of the computed-torque laws: the motor loop of eq. (26), stateless.
+macro_rules! computed_torque_inner {
+    () => {
+        fn inner(
+            &self,
+            y: &SeaLegState,
+            reference: &Pair,
+            _: &Vector2<f64>,
+        ) -> (Vector2<f64>, Vector2<f64>) {
+            (
+                $crate::control::cascade::computed_torque_motor_loop(
+                    &self.model,
+                    &self.gains.motor,
+                    y,
+                    reference,
+                ),
+                Vector2::zeros(),
+            )
+        }
+    };
+}
+pub(crate) use computed_torque_inner;

@@ -5,8 +5,8 @@
 use nalgebra::Vector2;
 
 use super::cascade::{
-    computed_torque_motor_loop, link_jets, model_based_law, motor_reference, reference_jets,
-    sat_jet, sign, signed_sqrt_jet, CascadeLaw, MotorLoopGains, Pair, J3,
+    cascade_law_limits, computed_torque_inner, link_jets, model_based_law, motor_reference,
+    reference_jets, sat_jet, sign, signed_sqrt_jet, CascadeLaw, MotorLoopGains, Pair, J3,
 };
 use super::discretisation::{implicit_super_twisting, Discretisation};
 use super::realisation::MotorReference;
@@ -74,11 +74,6 @@ impl CtSmc {
     /// everywhere (`docs/assumptions.md` H2).
     pub const DEFAULT_REALISATION: MotorReference = MotorReference::Analytic;
 
-    /// How `q_m^des'`, `q_m^des''` are realised.
-    pub fn realisation(&self) -> MotorReference {
-        self.realisation
-    }
-
     /// The virtual motor reference `q_m^des` with two derivatives (eq. (21), (25)).
     pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
         let g = &self.gains;
@@ -105,25 +100,9 @@ impl CascadeLaw for CtSmc {
         (self.motor_reference(y, r), Vector2::zeros())
     }
 
-    fn inner(
-        &self,
-        y: &SeaLegState,
-        reference: &Pair,
-        _: &Vector2<f64>,
-    ) -> (Vector2<f64>, Vector2<f64>) {
-        (
-            computed_torque_motor_loop(&self.model, &self.gains.motor, y, reference),
-            Vector2::zeros(),
-        )
-    }
+    computed_torque_inner!();
 
-    fn output_limit(&self) -> Vector2<f64> {
-        self.tau_max
-    }
-
-    fn realisation(&self) -> MotorReference {
-        self.realisation
-    }
+    cascade_law_limits!();
 
     fn own_states_are_outer(&self) -> bool {
         true
@@ -221,11 +200,6 @@ impl CtSuperTwisting {
         bandwidth: 2.0e4,
     };
 
-    /// How `q_m^des'`, `q_m^des''` are realised.
-    pub fn realisation(&self) -> MotorReference {
-        self.realisation
-    }
-
     /// `(q_m^des with two derivatives, z')` for internal states `z`. Implicit discretisation
     /// (period `h`): `v = -k1 phi+ + z+` from one backward-Euler step of (32)
     /// ([`implicit_super_twisting`]), `z' = (z+ - z) / h`, and only the value of `v` enters
@@ -278,25 +252,9 @@ impl CascadeLaw for CtSuperTwisting {
         self.motor_reference(y, z, r)
     }
 
-    fn inner(
-        &self,
-        y: &SeaLegState,
-        reference: &Pair,
-        _: &Vector2<f64>,
-    ) -> (Vector2<f64>, Vector2<f64>) {
-        (
-            computed_torque_motor_loop(&self.model, &self.gains.motor, y, reference),
-            Vector2::zeros(),
-        )
-    }
+    computed_torque_inner!();
 
-    fn output_limit(&self) -> Vector2<f64> {
-        self.tau_max
-    }
-
-    fn realisation(&self) -> MotorReference {
-        self.realisation
-    }
+    cascade_law_limits!();
 
     fn own_states_are_outer(&self) -> bool {
         true
