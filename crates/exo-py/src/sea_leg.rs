@@ -10,11 +10,56 @@ use pyo3::types::{PyDict, PyDictMethods};
 
 use crate::convert::{core_err, fixed, scalar, svector_to_numpy, value_err};
 
-const PARAM_NAMES: &str = "m1, m2, lc1, lc2, l1, l2, i1, i2, j, b, k, gravity, link_damping, \
-                           tau_rated, human";
-const HUMAN_NAMES: &str = "thigh_mass, shank_mass, foot_mass, thigh_com_fraction, \
-                           thigh_gyration_fraction, shank_com_fraction, \
-                           shank_gyration_fraction, mass_scale";
+/// A keyword argument of `SeaLeg` and its field: the one table the constructor's overrides
+/// and the `params` getter both read (in this order; `human` follows).
+enum Field {
+    Scalar(fn(&mut SeaLegParams) -> &mut f64),
+    Pair(fn(&mut SeaLegParams) -> &mut Vector2<f64>),
+}
+
+const FIELDS: [(&str, Field); 14] = [
+    ("m1", Field::Scalar(|p| &mut p.m1)),
+    ("m2", Field::Scalar(|p| &mut p.m2)),
+    ("lc1", Field::Scalar(|p| &mut p.lc1)),
+    ("lc2", Field::Scalar(|p| &mut p.lc2)),
+    ("l1", Field::Scalar(|p| &mut p.l1)),
+    ("l2", Field::Scalar(|p| &mut p.l2)),
+    ("i1", Field::Scalar(|p| &mut p.i1)),
+    ("i2", Field::Scalar(|p| &mut p.i2)),
+    ("j", Field::Pair(|p| &mut p.j)),
+    ("b", Field::Pair(|p| &mut p.b)),
+    ("k", Field::Pair(|p| &mut p.k)),
+    ("gravity", Field::Scalar(|p| &mut p.gravity)),
+    ("link_damping", Field::Pair(|p| &mut p.link_damping)),
+    ("tau_rated", Field::Scalar(|p| &mut p.tau_rated)),
+];
+
+type HumanField = fn(&mut HumanSegments) -> &mut f64;
+
+/// The human's segment parameters (the keys of `human=`), one table for both directions.
+const HUMAN_FIELDS: [(&str, HumanField); 8] = [
+    ("thigh_mass", |h| &mut h.thigh_mass),
+    ("shank_mass", |h| &mut h.shank_mass),
+    ("foot_mass", |h| &mut h.foot_mass),
+    ("thigh_com_fraction", |h| &mut h.thigh_com_fraction),
+    ("thigh_gyration_fraction", |h| {
+        &mut h.thigh_gyration_fraction
+    }),
+    ("shank_com_fraction", |h| &mut h.shank_com_fraction),
+    ("shank_gyration_fraction", |h| {
+        &mut h.shank_gyration_fraction
+    }),
+    ("mass_scale", |h| &mut h.mass_scale),
+];
+
+fn names<T>(table: &[(&str, T)], extra: &[&str]) -> String {
+    let all: Vec<&str> = table
+        .iter()
+        .map(|(n, _)| *n)
+        .chain(extra.iter().copied())
+        .collect();
+    all.join(", ")
+}
 
 fn human_from(obj: &Bound<'_, PyAny>) -> PyResult<Option<HumanSegments>> {
     if obj.is_none() {
@@ -29,22 +74,16 @@ fn human_from(obj: &Bound<'_, PyAny>) -> PyResult<Option<HumanSegments>> {
     let mut h = HumanSegments::paper();
     for (key, value) in dict.iter() {
         let name: String = key.extract()?;
-        let slot = match name.as_str() {
-            "thigh_mass" => &mut h.thigh_mass,
-            "shank_mass" => &mut h.shank_mass,
-            "foot_mass" => &mut h.foot_mass,
-            "thigh_com_fraction" => &mut h.thigh_com_fraction,
-            "thigh_gyration_fraction" => &mut h.thigh_gyration_fraction,
-            "shank_com_fraction" => &mut h.shank_com_fraction,
-            "shank_gyration_fraction" => &mut h.shank_gyration_fraction,
-            "mass_scale" => &mut h.mass_scale,
-            _ => {
-                return Err(value_err(
-                    "human",
-                    format!("unknown segment parameter {name:?}; known: {HUMAN_NAMES}"),
-                ))
-            }
+        let Some((_, field)) = HUMAN_FIELDS.iter().find(|(n, _)| *n == name) else {
+            return Err(value_err(
+                "human",
+                format!(
+                    "unknown segment parameter {name:?}; known: {}",
+                    names(&HUMAN_FIELDS, &[])
+                ),
+            ));
         };
+        let slot = field(&mut h);
         *slot = scalar(&format!("human.{name}"), &value)?;
     }
     Ok(Some(h))
@@ -60,26 +99,20 @@ pub fn apply_overrides(
     };
     for (key, value) in overrides.iter() {
         let name: String = key.extract()?;
-        match name.as_str() {
-            "m1" => params.m1 = scalar("m1", &value)?,
-            "m2" => params.m2 = scalar("m2", &value)?,
-            "lc1" => params.lc1 = scalar("lc1", &value)?,
-            "lc2" => params.lc2 = scalar("lc2", &value)?,
-            "l1" => params.l1 = scalar("l1", &value)?,
-            "l2" => params.l2 = scalar("l2", &value)?,
-            "i1" => params.i1 = scalar("i1", &value)?,
-            "i2" => params.i2 = scalar("i2", &value)?,
-            "j" => params.j = fixed::<2>("j", &value, true)?,
-            "b" => params.b = fixed::<2>("b", &value, true)?,
-            "k" => params.k = fixed::<2>("k", &value, true)?,
-            "gravity" => params.gravity = scalar("gravity", &value)?,
-            "link_damping" => params.link_damping = fixed::<2>("link_damping", &value, true)?,
-            "tau_rated" => params.tau_rated = scalar("tau_rated", &value)?,
-            "human" => params.human = human_from(&value)?,
-            _ => {
+        if name == "human" {
+            params.human = human_from(&value)?;
+            continue;
+        }
+        match FIELDS.iter().find(|(n, _)| *n == name) {
+            Some((n, Field::Scalar(f))) => *f(params) = scalar(n, &value)?,
+            Some((n, Field::Pair(f))) => *f(params) = fixed::<2>(n, &value, true)?,
+            None => {
                 return Err(value_err(
                     &name,
-                    format!("unknown SeaLeg parameter; known: {PARAM_NAMES}"),
+                    format!(
+                        "unknown SeaLeg parameter; known: {}",
+                        names(&FIELDS, &["human"])
+                    ),
                 ))
             }
         }
@@ -202,38 +235,24 @@ impl PySeaLeg {
     /// The parameters as a dict that ``SeaLeg(**params)`` accepts.
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let p = self.inner.params();
+        let mut p = self.inner.params().clone();
         let d = PyDict::new(py);
-        for (name, v) in [
-            ("m1", p.m1),
-            ("m2", p.m2),
-            ("lc1", p.lc1),
-            ("lc2", p.lc2),
-            ("l1", p.l1),
-            ("l2", p.l2),
-            ("i1", p.i1),
-            ("i2", p.i2),
-        ] {
-            d.set_item(name, v)?;
+        for (name, field) in &FIELDS {
+            match field {
+                Field::Scalar(f) => d.set_item(name, *f(&mut p))?,
+                Field::Pair(f) => {
+                    let v = *f(&mut p);
+                    d.set_item(name, (v[0], v[1]))?
+                }
+            }
         }
-        d.set_item("j", (p.j[0], p.j[1]))?;
-        d.set_item("b", (p.b[0], p.b[1]))?;
-        d.set_item("k", (p.k[0], p.k[1]))?;
-        d.set_item("gravity", p.gravity)?;
-        d.set_item("link_damping", (p.link_damping[0], p.link_damping[1]))?;
-        d.set_item("tau_rated", p.tau_rated)?;
-        match &p.human {
+        match &mut p.human {
             None => d.set_item("human", py.None())?,
             Some(h) => {
                 let hd = PyDict::new(py);
-                hd.set_item("thigh_mass", h.thigh_mass)?;
-                hd.set_item("shank_mass", h.shank_mass)?;
-                hd.set_item("foot_mass", h.foot_mass)?;
-                hd.set_item("thigh_com_fraction", h.thigh_com_fraction)?;
-                hd.set_item("thigh_gyration_fraction", h.thigh_gyration_fraction)?;
-                hd.set_item("shank_com_fraction", h.shank_com_fraction)?;
-                hd.set_item("shank_gyration_fraction", h.shank_gyration_fraction)?;
-                hd.set_item("mass_scale", h.mass_scale)?;
+                for (name, f) in &HUMAN_FIELDS {
+                    hd.set_item(name, *f(h))?;
+                }
                 d.set_item("human", hd)?;
             }
         }
