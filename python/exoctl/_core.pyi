@@ -505,7 +505,7 @@ def simulate(
     u_limit: ArrayLike | None = None,
     log_every: int = 1,
     t0: float = 0.0,
-    integrator: str = "rk4",
+    integrator: str | None = None,
     continuous: bool = False,
     jacobian_every: int = 1,
     sensor: dict[str, Any] | None = None,

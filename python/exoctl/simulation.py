@@ -397,10 +397,9 @@ def _prepare(
     )
     if inner_loop is None:
         inner_loop = cond.inner_loop if (cascade and not continuous) else "sampled"
-    if integrator is None:
-        stiff = cascade and (continuous or inner_loop == "continuous")
-        integrator = "ros2" if stiff else "rk4"
-    if not isinstance(integrator, str):
+    # integrator=None: the core picks (RunSpec's default: ROS2 for a cascade's integrated
+    # motor loop, RK4 otherwise).
+    if integrator is not None and not isinstance(integrator, str):
         raise TypeError("integrator: expected 'rk4' or 'ros2'")
     kwargs = {
         "plant": plant,

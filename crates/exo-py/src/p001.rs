@@ -123,10 +123,25 @@ fn sensor_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<Option<EncoderSettings
     }))
 }
 
-fn method_of(integrator: &str, jacobian_every: i64) -> PyResult<Integration> {
+/// The integrator named (`None`: the core's default for the law and the run mode).
+fn method_of(
+    integrator: Option<&str>,
+    jacobian_every: i64,
+    law: &Law,
+    continuous: bool,
+    two_rate: bool,
+) -> PyResult<Integration> {
     if jacobian_every < 1 {
         return Err(value_err("jacobian_every", "must be at least 1"));
     }
+    let Some(integrator) = integrator else {
+        return Ok(Integration::default_for(
+            law.kind(),
+            continuous,
+            two_rate,
+            jacobian_every as usize,
+        ));
+    };
     match integrator {
         "rk4" => Ok(Integration::Rk4),
         "ros2" => Ok(Integration::Ros2 {
@@ -155,7 +170,7 @@ fn parse(
     u_limit: Option<&Bound<'_, PyAny>>,
     log_every: i64,
     t0: f64,
-    integrator: &str,
+    integrator: Option<&str>,
     continuous: bool,
     jacobian_every: i64,
     sensor: Option<&Bound<'_, PyDict>>,
@@ -166,7 +181,6 @@ fn parse(
     let plant = plant_of(plant)?;
     let law = law_of(controller)?;
     let reference = reference_of(reference)?;
-    let integration = method_of(integrator, jacobian_every)?;
     let sensor = sensor_of(sensor)?;
     let two_rate = match inner_loop {
         "sampled" => false,
@@ -178,6 +192,7 @@ fn parse(
             ))
         }
     };
+    let integration = method_of(integrator, jacobian_every, &law, continuous, two_rate)?;
     let spec = RunSpec {
         control_period,
         t0,
@@ -234,7 +249,7 @@ fn checks_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<RunChecks> {
 /// law's internal states (continuous and two-rate runs; empty for sampled runs), ``u`` (n, 2)
 /// the applied (saturated) torque. The reference is not logged (sample it at ``t``).
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = "rk4", continuous = false, jacobian_every = 1, sensor = None, inner_loop = "sampled", checks = None))]
+#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = None, continuous = false, jacobian_every = 1, sensor = None, inner_loop = "sampled", checks = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -248,7 +263,7 @@ pub fn simulate<'py>(
     u_limit: Option<&Bound<'py, PyAny>>,
     log_every: i64,
     t0: f64,
-    integrator: &str,
+    integrator: Option<&str>,
     continuous: bool,
     jacobian_every: i64,
     sensor: Option<&Bound<'py, PyDict>>,
@@ -367,7 +382,10 @@ pub fn simulate_batch<'py>(
             kwarg(d, "u_limit")?.as_ref(),
             int_of("log_every")?,
             f64_of("t0", Some(0.0))?.unwrap_or(0.0),
-            &str_of("integrator", "rk4")?,
+            kwarg(d, "integrator")?
+                .map(|v| v.extract::<String>())
+                .transpose()?
+                .as_deref(),
             kwarg(d, "continuous")?
                 .map(|v| v.is_truthy())
                 .transpose()?

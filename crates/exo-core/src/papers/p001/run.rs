@@ -5,7 +5,7 @@
 
 use nalgebra::{SVector, Vector2};
 
-use super::laws::Law;
+use super::laws::{Law, LawKind};
 use super::two_rate::simulate_multirate;
 use crate::controller::sampled;
 use crate::error::{ensure_finite, ExoError, Result};
@@ -29,6 +29,22 @@ pub enum Integration {
 }
 
 impl Integration {
+    /// The default integrator of a run: ROS2 (L-stable) when a cascaded law's motor loop is
+    /// integrated with the plant (`continuous`, or `two_rate`: poles near -2.5e5 rad/s with
+    /// Table 4's gains), RK4 otherwise.
+    pub fn default_for(
+        law: LawKind,
+        continuous: bool,
+        two_rate: bool,
+        refresh_every: usize,
+    ) -> Self {
+        if law.is_cascade() && (continuous || two_rate) {
+            Self::Ros2 { refresh_every }
+        } else {
+            Self::Rk4
+        }
+    }
+
     /// `"rk4"` or `"ros2"`.
     pub fn name(&self) -> &'static str {
         match self {
