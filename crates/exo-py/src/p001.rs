@@ -1,0 +1,634 @@
+//! Paper 001's wing of the bindings: `simulate` / `simulate_batch` (a run of the SEA leg under
+//! one of the five laws, on the sampled, continuous-time or two-rate engine, the GIL released)
+//! with its typed result [`PySeaLegRun`], and `closed_loop_jacobian`. Keyword arguments go into
+//! the core's `papers::p001::RunSpec` (its defaults and rules); this file only converts.
+
+use exo_core::controller::ContinuousController;
+use exo_core::papers::p001::{EncoderSettings, Integration, Law, RunSpec};
+use exo_core::prelude::*;
+use exo_core::reference::JointTrajectory;
+use exo_core::sim::{
+    continuous_closed_loop_jacobian, sampled_closed_loop_jacobian, RunChecks, RunSummary,
+};
+use nalgebra::{SVector, Vector2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+
+use crate::results::RunOutcome;
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyDictMethods};
+
+use crate::controllers::{
+    PyBacksteppingSuperTwisting, PyCtSmc, PyCtSuperTwisting, PyPdGravity, PyPid,
+};
+use crate::convert::{core_err, fixed, kwarg, to_numpy1, to_numpy2, value_err, vector};
+use crate::reference::PyGaitReference;
+use crate::sea_leg::PySeaLeg;
+
+fn plant_of(obj: &Bound<'_, PyAny>) -> PyResult<SeaLeg> {
+    obj.extract::<PySeaLeg>()
+        .map(|p| p.inner)
+        .map_err(|_| PyTypeError::new_err("plant: expected an exoctl.SeaLeg"))
+}
+
+fn reference_of(obj: &Bound<'_, PyAny>) -> PyResult<PyGaitReference> {
+    obj.extract::<PyGaitReference>()
+        .map_err(|_| PyTypeError::new_err("reference: expected an exoctl.GaitReference"))
+}
+
+/// The registry law of a controller object (dispatch happens once per run, outside the loop).
+fn law_of(obj: &Bound<'_, PyAny>) -> PyResult<Law> {
+    if let Ok(c) = obj.extract::<PyPdGravity>() {
+        return Ok(Law::PdGravity(*c.inner.law()));
+    }
+    if let Ok(c) = obj.extract::<PyPid>() {
+        return Ok(Law::Pid(*c.inner.law()));
+    }
+    if let Ok(c) = obj.extract::<PyCtSmc>() {
+        return Ok(Law::CtSmc(*c.inner.law()));
+    }
+    if let Ok(c) = obj.extract::<PyCtSuperTwisting>() {
+        return Ok(Law::CtSuperTwisting(*c.inner.law()));
+    }
+    if let Ok(c) = obj.extract::<PyBacksteppingSuperTwisting>() {
+        return Ok(Law::Backstepping(*c.inner.law()));
+    }
+    Err(PyTypeError::new_err(
+        "controller: expected a controller from exoctl.controllers",
+    ))
+}
+
+fn limit_of(obj: Option<&Bound<'_, PyAny>>, plant: &SeaLeg) -> PyResult<Vector2<f64>> {
+    let limit = match obj {
+        Some(v) => fixed::<2>("u_limit", v, true)?,
+        None => Vector2::repeat(plant.params().tau_rated),
+    };
+    if limit.iter().any(|v| *v <= 0.0) {
+        return Err(value_err("u_limit", "must be strictly positive"));
+    }
+    Ok(limit)
+}
+
+/// The initial state: `x0` if given; otherwise the links on the reference at `t0`, the springs
+/// deflected to hold them against gravity, and, for a cascaded law, the motors on its virtual
+/// reference.
+fn x0_of(
+    obj: Option<&Bound<'_, PyAny>>,
+    plant: &SeaLeg,
+    law: &Law,
+    reference: &PyGaitReference,
+    t0: f64,
+) -> PyResult<SVector<f64, 8>> {
+    match obj {
+        Some(v) => fixed::<8>("x0", v, false),
+        None => {
+            let r0 = reference.inner.sample(t0);
+            Ok(law.consistent_start(t0, &plant.state_on(&r0.q, &r0.qd), &r0))
+        }
+    }
+}
+
+fn sensor_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<Option<EncoderSettings>> {
+    let Some(d) = obj else {
+        return Ok(None);
+    };
+    let mut counts = None;
+    let mut noise = 0.0;
+    let mut seed = 42u64;
+    for (key, value) in d.iter() {
+        let name: String = key.extract()?;
+        match name.as_str() {
+            "counts_per_rev" => {
+                counts = Some(crate::convert::scalar("sensor.counts_per_rev", &value)?)
+            }
+            "angle_noise_std" => noise = crate::convert::scalar("sensor.angle_noise_std", &value)?,
+            "seed" => {
+                seed = value
+                    .extract::<u64>()
+                    .map_err(|_| value_err("sensor.seed", "expected a non-negative integer"))?
+            }
+            _ => {
+                return Err(value_err(
+                    "sensor",
+                    format!("unknown key {name:?}; known: counts_per_rev, angle_noise_std, seed"),
+                ))
+            }
+        }
+    }
+    let counts = counts.ok_or_else(|| value_err("sensor", "needs counts_per_rev"))?;
+    Ok(Some(EncoderSettings {
+        counts_per_rev: counts,
+        angle_noise_std: noise,
+        seed,
+    }))
+}
+
+/// The integrator named (`None`: the core's default for the law and the run mode).
+fn method_of(
+    integrator: Option<&str>,
+    jacobian_every: i64,
+    law: &Law,
+    continuous: bool,
+    two_rate: bool,
+) -> PyResult<Integration> {
+    if jacobian_every < 1 {
+        return Err(value_err("jacobian_every", "must be at least 1"));
+    }
+    let Some(integrator) = integrator else {
+        return Ok(Integration::default_for(
+            law.kind(),
+            continuous,
+            two_rate,
+            jacobian_every as usize,
+        ));
+    };
+    match integrator {
+        "rk4" => Ok(Integration::Rk4),
+        "ros2" => Ok(Integration::Ros2 {
+            refresh_every: jacobian_every as usize,
+        }),
+        _ => Err(value_err(
+            "integrator",
+            format!("unknown integrator {integrator:?}; expected 'rk4' or 'ros2'"),
+        )),
+    }
+}
+
+type Run = exo_core::Result<(RunSummary, TrajectoryLog)>;
+
+/// Converts `simulate`'s arguments into the core run spec (which holds the defaults and the
+/// run-mode rules; `RunSpec::prepare` checks them and reserves the log, on the GIL).
+#[allow(clippy::too_many_arguments)]
+fn parse(
+    plant: &Bound<'_, PyAny>,
+    controller: &Bound<'_, PyAny>,
+    reference: &Bound<'_, PyAny>,
+    duration: f64,
+    dt: f64,
+    control_period: Option<f64>,
+    x0: Option<&Bound<'_, PyAny>>,
+    u_limit: Option<&Bound<'_, PyAny>>,
+    log_every: i64,
+    t0: f64,
+    integrator: Option<&str>,
+    continuous: bool,
+    jacobian_every: i64,
+    sensor: Option<&Bound<'_, PyDict>>,
+    inner_loop: &str,
+    checks: Option<&Bound<'_, PyDict>>,
+) -> PyResult<exo_core::papers::p001::PreparedRun> {
+    let checks = checks_of(checks)?;
+    let plant = plant_of(plant)?;
+    let law = law_of(controller)?;
+    let reference = reference_of(reference)?;
+    let sensor = sensor_of(sensor)?;
+    let two_rate = match inner_loop {
+        "sampled" => false,
+        "continuous" => true,
+        _ => {
+            return Err(value_err(
+                "inner_loop",
+                format!("unknown mode {inner_loop:?}; expected 'sampled' or 'continuous'"),
+            ))
+        }
+    };
+    let integration = method_of(integrator, jacobian_every, &law, continuous, two_rate)?;
+    let spec = RunSpec {
+        control_period,
+        t0,
+        log_every: usize::try_from(log_every).unwrap_or(0),
+        x0: x0.map(|v| fixed::<8>("x0", v, false)).transpose()?,
+        u_limit: u_limit
+            .map(|v| fixed::<2>("u_limit", v, true))
+            .transpose()?,
+        integration,
+        continuous,
+        two_rate,
+        sensor,
+        checks,
+        ..RunSpec::new(plant, law, reference.inner, duration, dt)
+    };
+    spec.prepare().map_err(core_err)
+}
+
+/// The run checks from a `checks` dict (keys: saturation_share, tracking_bound, max_angle,
+/// max_velocity; missing keys keep their defaults).
+fn checks_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<RunChecks> {
+    let mut checks = RunChecks::default();
+    if let Some(d) = obj {
+        for (key, value) in d.iter() {
+            let name: String = key.extract()?;
+            let full = format!("checks.{name}");
+            let v: f64 = value
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("{full}: expected a real number")))?;
+            match name.as_str() {
+                "saturation_share" => checks.saturation_share = v,
+                "tracking_bound" => checks.tracking_bound = v,
+                "max_angle" => checks.max_angle = v,
+                "max_velocity" => checks.max_velocity = v,
+                _ => {
+                    return Err(value_err(
+                        "checks",
+                        format!(
+                            "unknown key {name:?}; known: saturation_share, tracking_bound, \
+                             max_angle, max_velocity"
+                        ),
+                    ))
+                }
+            }
+        }
+    }
+    checks.validate().map_err(core_err)?;
+    Ok(checks)
+}
+
+/// Runs one closed-loop simulation; returns a :class:`SeaLegRun`.
+///
+/// Rows are every ``log_every`` integration steps: ``t`` (n,), ``x`` (n, 8), ``xc`` (n, NC) the
+/// law's internal states (continuous and two-rate runs; empty for sampled runs), ``u`` (n, 2)
+/// the applied (saturated) torque. The reference is not logged (sample it at ``t``).
+#[pyfunction]
+#[pyo3(signature = (plant, controller, reference, duration, dt, control_period = None, x0 = None, u_limit = None, log_every = 1, t0 = 0.0, integrator = None, continuous = false, jacobian_every = 1, sensor = None, inner_loop = "sampled", checks = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    plant: &Bound<'py, PyAny>,
+    controller: &Bound<'py, PyAny>,
+    reference: &Bound<'py, PyAny>,
+    duration: f64,
+    dt: f64,
+    control_period: Option<f64>,
+    x0: Option<&Bound<'py, PyAny>>,
+    u_limit: Option<&Bound<'py, PyAny>>,
+    log_every: i64,
+    t0: f64,
+    integrator: Option<&str>,
+    continuous: bool,
+    jacobian_every: i64,
+    sensor: Option<&Bound<'py, PyDict>>,
+    inner_loop: &str,
+    checks: Option<&Bound<'py, PyDict>>,
+) -> PyResult<PySeaLegRun> {
+    let spec = parse(
+        plant,
+        controller,
+        reference,
+        duration,
+        dt,
+        control_period,
+        x0,
+        u_limit,
+        log_every,
+        t0,
+        integrator,
+        continuous,
+        jacobian_every,
+        sensor,
+        inner_loop,
+        checks,
+    )?;
+    let (name, states) = (spec.spec().integration.name(), spec.spec().logged_states());
+    let (summary, log) =
+        crate::guard::interruptible(py, move || spec.execute())?.map_err(core_err)?;
+    run_result(py, summary, log, name, states)
+}
+
+/// Runs many independent simulations in parallel (rayon), each described by a dict of
+/// `simulate`'s keyword arguments. Results come back in the order of `runs`, each identical to
+/// the same run made alone, whatever `threads` is (each run is sequential and deterministic).
+#[pyfunction]
+#[pyo3(signature = (runs, threads = None))]
+pub fn simulate_batch<'py>(
+    py: Python<'py>,
+    runs: Vec<Bound<'py, PyDict>>,
+    threads: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Vec<PySeaLegRun>> {
+    let threads = crate::guard::threads_arg("threads", threads)?;
+    const KNOWN: [&str; 16] = [
+        "plant",
+        "controller",
+        "reference",
+        "duration",
+        "dt",
+        "control_period",
+        "x0",
+        "u_limit",
+        "log_every",
+        "t0",
+        "integrator",
+        "continuous",
+        "jacobian_every",
+        "sensor",
+        "inner_loop",
+        "checks",
+    ];
+    let mut specs = Vec::with_capacity(runs.len());
+    for (i, d) in runs.iter().enumerate() {
+        for key in d.keys() {
+            let k: String = key.extract()?;
+            if !KNOWN.contains(&k.as_str()) {
+                return Err(value_err(
+                    &format!("runs[{i}]"),
+                    format!("unknown argument {k:?}"),
+                ));
+            }
+        }
+        let need = |k: &str| -> PyResult<Bound<'py, PyAny>> {
+            kwarg(d, k)?.ok_or_else(|| value_err(&format!("runs[{i}]"), format!("needs {k:?}")))
+        };
+        let f64_of = |k: &str, default: Option<f64>| -> PyResult<Option<f64>> {
+            match kwarg(d, k)? {
+                Some(v) => Ok(Some(v.extract::<f64>().map_err(|_| {
+                    value_err(&format!("runs[{i}].{k}"), "expected a real number")
+                })?)),
+                None => Ok(default),
+            }
+        };
+        let str_of = |k: &str, default: &str| -> PyResult<String> {
+            match kwarg(d, k)? {
+                Some(v) => v.extract::<String>(),
+                None => Ok(default.to_string()),
+            }
+        };
+        let int_of = |k: &str| -> PyResult<i64> {
+            match kwarg(d, k)? {
+                Some(v) => {
+                    let n = crate::convert::int_arg(&format!("runs[{i}].{k}"), &v)?;
+                    Ok(n.clamp(i64::MIN as i128, i64::MAX as i128) as i64)
+                }
+                None => Ok(1),
+            }
+        };
+        let dict_of = |k: &str| -> PyResult<Option<Bound<'py, PyDict>>> {
+            match kwarg(d, k)? {
+                Some(v) => Ok(Some(v.cast_into::<PyDict>().map_err(|_| {
+                    PyTypeError::new_err(format!("runs[{i}].{k}: expected a dict"))
+                })?)),
+                None => Ok(None),
+            }
+        };
+        let sensor = dict_of("sensor")?;
+        let checks = dict_of("checks")?;
+        let spec = parse(
+            &need("plant")?,
+            &need("controller")?,
+            &need("reference")?,
+            f64_of("duration", None)?
+                .ok_or_else(|| value_err(&format!("runs[{i}]"), "needs \"duration\""))?,
+            f64_of("dt", Some(1e-3))?.unwrap_or(1e-3),
+            f64_of("control_period", None)?,
+            kwarg(d, "x0")?.as_ref(),
+            kwarg(d, "u_limit")?.as_ref(),
+            int_of("log_every")?,
+            f64_of("t0", Some(0.0))?.unwrap_or(0.0),
+            kwarg(d, "integrator")?
+                .map(|v| v.extract::<String>())
+                .transpose()?
+                .as_deref(),
+            kwarg(d, "continuous")?
+                .map(|v| v.is_truthy())
+                .transpose()?
+                .unwrap_or(false),
+            int_of("jacobian_every")?,
+            sensor.as_ref(),
+            &str_of("inner_loop", "sampled")?,
+            checks.as_ref(),
+        )
+        .map_err(|e| {
+            let msg = e.to_string();
+            value_err(&format!("runs[{i}]"), msg)
+        })?;
+        specs.push(spec);
+    }
+    let meta: Vec<(&'static str, usize)> = specs
+        .iter()
+        .map(|s| (s.spec().integration.name(), s.spec().logged_states()))
+        .collect();
+    let outcomes = crate::guard::interruptible_in_pool(py, threads, move || {
+        use rayon::prelude::*;
+        specs
+            .into_par_iter()
+            .map(exo_core::papers::p001::PreparedRun::execute)
+            .collect::<Vec<Run>>()
+    })?;
+    outcomes
+        .into_iter()
+        .zip(meta)
+        .enumerate()
+        .map(|(i, (run, (name, states)))| {
+            let (summary, log) = run.map_err(|e| match e {
+                exo_core::ExoError::Interrupted => core_err(e),
+                e => value_err(&format!("runs[{i}]"), e.to_string()),
+            })?;
+            run_result(py, summary, log, name, states)
+        })
+        .collect()
+}
+
+/// One run of the SEA leg, as logged by the engine: times ``t`` (n,), plant states ``x``
+/// (n, 8), the law's internal states ``xc`` (n, NC; continuous and two-rate runs, else
+/// (n, 0)), the applied torque ``u`` (n, 2), how the run ended (``outcome``) and its counts.
+#[pyclass(name = "SeaLegRun", module = "exoctl._core", frozen, get_all)]
+pub struct PySeaLegRun {
+    t: Py<PyArray1<f64>>,
+    x: Py<PyArray2<f64>>,
+    xc: Py<PyArray2<f64>>,
+    u: Py<PyArray2<f64>>,
+    outcome: RunOutcome,
+    steps: usize,
+    saturated_samples: usize,
+    control_samples: usize,
+    integrator: &'static str,
+}
+
+#[pymethods]
+impl PySeaLegRun {
+    fn __repr__(&self) -> String {
+        format!(
+            "SeaLegRun({} steps, {}, integrator={:?})",
+            self.steps, self.outcome.status, self.integrator
+        )
+    }
+}
+
+fn run_result(
+    py: Python<'_>,
+    summary: RunSummary,
+    log: TrajectoryLog,
+    integrator: &'static str,
+    nc: usize,
+) -> PyResult<PySeaLegRun> {
+    let TrajectoryLog { t, x, u, .. } = log;
+    let width = 8 + nc;
+    let (plant_x, law_x): (Vec<f64>, Vec<f64>) = if nc == 0 {
+        (x, Vec::new())
+    } else {
+        let mut px = Vec::with_capacity(t.len() * 8);
+        let mut lx = Vec::with_capacity(t.len() * nc);
+        for row in x.chunks_exact(width) {
+            px.extend_from_slice(&row[..8]);
+            lx.extend_from_slice(&row[8..]);
+        }
+        (px, lx)
+    };
+    let rows = t.len();
+    let array2 = |v: Bound<'_, PyAny>| -> PyResult<Py<PyArray2<f64>>> {
+        Ok(v.cast_into::<PyArray2<f64>>()?.unbind())
+    };
+    Ok(PySeaLegRun {
+        t: to_numpy1(py, t).unbind(),
+        x: array2(to_numpy2(py, plant_x, 8)?)?,
+        xc: to_numpy1(py, law_x).reshape([rows, nc])?.unbind(),
+        u: array2(to_numpy2(py, u, 2)?)?,
+        outcome: RunOutcome::from(&summary),
+        steps: summary.steps,
+        saturated_samples: summary.saturated_samples,
+        control_samples: summary.control_samples,
+        integrator,
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn jacobian_with<C, const NC: usize, const NA: usize>(
+    plant: &SeaLeg,
+    law: &C,
+    reference: &exo_core::reference::FourierReference<2>,
+    t: f64,
+    x: &SVector<f64, 8>,
+    xc: &[f64],
+    limit: &Vector2<f64>,
+    sampling: Option<(f64, f64)>,
+) -> PyResult<Vec<f64>>
+where
+    C: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>>,
+{
+    let xc = if xc.is_empty() {
+        law.start_states(t, x, &law.initial_state(), &reference.sample(t))
+    } else if xc.len() == NC {
+        SVector::<f64, NC>::from_column_slice(xc)
+    } else {
+        return Err(value_err(
+            "xc",
+            format!("expected {NC} internal states, got {}", xc.len()),
+        ));
+    };
+    let z = SVector::<f64, NA>::from_fn(|i, _| if i < 8 { x[i] } else { xc[i - 8] });
+    let jac = match sampling {
+        None => continuous_closed_loop_jacobian::<_, _, _, 8, NC, 2, NA>(
+            plant, law, reference, t, &z, limit,
+        ),
+        Some((period, dt)) => sampled_closed_loop_jacobian::<_, _, _, 8, NC, 2, NA>(
+            plant, law, reference, t, &z, period, dt, limit,
+        ),
+    }
+    .map_err(core_err)?;
+    // nalgebra is column-major; numpy wants row-major.
+    Ok((0..NA)
+        .flat_map(|i| (0..NA).map(move |j| (i, j)))
+        .map(|(i, j)| jac[(i, j)])
+        .collect())
+}
+
+/// A cascade's Jacobian restricted to the plant and the internal states that carry dynamics
+/// (its own, if any, and its realisation's; see `exo_core::control::active_states`).
+#[allow(clippy::too_many_arguments)]
+fn cascade_jacobian<C>(
+    plant: &SeaLeg,
+    law: &C,
+    reference: &exo_core::reference::FourierReference<2>,
+    t: f64,
+    x: &SVector<f64, 8>,
+    xc: &[f64],
+    limit: &Vector2<f64>,
+    sampling: Option<(f64, f64)>,
+) -> PyResult<(Vec<f64>, usize)>
+where
+    C: ContinuousController<8, 2, 10, Reference = JointTrajectory<2>>
+        + exo_core::control::CascadeLaw,
+{
+    let (idx, n) = exo_core::control::active_states(law.own_states(), &law.realisation());
+    let keep: Vec<usize> = (0..8).chain(idx[..n].iter().map(|i| 8 + i)).collect();
+    let full_xc: Vec<f64> = if xc.is_empty() || xc.len() == 10 {
+        xc.to_vec()
+    } else if xc.len() == keep.len() - 8 {
+        let mut v = vec![0.0; 10];
+        for (k, i) in idx[..n].iter().enumerate() {
+            v[*i] = xc[k];
+        }
+        v
+    } else {
+        return Err(value_err(
+            "xc",
+            format!(
+                "expected {} internal states, got {}",
+                keep.len() - 8,
+                xc.len()
+            ),
+        ));
+    };
+    let full = jacobian_with::<_, 10, 18>(plant, law, reference, t, x, &full_xc, limit, sampling)?;
+    let mut rows = Vec::with_capacity(keep.len() * keep.len());
+    for i in &keep {
+        for j in &keep {
+            rows.push(full[i * 18 + j]);
+        }
+    }
+    Ok((rows, keep.len()))
+}
+
+/// Jacobian of the continuous-time closed loop (plant states, then the law's internal states)
+/// at time ``t`` about state ``x`` (default: the gravity-consistent state on the reference)
+/// and internal states ``xc`` (default: their initial values), shape (8 + NC, 8 + NC). With
+/// ``control_period``: the Jacobian of the sampled loop's one-period map instead (plant
+/// integrated with RK4 steps of ``dt``).
+#[pyfunction]
+#[pyo3(signature = (plant, controller, reference, t = 0.0, x = None, xc = None, u_limit = None, control_period = None, dt = 1e-5))]
+#[allow(clippy::too_many_arguments)]
+pub fn closed_loop_jacobian<'py>(
+    py: Python<'py>,
+    plant: &Bound<'py, PyAny>,
+    controller: &Bound<'py, PyAny>,
+    reference: &Bound<'py, PyAny>,
+    t: f64,
+    x: Option<&Bound<'py, PyAny>>,
+    xc: Option<&Bound<'py, PyAny>>,
+    u_limit: Option<&Bound<'py, PyAny>>,
+    control_period: Option<f64>,
+    dt: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let sampling = match control_period {
+        Some(p) => Some((
+            crate::convert::positive("control_period", p)?,
+            crate::convert::positive("dt", dt)?,
+        )),
+        None => None,
+    };
+    let plant = plant_of(plant)?;
+    let law = law_of(controller)?;
+    let reference = reference_of(reference)?;
+    if !t.is_finite() {
+        return Err(value_err("t", "must be finite"));
+    }
+    let limit = limit_of(u_limit, &plant)?;
+    let x = x0_of(x, &plant, &law, &reference, t)?;
+    let xc = match xc {
+        Some(v) => vector("xc", v)?,
+        None => Vec::new(),
+    };
+    let r = &reference.inner;
+    let (rows, width) = match &law {
+        Law::PdGravity(l) => (
+            jacobian_with::<_, 0, 8>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
+            8,
+        ),
+        Law::Pid(l) => (
+            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
+            10,
+        ),
+        Law::CtSmc(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
+        Law::CtSuperTwisting(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
+        Law::Backstepping(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
+    };
+    to_numpy2(py, rows, width)
+}
