@@ -6,12 +6,16 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "ARM_Q0",
     "ArmPdGravity",
+    "ArmRun",
     "BacksteppingSuperTwisting",
     "CtSmc",
     "CtSuperTwisting",
     "GainProblem",
     "GaitReference",
+    "HRI_START_POSE",
+    "HriRun",
     "HybridSitToStand",
     "InteractionController",
     "InvalidArgumentError",
@@ -21,6 +25,7 @@ __all__ = [
     "OutOfRangeError",
     "PdGravity",
     "Pid",
+    "PpcStatus",
     "PrescribedPerformance",
     "RunOutcome",
     "RunStatus",
@@ -35,6 +40,7 @@ __all__ = [
     "default_limits",
     "emg_stiffness",
     "get_limits",
+    "hri_default_params",
     "hri_start_point",
     "jerk_index",
     "mse",
@@ -150,7 +156,7 @@ class ArmPdGravity:
         kp: ArrayLike | None = None,
         kd: ArrayLike | None = None,
         model: SerialArm | None = None,
-        tau_max: float = 85.0,
+        tau_max: float | None = None,
     ) -> ArmPdGravity: ...
     @staticmethod
     def paper(model: SerialArm | None = None) -> ArmPdGravity: ...
@@ -175,19 +181,19 @@ class PrescribedPerformance:
         h1: ArrayLike | None = None,
         h2: ArrayLike | None = None,
         gamma: ArrayLike | None = None,
-        p: float = 1.0,
-        delta: float = 1e-3,
-        lambda_max: float = 0.999999,
-        t_conv: float = 3.0,
-        phi: float = 3.0,
-        rho_inf: float = 0.02,
-        rho0: float = 1.0,
-        t_shift: float = 3.0,
-        nodes: int = 7,
-        centre_range: tuple[float, float] = ...,
-        width: float = 10.0,
-        use_network: bool = True,
-        tau_max: float = 85.0,
+        p: float | None = None,
+        delta: float | None = None,
+        lambda_max: float | None = None,
+        t_conv: float | None = None,
+        phi: float | None = None,
+        rho_inf: float | None = None,
+        rho0: float | None = None,
+        t_shift: float | None = None,
+        nodes: int | None = None,
+        centre_range: tuple[float, float] | None = None,
+        width: float | None = None,
+        use_network: bool | None = None,
+        tau_max: float | None = None,
         on_bound: str = "continue",
         fallback_kp: ArrayLike | None = None,
         fallback_kd: ArrayLike | None = None,
@@ -201,9 +207,9 @@ class PrescribedPerformance:
     @property
     def on_bound(self) -> str: ...
     @property
-    def gains(self) -> dict[str, Any]: ...
+    def gains(self) -> dict[str, NDArray[np.float64] | float]: ...
     @property
-    def status(self) -> dict[str, Any]: ...
+    def status(self) -> PpcStatus: ...
     @property
     def initial_error(self) -> NDArray[np.float64]: ...
     def error_bounds(
@@ -212,18 +218,59 @@ class PrescribedPerformance:
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
 
+@final
+class PpcStatus:
+    @property
+    def bound_samples(self) -> int: ...
+    @property
+    def first_bound_time(self) -> float | None: ...
+    @property
+    def first_bound_joint(self) -> int | None: ...
+    @property
+    def fallback_time(self) -> float | None: ...
+    @property
+    def nonfinite_samples(self) -> int: ...
+    @property
+    def samples(self) -> int: ...
+    def __getitem__(self, key: str, /) -> int | float | None: ...
+
+@final
+class ArmRun:
+    @property
+    def t(self) -> NDArray[np.float64]: ...
+    @property
+    def x(self) -> NDArray[np.float64]: ...
+    @property
+    def u(self) -> NDArray[np.float64]: ...
+    @property
+    def q_ref(self) -> NDArray[np.float64]: ...
+    @property
+    def qd_ref(self) -> NDArray[np.float64]: ...
+    @property
+    def outcome(self) -> RunOutcome: ...
+    @property
+    def saturated_samples(self) -> int: ...
+    @property
+    def control_samples(self) -> int: ...
+    @property
+    def ppc_status(self) -> PpcStatus | None: ...
+    @property
+    def initial_error(self) -> NDArray[np.float64] | None: ...
+
+ARM_Q0: list[float]
+
 def simulate_arm(
     plant: SerialArm,
     controller: ArmPdGravity | PrescribedPerformance,
     *,
-    duration: float,
-    dt: float = 1e-3,
+    duration: float | None = None,
+    dt: float | None = None,
     q0: ArrayLike | None = None,
     qd0: ArrayLike | None = None,
-    u_limit: float = 85.0,
+    u_limit: float | None = None,
     reference: dict[str, Any] | None = None,
-    log_every: int = 1,
-) -> dict[str, Any]: ...
+    log_every: int | None = None,
+) -> ArmRun: ...
 
 @final
 class GaitReference:
@@ -624,27 +671,71 @@ class NnIlc:
     def hip(self) -> list[float]: ...
     def params(self) -> dict[str, Any]: ...
 
+@final
+class HriRun:
+    @property
+    def t(self) -> NDArray[np.float64]: ...
+    @property
+    def x(self) -> NDArray[np.float64]: ...
+    @property
+    def v(self) -> NDArray[np.float64]: ...
+    @property
+    def x_d(self) -> NDArray[np.float64]: ...
+    @property
+    def x_c(self) -> NDArray[np.float64]: ...
+    @property
+    def x_hat(self) -> NDArray[np.float64]: ...
+    @property
+    def force(self) -> NDArray[np.float64]: ...
+    @property
+    def k_x(self) -> NDArray[np.float64]: ...
+    @property
+    def k_h(self) -> NDArray[np.float64]: ...
+    @property
+    def mu_bar(self) -> NDArray[np.float64]: ...
+    @property
+    def damping(self) -> NDArray[np.float64]: ...
+    @property
+    def tau(self) -> NDArray[np.float64]: ...
+    @property
+    def q(self) -> NDArray[np.float64]: ...
+    @property
+    def qd(self) -> NDArray[np.float64]: ...
+    @property
+    def q_c(self) -> NDArray[np.float64]: ...
+    @property
+    def status(self) -> RunStatus: ...
+    @property
+    def diverged_at(self) -> float | None: ...
+    @property
+    def bound_samples(self) -> int: ...
+
+HRI_START_POSE: list[float]
+
 def simulate_hri(
     strategy: str,
     *,
     subject: dict[str, Any] | None = None,
     params: dict[str, Any] | None = None,
     duration: float | None = None,
-    dt: float = 1e-3,
-    nominal_scale: float = 0.8,
+    dt: float | None = None,
+    nominal_scale: float | None = None,
     log_every: int = 1,
-) -> dict[str, Any]: ...
-def simulate_hri_batch(
-    runs: list[dict[str, Any]], *, log_every: int = 1
-) -> list[dict[str, Any]]: ...
+) -> HriRun: ...
+def simulate_hri_batch(runs: list[dict[str, Any]], *, log_every: int = 1) -> list[HriRun]: ...
+def hri_default_params() -> list[tuple[str, float]]: ...
 def process_emg(
-    emg: ArrayLike, rate: float, window: int, cutoff: float = 2.5
+    emg: ArrayLike, rate: float, window: int, cutoff: float | None = None
 ) -> NDArray[np.float64]: ...
 def emg_stiffness(
-    mu_bar: ArrayLike, *, varphi: float = 3.0, k_min: float = 200.0, k_max: float = 600.0
+    mu_bar: ArrayLike,
+    *,
+    varphi: float | None = None,
+    k_min: float | None = None,
+    k_max: float | None = None,
 ) -> NDArray[np.float64]: ...
 def synthesize_emg(
-    c: ArrayLike, *, seed: int = 0, rest: float = 0.05, noise: float = 0.01
+    c: ArrayLike, *, seed: int = 0, rest: float | None = None, noise: float | None = None
 ) -> NDArray[np.float64]: ...
 def hri_start_point() -> tuple[float, float]: ...
 def time_hri_step(strategy: str, steps: int = 10_000) -> float: ...
@@ -657,8 +748,8 @@ class InteractionController:
         *,
         params: dict[str, Any] | None = None,
         q0: ArrayLike | None = None,
-        dt: float = 1e-3,
-        nominal_scale: float = 0.8,
+        dt: float | None = None,
+        nominal_scale: float | None = None,
         seed: int = 0,
     ) -> InteractionController: ...
     def step(

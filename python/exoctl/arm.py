@@ -9,43 +9,52 @@ torques clipped to the 85 N m limit. The loop runs in Rust with the GIL released
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from exoctl import _core
-from exoctl._validate import integer, positive, warn_status
+from exoctl._validate import integer, warn_status
+from exoctl.response import TimeResponse
 
 __all__ = ["Q0_PAPER", "ArmResult", "simulate_arm"]
 
 FloatArray = NDArray[np.float64]
 
-#: Initial state of section IV.A.
-Q0_PAPER = (0.0, 0.3, 0.0, 1.57)
+#: Initial state of section IV.A (``exo_core::papers::p002::Q0``).
+Q0_PAPER: tuple[float, ...] = tuple(_core.ARM_Q0)
+
+_JOINTS = ("1", "2", "3", "4")
 
 
 @dataclass(frozen=True)
-class ArmResult:
+class ArmResult(TimeResponse):
     """One run of the tracking loop.
 
     Attributes
     ----------
     t : (n,) times, s.
-    q, qd : (n, 4) joint positions and velocities.
-    u : (n, 4) applied (saturated) torques, N m.
-    q_ref, qd_ref : (n, 4) the desired trajectory (eq. (44) by default).
+    q, qd : (n, 4) joint positions and velocities (the states).
+    u : (n, 4) applied (saturated) torques, N m (the inputs).
+    q_ref, qd_ref : (n, 4) the desired trajectory (eq. (44) by default; ``q_ref`` is the
+        reference).
     status : ``"completed"``, ``"diverged"`` (state non-finite at ``diverged_at``),
         ``"left_envelope"`` (an angle beyond 10 rad or a velocity beyond 200 rad/s),
         ``"lost_tracking"`` (a joint's error above 0.5 rad) or ``"saturated"`` (a torque at
         ``u_limit`` in more than a quarter of the samples); the most severe that held.
         :func:`simulate_arm` warns (:class:`exoctl.RunStatusWarning`) for each.
     status_at, events : when that condition first held; every condition with its time.
-    ppc_status : for M2/M3, the controller's bound events (``bound_samples``,
-        ``first_bound_time``, ``first_bound_joint``, ``nonfinite_samples``, ``samples``);
-        ``None`` for M1.
+    ppc_status : for M2/M3, the controller's bound events (:class:`exoctl._core.PpcStatus`:
+        ``bound_samples``, ``first_bound_time``, ``first_bound_joint``, ``fallback_time``,
+        ``nonfinite_samples``, ``samples``); ``None`` for M1.
     initial_error : (4,) ``e(0) = q(0) - q_c(0)``.
     """
+
+    _series: ClassVar[tuple[str, ...]] = ("t", "q", "qd", "u", "q_ref", "qd_ref")
+    state_labels: ClassVar[tuple[str, ...]] = tuple(f"{v}{j}" for v in ("q", "qd") for j in _JOINTS)
+    input_labels: ClassVar[tuple[str, ...]] = tuple(f"tau{j}" for j in _JOINTS)
+    reference_labels: ClassVar[tuple[str, ...]] = tuple(f"q{j}_ref" for j in _JOINTS)
 
     t: FloatArray
     q: FloatArray
@@ -56,10 +65,25 @@ class ArmResult:
     status: str
     diverged_at: float | None
     saturated_samples: int
-    ppc_status: dict[str, Any] | None
+    ppc_status: _core.PpcStatus | None
     initial_error: FloatArray
     status_at: float | None = None
     events: dict[str, float] | None = None
+
+    @property
+    def states(self) -> FloatArray:
+        """(n, 8) ``[q, qd]``."""
+        return np.hstack([self.q, self.qd])
+
+    @property
+    def inputs(self) -> FloatArray:
+        """(n, 4) the applied torque."""
+        return self.u
+
+    @property
+    def references(self) -> FloatArray:
+        """(n, 4) the desired position."""
+        return self.q_ref
 
     @property
     def error(self) -> FloatArray:
@@ -82,34 +106,32 @@ def simulate_arm(
     controller: _core.ArmPdGravity | _core.PrescribedPerformance,
     *,
     plant: _core.SerialArm | None = None,
-    duration: float = 20.0,
-    dt: float = 1e-3,
-    q0: ArrayLike = Q0_PAPER,
+    duration: float | None = None,
+    dt: float | None = None,
+    q0: ArrayLike | None = None,
     qd0: ArrayLike | None = None,
-    u_limit: float = 85.0,
+    u_limit: float | None = None,
     reference: dict[str, Any] | None = None,
     log_every: int = 1,
 ) -> ArmResult:
     """Run the tracking loop of paper 002, section IV.A.
+
+    Omitted values are the section's (one home: ``exo_core::papers::p002::TrackingSpec``).
 
     Parameters
     ----------
     controller : M1 (``ArmPdGravity``) or M2/M3 (``PrescribedPerformance``); its nominal model
         is its own (``model=`` at construction).
     plant : the true arm (default ``SerialArm()``, Panda joints 1-4).
-    duration, dt : run length and RK4 step, s (the controller is sampled every step).
-    q0, qd0 : initial joint state (default: the paper's ``q0``, at rest).
+    duration, dt : run length and RK4 step, s (default 20 s at 1 ms; the controller is
+        sampled every step).
+    q0, qd0 : initial joint state (default: the paper's ``q0`` (:data:`Q0_PAPER`), at rest).
     u_limit : torque limit, N m (the paper: 85).
     reference : override of eq. (44): a dict with ``period``, ``offset``, ``cos``, ``sin``.
     log_every : log every this many steps.
     """
-    positive("duration", duration)
-    positive("dt", dt)
-    positive("duration", duration)
-    positive("u_limit", u_limit)
-    arm = plant if plant is not None else _core.SerialArm()
-    raw = _core.simulate_arm(
-        arm,
+    run = _core.simulate_arm(
+        plant if plant is not None else _core.SerialArm(),
         controller,
         duration=duration,
         dt=dt,
@@ -119,24 +141,23 @@ def simulate_arm(
         reference=reference,
         log_every=integer("log_every", log_every, maximum=2**62),
     )
-    x = raw["x"]
-    e0 = raw.get("initial_error")
-    if e0 is None:
-        e0 = x[0, :4] - raw["q_ref"][0]
+    x, q_ref = run.x, run.q_ref
+    e0 = run.initial_error
+    outcome = run.outcome
     result = ArmResult(
-        t=raw["t"],
+        t=run.t,
         q=x[:, :4],
         qd=x[:, 4:],
-        u=raw["u"],
-        q_ref=raw["q_ref"],
-        qd_ref=raw["qd_ref"],
-        status=raw["status"],
-        diverged_at=raw["diverged_at"],
-        saturated_samples=raw["saturated_samples"],
-        ppc_status=raw.get("ppc_status"),
-        initial_error=np.asarray(e0, dtype=np.float64),
-        status_at=raw["status_at"],
-        events=dict(raw["events"]),
+        u=run.u,
+        q_ref=q_ref,
+        qd_ref=run.qd_ref,
+        status=outcome.status.value,
+        diverged_at=outcome.diverged_at,
+        saturated_samples=run.saturated_samples,
+        ppc_status=run.ppc_status,
+        initial_error=np.asarray(x[0, :4] - q_ref[0] if e0 is None else e0, dtype=np.float64),
+        status_at=outcome.status_at,
+        events={e.value: t for e, t in outcome.events},
     )
     warn_status("simulate_arm", result.status, result.events)
     return result

@@ -12,13 +12,14 @@
 - :func:`axis_metrics` are the paper's MaxE, ME, AE and SD (Tables I-II);
   :meth:`HriResult.effort` is the human effort J of eq. (45).
 
-All loops run in Rust (``exo_core::hri``); see ``docs/assumptions.md`` section F.
+All loops run in Rust (``exo_core::papers::p002::interaction``); see
+``docs/assumptions.md`` section F.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -26,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from exoctl import _core
 from exoctl._core import InvalidArgumentError
 from exoctl._validate import integer, positive, warn_status
+from exoctl.response import TimeResponse
 
 __all__ = [
     "DEFAULT_PARAMS",
@@ -45,26 +47,9 @@ FloatArray = NDArray[np.float64]
 #: The three controllers of section IV.B.
 STRATEGIES = ("C1", "C2", "C3")
 
-#: The controllers' parameters (``exo_core::hri::HriParams::paper``; F4 of the assumptions).
-DEFAULT_PARAMS: dict[str, float] = {
-    "mass": 1.0,
-    "c1_damping": 80.0,
-    "c2_b_min": 30.0,
-    "c2_b_max": 80.0,
-    "c2_f_ref": 2.0,
-    "c3_damping": 80.0,
-    "rho": 0.02,
-    "varphi": 3.0,
-    "k_min": 200.0,
-    "k_max": 600.0,
-    "clik_gain": 400.0,
-    "mp_weight": 0.0,
-    "emg_rest": 0.05,
-    "emg_noise": 0.01,
-    "emg_window": 0.1,
-    "emg_cutoff": 2.5,
-    "emg_mu_max": 0.0,
-}
+#: The controllers' parameters (``exo_core::papers::p002::HriParams::paper``, their one home;
+#: F4 of the assumptions).
+DEFAULT_PARAMS: dict[str, float] = dict(_core.hri_default_params())
 
 
 def start_point() -> tuple[float, float]:
@@ -86,8 +71,11 @@ def axis_metrics(e: ArrayLike) -> dict[str, float]:
     }
 
 
+_PLANE = ("x", "y")
+
+
 @dataclass(frozen=True)
-class HriResult:
+class HriResult(TimeResponse):
     """One interaction run; arrays have one row per logged sample.
 
     ``x, v``: hand position and velocity in the task plane (m, m/s); ``x_d``: the subject's
@@ -95,8 +83,17 @@ class HriResult:
     ``force``: the interaction force (N); ``k_x``: the sEMG stiffness (C3, N/m); ``k_h``: the
     subject's true hand stiffness; ``mu_bar``: the normalised envelope; ``damping``: the
     admittance damping used; ``tau, q, qd, q_c``: joint torque, position, velocity and
-    command.
+    command. States: the hand ``[x, v]``; inputs: the force ``F_h``; references: the
+    intention ``x_d``.
     """
+
+    _series: ClassVar[tuple[str, ...]] = (
+        "t", "x", "v", "x_d", "x_c", "x_hat", "force", "k_x", "k_h", "mu_bar", "damping",
+        "tau", "q", "qd", "q_c",
+    )  # fmt: skip
+    state_labels: ClassVar[tuple[str, ...]] = tuple(f"{v}_{a}" for v in ("x", "v") for a in _PLANE)
+    input_labels: ClassVar[tuple[str, ...]] = tuple(f"F_{a}" for a in _PLANE)
+    reference_labels: ClassVar[tuple[str, ...]] = tuple(f"x_d_{a}" for a in _PLANE)
 
     strategy: str
     t: FloatArray
@@ -118,10 +115,35 @@ class HriResult:
     bound_samples: int
 
     @property
-    def status(self) -> str:
+    def status(self) -> str:  # type: ignore[override]
         """``"completed"`` or ``"diverged"`` (the state became non-finite at
         ``diverged_at``); the shared vocabulary of :class:`exoctl.SimulationResult`."""
         return "completed" if self.diverged_at is None else "diverged"
+
+    @property
+    def status_at(self) -> float | None:  # type: ignore[override]
+        """When the run diverged, s (``None`` if it completed)."""
+        return self.diverged_at
+
+    @property
+    def events(self) -> dict[str, float] | None:  # type: ignore[override]
+        """``{"diverged": diverged_at}`` if the run diverged, else empty."""
+        return {} if self.diverged_at is None else {"diverged": self.diverged_at}
+
+    @property
+    def states(self) -> FloatArray:
+        """(n, 4) the hand ``[x, v]`` in the task plane."""
+        return np.hstack([self.x, self.v])
+
+    @property
+    def inputs(self) -> FloatArray:
+        """(n, 2) the interaction force ``F_h``, N."""
+        return self.force
+
+    @property
+    def references(self) -> FloatArray:
+        """(n, 2) the subject's intention ``x_d``, m."""
+        return self.x_d
 
     @property
     def position_error(self) -> FloatArray:
@@ -151,13 +173,16 @@ class HriResult:
         return float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(self.t)))
 
 
-def _result(strategy: str, raw: dict[str, Any]) -> HriResult:
+def _result(strategy: str, run: _core.HriRun) -> HriResult:
+    fields = {name: getattr(run, name) for name in HriResult._series}
     result = HriResult(
         strategy=strategy.upper(),
-        **{k: raw[k] for k in HriResult.__dataclass_fields__ if k != "strategy"},
+        diverged_at=run.diverged_at,
+        bound_samples=run.bound_samples,
+        **fields,
     )
     if result.diverged_at is not None:
-        warn_status("simulate_hri", "diverged", {"diverged": result.diverged_at}, stacklevel=4)
+        warn_status("simulate_hri", "diverged", result.events, stacklevel=4)
     return result
 
 
@@ -167,11 +192,13 @@ def simulate_hri(
     subject: dict[str, Any] | None = None,
     params: dict[str, float] | None = None,
     duration: float | None = None,
-    dt: float = 1e-3,
-    nominal_scale: float = 0.8,
+    dt: float | None = None,
+    nominal_scale: float | None = None,
     log_every: int = 1,
 ) -> HriResult:
     """Run one interaction task (section IV.B).
+
+    Omitted values are the study's (``exo_core::papers::p002::HriConfig::study``).
 
     Parameters
     ----------
@@ -181,39 +208,29 @@ def simulate_hri(
         ``tremor_rms`` (N), ``seed``.
     params : overrides of :data:`DEFAULT_PARAMS`.
     duration : run length, s (default: one period of the figure eight).
-    dt : RK4 step and control period, s.
-    nominal_scale : masses of the inner loop's nominal model relative to the true arm.
+    dt : RK4 step and control period, s (default 1 ms; below ``1 / (2 emg_cutoff)``).
+    nominal_scale : masses of the inner loop's nominal model relative to the true arm
+        (default 0.8).
     log_every : log every this many samples.
     """
-    positive("dt", dt)
-    if duration is not None:
-        positive("duration", duration)
-    cutoff = (params or {}).get("emg_cutoff", DEFAULT_PARAMS.get("emg_cutoff", 2.5))
-    if isinstance(cutoff, (int, float)) and cutoff > 0 and dt >= 0.5 / cutoff:
-        # The sEMG envelope's low-pass (eq. (41)) must lie below half the sampling rate.
-        raise _core.InvalidArgumentError(
-            f"dt: must be below 1 / (2 emg_cutoff) = {0.5 / cutoff:g} s, got {dt}"
-        )
-    positive("nominal_scale", nominal_scale)
-    log_every = integer("log_every", log_every, maximum=2**62)
-    raw = _core.simulate_hri(
+    run = _core.simulate_hri(
         strategy,
         subject=subject,
         params=params,
         duration=duration,
         dt=dt,
         nominal_scale=nominal_scale,
-        log_every=log_every,
+        log_every=integer("log_every", log_every, maximum=2**62),
     )
-    return _result(strategy, raw)
+    return _result(strategy, run)
 
 
 def simulate_hri_batch(runs: list[dict[str, Any]], *, log_every: int = 1) -> list[HriResult]:
     """Run many tasks in parallel; each dict holds :func:`simulate_hri`'s keyword arguments
     and ``strategy``. Results in input order, independent of the number of threads."""
     log_every = integer("log_every", log_every, maximum=2**62)
-    raws = _core.simulate_hri_batch(list(runs), log_every=log_every)
-    return [_result(str(r["strategy"]), raw) for r, raw in zip(runs, raws, strict=True)]
+    out = _core.simulate_hri_batch(list(runs), log_every=log_every)
+    return [_result(str(r["strategy"]), run) for r, run in zip(runs, out, strict=True)]
 
 
 def _emg_array(emg: Any) -> FloatArray:
@@ -235,23 +252,24 @@ def process_emg(
     emg: ArrayLike,
     rate: float,
     *,
-    window: float = 0.1,
-    cutoff: float = 2.5,
+    window: float | None = None,
+    cutoff: float | None = None,
     mu_max: float | None = None,
 ) -> FloatArray:
     """The sEMG envelope of eq. (40)-(41) for a recorded ``(n, 8)`` array sampled at ``rate``
     Hz: mean of the rectified channels (40), moving average over ``window`` seconds (41),
-    second-order Butterworth low-pass at ``cutoff`` Hz. With ``mu_max`` (the envelope at
-    maximal contraction, from a calibration trial) the result is normalised and clipped to
-    [0, 1] as in (42).
+    second-order Butterworth low-pass at ``cutoff`` Hz (defaults: the study's ``emg_window``
+    and ``emg_cutoff`` of :data:`DEFAULT_PARAMS`, 0.1 s and 2.5 Hz). With ``mu_max`` (the
+    envelope at maximal contraction, from a calibration trial) the result is normalised and
+    clipped to [0, 1] as in (42).
 
     Raises ``ValueError`` (``InvalidArgumentError``) naming ``emg``, ``rate``, ``window``,
     ``cutoff`` or ``mu_max`` for a wrong channel count, non-finite samples or non-positive
     values."""
     a = _emg_array(emg)
     fs = positive("rate", rate)
-    win = positive("window", window)
-    positive("cutoff", cutoff)
+    win = positive("window", DEFAULT_PARAMS["emg_window"] if window is None else window)
+    cutoff = positive("cutoff", DEFAULT_PARAMS["emg_cutoff"] if cutoff is None else cutoff)
     if cutoff >= 0.5 * fs:
         raise InvalidArgumentError(f"cutoff: must be below half the sampling rate ({fs / 2} Hz)")
     d = max(1, round(win * fs))
@@ -265,18 +283,24 @@ def process_emg(
 
 
 def emg_stiffness(
-    mu_bar: ArrayLike, *, varphi: float = 3.0, k_min: float = 200.0, k_max: float = 600.0
+    mu_bar: ArrayLike,
+    *,
+    varphi: float | None = None,
+    k_min: float | None = None,
+    k_max: float | None = None,
 ) -> FloatArray:
     """Eq. (42)-(43): ``K_x = p (K_max - K_min) + K_min``, ``p = (1 - e^(-varphi mu)) /
-    (1 + e^(-varphi mu))`` for normalised envelopes ``mu_bar`` in [0, 1]."""
+    (1 + e^(-varphi mu))`` for normalised envelopes ``mu_bar`` in [0, 1] (defaults: the
+    study's, ``varphi = 3``, 200 and 600 N/m)."""
     return _core.emg_stiffness(mu_bar, varphi=varphi, k_min=k_min, k_max=k_max)
 
 
 def synthesize_emg(
-    c: ArrayLike, *, seed: int = 0, rest: float = 0.05, noise: float = 0.01
+    c: ArrayLike, *, seed: int = 0, rest: float | None = None, noise: float | None = None
 ) -> FloatArray:
     """Synthetic 8-channel sEMG (one row per entry of the co-contraction ``c``): channel ``i``
     is ``g_i (rest + c) n_i + noise w_i`` with seeded standard normal ``n, w`` and gains
-    ``g_i`` uniform in [0.5, 1.5]."""
+    ``g_i`` uniform in [0.5, 1.5] (``rest``, ``noise``: the study's 0.05 and 0.01 unless
+    given)."""
     seed = integer("seed", seed, minimum=0, maximum=2**64 - 1)
     return _core.synthesize_emg(c, seed=seed, rest=rest, noise=noise)

@@ -6,32 +6,32 @@
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use exo_core::control::{PerformanceForm, PpcGains, PrescribedPerformance};
+use exo_core::control::{PpcGains, PrescribedPerformance};
 use exo_core::model::serial_arm::join_state;
 use exo_core::model::SerialArm;
-use exo_core::nn::RbfNetwork;
+use exo_core::papers::p002;
 use exo_core::prelude::*;
 use exo_core::reference::FourierReference;
 use nalgebra::SVector;
 use std::hint::black_box;
 
 fn steps(c: &mut Criterion) {
-    let arm4 = SerialArm::panda4();
+    let arm4 = p002::panda4();
     let mut m3 = PrescribedPerformance::<4, 16, 7>::new(
-        PerformanceForm::paper_m3(),
-        PpcGains::paper(),
+        p002::m3_form(),
+        p002::ppc_gains(),
         arm4.scaled(0.8).unwrap(),
-        RbfNetwork::paper().unwrap(),
+        p002::network().unwrap(),
         true,
         85.0,
     )
     .unwrap();
     let arm7 = SerialArm::panda7();
     let mut m7 = PrescribedPerformance::<7, 28, 7>::new(
-        PerformanceForm::paper_m3(),
+        p002::m3_form(),
         PpcGains::uniform(10.0, 30.0, 12.0, 0.01, 1.0),
         arm7.scaled(0.8).unwrap(),
-        RbfNetwork::paper().unwrap(),
+        p002::network().unwrap(),
         true,
         85.0,
     )

@@ -11,7 +11,7 @@
 //!   sampled or in continuous time.
 //! - [`math`]: Taylor jets (exact time derivatives), a fixed-size LU.
 //! - [`nn`]: the Gaussian RBF network of paper 002.
-//! - [`hri`]: paper 002 part 2, admittance + CLIK + intention estimate + sEMG stiffness.
+//! - [`interaction`]: human-robot interaction pieces: admittance + CLIK, a simulated human, sEMG.
 //! - [`mod@reference`]: references with analytic derivatives (Fourier series, Winter gait).
 //! - [`sim`]: integrators (RK4, ROS2), the sampled and continuous-time engines, sensors,
 //!   linearisation.
@@ -44,7 +44,7 @@
 pub mod allocation;
 pub mod control;
 pub mod error;
-pub mod hri;
+pub mod interaction;
 pub mod limits;
 pub mod math;
 pub mod metrics;

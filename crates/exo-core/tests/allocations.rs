@@ -6,6 +6,7 @@ use exo_core::control::{
     sampled, BacksteppingSuperTwisting, Controller, CtSmc, CtSuperTwisting, Pid,
 };
 use exo_core::metrics;
+use exo_core::papers::p002;
 use exo_core::prelude::*;
 use exo_core::reference::JointTrajectory;
 use exo_core::sim::{simulate_continuous, Ros2};
@@ -193,7 +194,7 @@ fn a_two_rate_hardware_like_run_does_not_allocate() {
 fn serial_arm_dynamics_do_not_allocate() {
     use exo_core::model::SerialArm;
     use nalgebra::SVector;
-    let arm = SerialArm::panda4();
+    let arm = p002::panda4();
     let arm7 = SerialArm::panda7();
     let x = SVector::<f64, 8>::from_column_slice(&[0.1, 0.3, -0.2, 1.5, 0.4, -0.3, 0.2, 0.1]);
     let x7 = SVector::<f64, 14>::from_fn(|i, _| 0.1 * i as f64 - 0.5);
@@ -212,35 +213,34 @@ fn serial_arm_dynamics_do_not_allocate() {
 
 #[test]
 fn paper002_controller_steps_do_not_allocate() {
-    use exo_core::control::{ArmPdGravity, PerformanceForm, PpcGains, PrescribedPerformance};
+    use exo_core::control::{PpcGains, PrescribedPerformance};
     use exo_core::model::SerialArm;
-    use exo_core::nn::RbfNetwork;
     use nalgebra::SVector;
-    let arm = SerialArm::panda4();
-    let mut m1 = ArmPdGravity::paper(arm);
+    let arm = p002::panda4();
+    let mut m1 = p002::m1(arm);
     let mut m3 = PrescribedPerformance::<4, 16, 7>::new(
-        PerformanceForm::paper_m3(),
-        PpcGains::paper(),
+        p002::m3_form(),
+        p002::ppc_gains(),
         arm,
-        RbfNetwork::paper().unwrap(),
+        p002::network().unwrap(),
         true,
         85.0,
     )
     .unwrap();
     let mut m2 = PrescribedPerformance::<4, 16, 7>::new(
-        PerformanceForm::paper_m2(),
-        PpcGains::paper(),
+        p002::m2_form(),
+        p002::ppc_gains(),
         arm,
-        RbfNetwork::paper().unwrap(),
+        p002::network().unwrap(),
         true,
         85.0,
     )
     .unwrap();
     let mut m7 = PrescribedPerformance::<7, 28, 7>::new(
-        PerformanceForm::paper_m3(),
+        p002::m3_form(),
         PpcGains::uniform(10.0, 30.0, 12.0, 0.01, 1.0),
         SerialArm::panda7(),
-        RbfNetwork::paper().unwrap(),
+        p002::network().unwrap(),
         true,
         85.0,
     )

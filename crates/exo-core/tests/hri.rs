@@ -3,10 +3,9 @@
 
 mod common;
 
-use exo_core::control::{HumanInput, PerformanceForm, PpcGains, PrescribedPerformance};
-use exo_core::hri::*;
-use exo_core::model::SerialArm;
-use exo_core::nn::RbfNetwork;
+use exo_core::control::{HumanInput, PrescribedPerformance};
+use exo_core::interaction::*;
+use exo_core::papers::p002::{self, *};
 use exo_core::reference::JointTrajectory;
 use nalgebra::{SMatrix, SVector, Vector2};
 
@@ -14,7 +13,7 @@ type V4 = SVector<f64, 4>;
 
 fn subject(seed: u64) -> HumanParams {
     let q0 = SVector::<f64, 4>::from([0.0, 0.2, 0.0, -2.0]);
-    HumanParams::nominal(HriConfig::start_point(&q0), seed)
+    p002::nominal_subject(HriConfig::start_point(&q0), seed)
 }
 
 #[test]
@@ -79,7 +78,7 @@ fn force_adaptive_damping_falls_with_force() {
 
 #[test]
 fn clik_converges_to_a_reachable_target() {
-    let arm = SerialArm::panda4();
+    let arm = p002::panda4();
     let q0 = V4::from([0.0, 0.2, 0.0, -2.0]);
     let target_q = V4::from([0.2, 0.35, -0.1, -1.8]);
     let (target, _) = arm.forward_kinematics(&target_q);
@@ -99,7 +98,7 @@ fn clik_converges_to_a_reachable_target() {
 
 #[test]
 fn human_force_is_stiffness_times_intention_error_plus_tremor() {
-    let mut p = HumanParams::nominal(Vector2::new(0.5, 0.0), 3);
+    let mut p = p002::nominal_subject(Vector2::new(0.5, 0.0), 3);
     p.tremor_rms = 0.0;
     let h = Human::new(p).unwrap();
     let x = Vector2::new(0.51, 0.02);
@@ -117,7 +116,7 @@ fn human_force_is_stiffness_times_intention_error_plus_tremor() {
 
 #[test]
 fn tremor_has_its_rms_and_is_seeded() {
-    let p = HumanParams::nominal(Vector2::zeros(), 11);
+    let p = p002::nominal_subject(Vector2::zeros(), 11);
     let h = Human::new(p).unwrap();
     let n = 200_000;
     let dt = 1e-4;
@@ -234,13 +233,13 @@ fn emg_bad_input_is_an_error_not_a_panic() {
 /// (q_d - q)`. The paper's printed `+ (q_d - q)^T` fails this by `2 (q_d - q)^T tau_h`.
 #[test]
 fn moore_penrose_term_gives_equation_39() {
-    let nominal = SerialArm::panda4().scaled(0.8).unwrap();
+    let nominal = p002::panda4().scaled(0.8).unwrap();
     let make = || {
         PrescribedPerformance::<4, 16, 7>::new(
-            PerformanceForm::paper_m3(),
-            PpcGains::paper(),
+            p002::m3_form(),
+            p002::ppc_gains(),
             nominal,
-            RbfNetwork::paper().unwrap(),
+            p002::network().unwrap(),
             true,
             1e6,
         )
@@ -270,7 +269,7 @@ fn moore_penrose_term_gives_equation_39() {
     }
     let m0 = nominal.mass_matrix(&q);
     let dqdd = m0.try_inverse().unwrap() * (torques[1] - torques[0]);
-    let delta = PpcGains::<4>::paper().delta;
+    let delta = p002::ppc_gains().delta;
     let s = v2.dot(&dqdd) * (v2.norm_squared() + delta * delta) / v2.norm_squared();
     let lhs = s + (qd_hmi - qd).dot(&tau_h);
     let rhs = -tau_h.dot(&(tau_h * rho)) - (q_hmi - q).dot(&(kh * (q_hmi - q)));

@@ -2,10 +2,10 @@
 //! (predefined-time PPC) on eq. (44)'s trajectory.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use exo_core::control::{ArmPdGravity, PerformanceForm, PpcGains, PrescribedPerformance};
+use exo_core::control::{PerformanceForm, PrescribedPerformance};
 use exo_core::model::serial_arm::join_state;
-use exo_core::model::SerialArm;
 use exo_core::nn::RbfNetwork;
+use exo_core::papers::p002;
 use exo_core::prelude::*;
 use exo_core::reference::FourierReference;
 use exo_core::sim::RunSummary;
@@ -24,12 +24,12 @@ fn eq44() -> FourierReference<4> {
 type M3 = PrescribedPerformance<4, 16, 7>;
 
 fn ppc(form: PerformanceForm, scale: f64) -> M3 {
-    let nominal = SerialArm::panda4().scaled(scale).unwrap();
+    let nominal = p002::panda4().scaled(scale).unwrap();
     M3::new(
         form,
-        PpcGains::paper(),
+        p002::ppc_gains(),
         nominal,
-        RbfNetwork::paper().unwrap(),
+        p002::network().unwrap(),
         true,
         85.0,
     )
@@ -41,7 +41,7 @@ fn run<C: Controller<8, 4, Reference = JointTrajectory<4>>>(
     q0: SVector<f64, 4>,
     duration: f64,
 ) -> (RunSummary, TrajectoryLog) {
-    let plant = SerialArm::panda4();
+    let plant = p002::panda4();
     let reference = eq44();
     let config = SimConfig::new(duration, 1e-3);
     let rows = config.counts().unwrap().rows;
@@ -101,7 +101,7 @@ fn worst_margin(log: &TrajectoryLog, form: &PerformanceForm, e0: &SVector<f64, 4
 
 #[test]
 fn remark_2_holds_with_artanh() {
-    let form = PerformanceForm::paper_m3();
+    let form = p002::m3_form();
     let (lo, hi) = form.error_bounds(0.0, 0.0);
     assert!(lo == f64::NEG_INFINITY && hi == f64::INFINITY);
     let (_, hi) = form.error_bounds(3.0, 0.0);
@@ -147,13 +147,13 @@ fn check_transform_derivative(form: PerformanceForm) {
 
 #[test]
 fn transformed_error_derivative_matches_eq_21() {
-    check_transform_derivative(PerformanceForm::paper_m3());
-    check_transform_derivative(PerformanceForm::paper_m2());
+    check_transform_derivative(p002::m3_form());
+    check_transform_derivative(p002::m2_form());
 }
 
 #[test]
 fn m3_keeps_the_error_inside_the_bound_and_rho_inf_after_t() {
-    let form = PerformanceForm::paper_m3();
+    let form = p002::m3_form();
     let mut m3 = ppc(form, 0.8);
     let (s, log) = run(&mut m3, paper_q0(), 10.0);
     assert_eq!(s.status, RunStatus::Completed);
@@ -175,12 +175,12 @@ fn an_unreachable_initial_error_is_reported_not_hidden() {
     // A 3 rad initial error on joint 2 cannot be removed as fast as the bound collapses under
     // 85 N m: the error reaches the bound, the run still gives finite, limited torques, and
     // the status says when and where the bound was first reached.
-    let mut m3 = ppc(PerformanceForm::paper_m3(), 0.8);
+    let mut m3 = ppc(p002::m3_form(), 0.8);
     let q0 = SVector::<f64, 4>::from([0.0, 3.3, 0.0, 1.57]);
     let (_, log) = run(&mut m3, q0, 5.0);
     assert!(log.u.iter().all(|u| u.is_finite() && u.abs() <= 85.0));
     let st = *m3.status();
-    let form = PerformanceForm::paper_m3();
+    let form = p002::m3_form();
     let e0 = q0 - eq44().sample(0.0).q;
     assert!(
         worst_margin(&log, &form, &e0) >= 0.0,
@@ -192,7 +192,7 @@ fn an_unreachable_initial_error_is_reported_not_hidden() {
 
 #[test]
 fn non_finite_measurements_give_a_finite_command_and_are_counted() {
-    let mut m3 = ppc(PerformanceForm::paper_m3(), 0.8);
+    let mut m3 = ppc(p002::m3_form(), 0.8);
     let r = eq44().sample(0.0);
     let mut y: SVector<f64, 8> = join_state(&paper_q0(), &SVector::zeros());
     let u = m3.step(0.0, &y, &r);
@@ -209,28 +209,28 @@ fn non_finite_measurements_give_a_finite_command_and_are_counted() {
 
 #[test]
 fn invalid_gains_are_rejected() {
-    let nominal = SerialArm::panda4();
-    let net = RbfNetwork::paper().unwrap();
-    let mut g = PpcGains::paper();
+    let nominal = p002::panda4();
+    let net = p002::network().unwrap();
+    let mut g = p002::ppc_gains();
     g.k1[2] = 0.0;
-    let e = M3::new(PerformanceForm::paper_m3(), g, nominal, net, true, 85.0).unwrap_err();
+    let e = M3::new(p002::m3_form(), g, nominal, net, true, 85.0).unwrap_err();
     assert_eq!(e.argument(), "k1");
-    let mut g = PpcGains::paper();
+    let mut g = p002::ppc_gains();
     g.lambda_max = 1.0;
-    let e = M3::new(PerformanceForm::paper_m3(), g, nominal, net, true, 85.0).unwrap_err();
+    let e = M3::new(p002::m3_form(), g, nominal, net, true, 85.0).unwrap_err();
     assert_eq!(e.argument(), "lambda_max");
     let bad = PerformanceForm::PredefinedTime {
         t_conv: 3.0,
         phi: 3.0,
         rho_inf: 1.5,
     };
-    let e = M3::new(bad, PpcGains::paper(), nominal, net, true, 85.0).unwrap_err();
+    let e = M3::new(bad, p002::ppc_gains(), nominal, net, true, 85.0).unwrap_err();
     assert_eq!(e.argument(), "rho_inf");
     let wrong = PrescribedPerformance::<4, 12, 7>::new(
-        PerformanceForm::paper_m3(),
-        PpcGains::paper(),
+        p002::m3_form(),
+        p002::ppc_gains(),
         nominal,
-        RbfNetwork::paper().unwrap(),
+        p002::network().unwrap(),
         true,
         85.0,
     );
@@ -239,18 +239,18 @@ fn invalid_gains_are_rejected() {
 
 #[test]
 fn m1_leaves_the_performance_bound() {
-    let mut m1 = ArmPdGravity::paper(SerialArm::panda4().scaled(0.8).unwrap());
+    let mut m1 = p002::m1(p002::panda4().scaled(0.8).unwrap());
     let (s, log) = run(&mut m1, paper_q0(), 10.0);
     assert_eq!(s.status, RunStatus::Completed);
     let e0 = paper_q0() - eq44().sample(0.0).q;
-    assert!(worst_margin(&log, &PerformanceForm::paper_m3(), &e0) > 0.0);
+    assert!(worst_margin(&log, &p002::m3_form(), &e0) > 0.0);
     // Steady-state joint 4 error above rho_inf: M1 does not reach the prescribed accuracy.
     assert!(rmse_after(&log, 5.0)[3] > 0.02);
 }
 
 #[test]
 fn rbf_basis_is_eq_8() {
-    let net = RbfNetwork::<16, 7>::paper().unwrap();
+    let net = p002::network::<16, 7>().unwrap();
     let x = SVector::<f64, 16>::from_fn(|i, _| 0.1 * i as f64 - 0.5);
     let s = net.basis(&x);
     for j in 0..7 {
@@ -269,11 +269,11 @@ fn the_fallback_policy_keeps_a_failed_run_bounded_and_says_so() {
     use exo_core::control::OnBound;
     // 1.5 rad on joint 3: M3 reaches its bound under 85 N m (see the study's sweep).
     let q0 = SVector::<f64, 4>::from([0.3, 0.3, 1.2, 1.87]);
-    let mut plain = ppc(PerformanceForm::paper_m3(), 0.8);
+    let mut plain = ppc(p002::m3_form(), 0.8);
     let (_, log_plain) = run(&mut plain, q0, 8.0);
     assert!(plain.status().first_bound.is_some());
     assert!(plain.status().fallback_since.is_none());
-    let mut safe = ppc(PerformanceForm::paper_m3(), 0.8)
+    let mut safe = ppc(p002::m3_form(), 0.8)
         .with_on_bound(OnBound::Fallback {
             kp: SVector::repeat(135.0),
             kd: SVector::repeat(62.0),
@@ -300,7 +300,7 @@ fn the_fallback_policy_keeps_a_failed_run_bounded_and_says_so() {
     // Reset clears the latch.
     safe.reset();
     assert_eq!(safe.status().fallback_since, None);
-    let bad = ppc(PerformanceForm::paper_m3(), 0.8).with_on_bound(OnBound::Fallback {
+    let bad = ppc(p002::m3_form(), 0.8).with_on_bound(OnBound::Fallback {
         kp: SVector::repeat(-1.0),
         kd: SVector::repeat(1.0),
     });

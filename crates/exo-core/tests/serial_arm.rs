@@ -5,6 +5,7 @@
 
 use exo_core::model::serial_arm::{join_state, merge_point_mass};
 use exo_core::model::{Plant, SerialArm, SerialArmParams};
+use exo_core::papers::p002;
 use exo_core::sim::{HeldInput, Integrator, Rk4};
 use nalgebra::{SVector, Vector3};
 
@@ -52,7 +53,7 @@ fn check_mass_matrix<const N: usize>(arm: &SerialArm<N>) {
 
 #[test]
 fn mass_matrix_is_symmetric_positive_definite() {
-    check_mass_matrix(&SerialArm::panda4());
+    check_mass_matrix(&p002::panda4());
     check_mass_matrix(&SerialArm::panda7());
 }
 
@@ -76,7 +77,7 @@ fn check_power_balance<const N: usize>(arm: &SerialArm<N>) {
 
 #[test]
 fn coriolis_satisfies_the_power_balance() {
-    check_power_balance(&SerialArm::panda4());
+    check_power_balance(&p002::panda4());
     check_power_balance(&SerialArm::panda7());
 }
 
@@ -105,13 +106,13 @@ fn check_gravity_gradient<const N: usize>(arm: &SerialArm<N>) {
 
 #[test]
 fn gravity_is_the_gradient_of_the_potential_energy() {
-    check_gravity_gradient(&SerialArm::panda4());
+    check_gravity_gradient(&p002::panda4());
     check_gravity_gradient(&SerialArm::panda7());
 }
 
 #[test]
 fn the_free_arm_conserves_energy() {
-    let arm = SerialArm::panda4();
+    let arm = p002::panda4();
     let q = SVector::<f64, 4>::new(0.2, 0.3, -0.4, 1.57);
     let qd = SVector::<f64, 4>::new(1.0, -0.5, 0.8, 0.3);
     let mut x: SVector<f64, 8> = join_state(&q, &qd);
@@ -190,7 +191,7 @@ fn check_jacobian<const N: usize>(arm: &SerialArm<N>) {
 
 #[test]
 fn jacobian_matches_finite_differences_of_the_kinematics() {
-    check_jacobian(&SerialArm::panda4());
+    check_jacobian(&p002::panda4());
     check_jacobian(&SerialArm::panda7());
 }
 
@@ -198,7 +199,7 @@ fn jacobian_matches_finite_differences_of_the_kinematics() {
 fn panda4_at_zero_has_the_documented_geometry() {
     // At q = 0 the Panda stands straight up: joint 2 at z = 0.333, the elbow (frame 4) at
     // x = 0.0825, z = 0.649, the wrist centre at x = 0, z = 0.649 + 0.384.
-    let (p, _) = SerialArm::panda4().forward_kinematics(&SVector::zeros());
+    let (p, _) = p002::panda4().forward_kinematics(&SVector::zeros());
     assert!(
         (p - Vector3::new(0.0, 0.0, 0.333 + 0.316 + 0.384)).norm() < 1e-12,
         "{p}"
@@ -214,7 +215,7 @@ fn panda4_at_zero_has_the_documented_geometry() {
 #[test]
 fn the_lumped_wrist_preserves_mass_and_first_moment() {
     let full = SerialArmParams::panda7();
-    let four = SerialArmParams::panda4();
+    let four = p002::panda4_params();
     let distal: f64 = full.links[4..].iter().map(|l| l.mass).sum();
     let l4 = &four.links[3];
     assert!((l4.mass - full.links[3].mass - distal).abs() < 1e-12);
@@ -227,27 +228,27 @@ fn the_lumped_wrist_preserves_mass_and_first_moment() {
 
 #[test]
 fn invalid_parameters_are_rejected() {
-    let mut p = SerialArmParams::panda4();
+    let mut p = p002::panda4_params();
     p.links[1].mass = -1.0;
     assert_eq!(SerialArm::new(p).unwrap_err().argument(), "link.mass");
-    let mut p = SerialArmParams::panda4();
+    let mut p = p002::panda4_params();
     p.links[2].inertia[(0, 1)] = 1.0;
     assert_eq!(SerialArm::new(p).unwrap_err().argument(), "link.inertia");
-    let mut p = SerialArmParams::panda4();
+    let mut p = p002::panda4_params();
     p.links[2].inertia[(0, 0)] = 10.0;
     assert_eq!(SerialArm::new(p).unwrap_err().argument(), "link.inertia");
-    let mut p = SerialArmParams::panda4();
+    let mut p = p002::panda4_params();
     p.gravity[2] = f64::NAN;
     assert_eq!(SerialArm::new(p).unwrap_err().argument(), "gravity");
-    assert!(SerialArm::panda4().scaled(0.0).is_err());
-    let nominal = SerialArm::panda4().scaled(0.8).unwrap();
+    assert!(p002::panda4().scaled(0.0).is_err());
+    let nominal = p002::panda4().scaled(0.8).unwrap();
     assert!((nominal.params().links[0].mass - 0.8 * 4.970684).abs() < 1e-12);
 }
 
 #[test]
 fn human_torque_is_the_virtual_work_of_the_force() {
     // F . v = tau_h . qd for every qd, v = J_v qd the task point's velocity (eq. (1), (6)).
-    let arm = SerialArm::panda4();
+    let arm = p002::panda4();
     let mut rng = Rng(23);
     for _ in 0..20 {
         let q = rng.vector::<4>(3.0);

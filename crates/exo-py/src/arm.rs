@@ -1,13 +1,16 @@
-//! `exoctl.SerialArm`: paper 002's 4-joint rigid arm (Panda joints 1-4, see the core docs).
+//! `exoctl.SerialArm`: a 4-joint rigid arm, by default paper 002's Panda-4 preset (joints 1-4
+//! of a Franka Emika Panda, `exo_core::papers::p002::panda4`).
 
 use exo_core::model::serial_arm::join_state;
-use exo_core::model::{Plant, SerialArm, SerialArmParams};
+use exo_core::model::{Plant, SerialArm};
+use exo_core::papers::p002;
 use nalgebra::{SMatrix, SVector};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::convert::{core_err, fixed, positive, svector_to_numpy, value_err};
+use crate::convert::{fixed, svector_to_numpy, value_err};
+use crate::errors::BindResult;
 
 /// A position `(3,)` and a rotation `(3, 3)`.
 type Pose<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
@@ -43,9 +46,9 @@ fn q4(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<SVector<f64, 4>> {
 impl PySerialArm {
     #[new]
     #[pyo3(signature = (mass_scale = 1.0))]
-    fn new(mass_scale: f64) -> PyResult<Self> {
-        let scale = positive("mass_scale", mass_scale)?;
-        let arm = SerialArm::new(SerialArmParams::panda4().scaled(scale)).map_err(core_err)?;
+    fn new(mass_scale: f64) -> BindResult<Self> {
+        exo_core::error::ensure_positive("mass_scale", mass_scale)?;
+        let arm = SerialArm::new(p002::panda4_params().scaled(mass_scale))?;
         Ok(Self { inner: arm })
     }
 
@@ -53,15 +56,14 @@ impl PySerialArm {
     #[staticmethod]
     fn panda4() -> Self {
         Self {
-            inner: SerialArm::panda4(),
+            inner: p002::panda4(),
         }
     }
 
     /// This arm with masses and inertias multiplied by ``scale``.
-    fn scaled(&self, scale: f64) -> PyResult<Self> {
-        let scale = positive("scale", scale)?;
+    fn scaled(&self, scale: f64) -> BindResult<Self> {
         Ok(Self {
-            inner: self.inner.scaled(scale).map_err(core_err)?,
+            inner: self.inner.scaled(scale)?,
         })
     }
 

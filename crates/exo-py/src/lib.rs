@@ -3,14 +3,13 @@
 //! Conversion and error mapping only; no control logic lives here.
 
 mod arm;
-mod arm_control;
 mod controllers;
 mod convert;
 mod errors;
 mod guard;
-mod hri;
 mod hybrid;
 mod metrics;
+mod p002;
 mod reference;
 mod results;
 mod sea_leg;
@@ -29,17 +28,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(guard::default_limits, m)?)?;
     m.add_class::<sea_leg::PySeaLeg>()?;
     m.add_class::<arm::PySerialArm>()?;
-    m.add_class::<arm_control::PyArmPdGravity>()?;
-    m.add_class::<arm_control::PyPrescribedPerformance>()?;
-    m.add_function(wrap_pyfunction!(arm_control::simulate_arm, m)?)?;
-    m.add_function(wrap_pyfunction!(hri::simulate_hri, m)?)?;
-    m.add_function(wrap_pyfunction!(hri::simulate_hri_batch, m)?)?;
-    m.add_function(wrap_pyfunction!(hri::process_emg, m)?)?;
-    m.add_function(wrap_pyfunction!(hri::emg_stiffness, m)?)?;
-    m.add_function(wrap_pyfunction!(hri::synthesize_emg, m)?)?;
-    m.add_function(wrap_pyfunction!(hri::hri_start_point, m)?)?;
-    m.add_function(wrap_pyfunction!(hri::time_hri_step, m)?)?;
-    m.add_class::<hri::PyInteractionController>()?;
+    p002::register(m)?;
     m.add_class::<reference::PyGaitReference>()?;
     m.add_class::<controllers::PyPdGravity>()?;
     m.add_class::<controllers::PyPid>()?;

@@ -206,7 +206,7 @@ def initial_error_sweep(
             res = simulate_arm(c, q0=q_c0 + size * d, duration=duration, u_limit=TAU_LIMIT)
             lo, hi = bounds_of(c, res)
             outside = (res.error <= lo) | (res.error >= hi)
-            st = res.ppc_status or {}
+            st = res.ppc_status
             first_outside = float(res.t[np.argmax(outside.any(axis=1))]) if outside.any() else None
             safe = simulate_arm(
                 m3(nominal, on_bound="fallback"),
@@ -221,9 +221,9 @@ def initial_error_sweep(
                     "completed": res.status == "completed",
                     "inside": not bool(outside.any()),
                     "first_outside_t": first_outside,
-                    "reported": st.get("bound_samples", 0) > 0,
-                    "first_bound_t": st.get("first_bound_time"),
-                    "first_bound_joint": st.get("first_bound_joint"),
+                    "reported": st is not None and st.bound_samples > 0,
+                    "first_bound_t": None if st is None else st.first_bound_time,
+                    "first_bound_joint": None if st is None else st.first_bound_joint,
                     "peak_torque": float(res.peak_torque().max()),
                     "final_abs_error": float(np.abs(res.error[-1]).max()),
                     "final_abs_error_fallback": float(np.abs(safe.error[-1]).max()),
@@ -438,13 +438,14 @@ def claims(tr: Tracking, sweep: pd.DataFrame) -> pd.DataFrame:
     )
     for m in ("M2", "M3"):
         out = tr.outside(m)
-        st = tr.results[m].ppc_status or {}
+        st = tr.results[m].ppc_status
+        events = 0 if st is None else st.bound_samples
         rows.append(
             {
                 "claim": f"{m}'s errors stay inside its performance bound",
-                "holds": verdict(bool(not out.any() and st.get("bound_samples", 0) == 0)),
+                "holds": verdict(bool(not out.any() and events == 0)),
                 "evidence": f"{int(out.any(axis=1).sum())} samples outside; "
-                f"{st.get('bound_samples', 0)} bound events reported",
+                f"{events} bound events reported",
             }
         )
     r3 = tr.results["M3"]

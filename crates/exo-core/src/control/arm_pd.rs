@@ -39,14 +39,19 @@ impl<const N: usize> ArmPdGravity<N> {
         })
     }
 
-    /// The paper's gains, `k_p = 135`, `k_d = 62` on every joint, with `model` and an 85 N m
-    /// limit.
-    pub fn paper(model: SerialArm<N>) -> Self {
+    /// M1 from gains and a limit its caller guarantees valid (non-negative gains, positive
+    /// limit), for infallible presets.
+    pub(crate) fn trusted(
+        kp: SVector<f64, N>,
+        kd: SVector<f64, N>,
+        model: SerialArm<N>,
+        tau_max: f64,
+    ) -> Self {
         Self {
-            kp: SVector::repeat(135.0),
-            kd: SVector::repeat(62.0),
+            kp,
+            kd,
             model,
-            tau_max: SVector::repeat(85.0),
+            tau_max: SVector::repeat(tau_max),
         }
     }
 

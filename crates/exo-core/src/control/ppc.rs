@@ -98,26 +98,6 @@ pub enum PerformanceForm {
 }
 
 impl PerformanceForm {
-    /// M3 with the paper's values: `T = 3`, `phi = 3`, `rho_inf = 0.02`.
-    pub const fn paper_m3() -> Self {
-        Self::PredefinedTime {
-            t_conv: 3.0,
-            phi: 3.0,
-            rho_inf: 0.02,
-        }
-    }
-
-    /// M2 with M3's values where they exist (the paper: "the control gains of M2 are the same
-    /// as those of M3"): `rho_0 = rho_M3(0) = 1`, `phi = 3`, `rho_inf = 0.02`, `T_s = T = 3`.
-    pub const fn paper_m2() -> Self {
-        Self::Shifted {
-            rho0: 1.0,
-            rho_inf: 0.02,
-            phi: 3.0,
-            t_shift: 3.0,
-        }
-    }
-
     fn validate(&self) -> Result<()> {
         match *self {
             Self::PredefinedTime {
@@ -251,25 +231,6 @@ pub struct PpcGains<const N: usize> {
     pub delta: f64,
     /// Largest `|lambda|` used in the transformation (< 1); reaching it is a bound event.
     pub lambda_max: f64,
-}
-
-impl PpcGains<4> {
-    /// Section IV.A: `k1 = [10, 20, 15, 10]`, `k2 = [30, 45, 35, 30]`, `r1 = r2 = [12, 12, 15,
-    /// 12]`, `h1 = h2 = 0.01`, `Q = 1`, `p = 1`; `delta = 1e-3`, `lambda_max = 1 - 1e-6` (ours).
-    pub fn paper() -> Self {
-        Self {
-            k1: SVector::<f64, 4>::from([10.0, 20.0, 15.0, 10.0]),
-            k2: SVector::<f64, 4>::from([30.0, 45.0, 35.0, 30.0]),
-            r1: SVector::<f64, 4>::from([12.0, 12.0, 15.0, 12.0]),
-            r2: SVector::<f64, 4>::from([12.0, 12.0, 15.0, 12.0]),
-            h1: SVector::repeat(0.01),
-            h2: SVector::repeat(0.01),
-            gamma: SVector::repeat(1.0),
-            p: 1.0,
-            delta: 1e-3,
-            lambda_max: 1.0 - 1e-6,
-        }
-    }
 }
 
 impl<const N: usize> PpcGains<N> {

@@ -240,26 +240,6 @@ fn panda_link(i: usize) -> Link {
     }
 }
 
-impl SerialArmParams<4> {
-    /// The 4-joint arm of the paper-002 tracking experiment: joints and links 1-4 of a Franka
-    /// Emika Panda (Gaz et al. 2019), with links 5-7 lumped as a point mass
-    /// (1.225946 + 1.666555 + 0.735522 kg) at the wrist centre (the origin of frame 5,
-    /// `[-0.0825, 0.384, 0]` in frame 4) and merged into link 4 by the parallel-axis theorem.
-    /// The task-space point is the wrist centre. See `docs/assumptions.md`, D1.
-    pub fn panda4() -> Self {
-        let mut links: [Link; 4] = core::array::from_fn(panda_link);
-        let wrist = Vector3::new(-0.0825, 0.384, 0.0);
-        let distal = PANDA[4].3 + PANDA[5].3 + PANDA[6].3;
-        links[3] = merge_point_mass(&links[3], distal, &wrist);
-        Self {
-            links,
-            gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
-            tool: wrist,
-            viscous: SVector::zeros(),
-        }
-    }
-}
-
 impl SerialArmParams<7> {
     /// The full 7-joint Franka Emika Panda (Gaz et al. 2019); task point at the flange
     /// (`d = 0.107` m along the last z).
@@ -322,15 +302,6 @@ pub struct SerialArm<const N: usize> {
     params: SerialArmParams<N>,
 }
 
-impl SerialArm<4> {
-    /// [`SerialArmParams::panda4`].
-    pub fn panda4() -> Self {
-        Self {
-            params: SerialArmParams::panda4(),
-        }
-    }
-}
-
 impl SerialArm<7> {
     /// [`SerialArmParams::panda7`].
     pub fn panda7() -> Self {
@@ -346,6 +317,11 @@ impl<const N: usize> SerialArm<N> {
     pub fn new(params: SerialArmParams<N>) -> Result<Self> {
         params.validate()?;
         Ok(Self { params })
+    }
+
+    /// An arm from a preset its tests check with [`SerialArm::new`] (for infallible presets).
+    pub(crate) const fn trusted(params: SerialArmParams<N>) -> Self {
+        Self { params }
     }
 
     /// The parameters.

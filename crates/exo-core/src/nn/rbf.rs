@@ -59,11 +59,6 @@ impl<const L: usize, const D: usize> RbfNetwork<L, D> {
         Self::new(centres, SVector::repeat(width))
     }
 
-    /// The paper's network: centres over `[-3, 3]`, width 10 (section IV.A).
-    pub fn paper() -> Result<Self> {
-        Self::diagonal(-3.0, 3.0, 10.0)
-    }
-
     /// The centres, one column per node.
     pub fn centres(&self) -> &SMatrix<f64, L, D> {
         &self.centres

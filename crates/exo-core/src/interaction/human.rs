@@ -1,4 +1,4 @@
-//! The simulated human of paper 002's interaction experiment (section II.B, IV.B).
+//! A simulated human operator at the handle of an arm (after paper 002, section II.B).
 //!
 //! The human holds the handle at the arm's task point and pulls it towards the point they
 //! intend to be at, with the stiffness model (6) written at the hand (F1):
@@ -52,20 +52,26 @@ pub struct HumanParams {
 }
 
 impl HumanParams {
-    /// A nominal subject centred at `centre`: the paper's figure eight (8 cm amplitudes), a
-    /// 20 s period, `k_h0 = 300 N/m`, `k_gain = 2`, co-contraction 0.15-0.6, 0.3 N RMS tremor.
-    pub fn nominal(centre: Vector2<f64>, seed: u64) -> Self {
-        Self {
-            centre,
-            amplitude: Vector2::new(0.08, 0.08),
-            period: 20.0,
-            k_h0: 300.0,
-            k_gain: 2.0,
-            c_lo: 0.15,
-            c_hi: 0.6,
-            tremor_rms: 0.3,
-            seed,
-        }
+    /// Sets the scalar parameter called `name` (`period`, `k_h0`, `k_gain`, `c_lo`, `c_hi`,
+    /// `tremor_rms`; `centre`, `amplitude` and `seed` are set as fields).
+    pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
+        let slot = match name {
+            "period" => &mut self.period,
+            "k_h0" => &mut self.k_h0,
+            "k_gain" => &mut self.k_gain,
+            "c_lo" => &mut self.c_lo,
+            "c_hi" => &mut self.c_hi,
+            "tremor_rms" => &mut self.tremor_rms,
+            _ => {
+                return Err(ExoError::invalid(
+                    "subject",
+                    "unknown key; known: centre, amplitude, period, k_h0, k_gain, c_lo, c_hi, \
+                     tremor_rms, seed",
+                ))
+            }
+        };
+        *slot = value;
+        Ok(())
     }
 
     fn validate(&self) -> Result<()> {

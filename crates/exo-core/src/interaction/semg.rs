@@ -1,4 +1,4 @@
-//! Surface EMG: a synthetic 8-channel signal and the processing of paper 002, eq. (40)-(43).
+//! Surface EMG: a synthetic 8-channel signal and its processing (paper 002, eq. (40)-(43)).
 //!
 //! ```text
 //! mu_0(t) = 1/N sum_i |sEMG_i(t)|                       (40), N = 8 channels

@@ -1,5 +1,5 @@
-//! The outer loop of paper 002's interaction controller, section II.A and III.D: the
-//! task-space admittance model (3) and the closed-loop inverse kinematics (5).
+//! The outer loop of an admittance-controlled interaction: the task-space admittance model
+//! and the closed-loop inverse kinematics (paper 002, eq. (3) and (5), section II.A, III.D).
 //!
 //! ```text
 //! M_x (x_c'' - x_d'') + B_x (x_c' - x_d') + K_x (x_c - x_d) = F_h                    (3)
@@ -7,8 +7,8 @@
 //! ```
 //!
 //! The admittance runs in the `m = 2` task plane (the paper's X and Y axes), with diagonal
-//! `M_x, B_x, K_x`. `B_x` is either constant (C1, C3) or the force-adapted damping of C2
-//! ([`Damping::ForceAdaptive`], our form of the paper's ref. [21], `docs/assumptions.md` F4).
+//! `M_x, B_x, K_x`. `B_x` is either constant or force-adapted ([`Damping::ForceAdaptive`],
+//! our form of paper 002's ref. [21], `docs/assumptions.md` F4).
 //! Both states advance by semi-implicit Euler at the control period, as on a device (velocity
 //! first, then the position with the new velocity). The CLIK runs on the 3-D position of the
 //! task point: the plane's two coordinates from the admittance and the height held at its

@@ -1,5 +1,5 @@
 //! Paper 002's interaction loop (Fig. 1, Algorithm 1) and the C1/C2/C3 experiment of
-//! section IV.B.
+//! section IV.B: the strategies, their parameters, the start pose, single and parallel runs.
 //!
 //! Per control sample (period `dt`, every integration step):
 //!
@@ -21,18 +21,23 @@
 use nalgebra::{SVector, Vector2, Vector3};
 use rayon::prelude::*;
 
-use super::admittance::{Admittance, Clik, Damping};
-use super::human::{Human, HumanArm, HumanParams};
-use super::semg::{EmgProcessor, EmgSettings, EmgSynth, StiffnessMap, CHANNELS};
-use crate::control::{HumanInput, PerformanceForm, PpcGains, PrescribedPerformance};
-use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, Result};
+use super::arm::{m3_form, network, panda4, ppc_gains, TAU_MAX};
+use crate::control::{HumanInput, PrescribedPerformance};
+use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, ExoError, Result};
+use crate::interaction::{
+    Admittance, Clik, Damping, EmgProcessor, EmgSettings, EmgSynth, Human, HumanArm, HumanParams,
+    StiffnessMap, CHANNELS,
+};
 use crate::model::serial_arm::{join_state, split_state};
 use crate::model::SerialArm;
-use crate::nn::RbfNetwork;
 use crate::reference::JointTrajectory;
 use crate::sim::{HeldInput, Integrator, Rk4};
 
 type V4 = SVector<f64, 4>;
+
+/// The study's start pose (at rest), rad: its task point is the figure eight's centre.
+pub const START_POSE: [f64; 4] = [0.0, 0.2, 0.0, -2.0];
+
 /// The inner loop: M3 on the 4-joint arm with the 7-node network of part 1.
 pub type InnerLoop = PrescribedPerformance<4, 16, 7>;
 
@@ -45,6 +50,40 @@ pub enum Strategy {
     C2,
     /// The proposed controller: intention estimate (38), sEMG stiffness (42)-(43).
     C3,
+}
+
+impl core::str::FromStr for Strategy {
+    type Err = ExoError;
+
+    /// `"C1"`, `"C2"` or `"C3"` (either case).
+    fn from_str(name: &str) -> Result<Self> {
+        match name {
+            "C1" | "c1" => Ok(Self::C1),
+            "C2" | "c2" => Ok(Self::C2),
+            "C3" | "c3" => Ok(Self::C3),
+            _ => Err(ExoError::invalid(
+                "strategy",
+                "unknown controller; expected 'C1', 'C2' or 'C3'",
+            )),
+        }
+    }
+}
+
+/// A nominal subject centred at `centre`: the paper's figure eight (8 cm amplitudes), a
+/// 20 s period, `k_h0 = 300 N/m`, `k_gain = 2`, co-contraction 0.15-0.6, 0.3 N RMS tremor
+/// (section IV.B; our values where the paper gives none, `docs/assumptions.md` F1).
+pub fn nominal_subject(centre: Vector2<f64>, seed: u64) -> HumanParams {
+    HumanParams {
+        centre,
+        amplitude: Vector2::new(0.08, 0.08),
+        period: 20.0,
+        k_h0: 300.0,
+        k_gain: 2.0,
+        c_lo: 0.15,
+        c_hi: 0.6,
+        tremor_rms: 0.3,
+        seed,
+    }
 }
 
 /// Parameters of the interaction controllers (section IV.B; our values where the text is
@@ -110,6 +149,51 @@ impl HriParams {
         }
     }
 
+    /// Every parameter by the name [`HriParams::set`] takes (the field's; `varphi`, `k_min`,
+    /// `k_max` for the stiffness map).
+    fn slots(&mut self) -> [(&'static str, &mut f64); 17] {
+        [
+            ("mass", &mut self.mass),
+            ("c1_damping", &mut self.c1_damping),
+            ("c2_b_min", &mut self.c2_b_min),
+            ("c2_b_max", &mut self.c2_b_max),
+            ("c2_f_ref", &mut self.c2_f_ref),
+            ("c3_damping", &mut self.c3_damping),
+            ("rho", &mut self.rho),
+            ("varphi", &mut self.stiffness.varphi),
+            ("k_min", &mut self.stiffness.k_min),
+            ("k_max", &mut self.stiffness.k_max),
+            ("clik_gain", &mut self.clik_gain),
+            ("mp_weight", &mut self.mp_weight),
+            ("emg_rest", &mut self.emg_rest),
+            ("emg_noise", &mut self.emg_noise),
+            ("emg_window", &mut self.emg_window),
+            ("emg_cutoff", &mut self.emg_cutoff),
+            ("emg_mu_max", &mut self.emg_mu_max),
+        ]
+    }
+
+    /// Every parameter with its name, in declaration order.
+    pub fn named(&self) -> Vec<(&'static str, f64)> {
+        let mut copy = *self;
+        copy.slots().into_iter().map(|(n, v)| (n, *v)).collect()
+    }
+
+    /// Sets the parameter called `name` (see [`HriParams::named`]).
+    pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
+        let slot = self.slots().into_iter().find(|(n, _)| *n == name);
+        match slot {
+            Some((_, v)) => {
+                *v = value;
+                Ok(())
+            }
+            None => Err(ExoError::invalid(
+                "params",
+                "unknown key (see exoctl.hri.DEFAULT_PARAMS)",
+            )),
+        }
+    }
+
     fn validate(&self) -> Result<()> {
         ensure_positive("mass", self.mass)?;
         ensure_non_negative("c1_damping", self.c1_damping)?;
@@ -125,7 +209,7 @@ impl HriParams {
         for (name, v) in [("emg_rest", self.emg_rest), ("emg_noise", self.emg_noise)] {
             ensure_non_negative(name, v)?;
             if v > 1e6 {
-                return Err(crate::ExoError::invalid(
+                return Err(ExoError::invalid(
                     name,
                     "must not exceed 1e6 (units of maximal contraction)",
                 ));
@@ -173,24 +257,51 @@ pub struct HriConfig {
 
 impl HriConfig {
     /// The study's set-up for `strategy` and subject `human`: one period of the figure eight
-    /// from `q0 = [0, 0.2, 0, -2.0]` at 1 ms, nominal model at 0.8 of the true masses.
+    /// from [`START_POSE`] at 1 ms, nominal model at 0.8 of the true masses.
     pub fn new(strategy: Strategy, human: HumanParams) -> Self {
         Self {
             strategy,
             params: HriParams::paper(),
             human,
-            q0: V4::from([0.0, 0.2, 0.0, -2.0]),
+            q0: V4::from(START_POSE),
             duration: human.period,
             dt: 1e-3,
             nominal_scale: 0.8,
         }
     }
 
+    /// The study's set-up with the nominal subject of `seed`, centred at the start point.
+    pub fn study(strategy: Strategy, seed: u64) -> Self {
+        Self::new(strategy, nominal_subject(start_point(), seed))
+    }
+
     /// The task point of `q0` in the plane (the figure eight's centre in the study).
     pub fn start_point(q0: &V4) -> Vector2<f64> {
-        let (p, _) = SerialArm::panda4().forward_kinematics(q0);
+        let (p, _) = panda4().forward_kinematics(q0);
         Vector2::new(p[0], p[1])
     }
+
+    /// Checks the timing and the controllers' parameters (the subject is checked when the
+    /// loop is built).
+    pub fn validate(&self) -> Result<()> {
+        self.params.validate()?;
+        ensure_positive("duration", self.duration)?;
+        ensure_positive("dt", self.dt)?;
+        ensure_positive("nominal_scale", self.nominal_scale)?;
+        if self.params.emg_cutoff > 0.0 && self.dt >= 0.5 / self.params.emg_cutoff {
+            // The sEMG envelope's low-pass (eq. (41)) must lie below half the sampling rate.
+            return Err(ExoError::out_of_range(
+                "dt",
+                "must be below 1 / (2 emg_cutoff), the envelope filter's limit",
+            ));
+        }
+        ensure_finite("q0", self.q0.as_slice())
+    }
+}
+
+/// The task point of [`START_POSE`] in the plane: the figure eight's centre.
+pub fn start_point() -> Vector2<f64> {
+    HriConfig::start_point(&V4::from(START_POSE))
 }
 
 /// The robot side: sEMG processing, intention estimate, admittance, CLIK and the inner loop.
@@ -240,16 +351,9 @@ impl HriController {
         p.validate()?;
         ensure_positive("dt", config.dt)?;
         ensure_finite("q0", config.q0.as_slice())?;
-        let kinematics = SerialArm::panda4();
+        let kinematics = panda4();
         let nominal = kinematics.scaled(config.nominal_scale)?;
-        let inner = InnerLoop::new(
-            PerformanceForm::paper_m3(),
-            PpcGains::paper(),
-            nominal,
-            RbfNetwork::paper()?,
-            true,
-            85.0,
-        )?;
+        let inner = InnerLoop::new(m3_form(), ppc_gains(), nominal, network()?, true, TAU_MAX)?;
         let (p0, _) = kinematics.forward_kinematics(&config.q0);
         let x0 = Vector2::new(p0[0], p0[1]);
         let rate = 1.0 / config.dt;
@@ -445,7 +549,7 @@ impl HriLoop {
         let p = config.params;
         Ok(Self {
             plant: HumanArm {
-                arm: SerialArm::panda4(),
+                arm: panda4(),
                 human,
             },
             controller,
@@ -636,4 +740,25 @@ pub fn run(config: &HriConfig, log_every: usize) -> Result<HriLog> {
 /// its serial [`run`] (the runs share nothing).
 pub fn run_batch(configs: &[HriConfig], log_every: usize) -> Vec<Result<HriLog>> {
     configs.par_iter().map(|c| run(c, log_every)).collect()
+}
+
+/// Wall seconds for `steps` control samples of the robot side of `strategy` (sEMG envelope,
+/// intention estimate, admittance (3), CLIK (5) and M3's (36)) at the start pose with a
+/// slowly varying force: the cost of one sample without the plant, for benchmarks.
+pub fn time_controller(strategy: Strategy, steps: usize) -> Result<f64> {
+    let cfg = HriConfig::study(strategy, 1);
+    let mut c = HriController::new(&cfg)?;
+    let mut synth = EmgSynth::new(0.05, 0.01, 1)?;
+    let emg: Vec<SVector<f64, CHANNELS>> = (0..steps).map(|_| synth.sample(0.3)).collect();
+    let q0 = cfg.q0;
+    let qd = V4::zeros();
+    let start = std::time::Instant::now();
+    let mut acc = 0.0;
+    for (k, e) in emg.iter().enumerate() {
+        let t = k as f64 * 1e-3;
+        let f = Vector2::new((3.0 * t).sin(), (2.0 * t).cos());
+        acc += c.step(t, 1e-3, &q0, &qd, &f, e)[0];
+    }
+    std::hint::black_box(acc);
+    Ok(start.elapsed().as_secs_f64())
 }
