@@ -403,64 +403,41 @@ impl PyPrescribedPerformance {
     }
 }
 
-/// One tracking run: the log (``x`` rows ``[q, qd]``, ``u`` the applied torque), the desired
-/// trajectory at the logged times, how the run ended and, for M2/M3, the bound events.
-#[pyclass(name = "ArmRun", module = "exoctl._core", frozen)]
+/// One tracking run: the log (``x`` rows ``[q, qd]``, ``u`` the applied torque, N m), the
+/// desired trajectory ``q_ref, qd_ref`` at the logged times ``t``, how the run ended, the
+/// control samples (all, and those with a torque at its limit) and, for M2/M3, the bound
+/// events and ``e(0)`` (``None`` for M1).
+#[pyclass(name = "ArmRun", module = "exoctl._core", frozen, get_all)]
 pub struct PyArmRun {
-    run: TrackingRun,
+    t: Py<PyAny>,
+    x: Py<PyAny>,
+    u: Py<PyAny>,
+    q_ref: Py<PyAny>,
+    qd_ref: Py<PyAny>,
+    outcome: RunOutcome,
+    saturated_samples: usize,
+    control_samples: usize,
+    ppc_status: Option<PyPpcStatus>,
+    initial_error: Option<Py<PyAny>>,
 }
 
-#[pymethods]
 impl PyArmRun {
-    /// Logged times, s.
-    #[getter]
-    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        to_numpy1(py, self.run.log.t.clone())
-    }
-    /// States ``[q, qd]``, (n, 8).
-    #[getter]
-    fn x<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_numpy2(py, self.run.log.x.clone(), 8)
-    }
-    /// Applied (saturated) torques, (n, 4), N m.
-    #[getter]
-    fn u<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_numpy2(py, self.run.log.u.clone(), 4)
-    }
-    /// Desired positions, (n, 4).
-    #[getter]
-    fn q_ref<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_numpy2(py, self.run.q_ref.clone(), 4)
-    }
-    /// Desired velocities, (n, 4).
-    #[getter]
-    fn qd_ref<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_numpy2(py, self.run.qd_ref.clone(), 4)
-    }
-    /// How the run ended.
-    #[getter]
-    fn outcome(&self) -> RunOutcome {
-        RunOutcome::from(&self.run.summary)
-    }
-    /// Control samples at which a torque sat at its limit.
-    #[getter]
-    fn saturated_samples(&self) -> usize {
-        self.run.summary.saturated_samples
-    }
-    /// Control samples computed.
-    #[getter]
-    fn control_samples(&self) -> usize {
-        self.run.summary.control_samples
-    }
-    /// M2/M3's bound events (``None`` for M1).
-    #[getter]
-    fn ppc_status(&self) -> Option<PyPpcStatus> {
-        self.run.ppc.map(|(s, _)| s.into())
-    }
-    /// M2/M3's ``e(0)`` (``None`` for M1).
-    #[getter]
-    fn initial_error<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.run.ppc.map(|(_, e0)| svector_to_numpy(py, &e0))
+    fn new(py: Python<'_>, run: TrackingRun) -> PyResult<Self> {
+        let (summary, log) = (&run.summary, run.log);
+        Ok(Self {
+            t: to_numpy1(py, log.t).into_any().unbind(),
+            x: to_numpy2(py, log.x, 8)?.unbind(),
+            u: to_numpy2(py, log.u, 4)?.unbind(),
+            q_ref: to_numpy2(py, run.q_ref, 4)?.unbind(),
+            qd_ref: to_numpy2(py, run.qd_ref, 4)?.unbind(),
+            outcome: RunOutcome::from(summary),
+            saturated_samples: summary.saturated_samples,
+            control_samples: summary.control_samples,
+            ppc_status: run.ppc.map(|(s, _)| s.into()),
+            initial_error: run
+                .ppc
+                .map(|(_, e0)| svector_to_numpy(py, &e0).into_any().unbind()),
+        })
     }
 }
 
@@ -513,7 +490,7 @@ pub fn simulate_arm(
     spec.validate()?;
     let run =
         crate::guard::interruptible(py, move || p002::run_tracking(&plant, &mut law, &spec))??;
-    Ok(PyArmRun { run })
+    Ok(PyArmRun::new(py, run)?)
 }
 
 /// Eq. (44) with the keys of `d` overridden (unknown keys are errors).
