@@ -24,7 +24,7 @@ import numpy as np
 import exoctl
 from exoctl.controllers import m3
 
-Q0 = np.array([0.0, 0.3, 0.0, 1.57])
+Q0 = np.array(exoctl.arm.Q0_PAPER)
 SCALE = 0.8
 
 

@@ -23,7 +23,7 @@ from exoctl import _core
 from exoctl.hri import DEFAULT_PARAMS, STRATEGIES, simulate_hri, simulate_hri_batch
 from exoctl.studies.paper002_hri import subjects
 
-Q0 = np.array([0.0, 0.2, 0.0, -2.0])
+Q0 = np.array(_core.HRI_START_POSE)
 
 
 class NumpyHriStep:

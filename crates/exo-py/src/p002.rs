@@ -3,7 +3,7 @@
 //! IV.B). Every default and rule lives in `exo_core::papers::p002`; this file converts,
 //! delegates and maps errors.
 
-use exo_core::control::{ArmPdGravity, Controller, PerformanceForm, PpcStatus};
+use exo_core::control::{ArmPdGravity, Controller, OnBound, PerformanceForm, PpcStatus};
 use exo_core::interaction::{EmgProcessor, EmgSettings, EmgSynth, StiffnessMap, CHANNELS};
 use exo_core::model::SerialArm;
 use exo_core::papers::p002::{
@@ -210,6 +210,18 @@ impl PyPpcStatus {
 #[derive(Clone)]
 pub struct PyPrescribedPerformance {
     pub inner: ArmPpc,
+    /// The network size.
+    #[pyo3(get)]
+    nodes: usize,
+    /// ``"predefined"`` (M3) or ``"shifted"`` (M2).
+    #[pyo3(get)]
+    form: &'static str,
+    /// Whether the network term is used.
+    #[pyo3(get)]
+    use_network: bool,
+    /// ``"continue"`` or ``"fallback"``.
+    #[pyo3(get)]
+    on_bound: &'static str,
 }
 
 /// Writes each given value into its slot.
@@ -289,39 +301,17 @@ impl PyPrescribedPerformance {
             spec.nodes => nodes, spec.centre_range => centre_range, spec.width => width,
             spec.use_network => use_network, spec.tau_max => tau_max,
         );
+        let predefined = matches!(spec.form, PerformanceForm::PredefinedTime { .. });
         Ok(Self {
             inner: spec.build(model_of(model))?,
+            nodes: spec.nodes,
+            form: if predefined { "predefined" } else { "shifted" },
+            use_network: spec.use_network,
+            on_bound: match spec.on_bound {
+                OnBound::Continue => "continue",
+                OnBound::Fallback { .. } => "fallback",
+            },
         })
-    }
-
-    /// The network size.
-    #[getter]
-    fn nodes(&self) -> usize {
-        self.inner.nodes()
-    }
-
-    /// ``"predefined"`` (M3) or ``"shifted"`` (M2).
-    #[getter]
-    fn form(&self) -> &'static str {
-        match self.inner.form() {
-            PerformanceForm::PredefinedTime { .. } => "predefined",
-            PerformanceForm::Shifted { .. } => "shifted",
-        }
-    }
-
-    /// Whether the network term is used.
-    #[getter]
-    fn use_network(&self) -> bool {
-        self.inner.uses_network()
-    }
-
-    /// ``"continue"`` or ``"fallback"``.
-    #[getter]
-    fn on_bound(&self) -> &'static str {
-        match self.inner.on_bound() {
-            exo_core::control::OnBound::Continue => "continue",
-            exo_core::control::OnBound::Fallback { .. } => "fallback",
-        }
     }
 
     /// The gains: ``k1, k2, r1, r2, h1, h2, gamma`` (4,) each, ``p``, ``delta``,
@@ -396,9 +386,7 @@ impl PyPrescribedPerformance {
     fn __repr__(&self) -> String {
         format!(
             "PrescribedPerformance(form={:?}, nodes={}, use_network={})",
-            self.form(),
-            self.nodes(),
-            self.use_network()
+            self.form, self.nodes, self.use_network
         )
     }
 }
