@@ -20,7 +20,8 @@
 //! - [`allocation`]: the FES / motor horizon QP (Clarabel), SQP and the gradient method.
 //! - [`tune`]: the particle swarm (ask/tell) and an objective trait over any plant and law.
 //! - [`metrics`]: tracking metrics on any log.
-//! - [`hri`]: admittance + CLIK + intention estimate + sEMG stiffness.
+//! - [`interaction`]: human-robot interaction pieces: admittance + CLIK, a simulated human,
+//!   sEMG processing and the stiffness map.
 //!
 //! Wings ([`papers`]): one per paper, built on the general rooms; no general room imports a
 //! wing, and `sim` never imports `control` (`tests/architecture.rs` enforces both).
@@ -53,7 +54,7 @@ pub mod allocation;
 pub mod control;
 pub mod controller;
 pub mod error;
-pub mod hri;
+pub mod interaction;
 pub mod limits;
 pub mod math;
 pub mod metrics;
