@@ -18,6 +18,7 @@ import argparse
 import subprocess
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -194,7 +195,7 @@ def python_side(steps: int) -> list[dict]:
             alloc = MpcAllocator(exo, "knee", settings)
             a, mu, prev = np.zeros(2), np.ones(2), np.zeros(2)
             times, qps = [], []
-            qp_sequence: list[dict] = []
+            qp_sequence: list[Any] = []
             for pr in seq:
                 t0 = time.perf_counter()
                 out = alloc.step(pr["demand"], pr["gains"], a, mu, prev)
@@ -219,24 +220,24 @@ def python_side(steps: int) -> list[dict]:
         # The same frozen QPs with the PyPI packages: built once on the first with a fixed
         # pattern (the union of every step's non-zeros), values updated in place after.
         first = frozen_qps[0]
-        neq = first["equalities"]
-        p_tpl, p_rows, p_cols = fixed_pattern([np.triu(d["P"]) for d in frozen_qps])
-        a_tpl, a_rows, a_cols = fixed_pattern([d["A"] for d in frozen_qps])
-        p_tpl.data[:] = np.triu(first["P"])[p_rows, p_cols]
-        a_tpl.data[:] = first["A"][a_rows, a_cols]
-        cones = [clarabel.ZeroConeT(neq), clarabel.NonnegativeConeT(len(first["b"]) - neq)]
+        neq = first.equalities
+        p_tpl, p_rows, p_cols = fixed_pattern([np.triu(d.P) for d in frozen_qps])
+        a_tpl, a_rows, a_cols = fixed_pattern([d.A for d in frozen_qps])
+        p_tpl.data[:] = np.triu(first.P)[p_rows, p_cols]
+        a_tpl.data[:] = first.A[a_rows, a_cols]
+        cones = [clarabel.ZeroConeT(neq), clarabel.NonnegativeConeT(len(first.b) - neq)]
         settings = clarabel.DefaultSettings()
         settings.verbose = False
         settings.presolve_enable = False
         settings.input_sparse_dropzeros = False
         settings.iterative_refinement_enable = False
-        solver = clarabel.DefaultSolver(p_tpl, first["q"], a_tpl, first["b"], cones, settings)
+        solver = clarabel.DefaultSolver(p_tpl, first.q, a_tpl, first.b, cones, settings)
         times = []
         for d in frozen_qps:
-            pv = np.triu(d["P"])[p_rows, p_cols]
-            av = d["A"][a_rows, a_cols]
+            pv = np.triu(d.P)[p_rows, p_cols]
+            av = d.A[a_rows, a_cols]
             t0 = time.perf_counter()
-            solver.update(P=pv, q=d["q"], A=av, b=d["b"])
+            solver.update(P=pv, q=d.q, A=av, b=d.b)
             solver.solve()
             times.append(time.perf_counter() - t0)
         med, p99 = stats(times)
@@ -249,14 +250,14 @@ def python_side(steps: int) -> list[dict]:
                 "qps_or_iterations": 1.0,
             }
         )
-        lower = np.concatenate([first["b"][:neq], np.full(len(first["b"]) - neq, -np.inf)])
+        lower = np.concatenate([first.b[:neq], np.full(len(first.b) - neq, -np.inf)])
         prob = osqp.OSQP()
         prob.setup(
             p_tpl,
-            first["q"],
+            first.q,
             a_tpl,
             lower,
-            first["b"],
+            first.b,
             verbose=False,
             warm_starting=True,
             eps_abs=1e-6,
@@ -265,11 +266,11 @@ def python_side(steps: int) -> list[dict]:
         )
         times = []
         for d in frozen_qps:
-            pv = np.triu(d["P"])[p_rows, p_cols]
-            av = d["A"][a_rows, a_cols]
-            low = np.concatenate([d["b"][:neq], np.full(len(d["b"]) - neq, -np.inf)])
+            pv = np.triu(d.P)[p_rows, p_cols]
+            av = d.A[a_rows, a_cols]
+            low = np.concatenate([d.b[:neq], np.full(len(d.b) - neq, -np.inf)])
             t0 = time.perf_counter()
-            prob.update(Px=pv, q=d["q"], Ax=av, l=low, u=d["b"])
+            prob.update(Px=pv, q=d.q, Ax=av, l=low, u=d.b)
             prob.solve(raise_error=False)
             times.append(time.perf_counter() - t0)
         med, p99 = stats(times)

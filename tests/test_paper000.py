@@ -132,7 +132,7 @@ def test_qp_agrees_with_an_independent_solver(exo) -> None:
     alloc.step(**knee_problem(exo))  # the second QP of a warm-started SQP
     d = alloc.qp_data()
     assert d is not None
-    P, q, A, b, neq = d["P"], d["q"], d["A"], d["b"], d["equalities"]
+    P, q, A, b, neq = d.P, d.q, d.A, d.b, d.equalities
     lower = np.concatenate([b[:neq], np.full(len(b) - neq, -np.inf)])
     solver = osqp.OSQP()
     solver.setup(
@@ -149,7 +149,7 @@ def test_qp_agrees_with_an_independent_solver(exo) -> None:
     )
     res = solver.solve(raise_error=False)
     assert res.info.status_val in (1, 2), res.info.status
-    x_clarabel = d["x"]
+    x_clarabel = d.x
     obj = lambda x: 0.5 * x @ P @ x + q @ x  # noqa: E731
     assert abs(obj(res.x) - obj(x_clarabel)) < 1e-6 * max(1.0, abs(obj(res.x)))
     np.testing.assert_allclose(x_clarabel, res.x, atol=1e-5)
@@ -321,7 +321,7 @@ def test_bad_trial_arguments(exo) -> None:
 
 def test_motor_only_trial_uses_no_stimulation(exo) -> None:
     res = simulate_sit_to_stand(exo, motor_only=True)
-    assert np.all(res.stimulation == 0) and len(res.allocations["t"]) == 0
+    assert np.all(res.stimulation == 0) and len(res.allocations.t) == 0
     assert np.max(np.abs(res.tracking_error)) < 1e-3
 
 

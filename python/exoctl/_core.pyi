@@ -1,11 +1,14 @@
 """Type stubs of the Rust extension module ``exoctl._core`` (see crates/exo-py)."""
 
-from typing import Any, final
+from typing import Any, TypedDict, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "AllocationLog",
+    "AllocationStatus",
+    "AllocationStep",
     "ArmPdGravity",
     "BacksteppingSuperTwisting",
     "CtSmc",
@@ -22,15 +25,18 @@ __all__ = [
     "PdGravity",
     "Pid",
     "PrescribedPerformance",
+    "QpData",
     "RunOutcome",
     "RunStatus",
     "SeaLeg",
     "SerialArm",
     "ShapeError",
+    "SitToStandRun",
     "SolverError",
     "Swarm",
     "TooLargeError",
     "__version__",
+    "allocation_defaults",
     "closed_loop_jacobian",
     "default_limits",
     "emg_stiffness",
@@ -50,6 +56,7 @@ __all__ = [
     "simulate_hri",
     "simulate_hri_batch",
     "simulate_sit_to_stand",
+    "sit_to_stand_defaults",
     "synthesize_emg",
     "time_hri_step",
 ]
@@ -517,11 +524,31 @@ def phase_lag_deg(
     max_lag: float | None = None,
 ) -> float: ...
 
+class _HybridParams(TypedDict):
+    masses: list[float]
+    inertias: list[float]
+    lengths: list[float]
+    coms: list[float]
+    gravity: float
+    motor_limit: list[float]
+    passive_damping: list[float]
+    t_activation: list[float]
+    t_fatigue: list[float]
+    t_recovery: list[float]
+    mu_min: list[float]
+    peak_torque: list[float]
+    optimal_angle: list[float]
+    angle_width: list[float]
+    max_speed: list[float]
+    direction: list[float]
+    disturbance_amplitude: list[float]
+    disturbance_frequency: list[float]
+
 @final
 class HybridSitToStand:
     def __new__(cls, **overrides: Any) -> HybridSitToStand: ...
     def replace(self, **overrides: Any) -> HybridSitToStand: ...
-    def params(self) -> dict[str, Any]: ...
+    def params(self) -> _HybridParams: ...
     @staticmethod
     def sitting() -> NDArray[np.float64]: ...
     @staticmethod
@@ -547,6 +574,99 @@ class HybridSitToStand:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
 
 @final
+class AllocationStatus:
+    SOLVED: AllocationStatus
+    ALMOST_SOLVED: AllocationStatus
+    FALLBACK: AllocationStatus
+    @property
+    def value(self) -> str: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+    def __hash__(self) -> int: ...
+
+@final
+class AllocationStep:
+    @property
+    def stimulation(self) -> NDArray[np.float64]: ...
+    @property
+    def fes_torque(self) -> float: ...
+    @property
+    def motor_torque(self) -> float: ...
+    @property
+    def share(self) -> float: ...
+    @property
+    def cost(self) -> float: ...
+    @property
+    def status(self) -> AllocationStatus: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def inner_iterations(self) -> int: ...
+
+@final
+class AllocationLog:
+    @property
+    def t(self) -> NDArray[np.float64]: ...
+    @property
+    def joint(self) -> NDArray[np.int64]: ...
+    @property
+    def extensor(self) -> NDArray[np.float64]: ...
+    @property
+    def flexor(self) -> NDArray[np.float64]: ...
+    @property
+    def fes_torque(self) -> NDArray[np.float64]: ...
+    @property
+    def motor_torque(self) -> NDArray[np.float64]: ...
+    @property
+    def share(self) -> NDArray[np.float64]: ...
+    @property
+    def cost(self) -> NDArray[np.float64]: ...
+    @property
+    def iterations(self) -> NDArray[np.int64]: ...
+    @property
+    def inner_iterations(self) -> NDArray[np.int64]: ...
+    @property
+    def micros(self) -> NDArray[np.float64]: ...
+    @property
+    def status(self) -> list[AllocationStatus]: ...
+    def __len__(self) -> int: ...
+
+@final
+class QpData:
+    @property
+    def P(self) -> NDArray[np.float64]: ...
+    @property
+    def q(self) -> NDArray[np.float64]: ...
+    @property
+    def A(self) -> NDArray[np.float64]: ...
+    @property
+    def b(self) -> NDArray[np.float64]: ...
+    @property
+    def equalities(self) -> int: ...
+    @property
+    def x(self) -> NDArray[np.float64]: ...
+
+class _AllocationDefaults(TypedDict):
+    horizon: int
+    step: float
+    solver: str
+    formulation: str
+    w: float
+    u_offset: float
+    stimulation_penalty: float
+    rate_penalty: float
+    slack: float
+    slack_linear: float
+    torque_scale: float | None
+    stimulation_bounds: tuple[float, float]
+    qp_tolerance: float
+    qp_max_iterations: int
+    max_iterations: int | None
+    tolerance: float | None
+
+def allocation_defaults() -> _AllocationDefaults: ...
+
+@final
 class MpcAllocator:
     def __new__(
         cls, plant: HybridSitToStand | None = None, joint: str = "knee", **settings: Any
@@ -562,7 +682,7 @@ class MpcAllocator:
         activation: ArrayLike,
         fatigue: ArrayLike,
         previous: ArrayLike | None = None,
-    ) -> dict[str, Any]: ...
+    ) -> AllocationStep: ...
     def cost(
         self,
         u: ArrayLike,
@@ -575,24 +695,78 @@ class MpcAllocator:
     def plan(self) -> NDArray[np.float64]: ...
     def counters(self) -> tuple[int, int]: ...
     def reset(self) -> None: ...
-    def qp_data(self) -> dict[str, Any] | None: ...
+    def qp_data(self) -> QpData | None: ...
 
+@final
+class SitToStandRun:
+    @property
+    def t(self) -> NDArray[np.float64]: ...
+    @property
+    def x(self) -> NDArray[np.float64]: ...
+    @property
+    def u(self) -> NDArray[np.float64]: ...
+    @property
+    def r(self) -> NDArray[np.float64]: ...
+    @property
+    def outcome(self) -> RunOutcome: ...
+    @property
+    def status(self) -> RunStatus: ...
+    @property
+    def saturated_samples(self) -> int: ...
+    @property
+    def control_samples(self) -> int: ...
+    @property
+    def counters(self) -> list[tuple[int, int]]: ...
+    @property
+    def rejected(self) -> int: ...
+    @property
+    def allocations(self) -> AllocationLog: ...
+
+class _TrialDefaults(TypedDict):
+    timing: list[float]
+    settle: float
+    omega: float
+    dt: float
+    hip: list[float]
+
+def sit_to_stand_defaults() -> _TrialDefaults: ...
 def simulate_sit_to_stand(
     plant: HybridSitToStand | None = None,
     nominal: HybridSitToStand | None = None,
     hip: ArrayLike | None = None,
     timing: ArrayLike | None = None,
-    settle: float = 0.5,
-    omega: float = 10.0,
+    settle: float | None = None,
+    omega: float | None = None,
     allocation: dict[str, Any] | None = None,
     motor_only: bool = False,
     allocate: tuple[bool, bool] | None = None,
     activation: ArrayLike | None = None,
     fatigue: ArrayLike | None = None,
-    dt: float = 1e-3,
+    dt: float | None = None,
     control_period: float | None = None,
-    log_every: int = 1,
-) -> dict[str, Any]: ...
+    log_every: int | None = None,
+) -> SitToStandRun: ...
+
+class _NnIlcParams(TypedDict):
+    lambda1: float
+    lambda2: float
+    alpha3: float
+    switching: float
+    boundary_layer: float
+    beta2: float
+    gamma: float
+    b_q: float
+    xi: float
+    kappa1: float
+    kappa2: float
+    beta: float
+    omega_width: float
+    hidden: int
+    omega_nodes: int
+    seed: int
+    learning: bool
+    eb_sign: str
+    fixed_share: tuple[float, float] | None
 
 @final
 class NnIlc:
@@ -601,8 +775,8 @@ class NnIlc:
         nominal: HybridSitToStand | None = None,
         hip: ArrayLike | None = None,
         timing: ArrayLike | None = None,
-        settle: float = 0.5,
-        dt: float = 1e-3,
+        settle: float | None = None,
+        dt: float | None = None,
         control_period: float | None = None,
         allocation: dict[str, Any] | None = None,
         **params: Any,
@@ -612,8 +786,8 @@ class NnIlc:
         plant: HybridSitToStand | None = None,
         activation: ArrayLike | None = None,
         fatigue: ArrayLike | None = None,
-        log_every: int = 1,
-    ) -> dict[str, Any]: ...
+        log_every: int | None = None,
+    ) -> SitToStandRun: ...
     def reset_trial(self) -> None: ...
     def reset(self) -> None: ...
     @property
@@ -622,7 +796,7 @@ class NnIlc:
     def timing(self) -> tuple[list[float], float]: ...
     @property
     def hip(self) -> list[float]: ...
-    def params(self) -> dict[str, Any]: ...
+    def params(self) -> _NnIlcParams: ...
 
 def simulate_hri(
     strategy: str,

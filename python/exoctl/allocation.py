@@ -23,7 +23,7 @@ Example::
     peak = exo.params()["peak_torque"][:2]       # knee extensor, flexor, N m
     gains = 0.8 * np.outer(peak, np.ones(20))    # torque per unit mu * a along the motion
     out = alloc.step(demand, gains, activation=[0.3, 0.0], fatigue=[0.9, 1.0])
-    print(out.stimulation, out.share, out.status)  # status "solved" / "fallback"
+    print(out.stimulation, out.share, out.status)  # AllocationStatus.SOLVED / FALLBACK
 """
 
 from __future__ import annotations
@@ -35,16 +35,29 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from exoctl import _core
+from exoctl._core import AllocationLog, AllocationStatus, AllocationStep, QpData
 
-__all__ = ["AllocationResult", "AllocationSettings", "MpcAllocator"]
+__all__ = [
+    "AllocationLog",
+    "AllocationResult",
+    "AllocationSettings",
+    "AllocationStatus",
+    "AllocationStep",
+    "MpcAllocator",
+    "QpData",
+]
 
-SOLVERS = ("clarabel", "gradient")
-FORMULATIONS = ("sqp", "frozen")
+#: The core's defaults (``exo_core::allocation::AllocationSettings::default``): their one home.
+_DEFAULTS = _core.allocation_defaults()
+
+#: One allocation (typed, frozen; the former name of :class:`AllocationStep`).
+AllocationResult = AllocationStep
 
 
 @dataclass(frozen=True)
 class AllocationSettings:
-    """Settings of the allocation; defaults are documented in ``docs/assumptions.md`` (E6).
+    """Settings of the allocation; the defaults are the Rust core's (documented in
+    ``docs/assumptions.md``, E6) and every rule is checked there.
 
     horizon, step : number of steps and their length (s); the device should allocate every
         ``step`` (the plan is shifted by one step between calls). Default 20 x 50 ms.
@@ -63,67 +76,26 @@ class AllocationSettings:
         (default 200, 1e-10 on the cost change).
     """
 
-    horizon: int = 20
-    step: float = 0.05
-    solver: str = "clarabel"
-    formulation: str = "sqp"
-    w: float = 1.0
-    u_offset: float = 0.1
-    stimulation_penalty: float = 1e-3
-    rate_penalty: float = 1e-3
-    slack: float = 1e3
-    slack_linear: float = 10.0
-    torque_scale: float | None = None
-    stimulation_bounds: tuple[float, float] = (0.0, 1.0)
-    qp_tolerance: float = 1e-6
-    qp_max_iterations: int = 100
-    max_iterations: int | None = None
-    tolerance: float | None = None
-
-    def __post_init__(self) -> None:
-        if self.solver not in SOLVERS:
-            raise _core.InvalidArgumentError(
-                f"solver: unknown solver {self.solver!r}; known: {', '.join(SOLVERS)}"
-            )
-        if self.formulation not in FORMULATIONS:
-            raise _core.InvalidArgumentError(
-                f"formulation: unknown formulation {self.formulation!r}; "
-                f"known: {', '.join(FORMULATIONS)}"
-            )
-        if isinstance(self.horizon, bool) or not isinstance(self.horizon, (int, np.integer)):
-            raise TypeError(f"horizon: expected an integer, got {type(self.horizon).__name__}")
-        if self.horizon <= 0:
-            raise _core.InvalidArgumentError("horizon: must be a positive integer")
+    horizon: int = _DEFAULTS["horizon"]
+    step: float = _DEFAULTS["step"]
+    solver: str = _DEFAULTS["solver"]
+    formulation: str = _DEFAULTS["formulation"]
+    w: float = _DEFAULTS["w"]
+    u_offset: float = _DEFAULTS["u_offset"]
+    stimulation_penalty: float = _DEFAULTS["stimulation_penalty"]
+    rate_penalty: float = _DEFAULTS["rate_penalty"]
+    slack: float = _DEFAULTS["slack"]
+    slack_linear: float = _DEFAULTS["slack_linear"]
+    torque_scale: float | None = _DEFAULTS["torque_scale"]
+    stimulation_bounds: tuple[float, float] = _DEFAULTS["stimulation_bounds"]
+    qp_tolerance: float = _DEFAULTS["qp_tolerance"]
+    qp_max_iterations: int = _DEFAULTS["qp_max_iterations"]
+    max_iterations: int | None = _DEFAULTS["max_iterations"]
+    tolerance: float | None = _DEFAULTS["tolerance"]
 
     def as_dict(self) -> dict[str, Any]:
-        """The keyword form the Rust core takes."""
-        d = asdict(self)
-        d["stimulation_bounds"] = list(self.stimulation_bounds)
-        return {k: v for k, v in d.items() if v is not None}
-
-
-@dataclass(frozen=True)
-class AllocationResult:
-    """One allocation.
-
-    stimulation : (2,) stimulation to apply now, ``[extensor, flexor]``, in [0, 1].
-    fes_torque, motor_torque : predicted net FES torque and motor torque at the next step (N m).
-    share : FES share ``iota`` of the demand at the next step (eq. (27)), in [0, 1].
-    cost : the exact cost ``J`` of the returned plan.
-    status : ``"solved"``, ``"almost_solved"`` or ``"fallback"`` (the previous plan, shifted
-        and clipped, was returned because the solve failed).
-    iterations : QPs solved (Clarabel) or gradient iterations; inner_iterations: interior-point
-        iterations summed over the QPs.
-    """
-
-    stimulation: NDArray[np.float64]
-    fes_torque: float
-    motor_torque: float
-    share: float
-    cost: float
-    status: str
-    iterations: int
-    inner_iterations: int
+        """The keyword form the Rust core takes (``None``: the core's default)."""
+        return asdict(self)
 
 
 class MpcAllocator:
@@ -158,7 +130,7 @@ class MpcAllocator:
         activation: ArrayLike,
         fatigue: ArrayLike,
         previous: ArrayLike | None = None,
-    ) -> AllocationResult:
+    ) -> AllocationStep:
         """Allocate.
 
         demand : (H,) predicted joint torque demand (N m) at steps 1..H.
@@ -166,9 +138,15 @@ class MpcAllocator:
             along the predicted motion (``peak_torque * torque-angle * torque-velocity``).
         activation, fatigue : (2,) current muscle states in [0, 1].
         previous : (2,) stimulation applied over the previous step (default 0).
+
+        Returns an :class:`AllocationStep`: ``stimulation`` (2,) to apply now; ``fes_torque``,
+        ``motor_torque`` predicted at the next step (N m); ``share`` the FES share ``iota``
+        (eq. (27)); ``cost`` the exact ``J`` of the plan; ``status`` an
+        :class:`AllocationStatus` (``FALLBACK``: the previous plan, shifted and clipped, was
+        returned because the solve failed); ``iterations`` QPs or gradient iterations and
+        ``inner_iterations`` interior-point iterations summed over the QPs.
         """
-        out = self._inner.step(demand, gains, activation, fatigue, previous)
-        return AllocationResult(**out)
+        return self._inner.step(demand, gains, activation, fatigue, previous)
 
     def cost(
         self,
@@ -194,7 +172,7 @@ class MpcAllocator:
         """Forget the plan and the counters."""
         self._inner.reset()
 
-    def qp_data(self) -> dict[str, Any] | None:
+    def qp_data(self) -> QpData | None:
         """The last QP (dense ``P``, ``q``, ``A``, ``b``, ``equalities``, solution ``x``), in
         Clarabel's form ``min x'Px/2 + q'x, A x + s = b, s in {0}^equalities x R+``; ``None``
         for the gradient method."""

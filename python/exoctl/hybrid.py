@@ -12,15 +12,16 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from exoctl import _core
-from exoctl._core import HybridSitToStand
-from exoctl._validate import integer, positive, warn_status
+from exoctl._core import AllocationLog, HybridSitToStand, SitToStandRun
+from exoctl._validate import warn_status
 from exoctl.allocation import AllocationSettings, settings_of
+from exoctl.response import TimeResponse
 
 __all__ = [
     "MUSCLES",
@@ -36,6 +37,10 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
+#: The core's trial defaults (``papers::p000::TrialSpec::new``): their one home.
+_DEFAULTS = _core.sit_to_stand_defaults()
+_START, _RISE, _STAND, _DESCEND = _DEFAULTS["timing"]
+
 #: Muscle order of the state, the stimulation and every per-muscle parameter.
 MUSCLES = ("knee extensor", "knee flexor", "hip extensor", "hip flexor")
 JOINTS = ("knee", "hip")
@@ -47,11 +52,11 @@ class TrialTiming:
     stands ``stand`` s, sits down over ``descend`` s, and the run goes on ``settle`` s more.
     The default rise of 3 s is within the 1.7-3.5 s reported for (assisted) sit-to-stand."""
 
-    start: float = 0.5
-    rise: float = 3.0
-    stand: float = 2.0
-    descend: float = 3.0
-    settle: float = 0.5
+    start: float = _START
+    rise: float = _RISE
+    stand: float = _STAND
+    descend: float = _DESCEND
+    settle: float = _DEFAULTS["settle"]
 
     @property
     def duration(self) -> float:
@@ -60,21 +65,44 @@ class TrialTiming:
 
 
 @dataclass(frozen=True)
-class TrialResult:
-    """One trial, logged every ``log_every`` steps.
+class TrialResult(TimeResponse):
+    """One trial, logged every ``log_every`` steps (a :class:`~exoctl.response.TimeResponse`).
 
-    t : (n,) s. x : (n, 12) state ``[theta, theta', a (4), mu (4)]``. u : (n, 6) command
-    ``[u_F (4), u_M (2)]``. desired : (n, 6) the desired motion ``[theta_d, theta_d',
-    theta_d'']``. allocations : a dict of arrays, one entry per allocation (t, joint, extensor,
-    flexor, fes_torque, motor_torque, share, cost, iterations, inner_iterations, micros,
-    status). counters : per joint (allocations, fallbacks).
+    t : (n,) s. x : (n, 12) state ``[theta, theta', a (4), mu (4)]`` (:attr:`states`).
+    u : (n, 6) command ``[u_F (4), u_M (2)]`` (:attr:`inputs`). desired : (n, 6) the desired
+    motion ``[theta_d, theta_d', theta_d'']`` (:attr:`references`). allocations : the
+    :class:`~exoctl.allocation.AllocationLog`, one entry per allocation (empty under the
+    NN-ILC and with ``motor_only``). counters : per joint (allocations, fallbacks).
     """
+
+    _series: ClassVar[tuple[str, ...]] = ("t", "x", "u", "desired")
+    state_labels: ClassVar[tuple[str, ...]] = (
+        "theta_knee",
+        "theta_hip",
+        "theta_dot_knee",
+        "theta_dot_hip",
+        *(f"a_{m.replace(' ', '_')}" for m in MUSCLES),
+        *(f"mu_{m.replace(' ', '_')}" for m in MUSCLES),
+    )
+    input_labels: ClassVar[tuple[str, ...]] = (
+        *(f"u_{m.replace(' ', '_')}" for m in MUSCLES),
+        "motor_knee",
+        "motor_hip",
+    )
+    reference_labels: ClassVar[tuple[str, ...]] = (
+        "theta_d_knee",
+        "theta_d_hip",
+        "theta_dot_d_knee",
+        "theta_dot_d_hip",
+        "theta_ddot_d_knee",
+        "theta_ddot_d_hip",
+    )
 
     t: FloatArray
     x: FloatArray
     u: FloatArray
     desired: FloatArray
-    allocations: dict[str, Any]
+    allocations: AllocationLog
     counters: list[tuple[int, int]]
     rejected: int
     status: str
@@ -82,6 +110,40 @@ class TrialResult:
     timing: TrialTiming
     status_at: float | None = None
     events: dict[str, float] | None = None
+
+    @classmethod
+    def of(cls, run: SitToStandRun, plant: HybridSitToStand, timing: TrialTiming) -> TrialResult:
+        """The result of a core run on ``plant`` with ``timing``."""
+        outcome = run.outcome
+        return cls(
+            t=run.t,
+            x=run.x,
+            u=run.u,
+            desired=run.r,
+            allocations=run.allocations,
+            counters=run.counters,
+            rejected=run.rejected,
+            status=run.status.value,
+            plant=plant,
+            timing=timing,
+            status_at=outcome.status_at,
+            events={str(name): t for name, t in outcome.events},
+        )
+
+    @property
+    def states(self) -> FloatArray:
+        """(n, 12) the logged state."""
+        return self.x
+
+    @property
+    def inputs(self) -> FloatArray:
+        """(n, 6) the applied command."""
+        return self.u
+
+    @property
+    def references(self) -> FloatArray:
+        """(n, 6) the desired motion."""
+        return self.desired
 
     @property
     def theta(self) -> FloatArray:
@@ -151,19 +213,34 @@ def _per_muscle(name: str, value: ArrayLike | None) -> list[float] | None:
     return [float(v) for v in arr]
 
 
+def _timing(timing: TrialTiming | None) -> TrialTiming:
+    if timing is None:
+        return TrialTiming()
+    if not isinstance(timing, TrialTiming):
+        raise TypeError(
+            f"timing: expected an exoctl.hybrid.TrialTiming, got {type(timing).__name__}"
+        )
+    return timing
+
+
+def _allocation(allocation: AllocationSettings | None) -> dict[str, Any] | None:
+    """The keyword form of ``allocation`` (``None``: the core's default settings)."""
+    return None if allocation is None else settings_of("allocation", allocation).as_dict()
+
+
 def simulate_sit_to_stand(
     plant: HybridSitToStand | None = None,
     *,
     nominal: HybridSitToStand | None = None,
     hip: ArrayLike | None = None,
     timing: TrialTiming | None = None,
-    omega: float = 10.0,
+    omega: float = _DEFAULTS["omega"],
     allocation: AllocationSettings | None = None,
     motor_only: bool = False,
     fes_joints: Sequence[str] = ("knee", "hip"),
     activation: ArrayLike | None = None,
     fatigue: ArrayLike | None = None,
-    dt: float = 1e-3,
+    dt: float = _DEFAULTS["dt"],
     control_period: float | None = None,
     log_every: int = 1,
 ) -> TrialResult:
@@ -181,31 +258,19 @@ def simulate_sit_to_stand(
         estimate starts there too. Defaults: resting (0) and fresh (1).
     dt, control_period, log_every : RK4 step, control period (default ``dt``), log decimation.
     """
-    if timing is None:
-        timing = TrialTiming()
-    elif not isinstance(timing, TrialTiming):
-        raise TypeError(
-            f"timing: expected an exoctl.hybrid.TrialTiming, got {type(timing).__name__}"
-        )
-    if allocation is not None:
-        allocation = settings_of("allocation", allocation)
-    log_every = integer("log_every", log_every, maximum=2**62)
-    dt = positive("dt", dt)
-    if control_period is not None:
-        control_period = positive("control_period", control_period)
+    timing = _timing(timing)
     plant = plant if plant is not None else HybridSitToStand()
     for j in fes_joints:
         if j not in JOINTS:
             raise _core.InvalidArgumentError(f"fes_joints: unknown joint {j!r}; known: knee, hip")
-    settings = allocation if allocation is not None else AllocationSettings()
-    out = _core.simulate_sit_to_stand(
+    run = _core.simulate_sit_to_stand(
         plant=plant,
         nominal=nominal,
-        hip=None if hip is None else np.asarray(hip, dtype=np.float64),
+        hip=hip,
         timing=[timing.start, timing.rise, timing.stand, timing.descend],
         settle=timing.settle,
-        omega=positive("omega", omega),
-        allocation=settings.as_dict(),
+        omega=omega,
+        allocation=_allocation(allocation),
         motor_only=motor_only,
         allocate=("knee" in fes_joints, "hip" in fes_joints),
         activation=_per_muscle("activation", activation),
@@ -214,20 +279,7 @@ def simulate_sit_to_stand(
         control_period=control_period,
         log_every=log_every,
     )
-    result = TrialResult(
-        t=out["t"],
-        x=out["x"],
-        u=out["u"],
-        desired=out["r"],
-        allocations=out["allocations"],
-        counters=out["counters"],
-        rejected=out["rejected"],
-        status=out["status"],
-        plant=plant,
-        timing=timing,
-        status_at=out["status_at"],
-        events=dict(out["events"]),
-    )
+    result = TrialResult.of(run, plant, timing)
     warn_status("simulate_sit_to_stand", result.status, result.events)
     return result
 
@@ -318,26 +370,19 @@ class NnIlc:
         *,
         hip: ArrayLike | None = None,
         timing: TrialTiming | None = None,
-        dt: float = 1e-3,
+        dt: float = _DEFAULTS["dt"],
         allocation: AllocationSettings | None = None,
         **params: Any,
     ) -> None:
-        if timing is not None and not isinstance(timing, TrialTiming):
-            raise TypeError(
-                f"timing: expected an exoctl.hybrid.TrialTiming, got {type(timing).__name__}"
-            )
-        self.timing = timing or TrialTiming()
+        self.timing = tm = _timing(timing)
         self.nominal = nominal if nominal is not None else HybridSitToStand()
-        tm = self.timing
         self._inner = _core.NnIlc(
             self.nominal,
-            hip=None if hip is None else np.asarray(hip, dtype=np.float64),
+            hip=hip,
             timing=[tm.start, tm.rise, tm.stand, tm.descend],
             settle=tm.settle,
-            dt=positive("dt", dt),
-            allocation=settings_of(
-                "allocation", allocation if allocation is not None else AllocationSettings()
-            ).as_dict(),
+            dt=dt,
+            allocation=_allocation(allocation),
             **params,
         )
 
@@ -348,7 +393,7 @@ class NnIlc:
 
     def params(self) -> dict[str, Any]:
         """Every parameter."""
-        return self._inner.params()
+        return dict(self._inner.params())
 
     def run_trial(
         self,
@@ -362,26 +407,13 @@ class NnIlc:
         ``activation``/``fatigue`` (four values or a scalar). The controller learns during it;
         call :meth:`reset_trial` before the next (``run_learning`` does)."""
         plant = plant if plant is not None else self.nominal
-        out = self._inner.run_trial(
+        run = self._inner.run_trial(
             plant,
             activation=_per_muscle("activation", activation),
             fatigue=_per_muscle("fatigue", fatigue),
             log_every=log_every,
         )
-        result = TrialResult(
-            t=out["t"],
-            x=out["x"],
-            u=out["u"],
-            desired=out["r"],
-            allocations={},
-            counters=out["counters"],
-            rejected=out["rejected"],
-            status=out["status"],
-            plant=plant,
-            timing=self.timing,
-            status_at=out["status_at"],
-            events=dict(out["events"]),
-        )
+        result = TrialResult.of(run, plant, self.timing)
         warn_status("NnIlc.run_trial", result.status, result.events)
         return result
 

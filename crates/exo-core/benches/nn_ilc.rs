@@ -6,10 +6,10 @@
 
 use std::time::Instant;
 
-use exo_core::control::{Controller, NnIlc, NnIlcParams};
+use exo_core::control::Controller;
 use exo_core::model::SitToStandExo;
+use exo_core::papers::p000::{rest, run_ilc_trial, NnIlc, NnIlcParams, TrialSpec};
 use exo_core::reference::ReferenceSignal;
-use exo_core::sim::sit_to_stand::{rest, run_ilc_trial, TrialSpec};
 use nalgebra::SVector;
 
 fn controller(params: NnIlcParams, spec: &TrialSpec) -> NnIlc {

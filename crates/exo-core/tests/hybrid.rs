@@ -5,8 +5,9 @@
 
 mod common;
 
-use exo_core::model::hybrid::{activation_index, fatigue_index, posture};
+use exo_core::model::hybrid::{activation_index, fatigue_index};
 use exo_core::model::{JointDynamics, MuscleParams, Plant, SitToStandExo};
+use exo_core::papers::p000::posture;
 use exo_core::sim::{HeldInput, Integrator, Rk4};
 use nalgebra::{SVector, Vector2};
 

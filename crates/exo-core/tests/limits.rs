@@ -229,7 +229,7 @@ fn the_seated_rest_is_bounded() {
     let _g = global();
     let exo = exo_core::model::SitToStandExo::sit_to_stand();
     let start = std::time::Instant::now();
-    let (a, mu) = exo_core::sim::sit_to_stand::rest(&exo, [0.5; 4], [0.5; 4], f64::MAX).unwrap();
+    let (a, mu) = exo_core::papers::p000::rest(&exo, [0.5; 4], [0.5; 4], f64::MAX).unwrap();
     assert!(start.elapsed().as_secs_f64() < 1.0);
     assert!(a.iter().all(|v| v.abs() < 1e-12));
     assert!(mu.iter().all(|v| (v - 1.0).abs() < 1e-12));

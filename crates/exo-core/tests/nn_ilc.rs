@@ -4,9 +4,10 @@
 
 mod common;
 
-use exo_core::control::{EbSign, NnIlc, NnIlcParams};
 use exo_core::model::SitToStandExo;
-use exo_core::sim::sit_to_stand::{rest, run_ilc_trial, TrialSpec, DEFAULT_HIP};
+use exo_core::papers::p000::{
+    rest, run_ilc_trial, EbSign, NnIlc, NnIlcParams, TrialSpec, DEFAULT_HIP,
+};
 
 fn mismatched() -> SitToStandExo {
     let mut p = SitToStandExo::sit_to_stand();

@@ -5,20 +5,18 @@
 
 mod common;
 
-use exo_core::allocation::{AllocationSolver, AllocatorConfig, Formulation};
-use exo_core::control::{Controller, FesMotorSplit, HybridComputedTorque, HybridGains};
-use exo_core::model::hybrid::{fatigue_index, posture};
+use exo_core::allocation::{AllocationSolver, AllocatorConfig, FesMotorSplit, Formulation};
+use exo_core::control::{Controller, HybridComputedTorque, HybridGains};
+use exo_core::model::hybrid::fatigue_index;
 use exo_core::model::SitToStandExo;
-use exo_core::reference::virtual_constraint::sit_stand_trial;
+use exo_core::papers::p000::{posture, sit_stand_trial, SitToStandController};
 use exo_core::reference::ConstrainedMotion;
 use exo_core::sim::{simulate, LeadingStateSensor, Rk4, RunStatus, SimConfig, TrajectoryLog};
 use nalgebra::{SVector, Vector2};
 
 const HIP: [f64; 6] = [2.269, 2.269, 1.8, 1.0, 0.2, 0.0];
 
-fn controller(
-    solver: AllocationSolver,
-) -> HybridComputedTorque<2, 6, exo_core::model::PlanarChain<2>> {
+fn controller(solver: AllocationSolver) -> SitToStandController {
     let plant = SitToStandExo::sit_to_stand();
     let schedule = sit_stand_trial(0.5, 3.0, 2.0, 3.0, -std::f64::consts::FRAC_PI_2, 0.0).unwrap();
     let motion = ConstrainedMotion::sit_to_stand(HIP, schedule).unwrap();
@@ -28,12 +26,7 @@ fn controller(
     HybridComputedTorque::new(plant, motion, HybridGains::critically_damped(10.0), split).unwrap()
 }
 
-fn run(
-    solver: AllocationSolver,
-) -> (
-    TrajectoryLog,
-    HybridComputedTorque<2, 6, exo_core::model::PlanarChain<2>>,
-) {
+fn run(solver: AllocationSolver) -> (TrajectoryLog, SitToStandController) {
     let plant = SitToStandExo::sit_to_stand();
     let mut c = controller(solver);
     let motion = *c.motion();

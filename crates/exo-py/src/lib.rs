@@ -2,6 +2,7 @@
 //!
 //! Conversion and error mapping only; no control logic lives here.
 
+mod allocation;
 mod arm;
 mod arm_control;
 mod controllers;
@@ -9,8 +10,8 @@ mod convert;
 mod errors;
 mod guard;
 mod hri;
-mod hybrid;
 mod metrics;
+mod p000;
 mod reference;
 mod results;
 mod sea_leg;
@@ -46,10 +47,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::PyCtSmc>()?;
     m.add_class::<controllers::PyCtSuperTwisting>()?;
     m.add_class::<controllers::PyBacksteppingSuperTwisting>()?;
-    m.add_class::<hybrid::PyHybridSitToStand>()?;
-    m.add_class::<hybrid::PyMpcAllocator>()?;
-    m.add_class::<hybrid::PyNnIlc>()?;
-    m.add_function(wrap_pyfunction!(hybrid::simulate_sit_to_stand, m)?)?;
+    p000::register(m)?;
+    allocation::register(m)?;
     m.add_class::<tune::PySwarm>()?;
     m.add_class::<tune::PyGainProblem>()?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;

@@ -289,7 +289,7 @@ def _trial_rows(results: list[TrialResult]) -> pd.DataFrame:
                 "knee_motor_effort": float(np.trapezoid(r.motor_torque[:, 0] ** 2, r.t)),
                 "rms_knee_deg": float(np.rad2deg(rms[0])),
                 "rms_hip_deg": float(np.rad2deg(rms[1])),
-                "allocations": int(len(a["t"])),
+                "allocations": int(len(a.t)),
                 "fallbacks": int(sum(f for _, f in r.counters)),
             }
         )
@@ -395,8 +395,8 @@ def _sweep_figure(sweep: pd.DataFrame, path: Path) -> Path:
 
 def _total_variation(res: TrialResult) -> float:
     a = res.allocations
-    knee = np.asarray(a["joint"]) == 0
-    return float(np.sum(np.abs(np.diff(np.asarray(a["extensor"])[knee]))))
+    knee = np.asarray(a.joint) == 0
+    return float(np.sum(np.abs(np.diff(np.asarray(a.extensor)[knee]))))
 
 
 def _regularisation(plant: HybridSitToStand, hip: NDArray[np.float64]) -> pd.DataFrame:
@@ -420,8 +420,8 @@ def _regularisation(plant: HybridSitToStand, hip: NDArray[np.float64]) -> pd.Dat
                 "rate_penalty": eps_du,
                 "knee_stimulation_total_variation": _total_variation(res),
                 "knee_fes_share_rise": rise_share(res, 0),
-                "sum_of_costs": float(np.sum(a["cost"])),
-                "median_qps": float(np.median(a["iterations"])),
+                "sum_of_costs": float(np.sum(a.cost)),
+                "median_qps": float(np.median(a.iterations)),
                 "fallbacks": int(sum(f for _, f in res.counters)),
             }
         )
@@ -443,13 +443,13 @@ def _solvers(plant: HybridSitToStand, hip: NDArray[np.float64]) -> pd.DataFrame:
         rows.append(
             {
                 "solver": label,
-                "sum_of_costs": float(np.sum(a["cost"])),
+                "sum_of_costs": float(np.sum(a.cost)),
                 "max_stimulation_difference_vs_sqp": float(
-                    np.max(np.abs(np.asarray(a["extensor"]) - np.asarray(ref["extensor"])))
+                    np.max(np.abs(np.asarray(a.extensor) - np.asarray(ref.extensor)))
                 ),
-                "median_us_in_loop": float(np.median(a["micros"])),
-                "p99_us_in_loop": float(np.percentile(a["micros"], 99)),
-                "mean_iterations": float(np.mean(a["iterations"])),
+                "median_us_in_loop": float(np.median(a.micros)),
+                "p99_us_in_loop": float(np.percentile(a.micros, 99)),
+                "mean_iterations": float(np.mean(a.iterations)),
                 "rms_knee_deg": float(np.rad2deg(res.rms_error()[0])),
                 "fallbacks": int(sum(f for _, f in res.counters)),
             }

@@ -1,5 +1,6 @@
-//! Model-predictive allocation of a joint torque between FES and a motor, paper 000's
-//! section 3.4: eq. (27), the cost (49) and the algorithm of Table 1.
+//! Model-predictive allocation of a joint torque between FES and a motor (the method of paper
+//! 000's section 3.4: eq. (27), the cost (49) and the algorithm of Table 1), and the
+//! [`FesMotorSplit`] that runs one allocator per joint inside a hybrid law.
 //!
 //! At each allocation instant, for one joint with two stimulated muscles (extensor and
 //! flexor), choose the stimulation sequence `u_m[k] in [0, 1]`, `k = 0..H-1`, over a horizon of
@@ -40,11 +41,18 @@
 //! A failed solve never leaves the device without a command: the previous plan, shifted by
 //! one step and clipped to `[0, 1]`, is returned with [`AllocationStatus::Fallback`], and
 //! counted.
+//!
+//! [`AllocationSettings`] holds every setting with its default (the one home of the
+//! defaults, for the core, the bindings and Python alike) and builds a checked
+//! [`AllocatorConfig`].
 
 pub mod gradient;
 pub mod qp;
+pub mod split;
 
-use crate::error::{ensure_finite, ensure_len, ExoError, Result};
+pub use split::{AllocationRecord, FesMotorSplit};
+
+use crate::error::{ensure_finite, ensure_len, ensure_positive, ExoError, Result};
 use crate::model::MuscleParams;
 
 /// Weights of the allocation cost (eq. (49) plus the documented penalties).
@@ -138,28 +146,169 @@ pub struct AllocatorConfig {
     pub qp_max_iterations: u32,
 }
 
-impl AllocatorConfig {
-    /// A configuration for a joint with these muscles and motor limit: horizon 20 of 50 ms
-    /// (1 s, a 20 Hz stimulation update), default weights, the SQP with Clarabel stopping at a
-    /// stimulation change of 1e-4 (finer than a stimulator's pulse-width resolution, about
-    /// 1e-3 of full scale) or after 5 QPs, torques normalised by the larger muscle's peak
-    /// torque.
-    pub fn new(muscles: [MuscleParams; 2], motor_limit: f64) -> Self {
+/// The default torque normalisation `tau_c` of a joint: the larger muscle's peak torque (at
+/// least 1 N m).
+pub fn default_torque_scale(muscles: &[MuscleParams; 2]) -> f64 {
+    muscles[0].peak_torque.max(muscles[1].peak_torque).max(1.0)
+}
+
+/// The solver by name: the settings' form of [`AllocationSolver`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverKind {
+    /// The sparse QP with Clarabel (`"clarabel"`).
+    Clarabel,
+    /// The paper's Table 1 (`"gradient"`).
+    Gradient,
+}
+
+/// The QP's treatment of the fatigue by name: the settings' form of [`Formulation`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FormulationKind {
+    /// Gauss-Newton sequential QP (`"sqp"`).
+    Sqp,
+    /// Fatigue held over the horizon (`"frozen"`).
+    Frozen,
+}
+
+impl SolverKind {
+    /// Every solver with its name.
+    pub const NAMES: [(&'static str, Self); 2] =
+        [("clarabel", Self::Clarabel), ("gradient", Self::Gradient)];
+}
+
+impl FormulationKind {
+    /// Every formulation with its name.
+    pub const NAMES: [(&'static str, Self); 2] = [("sqp", Self::Sqp), ("frozen", Self::Frozen)];
+}
+
+/// Every allocator setting, with its default: the one home of the defaults (the bindings and
+/// Python's `AllocationSettings` start from [`AllocationSettings::default`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AllocationSettings {
+    /// Number of steps `H` in the horizon (default 20).
+    pub horizon: usize,
+    /// Step `delta` (s; default 50 ms: a 1 s horizon, a 20 Hz stimulation update).
+    pub step: f64,
+    /// The solver (default Clarabel).
+    pub solver: SolverKind,
+    /// The QP's formulation (default the SQP; Clarabel only).
+    pub formulation: FormulationKind,
+    /// The cost weights ([`AllocationWeights::default`]).
+    pub weights: AllocationWeights,
+    /// `tau_c` (N m); `None`: [`default_torque_scale`].
+    pub torque_scale: Option<f64>,
+    /// Bounds of the stimulation (default `(0, 1)`).
+    pub stimulation_bounds: (f64, f64),
+    /// Clarabel's tolerance (default 1e-6).
+    pub qp_tolerance: f64,
+    /// Clarabel's iteration limit per QP (default 100).
+    pub qp_max_iterations: u32,
+    /// SQP or Table 1 iterations; `None`: [`Self::SQP_MAX_ITERATIONS`] or
+    /// [`Self::GRADIENT_MAX_ITERATIONS`].
+    pub max_iterations: Option<u32>,
+    /// SQP or Table 1 tolerance; `None`: [`Self::SQP_TOLERANCE`] or
+    /// [`Self::GRADIENT_TOLERANCE`].
+    pub tolerance: Option<f64>,
+}
+
+impl Default for AllocationSettings {
+    /// Horizon 20 of 50 ms, default weights, the SQP with Clarabel, torques normalised by the
+    /// larger muscle's peak torque, Clarabel at 1e-6 and 100 iterations.
+    fn default() -> Self {
         Self {
             horizon: 20,
             step: 0.05,
+            solver: SolverKind::Clarabel,
+            formulation: FormulationKind::Sqp,
             weights: AllocationWeights::default(),
-            torque_scale: muscles[0].peak_torque.max(muscles[1].peak_torque).max(1.0),
-            motor_limit,
-            muscles,
+            torque_scale: None,
             stimulation_bounds: (0.0, 1.0),
-            solver: AllocationSolver::Clarabel(Formulation::Sqp {
-                max_iterations: 5,
-                tolerance: 1e-4,
-            }),
             qp_tolerance: 1e-6,
             qp_max_iterations: 100,
+            max_iterations: None,
+            tolerance: None,
         }
+    }
+}
+
+impl AllocationSettings {
+    /// The SQP's default QP limit per allocation.
+    pub const SQP_MAX_ITERATIONS: u32 = 5;
+    /// The SQP's default stopping tolerance on the stimulation change (finer than a
+    /// stimulator's pulse-width resolution, about 1e-3 of full scale).
+    pub const SQP_TOLERANCE: f64 = 1e-4;
+    /// Table 1's default iteration limit `N_t`.
+    pub const GRADIENT_MAX_ITERATIONS: u32 = 200;
+    /// Table 1's default stopping tolerance `eps_c` on the cost change.
+    pub const GRADIENT_TOLERANCE: f64 = 1e-10;
+
+    /// The solver and formulation with their iteration defaults (the solver x formulation
+    /// table; the gradient method has no formulation).
+    pub fn solver(&self) -> AllocationSolver {
+        match (self.solver, self.formulation) {
+            (SolverKind::Clarabel, FormulationKind::Sqp) => {
+                AllocationSolver::Clarabel(Formulation::Sqp {
+                    max_iterations: self.max_iterations.unwrap_or(Self::SQP_MAX_ITERATIONS),
+                    tolerance: self.tolerance.unwrap_or(Self::SQP_TOLERANCE),
+                })
+            }
+            (SolverKind::Clarabel, FormulationKind::Frozen) => {
+                AllocationSolver::Clarabel(Formulation::FrozenFatigue)
+            }
+            (SolverKind::Gradient, _) => AllocationSolver::Gradient {
+                max_iterations: self.max_iterations.unwrap_or(Self::GRADIENT_MAX_ITERATIONS),
+                tolerance: self.tolerance.unwrap_or(Self::GRADIENT_TOLERANCE),
+            },
+        }
+    }
+
+    /// The configuration of a joint with these muscles and motor limit, unchecked.
+    pub fn config_unchecked(
+        &self,
+        muscles: [MuscleParams; 2],
+        motor_limit: f64,
+    ) -> AllocatorConfig {
+        AllocatorConfig {
+            horizon: self.horizon,
+            step: self.step,
+            weights: self.weights,
+            torque_scale: self
+                .torque_scale
+                .unwrap_or_else(|| default_torque_scale(&muscles)),
+            motor_limit,
+            muscles,
+            stimulation_bounds: self.stimulation_bounds,
+            solver: self.solver(),
+            qp_tolerance: self.qp_tolerance,
+            qp_max_iterations: self.qp_max_iterations,
+        }
+    }
+
+    /// The configuration of a joint with these muscles and motor limit, checked.
+    pub fn config(&self, muscles: [MuscleParams; 2], motor_limit: f64) -> Result<AllocatorConfig> {
+        if self.max_iterations == Some(0) {
+            return Err(ExoError::out_of_range(
+                "max_iterations",
+                "must be a positive integer",
+            ));
+        }
+        if let Some(t) = self.tolerance {
+            ensure_positive("tolerance", t)?;
+        }
+        if let Some(t) = self.torque_scale {
+            ensure_positive("torque_scale", t)?;
+        }
+        let config = self.config_unchecked(muscles, motor_limit);
+        config.validate()?;
+        Ok(config)
+    }
+}
+
+impl AllocatorConfig {
+    /// A configuration for a joint with these muscles and motor limit, with every default
+    /// of [`AllocationSettings::default`].
+    pub fn new(muscles: [MuscleParams; 2], motor_limit: f64) -> Self {
+        AllocationSettings::default().config_unchecked(muscles, motor_limit)
     }
 
     /// Checks every field.

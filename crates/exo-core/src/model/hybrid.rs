@@ -1,5 +1,7 @@
-//! The hybrid FES + motor exoskeleton of paper 000, eq. (1)-(4), const-generic over the number
-//! of joints `N`, with the muscle states the paper's MPC (eq. (49)) predicts.
+//! The hybrid FES + motor exoskeleton (paper 000's eq. (1)-(4)), const-generic over the number
+//! of joints `N`, with the muscle states an allocation (eq. (49)) predicts. The documented
+//! 2-DOF sit-to-stand instance and its postures are paper 000's presets
+//! (`crate::papers::p000::preset`).
 //!
 //! `x' = f(x) + g_F(x) u_F + g_M(x) u_M` with `x = [theta, theta']` in eq. (1). The FES input
 //! does not act on the joints directly: each of the `2N` stimulated muscles (an extensor and a
@@ -17,7 +19,7 @@
 use nalgebra::SVector;
 
 use super::muscle::{MuscleParams, PassiveJoint};
-use super::planar_chain::{PlanarChain, PlanarLink};
+use super::planar_chain::PlanarChain;
 use super::{JointDynamics, Plant};
 use crate::error::{ensure_finite, ExoError, Result};
 use crate::math::lu::Lu;
@@ -148,6 +150,19 @@ impl<const N: usize, D: JointDynamics<N>> HybridExo<N, D> {
         x
     }
 
+    /// Inverse dynamics: the actuation `J theta'' + C theta' + G - tau_p` that moves the joints
+    /// along `(theta, theta', theta'')` (eq. (2) solved for the actuation).
+    pub fn inverse_dynamics(
+        &self,
+        theta: &SVector<f64, N>,
+        theta_dot: &SVector<f64, N>,
+        theta_ddot: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        let passive =
+            SVector::<f64, N>::from_fn(|i, _| self.passive[i].moment(theta[i], theta_dot[i]));
+        self.dynamics.inverse_dynamics(theta, theta_dot, theta_ddot) - passive
+    }
+
     /// Joint accelerations from the total joint torque `tau` (eq. (2)); NaN where `J` is
     /// singular (never for a valid chain).
     pub fn joint_acceleration(
@@ -199,84 +214,3 @@ impl<const N: usize, const NX: usize, const NU: usize, D: JointDynamics<N>> Plan
 /// The 2-DOF sit-to-stand instance: joint 1 the knee (`theta_1`), joint 2 the hip
 /// (`theta_2`), shank held vertical by the orthosis, thigh and head-arms-trunk driven.
 pub type SitToStandExo = HybridExo<2, PlanarChain<2>>;
-
-/// Postures of the sit-to-stand model (rad): `[knee, hip]`.
-pub mod posture {
-    use nalgebra::Vector2;
-    /// Trunk flexion from the vertical at seat-off (rad, 40 deg): the motion starts at
-    /// seat-off, after the trunk has leaned forward on the chair (docs/assumptions.md, E3).
-    pub const SEAT_OFF_TRUNK_LEAN: f64 = 0.698_131_700_797_731_8;
-    /// Sitting: thigh horizontal (knee flexed 90 deg), trunk upright (hip flexed 90 deg).
-    pub fn sitting() -> Vector2<f64> {
-        Vector2::new(-core::f64::consts::FRAC_PI_2, core::f64::consts::FRAC_PI_2)
-    }
-    /// Seat-off: thigh horizontal, trunk leaned forward by [`SEAT_OFF_TRUNK_LEAN`].
-    pub fn seat_off() -> Vector2<f64> {
-        Vector2::new(
-            -core::f64::consts::FRAC_PI_2,
-            core::f64::consts::FRAC_PI_2 + SEAT_OFF_TRUNK_LEAN,
-        )
-    }
-    /// Standing: thigh and trunk vertical.
-    pub fn standing() -> Vector2<f64> {
-        Vector2::zeros()
-    }
-}
-
-impl SitToStandExo {
-    /// The documented sit-to-stand model (docs/assumptions.md, E1-E3): segment data of
-    /// Narvaez-Aroche et al. (2017) for both legs lumped, muscle parameters of the cocofest /
-    /// Riener sources, lumped motor limits of 150 N m.
-    pub fn sit_to_stand() -> Self {
-        let chain = PlanarChain {
-            links: [
-                // Thigh: knee to hip.
-                PlanarLink {
-                    mass: 12.59,
-                    inertia: 0.519,
-                    length: 0.406,
-                    com: 0.203,
-                },
-                // Head-arms-trunk: hip upwards.
-                PlanarLink {
-                    mass: 44.57,
-                    inertia: 2.557,
-                    length: 0.52,
-                    com: 0.26,
-                },
-            ],
-            base_angle: 0.0,
-            gravity: 9.81,
-        };
-        let muscle = |peak_torque: f64, optimal_angle: f64, direction: f64| MuscleParams {
-            t_activation: 0.1,
-            t_fatigue: 30.0,
-            t_recovery: 50.0,
-            mu_min: 0.2,
-            peak_torque,
-            optimal_angle,
-            angle_width: 1.2,
-            max_speed: 10.0,
-            direction,
-        };
-        let passive = |lower: f64, upper: f64| PassiveJoint {
-            damping: 1.0,
-            lower: (lower, 10.0),
-            upper: (upper, 10.0),
-            scale: 0.05,
-        };
-        Self {
-            dynamics: chain,
-            muscles: [
-                // Knee: quadriceps (extends, theta_1 up), hamstrings (flexes).
-                [muscle(100.0, -1.05, 1.0), muscle(40.0, -0.5, -1.0)],
-                // Hip: gluteus / hamstrings (extends, theta_2 down), iliopsoas (flexes).
-                [muscle(120.0, 1.2, -1.0), muscle(60.0, 0.5, 1.0)],
-            ],
-            passive: [passive(-2.1, 0.1), passive(-0.3, 2.5)],
-            motor_limit: SVector::<f64, 2>::new(150.0, 150.0),
-            disturbance_amplitude: SVector::zeros(),
-            disturbance_frequency: SVector::zeros(),
-        }
-    }
-}

@@ -1,5 +1,7 @@
-//! Virtual constraints of paper 000, eq. (5)-(8): joint angles as Bezier polynomials of a
-//! monotone phase `rho(theta) = zeta . theta`, and a time schedule of the phase.
+//! Virtual constraints (paper 000's eq. (5)-(8)): joint angles as Bezier polynomials of a
+//! monotone phase `rho(theta) = zeta . theta`, and a time schedule of the phase. The
+//! sit-to-stand manifold and trial schedule are paper 000's presets
+//! (`crate::papers::p000::preset`).
 //!
 //! Eq. (6) constrains `N - 1` joints to the phase; the paper's controller is fully actuated
 //! and tracks one output per joint (issue 6: `ybar_1 = y_i` for every `i`), so the phase
@@ -365,57 +367,5 @@ impl<const N: usize, const K: usize> ReferenceSignal for ConstrainedMotion<N, K>
     type Sample = ManifoldSample<N>;
     fn sample(&self, t: f64) -> ManifoldSample<N> {
         self.constraints.on_manifold(&self.schedule.sample(t))
-    }
-}
-
-/// Phase schedule of one sit-to-stand trial: rise over `rise` s from `sitting` to `standing`
-/// (starting at `start`), stand for `stand` s, sit down over `descend` s.
-pub fn sit_stand_trial(
-    start: f64,
-    rise: f64,
-    stand: f64,
-    descend: f64,
-    sitting: f64,
-    standing: f64,
-) -> Result<PhaseSchedule> {
-    ensure_finite("stand", &[stand])?;
-    if stand < 0.0 {
-        return Err(ExoError::invalid("stand", "must not be negative"));
-    }
-    PhaseSchedule::new(&[
-        PhaseMove {
-            start,
-            duration: rise,
-            from: sitting,
-            to: standing,
-        },
-        PhaseMove {
-            start: start + rise + stand,
-            duration: descend,
-            from: standing,
-            to: sitting,
-        },
-    ])
-}
-
-impl<const K: usize> ConstrainedMotion<2, K> {
-    /// The sit-to-stand manifold of the 2-DOF model (`[knee, hip]`): the knee angle is the
-    /// phase (`zeta = [1, 0]`, monotone over sit-to-stand, `rho^- = -pi/2` sitting,
-    /// `rho^+ = 0` standing) and the hip follows the Bezier polynomial `hip`.
-    pub fn sit_to_stand(hip: [f64; K], schedule: PhaseSchedule) -> Result<Self> {
-        let mut coefficients = SMatrix::<f64, 2, K>::zeros();
-        for (k, v) in hip.iter().enumerate() {
-            coefficients[(1, k)] = *v;
-        }
-        let constraints = VirtualConstraints::new(
-            SVector::<f64, 2>::new(1.0, 0.0),
-            (-core::f64::consts::FRAC_PI_2, 0.0),
-            0,
-            coefficients,
-        )?;
-        Ok(Self {
-            constraints,
-            schedule,
-        })
     }
 }

@@ -6,7 +6,6 @@ pub mod integrator;
 pub mod linearize;
 pub mod multirate;
 pub mod sensor;
-pub mod sit_to_stand;
 
 pub use continuous::{simulate_continuous, ClosedLoop};
 pub use engine::{

@@ -1,32 +1,24 @@
 //! One sit-to-stand trial of paper 000's hybrid exoskeleton (rise, stand, sit back down) under
-//! the computed-torque baseline with the MPC allocation: the assembly shared by the Python
-//! API, the studies and the tests.
+//! the computed-torque baseline with the MPC allocation, or under the NN-ILC: the trial spec
+//! (every default and every rule, checked once by [`TrialSpec::validate`]), its runners and
+//! the seated rest between trials. Shared by the Python API, the studies and the tests.
 
 use nalgebra::{SMatrix, SVector, Vector2};
 
-use super::{simulate, LeadingStateSensor, Rk4, RunSummary, SimConfig, TrajectoryLog};
-use crate::allocation::AllocatorConfig;
-use crate::control::hybrid::{AllocationRecord, FesMotorSplit, HybridComputedTorque, HybridGains};
-use crate::control::{NnIlc, NnIlcParams};
-use crate::error::{ensure_finite, ExoError, Result};
-use crate::model::hybrid::{activation_index, fatigue_index, posture};
-use crate::model::SitToStandExo;
-use crate::reference::virtual_constraint::sit_stand_trial;
+use super::nn_ilc::{NnIlc, NnIlcParams};
+use super::preset::sit_stand_trial;
+pub use super::preset::{HipCoefficients, DEFAULT_HIP};
+use crate::allocation::{AllocationRecord, AllocatorConfig, FesMotorSplit};
+use crate::control::hybrid::{HybridComputedTorque, HybridGains};
+use crate::error::{ensure_finite, ensure_positive, ExoError, Result};
+use crate::model::hybrid::{activation_index, fatigue_index};
+use crate::model::{PlanarChain, SitToStandExo};
 use crate::reference::ConstrainedMotion;
+use crate::sim::{simulate, LeadingStateSensor, Rk4, RunSummary, SimConfig, TrajectoryLog};
 
-/// Bezier coefficients of the hip (degree 5) used in a trial.
-pub type HipCoefficients = [f64; 6];
-
-/// A hip profile that leans the trunk forward early and straightens it late: the default
-/// before the effort optimisation (docs/assumptions.md, E4).
-pub const DEFAULT_HIP: HipCoefficients = [
-    core::f64::consts::FRAC_PI_2 + posture::SEAT_OFF_TRUNK_LEAN,
-    core::f64::consts::FRAC_PI_2 + posture::SEAT_OFF_TRUNK_LEAN,
-    1.8,
-    1.0,
-    0.2,
-    0.0,
-];
+/// The baseline controller of a trial: computed torque on the sit-to-stand outputs with the
+/// MPC's FES / motor split.
+pub type SitToStandController = HybridComputedTorque<2, 6, PlanarChain<2>, FesMotorSplit<2>>;
 
 /// Everything a trial is built from.
 #[derive(Debug, Clone, Copy)]
@@ -61,6 +53,9 @@ pub struct TrialSpec {
 }
 
 impl TrialSpec {
+    /// The natural frequency (rad/s) of the default output loop.
+    pub const DEFAULT_OMEGA: f64 = 10.0;
+
     /// The default trial: rise at 0.5 s over 3 s, stand 2 s, sit over 3 s, 0.5 s to settle;
     /// gains of natural frequency 10 rad/s; the default SQP allocation at both joints; fresh,
     /// resting muscles; RK4 at 1 ms, control at 1 kHz.
@@ -70,7 +65,7 @@ impl TrialSpec {
             nominal: plant,
             hip: DEFAULT_HIP,
             timing: [0.5, 3.0, 2.0, 3.0],
-            gains: HybridGains::critically_damped(10.0),
+            gains: HybridGains::critically_damped(Self::DEFAULT_OMEGA),
             allocation: Some(AllocatorConfig::new(plant.muscles[0], plant.motor_limit[0])),
             allocate: [true, true],
             activation: [0.0; 4],
@@ -85,6 +80,41 @@ impl TrialSpec {
     /// The duration of the run.
     pub fn duration(&self) -> f64 {
         self.timing.iter().sum::<f64>() + self.settle
+    }
+
+    /// Checks every field: the one home of a trial's rules (the bindings do not re-check).
+    pub fn validate(&self) -> Result<()> {
+        self.plant.validate()?;
+        self.nominal.validate()?;
+        ensure_finite("hip", &self.hip)?;
+        ensure_finite("timing", &self.timing)?;
+        const RULES: [(bool, &str); 4] = [
+            (false, "start must be non-negative"),
+            (true, "rise must be positive"),
+            (false, "stand must be non-negative"),
+            (true, "descend must be positive"),
+        ];
+        for (v, (duration, rule)) in self.timing.iter().zip(RULES) {
+            if (duration && *v <= 0.0) || *v < 0.0 {
+                return Err(ExoError::out_of_range("timing", rule));
+            }
+        }
+        ensure_finite("settle", &[self.settle])?;
+        if self.settle < 0.0 {
+            return Err(ExoError::out_of_range("settle", "must not be negative"));
+        }
+        ensure_positive("dt", self.dt)?;
+        ensure_positive("control_period", self.control_period)?;
+        if self.log_every == 0 {
+            return Err(ExoError::out_of_range(
+                "log_every",
+                "must be a positive integer",
+            ));
+        }
+        if let Some(config) = &self.allocation {
+            config.validate()?;
+        }
+        check_muscle_state(&self.plant, &self.activation, &self.fatigue)
     }
 
     /// The desired motion of the trial: the hip's virtual constraint traversed on the
@@ -114,6 +144,7 @@ impl TrialSpec {
     /// An NN-ILC for this spec's trials: its nominal model, motion, control period and
     /// duration, the spec's allocation (or the default one) for the FES shares.
     pub fn nn_ilc(&self, params: NnIlcParams) -> Result<NnIlc> {
+        self.validate()?;
         let config = self.allocation.unwrap_or_else(|| {
             AllocatorConfig::new(self.nominal.muscles[0], self.nominal.motor_limit[0])
         });
@@ -179,25 +210,13 @@ struct Prepared {
 }
 
 fn prepare(spec: &TrialSpec) -> Result<Prepared> {
-    spec.plant.validate()?;
-    spec.nominal.validate()?;
-    ensure_finite("settle", &[spec.settle])?;
-    if spec.settle < 0.0 {
-        return Err(ExoError::invalid("settle", "must not be negative"));
-    }
+    spec.validate()?;
     let motion = spec.motion()?;
     let default_config = AllocatorConfig::new(spec.nominal.muscles[0], spec.nominal.motor_limit[0]);
     let (config, allocate) = match spec.allocation {
         Some(c) => (c, spec.allocate),
         None => (default_config, [false, false]),
     };
-    for (name, v) in [("activation", &spec.activation), ("fatigue", &spec.fatigue)] {
-        ensure_finite(name, v)?;
-        if v.iter().any(|x| !(0.0..=1.0).contains(x)) {
-            return Err(ExoError::invalid(name, "must lie in [0, 1]"));
-        }
-    }
-    check_fatigue_floor(&spec.plant, &spec.fatigue)?;
     let mut sim = SimConfig::new(spec.duration(), spec.dt);
     sim.control_period = spec.control_period;
     sim.log_every = spec.log_every;
@@ -270,7 +289,7 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialRun> {
     )?;
     let expected = (spec.duration() / prepared.config.step).ceil() as usize + 2;
     split.record_allocations(2 * expected);
-    let mut controller =
+    let mut controller: SitToStandController =
         HybridComputedTorque::new(spec.nominal, prepared.motion, spec.gains, split)?;
     let (summary, log) = simulate_trial(spec, &prepared, &mut controller)?;
     let (counters, rejected) = controller.split().counters();
@@ -311,9 +330,19 @@ pub fn run_ilc_trial(spec: &TrialSpec, controller: &mut NnIlc) -> Result<TrialRu
     })
 }
 
-/// A muscle's fatigue cannot lie below its floor `mu_min` (the fatigue model's fixed point
-/// under full activation): a start below it is refused rather than run.
-fn check_fatigue_floor(plant: &SitToStandExo, fatigue: &[f64; 4]) -> Result<()> {
+/// Activation and fatigue in `[0, 1]`, and no fatigue below its floor `mu_min` (the fatigue
+/// model's fixed point under full activation): a start below it is refused rather than run.
+fn check_muscle_state(
+    plant: &SitToStandExo,
+    activation: &[f64; 4],
+    fatigue: &[f64; 4],
+) -> Result<()> {
+    for (name, v) in [("activation", activation), ("fatigue", fatigue)] {
+        ensure_finite(name, v)?;
+        if v.iter().any(|x| !(0.0..=1.0).contains(x)) {
+            return Err(ExoError::invalid(name, "must lie in [0, 1]"));
+        }
+    }
     if (0..4).any(|m| fatigue[m] < plant.muscle(m).mu_min) {
         return Err(ExoError::invalid(
             "fatigue",
@@ -335,13 +364,7 @@ pub fn rest(
     if duration < 0.0 {
         return Err(ExoError::invalid("duration", "must not be negative"));
     }
-    for (name, v) in [("activation", &activation), ("fatigue", &fatigue)] {
-        ensure_finite(name, v)?;
-        if v.iter().any(|x| !(0.0..=1.0).contains(x)) {
-            return Err(ExoError::invalid(name, "must lie in [0, 1]"));
-        }
-    }
-    check_fatigue_floor(plant, &fatigue)?;
+    check_muscle_state(plant, &activation, &fatigue)?;
     let (mut a, mut mu) = (activation, fatigue);
     // Activation decays as exp(-t / T_a) while fatigue recovers over T_rec. While the
     // activation is still appreciable, 1 ms steps of the exact held-activation fatigue step

@@ -34,9 +34,9 @@
 
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
-use super::hybrid::{feedforward, FesMotorSplit};
-use super::Controller;
-use crate::allocation::AllocatorConfig;
+use crate::allocation::{AllocatorConfig, FesMotorSplit};
+use crate::control::hybrid::feedforward;
+use crate::control::Controller;
 use crate::error::{ensure_finite, ExoError, Result};
 use crate::math::lu::Lu;
 use crate::model::{JointDynamics, SitToStandExo};
@@ -56,6 +56,12 @@ pub enum EbSign {
     Corrected,
     /// As printed: `E_b = (v_k - v_{k-1} - xi gamma s_k)^2 / 2`.
     Printed,
+}
+
+impl EbSign {
+    /// Every sign with its name.
+    pub const NAMES: [(&'static str, Self); 2] =
+        [("corrected", Self::Corrected), ("printed", Self::Printed)];
 }
 
 /// Gains and sizes of the NN-ILC (none is given in the paper; defaults in
