@@ -417,9 +417,9 @@ fn spec_of(
     nominal: SitToStandExo,
     hip: Option<&Bound<'_, PyAny>>,
     timing: Option<&Bound<'_, PyAny>>,
-    settle: Option<f64>,
-    dt: Option<f64>,
-    control_period: Option<f64>,
+    settle: Option<&Bound<'_, PyAny>>,
+    dt: Option<&Bound<'_, PyAny>>,
+    control_period: Option<&Bound<'_, PyAny>>,
     allocation: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<TrialSpec> {
     let mut spec = TrialSpec::new(nominal);
@@ -429,9 +429,9 @@ fn spec_of(
     if let Some(t) = timing {
         spec.timing = fixed::<4>("timing", t, false)?.into();
     }
-    spec.settle = settle.unwrap_or(spec.settle);
-    spec.dt = dt.unwrap_or(spec.dt);
-    spec.control_period = control_period.unwrap_or(spec.dt);
+    spec.settle = number("settle", settle)?.unwrap_or(spec.settle);
+    spec.dt = number("dt", dt)?.unwrap_or(spec.dt);
+    spec.control_period = number("control_period", control_period)?.unwrap_or(spec.dt);
     let muscles = nominal.muscles[0];
     spec.allocation = Some(crate::allocation::config(
         muscles,
@@ -439,6 +439,11 @@ fn spec_of(
         allocation,
     )?);
     Ok(spec)
+}
+
+/// An optional number argument, named in its error.
+fn number(name: &str, v: Option<&Bound<'_, PyAny>>) -> PyResult<Option<f64>> {
+    v.map(|v| scalar(name, v)).transpose()
 }
 
 /// The muscle state and log decimation of a run.
@@ -475,22 +480,22 @@ pub fn simulate_sit_to_stand(
     nominal: Option<PyRef<'_, PyHybridSitToStand>>,
     hip: Option<&Bound<'_, PyAny>>,
     timing: Option<&Bound<'_, PyAny>>,
-    settle: Option<f64>,
-    omega: Option<f64>,
+    settle: Option<&Bound<'_, PyAny>>,
+    omega: Option<&Bound<'_, PyAny>>,
     allocation: Option<&Bound<'_, PyDict>>,
     motor_only: bool,
     allocate: Option<(bool, bool)>,
     activation: Option<&Bound<'_, PyAny>>,
     fatigue: Option<&Bound<'_, PyAny>>,
-    dt: Option<f64>,
-    control_period: Option<f64>,
+    dt: Option<&Bound<'_, PyAny>>,
+    control_period: Option<&Bound<'_, PyAny>>,
     log_every: Option<&Bound<'_, PyAny>>,
 ) -> BindResult<SitToStandRun> {
     let plant = plant.map_or_else(SitToStandExo::sit_to_stand, |p| p.inner);
     let nominal = nominal.map_or(plant, |p| p.inner);
     let mut spec = spec_of(nominal, hip, timing, settle, dt, control_period, allocation)?;
     spec.plant = plant;
-    if let Some(omega) = omega {
+    if let Some(omega) = number("omega", omega)? {
         exo_core::error::ensure_positive("omega", omega)?;
         spec.gains = HybridGains::critically_damped(omega);
     }
@@ -581,9 +586,9 @@ impl PyNnIlc {
         nominal: Option<PyRef<'_, PyHybridSitToStand>>,
         hip: Option<&Bound<'_, PyAny>>,
         timing: Option<&Bound<'_, PyAny>>,
-        settle: Option<f64>,
-        dt: Option<f64>,
-        control_period: Option<f64>,
+        settle: Option<&Bound<'_, PyAny>>,
+        dt: Option<&Bound<'_, PyAny>>,
+        control_period: Option<&Bound<'_, PyAny>>,
         allocation: Option<&Bound<'_, PyDict>>,
         params: Option<&Bound<'_, PyDict>>,
     ) -> BindResult<Self> {
