@@ -173,6 +173,18 @@ def stats(times: list[float]) -> tuple[float, float]:
     return float(np.median(arr)), float(np.percentile(arr, 99))
 
 
+def row(h: int, solver: str, times: list[float], iterations: float) -> dict:
+    """One table row: the median and 99th percentile of ``times`` (after a warm-up), in us."""
+    med, p99 = stats(times)
+    return {
+        "horizon": h,
+        "solver": solver,
+        "median_us": med,
+        "p99_us": p99,
+        "qps_or_iterations": iterations,
+    }
+
+
 def python_side(steps: int) -> list[dict]:
     import clarabel
     import osqp
@@ -205,16 +217,7 @@ def python_side(steps: int) -> list[dict]:
                     qp_sequence.append(alloc.qp_data())
                 a, mu = muscle_update(exo, a, mu, out.stimulation)
                 prev = out.stimulation
-            med, p99 = stats(times)
-            rows.append(
-                {
-                    "horizon": h,
-                    "solver": label,
-                    "median_us": med,
-                    "p99_us": p99,
-                    "qps_or_iterations": float(np.mean(qps)),
-                }
-            )
+            rows.append(row(h, label, times, float(np.mean(qps))))
             if qp_sequence:
                 frozen_qps = qp_sequence
         # The same frozen QPs with the PyPI packages: built once on the first with a fixed
@@ -240,16 +243,7 @@ def python_side(steps: int) -> list[dict]:
             solver.update(P=pv, q=d.q, A=av, b=d.b)
             solver.solve()
             times.append(time.perf_counter() - t0)
-        med, p99 = stats(times)
-        rows.append(
-            {
-                "horizon": h,
-                "solver": "PyPI clarabel, same frozen QPs (update + solve)",
-                "median_us": med,
-                "p99_us": p99,
-                "qps_or_iterations": 1.0,
-            }
-        )
+        rows.append(row(h, "PyPI clarabel, same frozen QPs (update + solve)", times, 1.0))
         lower = np.concatenate([first.b[:neq], np.full(len(first.b) - neq, -np.inf)])
         prob = osqp.OSQP()
         prob.setup(
@@ -273,16 +267,7 @@ def python_side(steps: int) -> list[dict]:
             prob.update(Px=pv, q=d.q, Ax=av, l=low, u=d.b)
             prob.solve(raise_error=False)
             times.append(time.perf_counter() - t0)
-        med, p99 = stats(times)
-        rows.append(
-            {
-                "horizon": h,
-                "solver": "PyPI osqp, same frozen QPs (warm-started)",
-                "median_us": med,
-                "p99_us": p99,
-                "qps_or_iterations": 1.0,
-            }
-        )
+        rows.append(row(h, "PyPI osqp, same frozen QPs (warm-started)", times, 1.0))
         base = NumpyTable1(exo, h, AllocationSettings(horizon=h))
         a, mu, prev = np.zeros(2), np.ones(2), np.zeros(2)
         times = []
@@ -292,16 +277,7 @@ def python_side(steps: int) -> list[dict]:
             times.append(time.perf_counter() - t0)
             a, mu = muscle_update(exo, a, mu, u0)
             prev = u0
-        med, p99 = stats(times)
-        rows.append(
-            {
-                "horizon": h,
-                "solver": "plain NumPy Table 1 gradient",
-                "median_us": med,
-                "p99_us": p99,
-                "qps_or_iterations": float("nan"),
-            }
-        )
+        rows.append(row(h, "plain NumPy Table 1 gradient", times, float("nan")))
     return rows
 
 

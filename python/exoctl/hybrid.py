@@ -199,20 +199,6 @@ class TrialResult(TimeResponse):
         return self.x[-1, 4:8].copy(), self.x[-1, 8:12].copy()
 
 
-def _per_muscle(name: str, value: ArrayLike | None) -> list[float] | None:
-    if value is None:
-        return None
-    if np.iscomplexobj(value):
-        raise TypeError(f"{name}: expected real numbers, got complex")
-    try:
-        arr = np.broadcast_to(np.asarray(value, dtype=np.float64), (4,))
-    except (TypeError, ValueError) as exc:
-        raise _core.InvalidArgumentError(
-            f"{name}: expected a scalar or four values (one per muscle)"
-        ) from exc
-    return [float(v) for v in arr]
-
-
 def _timing(timing: TrialTiming | None) -> TrialTiming:
     if timing is None:
         return TrialTiming()
@@ -273,8 +259,8 @@ def simulate_sit_to_stand(
         allocation=_allocation(allocation),
         motor_only=motor_only,
         allocate=("knee" in fes_joints, "hip" in fes_joints),
-        activation=_per_muscle("activation", activation),
-        fatigue=_per_muscle("fatigue", fatigue),
+        activation=activation,
+        fatigue=fatigue,
         dt=dt,
         control_period=control_period,
         log_every=log_every,
@@ -409,8 +395,8 @@ class NnIlc:
         plant = plant if plant is not None else self.nominal
         run = self._inner.run_trial(
             plant,
-            activation=_per_muscle("activation", activation),
-            fatigue=_per_muscle("fatigue", fatigue),
+            activation=activation,
+            fatigue=fatigue,
             log_every=log_every,
         )
         result = TrialResult.of(run, plant, self.timing)

@@ -151,22 +151,13 @@ def _fig1(results: list[TrialResult], rest: float, path: Path) -> Path:
     peak = max(float(np.max(np.abs(r.fes_torque[:, 0] + r.motor_torque[:, 0]))) for r in results)
     for i, (offset, r) in enumerate(_concatenated(results, rest)):
         label = i == 0
-        ax.plot(
-            r.t + offset,
-            r.fes_torque[:, 0],
-            color="tab:orange",
-            ls="-",
-            lw=1.4,
-            label="knee FES torque" if label else None,
-        )
-        ax.plot(
-            r.t + offset,
-            r.motor_torque[:, 0],
-            color="tab:blue",
-            ls="--",
-            lw=1.2,
-            label="knee motor torque" if label else None,
-        )
+        for torque, color, ls, lw, name in (
+            (r.fes_torque, "tab:orange", "-", 1.4, "knee FES torque"),
+            (r.motor_torque, "tab:blue", "--", 1.2, "knee motor torque"),
+        ):
+            ax.plot(
+                r.t + offset, torque[:, 0], color=color, ls=ls, lw=lw, label=name if label else None
+            )
         share = r.fes_share[:, 0].copy()
         total = np.abs(r.fes_torque[:, 0] + r.motor_torque[:, 0])
         share[total < SHARE_MIN_FRACTION * peak] = np.nan

@@ -169,6 +169,11 @@ def _fig4(curves: dict[str, np.ndarray], path: Path) -> Path:
     return path
 
 
+def _curves_files(table: pd.DataFrame, stem: Path, title: str) -> list[Path]:
+    """The table of learning curves (``stem`` .csv ...) and its figure (``stem``.png)."""
+    return [*write_table(table, stem), _curves_figure(table, stem.with_suffix(".png"), title)]
+
+
 def _curves_figure(table: pd.DataFrame, path: Path, title: str) -> Path:
     fig = Figure(figsize=(12, 4.5))
     axes = fig.subplots(1, 2)
@@ -271,14 +276,11 @@ def run_study(
         variants = {k: variants[k] for k in ("default", "xi 2", "E_b sign as printed")}
     sens_curves = {k: learning_curves(plant, n_sens, **v) for k, v in variants.items()}
     sensitivity = _long(sens_curves)
-    files += write_table(sensitivity, folder / "learning_sensitivity")
-    files.append(
-        _curves_figure(
-            sensitivity,
-            folder / "learning_sensitivity.png",
-            "Paper 000: the NN-ILC's learning curve against its main gains (mismatched "
-            "subject, fatigue carried over; broad grey: the defaults)",
-        )
+    files += _curves_files(
+        sensitivity,
+        folder / "learning_sensitivity",
+        "Paper 000: the NN-ILC's learning curve against its main gains (mismatched "
+        "subject, fatigue carried over; broad grey: the defaults)",
     )
 
     days = 6 if quick else 10
@@ -297,14 +299,11 @@ def run_study(
     robust_curves = {k: rms_per_trial(v) for k, v in robust_runs.items()}
     outliers = _outliers(robust_runs)
     robustness = _long(robust_curves)
-    files += write_table(robustness, folder / "robustness")
-    files.append(
-        _curves_figure(
-            robustness,
-            folder / "robustness.png",
-            "Paper 000: NN-ILC and baseline under day-to-day variation (plant redrawn each "
-            "day, seeded) and a bounded disturbance",
-        )
+    files += _curves_files(
+        robustness,
+        folder / "robustness",
+        "Paper 000: NN-ILC and baseline under day-to-day variation (plant redrawn each "
+        "day, seeded) and a bounded disturbance",
     )
 
     ilc = curves["NN-ILC"]
