@@ -353,13 +353,11 @@ fn joint_index(joint: &str) -> PyResult<usize> {
     named("joint", "joint", joint, &[("knee", 0), ("hip", 1)])
 }
 
-/// One allocation's inputs over the horizon, converted once.
+/// One allocation's inputs over the horizon, converted once (the core checks the lengths).
 struct Inputs {
     demand: Vec<f64>,
     gains: Vec<f64>,
-    activation: [f64; 2],
-    fatigue: [f64; 2],
-    previous: [f64; 2],
+    states: [[f64; 2]; 3],
 }
 
 impl Inputs {
@@ -371,44 +369,28 @@ impl Inputs {
         fatigue: &Bound<'_, PyAny>,
         previous: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let demand = vector("demand", demand)?;
-        if demand.len() != horizon {
-            return Err(crate::convert::shape_err(
-                "demand",
-                format!("expected shape ({horizon},), got ({},)", demand.len()),
-            ));
-        }
-        let (rows, gains) = matrix("gains", gains, horizon)?;
-        if rows != 2 {
-            return Err(crate::convert::shape_err(
-                "gains",
-                format!("expected shape (2, {horizon}), got ({rows}, {horizon})"),
-            ));
-        }
-        let pair = |name: &str, v: &Bound<'_, PyAny>| -> PyResult<[f64; 2]> {
-            let s = fixed::<2>(name, v, true)?;
-            Ok([s[0], s[1]])
+        let pair = |name: &str, v: Option<&Bound<'_, PyAny>>| -> PyResult<[f64; 2]> {
+            v.map_or(Ok([0.0; 2]), |v| Ok(fixed::<2>(name, v, true)?.into()))
         };
         Ok(Self {
-            demand,
-            gains,
-            activation: pair("activation", activation)?,
-            fatigue: pair("fatigue", fatigue)?,
-            previous: match previous {
-                Some(p) => pair("previous", p)?,
-                None => [0.0; 2],
-            },
+            demand: vector("demand", demand)?,
+            gains: matrix("gains", gains, horizon)?.1,
+            states: [
+                pair("activation", Some(activation))?,
+                pair("fatigue", Some(fatigue))?,
+                pair("previous", previous)?,
+            ],
         })
     }
 
     fn input(&self) -> AllocationInput<'_> {
-        let (extensor, flexor) = self.gains.split_at(self.demand.len());
+        let (extensor, flexor) = self.gains.split_at(self.demand.len().min(self.gains.len()));
         AllocationInput {
             demand: &self.demand,
             gains: [extensor, flexor],
-            activation: self.activation,
-            fatigue: self.fatigue,
-            previous: self.previous,
+            activation: self.states[0],
+            fatigue: self.states[1],
+            previous: self.states[2],
         }
     }
 }
@@ -479,11 +461,7 @@ impl PyMpcAllocator {
     ) -> BindResult<f64> {
         let h = self.inner.config().horizon;
         let inputs = Inputs::parse(h, demand, gains, activation, fatigue, previous)?;
-        let (rows, plan) = matrix("u", u, h)?;
-        if rows != 2 {
-            return Err(value_err("u", format!("expected shape (2, {h})")).into());
-        }
-        Ok(self.inner.cost(&plan, &inputs.input())?)
+        Ok(self.inner.cost(&matrix("u", u, h)?.1, &inputs.input())?)
     }
 
     /// The current plan, shape `(2, horizon)` (extensor, flexor).
