@@ -8,7 +8,6 @@ use exo_core::model::{JointDynamics, MuscleParams, Plant, SitToStandExo};
 use exo_core::papers::p000::{
     posture, rest, run_ilc_trial, run_trial, EbSign, NnIlc, NnIlcParams, TrialRun, TrialSpec,
 };
-use exo_core::sim::RunChecks;
 use nalgebra::{SVector, Vector2};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -361,32 +360,14 @@ pub struct SitToStandRun {
 
 impl SitToStandRun {
     fn new(py: Python<'_>, run: TrialRun) -> PyResult<Self> {
+        let outcome = RunOutcome::from(&run.checked_summary());
         let TrialRun {
             log,
-            mut summary,
+            summary,
             allocations,
             counters,
             rejected,
         } = run;
-        let (saturated_samples, control_samples) =
-            (summary.saturated_samples, summary.control_samples);
-        // Joint angles and velocities (the muscle states are bounded by construction). The
-        // stimulation sitting at 1 is the allocation's design, not a fault: no saturation check.
-        let checks = RunChecks {
-            saturation_share: 1.0,
-            ..RunChecks::default()
-        };
-        summary.check_log(&log, &[0, 1], &[2, 3], &[], &checks);
-        summary.check_tracking(
-            &log,
-            |i| {
-                (0..2)
-                    .map(|j| (log.r[i * 6 + j] - log.x[i * 12 + j]).abs())
-                    .fold(0.0, f64::max)
-            },
-            &checks,
-        );
-        let outcome = RunOutcome::from(&summary);
         Ok(Self {
             t: to_numpy1(py, log.t).into_any().unbind(),
             x: to_numpy2(py, log.x, 12)?.unbind(),
@@ -394,8 +375,8 @@ impl SitToStandRun {
             r: to_numpy2(py, log.r, 6)?.unbind(),
             status: outcome.status,
             outcome,
-            saturated_samples,
-            control_samples,
+            saturated_samples: summary.saturated_samples,
+            control_samples: summary.control_samples,
             counters: counters.to_vec(),
             rejected,
             allocations: Py::new(py, AllocationLog::new(py, &allocations))?,

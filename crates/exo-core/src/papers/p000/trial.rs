@@ -14,7 +14,9 @@ use crate::error::{ensure_finite, ensure_positive, ExoError, Result};
 use crate::model::hybrid::{activation_index, fatigue_index};
 use crate::model::{PlanarChain, SitToStandExo};
 use crate::reference::ConstrainedMotion;
-use crate::sim::{simulate, LeadingStateSensor, Rk4, RunSummary, SimConfig, TrajectoryLog};
+use crate::sim::{
+    simulate, LeadingStateSensor, Rk4, RunChecks, RunSummary, SimConfig, TrajectoryLog,
+};
 
 /// The baseline controller of a trial: computed torque on the sit-to-stand outputs with the
 /// MPC's FES / motor split.
@@ -175,6 +177,30 @@ pub struct TrialRun {
 }
 
 impl TrialRun {
+    /// The engine's summary with the trial's checks applied: joint angles and velocities
+    /// inside the envelope and tracking within bounds ([`RunChecks::default`]). The muscle
+    /// states are bounded by construction, and the stimulation sitting at 1 is the
+    /// allocation's design, not a fault: no saturation check.
+    pub fn checked_summary(&self) -> RunSummary {
+        let mut summary = self.summary;
+        let log = &self.log;
+        let checks = RunChecks {
+            saturation_share: 1.0,
+            ..RunChecks::default()
+        };
+        summary.check_log(log, &[0, 1], &[2, 3], &[], &checks);
+        summary.check_tracking(
+            log,
+            |i| {
+                (0..2)
+                    .map(|j| (log.r[i * 6 + j] - log.x[i * 12 + j]).abs())
+                    .fold(0.0, f64::max)
+            },
+            &checks,
+        );
+        summary
+    }
+
     /// Activation and fatigue of the four muscles at the end of the trial, clipped to
     /// `[0, 1]` (the start of the next trial after a [`rest`]).
     pub fn final_muscle_state(&self) -> ([f64; 4], [f64; 4]) {
