@@ -6,13 +6,14 @@
 //! pools, limits). Paper 001's wing: `p001` (runs and their typed result), with its plant
 //! (`sea_leg`), laws (`controllers`), gait (`reference`) and tuning problem (`tune`).
 
+mod allocation;
 mod arm;
 mod controllers;
 mod convert;
 mod errors;
 mod guard;
-mod hybrid;
 mod metrics;
+mod p000;
 mod p001;
 mod p002;
 mod reference;
@@ -39,10 +40,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::PyCtSmc>()?;
     m.add_class::<controllers::PyCtSuperTwisting>()?;
     m.add_class::<controllers::PyBacksteppingSuperTwisting>()?;
-    m.add_class::<hybrid::PyHybridSitToStand>()?;
-    m.add_class::<hybrid::PyMpcAllocator>()?;
-    m.add_class::<hybrid::PyNnIlc>()?;
-    m.add_function(wrap_pyfunction!(hybrid::simulate_sit_to_stand, m)?)?;
+    p000::register(m)?;
+    allocation::register(m)?;
     m.add_class::<tune::PySwarm>()?;
     m.add_class::<tune::PyGainProblem>()?;
     m.add_class::<p001::PySeaLegRun>()?;

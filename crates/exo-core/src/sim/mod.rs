@@ -7,7 +7,6 @@ pub mod engine;
 pub mod integrator;
 pub mod linearize;
 pub mod sensor;
-pub mod sit_to_stand;
 
 pub use continuous::{simulate_continuous, ClosedLoop};
 pub use engine::{
