@@ -235,7 +235,7 @@ impl PySeaLeg {
     /// The parameters as a dict that ``SeaLeg(**params)`` accepts.
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let mut p = self.inner.params().clone();
+        let mut p = *self.inner.params();
         let d = PyDict::new(py);
         for (name, field) in &FIELDS {
             match field {
