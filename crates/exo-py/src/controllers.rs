@@ -9,8 +9,8 @@
 use exo_core::control::{
     sampled, BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, Controller, CtSmc,
     CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, Discretisation, MotorLoopGains,
-    MotorReference, PdGravity, PdGravityGains, Pid, PidGains, Sampled, SwitchingFeedforward,
-    CASCADE_STATES,
+    MotorReference, PdGravity, PdGravityGains, Pid, PidGains, RealisationSpec, Sampled,
+    SwitchingFeedforward, CASCADE_STATES,
 };
 use exo_core::model::SeaLeg;
 use nalgebra::Vector2;
@@ -62,16 +62,8 @@ fn step_checked<C: Controller<8, 2, Reference = exo_core::reference::JointTrajec
     Ok(c.step(t, &y, &r))
 }
 
-/// Default order and Lipschitz constant of the Levant realisation when not given.
-const LEVANT_DEFAULT_ORDER: usize = 2;
-const LEVANT_DEFAULT_LIPSCHITZ: f64 = 1.0e4;
-/// Default order and bandwidth of a command filter when not given.
-const FILTER_DEFAULT_ORDER: usize = 2;
-const FILTER_DEFAULT_BANDWIDTH: f64 = 2.0e4;
-
-/// The realisation of `q_m^des'`, `q_m^des''` from the keywords `motor_reference`
-/// (`"analytic"`, `"filter"`, `"levant"`, or `None` for the law's default), `reference_order`,
-/// `bandwidth` (filter) and `lipschitz` (Levant).
+/// The realisation the keywords name (the rules and defaults are the core's,
+/// [`RealisationSpec::resolve`]).
 fn realisation_of(
     kind: Option<&str>,
     order: Option<i64>,
@@ -79,91 +71,13 @@ fn realisation_of(
     lipschitz: Option<f64>,
     default: MotorReference,
 ) -> PyResult<MotorReference> {
-    let order = match order {
-        Some(n) if n < 1 => return Err(value_err("reference_order", "must be at least 1")),
-        Some(n) => Some(n as usize),
-        None => None,
+    let spec = RealisationSpec {
+        kind,
+        order,
+        bandwidth,
+        lipschitz,
     };
-    let kind = match kind {
-        Some(k) => k,
-        None if order.is_none() && bandwidth.is_none() && lipschitz.is_none() => {
-            return Ok(default)
-        }
-        None => default.kind(),
-    };
-    let named = |e: exo_core::ExoError| {
-        let text = e.to_string();
-        if text.starts_with("order") {
-            value_err("reference_order", text.trim_start_matches("order: "))
-        } else {
-            core_err(e)
-        }
-    };
-    match kind {
-        "analytic" => {
-            if order.is_some() || bandwidth.is_some() || lipschitz.is_some() {
-                return Err(value_err(
-                    "motor_reference",
-                    "'analytic' takes no reference_order, bandwidth or lipschitz",
-                ));
-            }
-            Ok(MotorReference::Analytic)
-        }
-        "filter" => {
-            if lipschitz.is_some() {
-                return Err(value_err(
-                    "lipschitz",
-                    "applies to motor_reference='levant'",
-                ));
-            }
-            let (d_order, d_bw) = match default {
-                MotorReference::CommandFilter { order, bandwidth } => (order, bandwidth),
-                _ => (FILTER_DEFAULT_ORDER, FILTER_DEFAULT_BANDWIDTH),
-            };
-            let bw = match bandwidth {
-                Some(b) => positive("bandwidth", b)?,
-                None => d_bw,
-            };
-            MotorReference::command_filter(order.unwrap_or(d_order), bw).map_err(named)
-        }
-        "levant" => {
-            if bandwidth.is_some() {
-                return Err(value_err(
-                    "bandwidth",
-                    "applies to motor_reference='filter'",
-                ));
-            }
-            let l = match lipschitz {
-                Some(l) => positive("lipschitz", l)?,
-                None => LEVANT_DEFAULT_LIPSCHITZ,
-            };
-            MotorReference::levant(order.unwrap_or(LEVANT_DEFAULT_ORDER), l).map_err(named)
-        }
-        other => Err(value_err(
-            "motor_reference",
-            format!("unknown realisation {other:?}; expected 'analytic', 'filter' or 'levant'"),
-        )),
-    }
-}
-
-/// The discretisation of the super-twisting terms from the keywords `discretisation`
-/// (`"explicit"` or `"implicit"`) and `period` (the sampling period of the implicit form, s).
-fn discretisation_of(kind: &str, period: Option<f64>) -> PyResult<Discretisation> {
-    match kind {
-        "explicit" => {
-            if period.is_some() {
-                return Err(value_err("period", "applies to discretisation='implicit'"));
-            }
-            Ok(Discretisation::Explicit)
-        }
-        "implicit" => Ok(Discretisation::Implicit {
-            period: positive("period", period.unwrap_or(1e-3))?,
-        }),
-        other => Err(value_err(
-            "discretisation",
-            format!("unknown discretisation {other:?}; expected 'explicit' or 'implicit'"),
-        )),
-    }
+    spec.resolve(default).map_err(core_err)
 }
 
 /// `{"kind": ..., "order": ..., "bandwidth" | "lipschitz": ...}`.
@@ -552,7 +466,7 @@ impl PyCtSuperTwisting {
         discretisation: &str,
         period: Option<f64>,
     ) -> PyResult<Self> {
-        let discretisation = discretisation_of(discretisation, period)?;
+        let discretisation = Discretisation::from_name(discretisation, period).map_err(core_err)?;
         let realisation = realisation_of(
             motor_reference,
             reference_order,
@@ -640,7 +554,7 @@ impl PyBacksteppingSuperTwisting {
         discretisation: &str,
         period: Option<f64>,
     ) -> PyResult<Self> {
-        let discretisation = discretisation_of(discretisation, period)?;
+        let discretisation = Discretisation::from_name(discretisation, period).map_err(core_err)?;
         let realisation = realisation_of(
             motor_reference,
             reference_order,

@@ -197,21 +197,3 @@ pub fn svector_to_numpy<'py, const N: usize>(
 pub fn kwarg<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
     Ok(d.get_item(key)?.filter(|v| !v.is_none()))
 }
-
-/// Writes a run's status into a result dict: ``status`` (the most severe condition's name),
-/// ``status_at`` (when it first held, ``None`` if completed), ``events`` (every condition that
-/// held, name to first time) and ``diverged_at``.
-pub fn set_status(out: &Bound<'_, PyDict>, summary: &exo_core::sim::RunSummary) -> PyResult<()> {
-    let events = PyDict::new(out.py());
-    for e in summary.events().into_iter().flatten() {
-        events.set_item(e.name(), e.time())?;
-    }
-    out.set_item("status", summary.status.name())?;
-    out.set_item("status_at", summary.status.time())?;
-    out.set_item("events", events)?;
-    let diverged_at = match summary.status {
-        exo_core::sim::RunStatus::Diverged { t } => Some(t),
-        _ => None,
-    };
-    out.set_item("diverged_at", diverged_at)
-}

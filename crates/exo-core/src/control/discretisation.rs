@@ -6,7 +6,7 @@
 //! `|s| < (h k1)^2`, overshoots zero at every sample: numerical chattering of an amplitude set
 //! by the period, not by the plant. The implicit terms settle `s` at 0 without it.
 
-use crate::error::{ensure_positive, Result};
+use crate::error::{ensure_positive, ExoError, Result};
 
 /// How a law sampled every `h` evaluates its super-twisting terms.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,6 +22,26 @@ pub enum Discretisation {
 }
 
 impl Discretisation {
+    /// Sampling period of an implicit discretisation chosen by name without one, s.
+    pub const DEFAULT_PERIOD: f64 = 1e-3;
+
+    /// The discretisation a caller names: `kind` `"explicit"` or `"implicit"`, and the
+    /// implicit form's `period` (default [`Discretisation::DEFAULT_PERIOD`]).
+    pub fn from_name(kind: &str, period: Option<f64>) -> Result<Self> {
+        match kind {
+            "explicit" if period.is_some() => Err(ExoError::invalid(
+                "period",
+                "applies to discretisation='implicit'",
+            )),
+            "explicit" => Ok(Self::Explicit),
+            "implicit" => Self::implicit(period.unwrap_or(Self::DEFAULT_PERIOD)),
+            _ => Err(ExoError::invalid(
+                "discretisation",
+                "unknown discretisation; expected 'explicit' or 'implicit'",
+            )),
+        }
+    }
+
     /// A checked implicit discretisation.
     pub fn implicit(period: f64) -> Result<Self> {
         ensure_positive("period", period)?;

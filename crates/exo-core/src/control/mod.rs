@@ -36,8 +36,9 @@ pub use pd_gravity::{PdGravity, PdGravityGains};
 pub use pid::{Pid, PidGains};
 pub use ppc::{HumanInput, OnBound, PerformanceForm, PpcGains, PpcStatus, PrescribedPerformance};
 pub use realisation::{
-    active_states, CascadeState, LevantDifferentiator, MotorReference, CASCADE_STATES,
-    LEVANT_MAX_ORDER,
+    active_states, CascadeState, LevantDifferentiator, MotorReference, RealisationSpec,
+    CASCADE_STATES, FILTER_DEFAULT_BANDWIDTH, FILTER_DEFAULT_ORDER, LEVANT_DEFAULT_LIPSCHITZ,
+    LEVANT_DEFAULT_ORDER, LEVANT_MAX_ORDER,
 };
 pub use smc::{CtSmc, CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, SwitchingFeedforward};
 

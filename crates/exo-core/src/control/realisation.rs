@@ -40,6 +40,101 @@ pub const LEVANT_GAINS: [f64; 6] = [1.1, 1.5, 2.0, 3.0, 5.0, 8.0];
 /// `n + 1` states).
 pub const LEVANT_MAX_ORDER: usize = MAX_STATES - 1;
 
+/// Order and bandwidth (rad/s) of a command filter chosen by name without them.
+pub const FILTER_DEFAULT_ORDER: usize = 2;
+/// See [`FILTER_DEFAULT_ORDER`].
+pub const FILTER_DEFAULT_BANDWIDTH: f64 = 2.0e4;
+/// Order and Lipschitz constant of a Levant differentiator chosen by name without them.
+pub const LEVANT_DEFAULT_ORDER: usize = 2;
+/// See [`LEVANT_DEFAULT_ORDER`].
+pub const LEVANT_DEFAULT_LIPSCHITZ: f64 = 1.0e4;
+
+/// A realisation as a caller names it: the keywords `motor_reference` (`"analytic"`,
+/// `"filter"`, `"levant"`, or `None` for the law's default), `reference_order`, `bandwidth`
+/// (filter) and `lipschitz` (Levant). [`RealisationSpec::resolve`] holds every default and
+/// every rule; bindings only fill it in.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RealisationSpec<'a> {
+    /// `"analytic"`, `"filter"`, `"levant"`, or `None` for the law's default kind.
+    pub kind: Option<&'a str>,
+    /// Filter or differentiator order (`None`: the default of the kind).
+    pub order: Option<i64>,
+    /// Filter bandwidth, rad/s (`None`: the default).
+    pub bandwidth: Option<f64>,
+    /// Levant's Lipschitz constant (`None`: the default).
+    pub lipschitz: Option<f64>,
+}
+
+impl RealisationSpec<'_> {
+    /// The realisation these settings name, given the law's `default`. Nothing given: the
+    /// default itself. A kind without settings takes the default's settings when the default
+    /// is of that kind, [`FILTER_DEFAULT_ORDER`] ... otherwise. Settings of the wrong kind are
+    /// refused, naming the keyword.
+    pub fn resolve(&self, default: MotorReference) -> Result<MotorReference> {
+        let order = match self.order {
+            Some(n) if n < 1 => {
+                return Err(ExoError::out_of_range(
+                    "reference_order",
+                    "must be at least 1",
+                ))
+            }
+            Some(n) => Some(usize::try_from(n).unwrap_or(usize::MAX)),
+            None => None,
+        };
+        let unset = order.is_none() && self.bandwidth.is_none() && self.lipschitz.is_none();
+        let kind = match self.kind {
+            Some(k) => k,
+            None if unset => return Ok(default),
+            None => default.kind(),
+        };
+        let named = |e: ExoError| match e {
+            ExoError::InvalidArgument {
+                name: "order",
+                reason,
+            } => ExoError::out_of_range("reference_order", reason),
+            e => e,
+        };
+        match kind {
+            "analytic" if unset => Ok(MotorReference::Analytic),
+            "analytic" => Err(ExoError::invalid(
+                "motor_reference",
+                "'analytic' takes no reference_order, bandwidth or lipschitz",
+            )),
+            "filter" => {
+                if self.lipschitz.is_some() {
+                    return Err(ExoError::invalid(
+                        "lipschitz",
+                        "applies to motor_reference='levant'",
+                    ));
+                }
+                let (d_order, d_bandwidth) = match default {
+                    MotorReference::CommandFilter { order, bandwidth } => (order, bandwidth),
+                    _ => (FILTER_DEFAULT_ORDER, FILTER_DEFAULT_BANDWIDTH),
+                };
+                let bandwidth = self.bandwidth.unwrap_or(d_bandwidth);
+                ensure_positive("bandwidth", bandwidth)?;
+                MotorReference::command_filter(order.unwrap_or(d_order), bandwidth).map_err(named)
+            }
+            "levant" => {
+                if self.bandwidth.is_some() {
+                    return Err(ExoError::invalid(
+                        "bandwidth",
+                        "applies to motor_reference='filter'",
+                    ));
+                }
+                let lipschitz = self.lipschitz.unwrap_or(LEVANT_DEFAULT_LIPSCHITZ);
+                ensure_positive("lipschitz", lipschitz)?;
+                MotorReference::levant(order.unwrap_or(LEVANT_DEFAULT_ORDER), lipschitz)
+                    .map_err(named)
+            }
+            _ => Err(ExoError::invalid(
+                "motor_reference",
+                "unknown realisation; expected 'analytic', 'filter' or 'levant'",
+            )),
+        }
+    }
+}
+
 /// How `q_m^des'` and `q_m^des''` are obtained.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum MotorReference {
