@@ -31,6 +31,11 @@ fn v4(name: &str, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<V4>> {
     obj.map(|v| fixed::<4>(name, v, true)).transpose()
 }
 
+/// A finite float, if given (the errors name the argument).
+fn real(name: &str, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<f64>> {
+    obj.map(|v| scalar(name, v)).transpose()
+}
+
 fn model_of(model: Option<PySerialArm>) -> SerialArm<4> {
     model.map_or_else(p002::panda4, |m| m.inner)
 }
@@ -86,11 +91,11 @@ impl PyArmPdGravity {
         kp: Option<&Bound<'_, PyAny>>,
         kd: Option<&Bound<'_, PyAny>>,
         model: Option<PySerialArm>,
-        tau_max: Option<f64>,
+        tau_max: Option<&Bound<'_, PyAny>>,
     ) -> BindResult<Self> {
         let kp = v4("kp", kp)?.unwrap_or(V4::repeat(p002::PD_KP));
         let kd = v4("kd", kd)?.unwrap_or(V4::repeat(p002::PD_KD));
-        let tau_max = tau_max.unwrap_or(p002::TAU_MAX);
+        let tau_max = real("tau_max", tau_max)?.unwrap_or(p002::TAU_MAX);
         let inner = ArmPdGravity::new(kp, kd, model_of(model), tau_max)?;
         Ok(Self { inner })
     }
@@ -254,19 +259,19 @@ impl PyPrescribedPerformance {
         h1: Option<&Bound<'_, PyAny>>,
         h2: Option<&Bound<'_, PyAny>>,
         gamma: Option<&Bound<'_, PyAny>>,
-        p: Option<f64>,
-        delta: Option<f64>,
-        lambda_max: Option<f64>,
-        t_conv: Option<f64>,
-        phi: Option<f64>,
-        rho_inf: Option<f64>,
-        rho0: Option<f64>,
-        t_shift: Option<f64>,
+        p: Option<&Bound<'_, PyAny>>,
+        delta: Option<&Bound<'_, PyAny>>,
+        lambda_max: Option<&Bound<'_, PyAny>>,
+        t_conv: Option<&Bound<'_, PyAny>>,
+        phi: Option<&Bound<'_, PyAny>>,
+        rho_inf: Option<&Bound<'_, PyAny>>,
+        rho0: Option<&Bound<'_, PyAny>>,
+        t_shift: Option<&Bound<'_, PyAny>>,
         nodes: Option<usize>,
         centre_range: Option<(f64, f64)>,
-        width: Option<f64>,
+        width: Option<&Bound<'_, PyAny>>,
         use_network: Option<bool>,
-        tau_max: Option<f64>,
+        tau_max: Option<&Bound<'_, PyAny>>,
         on_bound: &str,
         fallback_kp: Option<&Bound<'_, PyAny>>,
         fallback_kd: Option<&Bound<'_, PyAny>>,
@@ -281,9 +286,12 @@ impl PyPrescribedPerformance {
         set_given!(
             g.k1 => v4("k1", k1)?, g.k2 => v4("k2", k2)?, g.r1 => v4("r1", r1)?,
             g.r2 => v4("r2", r2)?, g.h1 => v4("h1", h1)?, g.h2 => v4("h2", h2)?,
-            g.gamma => v4("gamma", gamma)?, g.p => p, g.delta => delta,
-            g.lambda_max => lambda_max,
+            g.gamma => v4("gamma", gamma)?, g.p => real("p", p)?,
+            g.delta => real("delta", delta)?, g.lambda_max => real("lambda_max", lambda_max)?,
         );
+        let (t_conv, phi) = (real("t_conv", t_conv)?, real("phi", phi)?);
+        let (rho_inf, rho0) = (real("rho_inf", rho_inf)?, real("rho0", rho0)?);
+        let t_shift = real("t_shift", t_shift)?;
         match &mut spec.form {
             PerformanceForm::PredefinedTime {
                 t_conv: t,
@@ -298,8 +306,8 @@ impl PyPrescribedPerformance {
             } => set_given!(*r0 => rho0, *r => rho_inf, *f => phi, *ts => t_shift),
         }
         set_given!(
-            spec.nodes => nodes, spec.centre_range => centre_range, spec.width => width,
-            spec.use_network => use_network, spec.tau_max => tau_max,
+            spec.nodes => nodes, spec.centre_range => centre_range, spec.width => real("width", width)?,
+            spec.use_network => use_network, spec.tau_max => real("tau_max", tau_max)?,
         );
         let predefined = matches!(spec.form, PerformanceForm::PredefinedTime { .. });
         Ok(Self {
@@ -442,11 +450,11 @@ pub fn simulate_arm(
     py: Python<'_>,
     plant: &Bound<'_, PyAny>,
     controller: &Bound<'_, PyAny>,
-    duration: Option<f64>,
-    dt: Option<f64>,
+    duration: Option<&Bound<'_, PyAny>>,
+    dt: Option<&Bound<'_, PyAny>>,
     q0: Option<&Bound<'_, PyAny>>,
     qd0: Option<&Bound<'_, PyAny>>,
-    u_limit: Option<f64>,
+    u_limit: Option<&Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyDict>>,
     log_every: Option<usize>,
 ) -> BindResult<PyArmRun> {
@@ -472,8 +480,9 @@ pub fn simulate_arm(
         v.map(|v| fixed::<4>(name, v, false)).transpose()
     };
     set_given!(
-        spec.duration => duration, spec.dt => dt, spec.q0 => state("q0", q0)?,
-        spec.qd0 => state("qd0", qd0)?, spec.u_limit => u_limit, spec.log_every => log_every,
+        spec.duration => real("duration", duration)?, spec.dt => real("dt", dt)?,
+        spec.q0 => state("q0", q0)?, spec.qd0 => state("qd0", qd0)?,
+        spec.u_limit => real("u_limit", u_limit)?, spec.log_every => log_every,
     );
     spec.validate()?;
     let run =
@@ -508,9 +517,9 @@ fn hri_config(
     strategy: &str,
     subject: Option<&Bound<'_, PyDict>>,
     params: Option<&Bound<'_, PyDict>>,
-    duration: Option<f64>,
-    dt: Option<f64>,
-    nominal_scale: Option<f64>,
+    duration: Option<&Bound<'_, PyAny>>,
+    dt: Option<&Bound<'_, PyAny>>,
+    nominal_scale: Option<&Bound<'_, PyAny>>,
 ) -> BindResult<HriConfig> {
     let mut cfg = HriConfig::study(strategy.parse::<Strategy>()?, 0);
     for (key, value) in subject.into_iter().flat_map(|d| d.iter()) {
@@ -528,8 +537,11 @@ fn hri_config(
         cfg.params
             .set(&name, scalar(&format!("params.{name}"), &value)?)?;
     }
-    cfg.duration = duration.unwrap_or(cfg.human.period);
-    set_given!(cfg.dt => dt, cfg.nominal_scale => nominal_scale);
+    cfg.duration = real("duration", duration)?.unwrap_or(cfg.human.period);
+    set_given!(
+        cfg.dt => real("dt", dt)?,
+        cfg.nominal_scale => real("nominal_scale", nominal_scale)?,
+    );
     cfg.validate()?;
     Ok(cfg)
 }
@@ -604,9 +616,9 @@ pub fn simulate_hri(
     strategy: &str,
     subject: Option<&Bound<'_, PyDict>>,
     params: Option<&Bound<'_, PyDict>>,
-    duration: Option<f64>,
-    dt: Option<f64>,
-    nominal_scale: Option<f64>,
+    duration: Option<&Bound<'_, PyAny>>,
+    dt: Option<&Bound<'_, PyAny>>,
+    nominal_scale: Option<&Bound<'_, PyAny>>,
     log_every: usize,
 ) -> BindResult<PyHriRun> {
     let cfg = hri_config(strategy, subject, params, duration, dt, nominal_scale)?;
@@ -651,8 +663,7 @@ pub fn simulate_hri_batch<'py>(
                 .transpose()
                 .map_err(|_| value_err(&format!("runs.{k}"), "expected a dict"))
         };
-        let float =
-            |k: &str| -> PyResult<Option<f64>> { get(k)?.map(|v| v.extract::<f64>()).transpose() };
+
         let strategy: String = get("strategy")?
             .ok_or_else(|| value_err("runs", "every run needs a 'strategy'"))?
             .extract()?;
@@ -661,9 +672,9 @@ pub fn simulate_hri_batch<'py>(
             &strategy,
             subject.as_ref(),
             params.as_ref(),
-            float("duration")?,
-            float("dt")?,
-            float("nominal_scale")?,
+            get("duration")?.as_ref(),
+            get("dt")?.as_ref(),
+            get("nominal_scale")?.as_ref(),
         )?);
     }
     let logs =
@@ -691,13 +702,13 @@ pub fn process_emg<'py>(
     emg: &Bound<'py, PyAny>,
     rate: f64,
     window: usize,
-    cutoff: Option<f64>,
+    cutoff: Option<&Bound<'_, PyAny>>,
 ) -> BindResult<Bound<'py, PyArray1<f64>>> {
     let (rows, data) = crate::convert::matrix("emg", emg, CHANNELS)?;
     let settings = EmgSettings {
         rate,
         window,
-        cutoff: cutoff.unwrap_or(HriParams::paper().emg_cutoff),
+        cutoff: real("cutoff", cutoff)?.unwrap_or(HriParams::paper().emg_cutoff),
         mu_max: 1.0,
     };
     let mut proc = EmgProcessor::new(settings)?;
@@ -713,13 +724,17 @@ pub fn process_emg<'py>(
 pub fn emg_stiffness<'py>(
     py: Python<'py>,
     mu_bar: &Bound<'py, PyAny>,
-    varphi: Option<f64>,
-    k_min: Option<f64>,
-    k_max: Option<f64>,
+    varphi: Option<&Bound<'_, PyAny>>,
+    k_min: Option<&Bound<'_, PyAny>>,
+    k_max: Option<&Bound<'_, PyAny>>,
 ) -> BindResult<Bound<'py, PyArray1<f64>>> {
     let m = crate::convert::vector("mu_bar", mu_bar)?;
     let mut s = HriParams::paper().stiffness;
-    set_given!(s.varphi => varphi, s.k_min => k_min, s.k_max => k_max);
+    set_given!(
+        s.varphi => real("varphi", varphi)?,
+        s.k_min => real("k_min", k_min)?,
+        s.k_max => real("k_max", k_max)?,
+    );
     let map = StiffnessMap::new(s.varphi, s.k_min, s.k_max)?;
     Ok(to_numpy1(py, m.iter().map(|v| map.stiffness(*v)).collect()))
 }
@@ -733,14 +748,14 @@ pub fn synthesize_emg<'py>(
     py: Python<'py>,
     c: &Bound<'py, PyAny>,
     seed: u64,
-    rest: Option<f64>,
-    noise: Option<f64>,
+    rest: Option<&Bound<'_, PyAny>>,
+    noise: Option<&Bound<'_, PyAny>>,
 ) -> BindResult<Bound<'py, PyAny>> {
     let c = crate::convert::vector("c", c)?;
     let p = HriParams::paper();
     let mut synth = EmgSynth::new(
-        rest.unwrap_or(p.emg_rest),
-        noise.unwrap_or(p.emg_noise),
+        real("rest", rest)?.unwrap_or(p.emg_rest),
+        real("noise", noise)?.unwrap_or(p.emg_noise),
         seed,
     )?;
     let mut out = Vec::with_capacity(c.len() * CHANNELS);
@@ -790,8 +805,8 @@ impl PyInteractionController {
         strategy: &str,
         params: Option<&Bound<'_, PyDict>>,
         q0: Option<&Bound<'_, PyAny>>,
-        dt: Option<f64>,
-        nominal_scale: Option<f64>,
+        dt: Option<&Bound<'_, PyAny>>,
+        nominal_scale: Option<&Bound<'_, PyAny>>,
         seed: u64,
     ) -> BindResult<Self> {
         let subject = PyDict::new(py);

@@ -281,10 +281,9 @@ impl HriConfig {
         Vector2::new(p[0], p[1])
     }
 
-    /// Checks the timing and the controllers' parameters (the subject is checked when the
-    /// loop is built).
+    /// Checks the timing and the start pose (the parameters and the subject are checked when
+    /// the loop is built, after the step count).
     pub fn validate(&self) -> Result<()> {
-        self.params.validate()?;
         ensure_positive("duration", self.duration)?;
         ensure_positive("dt", self.dt)?;
         ensure_positive("nominal_scale", self.nominal_scale)?;
