@@ -1,18 +1,9 @@
 //! The import rule of the house (docs/architecture.md): a general room never imports a
-//! paper's wing (`crate::papers` only inside `src/papers/`), and the engines never import the
-//! laws (`crate::control` nowhere in `src/sim/`; they depend on `crate::controller`).
-
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+//! paper's wing (`crate::papers` only inside `src/papers/`), a wing never imports another
+//! wing, and the engines never import the laws (`crate::control` nowhere in `src/sim/`; they
+//! depend on `crate::controller`).
 
 use std::path::{Path, PathBuf};
-
-/// Files not yet moved out of a general room by the wing helper that owns them. Each entry
-/// must still exist and still offend (the test fails otherwise), so the list cannot go stale:
-/// delete an entry when its file moves to its wing.
-const PENDING: &[&str] = &[
-    // Paper 000's sit-to-stand trial, moved to `papers/p000` on the paper-000 branch.
-    "src/sim/sit_to_stand.rs",
-];
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<_> = std::fs::read_dir(dir)
@@ -29,6 +20,36 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// True when `text` names the module path `path` itself or something inside it (so that
+/// `crate::control` does not match `crate::controller`).
+fn names(text: &str, path: &str) -> bool {
+    text.match_indices(path).any(|(at, _)| {
+        text[at + path.len()..]
+            .chars()
+            .next()
+            .is_none_or(|c| !(c.is_alphanumeric() || c == '_'))
+    })
+}
+
+/// Whether a line of code (comments already cut) in the file `rel` (relative to the crate)
+/// breaks the rule.
+fn offends(rel: &str, code: &str) -> bool {
+    let wing = rel
+        .strip_prefix("src/papers/")
+        .and_then(|rest| rest.split('/').next())
+        .filter(|w| w.starts_with('p'));
+    let general_uses_a_wing = !rel.starts_with("src/papers/") && names(code, "crate::papers");
+    let wing_uses_another = wing.is_some_and(|own| {
+        ["p000", "p001", "p002"]
+            .iter()
+            .filter(|other| **other != own)
+            .any(|other| names(code, &format!("crate::papers::{other}")))
+            || names(code, "super::super::p")
+    });
+    let sim_uses_control = rel.starts_with("src/sim/") && names(code, "crate::control");
+    general_uses_a_wing || wing_uses_another || sim_uses_control
+}
+
 /// `(file, line number, line)` of every import that breaks the rule, relative to the crate.
 fn offences() -> Vec<(String, usize, String)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -41,16 +62,10 @@ fn offences() -> Vec<(String, usize, String)> {
             .unwrap()
             .to_string_lossy()
             .replace('\\', "/");
-        let in_papers = rel.starts_with("src/papers/");
-        let in_sim = rel.starts_with("src/sim/");
         let text = std::fs::read_to_string(&path).unwrap();
         for (i, line) in text.lines().enumerate() {
             let code = line.split("//").next().unwrap_or("");
-            let bad = (!in_papers && code.contains("crate::papers"))
-                || (in_sim && code.contains("crate::control::"))
-                || (in_sim && code.contains("crate::control;"))
-                || (in_sim && code.contains("crate::control::{"));
-            if bad {
+            if offends(&rel, code) {
                 found.push((rel.clone(), i + 1, line.trim().to_string()));
             }
         }
@@ -59,11 +74,9 @@ fn offences() -> Vec<(String, usize, String)> {
 }
 
 #[test]
-fn no_general_room_imports_a_wing_and_sim_never_imports_control() {
-    let all = offences();
-    let offending: Vec<_> = all
+fn no_general_room_imports_a_wing_no_wing_another_and_sim_never_control() {
+    let offending: Vec<_> = offences()
         .iter()
-        .filter(|(f, _, _)| !PENDING.contains(&f.as_str()))
         .map(|(f, n, l)| format!("{f}:{n}: {l}"))
         .collect();
     assert!(
@@ -74,20 +87,35 @@ fn no_general_room_imports_a_wing_and_sim_never_imports_control() {
 }
 
 #[test]
-fn pending_exceptions_are_still_needed() {
-    let all = offences();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for pending in PENDING {
-        assert!(
-            root.join(pending).exists() && all.iter().any(|(f, _, _)| f == pending),
-            "{pending} no longer breaks the import rule: delete it from PENDING"
-        );
-    }
-}
-
-#[test]
-fn the_rule_sees_an_offence() {
-    // The scanner itself: a line that imports a wing from a general room is caught.
-    let line = "use crate::papers::p001::simulate_multirate;";
-    assert!(line.split("//").next().unwrap().contains("crate::papers"));
+fn the_rule_sees_each_kind_of_offence() {
+    assert!(offends(
+        "src/tune/pso.rs",
+        "use crate::papers::p001::GainObjective;"
+    ));
+    assert!(offends(
+        "src/sim/engine.rs",
+        "use crate::control::{saturate, Controller};"
+    ));
+    assert!(offends("src/sim/engine.rs", "use crate::control;"));
+    assert!(offends(
+        "src/papers/p001/run.rs",
+        "use crate::papers::p002::ARM_Q0;"
+    ));
+    // What the rule allows.
+    assert!(!offends(
+        "src/sim/engine.rs",
+        "use crate::controller::{saturate, Controller};"
+    ));
+    assert!(!offends(
+        "src/papers/p001/run.rs",
+        "use crate::papers::p001::laws::Law;"
+    ));
+    assert!(!offends(
+        "src/papers/p001/run.rs",
+        "use crate::control::CtSmc;"
+    ));
+    assert!(!offends(
+        "src/control/smc.rs",
+        "use crate::controller::Controller;"
+    ));
 }
