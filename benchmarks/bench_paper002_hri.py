@@ -27,8 +27,8 @@ Q0 = np.array(_core.HRI_START_POSE)
 
 
 class NumpyHriStep:
-    """C3's robot side in NumPy: the same equations as ``exo_core::hri`` (F of the
-    assumptions), the inner loop from ``bench_paper002.NumpyM3``."""
+    """C3's robot side in NumPy: the same equations as ``exo_core::papers::p002::interaction``
+    (F of the assumptions), the inner loop from ``bench_paper002.NumpyM3``."""
 
     def __init__(self, rate: float = 1000.0) -> None:
         self.arm = NumpyArm(exoctl.SerialArm().params)
