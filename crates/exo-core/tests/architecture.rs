@@ -3,6 +3,8 @@
 //! wing, and the engines never import the laws (`crate::control` nowhere in `src/sim/`; they
 //! depend on `crate::controller`).
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use std::path::{Path, PathBuf};
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
