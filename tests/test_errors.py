@@ -48,3 +48,13 @@ def test_run_status_is_an_enum_that_equals_its_name() -> None:
     assert str(s) == "left_envelope" and repr(s) == "RunStatus.LEFT_ENVELOPE"
     assert {"left_envelope": 1}[s] == 1  # hashes like its name
     assert (s == 3) is False
+
+
+def test_a_derivative_that_overflows_is_refused_not_returned() -> None:
+    # A finite state far outside the model's range: its derivative overflows to inf/NaN.
+    with pytest.raises(exoctl.OutOfRangeError, match="x"):
+        exoctl.SeaLeg().derivative([1e200] * 8, [0.0, 0.1])
+    with pytest.raises(exoctl.OutOfRangeError, match="x"):
+        exoctl.HybridSitToStand().derivative([1e200] * 12, [1e200] * 6)
+    with pytest.raises(exoctl.NonFiniteError, match="t"):
+        exoctl.SeaLeg().derivative(np.zeros(8), np.zeros(2), t=float("inf"))

@@ -198,10 +198,11 @@ impl PySerialArm {
         if let Some(h) = tau_h {
             tau += q4("tau_h", h)?;
         }
-        if !t.is_finite() {
-            return Err(value_err("t", "must be finite"));
-        }
-        Ok(svector_to_numpy(py, &self.inner.derivative(t, &x, &tau)))
+        let dx = self
+            .inner
+            .checked_derivative(t, &x, &tau)
+            .map_err(crate::errors::to_pyerr)?;
+        Ok(svector_to_numpy(py, &dx))
     }
 
     /// The joint torque ``J_v^T F_h`` of a force ``force`` (3,) at the task point, N m.

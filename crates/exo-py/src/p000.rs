@@ -229,11 +229,9 @@ impl PyHybridSitToStand {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = fixed::<12>("x", x, false)?;
         let u = fixed::<6>("u", u, false)?;
-        // One rule for every plant's derivative: `t` must be finite (SeaLeg, SerialArm).
-        if !t.is_finite() {
-            return Err(value_err("t", "must be finite"));
-        }
-        let dx = <SitToStandExo as Plant<12, 6>>::derivative(&self.inner, t, &x, &u);
+        // One rule for every plant's derivative (SeaLeg, SerialArm): `Plant::checked_derivative`.
+        let dx = <SitToStandExo as Plant<12, 6>>::checked_derivative(&self.inner, t, &x, &u)
+            .map_err(crate::errors::to_pyerr)?;
         Ok(svector_to_numpy(py, &dx))
     }
 

@@ -313,10 +313,11 @@ impl PySeaLeg {
     ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
         let x: SeaLegState = fixed::<8>("x", x, false)?;
         let tau: Vector2<f64> = fixed::<2>("tau", tau, false)?;
-        if !t.is_finite() {
-            return Err(value_err("t", "must be finite"));
-        }
-        Ok(svector_to_numpy(py, &self.inner.derivative(t, &x, &tau)))
+        let dx = self
+            .inner
+            .checked_derivative(t, &x, &tau)
+            .map_err(crate::errors::to_pyerr)?;
+        Ok(svector_to_numpy(py, &dx))
     }
 
     /// Total mechanical energy of a state (link and motor kinetic, spring, gravity).

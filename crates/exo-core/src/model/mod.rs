@@ -12,6 +12,7 @@ pub mod planar_chain;
 pub mod sea_leg;
 pub mod serial_arm;
 
+use crate::error::{ExoError, Result};
 use nalgebra::{SMatrix, SVector};
 
 pub use hybrid::{HybridExo, SitToStandExo};
@@ -49,6 +50,30 @@ pub trait JointDynamics<const N: usize> {
 pub trait Plant<const NX: usize, const NU: usize> {
     /// The state derivative `f(t, x, u)`.
     fn derivative(&self, t: f64, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX>;
+
+    /// The derivative with the checks a caller outside the engines needs: `t` finite, and a
+    /// finite result (a finite state or input far outside the model's range can overflow,
+    /// and a NaN or infinite derivative must not come back as a number).
+    fn checked_derivative(
+        &self,
+        t: f64,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) -> Result<SVector<f64, NX>> {
+        if !t.is_finite() {
+            return Err(ExoError::NonFinite { name: "t" });
+        }
+        let dx = self.derivative(t, x, u);
+        if dx.iter().all(|v| v.is_finite()) {
+            Ok(dx)
+        } else {
+            Err(ExoError::out_of_range(
+                "x",
+                "the derivative is not finite at this state and input (values far outside \
+                 the model's range)",
+            ))
+        }
+    }
 
     /// The Jacobian `df/dx` at `(t, x, u)`, used by implicit integrators and linearisation.
     ///
