@@ -156,57 +156,67 @@ fn method_of(
 
 type Run = exo_core::Result<(RunSummary, TrajectoryLog)>;
 
-/// Converts `simulate`'s arguments into the core run spec (which holds the defaults and the
-/// run-mode rules; `RunSpec::prepare` checks them and reserves the log, on the GIL).
-#[allow(clippy::too_many_arguments)]
-fn parse(
-    plant: &Bound<'_, PyAny>,
-    controller: &Bound<'_, PyAny>,
-    reference: &Bound<'_, PyAny>,
+/// `simulate`'s arguments, as `simulate` receives them or `simulate_batch` reads them from
+/// one run's dict.
+struct RunArgs<'a, 'py> {
+    plant: &'a Bound<'py, PyAny>,
+    controller: &'a Bound<'py, PyAny>,
+    reference: &'a Bound<'py, PyAny>,
     duration: f64,
     dt: f64,
     control_period: Option<f64>,
-    x0: Option<&Bound<'_, PyAny>>,
-    u_limit: Option<&Bound<'_, PyAny>>,
+    x0: Option<&'a Bound<'py, PyAny>>,
+    u_limit: Option<&'a Bound<'py, PyAny>>,
     log_every: i64,
     t0: f64,
-    integrator: Option<&str>,
+    integrator: Option<&'a str>,
     continuous: bool,
     jacobian_every: i64,
-    sensor: Option<&Bound<'_, PyDict>>,
-    inner_loop: &str,
-    checks: Option<&Bound<'_, PyDict>>,
-) -> PyResult<exo_core::papers::p001::PreparedRun> {
-    let checks = checks_of(checks)?;
-    let plant = plant_of(plant)?;
-    let law = law_of(controller)?;
-    let reference = reference_of(reference)?;
-    let sensor = sensor_of(sensor)?;
-    let two_rate = match inner_loop {
+    sensor: Option<&'a Bound<'py, PyDict>>,
+    inner_loop: &'a str,
+    checks: Option<&'a Bound<'py, PyDict>>,
+}
+
+/// Converts `simulate`'s arguments into the core run spec (which holds the defaults and the
+/// run-mode rules; `RunSpec::prepare` checks them and reserves the log, on the GIL).
+fn parse(args: RunArgs<'_, '_>) -> PyResult<exo_core::papers::p001::PreparedRun> {
+    let checks = checks_of(args.checks)?;
+    let plant = plant_of(args.plant)?;
+    let law = law_of(args.controller)?;
+    let reference = reference_of(args.reference)?;
+    let sensor = sensor_of(args.sensor)?;
+    let two_rate = match args.inner_loop {
         "sampled" => false,
         "continuous" => true,
-        _ => {
+        other => {
             return Err(value_err(
                 "inner_loop",
-                format!("unknown mode {inner_loop:?}; expected 'sampled' or 'continuous'"),
+                format!("unknown mode {other:?}; expected 'sampled' or 'continuous'"),
             ))
         }
     };
-    let integration = method_of(integrator, jacobian_every, &law, continuous, two_rate)?;
+    let integration = method_of(
+        args.integrator,
+        args.jacobian_every,
+        &law,
+        args.continuous,
+        two_rate,
+    )?;
     let spec = RunSpec {
-        control_period,
-        t0,
-        log_every: usize::try_from(log_every).unwrap_or(0),
-        x0: x0.map(|v| fixed::<8>("x0", v, false)).transpose()?,
-        u_limit: u_limit
+        control_period: args.control_period,
+        t0: args.t0,
+        log_every: usize::try_from(args.log_every).unwrap_or(0),
+        x0: args.x0.map(|v| fixed::<8>("x0", v, false)).transpose()?,
+        u_limit: args
+            .u_limit
             .map(|v| fixed::<2>("u_limit", v, true))
             .transpose()?,
         integration,
-        continuous,
+        continuous: args.continuous,
         two_rate,
         sensor,
         checks,
-        ..RunSpec::new(plant, law, reference.inner, duration, dt)
+        ..RunSpec::new(plant, law, reference.inner, args.duration, args.dt)
     };
     spec.prepare().map_err(core_err)
 }
@@ -270,7 +280,7 @@ pub fn simulate<'py>(
     inner_loop: &str,
     checks: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<PySeaLegRun> {
-    let spec = parse(
+    let spec = parse(RunArgs {
         plant,
         controller,
         reference,
@@ -287,7 +297,7 @@ pub fn simulate<'py>(
         sensor,
         inner_loop,
         checks,
-    )?;
+    })?;
     let (name, states) = (spec.spec().integration.name(), spec.spec().logged_states());
     let (summary, log) =
         crate::guard::interruptible(py, move || spec.execute())?.map_err(core_err)?;
@@ -370,31 +380,32 @@ pub fn simulate_batch<'py>(
         };
         let sensor = dict_of("sensor")?;
         let checks = dict_of("checks")?;
-        let spec = parse(
-            &need("plant")?,
-            &need("controller")?,
-            &need("reference")?,
-            f64_of("duration", None)?
+        // The fields are read in `simulate`'s argument order: the first bad one is reported.
+        let spec = parse(RunArgs {
+            plant: &need("plant")?,
+            controller: &need("controller")?,
+            reference: &need("reference")?,
+            duration: f64_of("duration", None)?
                 .ok_or_else(|| value_err(&format!("runs[{i}]"), "needs \"duration\""))?,
-            f64_of("dt", Some(1e-3))?.unwrap_or(1e-3),
-            f64_of("control_period", None)?,
-            kwarg(d, "x0")?.as_ref(),
-            kwarg(d, "u_limit")?.as_ref(),
-            int_of("log_every")?,
-            f64_of("t0", Some(0.0))?.unwrap_or(0.0),
-            kwarg(d, "integrator")?
+            dt: f64_of("dt", Some(1e-3))?.unwrap_or(1e-3),
+            control_period: f64_of("control_period", None)?,
+            x0: kwarg(d, "x0")?.as_ref(),
+            u_limit: kwarg(d, "u_limit")?.as_ref(),
+            log_every: int_of("log_every")?,
+            t0: f64_of("t0", Some(0.0))?.unwrap_or(0.0),
+            integrator: kwarg(d, "integrator")?
                 .map(|v| v.extract::<String>())
                 .transpose()?
                 .as_deref(),
-            kwarg(d, "continuous")?
+            continuous: kwarg(d, "continuous")?
                 .map(|v| v.is_truthy())
                 .transpose()?
                 .unwrap_or(false),
-            int_of("jacobian_every")?,
-            sensor.as_ref(),
-            &str_of("inner_loop", "sampled")?,
-            checks.as_ref(),
-        )
+            jacobian_every: int_of("jacobian_every")?,
+            sensor: sensor.as_ref(),
+            inner_loop: &str_of("inner_loop", "sampled")?,
+            checks: checks.as_ref(),
+        })
         .map_err(|e| {
             let msg = e.to_string();
             value_err(&format!("runs[{i}]"), msg)
