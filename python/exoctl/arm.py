@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from exoctl import _core
 from exoctl._validate import integer, warn_status
-from exoctl.response import TimeResponse
+from exoctl.response import TimeResponse, outcome_fields
 
 __all__ = ["Q0_PAPER", "ArmResult", "simulate_arm"]
 
@@ -151,13 +151,11 @@ def simulate_arm(
         u=run.u,
         q_ref=q_ref,
         qd_ref=run.qd_ref,
-        status=outcome.status.value,
         diverged_at=outcome.diverged_at,
         saturated_samples=run.saturated_samples,
         ppc_status=run.ppc_status,
         initial_error=np.asarray(x[0, :4] - q_ref[0] if e0 is None else e0, dtype=np.float64),
-        status_at=outcome.status_at,
-        events={e.value: t for e, t in outcome.events},
+        **outcome_fields(outcome),
     )
     warn_status("simulate_arm", result.status, result.events)
     return result

@@ -21,7 +21,7 @@ from exoctl import _core
 from exoctl._core import AllocationLog, HybridSitToStand, SitToStandRun
 from exoctl._validate import warn_status
 from exoctl.allocation import AllocationSettings, settings_of
-from exoctl.response import TimeResponse
+from exoctl.response import TimeResponse, outcome_fields
 
 __all__ = [
     "MUSCLES",
@@ -123,11 +123,9 @@ class TrialResult(TimeResponse):
             allocations=run.allocations,
             counters=run.counters,
             rejected=run.rejected,
-            status=run.status.value,
             plant=plant,
             timing=timing,
-            status_at=outcome.status_at,
-            events={str(name): t for name, t in outcome.events},
+            **outcome_fields(outcome),
         )
 
     @property

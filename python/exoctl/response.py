@@ -19,7 +19,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, ClassVar, TypeVar
+from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,7 +30,7 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
-__all__ = ["TimeResponse"]
+__all__ = ["TimeResponse", "outcome_fields"]
 
 FloatArray = NDArray[np.float64]
 Response = TypeVar("Response", bound="TimeResponse")
@@ -145,6 +145,16 @@ class TimeResponse:
             fig.savefig(path, dpi=120)
             plt.close(fig)
         return fig
+
+
+def outcome_fields(outcome: _core.RunOutcome) -> dict[str, Any]:
+    """A core run's outcome as a result's ``status`` (its name), ``status_at`` and ``events``
+    (condition name to the time it first held): the one conversion every result uses."""
+    return {
+        "status": outcome.status.value,
+        "status_at": outcome.status_at,
+        "events": {status.value: t for status, t in outcome.events},
+    }
 
 
 def _lines(

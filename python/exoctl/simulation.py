@@ -19,7 +19,7 @@ from exoctl import _core
 from exoctl._validate import RunStatusWarning, integer, positive, warn_status
 from exoctl.conditions import Condition, condition_named
 from exoctl.metrics import METRIC_NAMES, tracking_metrics
-from exoctl.response import TimeResponse
+from exoctl.response import TimeResponse, outcome_fields
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -440,7 +440,6 @@ def _result(out: _core.SeaLegRun, meta: _Meta) -> SimulationResult:
         xc=out.xc,
         u=out.u,
         reference=meta.reference,
-        status=str(outcome.status),
         diverged_at=outcome.diverged_at,
         steps=out.steps,
         saturated_samples=out.saturated_samples,
@@ -454,8 +453,7 @@ def _result(out: _core.SeaLegRun, meta: _Meta) -> SimulationResult:
         condition=meta.condition,
         inner_loop=meta.inner_loop,
         realisation=meta.realisation,
-        status_at=outcome.status_at,
-        events={str(name): t for name, t in outcome.events},
+        **outcome_fields(outcome),
     )
 
 
