@@ -11,8 +11,8 @@
 //! - [`mod@reference`]: references with analytic derivatives (Fourier series, Winter gait,
 //!   virtual constraints).
 //! - [`nn`]: function approximators (the Gaussian RBF network, the MLP).
-//! - [`controller`]: the [`controller::Controller`] and [`controller::ContinuousController`]
-//!   traits, [`controller::Sampled`] and saturation: what the engines depend on.
+//! - [`feedback`]: the [`feedback::Controller`] and [`feedback::ContinuousController`]
+//!   traits, [`feedback::Sampled`] and saturation: what the engines depend on.
 //! - [`control`]: control laws written against the traits (PD+G, PID, the cascaded sliding
 //!   mode and backstepping laws, PPC, hybrid computed torque, NN-ILC).
 //! - [`sim`]: integrators (RK4, ROS2), the sampled and continuous-time engines, sensors,
@@ -52,7 +52,7 @@
 
 pub mod allocation;
 pub mod control;
-pub mod controller;
+pub mod feedback;
 pub mod error;
 pub mod interaction;
 pub mod limits;

@@ -1,7 +1,7 @@
 //! The import rule of the house (docs/architecture.md): a general room never imports a
 //! paper's wing (`crate::papers` only inside `src/papers/`), a wing never imports another
 //! wing, and the engines never import the laws (`crate::control` nowhere in `src/sim/`; they
-//! depend on `crate::controller`).
+//! depend on `crate::feedback`).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -23,7 +23,7 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 /// True when `text` names the module path `path` itself or something inside it (so that
-/// `crate::control` does not match `crate::controller`).
+/// `crate::control` does not match `crate::feedback`).
 fn names(text: &str, path: &str) -> bool {
     text.match_indices(path).any(|(at, _)| {
         text[at + path.len()..]
@@ -83,7 +83,7 @@ fn no_general_room_imports_a_wing_no_wing_another_and_sim_never_control() {
         .collect();
     assert!(
         offending.is_empty(),
-        "imports against the rule (wings -> general rooms, controller below sim):\n{}",
+        "imports against the rule (wings -> general rooms, feedback below sim):\n{}",
         offending.join("\n")
     );
 }
@@ -106,7 +106,7 @@ fn the_rule_sees_each_kind_of_offence() {
     // What the rule allows.
     assert!(!offends(
         "src/sim/engine.rs",
-        "use crate::controller::{saturate, Controller};"
+        "use crate::feedback::{saturate, Controller};"
     ));
     assert!(!offends(
         "src/papers/p001/run.rs",
@@ -118,6 +118,6 @@ fn the_rule_sees_each_kind_of_offence() {
     ));
     assert!(!offends(
         "src/control/smc.rs",
-        "use crate::controller::Controller;"
+        "use crate::feedback::Controller;"
     ));
 }

@@ -3,7 +3,7 @@
 //! with its typed result [`PySeaLegRun`], and `closed_loop_jacobian`. Keyword arguments go into
 //! the core's `papers::p001::RunSpec` (its defaults and rules); this file only converts.
 
-use exo_core::controller::ContinuousController;
+use exo_core::feedback::ContinuousController;
 use exo_core::papers::p001::{EncoderSettings, Integration, Law, RunSpec};
 use exo_core::prelude::*;
 use exo_core::reference::JointTrajectory;

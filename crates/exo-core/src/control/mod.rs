@@ -9,7 +9,7 @@
 //! - Hybrid FES + motor laws: [`HybridComputedTorque`], [`NnIlc`].
 //!
 //! The traits ([`Controller`], [`ContinuousController`]), [`Sampled`] and the saturation
-//! helpers live in `crate::controller`, below the engines, and are re-exported here.
+//! helpers live in `crate::feedback`, below the engines, and are re-exported here.
 //! All working memory is taken at construction; nothing allocates or panics on finite input.
 //! Output saturation to the actuator limit is each law's last stage.
 
@@ -24,7 +24,7 @@ pub mod ppc;
 pub mod realisation;
 pub mod smc;
 
-pub use crate::controller::{
+pub use crate::feedback::{
     clip, sampled, saturate, ContinuousController, Controller, Sampled, MAX_HELD,
 };
 pub use arm_pd::ArmPdGravity;

@@ -9,7 +9,7 @@ use nalgebra::{SMatrix, SVector};
 
 use super::engine::{at_limit, check_run, RunStatus, RunSummary, SimConfig, TrajectoryLog};
 use super::integrator::{Integrator, OdeSystem};
-use crate::controller::{saturate, ContinuousController};
+use crate::feedback::{saturate, ContinuousController};
 use crate::error::{ensure_finite, ExoError, Result};
 use crate::model::{forward_difference_jacobian, Plant};
 use crate::reference::{LogRow, ReferenceSignal};

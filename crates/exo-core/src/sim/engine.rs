@@ -11,7 +11,7 @@
 use nalgebra::SVector;
 
 use super::integrator::{HeldInput, Integrator};
-use crate::controller::{saturate, Controller};
+use crate::feedback::{saturate, Controller};
 use crate::error::{ensure_finite, ensure_positive, ExoError, Result};
 use crate::limits::{self, Limit};
 use crate::model::Plant;

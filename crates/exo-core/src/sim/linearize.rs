@@ -3,7 +3,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::continuous::ClosedLoop;
-use crate::controller::ContinuousController;
+use crate::feedback::ContinuousController;
 use crate::model::{central_difference_jacobian, Plant};
 use crate::reference::ReferenceSignal;
 use crate::Result;
@@ -41,7 +41,7 @@ where
 /// One control period of the sampled closed loop from augmented state `z = [x, x_c]` at time
 /// `t`: the law evaluated once (command held, saturated), the plant integrated over `period`
 /// with RK4 steps of `dt`, the law's states advanced by forward Euler, as [`super::simulate`]
-/// and [`crate::controller::Sampled`] do.
+/// and [`crate::feedback::Sampled`] do.
 #[allow(clippy::too_many_arguments)]
 pub fn sampled_closed_loop_map<
     P,
@@ -71,7 +71,7 @@ where
     let (u, rate) = law.evaluate(t, &x, &xc, &reference.sample(t));
     let held = HeldInput {
         plant,
-        u: crate::controller::saturate(&u, u_limit),
+        u: crate::feedback::saturate(&u, u_limit),
     };
     let steps = ((period / dt).round() as usize).max(1);
     let h = period / steps as f64;

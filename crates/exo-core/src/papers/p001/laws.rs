@@ -8,7 +8,7 @@ use nalgebra::{SVector, Vector2};
 
 use super::objective::TunableLaw;
 use crate::control::{BacksteppingSuperTwisting, CtSmc, CtSuperTwisting, PdGravity, Pid};
-use crate::controller::{sampled, ContinuousController};
+use crate::feedback::{sampled, ContinuousController};
 use crate::error::{ExoError, Result};
 use crate::model::SeaLeg;
 use crate::reference::{FourierReference, JointTrajectory, ReferenceSignal};
