@@ -15,13 +15,13 @@ Medians and 99th percentiles in microseconds; the machine is noisy, compare rati
 from __future__ import annotations
 
 import argparse
-import subprocess
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
+from _common import cargo_bench, write_report
 
 from exoctl.allocation import AllocationSettings, MpcAllocator
 from exoctl.hybrid import HybridSitToStand
@@ -290,12 +290,7 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     lines = ["# Allocation step (paper 000)", ""]
     if not args.skip_rust:
-        rust = subprocess.run(
-            ["cargo", "bench", "-q", "-p", "exo-core", "--bench", "allocation"],
-            check=True,
-            capture_output=True,
-            text=True,
-        ).stdout
+        rust = cargo_bench("allocation")
         lines += [
             "## Rust core alone (cargo bench)",
             "",
@@ -314,9 +309,7 @@ def main() -> None:
             f"| {r['horizon']} | {r['solver']} | {r['median_us']:.1f} | {r['p99_us']:.1f} "
             f"| {r['qps_or_iterations']:.2f} |"
         )
-    text = "\n".join(lines) + "\n"
-    (args.out / "allocation.md").write_text(text)
-    print(text)
+    write_report(args.out, "allocation.md", lines)
 
 
 if __name__ == "__main__":

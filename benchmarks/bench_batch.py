@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _common import write_report
 
 import exoctl
 from exoctl.controllers import ALL
@@ -76,10 +77,7 @@ def main() -> None:
     lines += [f"| {t} | {w:.3f} | {s:,.0f} | {base / w:.2f}x |" for t, w, s in rows]
     lines.append("")
     lines.append(f"Medians of {args.repeats} repeats; results bit-identical across thread counts.")
-    text = "\n".join(lines)
-    print(text)
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "batch.md").write_text(text + "\n")
+    write_report(args.out, "batch.md", lines)
 
 
 if __name__ == "__main__":

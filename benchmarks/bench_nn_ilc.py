@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import subprocess
 import time
 from pathlib import Path
 
 import numpy as np
+from _common import cargo_bench, write_report
 
 from exoctl.controllers import NnIlc
 from exoctl.hybrid import HybridSitToStand, run_learning
@@ -93,12 +93,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("out/bench"))
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    rust = subprocess.run(
-        ["cargo", "bench", "-q", "-p", "exo-core", "--bench", "nn_ilc"],
-        check=True,
-        capture_output=True,
-        text=True,
-    ).stdout
+    rust = cargo_bench("nn_ilc")
     lines = ["# NN-ILC (paper 000)", "", "## Rust core alone", ""]
     lines += [row for row in rust.splitlines() if row.startswith("|")]
     plant = mismatched_plant()
@@ -126,9 +121,7 @@ def main() -> None:
         f"| plain NumPy controller step (fixed shares, no allocation) | "
         f"{1e6 * statistics.median(times):.1f} us |",
     ]
-    text = "\n".join(lines) + "\n"
-    (args.out / "nn_ilc.md").write_text(text)
-    print(text)
+    write_report(args.out, "nn_ilc.md", lines)
 
 
 if __name__ == "__main__":

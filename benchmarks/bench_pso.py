@@ -18,6 +18,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from _common import write_report  # noqa: E402
 from bench_closed_loop import DT, loop_data, run_numpy  # noqa: E402
 
 import exoctl  # noqa: E402
@@ -62,10 +63,7 @@ def main() -> None:
         df = paper001_tuning.variance(progress=False)
         lines += ["", "Variance (PD+G, seeds 42..51, full budget):", df.to_string(index=False)]
         lines.append(f"relative standard deviation: {df.attrs['rsd']:.3%} (paper: < 1 %)")
-    text = "\n".join(lines)
-    print(text)
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "pso.md").write_text(text + "\n")
+    write_report(args.out, "pso.md", lines)
 
 
 if __name__ == "__main__":

@@ -9,20 +9,9 @@ import pytest
 import exoctl
 from exoctl.controllers import ALL, BacksteppingSuperTwisting, CtSmc, CtSuperTwisting, Pid
 from exoctl.data import paper001_table
+from exoctl.studies.paper001_tuning import TABLE4_NAMES
 
-GAIN_NAMES = {  # Table 4's names -> constructor arguments
-    "Kp": "kp",
-    "Ki": "ki",
-    "Kd": "kd",
-    "k": "k",
-    "Lambda": "lambda_",
-    "Kp_motor": "kp_motor",
-    "Kv_motor": "kv_motor",
-    "k1": "k1",
-    "k2": "k2",
-    "K1": "k1",
-    "K2": "k2",
-}
+GAIN_NAMES = TABLE4_NAMES  # Table 4's names -> constructor arguments
 
 
 @pytest.mark.parametrize("name", list(ALL))

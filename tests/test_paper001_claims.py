@@ -55,96 +55,72 @@ def test_a_tie_is_undecided_not_a_win() -> None:
     assert paper001_tables._all_of(["holds (a)", "does not hold (b)"]).startswith("does not")
 
 
-def test_pd_gravity_knee_degrades_under_nonideal_conditions(claims) -> None:
-    # paper: about 144x; ours 121x (measured, continuous)
-    check(claims, "nonideal: PD+G knee MSEp grows > 10x")
+def expected_failure(claim: str, reason: str) -> object:
+    """A claim that does not hold here, as a strict expected failure with its measured reason."""
+    return pytest.param(claim, id=claim, marks=pytest.mark.xfail(strict=True, reason=reason))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="undecided: in continuous time at a converged setting CT-ST-SMC (command filter, hip"
-    " MSEp 7.3e-16 rad^2, knee 2.8e-12), CT-SMC (3.2e-28) and BS-ST-SMC (1.7e-15) all track near"
-    " numerical floor (1e-15), so the ranking cannot be decided; with every cascade on the"
-    " same filter CT-ST-SMC ranks first (setting continuous_filter), with analytic jets CT-SMC"
-    " does (continuous_analytic).",
-)
-def test_ct_stsmc_has_the_lowest_ideal_hip_mse(claims) -> None:
-    check(claims, "ideal: CT-ST-SMC has the lowest hip MSEp")
+#: Each claim of sections 3-4 by its name in ``claim_verdicts``; a claim that does not hold (or
+#: that the numbers cannot decide) is a strict expected failure with the measured reason.
+CLAIMS = [
+    "nonideal: PD+G knee MSEp grows > 10x",  # paper: about 144x; ours 121x (continuous)
+    expected_failure(
+        "ideal: CT-ST-SMC has the lowest hip MSEp",
+        "undecided: in continuous time at a converged setting CT-ST-SMC (command filter, hip"
+        " MSEp 7.3e-16 rad^2, knee 2.8e-12), CT-SMC (3.2e-28) and BS-ST-SMC (1.7e-15) all track"
+        " near numerical floor (1e-15), so the ranking cannot be decided; with every cascade on the"
+        " same filter CT-ST-SMC ranks first (setting continuous_filter), with analytic jets CT-SMC"
+        " does (continuous_analytic).",
+    ),
+    expected_failure(
+        "nonideal: BS-ST-SMC MSEp changes < 2x at both joints",
+        "in continuous time the ideal BS-ST-SMC error is ~1e-14 rad^2, so any model "
+        "mismatch multiplies it by orders of magnitude (3e10x hip, 4e11x knee analytic; 9e3x /"
+        " 1.4e3x with the filter): the paper's near-constant MSEp needs its (unreported) sampling"
+        " and filtering floor (docs/assumptions.md B5).",
+    ),
+    expected_failure(
+        "CT-SMC has the largest knee jerk index (both conditions)",
+        "PID, unstable as published, has by far the largest knee jerk index (4e10 ideal,"
+        " 3e10 non-ideal); CT-SMC's boundary-layer command is smooth in continuous time.",
+    ),
+    expected_failure(
+        "CT-ST-SMC and BS-ST-SMC torques are continuous (sign flips < 1 % of samples)",
+        "CT-ST-SMC's torque changes sign on 19 % of the logged samples of the ideal run"
+        " (command filter; 17 % analytic): its super-twisting term switches around s = 0 at the"
+        " numerical floor, where its small torque crosses zero; BS-ST-SMC's flips on 0 %.",
+    ),
+    expected_failure(
+        "SMC-family controllers reach 50 N m",
+        "in continuous time, started on the reference, CT-SMC and BS-ST-SMC need far less "
+        "than 50 N m (peaks 2.4 and 3.0 N m), CT-ST-SMC with its command filter 34 N m (50 with"
+        " analytic jets).",
+    ),
+    expected_failure(
+        "PD+G and PID hip peak torques within 2x of the paper",
+        "PD+G's hip peak is 0.30x the paper's on the hanging leg (docs/assumptions.md A1);"
+        " PID is unstable as published (+2.4 rad/s at 17 Hz) and peaks at 3.4x the paper's 14.6.",
+    ),
+    expected_failure(
+        "hardware-like: BS-ST-SMC lowest MSEp at both joints",
+        "at 21 Hz the link stage of every law is unstable with Table 4's gains, even with "
+        "the cascades' motor loop run in continuous time as a fast drive would (e.g. BS-ST-SMC's "
+        "hip Lambda T = 96.5 / 21 = 4.6, CT-SMC's 142.5 / 21 = 6.8); CT-SMC has the lowest hip"
+        " MSEp (0.053), PD+G the lowest knee (0.14) (docs/assumptions.md B6).",
+    ),
+    expected_failure(
+        "hardware-like: BS-ST-SMC lowest knee phase lag",
+        "same as above: every law with Table 4's gains is unstable at 21 Hz; PD+G has the"
+        " lowest knee phase lag.",
+    ),
+    expected_failure(
+        "hardware-like: PID phase lag > 10 deg at both joints",
+        "at 21 Hz PID diverges into saturation, so its phase lag is not a meaningful "
+        "delay (hip -8.4 deg, knee 15.4).",
+    ),
+]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="in continuous time the ideal BS-ST-SMC error is ~1e-14 rad^2, so any model "
-    "mismatch multiplies it by orders of magnitude (3e10x hip, 4e11x knee analytic; 9e3x /"
-    " 1.4e3x with the filter): the paper's near-constant MSEp needs its (unreported) sampling"
-    " and filtering floor (docs/assumptions.md B5).",
-)
-def test_bs_stsmc_is_insensitive_to_the_nonideal_plant(claims) -> None:
-    check(claims, "nonideal: BS-ST-SMC MSEp changes < 2x at both joints")
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="PID, unstable as published, has by far the largest knee jerk index (4e10 ideal,"
-    " 3e10 non-ideal); CT-SMC's boundary-layer command is smooth in continuous time.",
-)
-def test_ct_smc_has_the_largest_knee_jerk(claims) -> None:
-    check(claims, "CT-SMC has the largest knee jerk index (both conditions)")
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="CT-ST-SMC's torque changes sign on 19 % of the logged samples of the ideal run"
-    " (command filter; 17 % analytic): its super-twisting term switches around s = 0 at the"
-    " numerical floor, where its small torque crosses zero; BS-ST-SMC's flips on 0 %.",
-)
-def test_super_twisting_torques_are_continuous(claims) -> None:
-    check(claims, "CT-ST-SMC and BS-ST-SMC torques are continuous (sign flips < 1 % of samples)")
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="in continuous time, started on the reference, CT-SMC and BS-ST-SMC need far less "
-    "than 50 N m (peaks 2.4 and 3.0 N m), CT-ST-SMC with its command filter 34 N m (50 with"
-    " analytic jets).",
-)
-def test_smc_family_reaches_the_torque_limit(claims) -> None:
-    check(claims, "SMC-family controllers reach 50 N m")
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="PD+G's hip peak is 0.30x the paper's on the hanging leg (docs/assumptions.md A1);"
-    " PID is unstable as published (+2.4 rad/s at 17 Hz) and peaks at 3.4x the paper's 14.6.",
-)
-def test_classical_hip_peak_torques_match_within_2x(claims) -> None:
-    check(claims, "PD+G and PID hip peak torques within 2x of the paper")
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="at 21 Hz the link stage of every law is unstable with Table 4's gains, even with "
-    "the cascades' motor loop run in continuous time as a fast drive would (e.g. BS-ST-SMC's "
-    "hip Lambda T = 96.5 / 21 = 4.6, CT-SMC's 142.5 / 21 = 6.8); CT-SMC has the lowest hip"
-    " MSEp (0.053), PD+G the lowest knee (0.14) (docs/assumptions.md B6).",
-)
-def test_bs_stsmc_is_best_on_hardware(claims) -> None:
-    check(claims, "hardware-like: BS-ST-SMC lowest MSEp at both joints")
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="same as above: every law with Table 4's gains is unstable at 21 Hz; PD+G has the"
-    " lowest knee phase lag.",
-)
-def test_bs_stsmc_has_the_lowest_hardware_knee_lag(claims) -> None:
-    check(claims, "hardware-like: BS-ST-SMC lowest knee phase lag")
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="at 21 Hz PID diverges into saturation, so its phase lag is not a meaningful "
-    "delay (hip -8.4 deg, knee 15.4).",
-)
-def test_pid_lags_more_than_10_degrees_on_hardware(claims) -> None:
-    check(claims, "hardware-like: PID phase lag > 10 deg at both joints")
+@pytest.mark.parametrize("name", CLAIMS)
+def test_claim_holds(claims: dict[str, str], name: str) -> None:
+    check(claims, name)

@@ -39,7 +39,7 @@ from exoctl.metrics import METRIC_NAMES
 from exoctl.simulation import JOINTS, SimulationResult
 from exoctl.studies._report import markdown_table as _markdown
 from exoctl.studies._report import verdict
-from exoctl.studies.paper001 import compare_with_paper, paper_rows
+from exoctl.studies.paper001 import METRIC_UNITS, compare_with_paper, paper_rows
 
 __all__ = [
     "SETTINGS",
@@ -102,15 +102,7 @@ MSE_FLOOR = 1e-15
 TIE = 0.01
 
 #: Metric units for table headers.
-UNITS = {
-    "mse_pos": "rad^2",
-    "mse_vel": "rad^2/s^2",
-    "peak_error": "rad",
-    "jerk_index": "rad^2/s^5",
-    "peak_torque": "N m",
-    "peak_power": "W",
-    "phase_lag_deg": "deg",
-}
+UNITS = METRIC_UNITS
 
 #: Table 7's setting: 21 Hz through encoders; dt divides 1/21 s.
 HARDWARE = {"dt": 1.0 / 2100.0}
