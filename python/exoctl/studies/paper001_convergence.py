@@ -211,6 +211,7 @@ def run_convergence(
 
 def _figure(table: pd.DataFrame, dts: tuple[float, ...], path: Path) -> None:
     from matplotlib.figure import Figure
+    from matplotlib.ticker import NullFormatter
 
     conditions = list(dict.fromkeys(table["condition"]))
     fig = Figure(figsize=(13, 4.2 * len(JOINTS)))
@@ -234,11 +235,15 @@ def _figure(table: pd.DataFrame, dts: tuple[float, ...], path: Path) -> None:
                     label=label,
                 )
             ax.set_title(f"{cond}, {joint}: continuous time, RK4", fontsize=9)
+            # The steps span less than a decade, where matplotlib labels minor ticks too and
+            # they overlap: label exactly the steps that were run.
+            ax.set_xticks(dts, [f"{dt:g}" for dt in dts])
+            ax.xaxis.set_minor_formatter(NullFormatter())
             ax.set_xlabel("dt [s]")
             ax.set_ylabel("MSEp [rad^2]")
             ax.grid(True, which="both", alpha=0.3)
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="center right", fontsize=7)
+    fig.legend(handles, labels, loc="center left", bbox_to_anchor=(0.81, 0.5), fontsize=7)
     fig.suptitle("Paper 001: MSEp against the integration step (missing points: run failed)")
     fig.tight_layout(rect=(0, 0, 0.8, 0.96))
     fig.savefig(path, dpi=100)
