@@ -7,10 +7,12 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::engine::{at_limit, check_run, RunStatus, RunSummary, SimConfig, TrajectoryLog};
+use super::engine::{
+    at_limit, check_run, run_loop, LoopBody, RunSummary, SimConfig, TrajectoryLog,
+};
 use super::integrator::{Integrator, OdeSystem};
-use crate::feedback::{saturate, ContinuousController};
 use crate::error::{ensure_finite, ExoError, Result};
+use crate::feedback::{saturate, ContinuousController};
 use crate::model::{forward_difference_jacobian, Plant};
 use crate::reference::{LogRow, ReferenceSignal};
 
@@ -145,42 +147,58 @@ where
     )?;
     let system = ClosedLoop::new::<NA>(plant, law, reference, *u_limit)?;
     integrator.reset();
-    log.clear();
-    let dt = config.dt;
     let xc0 = law.start_states(
         config.t0,
         x0,
         &law.initial_state(),
         &reference.sample(config.t0),
     );
-    let mut z: SVector<f64, NA> = ClosedLoop::<P, C, R, NX, NC, NU>::join(x0, &xc0);
-    let mut summary = RunSummary::started();
-    for k in 0..=counts.steps {
-        let t = config.t0 + k as f64 * dt;
-        if k % config.log_every == 0 {
-            let (x, xc) = ClosedLoop::<P, C, R, NX, NC, NU>::split(&z);
-            let r = reference.sample(t);
-            let raw = law.evaluate(t, &x, &xc, &r).0;
-            let u = saturate(&raw, u_limit);
-            summary.control_samples += 1;
-            if at_limit(&u, u_limit) {
-                summary.saturated_samples += 1;
-            }
-            log.append(t, &z, &u, &r);
+    let z0: SVector<f64, NA> = ClosedLoop::<P, C, R, NX, NC, NU>::join(x0, &xc0);
+    let mut body = Continuous { system, integrator };
+    run_loop(&mut body, z0, &counts, config, log)
+}
+
+/// The continuous loop's body: every logged instant is a control sample.
+struct Continuous<'a, 's, P, C, R, I, const NX: usize, const NC: usize, const NU: usize> {
+    system: ClosedLoop<'a, P, C, R, NX, NC, NU>,
+    integrator: &'s mut I,
+}
+
+impl<P, C, R, I, const NX: usize, const NC: usize, const NU: usize, const NA: usize>
+    LoopBody<NA, NU> for Continuous<'_, '_, P, C, R, I, NX, NC, NU>
+where
+    P: Plant<NX, NU>,
+    C: ContinuousController<NX, NU, NC, Reference = R::Sample>,
+    R: ReferenceSignal,
+    I: Integrator<NA>,
+{
+    type Row = R::Sample;
+
+    #[inline]
+    fn at(
+        &mut self,
+        _k: usize,
+        t: f64,
+        z: &SVector<f64, NA>,
+        log_now: bool,
+        summary: &mut RunSummary,
+    ) -> Option<(SVector<f64, NU>, R::Sample)> {
+        if !log_now {
+            return None;
         }
-        if k == counts.steps {
-            break;
+        let (x, xc) = ClosedLoop::<P, C, R, NX, NC, NU>::split(z);
+        let r = self.system.reference.sample(t);
+        let raw = self.system.law.evaluate(t, &x, &xc, &r).0;
+        let u = saturate(&raw, &self.system.u_limit);
+        summary.control_samples += 1;
+        if at_limit(&u, &self.system.u_limit) {
+            summary.saturated_samples += 1;
         }
-        if k % crate::limits::CHECK_EVERY == 0 {
-            crate::limits::check_interrupt()?;
-        }
-        z = integrator.step(&system, t, &z, dt);
-        summary.steps += 1;
-        if !z.iter().all(|v| v.is_finite()) {
-            summary.status = RunStatus::Diverged { t: t + dt };
-            break;
-        }
+        Some((u, r))
     }
-    summary.rows = log.rows();
-    Ok(summary)
+
+    #[inline]
+    fn advance(&mut self, t: f64, z: &SVector<f64, NA>, dt: f64) -> SVector<f64, NA> {
+        self.integrator.step(&self.system, t, z, dt)
+    }
 }

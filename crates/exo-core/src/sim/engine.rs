@@ -11,8 +11,8 @@
 use nalgebra::SVector;
 
 use super::integrator::{HeldInput, Integrator};
-use crate::feedback::{saturate, Controller};
 use crate::error::{ensure_finite, ensure_positive, ExoError, Result};
+use crate::feedback::{saturate, Controller};
 use crate::limits::{self, Limit};
 use crate::model::Plant;
 use crate::reference::{LogRow, ReferenceSignal};
@@ -513,6 +513,130 @@ pub(crate) fn at_limit<const NU: usize>(u: &SVector<f64, NU>, limit: &SVector<f6
     u.iter().zip(limit.iter()).any(|(v, l)| v.abs() >= *l)
 }
 
+/// What an engine does on the time grid `t_k = t0 + k dt`; [`run_loop`] is the one loop
+/// around it (logging, interrupt checks, divergence, step counts), shared by the sampled and
+/// continuous engines here and by a wing's own engines (paper 001's two-rate loop).
+pub(crate) trait LoopBody<const NZ: usize, const NU: usize> {
+    /// The reference sample logged with a row.
+    type Row: LogRow;
+
+    /// The work at grid point `k` (time `t`, state `z`) before its row is logged: sampling the
+    /// controller, counting control samples and saturated ones in `summary`. Returns the
+    /// applied command and reference sample to log when `log_now` (otherwise `None`).
+    fn at(
+        &mut self,
+        k: usize,
+        t: f64,
+        z: &SVector<f64, NZ>,
+        log_now: bool,
+        summary: &mut RunSummary,
+    ) -> Option<(SVector<f64, NU>, Self::Row)>;
+
+    /// One integration step of length `dt` from `(t, z)`.
+    fn advance(&mut self, t: f64, z: &SVector<f64, NZ>, dt: f64) -> SVector<f64, NZ>;
+}
+
+/// The loop every engine runs after its pre-run check ([`check_run`]) and resets: from `z0`
+/// over `counts.steps` steps of `config.dt`, a log row every `config.log_every` steps, an
+/// interrupt check every [`limits::CHECK_EVERY`] steps, and a stop at the first non-finite
+/// state ([`RunStatus::Diverged`] at the end of that step; the log keeps every row before).
+pub(crate) fn run_loop<B, const NZ: usize, const NU: usize>(
+    body: &mut B,
+    z0: SVector<f64, NZ>,
+    counts: &StepCounts,
+    config: &SimConfig,
+    log: &mut TrajectoryLog,
+) -> Result<RunSummary>
+where
+    B: LoopBody<NZ, NU>,
+{
+    log.clear();
+    let dt = config.dt;
+    let mut z = z0;
+    let mut summary = RunSummary::started();
+    for k in 0..=counts.steps {
+        // Time from the step index, not by accumulation, so that long runs do not drift.
+        let t = config.t0 + k as f64 * dt;
+        if let Some((u, r)) = body.at(k, t, &z, k % config.log_every == 0, &mut summary) {
+            log.append(t, &z, &u, &r);
+        }
+        if k == counts.steps {
+            break;
+        }
+        if k % limits::CHECK_EVERY == 0 {
+            limits::check_interrupt()?;
+        }
+        z = body.advance(t, &z, dt);
+        summary.steps += 1;
+        if !z.iter().all(|v| v.is_finite()) {
+            summary.status = RunStatus::Diverged { t: t + dt };
+            break;
+        }
+    }
+    summary.rows = log.rows();
+    Ok(summary)
+}
+
+/// The sampled loop's body: the controller sampled every `steps_per_control` steps from the
+/// sensor's measurement, its saturated command held in between.
+struct Sampled<'a, P, C, R, S, I, const NY: usize, const NU: usize> {
+    plant: &'a P,
+    controller: &'a mut C,
+    reference: &'a R,
+    sensor: &'a mut S,
+    integrator: &'a mut I,
+    u_limit: &'a SVector<f64, NU>,
+    steps_per_control: usize,
+    u: SVector<f64, NU>,
+}
+
+impl<P, C, R, S, I, const NX: usize, const NY: usize, const NU: usize> LoopBody<NX, NU>
+    for Sampled<'_, P, C, R, S, I, NY, NU>
+where
+    P: Plant<NX, NU>,
+    C: Controller<NY, NU, Reference = R::Sample>,
+    R: ReferenceSignal,
+    S: Sensor<NX, NY>,
+    I: Integrator<NX>,
+{
+    type Row = R::Sample;
+
+    #[inline]
+    fn at(
+        &mut self,
+        k: usize,
+        t: f64,
+        x: &SVector<f64, NX>,
+        log_now: bool,
+        summary: &mut RunSummary,
+    ) -> Option<(SVector<f64, NU>, R::Sample)> {
+        let control_now = k % self.steps_per_control == 0;
+        if !(control_now || log_now) {
+            return None;
+        }
+        let r = self.reference.sample(t);
+        if control_now {
+            let y = self.sensor.measure(t, x);
+            let command = self.controller.step(t, &y, &r);
+            self.u = saturate(&command, self.u_limit);
+            summary.control_samples += 1;
+            if at_limit(&self.u, self.u_limit) {
+                summary.saturated_samples += 1;
+            }
+        }
+        log_now.then_some((self.u, r))
+    }
+
+    #[inline]
+    fn advance(&mut self, t: f64, x: &SVector<f64, NX>, dt: f64) -> SVector<f64, NX> {
+        let held = HeldInput {
+            plant: self.plant,
+            u: self.u,
+        };
+        self.integrator.step(&held, t, x, dt)
+    }
+}
+
 /// Runs the closed loop from `x0` and writes it into `log`.
 ///
 /// `u_limit` is the actuator limit per channel (symmetric). The controller is reset first, so
@@ -547,45 +671,15 @@ where
     controller.reset();
     sensor.reset();
     integrator.reset();
-    log.clear();
-
-    let dt = config.dt;
-    let mut x = *x0;
-    let mut u = SVector::<f64, NU>::zeros();
-    let mut summary = RunSummary::started();
-    for k in 0..=counts.steps {
-        // Time from the step index, not by accumulation, so that long runs do not drift.
-        let t = config.t0 + k as f64 * dt;
-        let control_now = k % counts.steps_per_control == 0;
-        let log_now = k % config.log_every == 0;
-        if control_now || log_now {
-            let r = reference.sample(t);
-            if control_now {
-                let y = sensor.measure(t, &x);
-                let command = controller.step(t, &y, &r);
-                u = saturate(&command, u_limit);
-                summary.control_samples += 1;
-                if at_limit(&u, u_limit) {
-                    summary.saturated_samples += 1;
-                }
-            }
-            if log_now {
-                log.append(t, &x, &u, &r);
-            }
-        }
-        if k == counts.steps {
-            break;
-        }
-        if k % limits::CHECK_EVERY == 0 {
-            limits::check_interrupt()?;
-        }
-        x = integrator.step(&HeldInput { plant, u }, t, &x, dt);
-        summary.steps += 1;
-        if !x.iter().all(|v| v.is_finite()) {
-            summary.status = RunStatus::Diverged { t: t + dt };
-            break;
-        }
-    }
-    summary.rows = log.rows();
-    Ok(summary)
+    let mut body = Sampled::<P, C, R, S, I, NY, NU> {
+        plant,
+        controller,
+        reference,
+        sensor,
+        integrator,
+        u_limit,
+        steps_per_control: counts.steps_per_control,
+        u: SVector::<f64, NU>::zeros(),
+    };
+    run_loop(&mut body, *x0, &counts, config, log)
 }

@@ -19,12 +19,12 @@ use nalgebra::{SMatrix, SVector, Vector2};
 use crate::control::cascade::{extrapolate, Pair, J3};
 use crate::control::realisation::{CascadeState, MotorReference};
 use crate::control::CascadeLaw;
-use crate::feedback::saturate;
 use crate::error::Result;
+use crate::feedback::saturate;
 use crate::model::{forward_difference_jacobian, Plant};
 use crate::reference::{JointTrajectory, LogRow, ReferenceSignal};
 use crate::sim::engine::{
-    at_limit, check_run, RunStatus, RunSummary, Sensor, SimConfig, TrajectoryLog,
+    at_limit, check_run, run_loop, LoopBody, RunSummary, Sensor, SimConfig, TrajectoryLog,
 };
 use crate::sim::integrator::{Integrator, OdeSystem};
 
@@ -94,9 +94,8 @@ where
     )?;
     sensor.reset();
     integrator.reset();
-    log.clear();
     let limit = u_limit.zip_map(&law.output_limit(), f64::min);
-    let mut inner = InnerLoop {
+    let inner = InnerLoop {
         plant,
         law,
         held: [J3::new([0.0; 3]); 2],
@@ -104,71 +103,105 @@ where
         limit,
     };
     let realisation = law.realisation();
-    let analytic = matches!(realisation, MotorReference::Analytic);
-    // Realisation states (slots 2.. of a cascade's state vector) and the value they are fed.
-    let mut filter = CascadeState::zeros();
-    let mut sampled_reference = inner.held;
-    let mut z = SVector::<f64, 10>::from_fn(|i, _| if i < 8 { x0[i] } else { 0.0 });
-    let mut outer_state = Vector2::zeros();
-    let mut outer_rate = Vector2::zeros();
-    let mut summary = RunSummary::started();
-    let dt = config.dt;
-    for k in 0..=counts.steps {
-        let t = config.t0 + k as f64 * dt;
-        if k % counts.steps_per_control == 0 {
+    let mut body = TwoRate {
+        analytic: matches!(realisation, MotorReference::Analytic),
+        realisation,
+        filter: CascadeState::zeros(),
+        sampled_reference: inner.held,
+        inner,
+        reference,
+        sensor,
+        integrator,
+        steps_per_control: counts.steps_per_control,
+        control_period: config.control_period,
+        outer_state: Vector2::zeros(),
+        outer_rate: Vector2::zeros(),
+    };
+    let z0 = SVector::<f64, 10>::from_fn(|i, _| if i < 8 { x0[i] } else { 0.0 });
+    run_loop(&mut body, z0, &counts, config, log)
+}
+
+/// The two-rate loop's body and state between outer samples.
+struct TwoRate<'a, 's, P, L, R, S, I> {
+    inner: InnerLoop<'a, P, L>,
+    reference: &'a R,
+    sensor: &'s mut S,
+    integrator: &'s mut I,
+    realisation: MotorReference,
+    analytic: bool,
+    /// Realisation states (slots 2.. of a cascade's state vector) and the value they are fed.
+    filter: CascadeState,
+    sampled_reference: Pair,
+    steps_per_control: usize,
+    control_period: f64,
+    outer_state: Vector2<f64>,
+    outer_rate: Vector2<f64>,
+}
+
+impl<P, L, R, S, I> LoopBody<10, 2> for TwoRate<'_, '_, P, L, R, S, I>
+where
+    P: Plant<8, 2>,
+    L: CascadeLaw,
+    R: ReferenceSignal<Sample = JointTrajectory<2>>,
+    S: Sensor<8, 8>,
+    I: Integrator<10>,
+{
+    type Row = JointTrajectory<2>;
+
+    fn at(
+        &mut self,
+        k: usize,
+        t: f64,
+        z: &SVector<f64, 10>,
+        log_now: bool,
+        summary: &mut RunSummary,
+    ) -> Option<(Vector2<f64>, JointTrajectory<2>)> {
+        if k % self.steps_per_control == 0 {
             if k > 0 {
-                outer_state += outer_rate * config.control_period;
+                self.outer_state += self.outer_rate * self.control_period;
             }
             let x = SVector::<f64, 8>::from_fn(|i, _| z[i]);
-            let y = sensor.measure(t, &x);
-            let (held, rate) = law.outer(&y, &outer_state, &reference.sample(t));
+            let y = self.sensor.measure(t, &x);
+            let law = self.inner.law;
+            let (held, rate) = law.outer(&y, &self.outer_state, &self.reference.sample(t));
             if k == 0 {
-                filter = realisation.start_pair(&held, &filter);
+                self.filter = self.realisation.start_pair(&held, &self.filter);
             }
-            sampled_reference = held;
-            inner.held = if analytic {
+            self.sampled_reference = held;
+            self.inner.held = if self.analytic {
                 held
             } else {
-                realisation.realise_pair(&held, &filter).0
+                self.realisation.realise_pair(&held, &self.filter).0
             };
-            inner.t_held = t;
-            outer_rate = if rate.iter().all(|v| v.is_finite()) {
+            self.inner.t_held = t;
+            self.outer_rate = if rate.iter().all(|v| v.is_finite()) {
                 rate
             } else {
                 Vector2::zeros()
             };
             summary.control_samples += 1;
             // Counted at the outer samples, so that saturated / control samples is a share.
-            if at_limit(&inner.command(t, &z).0, &limit) {
+            if at_limit(&self.inner.command(t, z).0, &self.inner.limit) {
                 summary.saturated_samples += 1;
             }
+        } else if !self.analytic {
+            let realised = self
+                .realisation
+                .realise_pair(&self.sampled_reference, &self.filter);
+            self.inner.held = realised.0;
+            self.inner.t_held = t;
         }
-        if !analytic && k % counts.steps_per_control != 0 {
-            inner.held = realisation.realise_pair(&sampled_reference, &filter).0;
-            inner.t_held = t;
-        }
-        if k % config.log_every == 0 {
-            let (u, _) = inner.command(t, &z);
-            log.append(t, &z, &u, &reference.sample(t));
-        }
-        if k == counts.steps {
-            break;
-        }
-        if k % crate::limits::CHECK_EVERY == 0 {
-            crate::limits::check_interrupt()?;
-        }
-        z = integrator.step(&inner, t, &z, dt);
-        if !analytic {
-            filter = advance_realisation(&realisation, &sampled_reference, &filter, dt);
-        }
-        summary.steps += 1;
-        if !z.iter().all(|v| v.is_finite()) {
-            summary.status = RunStatus::Diverged { t: t + dt };
-            break;
-        }
+        log_now.then(|| (self.inner.command(t, z).0, self.reference.sample(t)))
     }
-    summary.rows = log.rows();
-    Ok(summary)
+
+    fn advance(&mut self, t: f64, z: &SVector<f64, 10>, dt: f64) -> SVector<f64, 10> {
+        let next = self.integrator.step(&self.inner, t, z, dt);
+        if !self.analytic {
+            self.filter =
+                advance_realisation(&self.realisation, &self.sampled_reference, &self.filter, dt);
+        }
+        next
+    }
 }
 
 /// One RK4 step of length `h` of the realisation states in `w`, fed the constant `input`.
