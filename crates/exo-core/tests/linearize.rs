@@ -11,7 +11,7 @@ use exo_core::control::ContinuousController;
 use exo_core::model::Plant;
 use exo_core::reference::{LogRow, ReferenceSignal};
 use exo_core::sim::{continuous_closed_loop_jacobian, sampled_closed_loop_jacobian};
-use nalgebra::{Complex, Matrix2, Matrix3, SMatrix, SVector, Vector1, Vector2};
+use nalgebra::{Complex, Matrix2, Matrix3, SMatrix, SVector, Vector1, Vector2, Vector3};
 
 #[derive(Clone, Copy)]
 struct Zero;
@@ -311,4 +311,67 @@ fn saturation_at_the_operating_point_cuts_the_feedback() {
     )
     .unwrap();
     assert_close(&j, &Matrix2::new(0.0, 1.0, -25.0, -0.5), 1e-8);
+}
+
+#[test]
+fn one_actuator_limit_rule_for_every_engine_and_linearisation() {
+    // Infinite or negative limits are refused, naming u_limit, by the sampled and continuous
+    // engines and by both Jacobians (the sampled one used to accept an infinite limit).
+    use exo_core::control::sampled;
+    use exo_core::sim::{simulate, simulate_continuous, IdentitySensor, Rk4};
+    use exo_core::sim::{SimConfig, TrajectoryLog};
+    let plant = Msd {
+        m: 2.0,
+        c: 1.0,
+        k: 50.0,
+    };
+    let law = Pid::<1> {
+        target: 0.1,
+        kp: 150.0,
+        kd: 15.0,
+        ki: 1.0,
+    };
+    let config = SimConfig::new(0.1, 1e-3);
+    let rows = config.counts().unwrap().rows;
+    let z = Vector3::zeros();
+    for bad in [f64::INFINITY, -1.0, f64::NAN] {
+        let limit = Vector1::new(bad);
+        let errors = [
+            continuous_closed_loop_jacobian::<_, _, _, 2, 1, 1, 3>(
+                &plant, &law, &Hold, 0.0, &z, &limit,
+            )
+            .map(|_| ()),
+            sampled_closed_loop_jacobian::<_, _, _, 2, 1, 1, 3>(
+                &plant, &law, &Hold, 0.0, &z, 1e-2, 1e-3, &limit,
+            )
+            .map(|_| ()),
+            simulate_continuous::<_, _, _, _, 2, 1, 1, 3>(
+                &plant,
+                &law,
+                &Hold,
+                &mut Rk4,
+                &Vector2::zeros(),
+                &limit,
+                &config,
+                &mut TrajectoryLog::new(rows, 3, 1, 0),
+            )
+            .map(|_| ()),
+            simulate(
+                &plant,
+                &mut sampled(Pid::<1> { ..law }),
+                &Hold,
+                &mut IdentitySensor,
+                &mut Rk4,
+                &Vector2::zeros(),
+                &limit,
+                &config,
+                &mut TrajectoryLog::new(rows, 2, 1, 0),
+            )
+            .map(|_| ()),
+        ];
+        for (i, e) in errors.into_iter().enumerate() {
+            let msg = e.expect_err("a bad u_limit is refused").to_string();
+            assert!(msg.contains("u_limit"), "case {i}, limit {bad}: {msg}");
+        }
+    }
 }

@@ -8,10 +8,10 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::engine::{
-    at_limit, check_run, run_loop, LoopBody, RunSummary, SimConfig, TrajectoryLog,
+    at_limit, check_run, check_u_limit, run_loop, LoopBody, RunSummary, SimConfig, TrajectoryLog,
 };
-use super::integrator::{Integrator, OdeSystem};
-use crate::error::{ensure_finite, ExoError, Result};
+use super::integrator::{HeldInput, Integrator, OdeSystem, Rk4};
+use crate::error::{ExoError, Result};
 use crate::feedback::{saturate, ContinuousController};
 use crate::model::{forward_difference_jacobian, Plant};
 use crate::reference::{LogRow, ReferenceSignal};
@@ -47,7 +47,7 @@ where
                 got: NA,
             });
         }
-        ensure_finite("u_limit", u_limit.as_slice())?;
+        check_u_limit(u_limit.as_slice())?;
         Ok(Self {
             plant,
             law,
@@ -76,6 +76,32 @@ where
         let (x, xc) = Self::split(z);
         let r = self.reference.sample(t);
         saturate(&self.law.evaluate(t, &x, &xc, &r).0, &self.u_limit)
+    }
+
+    /// One control period of the sampled closed loop from augmented state `z = [x, x_c]` at
+    /// time `t`: the law evaluated once (command held, saturated), the plant integrated over
+    /// `period` with RK4 steps of about `dt`, the law's states advanced by forward Euler, as
+    /// [`super::simulate`] and [`crate::feedback::Sampled`] do.
+    pub fn sampled_map<const NA: usize>(
+        &self,
+        t: f64,
+        z: &SVector<f64, NA>,
+        period: f64,
+        dt: f64,
+    ) -> SVector<f64, NA> {
+        let (x, xc) = Self::split(z);
+        let (u, rate) = self.law.evaluate(t, &x, &xc, &self.reference.sample(t));
+        let held = HeldInput {
+            plant: self.plant,
+            u: saturate(&u, &self.u_limit),
+        };
+        let steps = ((period / dt).round() as usize).max(1);
+        let h = period / steps as f64;
+        let mut x = x;
+        for k in 0..steps {
+            x = Rk4.step(&held, t + k as f64 * h, &x, h);
+        }
+        Self::join(&x, &(xc + rate * period))
     }
 }
 

@@ -492,16 +492,23 @@ pub(crate) fn check_run(
     (nx, nu, nr): (usize, usize, usize),
 ) -> Result<()> {
     ensure_finite("x0", x0)?;
-    ensure_finite("u_limit", u_limit)?;
-    if u_limit.iter().any(|v| *v < 0.0) {
-        return Err(ExoError::invalid("u_limit", "must not be negative"));
-    }
+    check_u_limit(u_limit)?;
     if !log.fits(nx, nu, nr, counts.rows) {
         return Err(ExoError::ShapeMismatch {
             name: "log",
             expected: counts.rows,
             got: log.capacity(),
         });
+    }
+    Ok(())
+}
+
+/// The one rule for an actuator limit, in every engine and every linearisation: finite and
+/// not negative (an unbounded actuator is a large finite limit, `f64::MAX`).
+pub(crate) fn check_u_limit(u_limit: &[f64]) -> Result<()> {
+    ensure_finite("u_limit", u_limit)?;
+    if u_limit.iter().any(|v| *v < 0.0) {
+        return Err(ExoError::invalid("u_limit", "must not be negative"));
     }
     Ok(())
 }

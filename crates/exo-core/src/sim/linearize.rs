@@ -38,51 +38,7 @@ where
     Ok(central_difference_jacobian(|zp| system.rhs(t, zp), z))
 }
 
-/// One control period of the sampled closed loop from augmented state `z = [x, x_c]` at time
-/// `t`: the law evaluated once (command held, saturated), the plant integrated over `period`
-/// with RK4 steps of `dt`, the law's states advanced by forward Euler, as [`super::simulate`]
-/// and [`crate::feedback::Sampled`] do.
-#[allow(clippy::too_many_arguments)]
-pub fn sampled_closed_loop_map<
-    P,
-    C,
-    R,
-    const NX: usize,
-    const NC: usize,
-    const NU: usize,
-    const NA: usize,
->(
-    plant: &P,
-    law: &C,
-    reference: &R,
-    t: f64,
-    z: &SVector<f64, NA>,
-    period: f64,
-    dt: f64,
-    u_limit: &SVector<f64, NU>,
-) -> SVector<f64, NA>
-where
-    P: Plant<NX, NU>,
-    C: ContinuousController<NX, NU, NC, Reference = R::Sample>,
-    R: ReferenceSignal,
-{
-    use super::integrator::{HeldInput, Integrator, Rk4};
-    let (x, xc) = ClosedLoop::<P, C, R, NX, NC, NU>::split(z);
-    let (u, rate) = law.evaluate(t, &x, &xc, &reference.sample(t));
-    let held = HeldInput {
-        plant,
-        u: crate::feedback::saturate(&u, u_limit),
-    };
-    let steps = ((period / dt).round() as usize).max(1);
-    let h = period / steps as f64;
-    let mut x = x;
-    for k in 0..steps {
-        x = Rk4.step(&held, t + k as f64 * h, &x, h);
-    }
-    ClosedLoop::<P, C, R, NX, NC, NU>::join(&x, &(xc + rate * period))
-}
-
-/// Jacobian of [`sampled_closed_loop_map`] (central differences): the linearised one-period
+/// Jacobian of [`ClosedLoop::sampled_map`] (central differences): the linearised one-period
 /// map of the sampled loop. Spectral radius above 1: the sampled loop is locally unstable at
 /// this sampling period, whatever the continuous-time loop does.
 #[allow(clippy::too_many_arguments)]
@@ -120,19 +76,9 @@ where
         "integration steps",
         "use a shorter control_period or a larger dt, or raise exoctl.set_limits(max_steps=...)",
     )?;
-    if NA != NX + NC {
-        return Err(crate::ExoError::ShapeMismatch {
-            name: "augmented state",
-            expected: NX + NC,
-            got: NA,
-        });
-    }
+    let system = ClosedLoop::new::<NA>(plant, law, reference, *u_limit)?;
     Ok(central_difference_jacobian(
-        |zp| {
-            sampled_closed_loop_map::<P, C, R, NX, NC, NU, NA>(
-                plant, law, reference, t, zp, period, dt, u_limit,
-            )
-        },
+        |zp| system.sampled_map(t, zp, period, dt),
         z,
     ))
 }

@@ -14,7 +14,5 @@ pub use engine::{
     SimConfig, TrajectoryLog,
 };
 pub use integrator::{HeldInput, Integrator, OdeSystem, Rk4, Ros2};
-pub use linearize::{
-    continuous_closed_loop_jacobian, sampled_closed_loop_jacobian, sampled_closed_loop_map,
-};
+pub use linearize::{continuous_closed_loop_jacobian, sampled_closed_loop_jacobian};
 pub use sensor::EncoderSensor;
