@@ -26,7 +26,10 @@ use nalgebra::SVector;
 pub const MAX_STATES: usize = 4;
 
 /// Internal states of a cascaded law: its own two (CT-ST-SMC's `z`, BS-ST-SMC's integral,
-/// unused for CT-SMC), then [`MAX_STATES`] realisation states for the hip and for the knee.
+/// unused for CT-SMC), then [`MAX_STATES`] realisation states for the hip and for the knee
+/// (unused beyond the realisation's own count). One size for every cascade on purpose: the
+/// layout is shared by the laws, paper 001's registry and the Python `xc` columns (see
+/// [`crate::control::CtSmc`]).
 pub const CASCADE_STATES: usize = 2 + 2 * MAX_STATES;
 
 /// The cascaded laws' internal state vector.

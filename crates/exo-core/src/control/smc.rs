@@ -54,7 +54,20 @@ impl CtSmcGains {
 
 /// CT-SMC: the link law (21) `u_d = M (q_des'' - Lambda e' - k sat(s / phi)) + C q' + g`,
 /// `s = e' + Lambda e`, `e = q_e - q_des` (18)-(19), the virtual motor reference (25)
-/// `q_m^des = K^-1 u_d + q_e`, and the motor loop (26). Stateless.
+/// `q_m^des = K^-1 u_d + q_e`, and the motor loop (26).
+///
+/// The law itself is stateless ([`CascadeLaw::own_states`] is 0), yet as a
+/// [`ContinuousController`] it carries the [`CASCADE_STATES`](super::CASCADE_STATES) = 10
+/// slots of every cascade: slots 0-1 (the other cascades' own states) stay zero with zero
+/// rate, slots 2-9 hold the motor-reference realisation's states when it is a command filter
+/// or Levant's differentiator (with the default analytic realisation all ten stay zero). The
+/// count is a contract shared by the three cascades, so it is not sized per law: one
+/// `cascade` impl and one `CascadeState` type serve them, paper 001's `LawKind::states` gives
+/// the engines and the bindings one augmented width `8 + 10`, and the realisation's slots
+/// (`2 + joint * MAX_STATES + k`) and the Python result's `xc` columns (`[own (2), hip (4),
+/// knee (4)]`) sit at the same place for all three. The linearisation leaves the unused
+/// slots out ([`active_states`](super::active_states)); `tests/realisation.rs` checks they
+/// stay zero.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CtSmc {
     gains: CtSmcGains,
