@@ -4,7 +4,7 @@ use nalgebra::Vector2;
 
 use super::cascade::{
     cascade_law_limits, link_jets, model_based_law, motor_reference, reference_jets, signed_sqrt,
-    CascadeLaw, Pair,
+    stateless_outer, CascadeLaw, Pair,
 };
 use super::discretisation::{implicit_twisting_integral, Discretisation};
 use super::realisation::MotorReference;
@@ -46,25 +46,19 @@ impl BacksteppingSuperTwistingGains {
     }
 }
 
-/// BS-ST-SMC.
-///
-/// Link stage (35)-(36): `V = q_des' - Lambda e`, `e = q_e - q_des`, `r = q_e' - V`,
-/// `q_m^des = q_e + K^-1 [M V' + C(q_e, q_e') V + g - K_d r]`.
-/// Motor stage (41)-(43): `s = e_m' + e_m` with `e_m = q_m - q_m^des`, and
-/// `tau = B q_m' + K (q_m - q_e) + J q_m^des'' - J e_m' - J [K_1 |s|^(1/2) sign(s) +
-/// K_2 integral |s|^(1/2) sign(s)]` (printed signs lost; restored so that (44) holds), which
-/// gives `s' = -K_1 |s|^(1/2) sign(s) - K_2 integral |s|^(1/2) sign(s)`. Internal states: the
-/// integral (2).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BacksteppingSuperTwisting {
-    gains: BacksteppingSuperTwistingGains,
-    model: SeaLeg,
-    tau_max: Vector2<f64>,
-    realisation: MotorReference,
-    discretisation: Discretisation,
-}
-
-model_based_law!(BacksteppingSuperTwisting, BacksteppingSuperTwistingGains);
+model_based_law!(
+    /// BS-ST-SMC.
+    ///
+    /// Link stage (35)-(36): `V = q_des' - Lambda e`, `e = q_e - q_des`, `r = q_e' - V`,
+    /// `q_m^des = q_e + K^-1 [M V' + C(q_e, q_e') V + g - K_d r]`.
+    /// Motor stage (41)-(43): `s = e_m' + e_m` with `e_m = q_m - q_m^des`, and
+    /// `tau = B q_m' + K (q_m - q_e) + J q_m^des'' - J e_m' - J [K_1 |s|^(1/2) sign(s) +
+    /// K_2 integral |s|^(1/2) sign(s)]` (printed signs lost; restored so that (44) holds), which
+    /// gives `s' = -K_1 |s|^(1/2) sign(s) - K_2 integral |s|^(1/2) sign(s)`. Internal states: the
+    /// integral (2).
+    BacksteppingSuperTwisting,
+    BacksteppingSuperTwistingGains
+);
 
 impl BacksteppingSuperTwisting {
     /// Eq. (43).
@@ -90,14 +84,7 @@ impl BacksteppingSuperTwisting {
 }
 
 impl CascadeLaw for BacksteppingSuperTwisting {
-    fn outer(
-        &self,
-        y: &SeaLegState,
-        _: &Vector2<f64>,
-        r: &JointTrajectory<2>,
-    ) -> (Pair, Vector2<f64>) {
-        (self.motor_reference(y, r), Vector2::zeros())
-    }
+    stateless_outer!();
 
     /// Eq. (41)-(43), the super-twisting motor loop; its state is the integral of
     /// `|s|^(1/2) sign(s)`.

@@ -275,10 +275,21 @@ pub fn extrapolate(reference: &Pair, tau: f64) -> Pair {
     })
 }
 
-/// Constructor and accessors shared by the cascaded laws (fields `gains`, `model`, `tau_max`;
-/// the gains type has `paper()` and `validate()`).
+/// The struct, constructor and accessors shared by the cascaded laws (fields `gains`,
+/// `model`, `tau_max`, `realisation`, `discretisation`; the gains type has `paper()` and
+/// `validate()`), with the law's doc comment passed through.
 macro_rules! model_based_law {
-    ($law:ident, $gains:ident) => {
+    ($(#[$doc:meta])* $law:ident, $gains:ident) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct $law {
+            gains: $gains,
+            model: SeaLeg,
+            tau_max: Vector2<f64>,
+            realisation: $crate::control::realisation::MotorReference,
+            discretisation: $crate::control::Discretisation,
+        }
+
         impl $law {
             /// Builds the law with its default realisation of `q_m^des'`, `q_m^des''`
             /// ([`Self::DEFAULT_REALISATION`]); `model` is the controller's knowledge of the leg.
@@ -438,3 +449,19 @@ macro_rules! computed_torque_inner {
     };
 }
 pub(crate) use computed_torque_inner;
+
+/// `CascadeLaw::outer` of a law whose link stage has no state of its own (CT-SMC, BS-ST-SMC):
+/// its `motor_reference(y, r)` and a zero rate.
+macro_rules! stateless_outer {
+    () => {
+        fn outer(
+            &self,
+            y: &SeaLegState,
+            _: &Vector2<f64>,
+            r: &JointTrajectory<2>,
+        ) -> (Pair, Vector2<f64>) {
+            (self.motor_reference(y, r), Vector2::zeros())
+        }
+    };
+}
+pub(crate) use stateless_outer;

@@ -6,7 +6,8 @@ use nalgebra::Vector2;
 
 use super::cascade::{
     cascade_law_limits, computed_torque_inner, link_jets, model_based_law, motor_reference,
-    reference_jets, sat_jet, sign, signed_sqrt_jet, CascadeLaw, MotorLoopGains, Pair, J3,
+    reference_jets, sat_jet, sign, signed_sqrt_jet, stateless_outer, CascadeLaw, MotorLoopGains,
+    Pair, J3,
 };
 use super::discretisation::{implicit_super_twisting, Discretisation};
 use super::realisation::MotorReference;
@@ -52,32 +53,26 @@ impl CtSmcGains {
     }
 }
 
-/// CT-SMC: the link law (21) `u_d = M (q_des'' - Lambda e' - k sat(s / phi)) + C q' + g`,
-/// `s = e' + Lambda e`, `e = q_e - q_des` (18)-(19), the virtual motor reference (25)
-/// `q_m^des = K^-1 u_d + q_e`, and the motor loop (26).
-///
-/// The law itself is stateless ([`CascadeLaw::own_states`] is 0), yet as a
-/// [`ContinuousController`] it carries the [`CASCADE_STATES`](super::CASCADE_STATES) = 10
-/// slots of every cascade: slots 0-1 (the other cascades' own states) stay zero with zero
-/// rate, slots 2-9 hold the motor-reference realisation's states when it is a command filter
-/// or Levant's differentiator (with the default analytic realisation all ten stay zero). The
-/// count is a contract shared by the three cascades, so it is not sized per law: one
-/// `cascade` impl and one `CascadeState` type serve them, paper 001's `LawKind::states` gives
-/// the engines and the bindings one augmented width `8 + 10`, and the realisation's slots
-/// (`2 + joint * MAX_STATES + k`) and the Python result's `xc` columns (`[own (2), hip (4),
-/// knee (4)]`) sit at the same place for all three. The linearisation leaves the unused
-/// slots out ([`active_states`](super::active_states)); `tests/realisation.rs` checks they
-/// stay zero.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CtSmc {
-    gains: CtSmcGains,
-    model: SeaLeg,
-    tau_max: Vector2<f64>,
-    realisation: MotorReference,
-    discretisation: Discretisation,
-}
-
-model_based_law!(CtSmc, CtSmcGains);
+model_based_law!(
+    /// CT-SMC: the link law (21) `u_d = M (q_des'' - Lambda e' - k sat(s / phi)) + C q' + g`,
+    /// `s = e' + Lambda e`, `e = q_e - q_des` (18)-(19), the virtual motor reference (25)
+    /// `q_m^des = K^-1 u_d + q_e`, and the motor loop (26).
+    ///
+    /// The law itself is stateless ([`CascadeLaw::own_states`] is 0), yet as a
+    /// [`ContinuousController`] it carries the [`CASCADE_STATES`](super::CASCADE_STATES) = 10
+    /// slots of every cascade: slots 0-1 (the other cascades' own states) stay zero with zero
+    /// rate, slots 2-9 hold the motor-reference realisation's states when it is a command filter
+    /// or Levant's differentiator (with the default analytic realisation all ten stay zero). The
+    /// count is a contract shared by the three cascades, so it is not sized per law: one
+    /// `cascade` impl and one `CascadeState` type serve them, paper 001's `LawKind::states` gives
+    /// the engines and the bindings one augmented width `8 + 10`, and the realisation's slots
+    /// (`2 + joint * MAX_STATES + k`) and the Python result's `xc` columns (`[own (2), hip (4),
+    /// knee (4)]`) sit at the same place for all three. The linearisation leaves the unused
+    /// slots out ([`active_states`](super::active_states)); `tests/realisation.rs` checks they
+    /// stay zero.
+    CtSmc,
+    CtSmcGains
+);
 
 impl CtSmc {
     /// CT-SMC's switching term is the boundary-layer `sat`, not super-twisting.
@@ -104,14 +99,7 @@ impl CtSmc {
 }
 
 impl CascadeLaw for CtSmc {
-    fn outer(
-        &self,
-        y: &SeaLegState,
-        _: &Vector2<f64>,
-        r: &JointTrajectory<2>,
-    ) -> (Pair, Vector2<f64>) {
-        (self.motor_reference(y, r), Vector2::zeros())
-    }
+    stateless_outer!();
 
     computed_torque_inner!();
 
@@ -185,20 +173,14 @@ impl CtSuperTwistingGains {
     }
 }
 
-/// CT-ST-SMC: `u = M (q_des'' - Lambda e' + v) + C q' + g` (30) with the super-twisting term
-/// (31) `v = -k1 |s|^(1/2) sign(s) + z`, `z' = -k2 sign(s)` (the signs lost in the printed
-/// text restored so that (32) is the standard super-twisting algorithm), then `q_m^des` and
-/// the motor loop as in CT-SMC. Internal states: `z` (2).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CtSuperTwisting {
-    gains: CtSuperTwistingGains,
-    model: SeaLeg,
-    tau_max: Vector2<f64>,
-    realisation: MotorReference,
-    discretisation: Discretisation,
-}
-
-model_based_law!(CtSuperTwisting, CtSuperTwistingGains);
+model_based_law!(
+    /// CT-ST-SMC: `u = M (q_des'' - Lambda e' + v) + C q' + g` (30) with the super-twisting term
+    /// (31) `v = -k1 |s|^(1/2) sign(s) + z`, `z' = -k2 sign(s)` (the signs lost in the printed
+    /// text restored so that (32) is the standard super-twisting algorithm), then `q_m^des` and
+    /// the motor loop as in CT-SMC. Internal states: `z` (2).
+    CtSuperTwisting,
+    CtSuperTwistingGains
+);
 
 impl CtSuperTwisting {
     /// Eq. (31)-(32).

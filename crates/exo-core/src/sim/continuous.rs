@@ -159,18 +159,12 @@ where
     R: ReferenceSignal,
     I: Integrator<NA>,
 {
-    let counts = SimConfig {
+    // The law acts continuously: the control period plays no part (the grid is dt's).
+    let timing = SimConfig {
         control_period: config.dt,
         ..*config
-    }
-    .counts()?;
-    check_run(
-        &counts,
-        x0.as_slice(),
-        u_limit.as_slice(),
-        log,
-        (NA, NU, R::Sample::WIDTH),
-    )?;
+    };
+    let counts = check_run(&timing, x0, u_limit, log, (NA, R::Sample::WIDTH))?;
     let system = ClosedLoop::new::<NA>(plant, law, reference, *u_limit)?;
     integrator.reset();
     let xc0 = law.start_states(

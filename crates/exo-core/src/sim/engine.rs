@@ -481,26 +481,27 @@ impl RunSummary {
     }
 }
 
-/// The checks every engine makes before it runs (one rule for all): `x0` finite, `u_limit`
-/// finite and not negative (an unbounded actuator is a large finite limit, `f64::MAX`), and
-/// `log` reserved for `counts.rows` rows of widths `(state, command, reference)`.
-pub(crate) fn check_run(
-    counts: &StepCounts,
-    x0: &[f64],
-    u_limit: &[f64],
+/// The checks every engine makes before it runs (one rule for all): the timing of `config`
+/// (returning its step counts), `x0` finite, `u_limit` by [`check_u_limit`], and `log`
+/// reserved for the run's rows of widths `(state, command, reference)`.
+pub(crate) fn check_run<const NX: usize, const NU: usize>(
+    config: &SimConfig,
+    x0: &SVector<f64, NX>,
+    u_limit: &SVector<f64, NU>,
     log: &TrajectoryLog,
-    (nx, nu, nr): (usize, usize, usize),
-) -> Result<()> {
-    ensure_finite("x0", x0)?;
-    check_u_limit(u_limit)?;
-    if !log.fits(nx, nu, nr, counts.rows) {
+    (nz, nr): (usize, usize),
+) -> Result<StepCounts> {
+    let counts = config.counts()?;
+    ensure_finite("x0", x0.as_slice())?;
+    check_u_limit(u_limit.as_slice())?;
+    if !log.fits(nz, NU, nr, counts.rows) {
         return Err(ExoError::ShapeMismatch {
             name: "log",
             expected: counts.rows,
             got: log.capacity(),
         });
     }
-    Ok(())
+    Ok(counts)
 }
 
 /// The one rule for an actuator limit, in every engine and every linearisation: finite and
@@ -667,14 +668,7 @@ where
     S: Sensor<NX, NY>,
     I: Integrator<NX>,
 {
-    let counts = config.counts()?;
-    check_run(
-        &counts,
-        x0.as_slice(),
-        u_limit.as_slice(),
-        log,
-        (NX, NU, R::Sample::WIDTH),
-    )?;
+    let counts = check_run(config, x0, u_limit, log, (NX, R::Sample::WIDTH))?;
     controller.reset();
     sensor.reset();
     integrator.reset();

@@ -84,14 +84,7 @@ where
     S: Sensor<8, 8>,
     I: Integrator<10>,
 {
-    let counts = config.counts()?;
-    check_run(
-        &counts,
-        x0.as_slice(),
-        u_limit.as_slice(),
-        log,
-        (10, 2, JointTrajectory::<2>::WIDTH),
-    )?;
+    let counts = check_run(config, x0, u_limit, log, (10, JointTrajectory::<2>::WIDTH))?;
     sensor.reset();
     integrator.reset();
     let limit = u_limit.zip_map(&law.output_limit(), f64::min);
