@@ -2,6 +2,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+use exo_core::control::cascade::Pair;
 use exo_core::control::{
     sampled, BacksteppingSuperTwisting, ContinuousController, Controller, CtSmc, CtSuperTwisting,
     Pid,
@@ -10,6 +11,8 @@ use exo_core::model::Plant;
 use exo_core::prelude::*;
 use exo_core::reference::JointTrajectory;
 use nalgebra::{SVector, Vector2};
+
+mod support;
 
 /// A state near the reference at `t`, off it by a little so the surfaces are not zero.
 fn state_near(plant: &SeaLeg, r: &JointTrajectory<2>) -> SVector<f64, 8> {
@@ -39,30 +42,25 @@ fn flow_derivative(
     [(p[0] - m[0]) / (2.0 * h), (p[1] - m[1]) / (2.0 * h)]
 }
 
-#[test]
-fn ct_smc_motor_reference_derivatives_are_consistent_with_the_flow() {
+/// The jets of a law's virtual motor reference agree with the finite difference of its value
+/// (first derivative, to 1e-5 relative) and of its first derivative (second, 1e-4) along the
+/// closed-loop flow, at three instants of the gait.
+fn motor_reference_matches_the_flow(
+    motor_reference: impl Fn(&SVector<f64, 8>, &JointTrajectory<2>) -> Pair,
+) {
     let plant = SeaLeg::paper();
     let reference = GaitReference::paper().build().unwrap();
-    let law = CtSmc::new(
-        exo_core::control::CtSmcGains {
-            phi: 10.0,
-            ..exo_core::control::CtSmcGains::paper()
-        },
-        plant,
-        50.0,
-    )
-    .unwrap();
     for t in [0.3, 1.7, 4.4] {
         let r = reference.sample(t);
         let x = state_near(&plant, &r);
         let tau = Vector2::new(1.0, -0.5);
-        let jets = law.motor_reference(&x, &r);
+        let jets = motor_reference(&x, &r);
         let d1 = flow_derivative(&plant, &reference, t, &x, &tau, |tt, xx| {
-            let j = law.motor_reference(xx, &reference.sample(tt));
+            let j = motor_reference(xx, &reference.sample(tt));
             [j[0].d[0], j[1].d[0]]
         });
         let d2 = flow_derivative(&plant, &reference, t, &x, &tau, |tt, xx| {
-            let j = law.motor_reference(xx, &reference.sample(tt));
+            let j = motor_reference(xx, &reference.sample(tt));
             [j[0].d[1], j[1].d[1]]
         });
         for i in 0..2 {
@@ -83,28 +81,23 @@ fn ct_smc_motor_reference_derivatives_are_consistent_with_the_flow() {
 }
 
 #[test]
+fn ct_smc_motor_reference_derivatives_are_consistent_with_the_flow() {
+    let law = CtSmc::new(
+        exo_core::control::CtSmcGains {
+            phi: 10.0,
+            ..exo_core::control::CtSmcGains::paper()
+        },
+        SeaLeg::paper(),
+        50.0,
+    )
+    .unwrap();
+    motor_reference_matches_the_flow(|x, r| law.motor_reference(x, r));
+}
+
+#[test]
 fn backstepping_motor_reference_derivatives_are_consistent_with_the_flow() {
-    let plant = SeaLeg::paper();
-    let reference = GaitReference::paper().build().unwrap();
     let law = BacksteppingSuperTwisting::paper();
-    for t in [0.3, 1.7, 4.4] {
-        let r = reference.sample(t);
-        let x = state_near(&plant, &r);
-        let tau = Vector2::new(1.0, -0.5);
-        let jets = law.motor_reference(&x, &r);
-        let d1 = flow_derivative(&plant, &reference, t, &x, &tau, |tt, xx| {
-            let j = law.motor_reference(xx, &reference.sample(tt));
-            [j[0].d[0], j[1].d[0]]
-        });
-        let d2 = flow_derivative(&plant, &reference, t, &x, &tau, |tt, xx| {
-            let j = law.motor_reference(xx, &reference.sample(tt));
-            [j[0].d[1], j[1].d[1]]
-        });
-        for i in 0..2 {
-            assert!((jets[i].d[1] - d1[i]).abs() < 1e-5 * d1[i].abs().max(1.0));
-            assert!((jets[i].d[2] - d2[i]).abs() < 1e-4 * d2[i].abs().max(1.0));
-        }
-    }
+    motor_reference_matches_the_flow(|x, r| law.motor_reference(x, r));
 }
 
 #[test]
@@ -339,10 +332,7 @@ fn pid_tracks_the_gait_with_stable_gains() {
     // Two 6.2 s cycles from the reference at 1 kHz. Regression values (commit 9c6d4c8): RMS
     // error 0.029 / 0.032 rad (hip / knee) in cycle 1, 0.024 / 0.018 in cycle 2, peak 0.077
     // rad. Asserted: below 0.05 rad RMS, below 0.1 rad peak, and no growth cycle to cycle.
-    let plant = SeaLeg::paper();
-    let gait = GaitReference::paper().build().unwrap();
-    let r0 = gait.sample(0.0);
-    let x0 = plant.state_on(&r0.q, &r0.qd);
+    let (_, gait, x0) = support::leg_on_gait();
     let log = run_sampled(stable_pid(), &gait, &x0, 12.4);
     let n = 6200;
     let rms = |from: usize, to: usize, i: usize| {
@@ -371,25 +361,8 @@ fn backstepping_super_twisting_tracks_in_continuous_time() {
     // over 1 s from a consistent start the link error stays below 1e-5 rad (measured 2.1e-7
     // at commit 9c6d4c8). Sampled at 1 kHz the same law diverges (the Python suite's
     // test_sampled_linearisation_shows_why_a_1khz_motor_loop_fails).
-    use exo_core::sim::simulate_continuous;
-    let plant = SeaLeg::paper();
     let law = BacksteppingSuperTwisting::paper();
-    let gait = GaitReference::paper().build().unwrap();
-    let r0 = gait.sample(0.0);
-    let x0 = law.consistent_start(0.0, &plant.state_on(&r0.q, &r0.qd), &SVector::zeros(), &r0);
-    let config = SimConfig::new(1.0, 1e-4);
-    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 18, 2, 10);
-    let s = simulate_continuous::<_, _, _, _, 8, 10, 2, 18>(
-        &plant,
-        &law,
-        &gait,
-        &mut Ros2::<18>::new(),
-        &x0,
-        &Vector2::repeat(50.0),
-        &config,
-        &mut log,
-    )
-    .unwrap();
+    let (s, log) = support::cascade_from_consistent_start(&law, &SimConfig::new(1.0, 1e-4));
     assert_eq!(s.status, RunStatus::Completed);
     let mut peak: f64 = 0.0;
     for k in 0..log.rows() {

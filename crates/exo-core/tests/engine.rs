@@ -5,9 +5,10 @@
 use exo_core::control::Controller;
 use exo_core::model::Plant;
 use exo_core::prelude::*;
-use exo_core::reference::LogRow;
 use exo_core::sim::Integrator;
 use nalgebra::{SVector, Vector1, Vector2};
+
+mod support;
 
 /// x' = u: an integrator plant, to see the held input exactly.
 struct Integrate;
@@ -33,19 +34,7 @@ impl Controller<1, 1> for Clock {
     }
 }
 
-#[derive(Clone, Copy)]
-struct Zero;
-impl LogRow for Zero {
-    const WIDTH: usize = 0;
-    fn append_row(&self, _out: &mut Vec<f64>) {}
-}
-struct NoReference;
-impl ReferenceSignal for NoReference {
-    type Sample = Zero;
-    fn sample(&self, _t: f64) -> Zero {
-        Zero
-    }
-}
+use support::{NoReference, Zero};
 
 fn run(config: SimConfig, limit: f64) -> (RunSummary, TrajectoryLog, usize) {
     let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 1, 1, 0);
@@ -236,10 +225,7 @@ fn rk4_is_fourth_order() {
 
 #[test]
 fn runs_are_deterministic_and_reset_the_controller() {
-    let plant = SeaLeg::paper();
-    let reference = GaitReference::paper().build().unwrap();
-    let r0 = reference.sample(0.0);
-    let x0 = plant.state_on(&r0.q, &r0.qd);
+    let (plant, reference, x0) = support::leg_on_gait();
     let config = SimConfig::new(2.0, 1e-3);
     let rows = config.counts().unwrap().rows;
     let mut runs = Vec::new();

@@ -14,6 +14,8 @@ use exo_core::sim::{RunChecks, RunSummary};
 use exo_core::tune::{PsoConfig, Swarm};
 use nalgebra::SVector;
 
+mod support;
+
 static GLOBAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 fn global() -> std::sync::MutexGuard<'static, ()> {
@@ -65,10 +67,7 @@ fn settable_limits_and_the_interrupt_flag() {
     assert_eq!(Limit::from_key("max_threads"), Some(Limit::MaxThreads));
     assert_eq!(Limit::from_key("max_memory"), None);
 
-    let plant = SeaLeg::paper();
-    let reference = GaitReference::paper().build().unwrap();
-    let r0 = reference.sample(0.0);
-    let x0 = plant.state_on(&r0.q, &r0.qd);
+    let (plant, reference, x0) = support::leg_on_gait();
     let config = SimConfig::new(1.0, 1e-3);
     let mut log = TrajectoryLog::try_new(config.counts().unwrap().rows, 8, 2, 0).unwrap();
     let run = |log: &mut TrajectoryLog| {

@@ -9,23 +9,11 @@
 
 use exo_core::control::ContinuousController;
 use exo_core::model::Plant;
-use exo_core::reference::{LogRow, ReferenceSignal};
 use exo_core::sim::{continuous_closed_loop_jacobian, sampled_closed_loop_jacobian};
 use nalgebra::{Complex, Matrix2, Matrix3, SMatrix, SVector, Vector1, Vector2, Vector3};
 
-#[derive(Clone, Copy)]
-struct Zero;
-impl LogRow for Zero {
-    const WIDTH: usize = 0;
-    fn append_row(&self, _out: &mut Vec<f64>) {}
-}
-struct Hold;
-impl ReferenceSignal for Hold {
-    type Sample = Zero;
-    fn sample(&self, _t: f64) -> Zero {
-        Zero
-    }
-}
+mod support;
+use support::{NoReference as Hold, Zero};
 
 /// `m x'' + c x' + k x = u` (k = 0: a double integrator).
 struct Msd {

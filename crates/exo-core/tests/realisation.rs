@@ -5,6 +5,8 @@
 use exo_core::control::cascade::J3;
 use exo_core::control::{LevantDifferentiator, MotorReference};
 
+mod support;
+
 /// f(t) = sin(t) + 0.5 sin(2t) and its derivatives.
 fn signal(t: f64) -> [f64; 3] {
     [
@@ -110,14 +112,9 @@ fn ct_smc_leaves_the_unused_cascade_slots_at_zero() {
     // CT-SMC carries the ten state slots every cascade has (the shared layout, see the
     // `CtSmc` docs): its own two never move, and with the analytic realisation none do; a
     // command filter uses slots 2.. (order 2: two per joint).
-    use exo_core::control::{ContinuousController, CtSmc, CASCADE_STATES};
-    use exo_core::prelude::*;
-    use exo_core::sim::simulate_continuous;
-    use nalgebra::{SVector, Vector2};
+    use exo_core::control::{CtSmc, CASCADE_STATES};
+    use exo_core::sim::SimConfig;
     assert_eq!(CASCADE_STATES, 10);
-    let plant = SeaLeg::paper();
-    let gait = GaitReference::paper().build().unwrap();
-    let r0 = gait.sample(0.0);
     let filter = MotorReference::CommandFilter {
         order: 2,
         bandwidth: 2.0e4,
@@ -129,20 +126,7 @@ fn ct_smc_leaves_the_unused_cascade_slots_at_zero() {
             vec![2, 3, 6, 7],
         ),
     ] {
-        let x0 = law.consistent_start(0.0, &plant.state_on(&r0.q, &r0.qd), &SVector::zeros(), &r0);
-        let config = SimConfig::new(2e-3, 1e-5);
-        let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 18, 2, 0);
-        simulate_continuous::<_, _, _, _, 8, 10, 2, 18>(
-            &plant,
-            &law,
-            &gait,
-            &mut Ros2::<18>::new(),
-            &x0,
-            &Vector2::repeat(50.0),
-            &config,
-            &mut log,
-        )
-        .unwrap();
+        let (_, log) = support::cascade_from_consistent_start(&law, &SimConfig::new(2e-3, 1e-5));
         for slot in 0..CASCADE_STATES {
             let moved = log.x.chunks_exact(18).any(|row| row[8 + slot] != 0.0);
             assert_eq!(moved, used.contains(&slot), "slot {slot}");

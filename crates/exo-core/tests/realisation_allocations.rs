@@ -16,6 +16,8 @@ use nalgebra::Vector2;
 mod common;
 use common::allocations;
 
+mod support;
+
 fn realisations() -> [MotorReference; 4] {
     [
         MotorReference::command_filter(2, 2e4).unwrap(),
@@ -61,10 +63,7 @@ fn sampled_steps_of_every_realisation_do_not_allocate() {
 
 #[test]
 fn continuous_and_two_rate_runs_with_a_filter_do_not_allocate() {
-    let plant = SeaLeg::paper();
-    let reference = GaitReference::paper().build().unwrap();
-    let r0 = reference.sample(0.0);
-    let x0 = plant.state_on(&r0.q, &r0.qd);
+    let (plant, reference, x0) = support::leg_on_gait();
     let limit = Vector2::repeat(50.0);
     for r in realisations() {
         let law = CtSuperTwisting::paper().with_realisation(r).unwrap();

@@ -11,6 +11,8 @@ use nalgebra::{SVector, Vector2, Vector3};
 mod common;
 use common::allocations;
 
+mod support;
+
 /// The 21 Hz control period of paper 001's myRIO.
 const PERIOD: f64 = 1.0 / 21.0;
 
@@ -306,10 +308,7 @@ fn measure_and_reset_do_not_allocate() {
 
 #[test]
 fn closes_the_loop_at_21_hz_reproducibly() {
-    let plant = SeaLeg::paper();
-    let reference = GaitReference::paper().build().unwrap();
-    let r0 = reference.sample(0.0);
-    let x0 = plant.state_on(&r0.q, &r0.qd);
+    let (plant, reference, x0) = support::leg_on_gait();
     let mut config = SimConfig::new(2.0, PERIOD / 50.0);
     config.control_period = PERIOD;
     let rows = config.counts().unwrap().rows;

@@ -1,0 +1,65 @@
+//! Set-ups shared by the integration tests: a binary that needs them declares `mod support;`
+//! (unlike `common`, this module installs no allocator).
+#![allow(dead_code, clippy::unwrap_used)]
+
+use exo_core::control::ContinuousController;
+use exo_core::model::SeaLeg;
+use exo_core::reference::{
+    FourierReference, GaitReference, JointTrajectory, LogRow, ReferenceSignal,
+};
+use exo_core::sim::{simulate_continuous, Ros2, RunSummary, SimConfig, TrajectoryLog};
+use nalgebra::{SVector, Vector2};
+
+/// Paper 001's leg and gait (Table 2, the paper's reference), and the leg's state on the
+/// reference at `t = 0` (springs deflected against gravity, `SeaLeg::state_on`).
+pub fn leg_on_gait() -> (SeaLeg, FourierReference<2>, SVector<f64, 8>) {
+    let plant = SeaLeg::paper();
+    let gait = GaitReference::paper().build().unwrap();
+    let r0 = gait.sample(0.0);
+    let x0 = plant.state_on(&r0.q, &r0.qd);
+    (plant, gait, x0)
+}
+
+/// A reference sample with no columns (a law that tracks a constant set in its gains).
+#[derive(Debug, Clone, Copy)]
+pub struct Zero;
+
+impl LogRow for Zero {
+    const WIDTH: usize = 0;
+    fn append_row(&self, _out: &mut Vec<f64>) {}
+}
+
+/// The reference that is always [`Zero`].
+pub struct NoReference;
+
+impl ReferenceSignal for NoReference {
+    type Sample = Zero;
+    fn sample(&self, _t: f64) -> Zero {
+        Zero
+    }
+}
+
+/// A cascade of paper 001 run in continuous time (ROS2, 50 N m limit) on the paper's leg and
+/// gait from its consistent start on the reference at `t = 0`: the summary and the log
+/// (state rows `[x (8), x_c (10)]`, reference logged).
+pub fn cascade_from_consistent_start<C>(law: &C, config: &SimConfig) -> (RunSummary, TrajectoryLog)
+where
+    C: ContinuousController<8, 2, 10, Reference = JointTrajectory<2>>,
+{
+    let (plant, gait, _) = leg_on_gait();
+    let r0 = gait.sample(0.0);
+    let x0 = law.consistent_start(0.0, &plant.state_on(&r0.q, &r0.qd), &SVector::zeros(), &r0);
+    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 18, 2, 10);
+    let summary = simulate_continuous::<_, _, _, _, 8, 10, 2, 18>(
+        &plant,
+        law,
+        &gait,
+        &mut Ros2::<18>::new(),
+        &x0,
+        &Vector2::repeat(50.0),
+        config,
+        &mut log,
+    )
+    .unwrap();
+    (summary, log)
+}
