@@ -6,7 +6,7 @@ use exo_core::control::Controller;
 use exo_core::model::Plant;
 use exo_core::prelude::*;
 use exo_core::sim::Integrator;
-use nalgebra::{SVector, Vector1, Vector2};
+use nalgebra::{SVector, Vector1};
 
 mod support;
 
@@ -225,25 +225,12 @@ fn rk4_is_fourth_order() {
 
 #[test]
 fn runs_are_deterministic_and_reset_the_controller() {
-    let (plant, reference, x0) = support::leg_on_gait();
     let config = SimConfig::new(2.0, 1e-3);
     let rows = config.counts().unwrap().rows;
     let mut runs = Vec::new();
     for _ in 0..2 {
         let mut log = TrajectoryLog::new(rows, 8, 2, 10);
-        let mut c = exo_core::control::sampled(PdGravity::paper());
-        simulate(
-            &plant,
-            &mut c,
-            &reference,
-            &mut IdentitySensor,
-            &mut Rk4,
-            &x0,
-            &Vector2::repeat(50.0),
-            &config,
-            &mut log,
-        )
-        .unwrap();
+        support::pd_gravity_on_gait(&config, &mut log).unwrap();
         runs.push(log);
     }
     assert_eq!(runs[0], runs[1]);

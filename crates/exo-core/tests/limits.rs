@@ -67,22 +67,9 @@ fn settable_limits_and_the_interrupt_flag() {
     assert_eq!(Limit::from_key("max_threads"), Some(Limit::MaxThreads));
     assert_eq!(Limit::from_key("max_memory"), None);
 
-    let (plant, reference, x0) = support::leg_on_gait();
     let config = SimConfig::new(1.0, 1e-3);
     let mut log = TrajectoryLog::try_new(config.counts().unwrap().rows, 8, 2, 0).unwrap();
-    let run = |log: &mut TrajectoryLog| {
-        simulate(
-            &plant,
-            &mut sampled(PdGravity::paper()),
-            &reference,
-            &mut IdentitySensor,
-            &mut Rk4,
-            &x0,
-            &nalgebra::Vector2::repeat(50.0),
-            &config,
-            log,
-        )
-    };
+    let run = |log: &mut TrajectoryLog| support::pd_gravity_on_gait(&config, log);
     {
         let _active = limits::ActiveRun::enter();
         limits::request_interrupt();
@@ -100,22 +87,8 @@ fn the_status_is_the_most_severe_condition_and_events_keep_first_times() {
     config.log_every = 1;
     let mut s = {
         // A completed summary from a real run of a trivial loop.
-        let plant = SeaLeg::paper();
-        let reference = GaitReference::paper().build().unwrap();
-        let r0 = reference.sample(0.0);
         let mut log = TrajectoryLog::try_new(11, 8, 2, 0).unwrap();
-        simulate(
-            &plant,
-            &mut sampled(PdGravity::paper()),
-            &reference,
-            &mut IdentitySensor,
-            &mut Rk4,
-            &plant.state_on(&r0.q, &r0.qd),
-            &nalgebra::Vector2::repeat(50.0),
-            &config,
-            &mut log,
-        )
-        .unwrap()
+        support::pd_gravity_on_gait(&config, &mut log).unwrap()
     };
     assert_eq!(s.status, RunStatus::Completed);
     s.flag(RunStatus::Saturated { t: 0.5 });
@@ -143,23 +116,9 @@ fn the_status_is_the_most_severe_condition_and_events_keep_first_times() {
 #[test]
 fn an_unstable_step_leaves_the_envelope() {
     let _g = global();
-    let plant = SeaLeg::paper();
-    let reference = GaitReference::paper().build().unwrap();
-    let r0 = reference.sample(0.0);
     let config = SimConfig::new(0.3, 0.02);
     let mut log = TrajectoryLog::try_new(config.counts().unwrap().rows, 8, 2, 0).unwrap();
-    let mut s = simulate(
-        &plant,
-        &mut sampled(PdGravity::paper()),
-        &reference,
-        &mut IdentitySensor,
-        &mut Rk4,
-        &plant.state_on(&r0.q, &r0.qd),
-        &nalgebra::Vector2::repeat(50.0),
-        &config,
-        &mut log,
-    )
-    .unwrap();
+    let mut s = support::pd_gravity_on_gait(&config, &mut log).unwrap();
     assert_eq!(
         s.status,
         RunStatus::Completed,

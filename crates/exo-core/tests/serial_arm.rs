@@ -26,10 +26,19 @@ impl Rng {
     }
 }
 
+/// `count` draws from the generator seeded `seed`, each `K` vectors of the given `scales`
+/// (drawn in order: the same numbers as drawing them one by one).
+fn draws<const N: usize, const K: usize>(
+    seed: u64,
+    count: usize,
+    scales: [f64; K],
+) -> impl Iterator<Item = [SVector<f64, N>; K]> {
+    let mut rng = Rng(seed);
+    (0..count).map(move |_| scales.map(|s| rng.vector::<N>(s)))
+}
+
 fn check_mass_matrix<const N: usize>(arm: &SerialArm<N>) {
-    let mut rng = Rng(7);
-    for _ in 0..50 {
-        let q = rng.vector::<N>(3.0);
+    for [q] in draws::<N, 1>(7, 50, [3.0]) {
         let m = arm.mass_matrix(&q);
         // Symmetric before the final symmetrisation too: compare two RNEA columns directly.
         let zero = SVector::<f64, N>::zeros();
@@ -60,10 +69,7 @@ fn mass_matrix_is_symmetric_positive_definite() {
 fn check_power_balance<const N: usize>(arm: &SerialArm<N>) {
     // qd^T (dM/dt - 2 C) qd = 0 for any C built from the Christoffel symbols; with C qd from
     // RNEA this reads qd^T M' qd = 2 qd^T (C qd).
-    let mut rng = Rng(11);
-    for _ in 0..50 {
-        let q = rng.vector::<N>(3.0);
-        let qd = rng.vector::<N>(2.0);
+    for [q, qd] in draws::<N, 2>(11, 50, [3.0, 2.0]) {
         let h = 1e-6;
         let mdot = (arm.mass_matrix(&(q + qd * h)) - arm.mass_matrix(&(q - qd * h))) / (2.0 * h);
         let lhs = qd.dot(&(mdot * qd));
@@ -82,9 +88,7 @@ fn coriolis_satisfies_the_power_balance() {
 }
 
 fn check_gravity_gradient<const N: usize>(arm: &SerialArm<N>) {
-    let mut rng = Rng(13);
-    for _ in 0..50 {
-        let q = rng.vector::<N>(3.0);
+    for [q] in draws::<N, 1>(13, 50, [3.0]) {
         let g = arm.gravity(&q);
         for i in 0..N {
             let h = 1e-6;
@@ -146,11 +150,7 @@ fn the_free_arm_conserves_energy() {
 #[test]
 fn forward_dynamics_inverts_rnea() {
     let arm = SerialArm::panda7();
-    let mut rng = Rng(17);
-    for _ in 0..20 {
-        let q = rng.vector::<7>(3.0);
-        let qd = rng.vector::<7>(2.0);
-        let qdd = rng.vector::<7>(5.0);
+    for [q, qd, qdd] in draws::<7, 3>(17, 20, [3.0, 2.0, 5.0]) {
         let tau = arm.rnea(&q, &qd, &qdd, 1.0);
         let back = arm.forward_dynamics(&q, &qd, &tau).unwrap();
         assert!((back - qdd).norm() < 1e-9, "{back} vs {qdd}");
@@ -162,9 +162,7 @@ fn forward_dynamics_inverts_rnea() {
 }
 
 fn check_jacobian<const N: usize>(arm: &SerialArm<N>) {
-    let mut rng = Rng(19);
-    for _ in 0..20 {
-        let q = rng.vector::<N>(3.0);
+    for [q] in draws::<N, 1>(19, 20, [3.0]) {
         let jac = arm.jacobian(&q);
         for i in 0..N {
             let h = 1e-6;

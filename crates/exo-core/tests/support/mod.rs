@@ -2,12 +2,15 @@
 //! (unlike `common`, this module installs no allocator).
 #![allow(dead_code, clippy::unwrap_used)]
 
-use exo_core::control::ContinuousController;
+use exo_core::control::{sampled, ContinuousController, PdGravity};
 use exo_core::model::SeaLeg;
 use exo_core::reference::{
     FourierReference, GaitReference, JointTrajectory, LogRow, ReferenceSignal,
 };
-use exo_core::sim::{simulate_continuous, Ros2, RunSummary, SimConfig, TrajectoryLog};
+use exo_core::sim::{
+    simulate, simulate_continuous, IdentitySensor, Rk4, Ros2, RunSummary, SimConfig, TrajectoryLog,
+};
+use exo_core::Result;
 use nalgebra::{SVector, Vector2};
 
 /// Paper 001's leg and gait (Table 2, the paper's reference), and the leg's state on the
@@ -62,4 +65,21 @@ where
     )
     .unwrap();
     (summary, log)
+}
+
+/// The paper's PD+G (sampled) on the paper's leg and gait from the reference at `t = 0`:
+/// identity sensor, RK4, 50 N m limit, written into `log`.
+pub fn pd_gravity_on_gait(config: &SimConfig, log: &mut TrajectoryLog) -> Result<RunSummary> {
+    let (plant, gait, x0) = leg_on_gait();
+    simulate(
+        &plant,
+        &mut sampled(PdGravity::paper()),
+        &gait,
+        &mut IdentitySensor,
+        &mut Rk4,
+        &x0,
+        &Vector2::repeat(50.0),
+        config,
+        log,
+    )
 }
