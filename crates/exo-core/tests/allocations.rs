@@ -14,14 +14,8 @@ use exo_core::sim::{HeldInput, Integrator};
 use nalgebra::Vector2;
 
 mod common;
+mod support;
 use common::allocations;
-
-#[test]
-fn the_counter_sees_allocations() {
-    let (n, v) = allocations(|| vec![1.0f64; 16]);
-    assert!(n >= 1);
-    drop(v);
-}
 
 #[test]
 fn plant_derivative_does_not_allocate() {
@@ -219,24 +213,8 @@ fn paper002_controller_steps_do_not_allocate() {
     use nalgebra::SVector;
     let arm = p002::panda4();
     let mut m1 = p002::m1(arm);
-    let mut m3 = PrescribedPerformance::<4, 16, 7>::new(
-        p002::m3_form(),
-        p002::ppc_gains(),
-        arm,
-        p002::network().unwrap(),
-        true,
-        85.0,
-    )
-    .unwrap();
-    let mut m2 = PrescribedPerformance::<4, 16, 7>::new(
-        p002::m2_form(),
-        p002::ppc_gains(),
-        arm,
-        p002::network().unwrap(),
-        true,
-        85.0,
-    )
-    .unwrap();
+    let mut m3 = support::ppc4(p002::m3_form(), arm, 85.0);
+    let mut m2 = support::ppc4(p002::m2_form(), arm, 85.0);
     let mut m7 = PrescribedPerformance::<7, 28, 7>::new(
         p002::m3_form(),
         PpcGains::uniform(10.0, 30.0, 12.0, 0.01, 1.0),

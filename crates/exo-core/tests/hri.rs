@@ -2,8 +2,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
+mod support;
 
-use exo_core::control::{HumanInput, PrescribedPerformance};
+use exo_core::control::HumanInput;
 use exo_core::interaction::*;
 use exo_core::papers::p002::{self, *};
 use exo_core::reference::JointTrajectory;
@@ -234,17 +235,7 @@ fn emg_bad_input_is_an_error_not_a_panic() {
 #[test]
 fn moore_penrose_term_gives_equation_39() {
     let nominal = p002::panda4().scaled(0.8).unwrap();
-    let make = || {
-        PrescribedPerformance::<4, 16, 7>::new(
-            p002::m3_form(),
-            p002::ppc_gains(),
-            nominal,
-            p002::network().unwrap(),
-            true,
-            1e6,
-        )
-        .unwrap()
-    };
+    let make = || support::ppc4(p002::m3_form(), nominal, 1e6);
     let q = V4::from([0.1, 0.3, -0.1, -1.9]);
     let qd = V4::from([0.2, -0.1, 0.3, 0.1]);
     let kh = SMatrix::<f64, 4, 4>::from_diagonal(&V4::from([30.0, 20.0, 25.0, 10.0]));

@@ -11,6 +11,8 @@ use exo_core::papers::p000::posture;
 use exo_core::sim::{HeldInput, Integrator, Rk4};
 use nalgebra::{SVector, Vector2};
 
+mod support;
+
 fn exo() -> SitToStandExo {
     SitToStandExo::sit_to_stand()
 }
@@ -61,10 +63,7 @@ fn gravity_is_the_gradient_of_the_potential_energy() {
         let g = chain.gravity(&q);
         for k in 0..2 {
             let h = 1e-6;
-            let mut qp = q;
-            qp[k] += h;
-            let mut qm = q;
-            qm[k] -= h;
+            let (qp, qm) = support::shifted(&q, k, h);
             let fd = (chain.potential_energy(&qp) - chain.potential_energy(&qm)) / (2.0 * h);
             assert!((fd - g[k]).abs() < 1e-6, "{fd} vs {}", g[k]);
         }

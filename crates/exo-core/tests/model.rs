@@ -7,6 +7,8 @@ use exo_core::prelude::*;
 use exo_core::sim::{HeldInput, Integrator};
 use nalgebra::{Matrix2, Vector2};
 
+mod support;
+
 fn grid() -> impl Iterator<Item = Vector2<f64>> {
     // Table 2's range of motion: hip -1/4 .. pi/2 rad, knee 0 .. 2 rad; in the model's
     // convention the knee spans both signs, so test the full circle for it.
@@ -54,10 +56,7 @@ fn mass_matrix_derivative_minus_two_coriolis_is_skew_symmetric() {
             let h = 1e-6;
             let mut mdot = Matrix2::zeros();
             for i in 0..2 {
-                let mut qp = q;
-                let mut qm = q;
-                qp[i] += h;
-                qm[i] -= h;
+                let (qp, qm) = support::shifted(&q, i, h);
                 mdot += (plant.mass_matrix(&qp) - plant.mass_matrix(&qm)) / (2.0 * h) * qd[i];
             }
             let n = mdot - 2.0 * plant.coriolis_matrix(&q, &qd);
@@ -73,10 +72,7 @@ fn gravity_is_the_gradient_of_the_potential() {
         for q in grid() {
             let h = 1e-6;
             for i in 0..2 {
-                let mut qp = q;
-                let mut qm = q;
-                qp[i] += h;
-                qm[i] -= h;
+                let (qp, qm) = support::shifted(&q, i, h);
                 let fd = (plant.potential_energy(&qp) - plant.potential_energy(&qm)) / (2.0 * h);
                 assert!((fd - plant.gravity(&q)[i]).abs() < 1e-7);
             }

@@ -283,13 +283,6 @@ fn bad_arguments_are_rejected_by_name() {
 }
 
 #[test]
-fn the_counter_sees_allocations() {
-    let (n, v) = allocations(|| vec![1.0f64; 16]);
-    assert!(n >= 1);
-    drop(v);
-}
-
-#[test]
 fn measure_and_reset_do_not_allocate() {
     let mut s = EncoderSensor::sea_leg(4096.0, 1e-3, 99).unwrap();
     let states: Vec<_> = (0..1000).map(|k| leg_state(k as f64 * PERIOD)).collect();

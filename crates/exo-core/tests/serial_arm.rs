@@ -9,6 +9,8 @@ use exo_core::papers::p002;
 use exo_core::sim::{HeldInput, Integrator, Rk4};
 use nalgebra::{SVector, Vector3};
 
+mod support;
+
 /// A small deterministic generator (splitmix64) for random states.
 struct Rng(u64);
 
@@ -92,10 +94,7 @@ fn check_gravity_gradient<const N: usize>(arm: &SerialArm<N>) {
         let g = arm.gravity(&q);
         for i in 0..N {
             let h = 1e-6;
-            let mut qp = q;
-            qp[i] += h;
-            let mut qm = q;
-            qm[i] -= h;
+            let (qp, qm) = support::shifted(&q, i, h);
             let du = (arm.potential_energy(&qp) - arm.potential_energy(&qm)) / (2.0 * h);
             assert!(
                 (du - g[i]).abs() < 1e-7,
@@ -166,10 +165,7 @@ fn check_jacobian<const N: usize>(arm: &SerialArm<N>) {
         let jac = arm.jacobian(&q);
         for i in 0..N {
             let h = 1e-6;
-            let mut qp = q;
-            qp[i] += h;
-            let mut qm = q;
-            qm[i] -= h;
+            let (qp, qm) = support::shifted(&q, i, h);
             let (pp, rp) = arm.forward_kinematics(&qp);
             let (pm, rm) = arm.forward_kinematics(&qm);
             let dp = (pp - pm) / (2.0 * h);

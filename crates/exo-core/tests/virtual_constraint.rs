@@ -8,6 +8,8 @@ use exo_core::reference::{
 };
 use nalgebra::{Matrix2x6, Vector2};
 
+mod support;
+
 fn constraints() -> VirtualConstraints<2, 6> {
     let hip = [1.57, 2.0, 1.9, 1.0, 0.3, 0.0];
     let mut c = Matrix2x6::zeros();
@@ -79,10 +81,7 @@ fn outputs_vanish_on_the_manifold_and_their_derivatives_are_consistent() {
     let out = vc.outputs(&q, &qd, &r);
     for k in 0..2 {
         let h = 1e-6;
-        let mut qp = q;
-        qp[k] += h;
-        let mut qm = q;
-        qm[k] -= h;
+        let (qp, qm) = support::shifted(&q, k, h);
         let col = (vc.outputs(&qp, &qd, &r).y - vc.outputs(&qm, &qd, &r).y) / (2.0 * h);
         assert!((col - out.jacobian.column(k)).norm() < 1e-8);
     }

@@ -36,3 +36,11 @@ pub fn allocations<R>(f: impl FnOnce() -> R) -> (usize, R) {
     let out = std::hint::black_box(f());
     (ALLOCATIONS.with(|c| c.get()) - before, out)
 }
+
+/// Runs in every test binary that uses the counter: it does see an allocation.
+#[test]
+fn the_counter_sees_allocations() {
+    let (n, v) = allocations(|| vec![1.0f64; 16]);
+    assert!(n >= 1);
+    drop(v);
+}

@@ -83,3 +83,35 @@ pub fn pd_gravity_on_gait(config: &SimConfig, log: &mut TrajectoryLog) -> Result
         log,
     )
 }
+
+/// `q` with its `i`-th coordinate moved by `+h` and by `-h` (the two points of a central
+/// difference along coordinate `i`).
+pub fn shifted<const N: usize>(
+    q: &SVector<f64, N>,
+    i: usize,
+    h: f64,
+) -> (SVector<f64, N>, SVector<f64, N>) {
+    let (mut qp, mut qm) = (*q, *q);
+    qp[i] += h;
+    qm[i] -= h;
+    (qp, qm)
+}
+
+/// Paper 002's prescribed-performance law on the 4-joint arm: `form`, the paper's gains and
+/// network, with the human term, limited to `tau_max` N m, the controller's model `model`.
+pub fn ppc4(
+    form: exo_core::control::PerformanceForm,
+    model: exo_core::model::SerialArm<4>,
+    tau_max: f64,
+) -> exo_core::control::PrescribedPerformance<4, 16, 7> {
+    use exo_core::papers::p002;
+    exo_core::control::PrescribedPerformance::new(
+        form,
+        p002::ppc_gains(),
+        model,
+        p002::network().unwrap(),
+        true,
+        tau_max,
+    )
+    .unwrap()
+}
