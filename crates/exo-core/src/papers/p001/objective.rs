@@ -13,7 +13,7 @@ use nalgebra::Vector2;
 use super::laws::{Law, LawKind};
 use crate::control::{
     BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, CtSmc, CtSmcGains, CtSuperTwisting,
-    CtSuperTwistingGains, MotorLoopGains, PdGravity, PdGravityGains, Pid, PidGains,
+    CtSuperTwistingGains, PdGravity, PdGravityGains, Pid, PidGains,
 };
 use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, ExoError, Result};
 use crate::metrics::{jerk_index, mse, Column};
@@ -144,117 +144,52 @@ fn flatten(pairs: &[Vector2<f64>]) -> Vec<f64> {
     pairs.iter().flat_map(|p| [p[0], p[1]]).collect()
 }
 
-impl TunableLaw for PdGravity {
-    fn into_law(self) -> Law {
-        Law::PdGravity(self)
-    }
-    const NAMES: &'static [&'static str] = &["kp", "kd"];
-    fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
-        check_len(g, 2)?;
-        let gains = PdGravityGains {
-            kp: pair(g, 0),
-            kd: pair(g, 1),
-            motor_damping: Vector2::zeros(),
-        };
-        Self::new(gains, model, tau_max)
-    }
-    fn gain_vector(&self) -> Vec<f64> {
-        let g = self.gains();
-        flatten(&[g.kp, g.kd])
-    }
+/// [`TunableLaw`] of a law from one table: its registry variant, the gains every tuned
+/// vector starts from, how the law is built from them, and each tuned gain's name with its
+/// field and its `[hip, knee]` pair's index in the flat vector (the names and the fields are
+/// written once, for `NAMES`, `from_gains` and `gain_vector` alike).
+macro_rules! tunable_law {
+    ($law:ident => $variant:ident, $base:expr, $build:expr,
+     [$($name:literal $($field:ident).+ = $i:literal),+ $(,)?]) => {
+        impl TunableLaw for $law {
+            fn into_law(self) -> Law {
+                Law::$variant(self)
+            }
+            const NAMES: &'static [&'static str] = &[$($name),+];
+            fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
+                check_len(g, Self::NAMES.len())?;
+                let mut gains = $base;
+                $(gains.$($field).+ = pair(g, $i);)+
+                ($build)(gains, model, tau_max)
+            }
+            fn gain_vector(&self) -> Vec<f64> {
+                let g = self.gains();
+                flatten(&[$(g.$($field).+),+])
+            }
+        }
+    };
 }
 
-impl TunableLaw for Pid {
-    fn into_law(self) -> Law {
-        Law::Pid(self)
-    }
-    const NAMES: &'static [&'static str] = &["kp", "ki", "kd"];
-    fn from_gains(g: &[f64], _model: SeaLeg, tau_max: f64) -> Result<Self> {
-        check_len(g, 3)?;
-        Self::new(
-            PidGains {
-                kp: pair(g, 0),
-                ki: pair(g, 1),
-                kd: pair(g, 2),
-            },
-            tau_max,
-        )
-    }
-    fn gain_vector(&self) -> Vec<f64> {
-        let g = self.gains();
-        flatten(&[g.kp, g.ki, g.kd])
-    }
-}
+const ZERO: Vector2<f64> = Vector2::new(0.0, 0.0);
 
-impl TunableLaw for CtSmc {
-    fn into_law(self) -> Law {
-        Law::CtSmc(self)
-    }
-    const NAMES: &'static [&'static str] = &["k", "lambda_", "kp_motor", "kv_motor"];
-    fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
-        check_len(g, 4)?;
-        let gains = CtSmcGains {
-            k: pair(g, 0),
-            lambda: pair(g, 1),
-            motor: MotorLoopGains {
-                kp: pair(g, 2),
-                kv: pair(g, 3),
-            },
-            ..CtSmcGains::paper()
-        };
-        Self::new(gains, model, tau_max)
-    }
-    fn gain_vector(&self) -> Vec<f64> {
-        let g = self.gains();
-        flatten(&[g.k, g.lambda, g.motor.kp, g.motor.kv])
-    }
-}
+tunable_law!(PdGravity => PdGravity,
+    PdGravityGains { kp: ZERO, kd: ZERO, motor_damping: ZERO }, PdGravity::new,
+    ["kp" kp = 0, "kd" kd = 1]);
 
-impl TunableLaw for CtSuperTwisting {
-    fn into_law(self) -> Law {
-        Law::CtSuperTwisting(self)
-    }
-    const NAMES: &'static [&'static str] = &["k1", "k2", "lambda_", "kp_motor", "kv_motor"];
-    fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
-        check_len(g, 5)?;
-        let gains = CtSuperTwistingGains {
-            k1: pair(g, 0),
-            k2: pair(g, 1),
-            lambda: pair(g, 2),
-            motor: MotorLoopGains {
-                kp: pair(g, 3),
-                kv: pair(g, 4),
-            },
-            ..CtSuperTwistingGains::paper()
-        };
-        Self::new(gains, model, tau_max)
-    }
-    fn gain_vector(&self) -> Vec<f64> {
-        let g = self.gains();
-        flatten(&[g.k1, g.k2, g.lambda, g.motor.kp, g.motor.kv])
-    }
-}
+tunable_law!(Pid => Pid, PidGains { kp: ZERO, ki: ZERO, kd: ZERO },
+    |gains, _model: SeaLeg, tau_max| Pid::new(gains, tau_max),
+    ["kp" kp = 0, "ki" ki = 1, "kd" kd = 2]);
 
-impl TunableLaw for BacksteppingSuperTwisting {
-    fn into_law(self) -> Law {
-        Law::Backstepping(self)
-    }
-    const NAMES: &'static [&'static str] = &["kd", "lambda_", "k1", "k2"];
-    fn from_gains(g: &[f64], model: SeaLeg, tau_max: f64) -> Result<Self> {
-        check_len(g, 4)?;
-        let gains = BacksteppingSuperTwistingGains {
-            kd: pair(g, 0),
-            lambda: pair(g, 1),
-            k1: pair(g, 2),
-            k2: pair(g, 3),
-        };
-        Self::new(gains, model, tau_max)
-    }
-    fn gain_vector(&self) -> Vec<f64> {
-        let g = self.gains();
-        flatten(&[g.kd, g.lambda, g.k1, g.k2])
-    }
-}
+tunable_law!(CtSmc => CtSmc, CtSmcGains::paper(), CtSmc::new,
+    ["k" k = 0, "lambda_" lambda = 1, "kp_motor" motor.kp = 2, "kv_motor" motor.kv = 3]);
+
+tunable_law!(CtSuperTwisting => CtSuperTwisting, CtSuperTwistingGains::paper(),
+    CtSuperTwisting::new, ["k1" k1 = 0, "k2" k2 = 1, "lambda_" lambda = 2,
+    "kp_motor" motor.kp = 3, "kv_motor" motor.kv = 4]);
+
+tunable_law!(BacksteppingSuperTwisting => Backstepping, BacksteppingSuperTwistingGains::paper(),
+    BacksteppingSuperTwisting::new,
+    ["kd" kd = 0, "lambda_" lambda = 1, "k1" k1 = 2, "k2" k2 = 3]);
 
 /// Cost floor of a run that diverged (its state became non-finite): above any finite run's
 /// cost for torques below about 1e8 N m.
