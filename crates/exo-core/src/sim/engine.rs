@@ -1,5 +1,10 @@
 //! The closed-loop engine, one generic loop for every (plant, controller, reference) triple.
 //!
+//! Every engine's loop is `run_loop` (logging, interrupt checks, divergence, step counts)
+//! around a `LoopBody` (what happens at a grid point and over a step) after one pre-run
+//! check, `check_run`: the sampled engine here, the continuous one
+//! ([`super::simulate_continuous`]) and a wing's own (paper 001's two-rate loop).
+//!
 //! Timing: the plant is integrated at `dt`; the controller is sampled every `control_period`
 //! (an integer multiple of `dt`) and its command held in between (zero-order hold), after
 //! saturation to the actuator limits. Row `k` of the log holds `t_k`, the true state `x(t_k)`,

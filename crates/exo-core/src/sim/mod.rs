@@ -1,4 +1,5 @@
-//! Simulation: integrators, the sampled and continuous-time closed-loop engines, sensors and
+//! Simulation: integrators, the sampled and continuous-time closed-loop engines (one loop,
+//! `engine::run_loop`, with a body per engine; a wing's engine reuses it), sensors and
 //! closed-loop linearisation, written against the plant and controller traits (never against
 //! a law or a paper). A paper's own set-ups (paper 001's two-rate loop) live in its wing.
 

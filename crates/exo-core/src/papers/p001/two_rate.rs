@@ -13,6 +13,8 @@
 //! hold), its states advanced by RK4 at every integration step `dt` and its output held and
 //! extrapolated over the step. With the analytic realisation the outer sample's jets are held
 //! and extrapolated over the whole outer period.
+//!
+//! The loop itself (logging, checks, divergence) is `sim`'s; this file holds its body.
 
 use nalgebra::{SMatrix, SVector, Vector2};
 
