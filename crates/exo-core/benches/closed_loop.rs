@@ -8,32 +8,21 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use exo_core::prelude::*;
 use nalgebra::Vector2;
 
+#[path = "../tests/support/mod.rs"]
+mod support;
+
 fn closed_loop(c: &mut Criterion) {
-    let plant = SeaLeg::paper();
-    let reference = GaitReference::paper().build().unwrap();
-    let r0 = reference.sample(0.0);
-    let x0 = plant.state_on(&r0.q, &r0.qd);
+    let (plant, reference, x0) = support::leg_on_gait();
     let config = SimConfig::new(10.0, 1e-3);
     let counts = config.counts().unwrap();
     let mut log = TrajectoryLog::new(counts.rows, 8, 2, 10);
-    let limit = Vector2::repeat(50.0);
     let mut group = c.benchmark_group("sea_leg_pd_gravity_rk4");
     group.throughput(Throughput::Elements(counts.steps as u64));
     group.bench_function("10s_at_1ms", |b| {
         b.iter(|| {
             let mut controller = exo_core::control::sampled(PdGravity::paper());
-            simulate(
-                &plant,
-                &mut controller,
-                &reference,
-                &mut IdentitySensor,
-                &mut Rk4,
-                &x0,
-                &limit,
-                &config,
-                &mut log,
-            )
-            .unwrap()
+            support::sea_leg_sampled(&plant, &mut controller, &reference, &x0, &config, &mut log)
+                .unwrap()
         })
     });
     group.finish();

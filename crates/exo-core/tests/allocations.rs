@@ -65,11 +65,8 @@ fn every_controller_step_does_not_allocate() {
 
 #[test]
 fn a_continuous_time_run_with_ros2_does_not_allocate() {
-    let plant = SeaLeg::paper();
+    let (plant, reference, x0) = support::leg_on_gait();
     let law = BacksteppingSuperTwisting::paper();
-    let reference = GaitReference::paper().build().unwrap();
-    let r0 = reference.sample(0.0);
-    let x0 = plant.state_on(&r0.q, &r0.qd);
     let config = SimConfig::new(0.05, 1e-4);
     let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 18, 2, 10);
     let mut integrator = Ros2::<18>::new();
@@ -109,29 +106,15 @@ fn integrator_step_does_not_allocate() {
 
 #[test]
 fn a_whole_simulation_run_does_not_allocate() {
-    let plant = SeaLeg::paper();
+    let (plant, reference, x0) = support::leg_on_gait();
     let mut controller = sampled(PdGravity::paper());
-    let reference = GaitReference::paper().build().unwrap();
-    let r0 = reference.sample(0.0);
-    let x0 = plant.state_on(&r0.q, &r0.qd);
     let config = SimConfig {
         control_period: 2e-3,
         ..SimConfig::new(2.0, 1e-3)
     };
     let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 8, 2, 10);
-    let limit = Vector2::repeat(50.0);
     let (n, summary) = allocations(|| {
-        simulate(
-            &plant,
-            &mut controller,
-            &reference,
-            &mut IdentitySensor,
-            &mut Rk4,
-            &x0,
-            &limit,
-            &config,
-            &mut log,
-        )
+        support::sea_leg_sampled(&plant, &mut controller, &reference, &x0, &config, &mut log)
     });
     assert_eq!(n, 0);
     assert_eq!(summary.unwrap().status, RunStatus::Completed);
@@ -156,11 +139,8 @@ fn a_whole_simulation_run_does_not_allocate() {
 fn a_two_rate_hardware_like_run_does_not_allocate() {
     use exo_core::papers::p001::simulate_multirate;
     use exo_core::sim::EncoderSensor;
-    let plant = SeaLeg::paper();
+    let (plant, reference, x0) = support::leg_on_gait();
     let law = CtSuperTwisting::paper();
-    let reference = GaitReference::paper().build().unwrap();
-    let r0 = reference.sample(0.0);
-    let x0 = plant.state_on(&r0.q, &r0.qd);
     let config = SimConfig {
         control_period: 1.0 / 21.0,
         ..SimConfig::new(0.5, 1.0 / 2100.0)

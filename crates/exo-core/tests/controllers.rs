@@ -261,19 +261,8 @@ fn run_sampled<R: ReferenceSignal<Sample = JointTrajectory<2>>>(
     let plant = SeaLeg::paper();
     let config = SimConfig::new(duration, 1e-3);
     let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 8, 2, 10);
-    let mut c = sampled(law);
-    let s = simulate::<_, _, _, _, _, 8, 8, 2>(
-        &plant,
-        &mut c,
-        reference,
-        &mut IdentitySensor,
-        &mut Rk4,
-        x0,
-        &Vector2::repeat(50.0),
-        &config,
-        &mut log,
-    )
-    .unwrap();
+    let s = support::sea_leg_sampled(&plant, &mut sampled(law), reference, x0, &config, &mut log)
+        .unwrap();
     assert_eq!(s.status, RunStatus::Completed);
     log
 }

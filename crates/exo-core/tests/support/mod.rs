@@ -2,7 +2,7 @@
 //! (unlike `common`, this module installs no allocator).
 #![allow(dead_code, clippy::unwrap_used)]
 
-use exo_core::control::{sampled, ContinuousController, PdGravity};
+use exo_core::control::{sampled, ContinuousController, Controller, PdGravity};
 use exo_core::model::SeaLeg;
 use exo_core::reference::{
     FourierReference, GaitReference, JointTrajectory, LogRow, ReferenceSignal,
@@ -67,21 +67,40 @@ where
     (summary, log)
 }
 
-/// The paper's PD+G (sampled) on the paper's leg and gait from the reference at `t = 0`:
-/// identity sensor, RK4, 50 N m limit, written into `log`.
-pub fn pd_gravity_on_gait(config: &SimConfig, log: &mut TrajectoryLog) -> Result<RunSummary> {
-    let (plant, gait, x0) = leg_on_gait();
+/// A sampled run of `controller` on `plant` tracking `reference` from `x0`: identity sensor,
+/// RK4, 50 N m limit, written into `log`.
+pub fn sea_leg_sampled<C, R>(
+    plant: &SeaLeg,
+    controller: &mut C,
+    reference: &R,
+    x0: &SVector<f64, 8>,
+    config: &SimConfig,
+    log: &mut TrajectoryLog,
+) -> Result<RunSummary>
+where
+    C: Controller<8, 2, Reference = JointTrajectory<2>>,
+    R: ReferenceSignal<Sample = JointTrajectory<2>>,
+{
+    let limit = Vector2::repeat(50.0);
     simulate(
-        &plant,
-        &mut sampled(PdGravity::paper()),
-        &gait,
+        plant,
+        controller,
+        reference,
         &mut IdentitySensor,
         &mut Rk4,
-        &x0,
-        &Vector2::repeat(50.0),
+        x0,
+        &limit,
         config,
         log,
     )
+}
+
+/// The paper's PD+G ([`sea_leg_sampled`]) on the paper's leg and gait from the reference at
+/// `t = 0`.
+pub fn pd_gravity_on_gait(config: &SimConfig, log: &mut TrajectoryLog) -> Result<RunSummary> {
+    let (plant, gait, x0) = leg_on_gait();
+    let mut law = sampled(PdGravity::paper());
+    sea_leg_sampled(&plant, &mut law, &gait, &x0, config, log)
 }
 
 /// `q` with its `i`-th coordinate moved by `+h` and by `-h` (the two points of a central

@@ -68,24 +68,17 @@ impl<P: Plant<8, 2>, L: CascadeLaw> OdeSystem<10> for InnerLoop<'_, P, L> {
 /// `config.dt`. The log's state rows are `[x (8), inner states (2)]`; command rows the
 /// applied torque.
 #[allow(clippy::too_many_arguments)]
-pub fn simulate_multirate<P, L, R, S, I>(
-    plant: &P,
+pub fn simulate_multirate<L: CascadeLaw>(
+    plant: &impl Plant<8, 2>,
     law: &L,
-    reference: &R,
-    sensor: &mut S,
-    integrator: &mut I,
+    reference: &impl ReferenceSignal<Sample = JointTrajectory<2>>,
+    sensor: &mut impl Sensor<8, 8>,
+    integrator: &mut impl Integrator<10>,
     x0: &SVector<f64, 8>,
     u_limit: &Vector2<f64>,
     config: &SimConfig,
     log: &mut TrajectoryLog,
-) -> Result<RunSummary>
-where
-    P: Plant<8, 2>,
-    L: CascadeLaw,
-    R: ReferenceSignal<Sample = JointTrajectory<2>>,
-    S: Sensor<8, 8>,
-    I: Integrator<10>,
-{
+) -> Result<RunSummary> {
     let counts = check_run(config, x0, u_limit, log, (10, JointTrajectory::<2>::WIDTH))?;
     sensor.reset();
     integrator.reset();
