@@ -5,6 +5,8 @@
 use exo_core::control::cascade::J3;
 use exo_core::control::{LevantDifferentiator, MotorReference};
 
+mod support;
+
 /// f(t) = sin(t) + 0.5 sin(2t) and its derivatives.
 fn signal(t: f64) -> [f64; 3] {
     [
@@ -102,5 +104,32 @@ fn command_filter_tracks_a_ramp_with_its_known_lag() {
             "order {order}: acceleration {}",
             out.d[2]
         );
+    }
+}
+
+#[test]
+fn ct_smc_leaves_the_unused_cascade_slots_at_zero() {
+    // CT-SMC carries the ten state slots every cascade has (the shared layout, see the
+    // `CtSmc` docs): its own two never move, and with the analytic realisation none do; a
+    // command filter uses slots 2.. (order 2: two per joint).
+    use exo_core::control::{CtSmc, CASCADE_STATES};
+    use exo_core::sim::SimConfig;
+    assert_eq!(CASCADE_STATES, 10);
+    let filter = MotorReference::CommandFilter {
+        order: 2,
+        bandwidth: 2.0e4,
+    };
+    for (law, used) in [
+        (CtSmc::paper(), vec![]),
+        (
+            CtSmc::paper().with_realisation(filter).unwrap(),
+            vec![2, 3, 6, 7],
+        ),
+    ] {
+        let (_, log) = support::cascade_from_consistent_start(&law, &SimConfig::new(2e-3, 1e-5));
+        for slot in 0..CASCADE_STATES {
+            let moved = log.x.chunks_exact(18).any(|row| row[8 + slot] != 0.0);
+            assert_eq!(moved, used.contains(&slot), "slot {slot}");
+        }
     }
 }

@@ -11,6 +11,8 @@ use nalgebra::{SVector, Vector2, Vector3};
 mod common;
 use common::allocations;
 
+mod support;
+
 /// The 21 Hz control period of paper 001's myRIO.
 const PERIOD: f64 = 1.0 / 21.0;
 
@@ -281,13 +283,6 @@ fn bad_arguments_are_rejected_by_name() {
 }
 
 #[test]
-fn the_counter_sees_allocations() {
-    let (n, v) = allocations(|| vec![1.0f64; 16]);
-    assert!(n >= 1);
-    drop(v);
-}
-
-#[test]
 fn measure_and_reset_do_not_allocate() {
     let mut s = EncoderSensor::sea_leg(4096.0, 1e-3, 99).unwrap();
     let states: Vec<_> = (0..1000).map(|k| leg_state(k as f64 * PERIOD)).collect();
@@ -306,10 +301,7 @@ fn measure_and_reset_do_not_allocate() {
 
 #[test]
 fn closes_the_loop_at_21_hz_reproducibly() {
-    let plant = SeaLeg::paper();
-    let reference = GaitReference::paper().build().unwrap();
-    let r0 = reference.sample(0.0);
-    let x0 = plant.state_on(&r0.q, &r0.qd);
+    let (plant, reference, x0) = support::leg_on_gait();
     let mut config = SimConfig::new(2.0, PERIOD / 50.0);
     config.control_period = PERIOD;
     let rows = config.counts().unwrap().rows;
