@@ -55,6 +55,9 @@ class ArmResult(TimeResponse):
     state_labels: ClassVar[tuple[str, ...]] = tuple(f"{v}{j}" for v in ("q", "qd") for j in _JOINTS)
     input_labels: ClassVar[tuple[str, ...]] = tuple(f"tau{j}" for j in _JOINTS)
     reference_labels: ClassVar[tuple[str, ...]] = tuple(f"q{j}_ref" for j in _JOINTS)
+    _state_fields: ClassVar[tuple[str, ...]] = ("q", "qd")
+    _input_fields: ClassVar[tuple[str, ...]] = ("u",)
+    _reference_fields: ClassVar[tuple[str, ...]] = ("q_ref",)
 
     t: FloatArray
     q: FloatArray
@@ -69,21 +72,6 @@ class ArmResult(TimeResponse):
     initial_error: FloatArray
     status_at: float | None = None
     events: dict[str, float] | None = None
-
-    @property
-    def states(self) -> FloatArray:
-        """(n, 8) ``[q, qd]``."""
-        return np.hstack([self.q, self.qd])
-
-    @property
-    def inputs(self) -> FloatArray:
-        """(n, 4) the applied torque."""
-        return self.u
-
-    @property
-    def references(self) -> FloatArray:
-        """(n, 4) the desired position."""
-        return self.q_ref
 
     @property
     def error(self) -> FloatArray:

@@ -94,6 +94,9 @@ class HriResult(TimeResponse):
     state_labels: ClassVar[tuple[str, ...]] = tuple(f"{v}_{a}" for v in ("x", "v") for a in _PLANE)
     input_labels: ClassVar[tuple[str, ...]] = tuple(f"F_{a}" for a in _PLANE)
     reference_labels: ClassVar[tuple[str, ...]] = tuple(f"x_d_{a}" for a in _PLANE)
+    _state_fields: ClassVar[tuple[str, ...]] = ("x", "v")
+    _input_fields: ClassVar[tuple[str, ...]] = ("force",)
+    _reference_fields: ClassVar[tuple[str, ...]] = ("x_d",)
 
     strategy: str
     t: FloatArray
@@ -129,21 +132,6 @@ class HriResult(TimeResponse):
     def events(self) -> dict[str, float] | None:  # type: ignore[override]
         """``{"diverged": diverged_at}`` if the run diverged, else empty."""
         return {} if self.diverged_at is None else {"diverged": self.diverged_at}
-
-    @property
-    def states(self) -> FloatArray:
-        """(n, 4) the hand ``[x, v]`` in the task plane."""
-        return np.hstack([self.x, self.v])
-
-    @property
-    def inputs(self) -> FloatArray:
-        """(n, 2) the interaction force ``F_h``, N."""
-        return self.force
-
-    @property
-    def references(self) -> FloatArray:
-        """(n, 2) the subject's intention ``x_d``, m."""
-        return self.x_d
 
     @property
     def position_error(self) -> FloatArray:

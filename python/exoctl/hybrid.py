@@ -21,7 +21,7 @@ from exoctl import _core
 from exoctl._core import AllocationLog, HybridSitToStand, SitToStandRun
 from exoctl._validate import warn_status
 from exoctl.allocation import AllocationSettings, settings_of
-from exoctl.response import TimeResponse, outcome_fields
+from exoctl.response import Columns, TimeResponse, outcome_fields
 
 __all__ = [
     "MUSCLES",
@@ -76,6 +76,9 @@ class TrialResult(TimeResponse):
     """
 
     _series: ClassVar[tuple[str, ...]] = ("t", "x", "u", "desired")
+    _state_fields: ClassVar[tuple[str, ...]] = ("x",)
+    _input_fields: ClassVar[tuple[str, ...]] = ("u",)
+    _reference_fields: ClassVar[tuple[str, ...]] = ("desired",)
     state_labels: ClassVar[tuple[str, ...]] = (
         "theta_knee",
         "theta_hip",
@@ -128,45 +131,11 @@ class TrialResult(TimeResponse):
             **outcome_fields(outcome),
         )
 
-    @property
-    def states(self) -> FloatArray:
-        """(n, 12) the logged state."""
-        return self.x
-
-    @property
-    def inputs(self) -> FloatArray:
-        """(n, 6) the applied command."""
-        return self.u
-
-    @property
-    def references(self) -> FloatArray:
-        """(n, 6) the desired motion."""
-        return self.desired
-
-    @property
-    def theta(self) -> FloatArray:
-        """(n, 2) joint angles ``[knee, hip]`` (rad)."""
-        return self.x[:, :2]
-
-    @property
-    def activation(self) -> FloatArray:
-        """(n, 4) muscle activations."""
-        return self.x[:, 4:8]
-
-    @property
-    def fatigue(self) -> FloatArray:
-        """(n, 4) muscle fatigue ``mu`` (1 fresh, ``mu_min`` exhausted)."""
-        return self.x[:, 8:12]
-
-    @property
-    def stimulation(self) -> FloatArray:
-        """(n, 4) stimulation."""
-        return self.u[:, :4]
-
-    @property
-    def motor_torque(self) -> FloatArray:
-        """(n, 2) motor torque (N m)."""
-        return self.u[:, 4:6]
+    theta = Columns("x", 0, 2, "(n, 2) joint angles ``[knee, hip]`` (rad).")
+    activation = Columns("x", 4, 8, "(n, 4) muscle activations.")
+    fatigue = Columns("x", 8, 12, "(n, 4) muscle fatigue ``mu`` (1 fresh, ``mu_min`` exhausted).")
+    stimulation = Columns("u", 0, 4, "(n, 4) stimulation.")
+    motor_torque = Columns("u", 4, 6, "(n, 2) motor torque (N m).")
 
     @cached_property
     def fes_torque(self) -> FloatArray:

@@ -9,9 +9,11 @@ column labels. The base class gives them one :meth:`~TimeResponse.window`, one
 experiment needs (paper 001's seven metrics, paper 000's allocation log, ...).
 
 A subclass declares, as class attributes, which of its dataclass fields are time series
-(``_series``: every field whose first axis runs along ``t``, cut by :meth:`window`) and the
-labels of its states, inputs and references (``state_labels`` ...), and implements
-:attr:`states`, :attr:`inputs` and :attr:`references` (usually views of its fields).
+(``_series``: every field whose first axis runs along ``t``, cut by :meth:`window`), the
+labels of its states, inputs and references (``state_labels`` ...) and the fields they are
+made of (``_state_fields`` ...: one field is returned as it is, several side by side); a
+subclass whose states are not whole fields overrides :attr:`states` (...) instead.
+:class:`Columns` names a block of a 2-D field's columns as a read-only attribute.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
+from typing import TYPE_CHECKING, Any, ClassVar, TypeVar, overload
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,7 +32,7 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
-__all__ = ["TimeResponse", "outcome_fields"]
+__all__ = ["Columns", "TimeResponse", "outcome_fields"]
 
 FloatArray = NDArray[np.float64]
 Response = TypeVar("Response", bound="TimeResponse")
@@ -55,6 +57,11 @@ class TimeResponse:
     state_labels: ClassVar[tuple[str, ...]] = ()
     input_labels: ClassVar[tuple[str, ...]] = ()
     reference_labels: ClassVar[tuple[str, ...]] = ()
+    #: The fields whose columns, side by side, are :attr:`states`, :attr:`inputs` and
+    #: :attr:`references` (one field: that array itself).
+    _state_fields: ClassVar[tuple[str, ...]] = ()
+    _input_fields: ClassVar[tuple[str, ...]] = ()
+    _reference_fields: ClassVar[tuple[str, ...]] = ()
 
     t: FloatArray
     status: str
@@ -64,17 +71,27 @@ class TimeResponse:
     @property
     def states(self) -> FloatArray:
         """(n, len(state_labels)) the logged plant state."""
-        raise NotImplementedError
+        return self._joined(self._state_fields)
 
     @property
     def inputs(self) -> FloatArray:
         """(n, len(input_labels)) the applied command."""
-        raise NotImplementedError
+        return self._joined(self._input_fields)
 
     @property
     def references(self) -> FloatArray:
         """(n, len(reference_labels)) what the run tracked (empty columns if nothing)."""
-        return np.empty((len(self.t), 0))
+        if not self._reference_fields:
+            return np.empty((len(self.t), 0))
+        return self._joined(self._reference_fields)
+
+    def _joined(self, fields: Sequence[str]) -> FloatArray:
+        """The named fields side by side (one field: that array, not a copy)."""
+        if not fields:
+            raise NotImplementedError(f"{type(self).__name__} names no fields for this block")
+        if len(fields) == 1:
+            return getattr(self, fields[0])  # type: ignore[no-any-return]
+        return np.hstack([getattr(self, name) for name in fields])
 
     @property
     def completed(self) -> bool:
@@ -145,6 +162,24 @@ class TimeResponse:
             fig.savefig(path, dpi=120)
             plt.close(fig)
         return fig
+
+
+class Columns:
+    """Columns ``start:stop`` of a result's 2-D field ``field`` as a read-only attribute (a
+    view, not a copy): ``theta = Columns("x", 0, 2, "(n, 2) joint angles.")``."""
+
+    def __init__(self, field: str, start: int, stop: int, doc: str) -> None:
+        self.field, self.start, self.stop = field, start, stop
+        self.__doc__ = doc
+
+    @overload
+    def __get__(self, obj: None, owner: type | None = None) -> Columns: ...
+    @overload
+    def __get__(self, obj: object, owner: type | None = None) -> FloatArray: ...
+    def __get__(self, obj: object, owner: type | None = None) -> Columns | FloatArray:
+        if obj is None:
+            return self
+        return getattr(obj, self.field)[:, self.start : self.stop]  # type: ignore[no-any-return]
 
 
 def outcome_fields(outcome: _core.RunOutcome) -> dict[str, Any]:
