@@ -10,6 +10,7 @@ __all__ = [
     "AllocationLog",
     "AllocationStatus",
     "AllocationStep",
+    "ArmLink",
     "ArmPdGravity",
     "ArmRun",
     "BacksteppingSuperTwisting",
@@ -36,6 +37,7 @@ __all__ = [
     "SeaLeg",
     "SeaLegRun",
     "SerialArm",
+    "SerialArmParams",
     "ShapeError",
     "SitToStandRun",
     "SolverError",
@@ -146,6 +148,47 @@ class SeaLeg:
     def spring_torque(self, x: ArrayLike) -> NDArray[np.float64]: ...
 
 @final
+class ArmLink:
+    """One link of a :class:`SerialArm`: modified DH parameters, mass properties."""
+
+    @property
+    def a(self) -> float:
+        """``a_i`` of the modified DH convention (along the previous frame's x), m."""
+    @property
+    def alpha(self) -> float:
+        """``alpha_i`` (about the previous frame's x), rad."""
+    @property
+    def d(self) -> float:
+        """``d_i`` (along the new z), m."""
+    @property
+    def offset(self) -> float:
+        """Constant joint-angle offset, rad (joint angle ``q_i + offset``)."""
+    @property
+    def mass(self) -> float:
+        """Mass, kg."""
+    @property
+    def com(self) -> NDArray[np.float64]:
+        """(3,) centre of mass in the link frame, m."""
+    @property
+    def inertia(self) -> NDArray[np.float64]:
+        """(3, 3) inertia about the centre of mass, in the link frame, kg m^2."""
+    def __getitem__(self, key: str, /) -> float | NDArray[np.float64]: ...
+
+@final
+class SerialArmParams:
+    """:attr:`SerialArm.params`: the links, gravity and the task point."""
+
+    @property
+    def links(self) -> list[ArmLink]: ...
+    @property
+    def gravity(self) -> NDArray[np.float64]:
+        """(3,) gravity in the base frame, m/s^2."""
+    @property
+    def tool(self) -> NDArray[np.float64]:
+        """(3,) the task point in the last link's frame, m."""
+    def __getitem__(self, key: str, /) -> list[ArmLink] | NDArray[np.float64]: ...
+
+@final
 class SerialArm:
     def __new__(cls, mass_scale: float = 1.0) -> SerialArm: ...
     @staticmethod
@@ -156,7 +199,7 @@ class SerialArm:
     @property
     def state_dim(self) -> int: ...
     @property
-    def params(self) -> dict[str, Any]: ...
+    def params(self) -> SerialArmParams: ...
     def mass_matrix(self, q: ArrayLike) -> NDArray[np.float64]: ...
     def coriolis(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]: ...
     def gravity(self, q: ArrayLike) -> NDArray[np.float64]: ...

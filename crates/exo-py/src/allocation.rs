@@ -182,18 +182,8 @@ impl AllocationStatus {
     }
 
     /// Equal to the same status, or to its name as a string.
-    fn __richcmp__(&self, other: &Bound<'_, PyAny>, op: CompareOp) -> PyResult<Py<PyAny>> {
-        let py = other.py();
-        let same = match (other.cast::<PyString>(), other.cast::<AllocationStatus>()) {
-            (Ok(s), _) => s.to_str()? == self.name(),
-            (_, Ok(o)) => *o.get() == *self,
-            _ => return Ok(py.NotImplemented()),
-        };
-        Ok(match op {
-            CompareOp::Eq => same.into_pyobject(py)?.to_owned().into_any().unbind(),
-            CompareOp::Ne => (!same).into_pyobject(py)?.to_owned().into_any().unbind(),
-            _ => py.NotImplemented(),
-        })
+    fn __richcmp__(&self, other: &Bound<'_, PyAny>, op: CompareOp) -> Py<PyAny> {
+        crate::results::eq_by_name(self, self.name(), other, op)
     }
 
     /// Hashes like its name.

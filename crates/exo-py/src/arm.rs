@@ -1,30 +1,16 @@
 //! `exoctl.SerialArm`: a 4-joint rigid arm, by default paper 002's Panda-4 preset (joints 1-4
-//! of a Franka Emika Panda, `exo_core::papers::p002::panda4`).
+//! of a Franka Emika Panda, `exo_core::papers::p002::panda4`), and its typed parameters.
 
-use exo_core::model::serial_arm::join_state;
+use exo_core::model::serial_arm::{join_state, Link};
 use exo_core::model::{Plant, SerialArm};
 use exo_core::papers::p002;
-use nalgebra::{SMatrix, SVector};
-use numpy::{PyArray1, PyArray2};
+use nalgebra::SVector;
+use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
 
-use crate::convert::{fixed, svector_to_numpy, value_err};
+use crate::convert::{array_methods, fixed, svector_to_numpy, value_err, ToNumpy};
 use crate::errors::BindResult;
-
-/// A position `(3,)` and a rotation `(3, 3)`.
-type Pose<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
-
-/// A numpy `(R, C)` array from a fixed-size matrix.
-pub fn smatrix_to_numpy<'py, const R: usize, const C: usize>(
-    py: Python<'py>,
-    m: &SMatrix<f64, R, C>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let rows: Vec<Vec<f64>> = (0..R)
-        .map(|i| (0..C).map(|j| m[(i, j)]).collect())
-        .collect();
-    Ok(PyArray2::from_vec2(py, &rows)?)
-}
+use crate::results::field_by_name;
 
 /// The 4-joint rigid arm of paper 002's tracking experiment, eq. (1) and (4): joints 1-4 of a
 /// Franka Emika Panda with the identified parameters of Gaz et al. (2019), links 5-7 lumped at
@@ -38,12 +24,73 @@ pub struct PySerialArm {
     pub inner: SerialArm<4>,
 }
 
-fn q4(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<SVector<f64, 4>> {
-    fixed::<4>(name, obj, false)
+/// One link: modified DH ``a, alpha, d, offset``, ``mass``, ``com`` (3,) and ``inertia``
+/// (3, 3) about the centre of mass in the link frame.
+#[pyclass(name = "ArmLink", module = "exoctl._core", frozen, get_all)]
+pub struct PyArmLink {
+    a: f64,
+    alpha: f64,
+    d: f64,
+    offset: f64,
+    mass: f64,
+    com: Py<PyAny>,
+    inertia: Py<PyAny>,
+}
+
+/// The arm's parameters: its ``links``, ``gravity`` (3,) and ``tool`` (3,) (the task point in
+/// the last link's frame).
+#[pyclass(name = "SerialArmParams", module = "exoctl._core", frozen, get_all)]
+pub struct PySerialArmParams {
+    links: Vec<Py<PyArmLink>>,
+    gravity: Py<PyAny>,
+    tool: Py<PyAny>,
+}
+
+impl PyArmLink {
+    fn new(py: Python<'_>, l: &Link) -> PyResult<Self> {
+        Ok(Self {
+            a: l.a,
+            alpha: l.alpha,
+            d: l.d,
+            offset: l.offset,
+            mass: l.mass,
+            com: l.com.to_numpy(py)?.unbind(),
+            inertia: l.inertia.to_numpy(py)?.unbind(),
+        })
+    }
 }
 
 #[pymethods]
-impl PySerialArm {
+impl PyArmLink {
+    /// A field by name (``link["mass"]``), as the former dict allowed.
+    fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        field_by_name(slf, key)
+    }
+}
+
+#[pymethods]
+impl PySerialArmParams {
+    /// A field by name (``params["links"]``), as the former dict allowed.
+    fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        field_by_name(slf, key)
+    }
+}
+
+array_methods!(PySerialArm {
+    /// The inertia matrix M(q), shape (4, 4).
+    fn mass_matrix(q: 4) = |arm| arm.mass_matrix(&q);
+    /// The Coriolis and centripetal torque C(q, qd) qd, shape (4,).
+    fn coriolis(q: 4, qd: 4) = |arm| arm.coriolis(&q, &qd);
+    /// The gravity torque G(q), shape (4,).
+    fn gravity(q: 4) = |arm| arm.gravity(&q);
+    /// Inverse dynamics M qdd + C qd + G, shape (4,).
+    fn inverse_dynamics(q: 4, qd: 4, qdd: 4) = |arm| arm.rnea(&q, &qd, &qdd, 1.0);
+    /// The geometric Jacobian of the task point, shape (6, 4): rows linear velocity (3) then
+    /// angular velocity (3), in the base frame.
+    fn jacobian(q: 4) = |arm| arm.jacobian(&q);
+    /// The joint torque ``J_v^T F_h`` of a force ``force`` (3,) at the task point, N m.
+    fn human_torque(q: 4, force: 3) = |arm| arm.human_torque(&q, &force);
+    ;;
     #[new]
     #[pyo3(signature = (mass_scale = 1.0))]
     fn new(mass_scale: f64) -> BindResult<Self> {
@@ -55,16 +102,12 @@ impl PySerialArm {
     /// The preset arm (``mass_scale = 1``).
     #[staticmethod]
     fn panda4() -> Self {
-        Self {
-            inner: p002::panda4(),
-        }
+        Self { inner: p002::panda4() }
     }
 
     /// This arm with masses and inertias multiplied by ``scale``.
     fn scaled(&self, scale: f64) -> BindResult<Self> {
-        Ok(Self {
-            inner: self.inner.scaled(scale)?,
-        })
+        Ok(Self { inner: self.inner.scaled(scale)? })
     }
 
     /// Number of joints (4).
@@ -79,70 +122,17 @@ impl PySerialArm {
         8
     }
 
-    /// The parameters: ``links`` (a list of dicts with ``a, alpha, d, offset, mass, com,
-    /// inertia``; modified DH, inertia about the centre of mass in the link frame),
-    /// ``gravity`` and ``tool`` (the task point in the last link's frame).
+    /// The parameters: ``links`` (modified DH, inertia about the centre of mass in the link
+    /// frame), ``gravity`` and ``tool`` (the task point in the last link's frame).
     #[getter]
-    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn params(&self, py: Python<'_>) -> PyResult<PySerialArmParams> {
         let p = self.inner.params();
-        let links = PyList::empty(py);
-        for l in p.links.iter() {
-            let d = PyDict::new(py);
-            d.set_item("a", l.a)?;
-            d.set_item("alpha", l.alpha)?;
-            d.set_item("d", l.d)?;
-            d.set_item("offset", l.offset)?;
-            d.set_item("mass", l.mass)?;
-            d.set_item("com", svector_to_numpy(py, &l.com))?;
-            d.set_item("inertia", smatrix_to_numpy(py, &l.inertia)?)?;
-            links.append(d)?;
-        }
-        let d = PyDict::new(py);
-        d.set_item("links", links)?;
-        d.set_item("gravity", svector_to_numpy(py, &p.gravity))?;
-        d.set_item("tool", svector_to_numpy(py, &p.tool))?;
-        Ok(d)
-    }
-
-    /// The inertia matrix M(q), shape (4, 4).
-    fn mass_matrix<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        smatrix_to_numpy(py, &self.inner.mass_matrix(&q4("q", q)?))
-    }
-
-    /// The Coriolis and centripetal torque C(q, qd) qd, shape (4,).
-    fn coriolis<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, qd) = (q4("q", q)?, q4("qd", qd)?);
-        Ok(svector_to_numpy(py, &self.inner.coriolis(&q, &qd)))
-    }
-
-    /// The gravity torque G(q), shape (4,).
-    fn gravity<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(svector_to_numpy(py, &self.inner.gravity(&q4("q", q)?)))
-    }
-
-    /// Inverse dynamics M qdd + C qd + G, shape (4,).
-    fn inverse_dynamics<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, qd, qdd) = (q4("q", q)?, q4("qd", qd)?, q4("qdd", qdd)?);
-        Ok(svector_to_numpy(py, &self.inner.rnea(&q, &qd, &qdd, 1.0)))
+        let links = p.links.iter().map(|l| Py::new(py, PyArmLink::new(py, l)?));
+        Ok(PySerialArmParams {
+            links: links.collect::<PyResult<_>>()?,
+            gravity: p.gravity.to_numpy(py)?.unbind(),
+            tool: p.tool.to_numpy(py)?.unbind(),
+        })
     }
 
     /// Forward dynamics qdd = M^-1 (tau - C qd - G), shape (4,).
@@ -167,19 +157,9 @@ impl PySerialArm {
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-    ) -> PyResult<Pose<'py>> {
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let (p, r) = self.inner.forward_kinematics(&q4("q", q)?);
-        Ok((svector_to_numpy(py, &p), smatrix_to_numpy(py, &r)?))
-    }
-
-    /// The geometric Jacobian of the task point, shape (6, 4): rows linear velocity (3) then
-    /// angular velocity (3), in the base frame.
-    fn jacobian<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        smatrix_to_numpy(py, &self.inner.jacobian(&q4("q", q)?))
+        Ok((p.to_numpy(py)?, r.to_numpy(py)?))
     }
 
     /// The state derivative f(t, x, tau + tau_h), shape (8,); ``tau_h`` is a human joint
@@ -192,29 +172,13 @@ impl PySerialArm {
         tau: &Bound<'py, PyAny>,
         t: f64,
         tau_h: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    ) -> BindResult<Bound<'py, PyArray1<f64>>> {
         let x = fixed::<8>("x", x, false)?;
         let mut tau = q4("tau", tau)?;
         if let Some(h) = tau_h {
             tau += q4("tau_h", h)?;
         }
-        let dx = self
-            .inner
-            .checked_derivative(t, &x, &tau)
-            .map_err(crate::errors::to_pyerr)?;
-        Ok(svector_to_numpy(py, &dx))
-    }
-
-    /// The joint torque ``J_v^T F_h`` of a force ``force`` (3,) at the task point, N m.
-    fn human_torque<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        force: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let q = q4("q", q)?;
-        let f = fixed::<3>("force", force, false)?;
-        Ok(svector_to_numpy(py, &self.inner.human_torque(&q, &f)))
+        Ok(svector_to_numpy(py, &self.inner.checked_derivative(t, &x, &tau)?))
     }
 
     /// Total mechanical energy qd^T M qd / 2 + U(q), J.
@@ -231,10 +195,7 @@ impl PySerialArm {
         qd: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let q = q4("q", q)?;
-        let qd = match qd {
-            Some(v) => q4("qd", v)?,
-            None => SVector::zeros(),
-        };
+        let qd = qd.map_or(Ok(SVector::zeros()), |v| q4("qd", v))?;
         Ok(svector_to_numpy(py, &join_state::<4, 8>(&q, &qd)))
     }
 
@@ -242,4 +203,16 @@ impl PySerialArm {
         let m: f64 = self.inner.params().links.iter().map(|l| l.mass).sum();
         format!("SerialArm(panda4, total_mass={m:.4} kg)")
     }
+});
+
+fn q4(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<SVector<f64, 4>> {
+    fixed::<4>(name, obj, false)
+}
+
+/// Registers the arm's classes.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySerialArm>()?;
+    m.add_class::<PySerialArmParams>()?;
+    m.add_class::<PyArmLink>()?;
+    Ok(())
 }

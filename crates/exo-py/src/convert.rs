@@ -197,3 +197,43 @@ pub fn svector_to_numpy<'py, const N: usize>(
 pub fn kwarg<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
     Ok(d.get_item(key)?.filter(|v| !v.is_none()))
 }
+
+/// A fixed-size vector or matrix as a numpy array: `(N,)` for a vector, `(R, C)` otherwise.
+pub trait ToNumpy {
+    /// The numpy copy.
+    fn to_numpy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>>;
+}
+
+impl<const R: usize, const C: usize> ToNumpy for nalgebra::SMatrix<f64, R, C> {
+    fn to_numpy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        if C == 1 {
+            return Ok(PyArray1::from_slice(py, self.as_slice()).into_any());
+        }
+        let rows: Vec<Vec<f64>> = (0..R)
+            .map(|i| (0..C).map(|j| self[(i, j)]).collect())
+            .collect();
+        Ok(numpy::PyArray2::from_vec2(py, &rows)?.into_any())
+    }
+}
+
+/// A `#[pymethods]` block whose first methods each convert their array arguments (every one
+/// by `fixed::<N>` under its own name, no broadcast) and return a fixed-size result as numpy:
+/// `fn gravity(q: 4) = |arm| arm.gravity(&q);` binds `arm` to `&self.inner`. The methods after
+/// the `;;` are written out as usual.
+macro_rules! array_methods {
+    ($ty:ty { $($(#[$m:meta])* fn $name:ident($($arg:ident: $n:literal),*) = |$inner:ident| $body:expr;)* ;; $($rest:tt)* }) => {
+        #[pymethods]
+        impl $ty {
+            $(
+                $(#[$m])*
+                fn $name<'py>(&self, py: Python<'py>, $($arg: &Bound<'py, PyAny>),*) -> PyResult<Bound<'py, PyAny>> {
+                    $(let $arg = $crate::convert::fixed::<$n>(stringify!($arg), $arg, false)?;)*
+                    let $inner = &self.inner;
+                    $crate::convert::ToNumpy::to_numpy(&$body, py)
+                }
+            )*
+            $($rest)*
+        }
+    };
+}
+pub(crate) use array_methods;

@@ -32,7 +32,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(guard::get_limits, m)?)?;
     m.add_function(wrap_pyfunction!(guard::default_limits, m)?)?;
     m.add_class::<sea_leg::PySeaLeg>()?;
-    m.add_class::<arm::PySerialArm>()?;
+    arm::register(m)?;
     p002::register(m)?;
     m.add_class::<reference::PyGaitReference>()?;
     m.add_class::<controllers::PyPdGravity>()?;

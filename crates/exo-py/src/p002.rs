@@ -182,8 +182,7 @@ impl From<PpcStatus> for PyPpcStatus {
 impl PyPpcStatus {
     /// A field by name (``status["bound_samples"]``), as the former dict allowed.
     fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-        slf.getattr(key)
-            .map_err(|_| pyo3::exceptions::PyKeyError::new_err(key.to_owned()))
+        crate::results::field_by_name(slf, key)
     }
 
     fn __repr__(&self) -> String {

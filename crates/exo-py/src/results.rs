@@ -71,19 +71,7 @@ impl RunStatus {
 
     /// Equal to another `RunStatus` of the same kind, or to its name as a string.
     fn __richcmp__(&self, other: &Bound<'_, PyAny>, op: CompareOp) -> Py<PyAny> {
-        let py = other.py();
-        let same = if let Ok(s) = other.cast::<PyString>() {
-            s.to_str().is_ok_and(|s| s == self.value())
-        } else if let Ok(o) = other.cast::<RunStatus>() {
-            *o.get() == *self
-        } else {
-            return py.NotImplemented();
-        };
-        match op {
-            CompareOp::Eq => PyBool::new(py, same).to_owned().into_any().unbind(),
-            CompareOp::Ne => PyBool::new(py, !same).to_owned().into_any().unbind(),
-            _ => py.NotImplemented(),
-        }
+        eq_by_name(self, self.value(), other, op)
     }
 
     /// Hashes like its name, so that it finds the same dict entries as the string does.
@@ -97,6 +85,27 @@ impl RunStatus {
 
     fn __repr__(&self) -> String {
         format!("RunStatus.{}", self.value().to_uppercase())
+    }
+}
+
+/// `==` / `!=` of a frozen enum pyclass whose members equal themselves and their names
+/// (`NotImplemented` for anything else and for the orderings).
+pub fn eq_by_name<T>(this: &T, name: &str, other: &Bound<'_, PyAny>, op: CompareOp) -> Py<PyAny>
+where
+    T: pyo3::PyClass<Frozen = pyo3::pyclass::boolean_struct::True> + Sync + PartialEq,
+{
+    let py = other.py();
+    let same = if let Ok(s) = other.cast::<PyString>() {
+        s.to_str().is_ok_and(|s| s == name)
+    } else if let Ok(o) = other.cast::<T>() {
+        o.get() == this
+    } else {
+        return py.NotImplemented();
+    };
+    match op {
+        CompareOp::Eq => PyBool::new(py, same).to_owned().into_any().unbind(),
+        CompareOp::Ne => PyBool::new(py, !same).to_owned().into_any().unbind(),
+        _ => py.NotImplemented(),
     }
 }
 
@@ -143,6 +152,17 @@ impl RunOutcome {
             None => format!("RunOutcome({})", self.status),
         }
     }
+}
+
+/// A frozen result's field by name (``result["key"]``, as the dict it replaced allowed);
+/// `KeyError` for a name it does not have.
+pub fn field_by_name<'py, T: pyo3::PyClass>(
+    slf: &Bound<'py, T>,
+    key: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    slf.as_any()
+        .getattr(key)
+        .map_err(|_| pyo3::exceptions::PyKeyError::new_err(key.to_owned()))
 }
 
 /// Registers the shared result classes on the module.
