@@ -13,7 +13,7 @@ use pyo3::basic::CompareOp;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods, PyString};
 
-use crate::convert::{count_arg, fixed, matrix, scalar, to_numpy2, value_err, vector};
+use crate::convert::{count_arg, fixed, matrix, scalar, to_numpy2, value_err, vector, Arg, OptArg};
 use crate::errors::BindResult;
 
 /// A name from a `(name, value)` table, `InvalidArgumentError` naming `arg` otherwise.
@@ -51,7 +51,7 @@ const FLOATS: [(&str, Field); 8] = [
 const OTHERS: &str = "horizon, solver, formulation, torque_scale, stimulation_bounds, \
                       qp_max_iterations, max_iterations, tolerance";
 
-fn string(name: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
+fn string(name: &str, v: Arg) -> PyResult<String> {
     v.extract()
         .map_err(|_| pyo3::exceptions::PyTypeError::new_err(format!("{name}: expected a string")))
 }
@@ -65,7 +65,7 @@ pub fn settings(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<AllocationSettin
         if value.is_none() {
             continue;
         }
-        let iterations = |v: &Bound<'_, PyAny>| count_arg(&name, v, 1, i128::from(u32::MAX));
+        let iterations = |v: Arg| count_arg(&name, v, 1, i128::from(u32::MAX));
         match name.as_str() {
             "horizon" => s.horizon = count_arg("horizon", &value, 1, i128::from(u32::MAX))?,
             "solver" => {
@@ -182,7 +182,7 @@ impl AllocationStatus {
     }
 
     /// Equal to the same status, or to its name as a string.
-    fn __richcmp__(&self, other: &Bound<'_, PyAny>, op: CompareOp) -> Py<PyAny> {
+    fn __richcmp__(&self, other: Arg, op: CompareOp) -> Py<PyAny> {
         crate::results::eq_by_name(self, self.name(), other, op)
     }
 
@@ -353,13 +353,13 @@ struct Inputs {
 impl Inputs {
     fn parse(
         horizon: usize,
-        demand: &Bound<'_, PyAny>,
-        gains: &Bound<'_, PyAny>,
-        activation: &Bound<'_, PyAny>,
-        fatigue: &Bound<'_, PyAny>,
-        previous: Option<&Bound<'_, PyAny>>,
+        demand: Arg,
+        gains: Arg,
+        activation: Arg,
+        fatigue: Arg,
+        previous: OptArg,
     ) -> PyResult<Self> {
-        let pair = |name: &str, v: Option<&Bound<'_, PyAny>>| -> PyResult<[f64; 2]> {
+        let pair = |name: &str, v: OptArg| -> PyResult<[f64; 2]> {
             v.map_or(Ok([0.0; 2]), |v| Ok(fixed::<2>(name, v, true)?.into()))
         };
         Ok(Self {
@@ -426,11 +426,11 @@ impl PyMpcAllocator {
     fn step(
         &mut self,
         py: Python<'_>,
-        demand: &Bound<'_, PyAny>,
-        gains: &Bound<'_, PyAny>,
-        activation: &Bound<'_, PyAny>,
-        fatigue: &Bound<'_, PyAny>,
-        previous: Option<&Bound<'_, PyAny>>,
+        demand: Arg,
+        gains: Arg,
+        activation: Arg,
+        fatigue: Arg,
+        previous: OptArg,
     ) -> BindResult<AllocationStep> {
         let h = self.inner.config().horizon;
         let inputs = Inputs::parse(h, demand, gains, activation, fatigue, previous)?;
@@ -439,15 +439,14 @@ impl PyMpcAllocator {
 
     /// The exact cost `J` of a plan `u` of shape `(2, horizon)`.
     #[pyo3(signature = (u, demand, gains, activation, fatigue, previous = None))]
-    #[allow(clippy::too_many_arguments)]
     fn cost(
         &mut self,
-        u: &Bound<'_, PyAny>,
-        demand: &Bound<'_, PyAny>,
-        gains: &Bound<'_, PyAny>,
-        activation: &Bound<'_, PyAny>,
-        fatigue: &Bound<'_, PyAny>,
-        previous: Option<&Bound<'_, PyAny>>,
+        u: Arg,
+        demand: Arg,
+        gains: Arg,
+        activation: Arg,
+        fatigue: Arg,
+        previous: OptArg,
     ) -> BindResult<f64> {
         let h = self.inner.config().horizon;
         let inputs = Inputs::parse(h, demand, gains, activation, fatigue, previous)?;

@@ -8,7 +8,7 @@ use nalgebra::SVector;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use crate::convert::{array_methods, fixed, svector_to_numpy, value_err, ToNumpy};
+use crate::convert::{array_methods, fixed, svector_to_numpy, value_err, Arg, OptArg, ToNumpy};
 use crate::errors::BindResult;
 use crate::results::field_by_name;
 
@@ -139,9 +139,9 @@ array_methods!(PySerialArm {
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        tau: &Bound<'py, PyAny>,
+        q: Arg,
+        qd: Arg,
+        tau: Arg,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let (q, qd, tau) = (q4("q", q)?, q4("qd", qd)?, q4("tau", tau)?);
         let qdd = self
@@ -156,7 +156,7 @@ array_methods!(PySerialArm {
     fn forward_kinematics<'py>(
         &self,
         py: Python<'py>,
-        q: &Bound<'py, PyAny>,
+        q: Arg,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let (p, r) = self.inner.forward_kinematics(&q4("q", q)?);
         Ok((p.to_numpy(py)?, r.to_numpy(py)?))
@@ -168,10 +168,10 @@ array_methods!(PySerialArm {
     fn derivative<'py>(
         &self,
         py: Python<'py>,
-        x: &Bound<'py, PyAny>,
-        tau: &Bound<'py, PyAny>,
+        x: Arg,
+        tau: Arg,
         t: f64,
-        tau_h: Option<&Bound<'py, PyAny>>,
+        tau_h: OptArg,
     ) -> BindResult<Bound<'py, PyArray1<f64>>> {
         let x = fixed::<8>("x", x, false)?;
         let mut tau = q4("tau", tau)?;
@@ -182,7 +182,7 @@ array_methods!(PySerialArm {
     }
 
     /// Total mechanical energy qd^T M qd / 2 + U(q), J.
-    fn energy(&self, q: &Bound<'_, PyAny>, qd: &Bound<'_, PyAny>) -> PyResult<f64> {
+    fn energy(&self, q: Arg, qd: Arg) -> PyResult<f64> {
         Ok(self.inner.energy(&q4("q", q)?, &q4("qd", qd)?))
     }
 
@@ -191,8 +191,8 @@ array_methods!(PySerialArm {
     fn state<'py>(
         &self,
         py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: Option<&Bound<'py, PyAny>>,
+        q: Arg,
+        qd: OptArg,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let q = q4("q", q)?;
         let qd = qd.map_or(Ok(SVector::zeros()), |v| q4("qd", v))?;
@@ -205,7 +205,7 @@ array_methods!(PySerialArm {
     }
 });
 
-fn q4(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<SVector<f64, 4>> {
+fn q4(name: &str, obj: Arg) -> PyResult<SVector<f64, 4>> {
     fixed::<4>(name, obj, false)
 }
 

@@ -14,6 +14,11 @@ use pyo3::types::{PyDict, PyDictMethods};
 pub use crate::errors::InvalidArgumentError;
 use crate::errors::{NonFiniteError, OutOfRangeError, ShapeError};
 
+/// A Python argument (any object; the conversions below check it and name it).
+pub type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
+/// An optional Python argument (`None` when omitted or `None`).
+pub type OptArg<'a, 'py> = Option<&'a Bound<'py, PyAny>>;
+
 /// Maps a core error to its Python exception ([`crate::errors::to_pyerr`], the one mapping).
 pub fn core_err(e: ExoError) -> PyErr {
     crate::errors::to_pyerr(e)

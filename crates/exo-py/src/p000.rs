@@ -16,6 +16,7 @@ use pyo3::types::{PyDict, PyDictMethods};
 use crate::allocation::{name_of, named, AllocationLog};
 use crate::convert::{
     count_arg, fixed, int_arg, matrix, scalar, svector_to_numpy, to_numpy1, to_numpy2, value_err,
+    Arg, OptArg,
 };
 use crate::errors::BindResult;
 use crate::results::{RunOutcome, RunStatus};
@@ -69,7 +70,7 @@ const PLANT: [(&str, bool, Slots); 18] = [
 ];
 
 /// `n` finite values of `name` (1, 2 or 4; a scalar broadcast when `broadcast`).
-fn values(name: &str, v: &Bound<'_, PyAny>, n: usize, broadcast: bool) -> PyResult<Vec<f64>> {
+fn values(name: &str, v: Arg, n: usize, broadcast: bool) -> PyResult<Vec<f64>> {
     Ok(match n {
         1 => vec![scalar(name, v)?],
         2 => fixed::<2>(name, v, broadcast)?.as_slice().to_vec(),
@@ -128,7 +129,7 @@ pub struct PyHybridSitToStand {
 }
 
 /// `(rows, data, was_1d)` of a `(2,)` or `(n, 2)` array.
-fn as_rows(name: &str, v: &Bound<'_, PyAny>) -> PyResult<(usize, Vec<f64>, bool)> {
+fn as_rows(name: &str, v: Arg) -> PyResult<(usize, Vec<f64>, bool)> {
     if let Ok(single) = fixed::<2>(name, v, false) {
         return Ok((1, vec![single[0], single[1]], true));
     }
@@ -137,7 +138,7 @@ fn as_rows(name: &str, v: &Bound<'_, PyAny>) -> PyResult<(usize, Vec<f64>, bool)
 }
 
 /// Four per-muscle values (a scalar is broadcast).
-fn per_muscle(name: &str, v: &Bound<'_, PyAny>) -> PyResult<[f64; 4]> {
+fn per_muscle(name: &str, v: Arg) -> PyResult<[f64; 4]> {
     let s = fixed::<4>(name, v, true)?;
     Ok([s[0], s[1], s[2], s[3]])
 }
@@ -199,8 +200,8 @@ impl PyHybridSitToStand {
     fn state<'py>(
         &self,
         py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        theta_dot: Option<&Bound<'py, PyAny>>,
+        theta: Arg,
+        theta_dot: OptArg,
         activation: f64,
         fatigue: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
@@ -223,8 +224,8 @@ impl PyHybridSitToStand {
     fn derivative<'py>(
         &self,
         py: Python<'py>,
-        x: &Bound<'py, PyAny>,
-        u: &Bound<'py, PyAny>,
+        x: Arg,
+        u: Arg,
         t: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = fixed::<12>("x", x, false)?;
@@ -236,11 +237,7 @@ impl PyHybridSitToStand {
     }
 
     /// Net FES torque per joint for states `x` of shape `(12,)` or `(n, 12)`.
-    fn fes_torque<'py>(
-        &self,
-        py: Python<'py>,
-        x: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn fes_torque<'py>(&self, py: Python<'py>, x: Arg) -> PyResult<Bound<'py, PyAny>> {
         if let Ok(single) = fixed::<12>("x", x, false) {
             return Ok(svector_to_numpy(py, &self.inner.fes_torque(&single)).into_any());
         }
@@ -254,11 +251,7 @@ impl PyHybridSitToStand {
     }
 
     /// The inertia matrix `J(theta)`.
-    fn mass_matrix<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn mass_matrix<'py>(&self, py: Python<'py>, theta: Arg) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q = fixed::<2>("theta", theta, false)?;
         let m = self.inner.dynamics.mass_matrix(&q);
         Ok(PyArray2::from_vec2(
@@ -271,7 +264,7 @@ impl PyHybridSitToStand {
     fn gravity_torque<'py>(
         &self,
         py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
+        theta: Arg,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let q = fixed::<2>("theta", theta, false)?;
         Ok(svector_to_numpy(py, &self.inner.dynamics.gravity(&q)))
@@ -282,9 +275,9 @@ impl PyHybridSitToStand {
     fn inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        theta_dot: &Bound<'py, PyAny>,
-        theta_ddot: &Bound<'py, PyAny>,
+        theta: Arg,
+        theta_dot: Arg,
+        theta_ddot: Arg,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (rows, q, single) = as_rows("theta", theta)?;
         let (r2, qd, _) = as_rows("theta_dot", theta_dot)?;
@@ -314,8 +307,8 @@ impl PyHybridSitToStand {
     fn rest<'py>(
         &self,
         py: Python<'py>,
-        activation: &Bound<'py, PyAny>,
-        fatigue: &Bound<'py, PyAny>,
+        activation: Arg,
+        fatigue: Arg,
         duration: f64,
     ) -> BindResult<ArrayPair<'py>> {
         let a = per_muscle("activation", activation)?;
@@ -394,11 +387,11 @@ impl SitToStandRun {
 #[allow(clippy::too_many_arguments)]
 fn spec_of(
     nominal: SitToStandExo,
-    hip: Option<&Bound<'_, PyAny>>,
-    timing: Option<&Bound<'_, PyAny>>,
-    settle: Option<&Bound<'_, PyAny>>,
-    dt: Option<&Bound<'_, PyAny>>,
-    control_period: Option<&Bound<'_, PyAny>>,
+    hip: OptArg,
+    timing: OptArg,
+    settle: OptArg,
+    dt: OptArg,
+    control_period: OptArg,
     allocation: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<TrialSpec> {
     let mut spec = TrialSpec::new(nominal);
@@ -421,16 +414,16 @@ fn spec_of(
 }
 
 /// An optional number argument, named in its error.
-fn number(name: &str, v: Option<&Bound<'_, PyAny>>) -> PyResult<Option<f64>> {
+fn number(name: &str, v: OptArg) -> PyResult<Option<f64>> {
     v.map(|v| scalar(name, v)).transpose()
 }
 
 /// The muscle state and log decimation of a run.
 fn start_into(
     spec: &mut TrialSpec,
-    activation: Option<&Bound<'_, PyAny>>,
-    fatigue: Option<&Bound<'_, PyAny>>,
-    log_every: Option<&Bound<'_, PyAny>>,
+    activation: OptArg,
+    fatigue: OptArg,
+    log_every: OptArg,
 ) -> PyResult<()> {
     if let Some(a) = activation {
         spec.activation = per_muscle("activation", a)?;
@@ -457,18 +450,18 @@ pub fn simulate_sit_to_stand(
     py: Python<'_>,
     plant: Option<PyRef<'_, PyHybridSitToStand>>,
     nominal: Option<PyRef<'_, PyHybridSitToStand>>,
-    hip: Option<&Bound<'_, PyAny>>,
-    timing: Option<&Bound<'_, PyAny>>,
-    settle: Option<&Bound<'_, PyAny>>,
-    omega: Option<&Bound<'_, PyAny>>,
+    hip: OptArg,
+    timing: OptArg,
+    settle: OptArg,
+    omega: OptArg,
     allocation: Option<&Bound<'_, PyDict>>,
     motor_only: bool,
     allocate: Option<(bool, bool)>,
-    activation: Option<&Bound<'_, PyAny>>,
-    fatigue: Option<&Bound<'_, PyAny>>,
-    dt: Option<&Bound<'_, PyAny>>,
-    control_period: Option<&Bound<'_, PyAny>>,
-    log_every: Option<&Bound<'_, PyAny>>,
+    activation: OptArg,
+    fatigue: OptArg,
+    dt: OptArg,
+    control_period: OptArg,
+    log_every: OptArg,
 ) -> BindResult<SitToStandRun> {
     let plant = plant.map_or_else(SitToStandExo::sit_to_stand, |p| p.inner);
     let nominal = nominal.map_or(plant, |p| p.inner);
@@ -563,11 +556,11 @@ impl PyNnIlc {
     #[allow(clippy::too_many_arguments)]
     fn new(
         nominal: Option<PyRef<'_, PyHybridSitToStand>>,
-        hip: Option<&Bound<'_, PyAny>>,
-        timing: Option<&Bound<'_, PyAny>>,
-        settle: Option<&Bound<'_, PyAny>>,
-        dt: Option<&Bound<'_, PyAny>>,
-        control_period: Option<&Bound<'_, PyAny>>,
+        hip: OptArg,
+        timing: OptArg,
+        settle: OptArg,
+        dt: OptArg,
+        control_period: OptArg,
         allocation: Option<&Bound<'_, PyDict>>,
         params: Option<&Bound<'_, PyDict>>,
     ) -> BindResult<Self> {
@@ -584,9 +577,9 @@ impl PyNnIlc {
         &mut self,
         py: Python<'_>,
         plant: Option<PyRef<'_, PyHybridSitToStand>>,
-        activation: Option<&Bound<'_, PyAny>>,
-        fatigue: Option<&Bound<'_, PyAny>>,
-        log_every: Option<&Bound<'_, PyAny>>,
+        activation: OptArg,
+        fatigue: OptArg,
+        log_every: OptArg,
     ) -> BindResult<SitToStandRun> {
         let mut spec = self.spec;
         spec.plant = plant.map_or(spec.nominal, |p| p.inner);

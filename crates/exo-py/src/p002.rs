@@ -3,7 +3,7 @@
 //! IV.B). Every default and rule lives in `exo_core::papers::p002`; this file converts,
 //! delegates and maps errors.
 
-use exo_core::control::{ArmPdGravity, Controller, OnBound, PerformanceForm, PpcStatus};
+use exo_core::control::{ArmPdGravity, Controller, OnBound, PerformanceForm, PpcGains, PpcStatus};
 use exo_core::interaction::{EmgProcessor, EmgSettings, EmgSynth, StiffnessMap, CHANNELS};
 use exo_core::model::SerialArm;
 use exo_core::papers::p002::{
@@ -18,7 +18,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods, PyList};
 
 use crate::arm::PySerialArm;
-use crate::convert::{fixed, scalar, svector_to_numpy, to_numpy1, to_numpy2, value_err};
+use crate::convert::{
+    fixed, scalar, svector_to_numpy, to_numpy1, to_numpy2, value_err, Arg, OptArg,
+};
 use crate::errors::BindResult;
 use crate::results::{RunOutcome, RunStatus};
 
@@ -27,12 +29,12 @@ type V4 = SVector<f64, 4>;
 type Bounds<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// Four values from a scalar or a length-4 array-like, if given.
-fn v4(name: &str, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<V4>> {
+fn v4(name: &str, obj: OptArg) -> PyResult<Option<V4>> {
     obj.map(|v| fixed::<4>(name, v, true)).transpose()
 }
 
 /// A finite float, if given (the errors name the argument).
-fn real(name: &str, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<f64>> {
+fn real(name: &str, obj: OptArg) -> PyResult<Option<f64>> {
     obj.map(|v| scalar(name, v)).transpose()
 }
 
@@ -54,8 +56,8 @@ fn law_step<'py>(
     py: Python<'py>,
     step: impl FnOnce(f64, &SVector<f64, 8>, &JointTrajectory<4>) -> V4,
     t: f64,
-    y: &Bound<'py, PyAny>,
-    reference: &Bound<'py, PyAny>,
+    y: Arg,
+    reference: Arg,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let t = finite_t(t)?;
     let y = fixed::<8>("y", y, false)?;
@@ -88,10 +90,10 @@ impl PyArmPdGravity {
     #[new]
     #[pyo3(signature = (*, kp = None, kd = None, model = None, tau_max = None))]
     fn new(
-        kp: Option<&Bound<'_, PyAny>>,
-        kd: Option<&Bound<'_, PyAny>>,
+        kp: OptArg,
+        kd: OptArg,
         model: Option<PySerialArm>,
-        tau_max: Option<&Bound<'_, PyAny>>,
+        tau_max: OptArg,
     ) -> BindResult<Self> {
         let kp = v4("kp", kp)?.unwrap_or(V4::repeat(p002::PD_KP));
         let kd = v4("kd", kd)?.unwrap_or(V4::repeat(p002::PD_KD));
@@ -129,8 +131,8 @@ impl PyArmPdGravity {
         &mut self,
         py: Python<'py>,
         t: f64,
-        y: &Bound<'py, PyAny>,
-        reference: &Bound<'py, PyAny>,
+        y: Arg,
+        reference: Arg,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         law_step(py, |t, y, r| self.inner.step(t, y, r), t, y, reference)
     }
@@ -237,77 +239,73 @@ macro_rules! set_given {
     }};
 }
 
+/// M2/M3's per-joint gains by keyword: one table for the constructor and `gains`.
+type Gain = fn(&mut PpcGains<4>) -> &mut V4;
+const PPC_GAINS: [(&str, Gain); 7] = [
+    ("k1", |g| &mut g.k1),
+    ("k2", |g| &mut g.k2),
+    ("r1", |g| &mut g.r1),
+    ("r2", |g| &mut g.r2),
+    ("h1", |g| &mut g.h1),
+    ("h2", |g| &mut g.h2),
+    ("gamma", |g| &mut g.gamma),
+];
+
+/// Writes keyword `name` into `spec`. A parameter of the other form is checked and unused,
+/// as the signature always allowed.
+fn set_ppc(spec: &mut PpcSpec, name: &str, v: Arg) -> PyResult<()> {
+    use PerformanceForm::{PredefinedTime as Pt, Shifted as Sh};
+    if let Some((_, slot)) = PPC_GAINS.iter().find(|(n, _)| *n == name) {
+        *slot(&mut spec.gains) = fixed::<4>(name, v, true)?;
+        return Ok(());
+    }
+    let typed = |what: &str| PyTypeError::new_err(format!("{name}: expected {what}"));
+    let (g, real) = (&mut spec.gains, || scalar(name, v));
+    match (name, &mut spec.form) {
+        ("p", _) => g.p = real()?,
+        ("delta", _) => g.delta = real()?,
+        ("lambda_max", _) => g.lambda_max = real()?,
+        ("t_conv", Pt { t_conv: x, .. }) | ("rho0", Sh { rho0: x, .. }) => *x = real()?,
+        ("t_shift", Sh { t_shift: x, .. }) => *x = real()?,
+        ("phi", Pt { phi: x, .. } | Sh { phi: x, .. }) => *x = real()?,
+        ("rho_inf", Pt { rho_inf: x, .. } | Sh { rho_inf: x, .. }) => *x = real()?,
+        ("t_conv" | "rho0" | "t_shift", _) => drop(real()?),
+        ("width", _) => spec.width = real()?,
+        ("tau_max", _) => spec.tau_max = real()?,
+        ("nodes", _) => spec.nodes = v.extract().map_err(|_| typed("an integer"))?,
+        ("use_network", _) => spec.use_network = v.extract().map_err(|_| typed("a bool"))?,
+        ("centre_range", _) => {
+            spec.centre_range = v.extract().map_err(|_| typed("a pair (lo, hi)"))?
+        }
+        _ => {
+            let reason = format!("{name}: not a keyword argument of PrescribedPerformance");
+            return Err(PyTypeError::new_err(reason));
+        }
+    }
+    Ok(())
+}
+
 #[pymethods]
 impl PyPrescribedPerformance {
     #[new]
-    #[pyo3(signature = (
-        form = "predefined", *, model = None, k1 = None, k2 = None, r1 = None, r2 = None,
-        h1 = None, h2 = None, gamma = None, p = None, delta = None, lambda_max = None,
-        t_conv = None, phi = None, rho_inf = None, rho0 = None, t_shift = None, nodes = None,
-        centre_range = None, width = None, use_network = None, tau_max = None,
-        on_bound = "continue", fallback_kp = None, fallback_kd = None
-    ))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (form = "predefined", *, model = None, on_bound = "continue", **kwargs))]
     fn new(
         form: &str,
         model: Option<PySerialArm>,
-        k1: Option<&Bound<'_, PyAny>>,
-        k2: Option<&Bound<'_, PyAny>>,
-        r1: Option<&Bound<'_, PyAny>>,
-        r2: Option<&Bound<'_, PyAny>>,
-        h1: Option<&Bound<'_, PyAny>>,
-        h2: Option<&Bound<'_, PyAny>>,
-        gamma: Option<&Bound<'_, PyAny>>,
-        p: Option<&Bound<'_, PyAny>>,
-        delta: Option<&Bound<'_, PyAny>>,
-        lambda_max: Option<&Bound<'_, PyAny>>,
-        t_conv: Option<&Bound<'_, PyAny>>,
-        phi: Option<&Bound<'_, PyAny>>,
-        rho_inf: Option<&Bound<'_, PyAny>>,
-        rho0: Option<&Bound<'_, PyAny>>,
-        t_shift: Option<&Bound<'_, PyAny>>,
-        nodes: Option<usize>,
-        centre_range: Option<(f64, f64)>,
-        width: Option<&Bound<'_, PyAny>>,
-        use_network: Option<bool>,
-        tau_max: Option<&Bound<'_, PyAny>>,
         on_bound: &str,
-        fallback_kp: Option<&Bound<'_, PyAny>>,
-        fallback_kd: Option<&Bound<'_, PyAny>>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> BindResult<Self> {
-        let fallback = (
-            v4("fallback_kp", fallback_kp)?,
-            v4("fallback_kd", fallback_kd)?,
-        );
         let mut spec = PpcSpec::of_form(form)?;
-        spec.on_bound = PpcSpec::on_bound_of(on_bound, fallback.0, fallback.1)?;
-        let g = &mut spec.gains;
-        set_given!(
-            g.k1 => v4("k1", k1)?, g.k2 => v4("k2", k2)?, g.r1 => v4("r1", r1)?,
-            g.r2 => v4("r2", r2)?, g.h1 => v4("h1", h1)?, g.h2 => v4("h2", h2)?,
-            g.gamma => v4("gamma", gamma)?, g.p => real("p", p)?,
-            g.delta => real("delta", delta)?, g.lambda_max => real("lambda_max", lambda_max)?,
-        );
-        let (t_conv, phi) = (real("t_conv", t_conv)?, real("phi", phi)?);
-        let (rho_inf, rho0) = (real("rho_inf", rho_inf)?, real("rho0", rho0)?);
-        let t_shift = real("t_shift", t_shift)?;
-        match &mut spec.form {
-            PerformanceForm::PredefinedTime {
-                t_conv: t,
-                phi: f,
-                rho_inf: r,
-            } => set_given!(*t => t_conv, *f => phi, *r => rho_inf),
-            PerformanceForm::Shifted {
-                rho0: r0,
-                rho_inf: r,
-                phi: f,
-                t_shift: ts,
-            } => set_given!(*r0 => rho0, *r => rho_inf, *f => phi, *ts => t_shift),
+        let mut fallback = (None, None);
+        let given = kwargs.into_iter().flat_map(|d| d.iter());
+        for (key, v) in given.filter(|(_, v)| !v.is_none()) {
+            match key.extract::<String>()?.as_str() {
+                "fallback_kp" => fallback.0 = v4("fallback_kp", Some(&v))?,
+                "fallback_kd" => fallback.1 = v4("fallback_kd", Some(&v))?,
+                name => set_ppc(&mut spec, name, &v)?,
+            }
         }
-        set_given!(
-            spec.nodes => nodes, spec.centre_range => centre_range, spec.width => real("width", width)?,
-            spec.use_network => use_network, spec.tau_max => real("tau_max", tau_max)?,
-        );
+        spec.on_bound = PpcSpec::on_bound_of(on_bound, fallback.0, fallback.1)?;
         let predefined = matches!(spec.form, PerformanceForm::PredefinedTime { .. });
         Ok(Self {
             inner: spec.build(model_of(model))?,
@@ -325,18 +323,10 @@ impl PyPrescribedPerformance {
     /// ``lambda_max``.
     #[getter]
     fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let g = self.inner.gains();
+        let mut g = self.inner.gains();
         let d = PyDict::new(py);
-        for (n, v) in [
-            ("k1", g.k1),
-            ("k2", g.k2),
-            ("r1", g.r1),
-            ("r2", g.r2),
-            ("h1", g.h1),
-            ("h2", g.h2),
-            ("gamma", g.gamma),
-        ] {
-            d.set_item(n, svector_to_numpy(py, &v))?;
+        for (n, slot) in PPC_GAINS {
+            d.set_item(n, svector_to_numpy(py, slot(&mut g)))?;
         }
         d.set_item("p", g.p)?;
         d.set_item("delta", g.delta)?;
@@ -359,12 +349,7 @@ impl PyPrescribedPerformance {
     /// The error bounds ``(lower, upper)`` at times ``t`` (since the start) for initial error
     /// ``e0`` of one joint: eq. (18) for M3, ``psi e0 -+ rho`` for M2.
     #[pyo3(signature = (t, e0 = 0.0))]
-    fn error_bounds<'py>(
-        &self,
-        py: Python<'py>,
-        t: &Bound<'py, PyAny>,
-        e0: f64,
-    ) -> PyResult<Bounds<'py>> {
+    fn error_bounds<'py>(&self, py: Python<'py>, t: Arg, e0: f64) -> PyResult<Bounds<'py>> {
         let t = crate::convert::vector("t", t)?;
         if !e0.is_finite() {
             return Err(value_err("e0", "must be finite"));
@@ -379,8 +364,8 @@ impl PyPrescribedPerformance {
         &mut self,
         py: Python<'py>,
         t: f64,
-        y: &Bound<'py, PyAny>,
-        reference: &Bound<'py, PyAny>,
+        y: Arg,
+        reference: Arg,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         law_step(py, |t, y, r| self.inner.step(t, y, r), t, y, reference)
     }
@@ -447,13 +432,13 @@ impl PyArmRun {
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_arm(
     py: Python<'_>,
-    plant: &Bound<'_, PyAny>,
-    controller: &Bound<'_, PyAny>,
-    duration: Option<&Bound<'_, PyAny>>,
-    dt: Option<&Bound<'_, PyAny>>,
-    q0: Option<&Bound<'_, PyAny>>,
-    qd0: Option<&Bound<'_, PyAny>>,
-    u_limit: Option<&Bound<'_, PyAny>>,
+    plant: Arg,
+    controller: Arg,
+    duration: OptArg,
+    dt: OptArg,
+    q0: OptArg,
+    qd0: OptArg,
+    u_limit: OptArg,
     reference: Option<&Bound<'_, PyDict>>,
     log_every: Option<usize>,
 ) -> BindResult<PyArmRun> {
@@ -475,9 +460,7 @@ pub fn simulate_arm(
     if let Some(d) = reference {
         spec.reference = trajectory_of(d)?;
     }
-    let state = |name: &str, v: Option<&Bound<'_, PyAny>>| {
-        v.map(|v| fixed::<4>(name, v, false)).transpose()
-    };
+    let state = |name: &str, v: OptArg| v.map(|v| fixed::<4>(name, v, false)).transpose();
     set_given!(
         spec.duration => real("duration", duration)?, spec.dt => real("dt", dt)?,
         spec.q0 => state("q0", q0)?, spec.qd0 => state("qd0", qd0)?,
@@ -516,9 +499,9 @@ fn hri_config(
     strategy: &str,
     subject: Option<&Bound<'_, PyDict>>,
     params: Option<&Bound<'_, PyDict>>,
-    duration: Option<&Bound<'_, PyAny>>,
-    dt: Option<&Bound<'_, PyAny>>,
-    nominal_scale: Option<&Bound<'_, PyAny>>,
+    duration: OptArg,
+    dt: OptArg,
+    nominal_scale: OptArg,
 ) -> BindResult<HriConfig> {
     let mut cfg = HriConfig::study(strategy.parse::<Strategy>()?, 0);
     for (key, value) in subject.into_iter().flat_map(|d| d.iter()) {
@@ -615,9 +598,9 @@ pub fn simulate_hri(
     strategy: &str,
     subject: Option<&Bound<'_, PyDict>>,
     params: Option<&Bound<'_, PyDict>>,
-    duration: Option<&Bound<'_, PyAny>>,
-    dt: Option<&Bound<'_, PyAny>>,
-    nominal_scale: Option<&Bound<'_, PyAny>>,
+    duration: OptArg,
+    dt: OptArg,
+    nominal_scale: OptArg,
     log_every: usize,
 ) -> BindResult<PyHriRun> {
     let cfg = hri_config(strategy, subject, params, duration, dt, nominal_scale)?;
@@ -648,7 +631,7 @@ pub fn simulate_hri_batch<'py>(
         let d = item
             .cast::<PyDict>()
             .map_err(|_| value_err("runs", "expected a list of dicts"))?;
-        let known = |k: &Bound<'_, PyAny>| {
+        let known = |k: Arg| {
             k.extract::<String>()
                 .is_ok_and(|k| KEYS.contains(&k.as_str()))
         };
@@ -698,10 +681,10 @@ pub fn hri_default_params() -> Vec<(&'static str, f64)> {
 #[pyo3(signature = (emg, rate, window, cutoff = None))]
 pub fn process_emg<'py>(
     py: Python<'py>,
-    emg: &Bound<'py, PyAny>,
+    emg: Arg,
     rate: f64,
     window: usize,
-    cutoff: Option<&Bound<'_, PyAny>>,
+    cutoff: OptArg,
 ) -> BindResult<Bound<'py, PyArray1<f64>>> {
     let (rows, data) = crate::convert::matrix("emg", emg, CHANNELS)?;
     let settings = EmgSettings {
@@ -722,10 +705,10 @@ pub fn process_emg<'py>(
 #[pyo3(signature = (mu_bar, *, varphi = None, k_min = None, k_max = None))]
 pub fn emg_stiffness<'py>(
     py: Python<'py>,
-    mu_bar: &Bound<'py, PyAny>,
-    varphi: Option<&Bound<'_, PyAny>>,
-    k_min: Option<&Bound<'_, PyAny>>,
-    k_max: Option<&Bound<'_, PyAny>>,
+    mu_bar: Arg,
+    varphi: OptArg,
+    k_min: OptArg,
+    k_max: OptArg,
 ) -> BindResult<Bound<'py, PyArray1<f64>>> {
     let m = crate::convert::vector("mu_bar", mu_bar)?;
     let mut s = HriParams::paper().stiffness;
@@ -745,10 +728,10 @@ pub fn emg_stiffness<'py>(
 #[pyo3(signature = (c, *, seed = 0, rest = None, noise = None))]
 pub fn synthesize_emg<'py>(
     py: Python<'py>,
-    c: &Bound<'py, PyAny>,
+    c: Arg,
     seed: u64,
-    rest: Option<&Bound<'_, PyAny>>,
-    noise: Option<&Bound<'_, PyAny>>,
+    rest: OptArg,
+    noise: OptArg,
 ) -> BindResult<Bound<'py, PyAny>> {
     let c = crate::convert::vector("c", c)?;
     let p = HriParams::paper();
@@ -803,9 +786,9 @@ impl PyInteractionController {
         py: Python<'_>,
         strategy: &str,
         params: Option<&Bound<'_, PyDict>>,
-        q0: Option<&Bound<'_, PyAny>>,
-        dt: Option<&Bound<'_, PyAny>>,
-        nominal_scale: Option<&Bound<'_, PyAny>>,
+        q0: OptArg,
+        dt: OptArg,
+        nominal_scale: OptArg,
         seed: u64,
     ) -> BindResult<Self> {
         let subject = PyDict::new(py);
@@ -826,10 +809,10 @@ impl PyInteractionController {
         &mut self,
         py: Python<'py>,
         t: f64,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        force: &Bound<'py, PyAny>,
-        emg: &Bound<'py, PyAny>,
+        q: Arg,
+        qd: Arg,
+        force: Arg,
+        emg: Arg,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let t = finite_t(t)?;
         let q = fixed::<4>("q", q, false)?;
