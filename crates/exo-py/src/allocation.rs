@@ -488,11 +488,7 @@ impl PyMpcAllocator {
 
 /// Registers the allocation's classes and functions.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<PyMpcAllocator>()?;
-    m.add_class::<AllocationStep>()?;
-    m.add_class::<AllocationStatus>()?;
-    m.add_class::<AllocationLog>()?;
-    m.add_class::<QpData>()?;
-    m.add_function(wrap_pyfunction!(allocation_defaults, m)?)?;
-    Ok(())
+    crate::convert::add_to_module!(m;
+        PyMpcAllocator, AllocationStep, AllocationStatus, AllocationLog, QpData;
+        allocation_defaults)
 }

@@ -211,8 +211,5 @@ fn q4(name: &str, obj: Arg) -> PyResult<SVector<f64, 4>> {
 
 /// Registers the arm's classes.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<PySerialArm>()?;
-    m.add_class::<PySerialArmParams>()?;
-    m.add_class::<PyArmLink>()?;
-    Ok(())
+    crate::convert::add_to_module!(m; PySerialArm, PySerialArmParams, PyArmLink;)
 }

@@ -226,12 +226,19 @@ impl<const R: usize, const C: usize> ToNumpy for nalgebra::SMatrix<f64, R, C> {
 /// `fn gravity(q: 4) = |arm| arm.gravity(&q);` binds `arm` to `&self.inner`. The methods after
 /// the `;;` are written out as usual.
 macro_rules! array_methods {
-    ($ty:ty { $($(#[$m:meta])* fn $name:ident($($arg:ident: $n:literal),*) = |$inner:ident| $body:expr;)* ;; $($rest:tt)* }) => {
+    ($ty:ty {
+        $($(#[$m:meta])* fn $name:ident($($arg:ident: $n:literal),*) = |$inner:ident| $body:expr;)*
+        ;; $($rest:tt)*
+    }) => {
         #[pymethods]
         impl $ty {
             $(
                 $(#[$m])*
-                fn $name<'py>(&self, py: Python<'py>, $($arg: &Bound<'py, PyAny>),*) -> PyResult<Bound<'py, PyAny>> {
+                fn $name<'py>(
+                    &self,
+                    py: Python<'py>,
+                    $($arg: &Bound<'py, PyAny>),*
+                ) -> PyResult<Bound<'py, PyAny>> {
                     $(let $arg = $crate::convert::fixed::<$n>(stringify!($arg), $arg, false)?;)*
                     let $inner = &self.inner;
                     $crate::convert::ToNumpy::to_numpy(&$body, py)
@@ -242,3 +249,13 @@ macro_rules! array_methods {
     };
 }
 pub(crate) use array_methods;
+
+/// Adds classes, then functions, to module `m`: `add_to_module!(m; A, B; f, g)`.
+macro_rules! add_to_module {
+    ($m:ident; $($class:ty),* ; $($f:ident),* $(,)?) => {{
+        $($m.add_class::<$class>()?;)*
+        $($m.add_function(pyo3::wrap_pyfunction!($f, $m)?)?;)*
+        Ok(())
+    }};
+}
+pub(crate) use add_to_module;

@@ -9,14 +9,14 @@ use exo_core::papers::p000::{
     posture, rest, run_ilc_trial, run_trial, EbSign, NnIlc, NnIlcParams, TrialRun, TrialSpec,
 };
 use nalgebra::{SVector, Vector2};
-use numpy::{PyArray1, PyArray2};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
 
 use crate::allocation::{name_of, named, AllocationLog};
 use crate::convert::{
-    count_arg, fixed, int_arg, matrix, scalar, svector_to_numpy, to_numpy1, to_numpy2, value_err,
-    Arg, OptArg,
+    array_methods, count_arg, fixed, int_arg, matrix, scalar, svector_to_numpy, to_numpy1,
+    to_numpy2, value_err, Arg, OptArg,
 };
 use crate::errors::BindResult;
 use crate::results::{RunOutcome, RunStatus};
@@ -145,8 +145,12 @@ fn per_muscle(name: &str, v: Arg) -> PyResult<[f64; 4]> {
 
 type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
-#[pymethods]
-impl PyHybridSitToStand {
+array_methods!(PyHybridSitToStand {
+    /// The inertia matrix `J(theta)`.
+    fn mass_matrix(theta: 2) = |p| p.dynamics.mass_matrix(&theta);
+    /// The gravity torques `G(theta)`.
+    fn gravity_torque(theta: 2) = |p| p.dynamics.gravity(&theta);
+    ;;
     #[new]
     #[pyo3(signature = (**overrides))]
     fn new(overrides: Option<&Bound<'_, PyDict>>) -> BindResult<Self> {
@@ -250,26 +254,6 @@ impl PyHybridSitToStand {
         to_numpy2(py, out, 2)
     }
 
-    /// The inertia matrix `J(theta)`.
-    fn mass_matrix<'py>(&self, py: Python<'py>, theta: Arg) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = fixed::<2>("theta", theta, false)?;
-        let m = self.inner.dynamics.mass_matrix(&q);
-        Ok(PyArray2::from_vec2(
-            py,
-            &[vec![m[(0, 0)], m[(0, 1)]], vec![m[(1, 0)], m[(1, 1)]]],
-        )?)
-    }
-
-    /// The gravity torques `G(theta)`.
-    fn gravity_torque<'py>(
-        &self,
-        py: Python<'py>,
-        theta: Arg,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let q = fixed::<2>("theta", theta, false)?;
-        Ok(svector_to_numpy(py, &self.inner.dynamics.gravity(&q)))
-    }
-
     /// Inverse dynamics `J theta'' + C theta' + G - tau_p`: the actuation that produces the
     /// motion `(theta, theta', theta'')` (rows of shape `(n, 2)` or single vectors).
     fn inverse_dynamics<'py>(
@@ -320,7 +304,7 @@ impl PyHybridSitToStand {
     fn __repr__(&self) -> String {
         "HybridSitToStand(...)".to_string()
     }
-}
+});
 
 /// One sit-to-stand trial: the log, how it ended, and the allocations made.
 #[pyclass(module = "exoctl._core", name = "SitToStandRun", frozen, get_all)]
@@ -650,10 +634,7 @@ pub fn sit_to_stand_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 
 /// Registers paper 000's classes and functions.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<PyHybridSitToStand>()?;
-    m.add_class::<PyNnIlc>()?;
-    m.add_class::<SitToStandRun>()?;
-    m.add_function(wrap_pyfunction!(simulate_sit_to_stand, m)?)?;
-    m.add_function(wrap_pyfunction!(sit_to_stand_defaults, m)?)?;
-    Ok(())
+    crate::convert::add_to_module!(m;
+        PyHybridSitToStand, PyNnIlc, SitToStandRun;
+        simulate_sit_to_stand, sit_to_stand_defaults)
 }

@@ -19,7 +19,7 @@ use pyo3::types::{PyDict, PyDictMethods, PyList};
 
 use crate::arm::PySerialArm;
 use crate::convert::{
-    fixed, scalar, svector_to_numpy, to_numpy1, to_numpy2, value_err, Arg, OptArg,
+    array_methods, fixed, scalar, svector_to_numpy, to_numpy1, to_numpy2, value_err, Arg, OptArg,
 };
 use crate::errors::BindResult;
 use crate::results::{RunOutcome, RunStatus};
@@ -584,26 +584,62 @@ log_columns!(
     damping: 2, tau: 4, q: 4, qd: 4, q_c: 4,
 );
 
+/// The keyword arguments of one interaction run besides ``strategy``.
+const HRI_KEYS: [&str; 5] = ["subject", "params", "duration", "dt", "nominal_scale"];
+
+/// One run's configuration from :func:`simulate_hri`'s keyword arguments (or a batch entry's:
+/// `batch` names them `runs.<key>` in errors).
+fn hri_config_of(strategy: &str, kwargs: &Bound<PyDict>, batch: bool) -> BindResult<HriConfig> {
+    // A batch entry's errors are ValueErrors naming `runs`, a call's TypeErrors naming the key.
+    let err = |k: &str, reason: String| match batch {
+        true => value_err(&format!("runs.{k}"), reason),
+        false => PyTypeError::new_err(format!("{k}: {reason}")),
+    };
+    for k in kwargs.keys() {
+        let k: String = k.extract()?;
+        if !HRI_KEYS.contains(&k.as_str()) {
+            let known = format!("known: strategy, {}", HRI_KEYS.join(", "));
+            return Err(match batch {
+                true => value_err("runs", format!("unknown key {k:?}; {known}")),
+                false => err(&k, format!("unexpected keyword argument; {known}")),
+            }
+            .into());
+        }
+    }
+    let dict = |k: &str| -> PyResult<Option<Bound<'_, PyDict>>> {
+        let v = crate::convert::kwarg(kwargs, k)?;
+        let v = v.map(|v| v.cast_into::<PyDict>()).transpose();
+        v.map_err(|_| err(k, "expected a dict".to_owned()))
+    };
+    let get = |k: &str| crate::convert::kwarg(kwargs, k);
+    let (subject, params) = (dict("subject")?, dict("params")?);
+    let (duration, dt, scale) = (get("duration")?, get("dt")?, get("nominal_scale")?);
+    hri_config(
+        strategy,
+        subject.as_ref(),
+        params.as_ref(),
+        duration.as_ref(),
+        dt.as_ref(),
+        scale.as_ref(),
+    )
+}
+
 /// Runs paper 002's interaction loop (section IV.B) for controller ``strategy`` ('C1', 'C2',
 /// 'C3') and one simulated subject. ``subject``: overrides of the human (``centre``,
 /// ``amplitude``, ``period``, ``k_h0``, ``k_gain``, ``c_lo``, ``c_hi``, ``tremor_rms``,
-/// ``seed``); ``params``: overrides of the controllers' parameters. ``duration`` defaults to
-/// one period of the figure eight; omitted values are the study's.
+/// ``seed``); ``params``: overrides of the controllers' parameters; ``duration``, ``dt``,
+/// ``nominal_scale``. ``duration`` defaults to one period of the figure eight; omitted values
+/// are the study's.
 #[pyfunction]
-#[pyo3(signature = (strategy, *, subject = None, params = None, duration = None, dt = None,
-                    nominal_scale = None, log_every = 1))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (strategy, *, log_every = 1, **kwargs))]
 pub fn simulate_hri(
     py: Python<'_>,
     strategy: &str,
-    subject: Option<&Bound<'_, PyDict>>,
-    params: Option<&Bound<'_, PyDict>>,
-    duration: OptArg,
-    dt: OptArg,
-    nominal_scale: OptArg,
     log_every: usize,
+    kwargs: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<PyHriRun> {
-    let cfg = hri_config(strategy, subject, params, duration, dt, nominal_scale)?;
+    let empty = PyDict::new(py);
+    let cfg = hri_config_of(strategy, kwargs.unwrap_or(&empty), false)?;
     let log = crate::guard::interruptible(py, move || interaction::run(&cfg, log_every))??;
     Ok(PyHriRun { log })
 }
@@ -618,46 +654,17 @@ pub fn simulate_hri_batch<'py>(
     runs: &Bound<'py, PyList>,
     log_every: usize,
 ) -> BindResult<Vec<PyHriRun>> {
-    const KEYS: [&str; 6] = [
-        "strategy",
-        "subject",
-        "params",
-        "duration",
-        "dt",
-        "nominal_scale",
-    ];
     let mut configs = Vec::with_capacity(runs.len());
     for item in runs.iter() {
         let d = item
             .cast::<PyDict>()
-            .map_err(|_| value_err("runs", "expected a list of dicts"))?;
-        let known = |k: Arg| {
-            k.extract::<String>()
-                .is_ok_and(|k| KEYS.contains(&k.as_str()))
-        };
-        if let Some(k) = d.keys().iter().find(|k| !known(k)) {
-            return Err(value_err("runs", format!("unknown key {k}")).into());
-        }
-        let get = |k: &str| d.get_item(k).map(|o| o.filter(|v| !v.is_none()));
-        let dict = |k: &str| -> PyResult<Option<Bound<'py, PyDict>>> {
-            get(k)?
-                .map(|v| v.cast_into::<PyDict>())
-                .transpose()
-                .map_err(|_| value_err(&format!("runs.{k}"), "expected a dict"))
-        };
-
-        let strategy: String = get("strategy")?
+            .map_err(|_| value_err("runs", "expected a list of dicts"))?
+            .copy()?;
+        let strategy: String = crate::convert::kwarg(&d, "strategy")?
             .ok_or_else(|| value_err("runs", "every run needs a 'strategy'"))?
             .extract()?;
-        let (subject, params) = (dict("subject")?, dict("params")?);
-        configs.push(hri_config(
-            &strategy,
-            subject.as_ref(),
-            params.as_ref(),
-            get("duration")?.as_ref(),
-            get("dt")?.as_ref(),
-            get("nominal_scale")?.as_ref(),
-        )?);
+        d.del_item("strategy")?;
+        configs.push(hri_config_of(&strategy, &d, true)?);
     }
     let logs =
         crate::guard::interruptible(py, move || interaction::run_batch(&configs, log_every))?;
@@ -777,8 +784,17 @@ pub struct PyInteractionController {
     dt: f64,
 }
 
-#[pymethods]
-impl PyInteractionController {
+array_methods!(PyInteractionController {
+    /// The admittance output ``x_c`` (2,), m.
+    #[getter]
+    fn x_c() = |c| *c.admittance().position();
+    /// The intention estimate ``x_hat_d`` (2,), m (C3; the start point otherwise).
+    #[getter]
+    fn x_hat() = |c| c.intention_estimate().0;
+    /// The CLIK's joint command ``q_c`` (4,), rad.
+    #[getter]
+    fn q_c() = |c| *c.clik().position();
+    ;;
     #[new]
     #[pyo3(signature = (strategy, *, params = None, q0 = None, dt = None, nominal_scale = None,
                         seed = 0))]
@@ -823,24 +839,6 @@ impl PyInteractionController {
         Ok(svector_to_numpy(py, &tau))
     }
 
-    /// The admittance output ``x_c`` (2,), m.
-    #[getter]
-    fn x_c<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        svector_to_numpy(py, self.inner.admittance().position())
-    }
-
-    /// The intention estimate ``x_hat_d`` (2,), m (C3; the start point otherwise).
-    #[getter]
-    fn x_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        svector_to_numpy(py, &self.inner.intention_estimate().0)
-    }
-
-    /// The CLIK's joint command ``q_c`` (4,), rad.
-    #[getter]
-    fn q_c<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        svector_to_numpy(py, self.inner.clik().position())
-    }
-
     /// ``K_x`` of the last sample (C3), N/m.
     #[getter]
     fn stiffness(&self) -> f64 {
@@ -852,26 +850,15 @@ impl PyInteractionController {
     fn envelope(&self) -> f64 {
         self.inner.envelope()
     }
-}
+});
 
 /// Registers the wing's classes and functions.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<PyArmPdGravity>()?;
-    m.add_class::<PyPrescribedPerformance>()?;
-    m.add_class::<PyPpcStatus>()?;
-    m.add_class::<PyArmRun>()?;
-    m.add_class::<PyHriRun>()?;
-    m.add_class::<PyInteractionController>()?;
     m.add("ARM_Q0", p002::Q0)?;
     m.add("HRI_START_POSE", interaction::START_POSE)?;
-    m.add_function(wrap_pyfunction!(simulate_arm, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate_hri, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate_hri_batch, m)?)?;
-    m.add_function(wrap_pyfunction!(hri_default_params, m)?)?;
-    m.add_function(wrap_pyfunction!(process_emg, m)?)?;
-    m.add_function(wrap_pyfunction!(emg_stiffness, m)?)?;
-    m.add_function(wrap_pyfunction!(synthesize_emg, m)?)?;
-    m.add_function(wrap_pyfunction!(hri_start_point, m)?)?;
-    m.add_function(wrap_pyfunction!(time_hri_step, m)?)?;
-    Ok(())
+    crate::convert::add_to_module!(m;
+        PyArmPdGravity, PyPrescribedPerformance, PyPpcStatus, PyArmRun, PyHriRun,
+        PyInteractionController;
+        simulate_arm, simulate_hri, simulate_hri_batch, hri_default_params, process_emg,
+        emg_stiffness, synthesize_emg, hri_start_point, time_hri_step)
 }

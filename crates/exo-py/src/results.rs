@@ -167,7 +167,5 @@ pub fn field_by_name<'py, T: pyo3::PyClass>(
 
 /// Registers the shared result classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<RunStatus>()?;
-    m.add_class::<RunOutcome>()?;
-    Ok(())
+    crate::convert::add_to_module!(m; RunStatus, RunOutcome;)
 }
