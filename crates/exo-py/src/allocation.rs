@@ -11,9 +11,12 @@ use exo_core::model::{MuscleParams, SitToStandExo};
 use numpy::PyArray1;
 use pyo3::basic::CompareOp;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyDictMethods, PyString};
+use pyo3::types::{PyDict, PyString};
 
-use crate::convert::{count_arg, fixed, matrix, scalar, to_numpy2, value_err, vector, Arg, OptArg};
+use crate::convert::{
+    count_arg, fixed, keyword, keywords_dict, matrix, scalar, set_keywords, to_numpy2, value_err,
+    vector, Arg, Keyword, OptArg,
+};
 use crate::errors::BindResult;
 
 /// A name from a `(name, value)` table, `InvalidArgumentError` naming `arg` otherwise.
@@ -36,73 +39,60 @@ pub fn name_of<T: PartialEq>(value: &T, table: &[(&'static str, T)]) -> &'static
         .map_or("", |(n, _)| n)
 }
 
-/// The float settings: keyword name and field.
-type Field = fn(&mut AllocationSettings) -> &mut f64;
-const FLOATS: [(&str, Field); 8] = [
-    ("step", |s| &mut s.step),
-    ("w", |s| &mut s.weights.w),
-    ("u_offset", |s| &mut s.weights.u_offset),
-    ("stimulation_penalty", |s| &mut s.weights.stimulation),
-    ("rate_penalty", |s| &mut s.weights.stimulation_rate),
-    ("slack", |s| &mut s.weights.slack),
-    ("slack_linear", |s| &mut s.weights.slack_linear),
-    ("qp_tolerance", |s| &mut s.qp_tolerance),
-];
-const OTHERS: &str = "horizon, solver, formulation, torque_scale, stimulation_bounds, \
-                      qp_max_iterations, max_iterations, tolerance";
-
-fn string(name: &str, v: Arg) -> PyResult<String> {
-    v.extract()
-        .map_err(|_| pyo3::exceptions::PyTypeError::new_err(format!("{name}: expected a string")))
+/// A [`Keyword`] for the field `t.$f` named by a `(name, value)` table (`what` the error
+/// calls it: "unknown solver ...").
+macro_rules! named_keyword {
+    ($name:literal: $f:ident in $table:expr, $what:literal) => {
+        $crate::convert::Keyword {
+            name: $name,
+            get: |t, py| {
+                let name = $crate::allocation::name_of(&t.$f, &$table);
+                pyo3::IntoPyObjectExt::into_bound_py_any(name, py)
+            },
+            set: |t, n, v| {
+                let s: String = v.extract().map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(format!("{n}: expected a string"))
+                })?;
+                t.$f = $crate::allocation::named(n, $what, &s, &$table)?;
+                Ok(())
+            },
+        }
+    };
 }
+pub(crate) use named_keyword;
+
+/// A count of iterations or horizon steps in `[1, u32::MAX]`.
+fn iterations(name: &str, v: &Bound<'_, PyAny>) -> PyResult<u32> {
+    Ok(count_arg(name, v, 1, i128::from(u32::MAX))? as u32)
+}
+
+/// The allocation settings by keyword (Python's `AllocationSettings` and `**settings`), on
+/// top of the core's `AllocationSettings::default()`, their one home.
+const SETTINGS: [Keyword<AllocationSettings>; 16] = [
+    keyword!("horizon": horizon = |n, v| iterations(n, v).map(|h| h as usize)),
+    named_keyword!("solver": solver in SolverKind::NAMES, "solver"),
+    named_keyword!("formulation": formulation in FormulationKind::NAMES, "formulation"),
+    keyword!("step": step = scalar),
+    keyword!("w": weights.w = scalar),
+    keyword!("u_offset": weights.u_offset = scalar),
+    keyword!("stimulation_penalty": weights.stimulation = scalar),
+    keyword!("rate_penalty": weights.stimulation_rate = scalar),
+    keyword!("slack": weights.slack = scalar),
+    keyword!("slack_linear": weights.slack_linear = scalar),
+    keyword!("qp_tolerance": qp_tolerance = scalar),
+    keyword!("torque_scale": torque_scale = |n, v| scalar(n, v).map(Some)),
+    keyword!("stimulation_bounds": stimulation_bounds = |n, v| {
+        fixed::<2>(n, v, false).map(|b| (b[0], b[1]))
+    }),
+    keyword!("qp_max_iterations": qp_max_iterations = iterations),
+    keyword!("max_iterations": max_iterations = |n, v| iterations(n, v).map(Some)),
+    keyword!("tolerance": tolerance = |n, v| scalar(n, v).map(Some)),
+];
 
 /// Keyword settings on top of the core's defaults (`None` values keep the default).
 pub fn settings(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<AllocationSettings> {
     let mut s = AllocationSettings::default();
-    let Some(d) = kwargs else { return Ok(s) };
-    for (key, value) in d.iter() {
-        let name: String = key.extract()?;
-        if value.is_none() {
-            continue;
-        }
-        let iterations = |v: Arg| count_arg(&name, v, 1, i128::from(u32::MAX));
-        match name.as_str() {
-            "horizon" => s.horizon = count_arg("horizon", &value, 1, i128::from(u32::MAX))?,
-            "solver" => {
-                s.solver = named(
-                    "solver",
-                    "solver",
-                    &string(&name, &value)?,
-                    &SolverKind::NAMES,
-                )?
-            }
-            "formulation" => {
-                let f = string(&name, &value)?;
-                s.formulation = named("formulation", "formulation", &f, &FormulationKind::NAMES)?
-            }
-            "torque_scale" => s.torque_scale = Some(scalar(&name, &value)?),
-            "tolerance" => s.tolerance = Some(scalar(&name, &value)?),
-            "qp_max_iterations" => s.qp_max_iterations = iterations(&value)? as u32,
-            "max_iterations" => s.max_iterations = Some(iterations(&value)? as u32),
-            "stimulation_bounds" => {
-                let v = fixed::<2>(&name, &value, false)?;
-                s.stimulation_bounds = (v[0], v[1]);
-            }
-            _ => match FLOATS.iter().find(|(n, _)| *n == name) {
-                Some((_, field)) => *field(&mut s) = scalar(&name, &value)?,
-                None => {
-                    let known: Vec<&str> = FLOATS.iter().map(|(n, _)| *n).collect();
-                    return Err(value_err(
-                        &name,
-                        format!(
-                            "unknown allocation setting; known: {}, {OTHERS}",
-                            known.join(", ")
-                        ),
-                    ));
-                }
-            },
-        }
-    }
+    set_keywords(&mut s, kwargs, &SETTINGS, "allocation setting", true)?;
     Ok(s)
 }
 
@@ -119,23 +109,7 @@ pub fn config(
 /// the joint or the solver): the defaults of Python's `AllocationSettings`.
 #[pyfunction]
 pub fn allocation_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let mut s = AllocationSettings::default();
-    let d = PyDict::new(py);
-    d.set_item("horizon", s.horizon)?;
-    d.set_item("solver", name_of(&s.solver, &SolverKind::NAMES))?;
-    d.set_item(
-        "formulation",
-        name_of(&s.formulation, &FormulationKind::NAMES),
-    )?;
-    for (name, field) in FLOATS {
-        d.set_item(name, *field(&mut s))?;
-    }
-    d.set_item("torque_scale", s.torque_scale)?;
-    d.set_item("stimulation_bounds", s.stimulation_bounds)?;
-    d.set_item("qp_max_iterations", s.qp_max_iterations)?;
-    d.set_item("max_iterations", s.max_iterations)?;
-    d.set_item("tolerance", s.tolerance)?;
-    Ok(d)
+    keywords_dict(py, &AllocationSettings::default(), &SETTINGS)
 }
 
 /// How an allocation ended; equal to its name (`AllocationStatus.SOLVED == "solved"`).

@@ -259,3 +259,72 @@ macro_rules! add_to_module {
     }};
 }
 pub(crate) use add_to_module;
+
+/// Reads a keyword's value out of `T`, as Python sees it.
+pub type Getter<T> = for<'py> fn(&T, Python<'py>) -> PyResult<Bound<'py, PyAny>>;
+/// Writes a keyword's value (named in its errors) into `T`.
+pub type Setter<T> = fn(&mut T, &str, &Bound<'_, PyAny>) -> PyResult<()>;
+
+/// One keyword argument of a settings struct `T`: the one place its name, its reading and its
+/// writing are written, so that a setter and a `params()` dict cannot drift apart.
+pub struct Keyword<T> {
+    /// The keyword.
+    pub name: &'static str,
+    /// Its current value.
+    pub get: Getter<T>,
+    /// Its conversion and assignment.
+    pub set: Setter<T>,
+}
+
+/// A [`Keyword`] for the field `t.$f` (a `Copy` value, read out as it is), written as
+/// `$conv(name, value)?`.
+macro_rules! keyword {
+    ($name:literal: $($f:tt).+ = $conv:expr) => {
+        $crate::convert::Keyword {
+            name: $name,
+            get: |t, py| pyo3::IntoPyObjectExt::into_bound_py_any(t.$($f).+, py),
+            set: |t, n, v| {
+                t.$($f).+ = $conv(n, v)?;
+                Ok(())
+            },
+        }
+    };
+}
+pub(crate) use keyword;
+
+/// Writes each entry of `kwargs` into `target` through `table` (`what` names the struct in
+/// the error for an unknown keyword; `None` values keep the default when `skip_none`).
+pub fn set_keywords<T>(
+    target: &mut T,
+    kwargs: Option<&Bound<'_, PyDict>>,
+    table: &[Keyword<T>],
+    what: &str,
+    skip_none: bool,
+) -> PyResult<()> {
+    for (key, value) in kwargs.into_iter().flat_map(|d| d.iter()) {
+        let name: String = key.extract()?;
+        if skip_none && value.is_none() {
+            continue;
+        }
+        let Some(k) = table.iter().find(|k| k.name == name) else {
+            let known: Vec<&str> = table.iter().map(|k| k.name).collect();
+            let reason = format!("unknown {what}; known: {}", known.join(", "));
+            return Err(value_err(&name, reason));
+        };
+        (k.set)(target, &name, &value)?;
+    }
+    Ok(())
+}
+
+/// Every keyword of `table` with its value in `target`, in the table's order.
+pub fn keywords_dict<'py, T>(
+    py: Python<'py>,
+    target: &T,
+    table: &[Keyword<T>],
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for k in table {
+        d.set_item(k.name, (k.get)(target, py)?)?;
+    }
+    Ok(d)
+}

@@ -12,59 +12,98 @@ use nalgebra::{SVector, Vector2};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
+use pyo3::IntoPyObjectExt;
 
-use crate::allocation::{name_of, named, AllocationLog};
+use crate::allocation::{named_keyword, AllocationLog};
 use crate::convert::{
-    array_methods, count_arg, fixed, int_arg, matrix, scalar, svector_to_numpy, to_numpy1,
-    to_numpy2, value_err, Arg, OptArg,
+    array_methods, count_arg, fixed, int_arg, keyword, keywords_dict, matrix, scalar, set_keywords,
+    svector_to_numpy, to_numpy1, to_numpy2, value_err, Arg, Keyword, OptArg,
 };
 use crate::errors::BindResult;
 use crate::results::{RunOutcome, RunStatus};
 
-/// A plant parameter: its keyword, whether a scalar is broadcast, and its slots.
+/// A plant parameter's slots in the plant.
 type Slots = fn(&mut SitToStandExo) -> Vec<&mut f64>;
+
+/// A plant parameter read out: one value, or a list of one per slot.
+fn plant_get<'py>(p: &SitToStandExo, py: Python<'py>, slots: Slots) -> PyResult<Bound<'py, PyAny>> {
+    let mut p = *p;
+    let v: Vec<f64> = slots(&mut p).into_iter().map(|v| *v).collect();
+    match v.as_slice() {
+        [one] => one.into_bound_py_any(py),
+        _ => v.into_bound_py_any(py),
+    }
+}
+
+/// A plant parameter written: one value per slot (a scalar broadcast when `broadcast`).
+fn plant_set(
+    p: &mut SitToStandExo,
+    name: &str,
+    v: Arg,
+    slots: Slots,
+    broadcast: bool,
+) -> PyResult<()> {
+    let mut slots = slots(p);
+    let v = values(name, v, slots.len(), broadcast)?;
+    for (slot, v) in slots.iter_mut().zip(v) {
+        **slot = v;
+    }
+    Ok(())
+}
+
+/// A plant keyword: its name, whether a scalar is broadcast, and its slots.
+macro_rules! plant_kw {
+    ($name:literal, $broadcast:literal, $slots:expr) => {
+        Keyword {
+            name: $name,
+            get: |p, py| plant_get(p, py, $slots),
+            set: |p, n, v| plant_set(p, n, v, $slots, $broadcast),
+        }
+    };
+}
+
 fn muscles(p: &mut SitToStandExo, f: fn(&mut MuscleParams) -> &mut f64) -> Vec<&mut f64> {
     p.muscles.iter_mut().flatten().map(f).collect()
 }
-const PLANT: [(&str, bool, Slots); 18] = [
-    ("masses", false, |p| {
+const PLANT: [Keyword<SitToStandExo>; 18] = [
+    plant_kw!("masses", false, |p| {
         p.dynamics.links.iter_mut().map(|l| &mut l.mass).collect()
     }),
-    ("inertias", false, |p| {
+    plant_kw!("inertias", false, |p| {
         p.dynamics
             .links
             .iter_mut()
             .map(|l| &mut l.inertia)
             .collect()
     }),
-    ("lengths", false, |p| {
+    plant_kw!("lengths", false, |p| {
         p.dynamics.links.iter_mut().map(|l| &mut l.length).collect()
     }),
-    ("coms", false, |p| {
+    plant_kw!("coms", false, |p| {
         p.dynamics.links.iter_mut().map(|l| &mut l.com).collect()
     }),
-    ("gravity", false, |p| vec![&mut p.dynamics.gravity]),
-    ("motor_limit", true, |p| p.motor_limit.iter_mut().collect()),
-    ("passive_damping", true, |p| {
+    plant_kw!("gravity", false, |p| vec![&mut p.dynamics.gravity]),
+    plant_kw!("motor_limit", true, |p| p.motor_limit.iter_mut().collect()),
+    plant_kw!("passive_damping", true, |p| {
         p.passive.iter_mut().map(|j| &mut j.damping).collect()
     }),
-    ("t_activation", true, |p| {
+    plant_kw!("t_activation", true, |p| {
         muscles(p, |m| &mut m.t_activation)
     }),
-    ("t_fatigue", true, |p| muscles(p, |m| &mut m.t_fatigue)),
-    ("t_recovery", true, |p| muscles(p, |m| &mut m.t_recovery)),
-    ("mu_min", true, |p| muscles(p, |m| &mut m.mu_min)),
-    ("peak_torque", true, |p| muscles(p, |m| &mut m.peak_torque)),
-    ("optimal_angle", true, |p| {
+    plant_kw!("t_fatigue", true, |p| muscles(p, |m| &mut m.t_fatigue)),
+    plant_kw!("t_recovery", true, |p| muscles(p, |m| &mut m.t_recovery)),
+    plant_kw!("mu_min", true, |p| muscles(p, |m| &mut m.mu_min)),
+    plant_kw!("peak_torque", true, |p| muscles(p, |m| &mut m.peak_torque)),
+    plant_kw!("optimal_angle", true, |p| {
         muscles(p, |m| &mut m.optimal_angle)
     }),
-    ("angle_width", true, |p| muscles(p, |m| &mut m.angle_width)),
-    ("max_speed", true, |p| muscles(p, |m| &mut m.max_speed)),
-    ("direction", true, |p| muscles(p, |m| &mut m.direction)),
-    ("disturbance_amplitude", true, |p| {
+    plant_kw!("angle_width", true, |p| muscles(p, |m| &mut m.angle_width)),
+    plant_kw!("max_speed", true, |p| muscles(p, |m| &mut m.max_speed)),
+    plant_kw!("direction", true, |p| muscles(p, |m| &mut m.direction)),
+    plant_kw!("disturbance_amplitude", true, |p| {
         p.disturbance_amplitude.iter_mut().collect()
     }),
-    ("disturbance_frequency", true, |p| {
+    plant_kw!("disturbance_frequency", true, |p| {
         p.disturbance_frequency.iter_mut().collect()
     }),
 ];
@@ -78,33 +117,17 @@ fn values(name: &str, v: Arg, n: usize, broadcast: bool) -> PyResult<Vec<f64>> {
     })
 }
 
-fn known<T>(table: &[(&str, T)]) -> String {
-    table.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
-}
-
 fn apply_plant_overrides(
     plant: &mut SitToStandExo,
     overrides: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<()> {
-    let Some(overrides) = overrides else {
-        return Ok(());
-    };
-    for (key, value) in overrides.iter() {
-        let name: String = key.extract()?;
-        let Some((_, broadcast, slots)) = PLANT.iter().find(|(n, _, _)| *n == name) else {
-            let names: Vec<(&str, ())> = PLANT.iter().map(|(n, _, _)| (*n, ())).collect();
-            let reason = format!(
-                "unknown HybridSitToStand parameter; known: {}",
-                known(&names)
-            );
-            return Err(value_err(&name, reason).into());
-        };
-        let mut slots = slots(plant);
-        let v = values(&name, &value, slots.len(), *broadcast)?;
-        for (slot, v) in slots.iter_mut().zip(v) {
-            **slot = v;
-        }
-    }
+    set_keywords(
+        plant,
+        overrides,
+        &PLANT,
+        "HybridSitToStand parameter",
+        false,
+    )?;
     plant.dynamics.validate("HybridSitToStand")?;
     Ok(plant.validate()?)
 }
@@ -169,16 +192,7 @@ array_methods!(PyHybridSitToStand {
 
     /// Every parameter, as a dict of the override names.
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        let mut p = self.inner;
-        for (name, _, slots) in PLANT {
-            let v: Vec<f64> = slots(&mut p).into_iter().map(|v| *v).collect();
-            match v.as_slice() {
-                [one] => d.set_item(name, one)?,
-                _ => d.set_item(name, v)?,
-            }
-        }
-        Ok(d)
+        keywords_dict(py, &self.inner, &PLANT)
     }
 
     /// Sitting posture ``[knee, hip]``: thigh horizontal, trunk upright.
@@ -466,63 +480,40 @@ pub fn simulate_sit_to_stand(
     Ok(SitToStandRun::new(py, run)?)
 }
 
-/// The NN-ILC's float parameters: keyword name and field.
-type Param = fn(&mut NnIlcParams) -> &mut f64;
-const NN_ILC: [(&str, Param); 13] = [
-    ("lambda1", |p| &mut p.lambda.0),
-    ("lambda2", |p| &mut p.lambda.1),
-    ("alpha3", |p| &mut p.alpha3),
-    ("switching", |p| &mut p.switching),
-    ("boundary_layer", |p| &mut p.boundary_layer),
-    ("beta2", |p| &mut p.beta2),
-    ("gamma", |p| &mut p.gamma),
-    ("b_q", |p| &mut p.b_q),
-    ("xi", |p| &mut p.xi),
-    ("kappa1", |p| &mut p.kappa.0),
-    ("kappa2", |p| &mut p.kappa.1),
-    ("beta", |p| &mut p.beta),
-    ("omega_width", |p| &mut p.omega_width),
-];
-const NN_ILC_OTHERS: &str = "hidden, omega_nodes, seed, learning, eb_sign, fixed_share";
-
-fn nn_ilc_params(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<NnIlcParams> {
-    let mut p = NnIlcParams::default();
-    let Some(d) = overrides else {
-        return Ok(p);
-    };
-    let typed = |name: &str, what: &str| {
-        pyo3::exceptions::PyTypeError::new_err(format!("{name}: expected {what}"))
-    };
-    for (key, value) in d.iter() {
-        let name: String = key.extract()?;
-        match name.as_str() {
-            "hidden" => p.hidden = count_arg("hidden", &value, 1, u64::MAX as i128)?,
-            "omega_nodes" => p.omega_nodes = count_arg("omega_nodes", &value, 1, u64::MAX as i128)?,
-            "seed" => {
-                let seed = int_arg("seed", &value)?;
-                p.seed = u64::try_from(seed).map_err(|_| typed("seed", "a non-negative integer"))?
-            }
-            "learning" => p.learning = value.extract().map_err(|_| typed("learning", "a bool"))?,
-            "eb_sign" => {
-                let v: String = value.extract().map_err(|_| typed("eb_sign", "a string"))?;
-                p.eb_sign = named("eb_sign", "sign", &v, &EbSign::NAMES)?
-            }
-            "fixed_share" if value.is_none() => p.fixed_share = None,
-            "fixed_share" => p.fixed_share = Some(fixed::<2>(&name, &value, true)?.into()),
-            _ => match NN_ILC.iter().find(|(n, _)| *n == name) {
-                Some((_, field)) => *field(&mut p) = scalar(&name, &value)?,
-                None => {
-                    let reason = format!(
-                        "unknown NnIlc parameter; known: {}, {NN_ILC_OTHERS}",
-                        known(&NN_ILC)
-                    );
-                    return Err(value_err(&name, reason));
-                }
-            },
-        }
-    }
-    Ok(p)
+fn typed(name: &str, what: &str) -> PyErr {
+    pyo3::exceptions::PyTypeError::new_err(format!("{name}: expected {what}"))
 }
+
+/// The NN-ILC's parameters by keyword, on top of `NnIlcParams::default()` (their one home).
+const NN_ILC: [Keyword<NnIlcParams>; 19] = [
+    keyword!("lambda1": lambda.0 = scalar),
+    keyword!("lambda2": lambda.1 = scalar),
+    keyword!("alpha3": alpha3 = scalar),
+    keyword!("switching": switching = scalar),
+    keyword!("boundary_layer": boundary_layer = scalar),
+    keyword!("beta2": beta2 = scalar),
+    keyword!("gamma": gamma = scalar),
+    keyword!("b_q": b_q = scalar),
+    keyword!("xi": xi = scalar),
+    keyword!("kappa1": kappa.0 = scalar),
+    keyword!("kappa2": kappa.1 = scalar),
+    keyword!("beta": beta = scalar),
+    keyword!("omega_width": omega_width = scalar),
+    keyword!("hidden": hidden = |n, v| count_arg(n, v, 1, u64::MAX as i128)),
+    keyword!("omega_nodes": omega_nodes = |n, v| count_arg(n, v, 1, u64::MAX as i128)),
+    keyword!("seed": seed = |n, v| {
+        let seed = int_arg(n, v)?;
+        u64::try_from(seed).map_err(|_| typed(n, "a non-negative integer"))
+    }),
+    keyword!("learning": learning = |n, v: Arg| v.extract().map_err(|_| typed(n, "a bool"))),
+    named_keyword!("eb_sign": eb_sign in EbSign::NAMES, "sign"),
+    keyword!("fixed_share": fixed_share = |n, v: Arg| -> PyResult<_> {
+        match v.is_none() {
+            true => Ok(None),
+            false => Ok(Some(fixed::<2>(n, v, true)?.into())),
+        }
+    }),
+];
 
 /// Paper 000's NN-based iterative learning controller (eq. (9)-(28)) on the sit-to-stand
 /// exoskeleton; it keeps what it learns across trials. See `exoctl.hybrid.NnIlc`.
@@ -550,7 +541,9 @@ impl PyNnIlc {
     ) -> BindResult<Self> {
         let nominal = nominal.map_or_else(SitToStandExo::sit_to_stand, |p| p.inner);
         let spec = spec_of(nominal, hip, timing, settle, dt, control_period, allocation)?;
-        let inner = spec.nn_ilc(nn_ilc_params(params)?)?;
+        let mut p = NnIlcParams::default();
+        set_keywords(&mut p, params, &NN_ILC, "NnIlc parameter", false)?;
+        let inner = spec.nn_ilc(p)?;
         Ok(Self { inner, spec })
     }
 
@@ -603,18 +596,7 @@ impl PyNnIlc {
 
     /// Its parameters.
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let mut p = *self.inner.params();
-        let d = PyDict::new(py);
-        for (name, field) in NN_ILC {
-            d.set_item(name, *field(&mut p))?;
-        }
-        d.set_item("hidden", p.hidden)?;
-        d.set_item("omega_nodes", p.omega_nodes)?;
-        d.set_item("seed", p.seed)?;
-        d.set_item("learning", p.learning)?;
-        d.set_item("eb_sign", name_of(&p.eb_sign, &EbSign::NAMES))?;
-        d.set_item("fixed_share", p.fixed_share)?;
-        Ok(d)
+        keywords_dict(py, self.inner.params(), &NN_ILC)
     }
 }
 
