@@ -55,9 +55,7 @@ class ArmResult(TimeResponse):
     state_labels: ClassVar[tuple[str, ...]] = tuple(f"{v}{j}" for v in ("q", "qd") for j in _JOINTS)
     input_labels: ClassVar[tuple[str, ...]] = tuple(f"tau{j}" for j in _JOINTS)
     reference_labels: ClassVar[tuple[str, ...]] = tuple(f"q{j}_ref" for j in _JOINTS)
-    _state_fields: ClassVar[tuple[str, ...]] = ("q", "qd")
-    _input_fields: ClassVar[tuple[str, ...]] = ("u",)
-    _reference_fields: ClassVar[tuple[str, ...]] = ("q_ref",)
+    _state_fields, _input_fields, _reference_fields = ("q", "qd"), ("u",), ("q_ref",)
 
     t: FloatArray
     q: FloatArray

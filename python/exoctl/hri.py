@@ -94,9 +94,7 @@ class HriResult(TimeResponse):
     state_labels: ClassVar[tuple[str, ...]] = tuple(f"{v}_{a}" for v in ("x", "v") for a in _PLANE)
     input_labels: ClassVar[tuple[str, ...]] = tuple(f"F_{a}" for a in _PLANE)
     reference_labels: ClassVar[tuple[str, ...]] = tuple(f"x_d_{a}" for a in _PLANE)
-    _state_fields: ClassVar[tuple[str, ...]] = ("x", "v")
-    _input_fields: ClassVar[tuple[str, ...]] = ("force",)
-    _reference_fields: ClassVar[tuple[str, ...]] = ("x_d",)
+    _state_fields, _input_fields, _reference_fields = ("x", "v"), ("force",), ("x_d",)
 
     strategy: str
     t: FloatArray

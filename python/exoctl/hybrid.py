@@ -76,9 +76,7 @@ class TrialResult(TimeResponse):
     """
 
     _series: ClassVar[tuple[str, ...]] = ("t", "x", "u", "desired")
-    _state_fields: ClassVar[tuple[str, ...]] = ("x",)
-    _input_fields: ClassVar[tuple[str, ...]] = ("u",)
-    _reference_fields: ClassVar[tuple[str, ...]] = ("desired",)
+    _state_fields, _input_fields, _reference_fields = ("x",), ("u",), ("desired",)
     state_labels: ClassVar[tuple[str, ...]] = (
         "theta_knee",
         "theta_hip",
@@ -117,18 +115,14 @@ class TrialResult(TimeResponse):
     @classmethod
     def of(cls, run: SitToStandRun, plant: HybridSitToStand, timing: TrialTiming) -> TrialResult:
         """The result of a core run on ``plant`` with ``timing``."""
-        outcome = run.outcome
+        logged = {name: getattr(run, name) for name in ("t", "x", "u", "allocations", "counters")}
         return cls(
-            t=run.t,
-            x=run.x,
-            u=run.u,
             desired=run.r,
-            allocations=run.allocations,
-            counters=run.counters,
             rejected=run.rejected,
             plant=plant,
             timing=timing,
-            **outcome_fields(outcome),
+            **logged,
+            **outcome_fields(run.outcome),
         )
 
     theta = Columns("x", 0, 2, "(n, 2) joint angles ``[knee, hip]`` (rad).")

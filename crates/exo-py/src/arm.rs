@@ -8,7 +8,7 @@ use nalgebra::SVector;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use crate::convert::{array_methods, fixed, svector_to_numpy, value_err, Arg, OptArg, ToNumpy};
+use crate::convert::{array_methods, fixed, svector_to_numpy, value_err, Arg, OptArg, ToPython};
 use crate::errors::BindResult;
 use crate::results::field_by_name;
 
@@ -54,8 +54,8 @@ impl PyArmLink {
             d: l.d,
             offset: l.offset,
             mass: l.mass,
-            com: l.com.to_numpy(py)?.unbind(),
-            inertia: l.inertia.to_numpy(py)?.unbind(),
+            com: l.com.to_python(py)?.unbind(),
+            inertia: l.inertia.to_python(py)?.unbind(),
         })
     }
 }
@@ -130,8 +130,8 @@ array_methods!(PySerialArm {
         let links = p.links.iter().map(|l| Py::new(py, PyArmLink::new(py, l)?));
         Ok(PySerialArmParams {
             links: links.collect::<PyResult<_>>()?,
-            gravity: p.gravity.to_numpy(py)?.unbind(),
-            tool: p.tool.to_numpy(py)?.unbind(),
+            gravity: p.gravity.to_python(py)?.unbind(),
+            tool: p.tool.to_python(py)?.unbind(),
         })
     }
 
@@ -159,7 +159,7 @@ array_methods!(PySerialArm {
         q: Arg,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let (p, r) = self.inner.forward_kinematics(&q4("q", q)?);
-        Ok((p.to_numpy(py)?, r.to_numpy(py)?))
+        Ok((p.to_python(py)?, r.to_python(py)?))
     }
 
     /// The state derivative f(t, x, tau + tau_h), shape (8,); ``tau_h`` is a human joint

@@ -203,14 +203,15 @@ pub fn kwarg<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'p
     Ok(d.get_item(key)?.filter(|v| !v.is_none()))
 }
 
-/// A fixed-size vector or matrix as a numpy array: `(N,)` for a vector, `(R, C)` otherwise.
-pub trait ToNumpy {
+/// A core value as Python sees it: a fixed-size vector or matrix as a numpy array (`(N,)` for
+/// a vector, `(R, C)` otherwise), a number as a float.
+pub trait ToPython {
     /// The numpy copy.
-    fn to_numpy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>>;
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>>;
 }
 
-impl<const R: usize, const C: usize> ToNumpy for nalgebra::SMatrix<f64, R, C> {
-    fn to_numpy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+impl<const R: usize, const C: usize> ToPython for nalgebra::SMatrix<f64, R, C> {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         if C == 1 {
             return Ok(PyArray1::from_slice(py, self.as_slice()).into_any());
         }
@@ -221,8 +222,14 @@ impl<const R: usize, const C: usize> ToNumpy for nalgebra::SMatrix<f64, R, C> {
     }
 }
 
+impl ToPython for f64 {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(pyo3::types::PyFloat::new(py, *self).into_any())
+    }
+}
+
 /// A `#[pymethods]` block whose first methods each convert their array arguments (every one
-/// by `fixed::<N>` under its own name, no broadcast) and return a fixed-size result as numpy:
+/// by `fixed::<N>` under its own name, no broadcast) and return a fixed-size result as numpy (or a float):
 /// `fn gravity(q: 4) = |arm| arm.gravity(&q);` binds `arm` to `&self.inner`. The methods after
 /// the `;;` are written out as usual.
 macro_rules! array_methods {
@@ -241,7 +248,7 @@ macro_rules! array_methods {
                 ) -> PyResult<Bound<'py, PyAny>> {
                     $(let $arg = $crate::convert::fixed::<$n>(stringify!($arg), $arg, false)?;)*
                     let $inner = &self.inner;
-                    $crate::convert::ToNumpy::to_numpy(&$body, py)
+                    $crate::convert::ToPython::to_python(&$body, py)
                 }
             )*
             $($rest)*

@@ -50,31 +50,33 @@ fn finite_t(t: f64) -> PyResult<f64> {
     }
 }
 
-/// One sample of a law: ``y = [q, qd]`` (8,), ``reference`` a `(k, 4)` array-like, rows q,
-/// qd, qdd, ... (1 to 5 rows).
-fn law_step<'py>(
-    py: Python<'py>,
-    step: impl FnOnce(f64, &SVector<f64, 8>, &JointTrajectory<4>) -> V4,
-    t: f64,
-    y: Arg,
-    reference: Arg,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let t = finite_t(t)?;
-    let y = fixed::<8>("y", y, false)?;
-    let (rows, data) = crate::convert::matrix("reference", reference, 4)?;
-    if rows == 0 || rows > 5 {
-        return Err(value_err(
-            "reference",
-            format!("expected 1 to 5 rows (q, qd, qdd, ...), got {rows}"),
-        ));
-    }
-    let mut r = JointTrajectory::hold(V4::zeros());
-    let slots = [&mut r.q, &mut r.qd, &mut r.qdd, &mut r.qddd, &mut r.qdddd];
-    for (slot, row) in slots.into_iter().zip(data.chunks_exact(4)) {
-        *slot = V4::from_column_slice(row);
-    }
-    Ok(svector_to_numpy(py, &step(t, &y, &r)))
+/// `step` of the tracking laws (M1, M2/M3): ``y = [q, qd]`` (8,), ``reference`` a `(k, 4)`
+/// array-like, rows q, qd, qdd, ... (1 to 5 rows).
+macro_rules! law_step {
+    ($($ty:ty),*) => {$(
+        #[pymethods]
+        impl $ty {
+            /// One sample: ``y = [q, qd]`` (8,), ``reference`` rows ``q_c, q_c'`` (2 to 5, 4).
+            fn step<'py>(&mut self, py: Python<'py>, t: f64, y: Arg, reference: Arg)
+                -> PyResult<Bound<'py, PyArray1<f64>>> {
+                let t = finite_t(t)?;
+                let y = fixed::<8>("y", y, false)?;
+                let (rows, data) = crate::convert::matrix("reference", reference, 4)?;
+                if rows == 0 || rows > 5 {
+                    let reason = format!("expected 1 to 5 rows (q, qd, qdd, ...), got {rows}");
+                    return Err(value_err("reference", reason));
+                }
+                let mut r = JointTrajectory::hold(V4::zeros());
+                let slots = [&mut r.q, &mut r.qd, &mut r.qdd, &mut r.qddd, &mut r.qdddd];
+                for (slot, row) in slots.into_iter().zip(data.chunks_exact(4)) {
+                    *slot = V4::from_column_slice(row);
+                }
+                Ok(svector_to_numpy(py, &self.inner.step(t, &y, &r)))
+            }
+        }
+    )*};
 }
+law_step!(PyArmPdGravity, PyPrescribedPerformance);
 
 /// M1 of paper 002: PD with gravity compensation, `tau = -k_p e - k_d e' + G0(q)`,
 /// `e = q - q_c`. ``model`` is the nominal arm supplying ``G0`` (default: ``SerialArm()``).
@@ -124,17 +126,6 @@ impl PyArmPdGravity {
     #[getter]
     fn tau_max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         svector_to_numpy(py, self.inner.tau_max())
-    }
-
-    /// One sample: ``y = [q, qd]`` (8,), ``reference`` rows ``q_c, q_c'`` (2 to 5, 4).
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: f64,
-        y: Arg,
-        reference: Arg,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        law_step(py, |t, y, r| self.inner.step(t, y, r), t, y, reference)
     }
 
     /// Nothing to reset (no internal state).
@@ -357,17 +348,6 @@ impl PyPrescribedPerformance {
         let form = self.inner.form();
         let (lo, hi): (Vec<f64>, Vec<f64>) = t.iter().map(|t| form.error_bounds(*t, e0)).unzip();
         Ok((to_numpy1(py, lo), to_numpy1(py, hi)))
-    }
-
-    /// One sample: ``y = [q, qd]`` (8,), ``reference`` rows ``q_c, q_c'`` (2 to 5, 4).
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: f64,
-        y: Arg,
-        reference: Arg,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        law_step(py, |t, y, r| self.inner.step(t, y, r), t, y, reference)
     }
 
     /// Restores the state after construction.
@@ -794,6 +774,12 @@ array_methods!(PyInteractionController {
     /// The CLIK's joint command ``q_c`` (4,), rad.
     #[getter]
     fn q_c() = |c| *c.clik().position();
+    /// ``K_x`` of the last sample (C3), N/m.
+    #[getter]
+    fn stiffness() = |c| c.stiffness();
+    /// The normalised sEMG envelope of the last sample.
+    #[getter]
+    fn envelope() = |c| c.envelope();
     ;;
     #[new]
     #[pyo3(signature = (strategy, *, params = None, q0 = None, dt = None, nominal_scale = None,
@@ -839,17 +825,6 @@ array_methods!(PyInteractionController {
         Ok(svector_to_numpy(py, &tau))
     }
 
-    /// ``K_x`` of the last sample (C3), N/m.
-    #[getter]
-    fn stiffness(&self) -> f64 {
-        self.inner.stiffness()
-    }
-
-    /// The normalised sEMG envelope of the last sample.
-    #[getter]
-    fn envelope(&self) -> f64 {
-        self.inner.envelope()
-    }
 });
 
 /// Registers the wing's classes and functions.
