@@ -340,7 +340,7 @@ def simulate_arm(
     q0: ArrayLike | None = None,
     qd0: ArrayLike | None = None,
     u_limit: float | None = None,
-    reference: dict[str, Any] | None = None,
+    reference: dict[str, ArrayLike] | None = None,
     log_every: int | None = None,
 ) -> ArmRun: ...
 
@@ -847,7 +847,7 @@ def simulate_sit_to_stand(
     timing: ArrayLike | None = None,
     settle: float | None = None,
     omega: float | None = None,
-    allocation: dict[str, Any] | None = None,
+    allocation: dict[str, str | ArrayLike | None] | None = None,
     motor_only: bool = False,
     allocate: tuple[bool, bool] | None = None,
     activation: ArrayLike | None = None,
@@ -888,7 +888,7 @@ class NnIlc:
         settle: float | None = None,
         dt: float | None = None,
         control_period: float | None = None,
-        allocation: dict[str, Any] | None = None,
+        allocation: dict[str, str | ArrayLike | None] | None = None,
         **params: Any,
     ) -> NnIlc: ...
     def run_trial(
@@ -952,14 +952,14 @@ HRI_START_POSE: list[float]
 def simulate_hri(
     strategy: str,
     *,
-    subject: dict[str, Any] | None = None,
-    params: dict[str, Any] | None = None,
+    subject: dict[str, ArrayLike] | None = None,
+    params: dict[str, float] | None = None,
     duration: float | None = None,
     dt: float | None = None,
     nominal_scale: float | None = None,
     log_every: int = 1,
 ) -> HriRun: ...
-def simulate_hri_batch(runs: list[dict[str, Any]], *, log_every: int = 1) -> list[HriRun]: ...
+def simulate_hri_batch(runs: list[dict[str, object]], *, log_every: int = 1) -> list[HriRun]: ...
 def hri_default_params() -> list[tuple[str, float]]: ...
 def process_emg(
     emg: ArrayLike, rate: float, window: int, cutoff: float | None = None
@@ -983,7 +983,7 @@ class InteractionController:
         cls,
         strategy: str,
         *,
-        params: dict[str, Any] | None = None,
+        params: dict[str, float] | None = None,
         q0: ArrayLike | None = None,
         dt: float | None = None,
         nominal_scale: float | None = None,
