@@ -3,6 +3,11 @@
 //! Every function names the argument it checks, so that a `ValueError`/`TypeError` tells the
 //! caller which argument was wrong. Array-likes are accepted (lists, tuples, numpy arrays of
 //! any numeric dtype and any strides); nothing here can panic on a bad shape.
+//!
+//! The pieces every wing's bindings share: [`Keyword`] tables (a settings struct's keywords
+//! written once, for its setter and for its `params()` dict: [`set_keywords`],
+//! [`keywords_dict`]), [`ToPython`] for core values, `array_methods!` (methods that convert
+//! fixed-size array arguments and return a fixed-size result) and `add_to_module!`.
 
 use exo_core::ExoError;
 use nalgebra::SVector;

@@ -473,41 +473,6 @@ fn trajectory_of(d: &Bound<'_, PyDict>) -> PyResult<DesiredTrajectory> {
     Ok(r)
 }
 
-/// One run's configuration: the study's set-up for `strategy` with the overrides given
-/// (unknown keys are errors).
-fn hri_config(
-    strategy: &str,
-    subject: Option<&Bound<'_, PyDict>>,
-    params: Option<&Bound<'_, PyDict>>,
-    duration: OptArg,
-    dt: OptArg,
-    nominal_scale: OptArg,
-) -> BindResult<HriConfig> {
-    let mut cfg = HriConfig::study(strategy.parse::<Strategy>()?, 0);
-    for (key, value) in subject.into_iter().flat_map(|d| d.iter()) {
-        let name: String = key.extract()?;
-        let h = &mut cfg.human;
-        match name.as_str() {
-            "centre" => h.centre = fixed::<2>("subject.centre", &value, false)?,
-            "amplitude" => h.amplitude = fixed::<2>("subject.amplitude", &value, true)?,
-            "seed" => h.seed = value.extract()?,
-            _ => h.set(&name, scalar(&format!("subject.{name}"), &value)?)?,
-        }
-    }
-    for (key, value) in params.into_iter().flat_map(|d| d.iter()) {
-        let name: String = key.extract()?;
-        cfg.params
-            .set(&name, scalar(&format!("params.{name}"), &value)?)?;
-    }
-    cfg.duration = real("duration", duration)?.unwrap_or(cfg.human.period);
-    set_given!(
-        cfg.dt => real("dt", dt)?,
-        cfg.nominal_scale => real("nominal_scale", nominal_scale)?,
-    );
-    cfg.validate()?;
-    Ok(cfg)
-}
-
 /// One interaction run: one row per logged sample of the hand (task plane: ``x, v, x_d,
 /// x_c, x_hat, force, damping``), the sEMG stiffness ``k_x``, the subject's ``k_h``, the
 /// envelope ``mu_bar`` and the joints (``tau, q, qd, q_c``).
@@ -567,8 +532,9 @@ log_columns!(
 /// The keyword arguments of one interaction run besides ``strategy``.
 const HRI_KEYS: [&str; 5] = ["subject", "params", "duration", "dt", "nominal_scale"];
 
-/// One run's configuration from :func:`simulate_hri`'s keyword arguments (or a batch entry's:
-/// `batch` names them `runs.<key>` in errors).
+/// One run's configuration: the study's set-up for `strategy` with the overrides of
+/// :func:`simulate_hri`'s keyword arguments (or a batch entry's: `batch` names them
+/// `runs.<key>` in errors; unknown keys are errors).
 fn hri_config_of(strategy: &str, kwargs: &Bound<PyDict>, batch: bool) -> BindResult<HriConfig> {
     // A batch entry's errors are ValueErrors naming `runs`, a call's TypeErrors naming the key.
     let err = |k: &str, reason: String| match batch {
@@ -592,16 +558,29 @@ fn hri_config_of(strategy: &str, kwargs: &Bound<PyDict>, batch: bool) -> BindRes
         v.map_err(|_| err(k, "expected a dict".to_owned()))
     };
     let get = |k: &str| crate::convert::kwarg(kwargs, k);
-    let (subject, params) = (dict("subject")?, dict("params")?);
-    let (duration, dt, scale) = (get("duration")?, get("dt")?, get("nominal_scale")?);
-    hri_config(
-        strategy,
-        subject.as_ref(),
-        params.as_ref(),
-        duration.as_ref(),
-        dt.as_ref(),
-        scale.as_ref(),
-    )
+    let mut cfg = HriConfig::study(strategy.parse::<Strategy>()?, 0);
+    for (key, value) in dict("subject")?.iter().flat_map(|d| d.iter()) {
+        let name: String = key.extract()?;
+        let h = &mut cfg.human;
+        match name.as_str() {
+            "centre" => h.centre = fixed::<2>("subject.centre", &value, false)?,
+            "amplitude" => h.amplitude = fixed::<2>("subject.amplitude", &value, true)?,
+            "seed" => h.seed = value.extract()?,
+            _ => h.set(&name, scalar(&format!("subject.{name}"), &value)?)?,
+        }
+    }
+    for (key, value) in dict("params")?.iter().flat_map(|d| d.iter()) {
+        let name: String = key.extract()?;
+        cfg.params
+            .set(&name, scalar(&format!("params.{name}"), &value)?)?;
+    }
+    cfg.duration = real("duration", get("duration")?.as_ref())?.unwrap_or(cfg.human.period);
+    set_given!(
+        cfg.dt => real("dt", get("dt")?.as_ref())?,
+        cfg.nominal_scale => real("nominal_scale", get("nominal_scale")?.as_ref())?,
+    );
+    cfg.validate()?;
+    Ok(cfg)
 }
 
 /// Runs paper 002's interaction loop (section IV.B) for controller ``strategy`` ('C1', 'C2',
@@ -793,9 +772,13 @@ array_methods!(PyInteractionController {
         nominal_scale: OptArg,
         seed: u64,
     ) -> BindResult<Self> {
-        let subject = PyDict::new(py);
+        let (kwargs, subject) = (PyDict::new(py), PyDict::new(py));
         subject.set_item("seed", seed)?;
-        let mut cfg = hri_config(strategy, Some(&subject), params, None, dt, nominal_scale)?;
+        kwargs.set_item("subject", subject)?;
+        kwargs.set_item("params", params)?;
+        kwargs.set_item("dt", dt)?;
+        kwargs.set_item("nominal_scale", nominal_scale)?;
+        let mut cfg = hri_config_of(strategy, &kwargs, false)?;
         if let Some(q) = q0 {
             cfg.q0 = fixed::<4>("q0", q, false)?;
         }
