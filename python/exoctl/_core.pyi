@@ -10,6 +10,7 @@ __all__ = [
     "AllocationLog",
     "AllocationStatus",
     "AllocationStep",
+    "ArmLink",
     "ArmPdGravity",
     "ArmRun",
     "BacksteppingSuperTwisting",
@@ -36,6 +37,7 @@ __all__ = [
     "SeaLeg",
     "SeaLegRun",
     "SerialArm",
+    "SerialArmParams",
     "ShapeError",
     "SitToStandRun",
     "SolverError",
@@ -146,6 +148,47 @@ class SeaLeg:
     def spring_torque(self, x: ArrayLike) -> NDArray[np.float64]: ...
 
 @final
+class ArmLink:
+    """One link of a :class:`SerialArm`: modified DH parameters, mass properties."""
+
+    @property
+    def a(self) -> float:
+        """``a_i`` of the modified DH convention (along the previous frame's x), m."""
+    @property
+    def alpha(self) -> float:
+        """``alpha_i`` (about the previous frame's x), rad."""
+    @property
+    def d(self) -> float:
+        """``d_i`` (along the new z), m."""
+    @property
+    def offset(self) -> float:
+        """Constant joint-angle offset, rad (joint angle ``q_i + offset``)."""
+    @property
+    def mass(self) -> float:
+        """Mass, kg."""
+    @property
+    def com(self) -> NDArray[np.float64]:
+        """(3,) centre of mass in the link frame, m."""
+    @property
+    def inertia(self) -> NDArray[np.float64]:
+        """(3, 3) inertia about the centre of mass, in the link frame, kg m^2."""
+    def __getitem__(self, key: str, /) -> float | NDArray[np.float64]: ...
+
+@final
+class SerialArmParams:
+    """:attr:`SerialArm.params`: the links, gravity and the task point."""
+
+    @property
+    def links(self) -> list[ArmLink]: ...
+    @property
+    def gravity(self) -> NDArray[np.float64]:
+        """(3,) gravity in the base frame, m/s^2."""
+    @property
+    def tool(self) -> NDArray[np.float64]:
+        """(3,) the task point in the last link's frame, m."""
+    def __getitem__(self, key: str, /) -> list[ArmLink] | NDArray[np.float64]: ...
+
+@final
 class SerialArm:
     def __new__(cls, mass_scale: float = 1.0) -> SerialArm: ...
     @staticmethod
@@ -156,7 +199,7 @@ class SerialArm:
     @property
     def state_dim(self) -> int: ...
     @property
-    def params(self) -> dict[str, Any]: ...
+    def params(self) -> SerialArmParams: ...
     def mass_matrix(self, q: ArrayLike) -> NDArray[np.float64]: ...
     def coriolis(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]: ...
     def gravity(self, q: ArrayLike) -> NDArray[np.float64]: ...
@@ -297,7 +340,7 @@ def simulate_arm(
     q0: ArrayLike | None = None,
     qd0: ArrayLike | None = None,
     u_limit: float | None = None,
-    reference: dict[str, Any] | None = None,
+    reference: dict[str, ArrayLike] | None = None,
     log_every: int | None = None,
 ) -> ArmRun: ...
 
@@ -804,7 +847,7 @@ def simulate_sit_to_stand(
     timing: ArrayLike | None = None,
     settle: float | None = None,
     omega: float | None = None,
-    allocation: dict[str, Any] | None = None,
+    allocation: dict[str, str | ArrayLike | None] | None = None,
     motor_only: bool = False,
     allocate: tuple[bool, bool] | None = None,
     activation: ArrayLike | None = None,
@@ -845,7 +888,7 @@ class NnIlc:
         settle: float | None = None,
         dt: float | None = None,
         control_period: float | None = None,
-        allocation: dict[str, Any] | None = None,
+        allocation: dict[str, str | ArrayLike | None] | None = None,
         **params: Any,
     ) -> NnIlc: ...
     def run_trial(
@@ -909,14 +952,14 @@ HRI_START_POSE: list[float]
 def simulate_hri(
     strategy: str,
     *,
-    subject: dict[str, Any] | None = None,
-    params: dict[str, Any] | None = None,
+    subject: dict[str, ArrayLike] | None = None,
+    params: dict[str, float] | None = None,
     duration: float | None = None,
     dt: float | None = None,
     nominal_scale: float | None = None,
     log_every: int = 1,
 ) -> HriRun: ...
-def simulate_hri_batch(runs: list[dict[str, Any]], *, log_every: int = 1) -> list[HriRun]: ...
+def simulate_hri_batch(runs: list[dict[str, object]], *, log_every: int = 1) -> list[HriRun]: ...
 def hri_default_params() -> list[tuple[str, float]]: ...
 def process_emg(
     emg: ArrayLike, rate: float, window: int, cutoff: float | None = None
@@ -940,7 +983,7 @@ class InteractionController:
         cls,
         strategy: str,
         *,
-        params: dict[str, Any] | None = None,
+        params: dict[str, float] | None = None,
         q0: ArrayLike | None = None,
         dt: float | None = None,
         nominal_scale: float | None = None,

@@ -3,6 +3,11 @@
 //! Every function names the argument it checks, so that a `ValueError`/`TypeError` tells the
 //! caller which argument was wrong. Array-likes are accepted (lists, tuples, numpy arrays of
 //! any numeric dtype and any strides); nothing here can panic on a bad shape.
+//!
+//! The pieces every wing's bindings share: [`Keyword`] tables (a settings struct's keywords
+//! written once, for its setter and for its `params()` dict: [`set_keywords`],
+//! [`keywords_dict`]), [`ToPython`] for core values, `array_methods!` (methods that convert
+//! fixed-size array arguments and return a fixed-size result) and `add_to_module!`.
 
 use exo_core::ExoError;
 use nalgebra::SVector;
@@ -13,6 +18,11 @@ use pyo3::types::{PyDict, PyDictMethods};
 
 pub use crate::errors::InvalidArgumentError;
 use crate::errors::{NonFiniteError, OutOfRangeError, ShapeError};
+
+/// A Python argument (any object; the conversions below check it and name it).
+pub type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
+/// An optional Python argument (`None` when omitted or `None`).
+pub type OptArg<'a, 'py> = Option<&'a Bound<'py, PyAny>>;
 
 /// Maps a core error to its Python exception ([`crate::errors::to_pyerr`], the one mapping).
 pub fn core_err(e: ExoError) -> PyErr {
@@ -196,4 +206,137 @@ pub fn svector_to_numpy<'py, const N: usize>(
 /// The value of `key` in `d`, `None` when absent or `None`.
 pub fn kwarg<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
     Ok(d.get_item(key)?.filter(|v| !v.is_none()))
+}
+
+/// A core value as Python sees it: a fixed-size vector or matrix as a numpy array (`(N,)` for
+/// a vector, `(R, C)` otherwise), a number as a float.
+pub trait ToPython {
+    /// The numpy copy.
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>>;
+}
+
+impl<const R: usize, const C: usize> ToPython for nalgebra::SMatrix<f64, R, C> {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        if C == 1 {
+            return Ok(PyArray1::from_slice(py, self.as_slice()).into_any());
+        }
+        let rows: Vec<Vec<f64>> = (0..R)
+            .map(|i| (0..C).map(|j| self[(i, j)]).collect())
+            .collect();
+        Ok(numpy::PyArray2::from_vec2(py, &rows)?.into_any())
+    }
+}
+
+impl ToPython for f64 {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(pyo3::types::PyFloat::new(py, *self).into_any())
+    }
+}
+
+/// A `#[pymethods]` block whose first methods each convert their array arguments (every one
+/// by `fixed::<N>` under its own name, no broadcast) and return a fixed-size result as numpy (or a float):
+/// `fn gravity(q: 4) = |arm| arm.gravity(&q);` binds `arm` to `&self.inner`. The methods after
+/// the `;;` are written out as usual.
+macro_rules! array_methods {
+    ($ty:ty {
+        $($(#[$m:meta])* fn $name:ident($($arg:ident: $n:literal),*) = |$inner:ident| $body:expr;)*
+        ;; $($rest:tt)*
+    }) => {
+        #[pymethods]
+        impl $ty {
+            $(
+                $(#[$m])*
+                fn $name<'py>(
+                    &self,
+                    py: Python<'py>,
+                    $($arg: &Bound<'py, PyAny>),*
+                ) -> PyResult<Bound<'py, PyAny>> {
+                    $(let $arg = $crate::convert::fixed::<$n>(stringify!($arg), $arg, false)?;)*
+                    let $inner = &self.inner;
+                    $crate::convert::ToPython::to_python(&$body, py)
+                }
+            )*
+            $($rest)*
+        }
+    };
+}
+pub(crate) use array_methods;
+
+/// Adds classes, then functions, to module `m`: `add_to_module!(m; A, B; f, g)`.
+macro_rules! add_to_module {
+    ($m:ident; $($class:ty),* ; $($f:ident),* $(,)?) => {{
+        $($m.add_class::<$class>()?;)*
+        $($m.add_function(pyo3::wrap_pyfunction!($f, $m)?)?;)*
+        Ok(())
+    }};
+}
+pub(crate) use add_to_module;
+
+/// Reads a keyword's value out of `T`, as Python sees it.
+pub type Getter<T> = for<'py> fn(&T, Python<'py>) -> PyResult<Bound<'py, PyAny>>;
+/// Writes a keyword's value (named in its errors) into `T`.
+pub type Setter<T> = fn(&mut T, &str, &Bound<'_, PyAny>) -> PyResult<()>;
+
+/// One keyword argument of a settings struct `T`: the one place its name, its reading and its
+/// writing are written, so that a setter and a `params()` dict cannot drift apart.
+pub struct Keyword<T> {
+    /// The keyword.
+    pub name: &'static str,
+    /// Its current value.
+    pub get: Getter<T>,
+    /// Its conversion and assignment.
+    pub set: Setter<T>,
+}
+
+/// A [`Keyword`] for the field `t.$f` (a `Copy` value, read out as it is), written as
+/// `$conv(name, value)?`.
+macro_rules! keyword {
+    ($name:literal: $($f:tt).+ = $conv:expr) => {
+        $crate::convert::Keyword {
+            name: $name,
+            get: |t, py| pyo3::IntoPyObjectExt::into_bound_py_any(t.$($f).+, py),
+            set: |t, n, v| {
+                t.$($f).+ = $conv(n, v)?;
+                Ok(())
+            },
+        }
+    };
+}
+pub(crate) use keyword;
+
+/// Writes each entry of `kwargs` into `target` through `table` (`what` names the struct in
+/// the error for an unknown keyword; `None` values keep the default when `skip_none`).
+pub fn set_keywords<T>(
+    target: &mut T,
+    kwargs: Option<&Bound<'_, PyDict>>,
+    table: &[Keyword<T>],
+    what: &str,
+    skip_none: bool,
+) -> PyResult<()> {
+    for (key, value) in kwargs.into_iter().flat_map(|d| d.iter()) {
+        let name: String = key.extract()?;
+        if skip_none && value.is_none() {
+            continue;
+        }
+        let Some(k) = table.iter().find(|k| k.name == name) else {
+            let known: Vec<&str> = table.iter().map(|k| k.name).collect();
+            let reason = format!("unknown {what}; known: {}", known.join(", "));
+            return Err(value_err(&name, reason));
+        };
+        (k.set)(target, &name, &value)?;
+    }
+    Ok(())
+}
+
+/// Every keyword of `table` with its value in `target`, in the table's order.
+pub fn keywords_dict<'py, T>(
+    py: Python<'py>,
+    target: &T,
+    table: &[Keyword<T>],
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for k in table {
+        d.set_item(k.name, (k.get)(target, py)?)?;
+    }
+    Ok(d)
 }

@@ -9,67 +9,107 @@ use exo_core::papers::p000::{
     posture, rest, run_ilc_trial, run_trial, EbSign, NnIlc, NnIlcParams, TrialRun, TrialSpec,
 };
 use nalgebra::{SVector, Vector2};
-use numpy::{PyArray1, PyArray2};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
+use pyo3::IntoPyObjectExt;
 
-use crate::allocation::{name_of, named, AllocationLog};
+use crate::allocation::{named_keyword, AllocationLog};
 use crate::convert::{
-    count_arg, fixed, int_arg, matrix, scalar, svector_to_numpy, to_numpy1, to_numpy2, value_err,
+    array_methods, count_arg, fixed, int_arg, keyword, keywords_dict, matrix, scalar, set_keywords,
+    svector_to_numpy, to_numpy1, to_numpy2, value_err, Arg, Keyword, OptArg,
 };
 use crate::errors::BindResult;
 use crate::results::{RunOutcome, RunStatus};
 
-/// A plant parameter: its keyword, whether a scalar is broadcast, and its slots.
+/// A plant parameter's slots in the plant.
 type Slots = fn(&mut SitToStandExo) -> Vec<&mut f64>;
+
+/// A plant parameter read out: one value, or a list of one per slot.
+fn plant_get<'py>(p: &SitToStandExo, py: Python<'py>, slots: Slots) -> PyResult<Bound<'py, PyAny>> {
+    let mut p = *p;
+    let v: Vec<f64> = slots(&mut p).into_iter().map(|v| *v).collect();
+    match v.as_slice() {
+        [one] => one.into_bound_py_any(py),
+        _ => v.into_bound_py_any(py),
+    }
+}
+
+/// A plant parameter written: one value per slot (a scalar broadcast when `broadcast`).
+fn plant_set(
+    p: &mut SitToStandExo,
+    name: &str,
+    v: Arg,
+    slots: Slots,
+    broadcast: bool,
+) -> PyResult<()> {
+    let mut slots = slots(p);
+    let v = values(name, v, slots.len(), broadcast)?;
+    for (slot, v) in slots.iter_mut().zip(v) {
+        **slot = v;
+    }
+    Ok(())
+}
+
+/// A plant keyword: its name, whether a scalar is broadcast, and its slots.
+macro_rules! plant_kw {
+    ($name:literal, $broadcast:literal, $slots:expr) => {
+        Keyword {
+            name: $name,
+            get: |p, py| plant_get(p, py, $slots),
+            set: |p, n, v| plant_set(p, n, v, $slots, $broadcast),
+        }
+    };
+}
+
 fn muscles(p: &mut SitToStandExo, f: fn(&mut MuscleParams) -> &mut f64) -> Vec<&mut f64> {
     p.muscles.iter_mut().flatten().map(f).collect()
 }
-const PLANT: [(&str, bool, Slots); 18] = [
-    ("masses", false, |p| {
+const PLANT: [Keyword<SitToStandExo>; 18] = [
+    plant_kw!("masses", false, |p| {
         p.dynamics.links.iter_mut().map(|l| &mut l.mass).collect()
     }),
-    ("inertias", false, |p| {
+    plant_kw!("inertias", false, |p| {
         p.dynamics
             .links
             .iter_mut()
             .map(|l| &mut l.inertia)
             .collect()
     }),
-    ("lengths", false, |p| {
+    plant_kw!("lengths", false, |p| {
         p.dynamics.links.iter_mut().map(|l| &mut l.length).collect()
     }),
-    ("coms", false, |p| {
+    plant_kw!("coms", false, |p| {
         p.dynamics.links.iter_mut().map(|l| &mut l.com).collect()
     }),
-    ("gravity", false, |p| vec![&mut p.dynamics.gravity]),
-    ("motor_limit", true, |p| p.motor_limit.iter_mut().collect()),
-    ("passive_damping", true, |p| {
+    plant_kw!("gravity", false, |p| vec![&mut p.dynamics.gravity]),
+    plant_kw!("motor_limit", true, |p| p.motor_limit.iter_mut().collect()),
+    plant_kw!("passive_damping", true, |p| {
         p.passive.iter_mut().map(|j| &mut j.damping).collect()
     }),
-    ("t_activation", true, |p| {
+    plant_kw!("t_activation", true, |p| {
         muscles(p, |m| &mut m.t_activation)
     }),
-    ("t_fatigue", true, |p| muscles(p, |m| &mut m.t_fatigue)),
-    ("t_recovery", true, |p| muscles(p, |m| &mut m.t_recovery)),
-    ("mu_min", true, |p| muscles(p, |m| &mut m.mu_min)),
-    ("peak_torque", true, |p| muscles(p, |m| &mut m.peak_torque)),
-    ("optimal_angle", true, |p| {
+    plant_kw!("t_fatigue", true, |p| muscles(p, |m| &mut m.t_fatigue)),
+    plant_kw!("t_recovery", true, |p| muscles(p, |m| &mut m.t_recovery)),
+    plant_kw!("mu_min", true, |p| muscles(p, |m| &mut m.mu_min)),
+    plant_kw!("peak_torque", true, |p| muscles(p, |m| &mut m.peak_torque)),
+    plant_kw!("optimal_angle", true, |p| {
         muscles(p, |m| &mut m.optimal_angle)
     }),
-    ("angle_width", true, |p| muscles(p, |m| &mut m.angle_width)),
-    ("max_speed", true, |p| muscles(p, |m| &mut m.max_speed)),
-    ("direction", true, |p| muscles(p, |m| &mut m.direction)),
-    ("disturbance_amplitude", true, |p| {
+    plant_kw!("angle_width", true, |p| muscles(p, |m| &mut m.angle_width)),
+    plant_kw!("max_speed", true, |p| muscles(p, |m| &mut m.max_speed)),
+    plant_kw!("direction", true, |p| muscles(p, |m| &mut m.direction)),
+    plant_kw!("disturbance_amplitude", true, |p| {
         p.disturbance_amplitude.iter_mut().collect()
     }),
-    ("disturbance_frequency", true, |p| {
+    plant_kw!("disturbance_frequency", true, |p| {
         p.disturbance_frequency.iter_mut().collect()
     }),
 ];
 
 /// `n` finite values of `name` (1, 2 or 4; a scalar broadcast when `broadcast`).
-fn values(name: &str, v: &Bound<'_, PyAny>, n: usize, broadcast: bool) -> PyResult<Vec<f64>> {
+fn values(name: &str, v: Arg, n: usize, broadcast: bool) -> PyResult<Vec<f64>> {
     Ok(match n {
         1 => vec![scalar(name, v)?],
         2 => fixed::<2>(name, v, broadcast)?.as_slice().to_vec(),
@@ -77,33 +117,17 @@ fn values(name: &str, v: &Bound<'_, PyAny>, n: usize, broadcast: bool) -> PyResu
     })
 }
 
-fn known<T>(table: &[(&str, T)]) -> String {
-    table.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
-}
-
 fn apply_plant_overrides(
     plant: &mut SitToStandExo,
     overrides: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<()> {
-    let Some(overrides) = overrides else {
-        return Ok(());
-    };
-    for (key, value) in overrides.iter() {
-        let name: String = key.extract()?;
-        let Some((_, broadcast, slots)) = PLANT.iter().find(|(n, _, _)| *n == name) else {
-            let names: Vec<(&str, ())> = PLANT.iter().map(|(n, _, _)| (*n, ())).collect();
-            let reason = format!(
-                "unknown HybridSitToStand parameter; known: {}",
-                known(&names)
-            );
-            return Err(value_err(&name, reason).into());
-        };
-        let mut slots = slots(plant);
-        let v = values(&name, &value, slots.len(), *broadcast)?;
-        for (slot, v) in slots.iter_mut().zip(v) {
-            **slot = v;
-        }
-    }
+    set_keywords(
+        plant,
+        overrides,
+        &PLANT,
+        "HybridSitToStand parameter",
+        false,
+    )?;
     plant.dynamics.validate("HybridSitToStand")?;
     Ok(plant.validate()?)
 }
@@ -128,7 +152,7 @@ pub struct PyHybridSitToStand {
 }
 
 /// `(rows, data, was_1d)` of a `(2,)` or `(n, 2)` array.
-fn as_rows(name: &str, v: &Bound<'_, PyAny>) -> PyResult<(usize, Vec<f64>, bool)> {
+fn as_rows(name: &str, v: Arg) -> PyResult<(usize, Vec<f64>, bool)> {
     if let Ok(single) = fixed::<2>(name, v, false) {
         return Ok((1, vec![single[0], single[1]], true));
     }
@@ -137,15 +161,19 @@ fn as_rows(name: &str, v: &Bound<'_, PyAny>) -> PyResult<(usize, Vec<f64>, bool)
 }
 
 /// Four per-muscle values (a scalar is broadcast).
-fn per_muscle(name: &str, v: &Bound<'_, PyAny>) -> PyResult<[f64; 4]> {
+fn per_muscle(name: &str, v: Arg) -> PyResult<[f64; 4]> {
     let s = fixed::<4>(name, v, true)?;
     Ok([s[0], s[1], s[2], s[3]])
 }
 
 type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
-#[pymethods]
-impl PyHybridSitToStand {
+array_methods!(PyHybridSitToStand {
+    /// The inertia matrix `J(theta)`.
+    fn mass_matrix(theta: 2) = |p| p.dynamics.mass_matrix(&theta);
+    /// The gravity torques `G(theta)`.
+    fn gravity_torque(theta: 2) = |p| p.dynamics.gravity(&theta);
+    ;;
     #[new]
     #[pyo3(signature = (**overrides))]
     fn new(overrides: Option<&Bound<'_, PyDict>>) -> BindResult<Self> {
@@ -164,16 +192,7 @@ impl PyHybridSitToStand {
 
     /// Every parameter, as a dict of the override names.
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        let mut p = self.inner;
-        for (name, _, slots) in PLANT {
-            let v: Vec<f64> = slots(&mut p).into_iter().map(|v| *v).collect();
-            match v.as_slice() {
-                [one] => d.set_item(name, one)?,
-                _ => d.set_item(name, v)?,
-            }
-        }
-        Ok(d)
+        keywords_dict(py, &self.inner, &PLANT)
     }
 
     /// Sitting posture ``[knee, hip]``: thigh horizontal, trunk upright.
@@ -199,8 +218,8 @@ impl PyHybridSitToStand {
     fn state<'py>(
         &self,
         py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        theta_dot: Option<&Bound<'py, PyAny>>,
+        theta: Arg,
+        theta_dot: OptArg,
         activation: f64,
         fatigue: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
@@ -223,8 +242,8 @@ impl PyHybridSitToStand {
     fn derivative<'py>(
         &self,
         py: Python<'py>,
-        x: &Bound<'py, PyAny>,
-        u: &Bound<'py, PyAny>,
+        x: Arg,
+        u: Arg,
         t: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = fixed::<12>("x", x, false)?;
@@ -236,11 +255,7 @@ impl PyHybridSitToStand {
     }
 
     /// Net FES torque per joint for states `x` of shape `(12,)` or `(n, 12)`.
-    fn fes_torque<'py>(
-        &self,
-        py: Python<'py>,
-        x: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn fes_torque<'py>(&self, py: Python<'py>, x: Arg) -> PyResult<Bound<'py, PyAny>> {
         if let Ok(single) = fixed::<12>("x", x, false) {
             return Ok(svector_to_numpy(py, &self.inner.fes_torque(&single)).into_any());
         }
@@ -253,38 +268,14 @@ impl PyHybridSitToStand {
         to_numpy2(py, out, 2)
     }
 
-    /// The inertia matrix `J(theta)`.
-    fn mass_matrix<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = fixed::<2>("theta", theta, false)?;
-        let m = self.inner.dynamics.mass_matrix(&q);
-        Ok(PyArray2::from_vec2(
-            py,
-            &[vec![m[(0, 0)], m[(0, 1)]], vec![m[(1, 0)], m[(1, 1)]]],
-        )?)
-    }
-
-    /// The gravity torques `G(theta)`.
-    fn gravity_torque<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let q = fixed::<2>("theta", theta, false)?;
-        Ok(svector_to_numpy(py, &self.inner.dynamics.gravity(&q)))
-    }
-
     /// Inverse dynamics `J theta'' + C theta' + G - tau_p`: the actuation that produces the
     /// motion `(theta, theta', theta'')` (rows of shape `(n, 2)` or single vectors).
     fn inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        theta_dot: &Bound<'py, PyAny>,
-        theta_ddot: &Bound<'py, PyAny>,
+        theta: Arg,
+        theta_dot: Arg,
+        theta_ddot: Arg,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (rows, q, single) = as_rows("theta", theta)?;
         let (r2, qd, _) = as_rows("theta_dot", theta_dot)?;
@@ -314,8 +305,8 @@ impl PyHybridSitToStand {
     fn rest<'py>(
         &self,
         py: Python<'py>,
-        activation: &Bound<'py, PyAny>,
-        fatigue: &Bound<'py, PyAny>,
+        activation: Arg,
+        fatigue: Arg,
         duration: f64,
     ) -> BindResult<ArrayPair<'py>> {
         let a = per_muscle("activation", activation)?;
@@ -327,7 +318,7 @@ impl PyHybridSitToStand {
     fn __repr__(&self) -> String {
         "HybridSitToStand(...)".to_string()
     }
-}
+});
 
 /// One sit-to-stand trial: the log, how it ended, and the allocations made.
 #[pyclass(module = "exoctl._core", name = "SitToStandRun", frozen, get_all)]
@@ -394,11 +385,11 @@ impl SitToStandRun {
 #[allow(clippy::too_many_arguments)]
 fn spec_of(
     nominal: SitToStandExo,
-    hip: Option<&Bound<'_, PyAny>>,
-    timing: Option<&Bound<'_, PyAny>>,
-    settle: Option<&Bound<'_, PyAny>>,
-    dt: Option<&Bound<'_, PyAny>>,
-    control_period: Option<&Bound<'_, PyAny>>,
+    hip: OptArg,
+    timing: OptArg,
+    settle: OptArg,
+    dt: OptArg,
+    control_period: OptArg,
     allocation: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<TrialSpec> {
     let mut spec = TrialSpec::new(nominal);
@@ -421,16 +412,16 @@ fn spec_of(
 }
 
 /// An optional number argument, named in its error.
-fn number(name: &str, v: Option<&Bound<'_, PyAny>>) -> PyResult<Option<f64>> {
+fn number(name: &str, v: OptArg) -> PyResult<Option<f64>> {
     v.map(|v| scalar(name, v)).transpose()
 }
 
 /// The muscle state and log decimation of a run.
 fn start_into(
     spec: &mut TrialSpec,
-    activation: Option<&Bound<'_, PyAny>>,
-    fatigue: Option<&Bound<'_, PyAny>>,
-    log_every: Option<&Bound<'_, PyAny>>,
+    activation: OptArg,
+    fatigue: OptArg,
+    log_every: OptArg,
 ) -> PyResult<()> {
     if let Some(a) = activation {
         spec.activation = per_muscle("activation", a)?;
@@ -457,18 +448,18 @@ pub fn simulate_sit_to_stand(
     py: Python<'_>,
     plant: Option<PyRef<'_, PyHybridSitToStand>>,
     nominal: Option<PyRef<'_, PyHybridSitToStand>>,
-    hip: Option<&Bound<'_, PyAny>>,
-    timing: Option<&Bound<'_, PyAny>>,
-    settle: Option<&Bound<'_, PyAny>>,
-    omega: Option<&Bound<'_, PyAny>>,
+    hip: OptArg,
+    timing: OptArg,
+    settle: OptArg,
+    omega: OptArg,
     allocation: Option<&Bound<'_, PyDict>>,
     motor_only: bool,
     allocate: Option<(bool, bool)>,
-    activation: Option<&Bound<'_, PyAny>>,
-    fatigue: Option<&Bound<'_, PyAny>>,
-    dt: Option<&Bound<'_, PyAny>>,
-    control_period: Option<&Bound<'_, PyAny>>,
-    log_every: Option<&Bound<'_, PyAny>>,
+    activation: OptArg,
+    fatigue: OptArg,
+    dt: OptArg,
+    control_period: OptArg,
+    log_every: OptArg,
 ) -> BindResult<SitToStandRun> {
     let plant = plant.map_or_else(SitToStandExo::sit_to_stand, |p| p.inner);
     let nominal = nominal.map_or(plant, |p| p.inner);
@@ -489,63 +480,40 @@ pub fn simulate_sit_to_stand(
     Ok(SitToStandRun::new(py, run)?)
 }
 
-/// The NN-ILC's float parameters: keyword name and field.
-type Param = fn(&mut NnIlcParams) -> &mut f64;
-const NN_ILC: [(&str, Param); 13] = [
-    ("lambda1", |p| &mut p.lambda.0),
-    ("lambda2", |p| &mut p.lambda.1),
-    ("alpha3", |p| &mut p.alpha3),
-    ("switching", |p| &mut p.switching),
-    ("boundary_layer", |p| &mut p.boundary_layer),
-    ("beta2", |p| &mut p.beta2),
-    ("gamma", |p| &mut p.gamma),
-    ("b_q", |p| &mut p.b_q),
-    ("xi", |p| &mut p.xi),
-    ("kappa1", |p| &mut p.kappa.0),
-    ("kappa2", |p| &mut p.kappa.1),
-    ("beta", |p| &mut p.beta),
-    ("omega_width", |p| &mut p.omega_width),
-];
-const NN_ILC_OTHERS: &str = "hidden, omega_nodes, seed, learning, eb_sign, fixed_share";
-
-fn nn_ilc_params(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<NnIlcParams> {
-    let mut p = NnIlcParams::default();
-    let Some(d) = overrides else {
-        return Ok(p);
-    };
-    let typed = |name: &str, what: &str| {
-        pyo3::exceptions::PyTypeError::new_err(format!("{name}: expected {what}"))
-    };
-    for (key, value) in d.iter() {
-        let name: String = key.extract()?;
-        match name.as_str() {
-            "hidden" => p.hidden = count_arg("hidden", &value, 1, u64::MAX as i128)?,
-            "omega_nodes" => p.omega_nodes = count_arg("omega_nodes", &value, 1, u64::MAX as i128)?,
-            "seed" => {
-                let seed = int_arg("seed", &value)?;
-                p.seed = u64::try_from(seed).map_err(|_| typed("seed", "a non-negative integer"))?
-            }
-            "learning" => p.learning = value.extract().map_err(|_| typed("learning", "a bool"))?,
-            "eb_sign" => {
-                let v: String = value.extract().map_err(|_| typed("eb_sign", "a string"))?;
-                p.eb_sign = named("eb_sign", "sign", &v, &EbSign::NAMES)?
-            }
-            "fixed_share" if value.is_none() => p.fixed_share = None,
-            "fixed_share" => p.fixed_share = Some(fixed::<2>(&name, &value, true)?.into()),
-            _ => match NN_ILC.iter().find(|(n, _)| *n == name) {
-                Some((_, field)) => *field(&mut p) = scalar(&name, &value)?,
-                None => {
-                    let reason = format!(
-                        "unknown NnIlc parameter; known: {}, {NN_ILC_OTHERS}",
-                        known(&NN_ILC)
-                    );
-                    return Err(value_err(&name, reason));
-                }
-            },
-        }
-    }
-    Ok(p)
+fn typed(name: &str, what: &str) -> PyErr {
+    pyo3::exceptions::PyTypeError::new_err(format!("{name}: expected {what}"))
 }
+
+/// The NN-ILC's parameters by keyword, on top of `NnIlcParams::default()` (their one home).
+const NN_ILC: [Keyword<NnIlcParams>; 19] = [
+    keyword!("lambda1": lambda.0 = scalar),
+    keyword!("lambda2": lambda.1 = scalar),
+    keyword!("alpha3": alpha3 = scalar),
+    keyword!("switching": switching = scalar),
+    keyword!("boundary_layer": boundary_layer = scalar),
+    keyword!("beta2": beta2 = scalar),
+    keyword!("gamma": gamma = scalar),
+    keyword!("b_q": b_q = scalar),
+    keyword!("xi": xi = scalar),
+    keyword!("kappa1": kappa.0 = scalar),
+    keyword!("kappa2": kappa.1 = scalar),
+    keyword!("beta": beta = scalar),
+    keyword!("omega_width": omega_width = scalar),
+    keyword!("hidden": hidden = |n, v| count_arg(n, v, 1, u64::MAX as i128)),
+    keyword!("omega_nodes": omega_nodes = |n, v| count_arg(n, v, 1, u64::MAX as i128)),
+    keyword!("seed": seed = |n, v| {
+        let seed = int_arg(n, v)?;
+        u64::try_from(seed).map_err(|_| typed(n, "a non-negative integer"))
+    }),
+    keyword!("learning": learning = |n, v: Arg| v.extract().map_err(|_| typed(n, "a bool"))),
+    named_keyword!("eb_sign": eb_sign in EbSign::NAMES, "sign"),
+    keyword!("fixed_share": fixed_share = |n, v: Arg| -> PyResult<_> {
+        match v.is_none() {
+            true => Ok(None),
+            false => Ok(Some(fixed::<2>(n, v, true)?.into())),
+        }
+    }),
+];
 
 /// Paper 000's NN-based iterative learning controller (eq. (9)-(28)) on the sit-to-stand
 /// exoskeleton; it keeps what it learns across trials. See `exoctl.hybrid.NnIlc`.
@@ -563,17 +531,19 @@ impl PyNnIlc {
     #[allow(clippy::too_many_arguments)]
     fn new(
         nominal: Option<PyRef<'_, PyHybridSitToStand>>,
-        hip: Option<&Bound<'_, PyAny>>,
-        timing: Option<&Bound<'_, PyAny>>,
-        settle: Option<&Bound<'_, PyAny>>,
-        dt: Option<&Bound<'_, PyAny>>,
-        control_period: Option<&Bound<'_, PyAny>>,
+        hip: OptArg,
+        timing: OptArg,
+        settle: OptArg,
+        dt: OptArg,
+        control_period: OptArg,
         allocation: Option<&Bound<'_, PyDict>>,
         params: Option<&Bound<'_, PyDict>>,
     ) -> BindResult<Self> {
         let nominal = nominal.map_or_else(SitToStandExo::sit_to_stand, |p| p.inner);
         let spec = spec_of(nominal, hip, timing, settle, dt, control_period, allocation)?;
-        let inner = spec.nn_ilc(nn_ilc_params(params)?)?;
+        let mut p = NnIlcParams::default();
+        set_keywords(&mut p, params, &NN_ILC, "NnIlc parameter", false)?;
+        let inner = spec.nn_ilc(p)?;
         Ok(Self { inner, spec })
     }
 
@@ -584,9 +554,9 @@ impl PyNnIlc {
         &mut self,
         py: Python<'_>,
         plant: Option<PyRef<'_, PyHybridSitToStand>>,
-        activation: Option<&Bound<'_, PyAny>>,
-        fatigue: Option<&Bound<'_, PyAny>>,
-        log_every: Option<&Bound<'_, PyAny>>,
+        activation: OptArg,
+        fatigue: OptArg,
+        log_every: OptArg,
     ) -> BindResult<SitToStandRun> {
         let mut spec = self.spec;
         spec.plant = plant.map_or(spec.nominal, |p| p.inner);
@@ -626,18 +596,7 @@ impl PyNnIlc {
 
     /// Its parameters.
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let mut p = *self.inner.params();
-        let d = PyDict::new(py);
-        for (name, field) in NN_ILC {
-            d.set_item(name, *field(&mut p))?;
-        }
-        d.set_item("hidden", p.hidden)?;
-        d.set_item("omega_nodes", p.omega_nodes)?;
-        d.set_item("seed", p.seed)?;
-        d.set_item("learning", p.learning)?;
-        d.set_item("eb_sign", name_of(&p.eb_sign, &EbSign::NAMES))?;
-        d.set_item("fixed_share", p.fixed_share)?;
-        Ok(d)
+        keywords_dict(py, self.inner.params(), &NN_ILC)
     }
 }
 
@@ -657,10 +616,7 @@ pub fn sit_to_stand_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 
 /// Registers paper 000's classes and functions.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<PyHybridSitToStand>()?;
-    m.add_class::<PyNnIlc>()?;
-    m.add_class::<SitToStandRun>()?;
-    m.add_function(wrap_pyfunction!(simulate_sit_to_stand, m)?)?;
-    m.add_function(wrap_pyfunction!(sit_to_stand_defaults, m)?)?;
-    Ok(())
+    crate::convert::add_to_module!(m;
+        PyHybridSitToStand, PyNnIlc, SitToStandRun;
+        simulate_sit_to_stand, sit_to_stand_defaults)
 }
