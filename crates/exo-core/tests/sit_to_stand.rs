@@ -5,7 +5,7 @@
 
 mod common;
 
-use exo_core::allocation::{AllocationSolver, AllocatorConfig, FesMotorSplit, Formulation};
+use exo_core::allocation::{AllocationSettings, FesMotorSplit, FormulationKind, SolverKind};
 use exo_core::control::{Controller, HybridComputedTorque, HybridGains};
 use exo_core::model::hybrid::fatigue_index;
 use exo_core::model::SitToStandExo;
@@ -16,19 +16,18 @@ use nalgebra::{SVector, Vector2};
 
 const HIP: [f64; 6] = [2.269, 2.269, 1.8, 1.0, 0.2, 0.0];
 
-fn controller(solver: AllocationSolver) -> SitToStandController {
+fn controller(settings: AllocationSettings) -> SitToStandController {
     let plant = SitToStandExo::sit_to_stand();
     let schedule = sit_stand_trial(0.5, 3.0, 2.0, 3.0, -std::f64::consts::FRAC_PI_2, 0.0).unwrap();
     let motion = ConstrainedMotion::sit_to_stand(HIP, schedule).unwrap();
-    let mut cfg = AllocatorConfig::new(plant.muscles[0], plant.motor_limit[0]);
-    cfg.solver = solver;
-    let split = FesMotorSplit::new(plant.muscles, plant.motor_limit, [true, true], &cfg).unwrap();
+    let split =
+        FesMotorSplit::new(plant.muscles, plant.motor_limit, [true, true], &settings).unwrap();
     HybridComputedTorque::new(plant, motion, HybridGains::critically_damped(10.0), split).unwrap()
 }
 
-fn run(solver: AllocationSolver) -> (TrajectoryLog, SitToStandController) {
+fn run(settings: AllocationSettings) -> (TrajectoryLog, SitToStandController) {
     let plant = SitToStandExo::sit_to_stand();
-    let mut c = controller(solver);
+    let mut c = controller(settings);
     let motion = *c.motion();
     let x0: SVector<f64, 12> = plant.state(&posture::seat_off(), &Vector2::zeros(), 0.0, 1.0);
     let config = SimConfig::new(9.0, 1e-3);
@@ -53,10 +52,13 @@ fn run(solver: AllocationSolver) -> (TrajectoryLog, SitToStandController) {
 
 #[test]
 fn sit_to_stand_reaches_standing_and_sits_back_within_every_limit() {
-    let (log, c) = run(AllocationSolver::Clarabel(Formulation::Sqp {
-        max_iterations: 5,
-        tolerance: 1e-6,
-    }));
+    let (log, c) = run(AllocationSettings {
+        solver: SolverKind::Clarabel,
+        formulation: FormulationKind::Sqp,
+        max_iterations: Some(5),
+        tolerance: Some(1e-6),
+        ..AllocationSettings::default()
+    });
     let rows = log.rows();
     let x = |r: usize, i: usize| log.x[r * 12 + i];
     let u = |r: usize, i: usize| log.u[r * 6 + i];
@@ -103,9 +105,11 @@ fn sit_to_stand_reaches_standing_and_sits_back_within_every_limit() {
 #[test]
 fn controller_step_with_the_gradient_allocator_allocates_nothing() {
     let plant = SitToStandExo::sit_to_stand();
-    let mut c = controller(AllocationSolver::Gradient {
-        max_iterations: 200,
-        tolerance: 1e-10,
+    let mut c = controller(AllocationSettings {
+        solver: SolverKind::Gradient,
+        max_iterations: Some(200),
+        tolerance: Some(1e-10),
+        ..AllocationSettings::default()
     });
     let motion = *c.motion();
     let y0 = SVector::<f64, 4>::from([-1.5, 2.2, 0.1, -0.1]);
@@ -122,4 +126,33 @@ fn controller_step_with_the_gradient_allocator_allocates_nothing() {
     });
     assert_eq!(n, 0);
     let _ = plant;
+}
+
+#[test]
+fn a_torque_scale_the_user_gives_reaches_every_joint_and_the_default_is_per_joint() {
+    use exo_core::allocation::default_torque_scale;
+    let plant = SitToStandExo::sit_to_stand();
+    let scale = |settings: &AllocationSettings| {
+        let split =
+            FesMotorSplit::new(plant.muscles, plant.motor_limit, [true, true], settings).unwrap();
+        [0, 1].map(|i| split.allocator(i).unwrap().config().torque_scale)
+    };
+    let defaults = scale(&AllocationSettings::default());
+    for i in 0..2 {
+        assert_eq!(defaults[i], default_torque_scale(&plant.muscles[i]));
+    }
+    assert_ne!(defaults[0], defaults[1], "the two joints' muscles differ");
+    let given = AllocationSettings {
+        torque_scale: Some(77.0),
+        ..AllocationSettings::default()
+    };
+    assert_eq!(scale(&given), [77.0, 77.0]);
+    let bad = AllocationSettings {
+        torque_scale: Some(-1.0),
+        ..AllocationSettings::default()
+    };
+    let err = FesMotorSplit::new(plant.muscles, plant.motor_limit, [false, false], &bad)
+        .err()
+        .unwrap();
+    assert!(err.to_string().contains("torque_scale"), "{err}");
 }

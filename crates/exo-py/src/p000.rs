@@ -402,12 +402,8 @@ fn spec_of(
     spec.settle = number("settle", settle)?.unwrap_or(spec.settle);
     spec.dt = number("dt", dt)?.unwrap_or(spec.dt);
     spec.control_period = number("control_period", control_period)?.unwrap_or(spec.dt);
-    let muscles = nominal.muscles[0];
-    spec.allocation = Some(crate::allocation::config(
-        muscles,
-        nominal.motor_limit[0],
-        allocation,
-    )?);
+    // Checked with the spec (TrialSpec::validate), for each joint's muscles.
+    spec.allocation = Some(crate::allocation::settings(allocation)?);
     Ok(spec)
 }
 

@@ -195,7 +195,7 @@ pub struct AllocationSettings {
     pub formulation: FormulationKind,
     /// The cost weights ([`AllocationWeights::default`]).
     pub weights: AllocationWeights,
-    /// `tau_c` (N m); `None`: [`default_torque_scale`].
+    /// `tau_c` (N m); `None`: [`default_torque_scale`] of each joint's muscles.
     pub torque_scale: Option<f64>,
     /// Bounds of the stimulation (default `(0, 1)`).
     pub stimulation_bounds: (f64, f64),

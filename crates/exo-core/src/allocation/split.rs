@@ -11,7 +11,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::{default_torque_scale, Allocation, AllocationInput, Allocator, AllocatorConfig};
+use super::{Allocation, AllocationInput, AllocationSettings, Allocator};
 use crate::control::hybrid::TorqueSplit;
 use crate::error::{ensure_finite, ExoError, Result};
 use crate::model::MuscleParams;
@@ -55,31 +55,30 @@ pub struct FesMotorSplit<const N: usize> {
 
 impl<const N: usize> FesMotorSplit<N> {
     /// A split with an allocator for each joint where `allocate[i]`; every allocator is built
-    /// from `config` with that joint's muscles and motor limit. `config.step` is the
-    /// allocation period.
+    /// from `settings` with that joint's muscles and motor limit
+    /// ([`AllocationSettings::config`]: a `torque_scale` the settings leave open is that
+    /// joint's [`super::default_torque_scale`], one the user gave applies to every joint).
+    /// `settings.step` is the allocation period.
     pub fn new(
         muscles: [[MuscleParams; 2]; N],
         motor_limit: SVector<f64, N>,
         allocate: [bool; N],
-        config: &AllocatorConfig,
+        settings: &AllocationSettings,
     ) -> Result<Self> {
         let mut allocators: [Option<Allocator>; N] = core::array::from_fn(|_| None);
         for i in 0..N {
+            // Checked for every joint, allocating or not: the settings are the caller's.
+            let config = settings.config(muscles[i], motor_limit[i])?;
             if allocate[i] {
-                let mut c = *config;
-                c.muscles = muscles[i];
-                c.motor_limit = motor_limit[i];
-                c.torque_scale = default_torque_scale(&muscles[i]);
-                allocators[i] = Some(Allocator::new(c)?);
+                allocators[i] = Some(Allocator::new(config)?);
             }
         }
-        config.validate()?;
-        let h = config.horizon;
+        let h = settings.horizon;
         Ok(Self {
             muscles,
             motor_limit,
             allocators,
-            period: config.step,
+            period: settings.step,
             horizon: h,
             initial_activation: SMatrix::zeros(),
             initial_fatigue: SMatrix::repeat(1.0),
@@ -164,6 +163,11 @@ impl<const N: usize> FesMotorSplit<N> {
                 0.0
             }
         });
+    }
+
+    /// Joint `i`'s allocator (`None` where that joint gets no FES, or `i >= N`).
+    pub fn allocator(&self, i: usize) -> Option<&Allocator> {
+        self.allocators.get(i).and_then(Option::as_ref)
     }
 
     /// The last allocation of joint `i` (`None` before the first or for a motor-only joint).

@@ -34,7 +34,7 @@
 
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
-use crate::allocation::{AllocatorConfig, FesMotorSplit};
+use crate::allocation::{AllocationSettings, FesMotorSplit};
 use crate::control::hybrid::feedforward;
 use crate::control::Controller;
 use crate::error::{ensure_finite, ExoError, Result};
@@ -258,7 +258,7 @@ impl NnIlc {
         model: SitToStandExo,
         motion: ConstrainedMotion<2, 6>,
         params: NnIlcParams,
-        allocation: &AllocatorConfig,
+        allocation: &AllocationSettings,
         period: f64,
         trial_duration: f64,
     ) -> Result<Self> {

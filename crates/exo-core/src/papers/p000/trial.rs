@@ -8,7 +8,7 @@ use nalgebra::{SMatrix, SVector, Vector2};
 use super::nn_ilc::{NnIlc, NnIlcParams};
 use super::preset::sit_stand_trial;
 pub use super::preset::{HipCoefficients, DEFAULT_HIP};
-use crate::allocation::{AllocationRecord, AllocatorConfig, FesMotorSplit};
+use crate::allocation::{AllocationRecord, AllocationSettings, FesMotorSplit};
 use crate::control::hybrid::{HybridComputedTorque, HybridGains};
 use crate::error::{ensure_finite, ensure_positive, ExoError, Result};
 use crate::model::hybrid::{activation_index, fatigue_index};
@@ -35,8 +35,9 @@ pub struct TrialSpec {
     pub timing: [f64; 4],
     /// Output-space PD gains.
     pub gains: HybridGains<2>,
-    /// The allocation (`None`: motor only, no stimulation).
-    pub allocation: Option<AllocatorConfig>,
+    /// The allocation (`None`: motor only, no stimulation); each joint's allocator is built
+    /// from these settings with its own muscles and motor limit.
+    pub allocation: Option<AllocationSettings>,
     /// Which joints get FES (`[knee, hip]`).
     pub allocate: [bool; 2],
     /// Initial activation and fatigue per muscle (knee extensor, knee flexor, hip extensor,
@@ -68,7 +69,7 @@ impl TrialSpec {
             hip: DEFAULT_HIP,
             timing: [0.5, 3.0, 2.0, 3.0],
             gains: HybridGains::critically_damped(Self::DEFAULT_OMEGA),
-            allocation: Some(AllocatorConfig::new(plant.muscles[0], plant.motor_limit[0])),
+            allocation: Some(AllocationSettings::default()),
             allocate: [true, true],
             activation: [0.0; 4],
             fatigue: [1.0; 4],
@@ -113,8 +114,10 @@ impl TrialSpec {
                 "must be a positive integer",
             ));
         }
-        if let Some(config) = &self.allocation {
-            config.validate()?;
+        if let Some(settings) = &self.allocation {
+            for i in 0..2 {
+                settings.config(self.nominal.muscles[i], self.nominal.motor_limit[i])?;
+            }
         }
         check_muscle_state(&self.plant, &self.activation, &self.fatigue)
     }
@@ -147,14 +150,12 @@ impl TrialSpec {
     /// duration, the spec's allocation (or the default one) for the FES shares.
     pub fn nn_ilc(&self, params: NnIlcParams) -> Result<NnIlc> {
         self.validate()?;
-        let config = self.allocation.unwrap_or_else(|| {
-            AllocatorConfig::new(self.nominal.muscles[0], self.nominal.motor_limit[0])
-        });
+        let settings = self.allocation.unwrap_or_default();
         NnIlc::new(
             self.nominal,
             self.motion()?,
             params,
-            &config,
+            &settings,
             self.control_period,
             self.duration(),
         )
@@ -227,7 +228,7 @@ fn muscle_matrix(v: &[f64; 4]) -> SMatrix<f64, 2, 2> {
 /// Everything a run needs besides the controller.
 struct Prepared {
     motion: ConstrainedMotion<2, 6>,
-    config: AllocatorConfig,
+    settings: AllocationSettings,
     allocate: [bool; 2],
     sim: SimConfig,
     rows: usize,
@@ -238,10 +239,9 @@ struct Prepared {
 fn prepare(spec: &TrialSpec) -> Result<Prepared> {
     spec.validate()?;
     let motion = spec.motion()?;
-    let default_config = AllocatorConfig::new(spec.nominal.muscles[0], spec.nominal.motor_limit[0]);
-    let (config, allocate) = match spec.allocation {
-        Some(c) => (c, spec.allocate),
-        None => (default_config, [false, false]),
+    let (settings, allocate) = match spec.allocation {
+        Some(s) => (s, spec.allocate),
+        None => (AllocationSettings::default(), [false, false]),
     };
     let mut sim = SimConfig::new(spec.duration(), spec.dt);
     sim.control_period = spec.control_period;
@@ -268,7 +268,7 @@ fn prepare(spec: &TrialSpec) -> Result<Prepared> {
     ]);
     Ok(Prepared {
         motion,
-        config,
+        settings,
         allocate,
         sim,
         rows: counts.rows,
@@ -307,13 +307,13 @@ pub fn run_trial(spec: &TrialSpec) -> Result<TrialRun> {
         spec.nominal.muscles,
         spec.nominal.motor_limit,
         prepared.allocate,
-        &prepared.config,
+        &prepared.settings,
     )?;
     split.set_initial_muscle_state(
         muscle_matrix(&spec.activation),
         muscle_matrix(&spec.fatigue),
     )?;
-    let expected = (spec.duration() / prepared.config.step).ceil() as usize + 2;
+    let expected = (spec.duration() / prepared.settings.step).ceil() as usize + 2;
     split.record_allocations(2 * expected);
     let mut controller: SitToStandController =
         HybridComputedTorque::new(spec.nominal, prepared.motion, spec.gains, split)?;
