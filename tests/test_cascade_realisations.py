@@ -47,15 +47,21 @@ def test_bad_discretisation_settings_name_the_argument(cls: type) -> None:
 
 
 def test_defaults_per_law_and_the_setting_records_them() -> None:
-    assert CtSmc.paper().motor_reference == {"kind": "analytic"}
-    assert BacksteppingSuperTwisting.paper().motor_reference == {"kind": "analytic"}
-    assert CtSuperTwisting.paper().motor_reference == {
-        "kind": "filter",
-        "order": 2,
-        "bandwidth": 2e4,
-    }
+    # motor_reference is a typed MotorReference; (kind, order, bandwidth, lipschitz), None
+    # where the kind has no such setting.
+    def fields(r):
+        return (r.kind, r.order, r.bandwidth, r.lipschitz)
+
+    assert fields(CtSmc.paper().motor_reference) == ("analytic", None, None, None)
+    assert fields(BacksteppingSuperTwisting.paper().motor_reference) == (
+        "analytic",
+        None,
+        None,
+        None,
+    )
+    assert fields(CtSuperTwisting.paper().motor_reference) == ("filter", 2, 2e4, None)
     law = CtSuperTwisting(motor_reference="levant", reference_order=3, lipschitz=1e5)
-    assert law.motor_reference == {"kind": "levant", "order": 3, "lipschitz": 1e5}
+    assert fields(law.motor_reference) == ("levant", 3, None, 1e5)
     leg, ref = exoctl.SeaLeg(), exoctl.GaitReference()
     res = exoctl.simulate(leg, CtSuperTwisting.paper(), ref, 0.01, dt=5e-6, continuous=True)
     assert "order-2 command filter at 20000 rad/s" in res.setting

@@ -51,7 +51,7 @@ def test_step_saturates_and_reset_restores(name: str, leg, gait) -> None:
     # its own, and with the analytic realisation its cascade slots (the filter's or
     # differentiator's states, docs/assumptions.md H) are unused.
     in_use = fresh.size and not (
-        name == "ct_smc" and getattr(c, "motor_reference", {}).get("kind") == "analytic"
+        name == "ct_smc" and c.motor_reference.kind == "analytic"
     )
     if in_use:
         assert not np.array_equal(c.state, fresh), c.state

@@ -22,6 +22,8 @@ __all__ = [
     "HybridSitToStand",
     "InteractionController",
     "InvalidArgumentError",
+    "LAWS",
+    "MotorReference",
     "MpcAllocator",
     "NnIlc",
     "NonFiniteError",
@@ -330,6 +332,10 @@ class GaitReference:
 
 @final
 class PdGravity:
+    """PD with gravity compensation, paper 001 eq. (5): ``tau = Kp e + Kd e' + g(q_e)``,
+    ``e = q_e^des - q_e``. ``motor_damping`` (default 0, the paper's law) adds
+    ``-D_m (q_m' - q_e^des')``, damping on the motor side of the spring; it is not in the paper.
+    Gains are a scalar (both joints) or a pair ``(hip, knee)``."""
     def __new__(
         cls,
         kp: ArrayLike,
@@ -363,6 +369,9 @@ class PdGravity:
 
 @final
 class Pid:
+    """PID, paper 001 eq. (11)-(12): ``tau = Kp e + Kd e' + Ki xi``, ``xi' = e``,
+    ``e = q_e^des - q_e``, no gravity compensation. Anti-windup by conditional integration
+    (the integral of a joint is frozen while its command saturates in the error's direction)."""
     def __new__(cls, kp: ArrayLike, ki: ArrayLike, kd: ArrayLike, tau_max: float = 50.0) -> Pid: ...
     @staticmethod
     def paper() -> Pid: ...
@@ -380,7 +389,32 @@ class Pid:
     def held_steps(self) -> int: ...
 
 @final
+class MotorReference:
+    """How a cascaded law realises ``q_m^des'`` and ``q_m^des''``."""
+
+    @property
+    def kind(self) -> str:
+        """``"analytic"``, ``"filter"`` (command filter) or ``"levant"`` (differentiator)."""
+    @property
+    def order(self) -> int | None:
+        """The filter's or differentiator's order (``None`` for ``"analytic"``)."""
+    @property
+    def bandwidth(self) -> float | None:
+        """The filter's bandwidth, rad/s (``None`` unless ``"filter"``)."""
+    @property
+    def lipschitz(self) -> float | None:
+        """The differentiator's Lipschitz constant (``None`` unless ``"levant"``)."""
+
+LAWS: list[tuple[str, type[PdGravity | Pid | CtSmc | CtSuperTwisting | BacksteppingSuperTwisting]]]
+"""Paper 001's law registry (``papers::p001::LawKind``): table name and class, in table order."""
+
+@final
 class CtSmc:
+    """Computed-torque sliding mode control, paper 001 eq. (17)-(26): link law
+    ``u_d = M (q_des'' - Lambda e' - k sat(s/phi)) + C q' + g``, ``s = e' + Lambda e``,
+    ``e = q_e - q_des``; motor reference ``q_m^des = K^-1 u_d + q_e``; motor loop
+    ``tau = J q_m^des'' - Kv e_m' - Kp e_m + B q_m' + K (q_m - q_e)``. ``phi``: boundary
+    layer (not given in the paper; default 0.01 rad/s), one for both joints."""
     def __new__(
         cls,
         k: ArrayLike | None = None,
@@ -406,7 +440,7 @@ class CtSmc:
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
     @property
-    def motor_reference(self) -> dict[str, Any]: ...
+    def motor_reference(self) -> MotorReference: ...
     @property
     def realisation(self) -> str: ...
     @property
@@ -418,6 +452,10 @@ class CtSmc:
 
 @final
 class CtSuperTwisting:
+    """Computed-torque super-twisting sliding mode control, paper 001 eq. (27)-(33):
+    ``u = M (q_des'' - Lambda e' + v) + C q' + g`` with ``v = -k1 |s|^(1/2) sign(s) + z``,
+    ``z' = -k2 sign(s)``; the motor reference and loop as CtSmc. ``sqrt_floor`` regularises the
+    derivatives of ``|s|^(1/2)`` fed forward to the motor loop (default 1e-6 rad/s)."""
     def __new__(
         cls,
         k1: ArrayLike | None = None,
@@ -447,7 +485,7 @@ class CtSuperTwisting:
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
     @property
-    def motor_reference(self) -> dict[str, Any]: ...
+    def motor_reference(self) -> MotorReference: ...
     @property
     def realisation(self) -> str: ...
     @property
@@ -459,6 +497,11 @@ class CtSuperTwisting:
 
 @final
 class BacksteppingSuperTwisting:
+    """Backstepping with a super-twisting motor loop, paper 001 eq. (34)-(49):
+    ``q_m^des = q_e + K^-1 [M V' + C V + g - Kd r]``, ``V = q_des' - Lambda e``,
+    ``r = q_e' - V``; motor surface ``s = e_m' + e_m`` and
+    ``tau = B q_m' + K (q_m - q_e) + J q_m^des'' - J e_m' - J (K1 |s|^(1/2) sign(s) +
+    K2 integral |s|^(1/2) sign(s))``. ``k1``, ``k2`` are controller gains, not springs."""
     def __new__(
         cls,
         kd: ArrayLike | None = None,
@@ -485,7 +528,7 @@ class BacksteppingSuperTwisting:
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
     @property
-    def motor_reference(self) -> dict[str, Any]: ...
+    def motor_reference(self) -> MotorReference: ...
     @property
     def realisation(self) -> str: ...
     @property

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from exoctl import _core
 from exoctl._core import (
     ArmPdGravity,
     BacksteppingSuperTwisting,
@@ -83,11 +84,6 @@ def m3(model: SerialArm | None = None, **overrides: Any) -> PrescribedPerformanc
 
 from exoctl.hybrid import NnIlc  # noqa: E402  (paper 000; lives with the hybrid exoskeleton)
 
-#: The five controllers of paper 001 with the names its tables use.
-ALL: dict[str, Any] = {
-    "pd_gravity": PdGravity,
-    "pid": Pid,
-    "ct_smc": CtSmc,
-    "ct_stsmc": CtSuperTwisting,
-    "bs_stsmc": BacksteppingSuperTwisting,
-}
+#: The five controllers of paper 001 with the names its tables use: the core's registry
+#: (``papers::p001::LawKind``), in table order.
+ALL: dict[str, Any] = dict(_core.LAWS)

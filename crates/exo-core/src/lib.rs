@@ -52,8 +52,8 @@
 
 pub mod allocation;
 pub mod control;
-pub mod feedback;
 pub mod error;
+pub mod feedback;
 pub mod interaction;
 pub mod limits;
 pub mod math;

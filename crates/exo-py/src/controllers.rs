@@ -1,10 +1,8 @@
-//! `exoctl.controllers`: the control laws of paper 001, one pyclass each.
-//!
-//! Each class wraps the law's sampled form (`Sampled<Law, NC>`) so that `step` can be called
-//! from a device loop; `exoctl.simulate` copies the law out and runs it sampled or in
-//! continuous time. Gains are keyword arguments named after the paper's symbols (`lambda_`
-//! because `lambda` is a Python keyword); a scalar applies to both joints, a pair is
-//! `(hip, knee)`.
+//! `exoctl.controllers`: the five laws of paper 001, one pyclass each, written once by
+//! [`law_class!`] (struct, gains table, `paper()`, `step`, `reset`, ...); only each
+//! constructor's keywords are the law's own. The classes are registered with the core's
+//! registry names (`papers::p001::LawKind`) as `_core.LAWS`, which `controllers.ALL` reads.
+//! Users' docs: `_core.pyi`.
 
 use exo_core::control::{
     sampled, BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, Controller, CtSmc,
@@ -13,7 +11,10 @@ use exo_core::control::{
     SwitchingFeedforward, CASCADE_STATES,
 };
 use exo_core::model::SeaLeg;
+use exo_core::papers::p001::{Law, LawKind};
 use nalgebra::Vector2;
+use numpy::PyArray1;
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -27,80 +28,66 @@ fn pair(
     obj: Option<&Bound<'_, PyAny>>,
     default: Vector2<f64>,
 ) -> PyResult<Vector2<f64>> {
-    match obj {
-        Some(v) => fixed::<2>(name, v, true),
-        None => Ok(default),
-    }
+    obj.map_or(Ok(default), |v| fixed::<2>(name, v, true))
 }
 
 fn model_of(model: Option<PySeaLeg>) -> SeaLeg {
     model.map(|m| m.inner).unwrap_or_else(SeaLeg::paper)
 }
 
-fn gains_dict<'py>(
-    py: Python<'py>,
-    items: &[(&str, Vector2<f64>)],
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (name, v) in items {
-        d.set_item(*name, svector_to_numpy(py, v))?;
-    }
-    Ok(d)
+/// A cascade's realisation and discretisation keywords (rules and defaults: the core's
+/// [`Discretisation::from_name`] and [`RealisationSpec::resolve`]).
+fn settings(
+    spec: RealisationSpec<'_>,
+    discretisation: &str,
+    period: Option<f64>,
+    default: MotorReference,
+) -> PyResult<(MotorReference, Discretisation)> {
+    let d = Discretisation::from_name(discretisation, period).map_err(core_err)?;
+    Ok((spec.resolve(default).map_err(core_err)?, d))
 }
 
-fn step_checked<C: Controller<8, 2, Reference = exo_core::reference::JointTrajectory<2>>>(
-    c: &mut C,
-    t: f64,
-    y: &Bound<'_, PyAny>,
-    reference: &Bound<'_, PyAny>,
-) -> PyResult<Vector2<f64>> {
-    if !t.is_finite() {
-        return Err(value_err("t", "must be finite"));
-    }
-    let y = fixed::<8>("y", y, false)?;
-    let r = joint_sample(reference)?;
-    Ok(c.step(t, &y, &r))
-}
-
-/// The realisation the keywords name (the rules and defaults are the core's,
-/// [`RealisationSpec::resolve`]).
-fn realisation_of(
-    kind: Option<&str>,
-    order: Option<i64>,
+/// How a cascaded law realises ``q_m^des'`` and ``q_m^des''`` (its ``motor_reference``).
+#[pyclass(name = "MotorReference", module = "exoctl._core", frozen, get_all, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyMotorReference {
+    kind: &'static str,
+    order: Option<usize>,
     bandwidth: Option<f64>,
     lipschitz: Option<f64>,
-    default: MotorReference,
-) -> PyResult<MotorReference> {
-    let spec = RealisationSpec {
-        kind,
-        order,
-        bandwidth,
-        lipschitz,
-    };
-    spec.resolve(default).map_err(core_err)
 }
 
-/// `{"kind": ..., "order": ..., "bandwidth" | "lipschitz": ...}`.
-fn realisation_dict<'py>(py: Python<'py>, r: &MotorReference) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("kind", r.kind())?;
-    match *r {
-        MotorReference::Analytic => {}
-        MotorReference::CommandFilter { order, bandwidth } => {
-            d.set_item("order", order)?;
-            d.set_item("bandwidth", bandwidth)?;
-        }
-        MotorReference::Levant { order, lipschitz } => {
-            d.set_item("order", order)?;
-            d.set_item("lipschitz", lipschitz)?;
+impl From<MotorReference> for PyMotorReference {
+    fn from(r: MotorReference) -> Self {
+        let (order, bandwidth, lipschitz) = match r {
+            MotorReference::Analytic => (None, None, None),
+            MotorReference::CommandFilter { order, bandwidth } => {
+                (Some(order), Some(bandwidth), None)
+            }
+            MotorReference::Levant { order, lipschitz } => (Some(order), None, Some(lipschitz)),
+        };
+        Self {
+            kind: r.kind(),
+            order,
+            bandwidth,
+            lipschitz,
         }
     }
-    Ok(d)
+}
+
+#[pymethods]
+impl PyMotorReference {
+    fn __repr__(&self) -> String {
+        format!(
+            "MotorReference(kind={:?}, order={:?}, bandwidth={:?}, lipschitz={:?})",
+            self.kind, self.order, self.bandwidth, self.lipschitz
+        )
+    }
 }
 
 /// A short label of a realisation for tables and titles.
-fn realisation_label(r: &MotorReference) -> String {
-    match *r {
+fn realisation_label(r: &MotorReference, d: Discretisation) -> String {
+    let label = match *r {
         MotorReference::Analytic => "analytic q_m^des derivatives".to_string(),
         MotorReference::CommandFilter { order, bandwidth } => {
             format!("order-{order} command filter at {bandwidth} rad/s")
@@ -108,20 +95,26 @@ fn realisation_label(r: &MotorReference) -> String {
         MotorReference::Levant { order, lipschitz } => {
             format!("order-{order} Levant differentiator, L={lipschitz:e}")
         }
+    };
+    match d {
+        Discretisation::Explicit => label,
+        Discretisation::Implicit { period } => {
+            format!("{label}, implicit super-twisting at h={period} s")
+        }
     }
 }
 
-/// Getters of a cascaded law's realisation.
+/// The getters of a cascaded law's realisation.
 macro_rules! realisation_methods {
     ($py_ty:ident) => {
         #[pymethods]
         impl $py_ty {
-            /// How ``q_m^des'`` and ``q_m^des''`` are realised: a dict with ``kind``
-            /// (``"analytic"``, ``"filter"``, ``"levant"``) and its ``order`` and ``bandwidth``
-            /// (rad/s) or ``lipschitz``.
+            /// How ``q_m^des'`` and ``q_m^des''`` are realised: ``kind`` (``"analytic"``,
+            /// ``"filter"``, ``"levant"``) and its ``order`` and ``bandwidth`` (rad/s) or
+            /// ``lipschitz`` (``None`` where the kind has none).
             #[getter]
-            fn motor_reference<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-                realisation_dict(py, &self.inner.law().realisation())
+            fn motor_reference(&self) -> PyMotorReference {
+                self.inner.law().realisation().into()
             }
 
             /// The realisation as a short label (recorded in a result's ``setting``), with
@@ -129,13 +122,7 @@ macro_rules! realisation_methods {
             #[getter]
             fn realisation(&self) -> String {
                 let law = self.inner.law();
-                let label = realisation_label(&law.realisation());
-                match law.discretisation() {
-                    Discretisation::Explicit => label,
-                    Discretisation::Implicit { period } => {
-                        format!("{label}, implicit super-twisting at h={period} s")
-                    }
-                }
+                realisation_label(&law.realisation(), law.discretisation())
             }
 
             /// ``"explicit"`` or ``"implicit"`` (backward-Euler super-twisting terms).
@@ -147,49 +134,62 @@ macro_rules! realisation_methods {
     };
 }
 
-fn repr(name: &str, items: &[(&str, Vector2<f64>)]) -> String {
-    let body: Vec<String> = items
-        .iter()
-        .map(|(n, v)| format!("{n}=[{}, {}]", v[0], v[1]))
-        .collect();
-    format!("{name}({})", body.join(", "))
-}
+/// One law's pyclass: `$py` wraps `Sampled<$law, $nc>` as Python's `$name`;
+/// `|g| { "key": value, .. }` is its gains table (the `gains` getter and `repr`).
+macro_rules! law_class {
+    ($(#[$doc:meta])* $py:ident($name:tt, $law:ty, $nc:expr)
+     gains |$g:ident| { $($key:literal: $val:expr),* $(,)? }) => {
+        $(#[$doc])*
+        #[pyclass(name = $name, module = "exoctl._core", from_py_object)]
+        #[derive(Clone)]
+        pub struct $py {
+            pub inner: Sampled<$law, $nc>,
+        }
 
-/// Methods every controller class shares: `paper()`, `gains`, `tau_max`, `step`, `reset`,
-/// `state`, `__repr__`.
-macro_rules! common_methods {
-    ($py_ty:ident, $law:ty, $label:literal) => {
+        impl $py {
+            fn gain_items(&self) -> Vec<(&'static str, Vector2<f64>)> {
+                let $g = self.inner.law().gains();
+                vec![$(($key, $val)),*]
+            }
+
+            fn built(law: exo_core::Result<$law>) -> PyResult<Self> {
+                Ok(Self { inner: sampled(law.map_err(core_err)?) })
+            }
+        }
+
         #[pymethods]
-        impl $py_ty {
+        impl $py {
             /// The paper's preset (Table 4 gains, Table 2 model, 50 N m limit).
             #[staticmethod]
             fn paper() -> Self {
-                Self {
-                    inner: sampled(<$law>::paper()),
-                }
+                Self { inner: sampled(<$law>::paper()) }
             }
 
             /// The gains, as a dict of (2,) arrays keyed by the constructor's argument names.
             #[getter]
             fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-                gains_dict(py, &self.gain_items())
+                let d = PyDict::new(py);
+                for (name, v) in self.gain_items() {
+                    d.set_item(name, svector_to_numpy(py, &v))?;
+                }
+                Ok(d)
             }
 
             /// Output limit per joint, N m, shape (2,).
             #[getter]
-            fn tau_max<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+            fn tau_max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
                 svector_to_numpy(py, self.inner.law().tau_max())
             }
 
             /// Internal states of the sampled controller (integrators), shape (NC,).
             #[getter]
-            fn state<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
-                numpy::PyArray1::from_slice(py, self.inner.state().as_slice())
+            fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                PyArray1::from_slice(py, self.inner.state().as_slice())
             }
 
             /// One control step: `y` the measured state (8,), `reference` rows q, qd[, qdd,
-            /// qddd, qdddd] of shape (k, 2) (missing rows are zero). Internal states advance by
-            /// forward Euler over the time since the previous call. Returns the saturated
+            /// qddd, qdddd] of shape (k, 2) (missing rows are zero). Internal states advance
+            /// by forward Euler over the time since the previous call. Returns the saturated
             /// torque command (2,).
             fn step<'py>(
                 &mut self,
@@ -197,9 +197,13 @@ macro_rules! common_methods {
                 t: f64,
                 y: &Bound<'py, PyAny>,
                 reference: &Bound<'py, PyAny>,
-            ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-                let u = step_checked(&mut self.inner, t, y, reference)?;
-                Ok(svector_to_numpy(py, &u))
+            ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+                if !t.is_finite() {
+                    return Err(value_err("t", "must be finite"));
+                }
+                let y = fixed::<8>("y", y, false)?;
+                let r = joint_sample(reference)?;
+                Ok(svector_to_numpy(py, &self.inner.step(t, &y, &r)))
             }
 
             /// Restores the initial internal state.
@@ -212,11 +216,7 @@ macro_rules! common_methods {
             /// advanced and the last finite command (zero before the first) was returned.
             #[getter]
             fn step_status(&self) -> &'static str {
-                if self.inner.last_step_held() {
-                    "held"
-                } else {
-                    "ok"
-                }
+                if self.inner.last_step_held() { "held" } else { "ok" }
             }
 
             /// Steps since the last reset that held the last finite command.
@@ -226,30 +226,21 @@ macro_rules! common_methods {
             }
 
             fn __repr__(&self) -> String {
-                repr($label, &self.gain_items())
+                let body: Vec<String> = self
+                    .gain_items()
+                    .iter()
+                    .map(|(n, v)| format!("{n}=[{}, {}]", v[0], v[1]))
+                    .collect();
+                format!("{}({})", $name, body.join(", "))
             }
         }
     };
 }
 
-/// PD with gravity compensation, paper 001 eq. (5): ``tau = Kp e + Kd e' + g(q_e)``,
-/// ``e = q_e^des - q_e``. ``motor_damping`` (default 0, the paper's law) adds
-/// ``-D_m (q_m' - q_e^des')``, damping on the motor side of the spring; it is not in the paper.
-#[pyclass(name = "PdGravity", module = "exoctl._core", from_py_object)]
-#[derive(Clone)]
-pub struct PyPdGravity {
-    pub inner: Sampled<PdGravity, 0>,
-}
-
-impl PyPdGravity {
-    fn gain_items(&self) -> Vec<(&'static str, Vector2<f64>)> {
-        let g = self.inner.law().gains();
-        vec![
-            ("kp", g.kp),
-            ("kd", g.kd),
-            ("motor_damping", g.motor_damping),
-        ]
-    }
+law_class! {
+    /// PD with gravity compensation, paper 001 eq. (5) (docs: `_core.pyi`).
+    PyPdGravity("PdGravity", PdGravity, 0)
+    gains |g| { "kp": g.kp, "kd": g.kd, "motor_damping": g.motor_damping }
 }
 
 #[pymethods]
@@ -268,32 +259,28 @@ impl PyPdGravity {
             kd: fixed::<2>("kd", kd, true)?,
             motor_damping: pair("motor_damping", motor_damping, Vector2::zeros())?,
         };
-        let law = PdGravity::new(gains, model_of(model), positive("tau_max", tau_max)?)
-            .map_err(core_err)?;
-        Ok(Self {
-            inner: sampled(law),
-        })
+        Self::built(PdGravity::new(
+            gains,
+            model_of(model),
+            positive("tau_max", tau_max)?,
+        ))
     }
 
-    /// Proportional gains, shape (2,).
     #[getter]
-    fn kp<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+    fn kp<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         svector_to_numpy(py, &self.inner.law().gains().kp)
     }
 
-    /// Derivative gains, shape (2,).
     #[getter]
-    fn kd<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+    fn kd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         svector_to_numpy(py, &self.inner.law().gains().kd)
     }
 
-    /// Motor-side damping, shape (2,) (0 in the paper's law).
     #[getter]
-    fn motor_damping<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+    fn motor_damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         svector_to_numpy(py, &self.inner.law().gains().motor_damping)
     }
 
-    /// The controller's model of the leg.
     #[getter]
     fn model(&self) -> PySeaLeg {
         PySeaLeg {
@@ -301,22 +288,11 @@ impl PyPdGravity {
         }
     }
 }
-common_methods!(PyPdGravity, PdGravity, "PdGravity");
 
-/// PID, paper 001 eq. (11)-(12): ``tau = Kp e + Kd e' + Ki xi``, ``xi' = e``,
-/// ``e = q_e^des - q_e``, no gravity compensation. Anti-windup by conditional integration
-/// (the integral of a joint is frozen while its command saturates in the error's direction).
-#[pyclass(name = "Pid", module = "exoctl._core", from_py_object)]
-#[derive(Clone)]
-pub struct PyPid {
-    pub inner: Sampled<Pid, 2>,
-}
-
-impl PyPid {
-    fn gain_items(&self) -> Vec<(&'static str, Vector2<f64>)> {
-        let g = self.inner.law().gains();
-        vec![("kp", g.kp), ("ki", g.ki), ("kd", g.kd)]
-    }
+law_class! {
+    /// PID, paper 001 eq. (11)-(12), conditional-integration anti-windup.
+    PyPid("Pid", Pid, 2)
+    gains |g| { "kp": g.kp, "ki": g.ki, "kd": g.kd }
 }
 
 #[pymethods]
@@ -334,37 +310,19 @@ impl PyPid {
             ki: fixed::<2>("ki", ki, true)?,
             kd: fixed::<2>("kd", kd, true)?,
         };
-        let law = Pid::new(gains, positive("tau_max", tau_max)?).map_err(core_err)?;
-        Ok(Self {
-            inner: sampled(law),
-        })
+        Self::built(Pid::new(gains, positive("tau_max", tau_max)?))
     }
 }
-common_methods!(PyPid, Pid, "Pid");
 
-/// Computed-torque sliding mode control, paper 001 eq. (17)-(26): link law
-/// ``u_d = M (q_des'' - Lambda e' - k sat(s/phi)) + C q' + g``, ``s = e' + Lambda e``,
-/// ``e = q_e - q_des``; motor reference ``q_m^des = K^-1 u_d + q_e``; motor loop
-/// ``tau = J q_m^des'' - Kv e_m' - Kp e_m + B q_m' + K (q_m - q_e)``. ``phi``: boundary
-/// layer (not given in the paper; default 0.01 rad/s).
-#[pyclass(name = "CtSmc", module = "exoctl._core", from_py_object)]
-#[derive(Clone)]
-pub struct PyCtSmc {
-    pub inner: Sampled<CtSmc, CASCADE_STATES>,
-}
-
-impl PyCtSmc {
-    fn gain_items(&self) -> Vec<(&'static str, Vector2<f64>)> {
-        let g = self.inner.law().gains();
-        vec![
-            ("k", g.k),
-            ("lambda_", g.lambda),
-            ("kp_motor", g.motor.kp),
-            ("kv_motor", g.motor.kv),
-            ("phi", Vector2::repeat(g.phi)),
-        ]
+law_class! {
+    /// Computed-torque sliding mode control, paper 001 eq. (17)-(26).
+    PyCtSmc("CtSmc", CtSmc, CASCADE_STATES)
+    gains |g| {
+        "k": g.k, "lambda_": g.lambda, "kp_motor": g.motor.kp, "kv_motor": g.motor.kv,
+        "phi": Vector2::repeat(g.phi),
     }
 }
+realisation_methods!(PyCtSmc);
 
 #[pymethods]
 impl PyCtSmc {
@@ -384,13 +342,13 @@ impl PyCtSmc {
         bandwidth: Option<f64>,
         lipschitz: Option<f64>,
     ) -> PyResult<Self> {
-        let realisation = realisation_of(
-            motor_reference,
-            reference_order,
+        let spec = RealisationSpec {
+            kind: motor_reference,
+            order: reference_order,
             bandwidth,
             lipschitz,
-            CtSmc::DEFAULT_REALISATION,
-        )?;
+        };
+        let (realisation, _) = settings(spec, "explicit", None, CtSmc::DEFAULT_REALISATION)?;
         let p = CtSmcGains::paper();
         // One boundary layer for both joints; `gains` reports it as a pair like every gain,
         // so a pair of equal values is accepted too (params round-trip into the constructor).
@@ -410,39 +368,22 @@ impl PyCtSmc {
                 kv: pair("kv_motor", kv_motor, p.motor.kv)?,
             },
         };
-        let law = CtSmc::new(gains, model_of(model), positive("tau_max", tau_max)?)
-            .and_then(|l| l.with_realisation(realisation))
-            .map_err(core_err)?;
-        Ok(Self {
-            inner: sampled(law),
-        })
+        Self::built(
+            CtSmc::new(gains, model_of(model), positive("tau_max", tau_max)?)
+                .and_then(|l| l.with_realisation(realisation)),
+        )
     }
 }
-common_methods!(PyCtSmc, CtSmc, "CtSmc");
-realisation_methods!(PyCtSmc);
 
-/// Computed-torque super-twisting sliding mode control, paper 001 eq. (27)-(33):
-/// ``u = M (q_des'' - Lambda e' + v) + C q' + g`` with ``v = -k1 |s|^(1/2) sign(s) + z``,
-/// ``z' = -k2 sign(s)``; the motor reference and loop as CtSmc. ``sqrt_floor`` regularises the
-/// derivatives of ``|s|^(1/2)`` fed forward to the motor loop (default 1e-6 rad/s).
-#[pyclass(name = "CtSuperTwisting", module = "exoctl._core", from_py_object)]
-#[derive(Clone)]
-pub struct PyCtSuperTwisting {
-    pub inner: Sampled<CtSuperTwisting, CASCADE_STATES>,
-}
-
-impl PyCtSuperTwisting {
-    fn gain_items(&self) -> Vec<(&'static str, Vector2<f64>)> {
-        let g = self.inner.law().gains();
-        vec![
-            ("k1", g.k1),
-            ("k2", g.k2),
-            ("lambda_", g.lambda),
-            ("kp_motor", g.motor.kp),
-            ("kv_motor", g.motor.kv),
-        ]
+law_class! {
+    /// Computed-torque super-twisting sliding mode control, paper 001 eq. (27)-(33).
+    PyCtSuperTwisting("CtSuperTwisting", CtSuperTwisting, CASCADE_STATES)
+    gains |g| {
+        "k1": g.k1, "k2": g.k2, "lambda_": g.lambda, "kp_motor": g.motor.kp,
+        "kv_motor": g.motor.kv,
     }
 }
+realisation_methods!(PyCtSuperTwisting);
 
 #[pymethods]
 impl PyCtSuperTwisting {
@@ -466,12 +407,16 @@ impl PyCtSuperTwisting {
         discretisation: &str,
         period: Option<f64>,
     ) -> PyResult<Self> {
-        let discretisation = Discretisation::from_name(discretisation, period).map_err(core_err)?;
-        let realisation = realisation_of(
-            motor_reference,
-            reference_order,
+        let spec = RealisationSpec {
+            kind: motor_reference,
+            order: reference_order,
             bandwidth,
             lipschitz,
+        };
+        let (realisation, discretisation) = settings(
+            spec,
+            discretisation,
+            period,
             CtSuperTwisting::DEFAULT_REALISATION,
         )?;
         let p = CtSuperTwistingGains::paper();
@@ -496,44 +441,20 @@ impl PyCtSuperTwisting {
             },
             feedforward,
         };
-        let law = CtSuperTwisting::new(gains, model_of(model), positive("tau_max", tau_max)?)
-            .and_then(|l| l.with_realisation(realisation))
-            .and_then(|l| l.with_discretisation(discretisation))
-            .map_err(core_err)?;
-        Ok(Self {
-            inner: sampled(law),
-        })
+        Self::built(
+            CtSuperTwisting::new(gains, model_of(model), positive("tau_max", tau_max)?)
+                .and_then(|l| l.with_realisation(realisation))
+                .and_then(|l| l.with_discretisation(discretisation)),
+        )
     }
 }
-common_methods!(PyCtSuperTwisting, CtSuperTwisting, "CtSuperTwisting");
-realisation_methods!(PyCtSuperTwisting);
 
-/// Backstepping with a super-twisting motor loop, paper 001 eq. (34)-(49):
-/// ``q_m^des = q_e + K^-1 [M V' + C V + g - Kd r]``, ``V = q_des' - Lambda e``,
-/// ``r = q_e' - V``; motor surface ``s = e_m' + e_m`` and
-/// ``tau = B q_m' + K (q_m - q_e) + J q_m^des'' - J e_m' - J (K1 |s|^(1/2) sign(s) +
-/// K2 integral |s|^(1/2) sign(s))``. ``k1``, ``k2`` are controller gains, not springs.
-#[pyclass(
-    name = "BacksteppingSuperTwisting",
-    module = "exoctl._core",
-    from_py_object
-)]
-#[derive(Clone)]
-pub struct PyBacksteppingSuperTwisting {
-    pub inner: Sampled<BacksteppingSuperTwisting, CASCADE_STATES>,
+law_class! {
+    /// Backstepping with a super-twisting motor loop, paper 001 eq. (34)-(49).
+    PyBacksteppingSuperTwisting("BacksteppingSuperTwisting", BacksteppingSuperTwisting, CASCADE_STATES)
+    gains |g| { "kd": g.kd, "lambda_": g.lambda, "k1": g.k1, "k2": g.k2 }
 }
-
-impl PyBacksteppingSuperTwisting {
-    fn gain_items(&self) -> Vec<(&'static str, Vector2<f64>)> {
-        let g = self.inner.law().gains();
-        vec![
-            ("kd", g.kd),
-            ("lambda_", g.lambda),
-            ("k1", g.k1),
-            ("k2", g.k2),
-        ]
-    }
-}
+realisation_methods!(PyBacksteppingSuperTwisting);
 
 #[pymethods]
 impl PyBacksteppingSuperTwisting {
@@ -554,14 +475,14 @@ impl PyBacksteppingSuperTwisting {
         discretisation: &str,
         period: Option<f64>,
     ) -> PyResult<Self> {
-        let discretisation = Discretisation::from_name(discretisation, period).map_err(core_err)?;
-        let realisation = realisation_of(
-            motor_reference,
-            reference_order,
+        let spec = RealisationSpec {
+            kind: motor_reference,
+            order: reference_order,
             bandwidth,
             lipschitz,
-            BacksteppingSuperTwisting::DEFAULT_REALISATION,
-        )?;
+        };
+        let default = BacksteppingSuperTwisting::DEFAULT_REALISATION;
+        let (realisation, discretisation) = settings(spec, discretisation, period, default)?;
         let p = BacksteppingSuperTwistingGains::paper();
         let gains = BacksteppingSuperTwistingGains {
             kd: pair("kd", kd, p.kd)?,
@@ -569,19 +490,43 @@ impl PyBacksteppingSuperTwisting {
             k1: pair("k1", k1, p.k1)?,
             k2: pair("k2", k2, p.k2)?,
         };
-        let law =
+        Self::built(
             BacksteppingSuperTwisting::new(gains, model_of(model), positive("tau_max", tau_max)?)
                 .and_then(|l| l.with_realisation(realisation))
-                .and_then(|l| l.with_discretisation(discretisation))
-                .map_err(core_err)?;
-        Ok(Self {
-            inner: sampled(law),
-        })
+                .and_then(|l| l.with_discretisation(discretisation)),
+        )
     }
 }
-common_methods!(
-    PyBacksteppingSuperTwisting,
-    BacksteppingSuperTwisting,
-    "BacksteppingSuperTwisting"
-);
-realisation_methods!(PyBacksteppingSuperTwisting);
+
+/// The registry: the law of a controller object (one dispatch per run, outside the loop),
+/// and `register`, which adds the five classes, `MotorReference`, and `LAWS`: the
+/// `(registry name, class)` pairs in the order of `LawKind::ALL`.
+macro_rules! registry {
+    ($($kind:ident => $py:ident),* $(,)?) => {
+        /// The registry law of a controller object.
+        pub fn law_of(obj: &Bound<'_, PyAny>) -> PyResult<Law> {
+            $(if let Ok(c) = obj.extract::<$py>() {
+                return Ok(Law::$kind(*c.inner.law()));
+            })*
+            Err(PyTypeError::new_err("controller: expected a controller from exoctl.controllers"))
+        }
+
+        pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+            m.add_class::<PyMotorReference>()?;
+            $(m.add_class::<$py>()?;)*
+            let class = |kind: LawKind| match kind {
+                $(LawKind::$kind => m.py().get_type::<$py>(),)*
+            };
+            let laws: Vec<_> = LawKind::ALL.into_iter().map(|k| (k.name(), class(k))).collect();
+            m.add("LAWS", laws)
+        }
+    };
+}
+
+registry! {
+    PdGravity => PyPdGravity,
+    Pid => PyPid,
+    CtSmc => PyCtSmc,
+    CtSuperTwisting => PyCtSuperTwisting,
+    Backstepping => PyBacksteppingSuperTwisting,
+}

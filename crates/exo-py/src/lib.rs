@@ -35,11 +35,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<arm::PySerialArm>()?;
     p002::register(m)?;
     m.add_class::<reference::PyGaitReference>()?;
-    m.add_class::<controllers::PyPdGravity>()?;
-    m.add_class::<controllers::PyPid>()?;
-    m.add_class::<controllers::PyCtSmc>()?;
-    m.add_class::<controllers::PyCtSuperTwisting>()?;
-    m.add_class::<controllers::PyBacksteppingSuperTwisting>()?;
+    controllers::register(m)?;
     p000::register(m)?;
     allocation::register(m)?;
     m.add_class::<tune::PySwarm>()?;

@@ -18,9 +18,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
 
-use crate::controllers::{
-    PyBacksteppingSuperTwisting, PyCtSmc, PyCtSuperTwisting, PyPdGravity, PyPid,
-};
+use crate::controllers::law_of;
 use crate::convert::{core_err, fixed, kwarg, to_numpy1, to_numpy2, value_err, vector};
 use crate::reference::PyGaitReference;
 use crate::sea_leg::PySeaLeg;
@@ -34,28 +32,6 @@ fn plant_of(obj: &Bound<'_, PyAny>) -> PyResult<SeaLeg> {
 fn reference_of(obj: &Bound<'_, PyAny>) -> PyResult<PyGaitReference> {
     obj.extract::<PyGaitReference>()
         .map_err(|_| PyTypeError::new_err("reference: expected an exoctl.GaitReference"))
-}
-
-/// The registry law of a controller object (dispatch happens once per run, outside the loop).
-fn law_of(obj: &Bound<'_, PyAny>) -> PyResult<Law> {
-    if let Ok(c) = obj.extract::<PyPdGravity>() {
-        return Ok(Law::PdGravity(*c.inner.law()));
-    }
-    if let Ok(c) = obj.extract::<PyPid>() {
-        return Ok(Law::Pid(*c.inner.law()));
-    }
-    if let Ok(c) = obj.extract::<PyCtSmc>() {
-        return Ok(Law::CtSmc(*c.inner.law()));
-    }
-    if let Ok(c) = obj.extract::<PyCtSuperTwisting>() {
-        return Ok(Law::CtSuperTwisting(*c.inner.law()));
-    }
-    if let Ok(c) = obj.extract::<PyBacksteppingSuperTwisting>() {
-        return Ok(Law::Backstepping(*c.inner.law()));
-    }
-    Err(PyTypeError::new_err(
-        "controller: expected a controller from exoctl.controllers",
-    ))
 }
 
 fn limit_of(obj: Option<&Bound<'_, PyAny>>, plant: &SeaLeg) -> PyResult<Vector2<f64>> {

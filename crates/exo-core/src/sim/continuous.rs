@@ -9,8 +9,8 @@ use nalgebra::{SMatrix, SVector};
 
 use super::engine::{at_limit, check_run, RunStatus, RunSummary, SimConfig, TrajectoryLog};
 use super::integrator::{Integrator, OdeSystem};
-use crate::feedback::{saturate, ContinuousController};
 use crate::error::{ensure_finite, ExoError, Result};
+use crate::feedback::{saturate, ContinuousController};
 use crate::model::{forward_difference_jacobian, Plant};
 use crate::reference::{LogRow, ReferenceSignal};
 

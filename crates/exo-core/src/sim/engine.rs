@@ -11,8 +11,8 @@
 use nalgebra::SVector;
 
 use super::integrator::{HeldInput, Integrator};
-use crate::feedback::{saturate, Controller};
 use crate::error::{ensure_finite, ensure_positive, ExoError, Result};
+use crate::feedback::{saturate, Controller};
 use crate::limits::{self, Limit};
 use crate::model::Plant;
 use crate::reference::{LogRow, ReferenceSignal};

@@ -8,8 +8,8 @@ use nalgebra::{SVector, Vector2};
 
 use super::objective::TunableLaw;
 use crate::control::{BacksteppingSuperTwisting, CtSmc, CtSuperTwisting, PdGravity, Pid};
-use crate::feedback::{sampled, ContinuousController};
 use crate::error::{ExoError, Result};
+use crate::feedback::{sampled, ContinuousController};
 use crate::model::SeaLeg;
 use crate::reference::{FourierReference, JointTrajectory, ReferenceSignal};
 use crate::sim::{

@@ -7,8 +7,8 @@ use nalgebra::{SVector, Vector2};
 
 use super::laws::{Law, LawKind};
 use super::two_rate::simulate_multirate;
-use crate::feedback::sampled;
 use crate::error::{ensure_finite, ExoError, Result};
+use crate::feedback::sampled;
 use crate::model::SeaLeg;
 use crate::reference::{FourierReference, ReferenceSignal};
 use crate::sim::{

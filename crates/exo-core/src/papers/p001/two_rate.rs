@@ -19,8 +19,8 @@ use nalgebra::{SMatrix, SVector, Vector2};
 use crate::control::cascade::{extrapolate, Pair, J3};
 use crate::control::realisation::{CascadeState, MotorReference};
 use crate::control::CascadeLaw;
-use crate::feedback::saturate;
 use crate::error::Result;
+use crate::feedback::saturate;
 use crate::model::{forward_difference_jacobian, Plant};
 use crate::reference::{JointTrajectory, LogRow, ReferenceSignal};
 use crate::sim::engine::{
