@@ -50,9 +50,7 @@ def test_step_saturates_and_reset_restores(name: str, leg, gait) -> None:
     # A law with internal states in use: stepping must have moved them. CT-SMC has no state of
     # its own, and with the analytic realisation its cascade slots (the filter's or
     # differentiator's states, docs/assumptions.md H) are unused.
-    in_use = fresh.size and not (
-        name == "ct_smc" and c.motor_reference.kind == "analytic"
-    )
+    in_use = fresh.size and not (name == "ct_smc" and c.motor_reference.kind == "analytic")
     if in_use:
         assert not np.array_equal(c.state, fresh), c.state
     c.reset()

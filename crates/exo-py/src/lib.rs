@@ -32,6 +32,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(guard::get_limits, m)?)?;
     m.add_function(wrap_pyfunction!(guard::default_limits, m)?)?;
     m.add_class::<sea_leg::PySeaLeg>()?;
+    m.add_class::<sea_leg::PySeaLegParams>()?;
+    m.add_class::<sea_leg::PyHumanSegments>()?;
     m.add_class::<arm::PySerialArm>()?;
     p002::register(m)?;
     m.add_class::<reference::PyGaitReference>()?;
@@ -41,6 +43,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<tune::PySwarm>()?;
     m.add_class::<tune::PyGainProblem>()?;
     m.add_class::<p001::PySeaLegRun>()?;
+    m.add_class::<p001::PyTestCondition>()?;
     m.add_function(wrap_pyfunction!(p001::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(p001::simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(p001::closed_loop_jacobian, m)?)?;

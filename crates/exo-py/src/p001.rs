@@ -4,6 +4,7 @@
 //! the core's `papers::p001::RunSpec` (its defaults and rules); this file only converts.
 
 use exo_core::feedback::ContinuousController;
+use exo_core::papers::p001::conditions::{self, Condition};
 use exo_core::papers::p001::{EncoderSettings, Integration, Law, RunSpec};
 use exo_core::prelude::*;
 use exo_core::reference::JointTrajectory;
@@ -99,6 +100,18 @@ fn sensor_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<Option<EncoderSettings
     }))
 }
 
+/// `inner_loop`: `"continuous"` (true) or `"sampled"`.
+fn inner_loop_of(mode: &str) -> PyResult<bool> {
+    match mode {
+        "sampled" => Ok(false),
+        "continuous" => Ok(true),
+        other => Err(value_err(
+            "inner_loop",
+            format!("unknown mode {other:?}; expected 'sampled' or 'continuous'"),
+        )),
+    }
+}
+
 /// The integrator named (`None`: the core's default for the law and the run mode).
 fn method_of(
     integrator: Option<&str>,
@@ -161,16 +174,7 @@ fn parse(args: RunArgs<'_, '_>) -> PyResult<exo_core::papers::p001::PreparedRun>
     let law = law_of(args.controller)?;
     let reference = reference_of(args.reference)?;
     let sensor = sensor_of(args.sensor)?;
-    let two_rate = match args.inner_loop {
-        "sampled" => false,
-        "continuous" => true,
-        other => {
-            return Err(value_err(
-                "inner_loop",
-                format!("unknown mode {other:?}; expected 'sampled' or 'continuous'"),
-            ))
-        }
-    };
+    let two_rate = inner_loop_of(args.inner_loop)?;
     let integration = method_of(
         args.integrator,
         args.jacobian_every,
@@ -618,4 +622,131 @@ pub fn closed_loop_jacobian<'py>(
         Law::Backstepping(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
     };
     to_numpy2(py, rows, width)
+}
+
+/// A real-number argument (not a bool); the range rules are the core's.
+fn real(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(PyTypeError::new_err(format!(
+            "{name}: expected a real number, got bool"
+        )));
+    }
+    obj.extract()
+        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a real number")))
+}
+
+/// Paper 001's test condition, `papers::p001::Condition` (its presets, defaults and rules);
+/// `exoctl.conditions.Condition` delegates to it.
+#[pyclass(name = "TestCondition", module = "exoctl._core", frozen)]
+pub struct PyTestCondition {
+    inner: Condition,
+    #[pyo3(get)]
+    name: String,
+    #[pyo3(get)]
+    mass_scale: f64,
+    #[pyo3(get)]
+    link_damping: f64,
+    #[pyo3(get)]
+    control_period: Option<f64>,
+    #[pyo3(get)]
+    counts_per_rev: Option<f64>,
+    #[pyo3(get)]
+    angle_noise_std: f64,
+    #[pyo3(get)]
+    seed: u64,
+    #[pyo3(get)]
+    inner_loop: &'static str,
+}
+
+impl From<Condition> for PyTestCondition {
+    fn from(c: Condition) -> Self {
+        Self {
+            name: c.name.clone(),
+            mass_scale: c.mass_scale,
+            link_damping: c.link_damping,
+            control_period: c.control_period,
+            counts_per_rev: c.counts_per_rev,
+            angle_noise_std: c.angle_noise_std,
+            seed: c.seed,
+            inner_loop: if c.continuous_inner_loop {
+                "continuous"
+            } else {
+                "sampled"
+            },
+            inner: c,
+        }
+    }
+}
+
+#[pymethods]
+impl PyTestCondition {
+    #[new]
+    #[pyo3(signature = (name, mass_scale, link_damping, control_period, counts_per_rev, angle_noise_std, seed, inner_loop))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        name: String,
+        mass_scale: &Bound<'_, PyAny>,
+        link_damping: &Bound<'_, PyAny>,
+        control_period: Option<&Bound<'_, PyAny>>,
+        counts_per_rev: Option<&Bound<'_, PyAny>>,
+        angle_noise_std: &Bound<'_, PyAny>,
+        seed: &Bound<'_, PyAny>,
+        inner_loop: &str,
+    ) -> PyResult<Self> {
+        let opt = |n: &str, v: Option<&Bound<'_, PyAny>>| v.map(|v| real(n, v)).transpose();
+        let seed = crate::convert::int_arg("seed", seed)?;
+        let inner = Condition {
+            mass_scale: real("mass_scale", mass_scale)?,
+            link_damping: real("link_damping", link_damping)?,
+            control_period: opt("control_period", control_period)?,
+            counts_per_rev: opt("counts_per_rev", counts_per_rev)?,
+            angle_noise_std: real("angle_noise_std", angle_noise_std)?,
+            seed: u64::try_from(seed).map_err(|_| {
+                value_err("seed", format!("must lie in [0, 2**64 - 1], got {seed}"))
+            })?,
+            continuous_inner_loop: inner_loop_of(inner_loop)?,
+            ..Condition::new(name)
+        };
+        inner.validate().map_err(core_err)?;
+        Ok(inner.into())
+    }
+
+    /// A preset by name (``PRESETS``).
+    #[staticmethod]
+    fn preset(name: &str) -> PyResult<Self> {
+        let inner = Condition::preset(name).map_err(|_| {
+            let known = conditions::PRESETS.join(", ");
+            value_err("condition", format!("unknown condition {name:?}; known: {known}"))
+        })?;
+        Ok(inner.into())
+    }
+
+    /// The presets' names.
+    #[classattr]
+    #[pyo3(name = "PRESETS")]
+    fn presets() -> Vec<&'static str> {
+        conditions::PRESETS.to_vec()
+    }
+
+    /// The plant under this condition, built from ``base``.
+    fn plant(&self, base: PySeaLeg) -> PyResult<PySeaLeg> {
+        let params = self.inner.plant(base.inner.params());
+        Ok(PySeaLeg {
+            inner: SeaLeg::new(params).map_err(core_err)?,
+        })
+    }
+
+    /// The encoder settings ``simulate`` takes, or ``None`` for perfect measurement.
+    fn sensor<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.inner
+            .sensor()
+            .map(|s| {
+                let d = PyDict::new(py);
+                d.set_item("counts_per_rev", s.counts_per_rev)?;
+                d.set_item("angle_noise_std", s.angle_noise_std)?;
+                d.set_item("seed", s.seed)?;
+                Ok(d)
+            })
+            .transpose()
+    }
 }

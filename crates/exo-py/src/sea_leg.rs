@@ -4,61 +4,148 @@ use exo_core::model::sea_leg::SeaLegState;
 use exo_core::model::{HumanSegments, Plant, SeaLeg, SeaLegParams};
 use nalgebra::{Matrix2, Vector2};
 use numpy::PyArray2;
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyKeyError, PyTypeError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyDictMethods};
+use pyo3::types::{PyDict, PyDictMethods, PyList};
 
 use crate::convert::{core_err, fixed, scalar, svector_to_numpy, value_err};
 
-/// A keyword argument of `SeaLeg` and its field: the one table the constructor's overrides
-/// and the `params` getter both read (in this order; `human` follows).
-enum Field {
-    Scalar(fn(&mut SeaLegParams) -> &mut f64),
-    Pair(fn(&mut SeaLegParams) -> &mut Vector2<f64>),
+/// A parameter's type: how it reads from a keyword and shows in Python.
+trait Param: Sized {
+    type Py;
+    fn parse(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Self>;
+    fn to_py(&self) -> Self::Py;
+    fn from_py(v: Self::Py) -> Self;
 }
 
-const FIELDS: [(&str, Field); 14] = [
-    ("m1", Field::Scalar(|p| &mut p.m1)),
-    ("m2", Field::Scalar(|p| &mut p.m2)),
-    ("lc1", Field::Scalar(|p| &mut p.lc1)),
-    ("lc2", Field::Scalar(|p| &mut p.lc2)),
-    ("l1", Field::Scalar(|p| &mut p.l1)),
-    ("l2", Field::Scalar(|p| &mut p.l2)),
-    ("i1", Field::Scalar(|p| &mut p.i1)),
-    ("i2", Field::Scalar(|p| &mut p.i2)),
-    ("j", Field::Pair(|p| &mut p.j)),
-    ("b", Field::Pair(|p| &mut p.b)),
-    ("k", Field::Pair(|p| &mut p.k)),
-    ("gravity", Field::Scalar(|p| &mut p.gravity)),
-    ("link_damping", Field::Pair(|p| &mut p.link_damping)),
-    ("tau_rated", Field::Scalar(|p| &mut p.tau_rated)),
-];
+impl Param for f64 {
+    type Py = f64;
+    fn parse(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Self> {
+        scalar(name, v)
+    }
+    fn to_py(&self) -> f64 {
+        *self
+    }
+    fn from_py(v: f64) -> Self {
+        v
+    }
+}
 
-type HumanField = fn(&mut HumanSegments) -> &mut f64;
+/// A scalar (both joints) or a pair, hip first; shown as a `(hip, knee)` tuple.
+impl Param for Vector2<f64> {
+    type Py = (f64, f64);
+    fn parse(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Self> {
+        fixed::<2>(name, v, true)
+    }
+    fn to_py(&self) -> (f64, f64) {
+        (self[0], self[1])
+    }
+    fn from_py(v: (f64, f64)) -> Self {
+        Vector2::new(v.0, v.1)
+    }
+}
 
-/// The human's segment parameters (the keys of `human=`), one table for both directions.
-const HUMAN_FIELDS: [(&str, HumanField); 8] = [
-    ("thigh_mass", |h| &mut h.thigh_mass),
-    ("shank_mass", |h| &mut h.shank_mass),
-    ("foot_mass", |h| &mut h.foot_mass),
-    ("thigh_com_fraction", |h| &mut h.thigh_com_fraction),
-    ("thigh_gyration_fraction", |h| {
-        &mut h.thigh_gyration_fraction
-    }),
-    ("shank_com_fraction", |h| &mut h.shank_com_fraction),
-    ("shank_gyration_fraction", |h| {
-        &mut h.shank_gyration_fraction
-    }),
-    ("mass_scale", |h| &mut h.mass_scale),
-];
+/// A frozen parameter class over core struct `$core`, from ONE table of its fields: the
+/// attributes (`get_all`), the mapping protocol (`keys`, `[name]`, `**params`) and the keyword
+/// setter the constructor's overrides use. `+ $extra` is an optional nested set.
+macro_rules! param_class {
+    ($(#[$doc:meta])* $py:ident($name:tt) for $core:ident { $($field:ident: $ty:ty),* $(,)? }
+     $(+ $extra:ident: $xty:ty)?) => {
+        $(#[$doc])*
+        #[pyclass(name = $name, module = "exoctl._core", frozen, get_all)]
+        #[derive(Clone)]
+        pub struct $py { $($field: <$ty as Param>::Py,)* $($extra: Option<$xty>,)? }
 
-fn names<T>(table: &[(&str, T)], extra: &[&str]) -> String {
-    let all: Vec<&str> = table
-        .iter()
-        .map(|(n, _)| *n)
-        .chain(extra.iter().copied())
-        .collect();
-    all.join(", ")
+        impl From<&$core> for $py {
+            fn from(p: &$core) -> Self {
+                Self { $($field: p.$field.to_py(),)* $($extra: p.$extra.as_ref().map(Into::into),)? }
+            }
+        }
+
+        impl $py {
+            const KEYS: &'static [&'static str] = &[$(stringify!($field),)* $(stringify!($extra))?];
+
+            /// The core value (read back for a nested set passed as a keyword).
+            #[allow(dead_code)]
+            fn to_core(&self) -> $core {
+                $core {
+                    $($field: Param::from_py(self.$field),)*
+                    $($extra: self.$extra.as_ref().map(|x| x.to_core()),)?
+                }
+            }
+
+            /// Sets the table field `name` of `p` from `v` (errors name `label`); `false` when
+            /// there is no such field.
+            fn set(p: &mut $core, name: &str, label: &str, v: &Bound<'_, PyAny>) -> PyResult<bool> {
+                match name {
+                    $(stringify!($field) => p.$field = Param::parse(label, v)?,)*
+                    _ => return Ok(false),
+                }
+                Ok(true)
+            }
+        }
+
+        #[pymethods]
+        impl $py {
+            /// The parameter names (the keyword arguments that rebuild this set).
+            fn keys(&self) -> Vec<&'static str> {
+                Self::KEYS.to_vec()
+            }
+
+            fn values<'py>(slf: &Bound<'py, Self>) -> PyResult<Vec<Bound<'py, PyAny>>> {
+                Self::KEYS.iter().map(|k| slf.getattr(*k)).collect()
+            }
+
+            fn items<'py>(slf: &Bound<'py, Self>) -> PyResult<Vec<(&'static str, Bound<'py, PyAny>)>> {
+                Self::KEYS.iter().map(|k| Ok((*k, slf.getattr(*k)?))).collect()
+            }
+
+            fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+                if !Self::KEYS.contains(&key) {
+                    return Err(PyKeyError::new_err(key.to_string()));
+                }
+                slf.getattr(key)
+            }
+
+            fn __contains__(&self, key: &Bound<'_, PyAny>) -> bool {
+                key.extract::<String>().is_ok_and(|k| Self::KEYS.contains(&k.as_str()))
+            }
+
+            fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                PyList::new(py, Self::KEYS)?.try_iter().map(Bound::into_any)
+            }
+
+            fn __len__(&self) -> usize {
+                Self::KEYS.len()
+            }
+
+            fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+                let items: PyResult<Vec<String>> = Self::KEYS
+                    .iter()
+                    .map(|k| Ok(format!("{k}={}", slf.getattr(*k)?.repr()?)))
+                    .collect();
+                Ok(format!("{}({})", $name, items?.join(", ")))
+            }
+        }
+    };
+}
+
+param_class! {
+    /// The human's segment parameters of `SeaLeg(human=...)` (Table 3, De Leva geometry).
+    PyHumanSegments("HumanSegments") for HumanSegments {
+        thigh_mass: f64, shank_mass: f64, foot_mass: f64, thigh_com_fraction: f64,
+        thigh_gyration_fraction: f64, shank_com_fraction: f64, shank_gyration_fraction: f64,
+        mass_scale: f64,
+    }
+}
+
+param_class! {
+    /// `SeaLeg.params`: Table 2's parameters (a mapping that `SeaLeg(**params)` accepts).
+    PySeaLegParams("SeaLegParams") for SeaLegParams {
+        m1: f64, m2: f64, lc1: f64, lc2: f64, l1: f64, l2: f64, i1: f64, i2: f64,
+        j: Vector2<f64>, b: Vector2<f64>, k: Vector2<f64>, gravity: f64,
+        link_damping: Vector2<f64>, tau_rated: f64,
+    } + human: PyHumanSegments
 }
 
 fn human_from(obj: &Bound<'_, PyAny>) -> PyResult<Option<HumanSegments>> {
@@ -68,23 +155,24 @@ fn human_from(obj: &Bound<'_, PyAny>) -> PyResult<Option<HumanSegments>> {
     if let Ok(flag) = obj.extract::<bool>() {
         return Ok(flag.then(HumanSegments::paper));
     }
+    if let Ok(h) = obj.cast::<PyHumanSegments>() {
+        return Ok(Some(h.get().to_core()));
+    }
     let dict = obj.cast::<PyDict>().map_err(|_| {
-        PyTypeError::new_err("human: expected None, a bool or a dict of segment parameters")
+        PyTypeError::new_err("human: expected None, a bool, a HumanSegments or a dict of them")
     })?;
     let mut h = HumanSegments::paper();
     for (key, value) in dict.iter() {
         let name: String = key.extract()?;
-        let Some((_, field)) = HUMAN_FIELDS.iter().find(|(n, _)| *n == name) else {
+        if !PyHumanSegments::set(&mut h, &name, &format!("human.{name}"), &value)? {
             return Err(value_err(
                 "human",
                 format!(
                     "unknown segment parameter {name:?}; known: {}",
-                    names(&HUMAN_FIELDS, &[])
+                    PyHumanSegments::KEYS.join(", ")
                 ),
             ));
-        };
-        let slot = field(&mut h);
-        *slot = scalar(&format!("human.{name}"), &value)?;
+        }
     }
     Ok(Some(h))
 }
@@ -101,20 +189,14 @@ pub fn apply_overrides(
         let name: String = key.extract()?;
         if name == "human" {
             params.human = human_from(&value)?;
-            continue;
-        }
-        match FIELDS.iter().find(|(n, _)| *n == name) {
-            Some((n, Field::Scalar(f))) => *f(params) = scalar(n, &value)?,
-            Some((n, Field::Pair(f))) => *f(params) = fixed::<2>(n, &value, true)?,
-            None => {
-                return Err(value_err(
-                    &name,
-                    format!(
-                        "unknown SeaLeg parameter; known: {}",
-                        names(&FIELDS, &["human"])
-                    ),
-                ))
-            }
+        } else if !PySeaLegParams::set(params, &name, &name, &value)? {
+            return Err(value_err(
+                &name,
+                format!(
+                    "unknown SeaLeg parameter; known: {}",
+                    PySeaLegParams::KEYS.join(", ")
+                ),
+            ));
         }
     }
     Ok(())
@@ -232,31 +314,10 @@ impl PySeaLeg {
         }
     }
 
-    /// The parameters as a dict that ``SeaLeg(**params)`` accepts.
+    /// The parameters (a :class:`SeaLegParams`, a mapping that ``SeaLeg(**params)`` accepts).
     #[getter]
-    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let mut p = *self.inner.params();
-        let d = PyDict::new(py);
-        for (name, field) in &FIELDS {
-            match field {
-                Field::Scalar(f) => d.set_item(name, *f(&mut p))?,
-                Field::Pair(f) => {
-                    let v = *f(&mut p);
-                    d.set_item(name, (v[0], v[1]))?
-                }
-            }
-        }
-        match &mut p.human {
-            None => d.set_item("human", py.None())?,
-            Some(h) => {
-                let hd = PyDict::new(py);
-                for (name, f) in &HUMAN_FIELDS {
-                    hd.set_item(name, *f(h))?;
-                }
-                d.set_item("human", hd)?;
-            }
-        }
-        Ok(d)
+    fn params(&self) -> PySeaLegParams {
+        self.inner.params().into()
     }
 
     /// Number of states (8) and inputs (2).

@@ -7,6 +7,7 @@
 //! - [`two_rate`]: the hardware-like two-rate loop of a cascaded law (outer stage sampled at
 //!   the myRIO's 21 Hz, motor loop in continuous time).
 
+pub mod conditions;
 pub mod laws;
 pub mod objective;
 pub mod run;
