@@ -20,7 +20,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
 
 use crate::controllers::law_of;
-use crate::convert::{core_err, fixed, kwarg, to_numpy1, to_numpy2, value_err, vector};
+use crate::convert::{core_err, fixed, kwarg, scalar, to_numpy1, to_numpy2, value_err, vector};
 use crate::reference::PyGaitReference;
 use crate::sea_leg::PySeaLeg;
 
@@ -65,38 +65,42 @@ fn x0_of(
     }
 }
 
+/// Refuses a key of settings dict `name` that is not in `known`.
+fn known_keys(name: &str, d: &Bound<'_, PyDict>, known: &[&str]) -> PyResult<()> {
+    for key in d.keys() {
+        let k: String = key.extract()?;
+        if !known.contains(&k.as_str()) {
+            let known = known.join(", ");
+            return Err(value_err(
+                name,
+                format!("unknown key {k:?}; known: {known}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The encoders of a `sensor` dict (keys: counts_per_rev (required), angle_noise_std (0),
+/// seed (42)).
 fn sensor_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<Option<EncoderSettings>> {
     let Some(d) = obj else {
         return Ok(None);
     };
-    let mut counts = None;
-    let mut noise = 0.0;
-    let mut seed = 42u64;
-    for (key, value) in d.iter() {
-        let name: String = key.extract()?;
-        match name.as_str() {
-            "counts_per_rev" => {
-                counts = Some(crate::convert::scalar("sensor.counts_per_rev", &value)?)
-            }
-            "angle_noise_std" => noise = crate::convert::scalar("sensor.angle_noise_std", &value)?,
-            "seed" => {
-                seed = value
-                    .extract::<u64>()
-                    .map_err(|_| value_err("sensor.seed", "expected a non-negative integer"))?
-            }
-            _ => {
-                return Err(value_err(
-                    "sensor",
-                    format!("unknown key {name:?}; known: counts_per_rev, angle_noise_std, seed"),
-                ))
-            }
-        }
-    }
-    let counts = counts.ok_or_else(|| value_err("sensor", "needs counts_per_rev"))?;
+    known_keys("sensor", d, &["counts_per_rev", "angle_noise_std", "seed"])?;
+    let real = |k: &str| {
+        kwarg(d, k)?
+            .map(|v| scalar(&format!("sensor.{k}"), &v))
+            .transpose()
+    };
+    let seed = kwarg(d, "seed")?.map(|v| {
+        v.extract::<u64>()
+            .map_err(|_| value_err("sensor.seed", "expected a non-negative integer"))
+    });
     Ok(Some(EncoderSettings {
-        counts_per_rev: counts,
-        angle_noise_std: noise,
-        seed,
+        counts_per_rev: real("counts_per_rev")?
+            .ok_or_else(|| value_err("sensor", "needs counts_per_rev"))?,
+        angle_noise_std: real("angle_noise_std")?.unwrap_or(0.0),
+        seed: seed.transpose()?.unwrap_or(42),
     }))
 }
 
@@ -146,37 +150,55 @@ fn method_of(
 type Run = exo_core::Result<(RunSummary, TrajectoryLog)>;
 
 /// `simulate`'s arguments, as `simulate` receives them or `simulate_batch` reads them from
-/// one run's dict.
-struct RunArgs<'a, 'py> {
-    plant: &'a Bound<'py, PyAny>,
-    controller: &'a Bound<'py, PyAny>,
-    reference: &'a Bound<'py, PyAny>,
+/// one run's dict (missing keys take `simulate`'s defaults).
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+struct RunArgs<'py> {
+    plant: Bound<'py, PyAny>,
+    controller: Bound<'py, PyAny>,
+    reference: Bound<'py, PyAny>,
     duration: f64,
+    #[pyo3(default = 1e-3)]
     dt: f64,
+    #[pyo3(default)]
     control_period: Option<f64>,
-    x0: Option<&'a Bound<'py, PyAny>>,
-    u_limit: Option<&'a Bound<'py, PyAny>>,
+    #[pyo3(default)]
+    x0: Option<Bound<'py, PyAny>>,
+    #[pyo3(default)]
+    u_limit: Option<Bound<'py, PyAny>>,
+    #[pyo3(default = 1)]
     log_every: i64,
+    #[pyo3(default)]
     t0: f64,
-    integrator: Option<&'a str>,
+    #[pyo3(default)]
+    integrator: Option<String>,
+    #[pyo3(default)]
     continuous: bool,
+    #[pyo3(default = 1)]
     jacobian_every: i64,
-    sensor: Option<&'a Bound<'py, PyDict>>,
-    inner_loop: &'a str,
-    checks: Option<&'a Bound<'py, PyDict>>,
+    #[pyo3(default)]
+    sensor: Option<Bound<'py, PyDict>>,
+    #[pyo3(default = "sampled".to_string())]
+    inner_loop: String,
+    #[pyo3(default)]
+    checks: Option<Bound<'py, PyDict>>,
 }
+
+/// `simulate`'s keywords, in its order (a batch run's dict may hold only these).
+const RUN_KEYS: &str = "plant controller reference duration dt control_period x0 u_limit \
+                        log_every t0 integrator continuous jacobian_every sensor inner_loop checks";
 
 /// Converts `simulate`'s arguments into the core run spec (which holds the defaults and the
 /// run-mode rules; `RunSpec::prepare` checks them and reserves the log, on the GIL).
-fn parse(args: RunArgs<'_, '_>) -> PyResult<exo_core::papers::p001::PreparedRun> {
-    let checks = checks_of(args.checks)?;
-    let plant = plant_of(args.plant)?;
-    let law = law_of(args.controller)?;
-    let reference = reference_of(args.reference)?;
-    let sensor = sensor_of(args.sensor)?;
-    let two_rate = inner_loop_of(args.inner_loop)?;
+fn parse(args: RunArgs<'_>) -> PyResult<exo_core::papers::p001::PreparedRun> {
+    let checks = checks_of(args.checks.as_ref())?;
+    let plant = plant_of(&args.plant)?;
+    let law = law_of(&args.controller)?;
+    let reference = reference_of(&args.reference)?;
+    let sensor = sensor_of(args.sensor.as_ref())?;
+    let two_rate = inner_loop_of(&args.inner_loop)?;
     let integration = method_of(
-        args.integrator,
+        args.integrator.as_deref(),
         args.jacobian_every,
         &law,
         args.continuous,
@@ -186,10 +208,10 @@ fn parse(args: RunArgs<'_, '_>) -> PyResult<exo_core::papers::p001::PreparedRun>
         control_period: args.control_period,
         t0: args.t0,
         log_every: usize::try_from(args.log_every).unwrap_or(0),
-        x0: args.x0.map(|v| fixed::<8>("x0", v, false)).transpose()?,
+        x0: args.x0.map(|v| fixed::<8>("x0", &v, false)).transpose()?,
         u_limit: args
             .u_limit
-            .map(|v| fixed::<2>("u_limit", v, true))
+            .map(|v| fixed::<2>("u_limit", &v, true))
             .transpose()?,
         integration,
         continuous: args.continuous,
@@ -206,26 +228,24 @@ fn parse(args: RunArgs<'_, '_>) -> PyResult<exo_core::papers::p001::PreparedRun>
 fn checks_of(obj: Option<&Bound<'_, PyDict>>) -> PyResult<RunChecks> {
     let mut checks = RunChecks::default();
     if let Some(d) = obj {
-        for (key, value) in d.iter() {
-            let name: String = key.extract()?;
-            let full = format!("checks.{name}");
-            let v: f64 = value
-                .extract()
-                .map_err(|_| PyTypeError::new_err(format!("{full}: expected a real number")))?;
-            match name.as_str() {
-                "saturation_share" => checks.saturation_share = v,
-                "tracking_bound" => checks.tracking_bound = v,
-                "max_angle" => checks.max_angle = v,
-                "max_velocity" => checks.max_velocity = v,
-                _ => {
-                    return Err(value_err(
-                        "checks",
-                        format!(
-                            "unknown key {name:?}; known: saturation_share, tracking_bound, \
-                             max_angle, max_velocity"
-                        ),
-                    ))
-                }
+        let keys = [
+            "saturation_share",
+            "tracking_bound",
+            "max_angle",
+            "max_velocity",
+        ];
+        known_keys("checks", d, &keys)?;
+        let slots = [
+            &mut checks.saturation_share,
+            &mut checks.tracking_bound,
+            &mut checks.max_angle,
+            &mut checks.max_velocity,
+        ];
+        for (key, slot) in keys.into_iter().zip(slots) {
+            if let Some(v) = kwarg(d, key)? {
+                *slot = v.extract().map_err(|_| {
+                    PyTypeError::new_err(format!("checks.{key}: expected a real number"))
+                })?;
             }
         }
     }
@@ -261,22 +281,22 @@ pub fn simulate<'py>(
     checks: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<PySeaLegRun> {
     let spec = parse(RunArgs {
-        plant,
-        controller,
-        reference,
+        plant: plant.clone(),
+        controller: controller.clone(),
+        reference: reference.clone(),
         duration,
         dt,
         control_period,
-        x0,
-        u_limit,
+        x0: x0.cloned(),
+        u_limit: u_limit.cloned(),
         log_every,
         t0,
-        integrator,
+        integrator: integrator.map(str::to_string),
         continuous,
         jacobian_every,
-        sensor,
-        inner_loop,
-        checks,
+        sensor: sensor.cloned(),
+        inner_loop: inner_loop.to_string(),
+        checks: checks.cloned(),
     })?;
     let (name, states) = (spec.spec().integration.name(), spec.spec().logged_states());
     let (summary, log) =
@@ -295,101 +315,20 @@ pub fn simulate_batch<'py>(
     threads: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Vec<PySeaLegRun>> {
     let threads = crate::guard::threads_arg("threads", threads)?;
-    const KNOWN: [&str; 16] = [
-        "plant",
-        "controller",
-        "reference",
-        "duration",
-        "dt",
-        "control_period",
-        "x0",
-        "u_limit",
-        "log_every",
-        "t0",
-        "integrator",
-        "continuous",
-        "jacobian_every",
-        "sensor",
-        "inner_loop",
-        "checks",
-    ];
     let mut specs = Vec::with_capacity(runs.len());
     for (i, d) in runs.iter().enumerate() {
+        let here = format!("runs[{i}]");
         for key in d.keys() {
             let k: String = key.extract()?;
-            if !KNOWN.contains(&k.as_str()) {
-                return Err(value_err(
-                    &format!("runs[{i}]"),
-                    format!("unknown argument {k:?}"),
-                ));
+            if !RUN_KEYS.split_whitespace().any(|known| known == k) {
+                return Err(value_err(&here, format!("unknown argument {k:?}")));
             }
         }
-        let need = |k: &str| -> PyResult<Bound<'py, PyAny>> {
-            kwarg(d, k)?.ok_or_else(|| value_err(&format!("runs[{i}]"), format!("needs {k:?}")))
-        };
-        let f64_of = |k: &str, default: Option<f64>| -> PyResult<Option<f64>> {
-            match kwarg(d, k)? {
-                Some(v) => Ok(Some(v.extract::<f64>().map_err(|_| {
-                    value_err(&format!("runs[{i}].{k}"), "expected a real number")
-                })?)),
-                None => Ok(default),
-            }
-        };
-        let str_of = |k: &str, default: &str| -> PyResult<String> {
-            match kwarg(d, k)? {
-                Some(v) => v.extract::<String>(),
-                None => Ok(default.to_string()),
-            }
-        };
-        let int_of = |k: &str| -> PyResult<i64> {
-            match kwarg(d, k)? {
-                Some(v) => {
-                    let n = crate::convert::int_arg(&format!("runs[{i}].{k}"), &v)?;
-                    Ok(n.clamp(i64::MIN as i128, i64::MAX as i128) as i64)
-                }
-                None => Ok(1),
-            }
-        };
-        let dict_of = |k: &str| -> PyResult<Option<Bound<'py, PyDict>>> {
-            match kwarg(d, k)? {
-                Some(v) => Ok(Some(v.cast_into::<PyDict>().map_err(|_| {
-                    PyTypeError::new_err(format!("runs[{i}].{k}: expected a dict"))
-                })?)),
-                None => Ok(None),
-            }
-        };
-        let sensor = dict_of("sensor")?;
-        let checks = dict_of("checks")?;
         // The fields are read in `simulate`'s argument order: the first bad one is reported.
-        let spec = parse(RunArgs {
-            plant: &need("plant")?,
-            controller: &need("controller")?,
-            reference: &need("reference")?,
-            duration: f64_of("duration", None)?
-                .ok_or_else(|| value_err(&format!("runs[{i}]"), "needs \"duration\""))?,
-            dt: f64_of("dt", Some(1e-3))?.unwrap_or(1e-3),
-            control_period: f64_of("control_period", None)?,
-            x0: kwarg(d, "x0")?.as_ref(),
-            u_limit: kwarg(d, "u_limit")?.as_ref(),
-            log_every: int_of("log_every")?,
-            t0: f64_of("t0", Some(0.0))?.unwrap_or(0.0),
-            integrator: kwarg(d, "integrator")?
-                .map(|v| v.extract::<String>())
-                .transpose()?
-                .as_deref(),
-            continuous: kwarg(d, "continuous")?
-                .map(|v| v.is_truthy())
-                .transpose()?
-                .unwrap_or(false),
-            jacobian_every: int_of("jacobian_every")?,
-            sensor: sensor.as_ref(),
-            inner_loop: &str_of("inner_loop", "sampled")?,
-            checks: checks.as_ref(),
-        })
-        .map_err(|e| {
-            let msg = e.to_string();
-            value_err(&format!("runs[{i}]"), msg)
-        })?;
+        let spec = d
+            .extract::<RunArgs<'_>>()
+            .and_then(parse)
+            .map_err(|e| value_err(&here, e.to_string()))?;
         specs.push(spec);
     }
     let meta: Vec<(&'static str, usize)> = specs
@@ -716,7 +655,10 @@ impl PyTestCondition {
     fn preset(name: &str) -> PyResult<Self> {
         let inner = Condition::preset(name).map_err(|_| {
             let known = conditions::PRESETS.join(", ");
-            value_err("condition", format!("unknown condition {name:?}; known: {known}"))
+            value_err(
+                "condition",
+                format!("unknown condition {name:?}; known: {known}"),
+            )
         })?;
         Ok(inner.into())
     }
