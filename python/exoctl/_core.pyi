@@ -14,6 +14,7 @@ __all__ = [
     "ArmPdGravity",
     "ArmRun",
     "BacksteppingSuperTwisting",
+    "CASCADE_LAWS",
     "CtSmc",
     "CtSuperTwisting",
     "GainProblem",
@@ -523,6 +524,8 @@ class MotorReference:
 
 LAWS: list[tuple[str, type[PdGravity | Pid | CtSmc | CtSuperTwisting | BacksteppingSuperTwisting]]]
 """Paper 001's law registry (``papers::p001::LawKind``): table name and class, in table order."""
+CASCADE_LAWS: list[type[CtSmc | CtSuperTwisting | BacksteppingSuperTwisting]]
+"""The registry's cascaded laws (an outer link stage and an inner motor loop)."""
 
 @final
 class CtSmc:

@@ -41,6 +41,11 @@ JOINTS = ("hip", "knee")
 FloatArray = NDArray[np.float64]
 
 
+def _pair(source: str, start: int, doc: str) -> Any:
+    """A read-only property: columns ``start, start + 1`` (hip, knee) of array ``source``."""
+    return property(lambda self: getattr(self, source)[:, start : start + 2], doc=doc)
+
+
 @dataclass(frozen=True)
 class SimulationResult(TimeResponse):
     """One closed-loop run of paper 001's SEA leg, logged every ``log_every`` integration
@@ -135,35 +140,12 @@ class SimulationResult(TimeResponse):
         """Time between logged rows, s."""
         return self.dt * self.log_every
 
-    @property
-    def q(self) -> FloatArray:
-        """Link angles ``q_e`` (n, 2)."""
-        return self.x[:, 0:2]
-
-    @property
-    def qd(self) -> FloatArray:
-        """Link velocities ``q_e'`` (n, 2)."""
-        return self.x[:, 2:4]
-
-    @property
-    def qm(self) -> FloatArray:
-        """Motor angles ``q_m`` (n, 2)."""
-        return self.x[:, 4:6]
-
-    @property
-    def qdm(self) -> FloatArray:
-        """Motor velocities ``q_m'`` (n, 2)."""
-        return self.x[:, 6:8]
-
-    @property
-    def q_ref(self) -> FloatArray:
-        """Desired link angles (n, 2)."""
-        return self.r[:, 0:2]
-
-    @property
-    def qd_ref(self) -> FloatArray:
-        """Desired link velocities (n, 2)."""
-        return self.r[:, 2:4]
+    q = _pair("x", 0, "Link angles ``q_e`` (n, 2).")
+    qd = _pair("x", 2, "Link velocities ``q_e'`` (n, 2).")
+    qm = _pair("x", 4, "Motor angles ``q_m`` (n, 2).")
+    qdm = _pair("x", 6, "Motor velocities ``q_m'`` (n, 2).")
+    q_ref = _pair("r", 0, "Desired link angles (n, 2).")
+    qd_ref = _pair("r", 2, "Desired link velocities (n, 2).")
 
     @property
     def error(self) -> FloatArray:
@@ -286,23 +268,7 @@ def simulate(
     gravity and, for the cascaded laws, the motors on their virtual reference. The GIL is
     released while the Rust engine runs.
     """
-    kwargs, meta = _prepare(
-        plant,
-        controller,
-        reference,
-        duration,
-        dt,
-        control_period,
-        x0,
-        u_limit,
-        log_every,
-        integrator,
-        continuous,
-        jacobian_every,
-        condition,
-        inner_loop,
-        checks,
-    )
+    kwargs, meta = _prepare(**locals())  # first statement: locals() are the arguments
     result = _result(_core.simulate(**kwargs), meta)
     warn_status("simulate", result.status, result.events)
     return result
@@ -369,8 +335,13 @@ def _prepare(
 ) -> tuple[dict[str, Any], _Meta]:
     """Checks the arguments, applies the condition, fills defaults: the keyword arguments of
     ``_core.simulate`` and what the result object needs."""
+    # The core checks the values, naming the argument. Checked here once: the types the
+    # extension would refuse without naming the argument (real numbers, integers), and what
+    # this function reads before the core does (plant, reference).
     duration = positive("duration", duration)
     dt = positive("dt", dt)
+    if control_period is not None:
+        control_period = positive("control_period", control_period)
     if not isinstance(plant, _core.SeaLeg):
         raise TypeError(f"plant: expected an exoctl.SeaLeg, got {type(plant).__name__}")
     if not isinstance(reference, _core.GaitReference):
@@ -386,21 +357,17 @@ def _prepare(
         raise _core.InvalidArgumentError(
             f"condition: {cond.name!r} samples through encoders; it cannot run continuous=True"
         )
-    if control_period is not None:
-        control_period = positive("control_period", control_period)
     log_every = integer("log_every", log_every, maximum=2**62)
-    jacobian_every = integer("jacobian_every", jacobian_every, maximum=2**62)
     if checks is not None and not isinstance(checks, dict):
         raise TypeError("checks: expected a dict of run-check settings")
-    cascade = isinstance(
-        controller, (_core.CtSmc, _core.CtSuperTwisting, _core.BacksteppingSuperTwisting)
-    )
+    if integrator is not None and not isinstance(integrator, str):
+        raise TypeError("integrator: expected 'rk4' or 'ros2'")
+    jacobian_every = integer("jacobian_every", jacobian_every, maximum=2**62)
+    cascade = isinstance(controller, tuple(_core.CASCADE_LAWS))
     if inner_loop is None:
         inner_loop = cond.inner_loop if (cascade and not continuous) else "sampled"
     # integrator=None: the core picks (RunSpec's default: ROS2 for a cascade's integrated
     # motor loop, RK4 otherwise).
-    if integrator is not None and not isinstance(integrator, str):
-        raise TypeError("integrator: expected 'rk4' or 'ros2'")
     kwargs = {
         "plant": plant,
         "controller": controller,

@@ -499,8 +499,8 @@ impl PyBacksteppingSuperTwisting {
 }
 
 /// The registry: the law of a controller object (one dispatch per run, outside the loop),
-/// and `register`, which adds the five classes, `MotorReference`, and `LAWS`: the
-/// `(registry name, class)` pairs in the order of `LawKind::ALL`.
+/// and `register`, which adds the five classes, `MotorReference`, `LAWS` (the
+/// `(registry name, class)` pairs in the order of `LawKind::ALL`) and `CASCADE_LAWS`.
 macro_rules! registry {
     ($($kind:ident => $py:ident),* $(,)?) => {
         /// The registry law of a controller object.
@@ -518,7 +518,9 @@ macro_rules! registry {
                 $(LawKind::$kind => m.py().get_type::<$py>(),)*
             };
             let laws: Vec<_> = LawKind::ALL.into_iter().map(|k| (k.name(), class(k))).collect();
-            m.add("LAWS", laws)
+            m.add("LAWS", laws)?;
+            let cascades = LawKind::ALL.into_iter().filter(|k| k.is_cascade()).map(class);
+            m.add("CASCADE_LAWS", cascades.collect::<Vec<_>>())
         }
     };
 }
