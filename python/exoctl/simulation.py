@@ -7,9 +7,11 @@ The names are general for history; the paper-001 names :func:`simulate_sea_leg` 
 
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
+from types import SimpleNamespace
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
@@ -268,7 +270,7 @@ def simulate(
     gravity and, for the cascaded laws, the motors on their virtual reference. The GIL is
     released while the Rust engine runs.
     """
-    kwargs, meta = _prepare(**locals())  # first statement: locals() are the arguments
+    kwargs, meta = _prepare(_arguments(locals()))  # first statement: locals() are the arguments
     result = _result(_core.simulate(**kwargs), meta)
     warn_status("simulate", result.status, result.events)
     return result
@@ -291,7 +293,7 @@ def simulate_batch(
         if not isinstance(run, dict):
             raise TypeError(f"runs[{i}]: expected a dict of simulate() arguments")
         try:
-            prepared.append(_prepare(**run))
+            prepared.append(_prepare(_arguments(run)))
         except TypeError as exc:
             raise TypeError(f"runs[{i}]: {exc}") from None
     if threads is not None:
@@ -316,40 +318,34 @@ class _Meta:
     realisation: str = ""
 
 
-def _prepare(
-    plant: _core.SeaLeg,
-    controller: Any,
-    reference: _core.GaitReference,
-    duration: float,
-    dt: float = 1e-3,
-    control_period: float | None = None,
-    x0: Any = None,
-    u_limit: Any = None,
-    log_every: int = 1,
-    integrator: str | None = None,
-    continuous: bool = False,
-    jacobian_every: int = 1,
-    condition: str | Condition = "ideal",
-    inner_loop: str | None = None,
-    checks: dict[str, float] | None = None,
-) -> tuple[dict[str, Any], _Meta]:
+def _arguments(kwargs: dict[str, Any]) -> SimpleNamespace:
+    """:func:`simulate`'s arguments with its defaults filled in (``TypeError`` for a missing or
+    unknown one): its signature is the one list of them."""
+    bound = inspect.signature(simulate).bind(**kwargs)
+    bound.apply_defaults()
+    return SimpleNamespace(**bound.arguments)
+
+
+def _prepare(a: SimpleNamespace) -> tuple[dict[str, Any], _Meta]:
     """Checks the arguments, applies the condition, fills defaults: the keyword arguments of
     ``_core.simulate`` and what the result object needs."""
     # The core checks the values, naming the argument. Checked here once: the types the
     # extension would refuse without naming the argument (real numbers, integers), and what
     # this function reads before the core does (plant, reference).
-    duration = positive("duration", duration)
-    dt = positive("dt", dt)
+    duration = positive("duration", a.duration)
+    dt = positive("dt", a.dt)
+    control_period = a.control_period
     if control_period is not None:
         control_period = positive("control_period", control_period)
-    if not isinstance(plant, _core.SeaLeg):
-        raise TypeError(f"plant: expected an exoctl.SeaLeg, got {type(plant).__name__}")
+    if not isinstance(a.plant, _core.SeaLeg):
+        raise TypeError(f"plant: expected an exoctl.SeaLeg, got {type(a.plant).__name__}")
+    reference = a.reference
     if not isinstance(reference, _core.GaitReference):
         raise TypeError(
             f"reference: expected an exoctl.GaitReference, got {type(reference).__name__}"
         )
-    cond = condition_named(condition)
-    plant = cond.plant(plant)
+    cond = condition_named(a.condition)
+    continuous = bool(a.continuous)
     if control_period is None and not continuous:
         control_period = cond.control_period
     sensor = cond.sensor()
@@ -357,44 +353,45 @@ def _prepare(
         raise _core.InvalidArgumentError(
             f"condition: {cond.name!r} samples through encoders; it cannot run continuous=True"
         )
-    log_every = integer("log_every", log_every, maximum=2**62)
-    if checks is not None and not isinstance(checks, dict):
+    log_every = integer("log_every", a.log_every, maximum=2**62)
+    if a.checks is not None and not isinstance(a.checks, dict):
         raise TypeError("checks: expected a dict of run-check settings")
-    if integrator is not None and not isinstance(integrator, str):
+    if a.integrator is not None and not isinstance(a.integrator, str):
         raise TypeError("integrator: expected 'rk4' or 'ros2'")
-    jacobian_every = integer("jacobian_every", jacobian_every, maximum=2**62)
-    cascade = isinstance(controller, tuple(_core.CASCADE_LAWS))
+    jacobian_every = integer("jacobian_every", a.jacobian_every, maximum=2**62)
+    inner_loop = a.inner_loop
     if inner_loop is None:
+        cascade = isinstance(a.controller, tuple(_core.CASCADE_LAWS))
         inner_loop = cond.inner_loop if (cascade and not continuous) else "sampled"
     # integrator=None: the core picks (RunSpec's default: ROS2 for a cascade's integrated
     # motor loop, RK4 otherwise).
     kwargs = {
-        "plant": plant,
-        "controller": controller,
+        "plant": cond.plant(a.plant),
+        "controller": a.controller,
         "reference": reference,
         "duration": duration,
         "dt": dt,
         "control_period": control_period,
-        "x0": x0,
-        "u_limit": u_limit,
-        "log_every": int(log_every),
-        "integrator": integrator,
-        "continuous": bool(continuous),
-        "jacobian_every": int(jacobian_every),
+        "x0": a.x0,
+        "u_limit": a.u_limit,
+        "log_every": log_every,
+        "integrator": a.integrator,
+        "continuous": continuous,
+        "jacobian_every": jacobian_every,
         "sensor": sensor,
         "inner_loop": inner_loop,
-        "checks": checks,
+        "checks": a.checks,
     }
     meta = _Meta(
         reference=reference,
         dt=dt,
         control_period=dt if control_period is None else control_period,
-        log_every=int(log_every),
+        log_every=log_every,
         period=reference.period,
-        continuous=bool(continuous),
+        continuous=continuous,
         condition=cond.name,
         inner_loop=inner_loop,
-        realisation=str(getattr(controller, "realisation", "")),
+        realisation=str(getattr(a.controller, "realisation", "")),
     )
     return kwargs, meta
 
