@@ -20,7 +20,7 @@ name, or a :class:`Condition` for custom settings.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
 
 from exoctl._core import SeaLeg, TestCondition
 
@@ -58,25 +58,27 @@ class Condition:
     angle_noise_std: float = _DEFAULT.angle_noise_std
     seed: int = _DEFAULT.seed
     inner_loop: str = _DEFAULT.inner_loop
-    _spec: TestCondition = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        """Checks the fields (the core's rules) and keeps the core's condition."""
-        values = {f.name: getattr(self, f.name) for f in fields(self) if f.init}
-        object.__setattr__(self, "_spec", TestCondition(**values))
+        """Checks the fields (the core's rules)."""
+        self._spec()
+
+    def _spec(self) -> TestCondition:
+        """The core's condition (built on use: the dataclass stays plain data, picklable)."""
+        return TestCondition(**{f.name: getattr(self, f.name) for f in fields(self)})
 
     def plant(self, base: SeaLeg) -> SeaLeg:
         """The plant under this condition, built from ``base``."""
-        return self._spec.plant(base)
+        return self._spec().plant(base)
 
     def sensor(self) -> dict[str, float | int] | None:
         """Encoder settings for the engine, or ``None`` for perfect measurement."""
-        return self._spec.sensor()
+        return self._spec().sensor()
 
 
 def _preset(name: str) -> Condition:
     spec = TestCondition.preset(name)
-    return Condition(**{f.name: getattr(spec, f.name) for f in fields(Condition) if f.init})
+    return Condition(**{f.name: getattr(spec, f.name) for f in fields(Condition)})
 
 
 CONDITIONS = {name: _preset(name) for name in TestCondition.PRESETS}

@@ -142,22 +142,23 @@ pub fn set_limits<'py>(
     get_limits(py)
 }
 
+/// Every limit's key and `value(limit)`, as a dict.
+fn limits_dict(py: Python<'_>, value: fn(Limit) -> u64) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for limit in limits::ALL {
+        d.set_item(limit.key(), value(limit))?;
+    }
+    Ok(d)
+}
+
 /// The limits in force, as a dict (see :func:`set_limits`).
 #[pyfunction]
 pub fn get_limits(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let d = PyDict::new(py);
-    for limit in limits::ALL {
-        d.set_item(limit.key(), limit.get())?;
-    }
-    Ok(d)
+    limits_dict(py, Limit::get)
 }
 
 /// The limits' default values, as a dict.
 #[pyfunction]
 pub fn default_limits(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let d = PyDict::new(py);
-    for limit in limits::ALL {
-        d.set_item(limit.key(), limit.default_value())?;
-    }
-    Ok(d)
+    limits_dict(py, Limit::default_value)
 }

@@ -6,20 +6,32 @@ use pyo3::prelude::*;
 use crate::convert::{positive, vector};
 use crate::errors::BindResult;
 
+/// `metric(a, b)` of two equally long signals named `na` and `nb`.
+fn two(
+    metric: fn(&[f64], &[f64]) -> exo_core::Result<f64>,
+    (na, a): (&str, &Bound<'_, PyAny>),
+    (nb, b): (&str, &Bound<'_, PyAny>),
+) -> BindResult<f64> {
+    Ok(metric(
+        vector(na, a)?.as_slice(),
+        vector(nb, b)?.as_slice(),
+    )?)
+}
+
 /// Mean squared error between two equally long signals.
 #[pyfunction]
 pub fn mse(reference: &Bound<'_, PyAny>, actual: &Bound<'_, PyAny>) -> BindResult<f64> {
-    let r = vector("reference", reference)?;
-    let a = vector("actual", actual)?;
-    Ok(metrics::mse(r.as_slice(), a.as_slice())?)
+    two(metrics::mse, ("reference", reference), ("actual", actual))
 }
 
 /// Largest absolute error.
 #[pyfunction]
 pub fn peak_error(reference: &Bound<'_, PyAny>, actual: &Bound<'_, PyAny>) -> BindResult<f64> {
-    let r = vector("reference", reference)?;
-    let a = vector("actual", actual)?;
-    Ok(metrics::peak_error(r.as_slice(), a.as_slice())?)
+    two(
+        metrics::peak_error,
+        ("reference", reference),
+        ("actual", actual),
+    )
 }
 
 /// Jerk index, integral of the squared third derivative, for a signal sampled every ``dt``.
@@ -39,9 +51,7 @@ pub fn peak_torque(tau: &Bound<'_, PyAny>) -> BindResult<f64> {
 /// Largest absolute mechanical power ``|tau * omega|``.
 #[pyfunction]
 pub fn peak_power(tau: &Bound<'_, PyAny>, omega: &Bound<'_, PyAny>) -> BindResult<f64> {
-    let tau = vector("tau", tau)?;
-    let omega = vector("omega", omega)?;
-    Ok(metrics::peak_power(tau.as_slice(), omega.as_slice())?)
+    two(metrics::peak_power, ("tau", tau), ("omega", omega))
 }
 
 /// Phase lag of ``actual`` behind ``reference`` in degrees of a cycle of length ``period``.

@@ -419,20 +419,33 @@ fn run_result(
     })
 }
 
-#[allow(clippy::too_many_arguments)]
-fn jacobian_with<C, const NC: usize, const NA: usize>(
-    plant: &SeaLeg,
-    law: &C,
-    reference: &exo_core::reference::FourierReference<2>,
+/// Where a closed-loop Jacobian is taken: the plant, the reference, the time, the plant state,
+/// the law's internal states (empty: their start values), the limit, and `(period, dt)` for
+/// the sampled loop's one-period map.
+#[derive(Clone, Copy)]
+struct At<'a> {
+    plant: &'a SeaLeg,
+    reference: &'a exo_core::reference::FourierReference<2>,
     t: f64,
-    x: &SVector<f64, 8>,
-    xc: &[f64],
-    limit: &Vector2<f64>,
+    x: &'a SVector<f64, 8>,
+    xc: &'a [f64],
+    limit: &'a Vector2<f64>,
     sampling: Option<(f64, f64)>,
-) -> PyResult<Vec<f64>>
+}
+
+fn jacobian_with<C, const NC: usize, const NA: usize>(law: &C, at: At<'_>) -> PyResult<Vec<f64>>
 where
     C: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>>,
 {
+    let At {
+        plant,
+        reference,
+        t,
+        x,
+        xc,
+        limit,
+        sampling,
+    } = at;
     let xc = if xc.is_empty() {
         law.start_states(t, x, &law.initial_state(), &reference.sample(t))
     } else if xc.len() == NC {
@@ -462,21 +475,12 @@ where
 
 /// A cascade's Jacobian restricted to the plant and the internal states that carry dynamics
 /// (its own, if any, and its realisation's; see `exo_core::control::active_states`).
-#[allow(clippy::too_many_arguments)]
-fn cascade_jacobian<C>(
-    plant: &SeaLeg,
-    law: &C,
-    reference: &exo_core::reference::FourierReference<2>,
-    t: f64,
-    x: &SVector<f64, 8>,
-    xc: &[f64],
-    limit: &Vector2<f64>,
-    sampling: Option<(f64, f64)>,
-) -> PyResult<(Vec<f64>, usize)>
+fn cascade_jacobian<C>(law: &C, at: At<'_>) -> PyResult<(Vec<f64>, usize)>
 where
     C: ContinuousController<8, 2, 10, Reference = JointTrajectory<2>>
         + exo_core::control::CascadeLaw,
 {
+    let xc = at.xc;
     let (idx, n) = exo_core::control::active_states(law.own_states(), &law.realisation());
     let keep: Vec<usize> = (0..8).chain(idx[..n].iter().map(|i| 8 + i)).collect();
     let full_xc: Vec<f64> = if xc.is_empty() || xc.len() == 10 {
@@ -497,7 +501,7 @@ where
             ),
         ));
     };
-    let full = jacobian_with::<_, 10, 18>(plant, law, reference, t, x, &full_xc, limit, sampling)?;
+    let full = jacobian_with::<_, 10, 18>(law, At { xc: &full_xc, ..at })?;
     let mut rows = Vec::with_capacity(keep.len() * keep.len());
     for i in &keep {
         for j in &keep {
@@ -546,19 +550,21 @@ pub fn closed_loop_jacobian<'py>(
         Some(v) => vector("xc", v)?,
         None => Vec::new(),
     };
-    let r = &reference.inner;
+    let at = At {
+        plant: &plant,
+        reference: &reference.inner,
+        t,
+        x: &x,
+        xc: &xc,
+        limit: &limit,
+        sampling,
+    };
     let (rows, width) = match &law {
-        Law::PdGravity(l) => (
-            jacobian_with::<_, 0, 8>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
-            8,
-        ),
-        Law::Pid(l) => (
-            jacobian_with::<_, 2, 10>(&plant, l, r, t, &x, &xc, &limit, sampling)?,
-            10,
-        ),
-        Law::CtSmc(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
-        Law::CtSuperTwisting(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
-        Law::Backstepping(l) => cascade_jacobian(&plant, l, r, t, &x, &xc, &limit, sampling)?,
+        Law::PdGravity(l) => (jacobian_with::<_, 0, 8>(l, at)?, 8),
+        Law::Pid(l) => (jacobian_with::<_, 2, 10>(l, at)?, 10),
+        Law::CtSmc(l) => cascade_jacobian(l, at)?,
+        Law::CtSuperTwisting(l) => cascade_jacobian(l, at)?,
+        Law::Backstepping(l) => cascade_jacobian(l, at)?,
     };
     to_numpy2(py, rows, width)
 }

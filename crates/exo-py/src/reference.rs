@@ -10,6 +10,11 @@ use crate::convert::{core_err, fixed, matrix, to_numpy2, value_err, vector};
 /// Names of the rows of a reference sample, in order.
 pub const DERIVATIVE_NAMES: [&str; 5] = ["q", "qd", "qdd", "qddd", "qdddd"];
 
+/// Rows of (hip, knee) pairs as an (n, 2) array.
+fn rows_to_numpy<'py>(py: Python<'py>, rows: &[SVector<f64, 2>]) -> PyResult<Bound<'py, PyAny>> {
+    to_numpy2(py, rows.iter().flat_map(|c| [c[0], c[1]]).collect(), 2)
+}
+
 fn convention_from(name: &str) -> PyResult<AngleConvention> {
     match name {
         "horizontal" => Ok(AngleConvention::Horizontal),
@@ -119,25 +124,13 @@ impl PyGaitReference {
     /// Cosine coefficients, shape (H, 2).
     #[getter]
     fn cos<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v = self
-            .inner
-            .cos_coefficients()
-            .iter()
-            .flat_map(|c| [c[0], c[1]])
-            .collect();
-        to_numpy2(py, v, 2)
+        rows_to_numpy(py, self.inner.cos_coefficients())
     }
 
     /// Sine coefficients, shape (H, 2).
     #[getter]
     fn sin<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v = self
-            .inner
-            .sin_coefficients()
-            .iter()
-            .flat_map(|c| [c[0], c[1]])
-            .collect();
-        to_numpy2(py, v, 2)
+        rows_to_numpy(py, self.inner.sin_coefficients())
     }
 
     /// Position and derivatives at times ``t`` (scalar or 1-D): a dict with keys
