@@ -1,5 +1,6 @@
 """Type stubs of the Rust extension module ``exoctl._core`` (see crates/exo-py)."""
 
+from collections.abc import Iterator
 from typing import Any, TypedDict, final
 
 import numpy as np
@@ -14,15 +15,19 @@ __all__ = [
     "ArmPdGravity",
     "ArmRun",
     "BacksteppingSuperTwisting",
+    "CASCADE_LAWS",
     "CtSmc",
     "CtSuperTwisting",
     "GainProblem",
     "GaitReference",
     "HRI_START_POSE",
+    "HumanSegments",
     "HriRun",
     "HybridSitToStand",
     "InteractionController",
     "InvalidArgumentError",
+    "LAWS",
+    "MotorReference",
     "MpcAllocator",
     "NnIlc",
     "NonFiniteError",
@@ -35,6 +40,7 @@ __all__ = [
     "RunOutcome",
     "RunStatus",
     "SeaLeg",
+    "SeaLegParams",
     "SeaLegRun",
     "SerialArm",
     "SerialArmParams",
@@ -42,6 +48,7 @@ __all__ = [
     "SitToStandRun",
     "SolverError",
     "Swarm",
+    "TestCondition",
     "TooLargeError",
     "__version__",
     "allocation_defaults",
@@ -124,9 +131,121 @@ class SeaLegRun:
     @property
     def integrator(self) -> str: ...
 
+@final
+class TestCondition:
+    """Paper 001's test condition (``papers::p001::Condition``: presets, defaults, rules);
+    :class:`exoctl.conditions.Condition` delegates to it."""
+
+    PRESETS: list[str]
+    def __new__(
+        cls,
+        name: str,
+        mass_scale: float,
+        link_damping: float,
+        control_period: float | None,
+        counts_per_rev: float | None,
+        angle_noise_std: float,
+        seed: int,
+        inner_loop: str,
+    ) -> TestCondition: ...
+    @staticmethod
+    def preset(name: str) -> TestCondition: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def mass_scale(self) -> float: ...
+    @property
+    def link_damping(self) -> float: ...
+    @property
+    def control_period(self) -> float | None: ...
+    @property
+    def counts_per_rev(self) -> float | None: ...
+    @property
+    def angle_noise_std(self) -> float: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def inner_loop(self) -> str: ...
+    def plant(self, base: SeaLeg) -> SeaLeg: ...
+    def sensor(self) -> dict[str, float | int] | None: ...
+
 def set_limits(**limits: int) -> dict[str, int]: ...
 def get_limits() -> dict[str, int]: ...
 def default_limits() -> dict[str, int]: ...
+
+@final
+class HumanSegments:
+    """The human's segment parameters of ``SeaLeg(human=...)`` (Table 3, De Leva geometry);
+    attributes, and a mapping (``keys()``, ``h["thigh_mass"]``, ``dict(h)``) that ``human=``
+    accepts."""
+
+    @property
+    def thigh_mass(self) -> float: ...
+    @property
+    def shank_mass(self) -> float: ...
+    @property
+    def foot_mass(self) -> float: ...
+    @property
+    def thigh_com_fraction(self) -> float: ...
+    @property
+    def thigh_gyration_fraction(self) -> float: ...
+    @property
+    def shank_com_fraction(self) -> float: ...
+    @property
+    def shank_gyration_fraction(self) -> float: ...
+    @property
+    def mass_scale(self) -> float: ...
+    def keys(self) -> list[str]: ...
+    def values(self) -> list[float]: ...
+    def items(self) -> list[tuple[str, float]]: ...
+    def __getitem__(self, key: str, /) -> float: ...
+    def __contains__(self, key: object, /) -> bool: ...
+    def __iter__(self) -> Iterator[str]: ...
+    def __len__(self) -> int: ...
+
+@final
+class SeaLegParams:
+    """``SeaLeg.params``: Table 2's parameters as attributes (pairs as ``(hip, knee)``
+    tuples), and a mapping (``keys()``, ``p["m1"]``, ``dict(p)``) that ``SeaLeg(**p)``
+    accepts."""
+
+    @property
+    def m1(self) -> float: ...
+    @property
+    def m2(self) -> float: ...
+    @property
+    def lc1(self) -> float: ...
+    @property
+    def lc2(self) -> float: ...
+    @property
+    def l1(self) -> float: ...
+    @property
+    def l2(self) -> float: ...
+    @property
+    def i1(self) -> float: ...
+    @property
+    def i2(self) -> float: ...
+    @property
+    def j(self) -> tuple[float, float]: ...
+    @property
+    def b(self) -> tuple[float, float]: ...
+    @property
+    def k(self) -> tuple[float, float]: ...
+    @property
+    def gravity(self) -> float: ...
+    @property
+    def link_damping(self) -> tuple[float, float]: ...
+    @property
+    def tau_rated(self) -> float: ...
+    @property
+    def human(self) -> HumanSegments | None: ...
+    def keys(self) -> list[str]: ...
+    def values(self) -> list[Any]: ...
+    def items(self) -> list[tuple[str, Any]]: ...
+    def __getitem__(self, key: str, /) -> Any: ...
+    def __contains__(self, key: object, /) -> bool: ...
+    def __iter__(self) -> Iterator[str]: ...
+    def __len__(self) -> int: ...
 
 @final
 class SeaLeg:
@@ -134,7 +253,7 @@ class SeaLeg:
     @staticmethod
     def paper(human: bool = False) -> SeaLeg: ...
     @property
-    def params(self) -> dict[str, Any]: ...
+    def params(self) -> SeaLegParams: ...
     @property
     def state_dim(self) -> int: ...
     @property
@@ -373,6 +492,10 @@ class GaitReference:
 
 @final
 class PdGravity:
+    """PD with gravity compensation, paper 001 eq. (5): ``tau = Kp e + Kd e' + g(q_e)``,
+    ``e = q_e^des - q_e``. ``motor_damping`` (default 0, the paper's law) adds
+    ``-D_m (q_m' - q_e^des')``, damping on the motor side of the spring; it is not in the paper.
+    Gains are a scalar (both joints) or a pair ``(hip, knee)``."""
     def __new__(
         cls,
         kp: ArrayLike,
@@ -406,6 +529,9 @@ class PdGravity:
 
 @final
 class Pid:
+    """PID, paper 001 eq. (11)-(12): ``tau = Kp e + Kd e' + Ki xi``, ``xi' = e``,
+    ``e = q_e^des - q_e``, no gravity compensation. Anti-windup by conditional integration
+    (the integral of a joint is frozen while its command saturates in the error's direction)."""
     def __new__(cls, kp: ArrayLike, ki: ArrayLike, kd: ArrayLike, tau_max: float = 50.0) -> Pid: ...
     @staticmethod
     def paper() -> Pid: ...
@@ -423,7 +549,34 @@ class Pid:
     def held_steps(self) -> int: ...
 
 @final
+class MotorReference:
+    """How a cascaded law realises ``q_m^des'`` and ``q_m^des''``."""
+
+    @property
+    def kind(self) -> str:
+        """``"analytic"``, ``"filter"`` (command filter) or ``"levant"`` (differentiator)."""
+    @property
+    def order(self) -> int | None:
+        """The filter's or differentiator's order (``None`` for ``"analytic"``)."""
+    @property
+    def bandwidth(self) -> float | None:
+        """The filter's bandwidth, rad/s (``None`` unless ``"filter"``)."""
+    @property
+    def lipschitz(self) -> float | None:
+        """The differentiator's Lipschitz constant (``None`` unless ``"levant"``)."""
+
+LAWS: list[tuple[str, type[PdGravity | Pid | CtSmc | CtSuperTwisting | BacksteppingSuperTwisting]]]
+"""Paper 001's law registry (``papers::p001::LawKind``): table name and class, in table order."""
+CASCADE_LAWS: list[type[CtSmc | CtSuperTwisting | BacksteppingSuperTwisting]]
+"""The registry's cascaded laws (an outer link stage and an inner motor loop)."""
+
+@final
 class CtSmc:
+    """Computed-torque sliding mode control, paper 001 eq. (17)-(26): link law
+    ``u_d = M (q_des'' - Lambda e' - k sat(s/phi)) + C q' + g``, ``s = e' + Lambda e``,
+    ``e = q_e - q_des``; motor reference ``q_m^des = K^-1 u_d + q_e``; motor loop
+    ``tau = J q_m^des'' - Kv e_m' - Kp e_m + B q_m' + K (q_m - q_e)``. ``phi``: boundary
+    layer (not given in the paper; default 0.01 rad/s), one for both joints."""
     def __new__(
         cls,
         k: ArrayLike | None = None,
@@ -449,7 +602,7 @@ class CtSmc:
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
     @property
-    def motor_reference(self) -> dict[str, Any]: ...
+    def motor_reference(self) -> MotorReference: ...
     @property
     def realisation(self) -> str: ...
     @property
@@ -461,6 +614,10 @@ class CtSmc:
 
 @final
 class CtSuperTwisting:
+    """Computed-torque super-twisting sliding mode control, paper 001 eq. (27)-(33):
+    ``u = M (q_des'' - Lambda e' + v) + C q' + g`` with ``v = -k1 |s|^(1/2) sign(s) + z``,
+    ``z' = -k2 sign(s)``; the motor reference and loop as CtSmc. ``sqrt_floor`` regularises the
+    derivatives of ``|s|^(1/2)`` fed forward to the motor loop (default 1e-6 rad/s)."""
     def __new__(
         cls,
         k1: ArrayLike | None = None,
@@ -490,7 +647,7 @@ class CtSuperTwisting:
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
     @property
-    def motor_reference(self) -> dict[str, Any]: ...
+    def motor_reference(self) -> MotorReference: ...
     @property
     def realisation(self) -> str: ...
     @property
@@ -502,6 +659,11 @@ class CtSuperTwisting:
 
 @final
 class BacksteppingSuperTwisting:
+    """Backstepping with a super-twisting motor loop, paper 001 eq. (34)-(49):
+    ``q_m^des = q_e + K^-1 [M V' + C V + g - Kd r]``, ``V = q_des' - Lambda e``,
+    ``r = q_e' - V``; motor surface ``s = e_m' + e_m`` and
+    ``tau = B q_m' + K (q_m - q_e) + J q_m^des'' - J e_m' - J (K1 |s|^(1/2) sign(s) +
+    K2 integral |s|^(1/2) sign(s))``. ``k1``, ``k2`` are controller gains, not springs."""
     def __new__(
         cls,
         kd: ArrayLike | None = None,
@@ -528,7 +690,7 @@ class BacksteppingSuperTwisting:
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
     @property
-    def motor_reference(self) -> dict[str, Any]: ...
+    def motor_reference(self) -> MotorReference: ...
     @property
     def realisation(self) -> str: ...
     @property
