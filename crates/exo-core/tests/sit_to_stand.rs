@@ -138,8 +138,8 @@ fn a_torque_scale_the_user_gives_reaches_every_joint_and_the_default_is_per_join
         [0, 1].map(|i| split.allocator(i).unwrap().config().torque_scale)
     };
     let defaults = scale(&AllocationSettings::default());
-    for i in 0..2 {
-        assert_eq!(defaults[i], default_torque_scale(&plant.muscles[i]));
+    for (scale, muscles) in defaults.iter().zip(&plant.muscles) {
+        assert_eq!(*scale, default_torque_scale(muscles));
     }
     assert_ne!(defaults[0], defaults[1], "the two joints' muscles differ");
     let given = AllocationSettings {
