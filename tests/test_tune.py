@@ -140,3 +140,19 @@ def test_tuning_study_and_cli_write_the_report(tmp_path) -> None:
     # Each seed's cost is a real PSO run: the same seed again gives the same cost.
     again = tune.pso(PdGravity, particles=6, iterations=2, cycles=1, seed=42, progress=False)
     assert costs[0] == again.best_cost
+
+
+def test_swarm_defaults_have_one_home_the_papers_values() -> None:
+    """Section 3.1's swarm (150 particles, 50 iterations, 4 cycles) comes from the core, and
+    ``tune.pso``'s signature reads it from there."""
+    import inspect
+
+    from exoctl import _core
+
+    d = _core.swarm_defaults()
+    assert (d["particles"], d["iterations"], d["cycles"], d["seed"]) == (150, 50, 4, 42)
+    params = inspect.signature(tune.pso).parameters
+    for name in ("particles", "iterations", "cycles", "seed"):
+        assert params[name].default == d[name]
+    with pytest.raises(ValueError, match="bogus"):
+        _core.Swarm([0.0], [1.0], bogus=1)

@@ -73,6 +73,7 @@ __all__ = [
     "simulate_hri_batch",
     "simulate_sit_to_stand",
     "sit_to_stand_defaults",
+    "swarm_defaults",
     "synthesize_emg",
     "time_hri_step",
 ]
@@ -706,16 +707,17 @@ class Swarm:
         cls,
         lower: ArrayLike,
         upper: ArrayLike,
-        particles: int = 150,
-        iterations: int = 50,
-        cycles: int = 4,
-        shrink: float = 0.6,
-        w_start: float = 0.9,
-        w_end: float = 0.45,
-        c1: float = 2.0,
-        c2: float = 2.0,
-        max_velocity: float = 0.1,
-        seed: int = 42,
+        *,
+        particles: int = ...,
+        iterations: int = ...,
+        cycles: int = ...,
+        shrink: float = ...,
+        w_start: float = ...,
+        w_end: float = ...,
+        c1: float = ...,
+        c2: float = ...,
+        max_velocity: float = ...,
+        seed: int = ...,
     ) -> Swarm: ...
     def ask(self) -> NDArray[np.float64]: ...
     def tell(self, costs: ArrayLike) -> None: ...
@@ -937,6 +939,20 @@ class _AllocationDefaults(TypedDict):
     tolerance: float | None
 
 def allocation_defaults() -> _AllocationDefaults: ...
+
+class _SwarmDefaults(TypedDict):
+    particles: int
+    iterations: int
+    cycles: int
+    shrink: float
+    w_start: float
+    w_end: float
+    c1: float
+    c2: float
+    max_velocity: float
+    seed: int
+
+def swarm_defaults() -> _SwarmDefaults: ...
 
 @final
 class MpcAllocator:

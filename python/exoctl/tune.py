@@ -53,7 +53,10 @@ PAPER_WEIGHTS = (1.0, 1.0, 1.0, 1e4)
 #: maps log10(value) from [log10 lo, log10 hi] onto [0, 1].
 DEFAULT_NORMALIZATION = ((1e-12, 1.0), (1e-10, 1e2), (1e0, 1e12))
 
-CASCADES = ("ct_smc", "ct_stsmc", "bs_stsmc")
+CASCADES = tuple(name for name, cls in _core.LAWS if cls in _core.CASCADE_LAWS)
+
+#: The swarm's defaults (section 3.1), from the core (``PsoConfig::paper``).
+_SWARM = _core.swarm_defaults()
 
 
 def _family(controller: Any) -> str:
@@ -215,10 +218,10 @@ def _box(name: str, value: Any, dims: int, names: Sequence[str]) -> NDArray[np.f
 def pso(
     controller: Any,
     condition: str | Condition = "ideal",
-    particles: int = 150,
-    iterations: int = 50,
-    cycles: int = 4,
-    seed: int = 42,
+    particles: int = _SWARM["particles"],
+    iterations: int = _SWARM["iterations"],
+    cycles: int = _SWARM["cycles"],
+    seed: int = _SWARM["seed"],
     executor: Executor | None = None,
     progress: bool = True,
     lower: float | Sequence[float] = 0.0,

@@ -41,6 +41,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     p000::register(m)?;
     allocation::register(m)?;
     m.add_class::<tune::PySwarm>()?;
+    m.add_function(wrap_pyfunction!(tune::swarm_defaults, m)?)?;
     m.add_class::<tune::PyGainProblem>()?;
     m.add_class::<p001::PySeaLegRun>()?;
     m.add_class::<p001::PyTestCondition>()?;

@@ -4,8 +4,12 @@ use exo_core::papers::p001::{CostWeights, GainObjective, GainProblem, LawKind, N
 use exo_core::reference::FourierReference;
 use exo_core::tune::{Objective, PsoConfig, Swarm};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
-use crate::convert::{core_err, matrix, positive, to_numpy1, to_numpy2, value_err, vector};
+use crate::convert::{
+    core_err, count_arg, keyword, keywords_dict, matrix, positive, scalar, set_keywords, to_numpy1,
+    to_numpy2, value_err, vector, Keyword,
+};
 use crate::reference::PyGaitReference;
 use crate::sea_leg::PySeaLeg;
 
@@ -17,57 +21,47 @@ pub struct PySwarm {
     inner: Swarm,
 }
 
+/// The swarm's settings by keyword, on top of the core's `PsoConfig::paper` (their one home).
+const SWARM: [Keyword<PsoConfig>; 10] = [
+    keyword!("particles": particles = at_least_one),
+    keyword!("iterations": iterations = at_least_one),
+    keyword!("cycles": cycles = at_least_one),
+    keyword!("shrink": shrink = scalar),
+    keyword!("w_start": w_start = scalar),
+    keyword!("w_end": w_end = scalar),
+    keyword!("c1": c1 = scalar),
+    keyword!("c2": c2 = scalar),
+    keyword!("max_velocity": max_velocity = scalar),
+    keyword!("seed": seed = |n, v| count_arg(n, v, 0, i128::from(u64::MAX)).map(|s| s as u64)),
+];
+
+/// A count of at least one.
+fn at_least_one(name: &str, v: &Bound<'_, PyAny>) -> PyResult<usize> {
+    count_arg(name, v, 1, i128::from(u32::MAX))
+}
+
+/// The core's default swarm settings (section 3.1), by keyword: the defaults of `Swarm` and
+/// of `exoctl.tune.pso`.
+#[pyfunction]
+pub fn swarm_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    keywords_dict(py, &PsoConfig::paper(0), &SWARM)
+}
+
 #[pymethods]
 impl PySwarm {
     #[new]
-    #[pyo3(signature = (lower, upper, particles = 150, iterations = 50, cycles = 4, shrink = 0.6, w_start = 0.9, w_end = 0.45, c1 = 2.0, c2 = 2.0, max_velocity = 0.1, seed = 42))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (lower, upper, **settings))]
     fn new(
         lower: &Bound<'_, PyAny>,
         upper: &Bound<'_, PyAny>,
-        particles: i64,
-        iterations: i64,
-        cycles: i64,
-        shrink: f64,
-        w_start: f64,
-        w_end: f64,
-        c1: f64,
-        c2: f64,
-        max_velocity: f64,
-        seed: u64,
+        settings: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let count = |name: &str, v: i64| -> PyResult<usize> {
-            usize::try_from(v)
-                .ok()
-                .filter(|n| *n >= 1)
-                .ok_or_else(|| value_err(name, format!("must be at least 1, got {v}")))
-        };
-        let config = PsoConfig {
-            particles: count("particles", particles)?,
-            iterations: count("iterations", iterations)?,
-            cycles: count("cycles", cycles)?,
+        let mut config = PsoConfig {
             lower: vector("lower", lower)?,
             upper: vector("upper", upper)?,
-            shrink,
-            w_start,
-            w_end,
-            c1,
-            c2,
-            max_velocity,
-            seed,
+            ..PsoConfig::paper(0)
         };
-        for (name, v) in [
-            ("shrink", shrink),
-            ("w_start", w_start),
-            ("w_end", w_end),
-            ("c1", c1),
-            ("c2", c2),
-            ("max_velocity", max_velocity),
-        ] {
-            if !v.is_finite() {
-                return Err(value_err(name, "must be finite"));
-            }
-        }
+        set_keywords(&mut config, settings, &SWARM, "swarm setting", false)?;
         Ok(Self {
             inner: Swarm::new(config).map_err(core_err)?,
         })
@@ -145,12 +139,10 @@ impl PyGainProblem {
         jacobian_every: i64,
     ) -> PyResult<Self> {
         let kind = LawKind::from_name(controller).map_err(|_| {
+            let known = LawKind::ALL.map(LawKind::name).join(", ");
             value_err(
                 "controller",
-                format!(
-                    "unknown controller {controller:?}; known: pd_gravity, pid, ct_smc, \
-                     ct_stsmc, bs_stsmc"
-                ),
+                format!("unknown controller {controller:?}; known: {known}"),
             )
         })?;
         let (rows, n) = matrix("normalization", normalization, 2)?;
