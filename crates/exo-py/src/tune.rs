@@ -35,9 +35,10 @@ const SWARM: [Keyword<PsoConfig>; 10] = [
     keyword!("seed": seed = |n, v| count_arg(n, v, 0, i128::from(u64::MAX)).map(|s| s as u64)),
 ];
 
-/// A count of at least one.
+/// A count of at least one (any size a machine word holds: the swarm's budget check, which
+/// names `particles` and the budget, decides what is too large).
 fn at_least_one(name: &str, v: &Bound<'_, PyAny>) -> PyResult<usize> {
-    count_arg(name, v, 1, i128::from(u32::MAX))
+    count_arg(name, v, 1, i128::from(i64::MAX))
 }
 
 /// The core's default swarm settings (section 3.1), by keyword: the defaults of `Swarm` and
