@@ -11,8 +11,6 @@ from exoctl.controllers import ALL, BacksteppingSuperTwisting, CtSmc, CtSuperTwi
 from exoctl.data import paper001_table
 from exoctl.studies.paper001_tuning import TABLE4_NAMES
 
-GAIN_NAMES = TABLE4_NAMES  # Table 4's names -> constructor arguments
-
 
 @pytest.mark.parametrize("name", list(ALL))
 def test_presets_carry_table4(name: str) -> None:
@@ -20,7 +18,7 @@ def test_presets_carry_table4(name: str) -> None:
     rows = table[table["controller"] == name]
     gains = ALL[name].paper().gains
     for _, row in rows.iterrows():
-        np.testing.assert_array_equal(gains[GAIN_NAMES[row["gain"]]], [row["hip"], row["knee"]])
+        np.testing.assert_array_equal(gains[TABLE4_NAMES[row["gain"]]], [row["hip"], row["knee"]])
 
 
 @pytest.mark.parametrize("name", list(ALL))

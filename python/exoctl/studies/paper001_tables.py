@@ -101,8 +101,6 @@ MSE_FLOOR = 1e-15
 #: Two values within this relative margin are a tie: a ranking between them is undecided.
 TIE = 0.01
 
-#: Metric units for table headers.
-UNITS = METRIC_UNITS
 
 #: Table 7's setting: 21 Hz through encoders; dt divides 1/21 s.
 HARDWARE = {"dt": 1.0 / 2100.0}
@@ -200,8 +198,8 @@ def _inline(comparison: pd.DataFrame) -> str:
             }
             for m in group:
                 r = sub[sub["metric"] == m].iloc[0]
-                row[f"{m} ours [{UNITS[m]}]"] = r["ours"]
-                row[f"{m} paper [{UNITS[m]}]"] = r["paper"]
+                row[f"{m} ours [{METRIC_UNITS[m]}]"] = r["ours"]
+                row[f"{m} paper [{METRIC_UNITS[m]}]"] = r["paper"]
                 row[f"{m} ratio"] = r["ratio"]
             rows.append(row)
         table = pd.DataFrame.from_records(rows)
