@@ -9,7 +9,7 @@ use exo_core::metrics;
 use exo_core::papers::p002;
 use exo_core::prelude::*;
 use exo_core::reference::JointTrajectory;
-use exo_core::sim::{simulate_continuous, Ros2};
+use exo_core::sim::Ros2;
 use exo_core::sim::{HeldInput, Integrator};
 use nalgebra::Vector2;
 
@@ -71,13 +71,12 @@ fn a_continuous_time_run_with_ros2_does_not_allocate() {
     let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 18, 2, 10);
     let mut integrator = Ros2::<18>::new();
     let (n, summary) = allocations(|| {
-        simulate_continuous::<_, _, _, _, 8, 10, 2, 18>(
+        support::sea_leg_continuous(
             &plant,
             &law,
             &reference,
             &mut integrator,
             &x0,
-            &Vector2::repeat(50.0),
             &config,
             &mut log,
         )

@@ -367,9 +367,7 @@ fn ct_super_twisting_integral_state_follows_minus_k2_sign_s() {
     // Eq. (30)'s integral term z' = -K_2 sign(s), s = e' + Lambda e (e = q - q_r) per joint,
     // for either sign of s.
     let law = CtSuperTwisting::paper();
-    let plant = SeaLeg::paper();
-    let gait = GaitReference::paper().build().unwrap();
-    let r = gait.sample(0.8);
+    let (plant, r) = support::leg_and_gait_at(0.8);
     let g = *law.gains();
     for (dq, dqd) in [
         (Vector2::new(0.01, -0.02), Vector2::new(0.1, 0.3)),
@@ -436,10 +434,8 @@ fn pd_gravity_evaluates_eq_5_with_the_gradient_of_the_potential() {
 fn backstepping_super_twisting_integral_term_follows_eq_43() {
     // The integral state's rate is |s_m|^(1/2) sign(s_m), s_m = e_m' + e_m against the motor
     // reference (35), and it enters the torque as -J K_2 integral (eq. (43)).
-    let plant = SeaLeg::paper();
+    let (plant, r) = support::leg_and_gait_at(1.3);
     let law = BacksteppingSuperTwisting::paper();
-    let gait = GaitReference::paper().build().unwrap();
-    let r = gait.sample(1.3);
     // The law's internal states: its own integral first, then the realisation's.
     let zero = SVector::zeros();
     // Near the motor reference (the stiff inner loop saturates far from it).

@@ -36,7 +36,11 @@ impl Controller<1, 1> for Clock {
 
 use support::{NoReference, Zero};
 
-fn run(config: SimConfig, limit: f64) -> (RunSummary, TrajectoryLog, usize) {
+/// A 1 s run at 10 ms steps of [`Clock`] on [`Integrate`] from 0, with `tweak` applied to the
+/// configuration and the command limited to `limit`: the summary, the log and `Clock`'s calls.
+fn run(tweak: impl FnOnce(&mut SimConfig), limit: f64) -> (RunSummary, TrajectoryLog, usize) {
+    let mut config = SimConfig::new(1.0, 0.01);
+    tweak(&mut config);
     let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 1, 1, 0);
     let mut c = Clock { calls: 99 };
     let s = simulate(
@@ -58,11 +62,7 @@ use exo_core::sim::RunSummary;
 
 #[test]
 fn zero_order_hold_between_control_samples() {
-    let config = SimConfig {
-        control_period: 0.1,
-        ..SimConfig::new(1.0, 0.01)
-    };
-    let (summary, log, calls) = run(config, 10.0);
+    let (summary, log, calls) = run(|c| c.control_period = 0.1, 10.0);
     assert_eq!(summary.status, RunStatus::Completed);
     assert_eq!(summary.steps, 100);
     assert_eq!(summary.rows, 101);
@@ -77,19 +77,14 @@ fn zero_order_hold_between_control_samples() {
 
 #[test]
 fn saturation_clips_and_is_counted() {
-    let config = SimConfig::new(1.0, 0.01);
-    let (summary, log, _) = run(config, 0.5);
+    let (summary, log, _) = run(|_| {}, 0.5);
     assert!(log.u.iter().all(|u| *u <= 0.5));
     assert_eq!(summary.saturated_samples, 51); // at the limit for t = 0.50 .. 1.0
 }
 
 #[test]
 fn logging_every_n_steps() {
-    let config = SimConfig {
-        log_every: 10,
-        ..SimConfig::new(1.0, 0.01)
-    };
-    let (summary, log, _) = run(config, 10.0);
+    let (summary, log, _) = run(|c| c.log_every = 10, 10.0);
     assert_eq!(summary.rows, 11);
     assert!((log.t[10] - 1.0).abs() < 1e-12);
 }

@@ -21,6 +21,13 @@ struct Msd {
     c: f64,
     k: f64,
 }
+/// `2 x'' + x' + 50 x = u`.
+const MSD: Msd = Msd {
+    m: 2.0,
+    c: 1.0,
+    k: 50.0,
+};
+
 impl Plant<2, 1> for Msd {
     fn derivative(&self, _t: f64, x: &Vector2<f64>, u: &Vector1<f64>) -> Vector2<f64> {
         Vector2::new(x[1], (u[0] - self.c * x[1] - self.k * x[0]) / self.m)
@@ -68,6 +75,16 @@ impl<const NC: usize> ContinuousController<2, 1, NC> for Pid<NC> {
             rate[0] = e;
         }
         (Vector1::new(self.kp * e - self.kd * y[1] + integral), rate)
+    }
+}
+
+/// The PD(+I) law with `kp = 150`, `kd = 15` (with [`MSD`]: `s^2 + 8 s + 100`).
+fn pd150<const NC: usize>(target: f64, ki: f64) -> Pid<NC> {
+    Pid {
+        target,
+        kp: 150.0,
+        kd: 15.0,
+        ki,
     }
 }
 
@@ -125,17 +142,8 @@ fn zoh(a: &Matrix2<f64>, b: &Vector2<f64>, period: f64) -> (Matrix2<f64>, Vector
 #[test]
 fn mass_spring_damper_under_pd_has_its_closed_form_poles() {
     // m s^2 + (c + kd) s + (k + kp) = 0 -> s^2 + 8 s + 100 = 0 -> s = -4 +- j sqrt(84).
-    let plant = Msd {
-        m: 2.0,
-        c: 1.0,
-        k: 50.0,
-    };
-    let law = Pid::<0> {
-        target: 0.0,
-        kp: 150.0,
-        kd: 15.0,
-        ki: 0.0,
-    };
+    let plant = MSD;
+    let law = pd150::<0>(0.0, 0.0);
     let z = SVector::<f64, 2>::zeros();
     let j = continuous_closed_loop_jacobian::<_, _, _, 2, 0, 1, 2>(
         &plant,
@@ -278,17 +286,8 @@ fn pendulum_under_pid_about_the_inverted_equilibrium() {
 #[test]
 fn saturation_at_the_operating_point_cuts_the_feedback() {
     // A command saturated at the operating point has zero local gain: the open-loop poles.
-    let plant = Msd {
-        m: 2.0,
-        c: 1.0,
-        k: 50.0,
-    };
-    let law = Pid::<0> {
-        target: 10.0, // far: u = 1500 N against a 1 N limit
-        kp: 150.0,
-        kd: 15.0,
-        ki: 0.0,
-    };
+    let plant = MSD;
+    let law = pd150::<0>(10.0, 0.0); // far: u = 1500 N against a 1 N limit
     let j = continuous_closed_loop_jacobian::<_, _, _, 2, 0, 1, 2>(
         &plant,
         &law,
@@ -308,17 +307,8 @@ fn one_actuator_limit_rule_for_every_engine_and_linearisation() {
     use exo_core::control::sampled;
     use exo_core::sim::{simulate, simulate_continuous, IdentitySensor, Rk4};
     use exo_core::sim::{SimConfig, TrajectoryLog};
-    let plant = Msd {
-        m: 2.0,
-        c: 1.0,
-        k: 50.0,
-    };
-    let law = Pid::<1> {
-        target: 0.1,
-        kp: 150.0,
-        kd: 15.0,
-        ki: 1.0,
-    };
+    let plant = MSD;
+    let law = pd150::<1>(0.1, 1.0);
     let config = SimConfig::new(0.1, 1e-3);
     let rows = config.counts().unwrap().rows;
     let z = Vector3::zeros();

@@ -11,6 +11,11 @@ fn grid(n: usize, dt: f64) -> Vec<f64> {
     (0..n).map(|i| i as f64 * dt).collect()
 }
 
+/// `f` on `n` samples `dt` apart from `t = 0`.
+fn sampled(n: usize, dt: f64, f: impl Fn(f64) -> f64) -> Vec<f64> {
+    grid(n, dt).into_iter().map(f).collect()
+}
+
 #[test]
 fn constant_offset_gives_its_square_as_mse_and_itself_as_peak_error() {
     let t = grid(1000, 1e-3);
@@ -40,12 +45,9 @@ fn jerk_index_of_polynomials_is_exact() {
 #[test]
 fn jerk_index_of_a_sinusoid_over_whole_periods() {
     // q = A sin(w t): q''' = -A w^3 cos(w t), integral over whole periods A^2 w^6 T / 2.
-    let dt = 1e-3;
-    let period = 1.0;
-    let n = 2001;
-    let t = grid(n, dt);
+    let (dt, period) = (1e-3, 1.0);
     let (amp, w) = (0.3, TAU / period);
-    let q: Vec<f64> = t.iter().map(|t| amp * (w * t).sin()).collect();
+    let q = sampled(2001, dt, |t| amp * (w * t).sin());
     let exact = amp * amp * w.powi(6) * 2.0 / 2.0;
     let ji = jerk_index(dt, q.as_slice()).unwrap();
     assert!((ji - exact).abs() < 1e-4 * exact, "{ji} vs {exact}");
@@ -53,14 +55,11 @@ fn jerk_index_of_a_sinusoid_over_whole_periods() {
 
 #[test]
 fn known_delay_gives_known_phase_lag() {
-    let dt = 1e-3;
-    let period = 6.2;
-    let n = 6200;
+    let (dt, period) = (1e-3, 6.2);
+    let shape = |t: f64| (TAU * t / period).sin() + 0.3 * (2.0 * TAU * t / period).cos();
     for delay in [0.0, 0.0071, 0.0523, -0.0134, 0.3] {
-        let t = grid(n, dt);
-        let shape = |t: f64| (TAU * t / period).sin() + 0.3 * (2.0 * TAU * t / period).cos();
-        let r: Vec<f64> = t.iter().map(|&t| shape(t)).collect();
-        let a: Vec<f64> = t.iter().map(|&t| shape(t - delay)).collect();
+        let r = sampled(6200, dt, shape);
+        let a = sampled(6200, dt, |t| shape(t - delay));
         let lag = phase_lag_deg(dt, r.as_slice(), a.as_slice(), period, None).unwrap();
         let expected = 360.0 * delay / period;
         assert!((lag - expected).abs() < 0.01, "{lag} vs {expected}");

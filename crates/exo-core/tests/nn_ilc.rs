@@ -26,6 +26,18 @@ fn controller(params: NnIlcParams, spec: &TrialSpec) -> NnIlc {
     spec.nn_ilc(params).unwrap()
 }
 
+/// `params` with a fixed half-and-half split, on the mismatched plant, and a measurement
+/// `[q (2), q' (2)]` near the seat (for single steps).
+fn half_split(params: NnIlcParams) -> (NnIlc, nalgebra::SVector<f64, 4>) {
+    let spec = TrialSpec::new(mismatched());
+    let params = NnIlcParams {
+        fixed_share: Some([0.5, 0.5]),
+        ..params
+    };
+    let y = nalgebra::SVector::<f64, 4>::from([-1.5, 2.2, 0.1, -0.1]);
+    (controller(params, &spec), y)
+}
+
 fn rms(log: &exo_core::sim::TrajectoryLog) -> [f64; 2] {
     let n = log.rows();
     let mut acc = [0.0; 2];
@@ -130,16 +142,8 @@ fn runs_are_deterministic_and_reset_returns_to_construction() {
 fn the_step_allocates_nothing() {
     use exo_core::control::Controller;
     use exo_core::reference::ReferenceSignal;
-    let spec = TrialSpec::new(mismatched());
-    let mut c = controller(
-        NnIlcParams {
-            fixed_share: Some([0.5, 0.5]),
-            ..NnIlcParams::default()
-        },
-        &spec,
-    );
+    let (mut c, y) = half_split(NnIlcParams::default());
     let motion = *c.motion();
-    let y = nalgebra::SVector::<f64, 4>::from([-1.5, 2.2, 0.1, -0.1]);
     let _: nalgebra::SVector<f64, 6> = c.step(0.0, &y, &motion.sample(0.0));
     let (n, _) = common::allocations(|| {
         let mut acc = 0.0;
@@ -171,17 +175,11 @@ fn one_step_of_the_learning_laws_moves_each_estimate_the_right_way() {
     // The same measurement and reference sample three times, so the networks see the same
     // input (same basis phi). No MLP learning (kappa = 0, its output stays 0): the learned
     // drift is sigma . v_f1 alone.
-    let spec = TrialSpec::new(mismatched());
-    let mut c = controller(
-        NnIlcParams {
-            fixed_share: Some([0.5, 0.5]),
-            kappa: (0.0, 0.0),
-            ..NnIlcParams::default()
-        },
-        &spec,
-    );
+    let (mut c, y) = half_split(NnIlcParams {
+        kappa: (0.0, 0.0),
+        ..NnIlcParams::default()
+    });
     let motion = *c.motion();
-    let y = nalgebra::SVector::<f64, 4>::from([-1.5, 2.2, 0.1, -0.1]);
     let r = motion.sample(0.0);
     let _: nalgebra::SVector<f64, 6> = c.step(0.0, &y, &r);
     let first = *c.last_step();

@@ -11,6 +11,8 @@ use exo_core::reference::FourierReference;
 use exo_core::sim::RunSummary;
 use nalgebra::SVector;
 
+mod support;
+
 fn eq44() -> FourierReference<4> {
     FourierReference::new(
         core::f64::consts::TAU,
@@ -41,25 +43,18 @@ fn run<C: Controller<8, 4, Reference = JointTrajectory<4>>>(
     q0: SVector<f64, 4>,
     duration: f64,
 ) -> (RunSummary, TrajectoryLog) {
-    let plant = p002::panda4();
-    let reference = eq44();
-    let config = SimConfig::new(duration, 1e-3);
-    let rows = config.counts().unwrap().rows;
-    let mut log = TrajectoryLog::new(rows, 8, 4, 0);
     let x0: SVector<f64, 8> = join_state(&q0, &SVector::zeros());
-    let s = simulate(
+    let (plant, limit) = (p002::panda4(), SVector::repeat(85.0));
+    let config = SimConfig::new(duration, 1e-3);
+    support::rk4_run(
         &plant,
         c,
-        &reference,
+        &eq44(),
         &mut IdentitySensor,
-        &mut Rk4,
         &x0,
-        &SVector::repeat(85.0),
+        &limit,
         &config,
-        &mut log,
     )
-    .unwrap();
-    (s, log)
 }
 
 fn rmse_after(log: &TrajectoryLog, t_from: f64) -> [f64; 4] {

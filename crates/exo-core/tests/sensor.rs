@@ -304,25 +304,19 @@ fn closes_the_loop_at_21_hz_reproducibly() {
     let (plant, reference, x0) = support::leg_on_gait();
     let mut config = SimConfig::new(2.0, PERIOD / 50.0);
     config.control_period = PERIOD;
-    let rows = config.counts().unwrap().rows;
     let limit = Vector2::repeat(50.0);
     let mut sensor = EncoderSensor::sea_leg(4096.0, 1e-3, 2026).unwrap();
     let mut once = || {
-        let mut log = TrajectoryLog::new(rows, 8, 2, 10);
         let mut controller = exo_core::control::sampled(PdGravity::paper());
-        let summary = simulate(
+        support::rk4_run(
             &plant,
             &mut controller,
             &reference,
             &mut sensor,
-            &mut Rk4,
             &x0,
             &limit,
             &config,
-            &mut log,
         )
-        .unwrap();
-        (summary, log)
     };
     let (s1, l1) = once();
     // The engine resets the sensor, so a second run with the same sensor is bit-identical.

@@ -39,6 +39,17 @@ fn draws<const N: usize, const K: usize>(
     (0..count).map(move |_| scales.map(|s| rng.vector::<N>(s)))
 }
 
+/// A test that runs `check` on paper 002's 4-joint arm and on the 7-joint Panda.
+macro_rules! on_both_arms {
+    ($test:ident, $check:ident) => {
+        #[test]
+        fn $test() {
+            $check(&p002::panda4());
+            $check(&SerialArm::panda7());
+        }
+    };
+}
+
 fn check_mass_matrix<const N: usize>(arm: &SerialArm<N>) {
     for [q] in draws::<N, 1>(7, 50, [3.0]) {
         let m = arm.mass_matrix(&q);
@@ -62,11 +73,10 @@ fn check_mass_matrix<const N: usize>(arm: &SerialArm<N>) {
     }
 }
 
-#[test]
-fn mass_matrix_is_symmetric_positive_definite() {
-    check_mass_matrix(&p002::panda4());
-    check_mass_matrix(&SerialArm::panda7());
-}
+on_both_arms!(
+    mass_matrix_is_symmetric_positive_definite,
+    check_mass_matrix
+);
 
 fn check_power_balance<const N: usize>(arm: &SerialArm<N>) {
     // qd^T (dM/dt - 2 C) qd = 0 for any C built from the Christoffel symbols; with C qd from
@@ -83,11 +93,7 @@ fn check_power_balance<const N: usize>(arm: &SerialArm<N>) {
     }
 }
 
-#[test]
-fn coriolis_satisfies_the_power_balance() {
-    check_power_balance(&p002::panda4());
-    check_power_balance(&SerialArm::panda7());
-}
+on_both_arms!(coriolis_satisfies_the_power_balance, check_power_balance);
 
 fn check_gravity_gradient<const N: usize>(arm: &SerialArm<N>) {
     for [q] in draws::<N, 1>(13, 50, [3.0]) {
@@ -107,11 +113,10 @@ fn check_gravity_gradient<const N: usize>(arm: &SerialArm<N>) {
     }
 }
 
-#[test]
-fn gravity_is_the_gradient_of_the_potential_energy() {
-    check_gravity_gradient(&p002::panda4());
-    check_gravity_gradient(&SerialArm::panda7());
-}
+on_both_arms!(
+    gravity_is_the_gradient_of_the_potential_energy,
+    check_gravity_gradient
+);
 
 #[test]
 fn the_free_arm_conserves_energy() {
@@ -183,11 +188,10 @@ fn check_jacobian<const N: usize>(arm: &SerialArm<N>) {
     }
 }
 
-#[test]
-fn jacobian_matches_finite_differences_of_the_kinematics() {
-    check_jacobian(&p002::panda4());
-    check_jacobian(&SerialArm::panda7());
-}
+on_both_arms!(
+    jacobian_matches_finite_differences_of_the_kinematics,
+    check_jacobian
+);
 
 #[test]
 fn panda4_at_zero_has_the_documented_geometry() {

@@ -4,6 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
+mod support;
 
 use exo_core::allocation::{AllocationSettings, FesMotorSplit, FormulationKind, SolverKind};
 use exo_core::control::{Controller, HybridComputedTorque, HybridGains};
@@ -11,7 +12,7 @@ use exo_core::model::hybrid::fatigue_index;
 use exo_core::model::SitToStandExo;
 use exo_core::papers::p000::{posture, sit_stand_trial, SitToStandController};
 use exo_core::reference::ConstrainedMotion;
-use exo_core::sim::{simulate, LeadingStateSensor, Rk4, RunStatus, SimConfig, TrajectoryLog};
+use exo_core::sim::{LeadingStateSensor, RunStatus, SimConfig, TrajectoryLog};
 use nalgebra::{SVector, Vector2};
 
 const HIP: [f64; 6] = [2.269, 2.269, 1.8, 1.0, 0.2, 0.0];
@@ -31,21 +32,16 @@ fn run(settings: AllocationSettings) -> (TrajectoryLog, SitToStandController) {
     let motion = *c.motion();
     let x0: SVector<f64, 12> = plant.state(&posture::seat_off(), &Vector2::zeros(), 0.0, 1.0);
     let config = SimConfig::new(9.0, 1e-3);
-    let rows = config.counts().unwrap().rows;
-    let mut log = TrajectoryLog::new(rows, 12, 6, 6);
     let limit = SVector::<f64, 6>::from([1.0, 1.0, 1.0, 1.0, 150.0, 150.0]);
-    let summary = simulate::<_, _, _, _, _, 12, 4, 6>(
+    let (summary, log) = support::rk4_run::<_, _, _, _, 12, 4, 6>(
         &plant,
         &mut c,
         &motion,
         &mut LeadingStateSensor,
-        &mut Rk4,
         &x0,
         &limit,
         &config,
-        &mut log,
-    )
-    .unwrap();
+    );
     assert_eq!(summary.status, RunStatus::Completed);
     (log, c)
 }

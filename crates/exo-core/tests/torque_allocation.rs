@@ -72,6 +72,15 @@ impl Problem {
     }
 }
 
+/// Both muscles' stimulation plans of `a` and `b` agree within `tol`, entry by entry.
+fn assert_same_plans(a: &Allocator, b: &Allocator, tol: f64) {
+    for m in 0..2 {
+        for (x, y) in a.plan(m).iter().zip(b.plan(m)) {
+            assert!((x - y).abs() < tol, "{x} vs {y}");
+        }
+    }
+}
+
 #[test]
 fn sqp_and_the_table_1_gradient_method_reach_the_same_optimum() {
     let p = Problem::new(0.8);
@@ -88,11 +97,7 @@ fn sqp_and_the_table_1_gradient_method_reach_the_same_optimum() {
         a.cost,
         b.cost
     );
-    for m in 0..2 {
-        for (x, y) in qp.plan(m).iter().zip(gm.plan(m)) {
-            assert!((x - y).abs() < 1e-3, "{x} vs {y}");
-        }
-    }
+    assert_same_plans(&qp, &gm, 1e-3);
     // Warm-started from its own shifted plan, the SQP at its default tolerance needs few QPs.
     let mut default = Allocator::new(config(
         AllocatorConfig::new(SitToStandExo::sit_to_stand().muscles[0], 150.0).solver,
@@ -177,11 +182,7 @@ fn an_updated_solver_gives_the_answer_of_a_freshly_built_one() {
         a.cost,
         b.cost
     );
-    for m in 0..2 {
-        for (x, y) in used.plan(m).iter().zip(fresh.plan(m)) {
-            assert!((x - y).abs() < 1e-5, "{x} vs {y}");
-        }
-    }
+    assert_same_plans(&used, &fresh, 1e-5);
 }
 
 #[test]

@@ -12,9 +12,10 @@
 
 use nalgebra::Vector2;
 
-use super::clip;
 use super::realisation::{CascadeState, MotorReference};
+use super::{check_gains, clip};
 
+use crate::error::Result;
 use crate::math::{Jet, Real};
 use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
 use crate::reference::JointTrajectory;
@@ -106,6 +107,14 @@ pub struct MotorLoopGains {
     pub kp: Vector2<f64>,
     /// `K_v` on the motor velocity error, N m s/rad.
     pub kv: Vector2<f64>,
+}
+
+impl MotorLoopGains {
+    /// Checks both gains (finite, not negative), named `kp_motor` and `kv_motor`.
+    pub(crate) fn validate(&self) -> Result<()> {
+        check_gains("kp_motor", &self.kp)?;
+        check_gains("kv_motor", &self.kv)
+    }
 }
 
 /// Eq. (26): `tau = J q_m^des'' - K_v (q_m' - q_m^des') - K_p (q_m - q_m^des) + B q_m' +

@@ -65,6 +65,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use super::cascade::sign;
 use super::{saturate, Controller};
 use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, ExoError, Result};
 use crate::model::serial_arm::split_state;
@@ -382,18 +383,6 @@ impl<const N: usize> HumanInput<N> {
     }
 }
 
-/// `sign` with `sign(0) = 0`.
-#[inline]
-fn sgn(v: f64) -> f64 {
-    if v > 0.0 {
-        1.0
-    } else if v < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
-}
-
 /// Per-joint result of the error transformation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transformed {
@@ -572,7 +561,7 @@ impl<const N: usize, const L: usize, const D: usize> PrescribedPerformance<N, L,
                 let chi_raw = (e / eta).tanh();
                 let lam_raw = chi_raw / rho;
                 let at_bound = lam_raw.is_nan() || lam_raw.abs() >= lmax;
-                let lambda = if at_bound { lmax * sgn(e) } else { lam_raw };
+                let lambda = if at_bound { lmax * sign(e) } else { lam_raw };
                 let chi = lambda * rho;
                 let l2 = lambda * lambda;
                 let den = 1.0 - l2;
@@ -590,7 +579,7 @@ impl<const N: usize, const L: usize, const D: usize> PrescribedPerformance<N, L,
                 let es = e - psi * e0;
                 let lam_raw = es / rho;
                 let at_bound = lam_raw.is_nan() || lam_raw.abs() >= lmax;
-                let lambda = if at_bound { lmax * sgn(es) } else { lam_raw };
+                let lambda = if at_bound { lmax * sign(es) } else { lam_raw };
                 let es = lambda * rho;
                 let l2 = lambda * lambda;
                 let den = 1.0 - l2;
@@ -693,8 +682,8 @@ impl<const N: usize, const L: usize, const D: usize> PrescribedPerformance<N, L,
         let mut phi2_dot = SVector::<f64, N>::zeros();
         for i in 0..N {
             let d = s.phi1[i] - alpha[i];
-            phi1_dot[i] = -g.r1[i] * d.abs().sqrt() * sgn(d) + s.phi2[i];
-            phi2_dot[i] = -g.r2[i] * sgn(s.phi2[i] - phi1_dot[i]);
+            phi1_dot[i] = -g.r1[i] * d.abs().sqrt() * sign(d) + s.phi2[i];
+            phi2_dot[i] = -g.r2[i] * sign(s.phi2[i] - phi1_dot[i]);
         }
         let alpha_bar = s.phi1;
         let alpha_bar_dot = phi1_dot;
@@ -705,10 +694,10 @@ impl<const N: usize, const L: usize, const D: usize> PrescribedPerformance<N, L,
         // (27)
         let xi1_dot = SVector::<f64, N>::from_fn(|i, _| {
             -g.k1[i] * s.xi1[i] + w1[i] * (s.xi2[i] + (alpha_bar[i] - alpha[i]))
-                - g.h1[i] * sgn(s.xi1[i])
+                - g.h1[i] * sign(s.xi1[i])
         });
         let xi2_dot =
-            SVector::<f64, N>::from_fn(|i, _| -g.k2[i] * s.xi2[i] - g.h2[i] * sgn(s.xi2[i]));
+            SVector::<f64, N>::from_fn(|i, _| -g.k2[i] * s.xi2[i] - g.h2[i] * sign(s.xi2[i]));
         // Network, X = [q, q', alpha_bar, alpha_bar'].
         let (nn, w_dot) = if self.use_network {
             let x = SVector::<f64, L>::from_fn(|k, _| {

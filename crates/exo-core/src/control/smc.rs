@@ -47,8 +47,7 @@ impl CtSmcGains {
     fn validate(&self) -> Result<()> {
         check_gains("k", &self.k)?;
         check_gains("lambda", &self.lambda)?;
-        check_gains("kp_motor", &self.motor.kp)?;
-        check_gains("kv_motor", &self.motor.kv)?;
+        self.motor.validate()?;
         ensure_positive("phi", self.phi)
     }
 }
@@ -167,8 +166,7 @@ impl CtSuperTwistingGains {
         check_gains("k1", &self.k1)?;
         check_gains("k2", &self.k2)?;
         check_gains("lambda", &self.lambda)?;
-        check_gains("kp_motor", &self.motor.kp)?;
-        check_gains("kv_motor", &self.motor.kv)?;
+        self.motor.validate()?;
         ensure_positive("sqrt_floor", self.sqrt_floor)
     }
 }

@@ -3,12 +3,14 @@
 #![allow(dead_code, clippy::unwrap_used)]
 
 use exo_core::control::{sampled, ContinuousController, Controller, PdGravity};
+use exo_core::model::Plant;
 use exo_core::model::SeaLeg;
 use exo_core::reference::{
     FourierReference, GaitReference, JointTrajectory, LogRow, ReferenceSignal,
 };
 use exo_core::sim::{
-    simulate, simulate_continuous, IdentitySensor, Rk4, Ros2, RunSummary, SimConfig, TrajectoryLog,
+    simulate, simulate_continuous, IdentitySensor, Integrator, Rk4, Ros2, RunSummary, Sensor,
+    SimConfig, TrajectoryLog,
 };
 use exo_core::Result;
 use nalgebra::{SVector, Vector2};
@@ -53,18 +55,71 @@ where
     let r0 = gait.sample(0.0);
     let x0 = law.consistent_start(0.0, &plant.state_on(&r0.q, &r0.qd), &SVector::zeros(), &r0);
     let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 18, 2, 10);
-    let summary = simulate_continuous::<_, _, _, _, 8, 10, 2, 18>(
+    let summary = sea_leg_continuous(
         &plant,
         law,
         &gait,
         &mut Ros2::<18>::new(),
         &x0,
-        &Vector2::repeat(50.0),
         config,
         &mut log,
+    );
+    (summary.unwrap(), log)
+}
+
+/// A continuous-time run of the cascade `law` on `plant` tracking `reference` from `x0`
+/// (plant state; the law's states start as the engine starts them): 50 N m limit, written into
+/// `log` (state rows `[x (8), x_c (10)]`).
+pub fn sea_leg_continuous<C, R, I>(
+    plant: &SeaLeg,
+    law: &C,
+    reference: &R,
+    integrator: &mut I,
+    x0: &SVector<f64, 8>,
+    config: &SimConfig,
+    log: &mut TrajectoryLog,
+) -> Result<RunSummary>
+where
+    C: ContinuousController<8, 2, 10, Reference = JointTrajectory<2>>,
+    R: ReferenceSignal<Sample = JointTrajectory<2>>,
+    I: Integrator<18>,
+{
+    let limit = Vector2::repeat(50.0);
+    simulate_continuous::<_, _, _, _, 8, 10, 2, 18>(
+        plant, law, reference, integrator, x0, &limit, config, log,
     )
-    .unwrap();
-    (summary, log)
+}
+
+/// A sampled RK4 run of `controller` on `plant` tracking `reference` through `sensor` from
+/// `x0`, limited to `u_limit`, into a fresh log sized for `config` (state, command and
+/// reference widths from the types); it must not fail.
+#[allow(clippy::too_many_arguments)]
+pub fn rk4_run<P, C, R, S, const NX: usize, const NY: usize, const NU: usize>(
+    plant: &P,
+    controller: &mut C,
+    reference: &R,
+    sensor: &mut S,
+    x0: &SVector<f64, NX>,
+    u_limit: &SVector<f64, NU>,
+    config: &SimConfig,
+) -> (RunSummary, TrajectoryLog)
+where
+    P: Plant<NX, NU>,
+    C: Controller<NY, NU, Reference = R::Sample>,
+    R: ReferenceSignal,
+    S: Sensor<NX, NY>,
+{
+    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, NX, NU, R::Sample::WIDTH);
+    let summary = simulate(
+        plant, controller, reference, sensor, &mut Rk4, x0, u_limit, config, &mut log,
+    );
+    (summary.unwrap(), log)
+}
+
+/// Paper 001's leg and the paper's gait sampled at `t`.
+pub fn leg_and_gait_at(t: f64) -> (SeaLeg, JointTrajectory<2>) {
+    let (plant, gait, _) = leg_on_gait();
+    (plant, gait.sample(t))
 }
 
 /// A sampled run of `controller` on `plant` tracking `reference` from `x0`: identity sensor,

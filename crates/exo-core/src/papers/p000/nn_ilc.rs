@@ -421,14 +421,9 @@ impl NnIlc {
     pub fn reset_trial(&mut self) {
         core::mem::swap(&mut self.sigma, &mut self.sigma_prev);
         core::mem::swap(&mut self.vf2, &mut self.vf2_prev);
-        self.sigma.fill(0.0);
-        self.vf2.fill(0.0);
-        self.v = [0.0; 2];
-        self.t_start = None;
-        self.t_last = None;
+        self.start_run();
         self.split.reset();
         self.trials += 1;
-        self.last = NnIlcStep::default();
     }
 
     /// Restarts the current trial without ending it: clock, integrator, this trial's buffers
@@ -449,16 +444,11 @@ impl NnIlc {
         for i in 0..2 {
             self.r_hat[i].copy_from_slice(&self.initial_r_hat[i]);
         }
-        self.sigma.fill(0.0);
         self.sigma_prev.fill(0.0);
-        self.vf2.fill(0.0);
         self.vf2_prev.fill(0.0);
-        self.v = [0.0; 2];
-        self.t_start = None;
-        self.t_last = None;
+        self.start_run();
         self.split.reset();
         self.trials = 0;
-        self.last = NnIlcStep::default();
     }
 }
 
