@@ -11,7 +11,6 @@ use exo_core::model::serial_arm::join_state;
 use exo_core::model::SerialArm;
 use exo_core::papers::p002;
 use exo_core::prelude::*;
-use exo_core::reference::FourierReference;
 use nalgebra::SVector;
 use std::hint::black_box;
 
@@ -37,7 +36,7 @@ fn steps(c: &mut Criterion) {
     )
     .unwrap();
     let y4: SVector<f64, 8> = join_state(
-        &SVector::<f64, 4>::from([0.0, 0.3, 0.0, 1.57]),
+        &SVector::<f64, 4>::from(p002::Q0),
         &SVector::<f64, 4>::from([0.1, 0.0, -0.1, 0.2]),
     );
     let r4 = JointTrajectory::hold(SVector::<f64, 4>::from([0.01, 0.31, -0.01, 1.58]));
@@ -60,20 +59,11 @@ fn steps(c: &mut Criterion) {
     });
     group.finish();
 
-    let reference = FourierReference::new(
-        core::f64::consts::TAU,
-        SVector::<f64, 4>::from([0.0, 0.3, 0.0, 1.57]),
-        vec![SVector::<f64, 4>::from([0.3, 0.0, -0.3, 0.3])],
-        vec![SVector::<f64, 4>::from([0.1, 0.1, 0.1, 0.0])],
-    )
-    .unwrap();
+    let reference = p002::DesiredTrajectory::default().reference().unwrap();
     let config = SimConfig::new(20.0, 1e-3);
     let rows = config.counts().unwrap().rows;
     let mut log = TrajectoryLog::new(rows, 8, 4, 0);
-    let x0: SVector<f64, 8> = join_state(
-        &SVector::<f64, 4>::from([0.0, 0.3, 0.0, 1.57]),
-        &SVector::zeros(),
-    );
+    let x0: SVector<f64, 8> = join_state(&SVector::from(p002::Q0), &SVector::zeros());
     let mut group = c.benchmark_group("paper002_m3_tracking");
     group.sample_size(10);
     group.bench_function("20s_at_1ms", |b| {

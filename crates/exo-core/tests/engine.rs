@@ -6,7 +6,7 @@ use exo_core::control::Controller;
 use exo_core::model::Plant;
 use exo_core::prelude::*;
 use exo_core::sim::Integrator;
-use nalgebra::{SVector, Vector1};
+use nalgebra::Vector1;
 
 mod support;
 
@@ -43,19 +43,31 @@ fn run(tweak: impl FnOnce(&mut SimConfig), limit: f64) -> (RunSummary, Trajector
     tweak(&mut config);
     let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 1, 1, 0);
     let mut c = Clock { calls: 99 };
-    let s = simulate(
-        &Integrate,
-        &mut c,
+    let s = clock_run(&Integrate, &mut c, 0.0, limit, &config, &mut log).unwrap();
+    (s, log, c.calls)
+}
+
+/// A sampled RK4 run of `clock` on the one-state `plant` from `x0` (no reference, identity
+/// sensor), the command limited to `limit`, written into `log`.
+fn clock_run<P: Plant<1, 1>>(
+    plant: &P,
+    clock: &mut Clock,
+    x0: f64,
+    limit: f64,
+    config: &SimConfig,
+    log: &mut TrajectoryLog,
+) -> exo_core::Result<RunSummary> {
+    simulate(
+        plant,
+        clock,
         &NoReference,
         &mut IdentitySensor,
         &mut Rk4,
-        &SVector::<f64, 1>::zeros(),
+        &Vector1::new(x0),
         &Vector1::new(limit),
-        &config,
-        &mut log,
+        config,
+        log,
     )
-    .unwrap();
-    (s, log, c.calls)
 }
 
 use exo_core::sim::RunSummary;
@@ -147,18 +159,15 @@ fn bad_timing_is_rejected_with_the_argument_named() {
 fn too_small_a_log_is_an_error() {
     let config = SimConfig::new(1.0, 0.01);
     let mut log = TrajectoryLog::new(50, 1, 1, 0);
-    let err = simulate(
+    let err = clock_run(
         &Integrate,
         &mut Clock { calls: 0 },
-        &NoReference,
-        &mut IdentitySensor,
-        &mut Rk4,
-        &SVector::<f64, 1>::zeros(),
-        &Vector1::new(1.0),
+        0.0,
+        1.0,
         &config,
         &mut log,
-    )
-    .unwrap_err();
+    );
+    let err = err.unwrap_err();
     assert_eq!(err.argument(), "log");
 }
 
@@ -174,14 +183,11 @@ impl Plant<1, 1> for BlowUp {
 fn divergence_stops_the_run_and_is_reported() {
     let config = SimConfig::new(3.0, 0.01);
     let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 1, 1, 0);
-    let s = simulate(
+    let s = clock_run(
         &BlowUp,
         &mut Clock { calls: 0 },
-        &NoReference,
-        &mut IdentitySensor,
-        &mut Rk4,
-        &Vector1::new(1.0),
-        &Vector1::new(1.0),
+        1.0,
+        1.0,
         &config,
         &mut log,
     )

@@ -13,14 +13,9 @@ use nalgebra::SVector;
 
 mod support;
 
+/// Eq. (44) (the core's default [`p002::DesiredTrajectory`]).
 fn eq44() -> FourierReference<4> {
-    FourierReference::new(
-        core::f64::consts::TAU,
-        SVector::<f64, 4>::from([0.0, 0.3, 0.0, 1.57]),
-        vec![SVector::<f64, 4>::from([0.3, 0.0, -0.3, 0.3])],
-        vec![SVector::<f64, 4>::from([0.1, 0.1, 0.1, 0.0])],
-    )
-    .unwrap()
+    p002::DesiredTrajectory::default().reference().unwrap()
 }
 
 type M3 = PrescribedPerformance<4, 16, 7>;
@@ -76,7 +71,7 @@ fn rmse_after(log: &TrajectoryLog, t_from: f64) -> [f64; 4] {
 }
 
 fn paper_q0() -> SVector<f64, 4> {
-    SVector::<f64, 4>::from([0.0, 0.3, 0.0, 1.57])
+    SVector::<f64, 4>::from(p002::Q0)
 }
 
 /// Largest `|e_i| - bound_i(t)` over the log (negative: always inside).
