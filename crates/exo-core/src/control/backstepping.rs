@@ -8,43 +8,25 @@ use super::cascade::{
 };
 use super::discretisation::{implicit_twisting_integral, Discretisation};
 use super::realisation::MotorReference;
-use super::{check_gains, check_limit, ContinuousController};
+use super::{check_limit, pair_gains, ContinuousController};
 use crate::error::Result;
 use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
 use crate::reference::JointTrajectory;
 
-/// Gains of [`BacksteppingSuperTwisting`] (Table 4, `bs_stsmc`). `k1`, `k2` are controller gains,
-/// not the spring stiffnesses of Table 2.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BacksteppingSuperTwistingGains {
-    /// `K_d` of eq. (35) on the link velocity error `r`.
-    pub kd: Vector2<f64>,
-    /// `Lambda` of eq. (36), 1/s.
-    pub lambda: Vector2<f64>,
-    /// `K_1` of eq. (43) on `|s|^(1/2) sign(s)`.
-    pub k1: Vector2<f64>,
-    /// `K_2` of eq. (43) on the integral of `|s|^(1/2) sign(s)`.
-    pub k2: Vector2<f64>,
-}
-
-impl BacksteppingSuperTwistingGains {
-    /// Table 4 (hip, knee).
-    pub fn paper() -> Self {
-        Self {
-            kd: Vector2::new(366.5169, 3.1301),
-            lambda: Vector2::new(96.5126, 233.2897),
-            k1: Vector2::new(6760.7276, 1742.5786),
-            k2: Vector2::new(308.4699, 3.8740),
-        }
+pair_gains!(
+    /// Gains of [`BacksteppingSuperTwisting`] (Table 4, `bs_stsmc`). `k1`, `k2` are controller
+    /// gains, not the spring stiffnesses of Table 2.
+    BacksteppingSuperTwistingGains {
+        /// `K_d` of eq. (35) on the link velocity error `r`.
+        kd: [366.5169, 3.1301],
+        /// `Lambda` of eq. (36), 1/s.
+        lambda: [96.5126, 233.2897],
+        /// `K_1` of eq. (43) on `|s|^(1/2) sign(s)`.
+        k1: [6760.7276, 1742.5786],
+        /// `K_2` of eq. (43) on the integral of `|s|^(1/2) sign(s)`.
+        k2: [308.4699, 3.8740],
     }
-
-    fn validate(&self) -> Result<()> {
-        check_gains("kd", &self.kd)?;
-        check_gains("lambda", &self.lambda)?;
-        check_gains("k1", &self.k1)?;
-        check_gains("k2", &self.k2)
-    }
-}
+);
 
 model_based_law!(
     /// BS-ST-SMC.

@@ -50,6 +50,35 @@ pub(crate) fn check_gains(name: &'static str, g: &nalgebra::Vector2<f64>) -> cra
     Ok(())
 }
 
+/// The gains struct of a SEA-leg law whose gains are all `[hip, knee]` pairs: each gain written
+/// once, with its doc and its Table 4 values, gives the `Vector2` field, its entry in `paper()`
+/// and its check in `validate()` ([`check_gains`], named by the field).
+macro_rules! pair_gains {
+    (
+        $(#[$doc:meta])*
+        $name:ident { $( $(#[$fdoc:meta])* $field:ident: [$hip:expr, $knee:expr], )+ }
+    ) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct $name {
+            $( $(#[$fdoc])* pub $field: Vector2<f64>, )+
+        }
+
+        impl $name {
+            /// Table 4 of paper 001 (hip, knee).
+            pub fn paper() -> Self {
+                Self { $( $field: Vector2::new($hip, $knee), )+ }
+            }
+
+            fn validate(&self) -> Result<()> {
+                $( $crate::control::check_gains(stringify!($field), &self.$field)?; )+
+                Ok(())
+            }
+        }
+    };
+}
+pub(crate) use pair_gains;
+
 /// Checks an output limit: finite and strictly positive.
 pub(crate) fn check_limit(tau_max: f64) -> crate::Result<nalgebra::Vector2<f64>> {
     crate::error::ensure_positive("tau_max", tau_max)?;

@@ -2,44 +2,25 @@
 
 use nalgebra::{SVector, Vector2};
 
-use super::{clip, ContinuousController};
-use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, Result};
+use super::{clip, pair_gains, ContinuousController};
+use crate::error::{ensure_finite, ensure_positive, Result};
 use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
 use crate::reference::JointTrajectory;
 
-/// Gains of [`PdGravity`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PdGravityGains {
-    /// Proportional gains `K_p` (diagonal), N m/rad.
-    pub kp: Vector2<f64>,
-    /// Derivative gains `K_d` (diagonal) on the link velocity error, N m s/rad.
-    pub kd: Vector2<f64>,
-    /// Not in the paper (0 reproduces eq. (5) exactly): damping on the motor velocity,
-    /// `-D_m (q_m' - q_e^des')`. The paper's law puts all derivative action on the link side of
-    /// the spring, which with Table 4's hip gain destabilises the motor-spring mode (see
-    /// `docs/assumptions.md`); motor-side damping is the usual SEA remedy.
-    pub motor_damping: Vector2<f64>,
-}
-
-impl PdGravityGains {
-    /// Table 4 of paper 001 (hip, knee).
-    pub fn paper() -> Self {
-        Self {
-            kp: Vector2::new(209.4915, 8.9701),
-            kd: Vector2::new(0.8808, 0.0),
-            motor_damping: Vector2::zeros(),
-        }
+pair_gains!(
+    /// Gains of [`PdGravity`].
+    PdGravityGains {
+        /// Proportional gains `K_p` (diagonal), N m/rad.
+        kp: [209.4915, 8.9701],
+        /// Derivative gains `K_d` (diagonal) on the link velocity error, N m s/rad.
+        kd: [0.8808, 0.0],
+        /// Not in the paper (0 reproduces eq. (5) exactly): damping on the motor velocity,
+        /// `-D_m (q_m' - q_e^des')`. The paper's law puts all derivative action on the link
+        /// side of the spring, which with Table 4's hip gain destabilises the motor-spring mode
+        /// (see `docs/assumptions.md`); motor-side damping is the usual SEA remedy.
+        motor_damping: [0.0, 0.0],
     }
-
-    fn validate(&self) -> Result<()> {
-        for i in 0..2 {
-            ensure_non_negative("kp", self.kp[i])?;
-            ensure_non_negative("kd", self.kd[i])?;
-            ensure_non_negative("motor_damping", self.motor_damping[i])?;
-        }
-        Ok(())
-    }
-}
+);
 
 /// `tau = K_p e + K_d e' + g(q_e)`, eq. (5), with `e = q_e^des - q_e`, `e' = q_e^des' - q_e'`;
 /// `tau` drives the motors (Fig. 3). Measurement: the full SEA-leg state.

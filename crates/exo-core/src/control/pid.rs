@@ -2,38 +2,22 @@
 
 use nalgebra::Vector2;
 
-use super::{check_gains, check_limit, clip, ContinuousController};
+use super::{check_limit, clip, pair_gains, ContinuousController};
 use crate::error::Result;
 use crate::model::sea_leg::{split, SeaLegState};
 use crate::reference::JointTrajectory;
 
-/// Gains of [`Pid`] (Table 4, `pid`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PidGains {
-    /// `K_p`, N m/rad.
-    pub kp: Vector2<f64>,
-    /// `K_i`, N m/(rad s).
-    pub ki: Vector2<f64>,
-    /// `K_d`, N m s/rad.
-    pub kd: Vector2<f64>,
-}
-
-impl PidGains {
-    /// Table 4 (hip, knee).
-    pub fn paper() -> Self {
-        Self {
-            kp: Vector2::new(786.6276, 108.6608),
-            ki: Vector2::new(0.4697, 0.5899),
-            kd: Vector2::new(1.1838, 0.0),
-        }
+pair_gains!(
+    /// Gains of [`Pid`] (Table 4, `pid`).
+    PidGains {
+        /// `K_p`, N m/rad.
+        kp: [786.6276, 108.6608],
+        /// `K_i`, N m/(rad s).
+        ki: [0.4697, 0.5899],
+        /// `K_d`, N m s/rad.
+        kd: [1.1838, 0.0],
     }
-
-    fn validate(&self) -> Result<()> {
-        check_gains("kp", &self.kp)?;
-        check_gains("ki", &self.ki)?;
-        check_gains("kd", &self.kd)
-    }
-}
+);
 
 /// `tau = K_p e + K_d e' + K_i xi`, `xi' = e` (12), `e = q_des - q_e`; no gravity
 /// compensation, `tau` drives the motors (Fig. 3). Internal states: `xi` (2).
