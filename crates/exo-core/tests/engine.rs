@@ -42,24 +42,24 @@ fn run(tweak: impl FnOnce(&mut SimConfig), limit: f64) -> (RunSummary, Trajector
     let mut config = SimConfig::new(1.0, 0.01);
     tweak(&mut config);
     let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 1, 1, 0);
-    let mut c = Clock { calls: 99 };
-    let s = clock_run(&Integrate, &mut c, 0.0, limit, &config, &mut log).unwrap();
-    (s, log, c.calls)
+    let (s, calls) = clock_run(&Integrate, 0.0, limit, &config, &mut log).unwrap();
+    (s, log, calls)
 }
 
-/// A sampled RK4 run of `clock` on the one-state `plant` from `x0` (no reference, identity
-/// sensor), the command limited to `limit`, written into `log`.
+/// A sampled RK4 run of a [`Clock`] (its count left at 99: the engine resets it) on the
+/// one-state `plant` from `x0` (no reference, identity sensor), the command limited to
+/// `limit`, written into `log`: the summary and the clock's calls.
 fn clock_run<P: Plant<1, 1>>(
     plant: &P,
-    clock: &mut Clock,
     x0: f64,
     limit: f64,
     config: &SimConfig,
     log: &mut TrajectoryLog,
-) -> exo_core::Result<RunSummary> {
-    simulate(
+) -> exo_core::Result<(RunSummary, usize)> {
+    let mut clock = Clock { calls: 99 };
+    let summary = simulate(
         plant,
-        clock,
+        &mut clock,
         &NoReference,
         &mut IdentitySensor,
         &mut Rk4,
@@ -67,7 +67,8 @@ fn clock_run<P: Plant<1, 1>>(
         &Vector1::new(limit),
         config,
         log,
-    )
+    )?;
+    Ok((summary, clock.calls))
 }
 
 use exo_core::sim::RunSummary;
@@ -159,15 +160,7 @@ fn bad_timing_is_rejected_with_the_argument_named() {
 fn too_small_a_log_is_an_error() {
     let config = SimConfig::new(1.0, 0.01);
     let mut log = TrajectoryLog::new(50, 1, 1, 0);
-    let err = clock_run(
-        &Integrate,
-        &mut Clock { calls: 0 },
-        0.0,
-        1.0,
-        &config,
-        &mut log,
-    );
-    let err = err.unwrap_err();
+    let err = clock_run(&Integrate, 0.0, 1.0, &config, &mut log).unwrap_err();
     assert_eq!(err.argument(), "log");
 }
 
@@ -183,15 +176,7 @@ impl Plant<1, 1> for BlowUp {
 fn divergence_stops_the_run_and_is_reported() {
     let config = SimConfig::new(3.0, 0.01);
     let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 1, 1, 0);
-    let s = clock_run(
-        &BlowUp,
-        &mut Clock { calls: 0 },
-        1.0,
-        1.0,
-        &config,
-        &mut log,
-    )
-    .unwrap();
+    let (s, _) = clock_run(&BlowUp, 1.0, 1.0, &config, &mut log).unwrap();
     match s.status {
         RunStatus::Diverged { t } => assert!(t > 0.9 && t < 3.0, "{t}"),
         other => panic!("expected divergence, got {other:?}"),
