@@ -383,6 +383,14 @@ impl<const N: usize> HumanInput<N> {
     }
 }
 
+/// The normalised error `lambda = lam_raw` of (15) kept inside the bound: at or beyond
+/// `lambda_max` (or NaN) it is `lambda_max sign(x)`, `x` the error it came from, and flagged.
+#[inline]
+fn bounded(lam_raw: f64, x: f64, lmax: f64) -> (f64, bool) {
+    let at_bound = lam_raw.is_nan() || lam_raw.abs() >= lmax;
+    (if at_bound { lmax * sign(x) } else { lam_raw }, at_bound)
+}
+
 /// Per-joint result of the error transformation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transformed {
@@ -558,10 +566,7 @@ impl<const N: usize, const L: usize, const D: usize> PrescribedPerformance<N, L,
         match self.form {
             PerformanceForm::PredefinedTime { .. } => {
                 let eta = self.form.eta();
-                let chi_raw = (e / eta).tanh();
-                let lam_raw = chi_raw / rho;
-                let at_bound = lam_raw.is_nan() || lam_raw.abs() >= lmax;
-                let lambda = if at_bound { lmax * sign(e) } else { lam_raw };
+                let (lambda, at_bound) = bounded((e / eta).tanh() / rho, e, lmax);
                 let chi = lambda * rho;
                 let l2 = lambda * lambda;
                 let den = 1.0 - l2;
@@ -577,9 +582,7 @@ impl<const N: usize, const L: usize, const D: usize> PrescribedPerformance<N, L,
             PerformanceForm::Shifted { .. } => {
                 let (psi, psi_dot) = self.form.shift(t);
                 let es = e - psi * e0;
-                let lam_raw = es / rho;
-                let at_bound = lam_raw.is_nan() || lam_raw.abs() >= lmax;
-                let lambda = if at_bound { lmax * sign(es) } else { lam_raw };
+                let (lambda, at_bound) = bounded(es / rho, es, lmax);
                 let es = lambda * rho;
                 let l2 = lambda * lambda;
                 let den = 1.0 - l2;
