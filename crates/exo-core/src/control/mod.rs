@@ -61,16 +61,16 @@ macro_rules! pair_gains {
         $(#[$doc])*
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct $name {
-            $( $(#[$fdoc])* pub $field: Vector2<f64>, )+
+            $( $(#[$fdoc])* pub $field: nalgebra::Vector2<f64>, )+
         }
 
         impl $name {
             /// Table 4 of paper 001 (hip, knee).
             pub fn paper() -> Self {
-                Self { $( $field: Vector2::new($hip, $knee), )+ }
+                Self { $( $field: nalgebra::Vector2::new($hip, $knee), )+ }
             }
 
-            fn validate(&self) -> Result<()> {
+            fn validate(&self) -> $crate::Result<()> {
                 $( $crate::control::check_gains(stringify!($field), &self.$field)?; )+
                 Ok(())
             }
