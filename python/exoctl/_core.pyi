@@ -113,6 +113,11 @@ class RunOutcome:
 
 @final
 class SeaLegRun:
+    """One run of the SEA leg, as logged by the engine every ``log_every`` steps: times ``t``
+    (n,), plant states ``x`` (n, 8), the law's internal states ``xc`` (n, NC; continuous and
+    two-rate runs, else (n, 0)), the applied (saturated) torque ``u`` (n, 2), how the run
+    ended (``outcome``) and its counts. The reference is not logged (sample it at ``t``)."""
+
     @property
     def t(self) -> NDArray[np.float64]: ...
     @property
@@ -132,43 +137,46 @@ class SeaLegRun:
     @property
     def integrator(self) -> str: ...
 
+class _ConditionParams(TypedDict):
+    name: str
+    mass_scale: float
+    link_damping: float
+    control_period: float | None
+    counts_per_rev: float | None
+    angle_noise_std: float
+    seed: int
+    inner_loop: str
+
 @final
 class TestCondition:
     """Paper 001's test condition (``papers::p001::Condition``: presets, defaults, rules);
-    :class:`exoctl.conditions.Condition` delegates to it."""
+    :class:`exoctl.conditions.Condition` delegates to it. Every setting is a keyword (the
+    ideal condition's by default), checked under its own name."""
 
     PRESETS: list[str]
     def __new__(
         cls,
         name: str,
-        mass_scale: float,
-        link_damping: float,
-        control_period: float | None,
-        counts_per_rev: float | None,
-        angle_noise_std: float,
-        seed: int,
-        inner_loop: str,
+        *,
+        mass_scale: float = 1.0,
+        link_damping: float = 0.0,
+        control_period: float | None = None,
+        counts_per_rev: float | None = None,
+        angle_noise_std: float = 0.0,
+        seed: int = 42,
+        inner_loop: str = "sampled",
     ) -> TestCondition: ...
     @staticmethod
-    def preset(name: str) -> TestCondition: ...
+    def preset(name: str) -> TestCondition:
+        """A preset by name (``PRESETS``)."""
     @property
     def name(self) -> str: ...
-    @property
-    def mass_scale(self) -> float: ...
-    @property
-    def link_damping(self) -> float: ...
-    @property
-    def control_period(self) -> float | None: ...
-    @property
-    def counts_per_rev(self) -> float | None: ...
-    @property
-    def angle_noise_std(self) -> float: ...
-    @property
-    def seed(self) -> int: ...
-    @property
-    def inner_loop(self) -> str: ...
-    def plant(self, base: SeaLeg) -> SeaLeg: ...
-    def sensor(self) -> dict[str, float | int] | None: ...
+    def params(self) -> _ConditionParams:
+        """Every setting by keyword (what ``TestCondition(**params)`` rebuilds)."""
+    def plant(self, base: SeaLeg) -> SeaLeg:
+        """The plant under this condition, built from ``base``."""
+    def sensor(self) -> dict[str, float | int] | None:
+        """The encoder settings ``simulate`` takes, or ``None`` for perfect measurement."""
 
 def set_limits(**limits: int) -> dict[str, int]: ...
 def get_limits() -> dict[str, int]: ...
@@ -250,22 +258,43 @@ class SeaLegParams:
 
 @final
 class SeaLeg:
+    """The 2-DOF exoskeleton leg with series elastic actuators of paper 001, eq. (1)-(4).
+
+    Keyword overrides of Table 2's parameters: m1, m2, lc1, lc2, l1, l2, i1, i2 (scalars),
+    j, b, k, link_damping (a scalar or a pair, hip first), gravity, tau_rated, and human
+    (None, True for Table 3's segments with De Leva geometry, or a dict of segment
+    parameters). Parameters more than a factor 1e4 from the preset (gravity outside
+    [0, 1e3] m/s^2) are refused unless ``unchecked=True``. State: ``[q_e (2), q_e' (2),
+    q_m (2), q_m' (2)]``, hip first."""
     def __new__(cls, unchecked: bool = False, **overrides: Any) -> SeaLeg: ...
     @staticmethod
-    def paper(human: bool = False) -> SeaLeg: ...
+    def paper(human: bool = False) -> SeaLeg:
+        """Table 2's parameters (human segments optional: ``SeaLeg.paper(human=True)``)."""
     @property
-    def params(self) -> SeaLegParams: ...
+    def params(self) -> SeaLegParams:
+        """The parameters (a :class:`SeaLegParams`, a mapping that ``SeaLeg(**params)``
+        accepts)."""
     @property
-    def state_dim(self) -> int: ...
+    def state_dim(self) -> int:
+        """Number of states (8)."""
     @property
-    def input_dim(self) -> int: ...
-    def mass_matrix(self, q: ArrayLike) -> NDArray[np.float64]: ...
-    def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]: ...
-    def gravity(self, q: ArrayLike) -> NDArray[np.float64]: ...
-    def derivative(self, x: ArrayLike, tau: ArrayLike, t: float = 0.0) -> NDArray[np.float64]: ...
-    def energy(self, x: ArrayLike) -> float: ...
-    def state_on(self, q: ArrayLike, qd: ArrayLike | None = None) -> NDArray[np.float64]: ...
-    def spring_torque(self, x: ArrayLike) -> NDArray[np.float64]: ...
+    def input_dim(self) -> int:
+        """Number of inputs (2)."""
+    def mass_matrix(self, q: ArrayLike) -> NDArray[np.float64]:
+        """The inertia matrix M(q_e), eq. (2), shape (2, 2)."""
+    def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
+        """The Coriolis and centrifugal matrix C(q_e, q_e'), eq. (3), shape (2, 2)."""
+    def gravity(self, q: ArrayLike) -> NDArray[np.float64]:
+        """The gravity vector g(q_e), eq. (4), shape (2,)."""
+    def derivative(self, x: ArrayLike, tau: ArrayLike, t: float = 0.0) -> NDArray[np.float64]:
+        """The state derivative f(t, x, tau), eq. (1), shape (8,)."""
+    def energy(self, x: ArrayLike) -> float:
+        """Total mechanical energy of a state (link and motor kinetic, spring, gravity)."""
+    def state_on(self, q: ArrayLike, qd: ArrayLike | None = None) -> NDArray[np.float64]:
+        """A state with links at (q, qd) and the springs deflected to hold them against
+        gravity."""
+    def spring_torque(self, x: ArrayLike) -> NDArray[np.float64]:
+        """Spring torque K (q_m - q_e) for a state, shape (2,)."""
 
 @final
 class ArmLink:
@@ -491,8 +520,53 @@ class GaitReference:
     def sin(self) -> NDArray[np.float64]: ...
     def sample(self, t: ArrayLike) -> dict[str, NDArray[np.float64]]: ...
 
+class _Law:
+    """What the five laws of paper 001 share: the preset, the gains, the limit, one sampled
+    control step at a time."""
+
+    @property
+    def gains(self) -> dict[str, NDArray[np.float64]]:
+        """The gains, as a dict of (2,) arrays keyed by the constructor's argument names."""
+    @property
+    def tau_max(self) -> NDArray[np.float64]:
+        """Output limit per joint, N m, shape (2,)."""
+    @property
+    def state(self) -> NDArray[np.float64]:
+        """Internal states of the sampled controller (integrators), shape (NC,)."""
+    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]:
+        """One control step: ``y`` the measured state (8,), ``reference`` rows q, qd[, qdd,
+        qddd, qdddd] of shape (k, 2) (missing rows are zero). Internal states advance by
+        forward Euler over the time since the previous call. Returns the saturated torque
+        command (2,)."""
+    def reset(self) -> None:
+        """Restores the initial internal state."""
+    @property
+    def step_status(self) -> str:
+        """``"ok"``, or ``"held"`` when the latest ``step`` met a non-finite value inside the
+        law (its command, or its states after a time jump): the states were not advanced and
+        the last finite command (zero before the first) was returned."""
+    @property
+    def held_steps(self) -> int:
+        """Steps since the last reset that held the last finite command."""
+
+class _Cascade(_Law):
+    """What the three cascaded laws share: the realisation of ``q_m^des'``, ``q_m^des''``."""
+
+    @property
+    def motor_reference(self) -> MotorReference:
+        """How ``q_m^des'`` and ``q_m^des''`` are realised: ``kind`` (``"analytic"``,
+        ``"filter"``, ``"levant"``) and its ``order`` and ``bandwidth`` (rad/s) or
+        ``lipschitz`` (``None`` where the kind has none)."""
+    @property
+    def realisation(self) -> str:
+        """The realisation as a short label (recorded in a result's ``setting``), with the
+        discretisation when it is implicit."""
+    @property
+    def discretisation(self) -> str:
+        """``"explicit"`` or ``"implicit"`` (backward-Euler super-twisting terms)."""
+
 @final
-class PdGravity:
+class PdGravity(_Law):
     """PD with gravity compensation, paper 001 eq. (5): ``tau = Kp e + Kd e' + g(q_e)``,
     ``e = q_e^des - q_e``. ``motor_damping`` (default 0, the paper's law) adds
     ``-D_m (q_m' - q_e^des')``, damping on the motor side of the spring; it is not in the paper.
@@ -501,12 +575,14 @@ class PdGravity:
         cls,
         kp: ArrayLike,
         kd: ArrayLike,
+        *,
         motor_damping: ArrayLike | None = None,
         model: SeaLeg | None = None,
         tau_max: float = 50.0,
     ) -> PdGravity: ...
     @staticmethod
-    def paper() -> PdGravity: ...
+    def paper() -> PdGravity:
+        """The paper's preset (Table 4 gains, Table 2 model, 50 N m limit)."""
     @property
     def kp(self) -> NDArray[np.float64]: ...
     @property
@@ -515,39 +591,16 @@ class PdGravity:
     def motor_damping(self) -> NDArray[np.float64]: ...
     @property
     def model(self) -> SeaLeg: ...
-    @property
-    def gains(self) -> dict[str, NDArray[np.float64]]: ...
-    @property
-    def tau_max(self) -> NDArray[np.float64]: ...
-    @property
-    def state(self) -> NDArray[np.float64]: ...
-    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
-    def reset(self) -> None: ...
-    @property
-    def step_status(self) -> str: ...
-    @property
-    def held_steps(self) -> int: ...
 
 @final
-class Pid:
+class Pid(_Law):
     """PID, paper 001 eq. (11)-(12): ``tau = Kp e + Kd e' + Ki xi``, ``xi' = e``,
     ``e = q_e^des - q_e``, no gravity compensation. Anti-windup by conditional integration
     (the integral of a joint is frozen while its command saturates in the error's direction)."""
-    def __new__(cls, kp: ArrayLike, ki: ArrayLike, kd: ArrayLike, tau_max: float = 50.0) -> Pid: ...
+    def __new__(cls, kp: ArrayLike, ki: ArrayLike, kd: ArrayLike, *, tau_max: float = 50.0) -> Pid: ...
     @staticmethod
-    def paper() -> Pid: ...
-    @property
-    def gains(self) -> dict[str, NDArray[np.float64]]: ...
-    @property
-    def tau_max(self) -> NDArray[np.float64]: ...
-    @property
-    def state(self) -> NDArray[np.float64]: ...
-    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
-    def reset(self) -> None: ...
-    @property
-    def step_status(self) -> str: ...
-    @property
-    def held_steps(self) -> int: ...
+    def paper() -> Pid:
+        """The paper's preset (Table 4 gains, 50 N m limit)."""
 
 @final
 class MotorReference:
@@ -572,7 +625,7 @@ CASCADE_LAWS: list[type[CtSmc | CtSuperTwisting | BacksteppingSuperTwisting]]
 """The registry's cascaded laws (an outer link stage and an inner motor loop)."""
 
 @final
-class CtSmc:
+class CtSmc(_Cascade):
     """Computed-torque sliding mode control, paper 001 eq. (17)-(26): link law
     ``u_d = M (q_des'' - Lambda e' - k sat(s/phi)) + C q' + g``, ``s = e' + Lambda e``,
     ``e = q_e - q_des``; motor reference ``q_m^des = K^-1 u_d + q_e``; motor loop
@@ -580,47 +633,32 @@ class CtSmc:
     layer (not given in the paper; default 0.01 rad/s), one for both joints."""
     def __new__(
         cls,
+        *,
         k: ArrayLike | None = None,
         lambda_: ArrayLike | None = None,
         kp_motor: ArrayLike | None = None,
         kv_motor: ArrayLike | None = None,
         phi: ArrayLike | None = None,
-        model: SeaLeg | None = None,
         tau_max: float = 50.0,
+        model: SeaLeg | None = None,
         motor_reference: str | None = None,
         reference_order: int | None = None,
         bandwidth: float | None = None,
         lipschitz: float | None = None,
     ) -> CtSmc: ...
     @staticmethod
-    def paper() -> CtSmc: ...
-    @property
-    def gains(self) -> dict[str, NDArray[np.float64]]: ...
-    @property
-    def tau_max(self) -> NDArray[np.float64]: ...
-    @property
-    def state(self) -> NDArray[np.float64]: ...
-    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
-    def reset(self) -> None: ...
-    @property
-    def motor_reference(self) -> MotorReference: ...
-    @property
-    def realisation(self) -> str: ...
-    @property
-    def discretisation(self) -> str: ...
-    @property
-    def step_status(self) -> str: ...
-    @property
-    def held_steps(self) -> int: ...
+    def paper() -> CtSmc:
+        """The paper's preset (Table 4 gains, Table 2 model, 50 N m limit)."""
 
 @final
-class CtSuperTwisting:
+class CtSuperTwisting(_Cascade):
     """Computed-torque super-twisting sliding mode control, paper 001 eq. (27)-(33):
     ``u = M (q_des'' - Lambda e' + v) + C q' + g`` with ``v = -k1 |s|^(1/2) sign(s) + z``,
     ``z' = -k2 sign(s)``; the motor reference and loop as CtSmc. ``sqrt_floor`` regularises the
     derivatives of ``|s|^(1/2)`` fed forward to the motor loop (default 1e-6 rad/s)."""
     def __new__(
         cls,
+        *,
         k1: ArrayLike | None = None,
         k2: ArrayLike | None = None,
         lambda_: ArrayLike | None = None,
@@ -628,8 +666,8 @@ class CtSuperTwisting:
         kv_motor: ArrayLike | None = None,
         sqrt_floor: float = 1e-6,
         feedforward: str = "full",
-        model: SeaLeg | None = None,
         tau_max: float = 50.0,
+        model: SeaLeg | None = None,
         motor_reference: str | None = None,
         reference_order: int | None = None,
         bandwidth: float | None = None,
@@ -638,28 +676,11 @@ class CtSuperTwisting:
         period: float | None = None,
     ) -> CtSuperTwisting: ...
     @staticmethod
-    def paper() -> CtSuperTwisting: ...
-    @property
-    def gains(self) -> dict[str, NDArray[np.float64]]: ...
-    @property
-    def tau_max(self) -> NDArray[np.float64]: ...
-    @property
-    def state(self) -> NDArray[np.float64]: ...
-    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
-    def reset(self) -> None: ...
-    @property
-    def motor_reference(self) -> MotorReference: ...
-    @property
-    def realisation(self) -> str: ...
-    @property
-    def discretisation(self) -> str: ...
-    @property
-    def step_status(self) -> str: ...
-    @property
-    def held_steps(self) -> int: ...
+    def paper() -> CtSuperTwisting:
+        """The paper's preset (Table 4 gains, Table 2 model, 50 N m limit)."""
 
 @final
-class BacksteppingSuperTwisting:
+class BacksteppingSuperTwisting(_Cascade):
     """Backstepping with a super-twisting motor loop, paper 001 eq. (34)-(49):
     ``q_m^des = q_e + K^-1 [M V' + C V + g - Kd r]``, ``V = q_des' - Lambda e``,
     ``r = q_e' - V``; motor surface ``s = e_m' + e_m`` and
@@ -667,12 +688,13 @@ class BacksteppingSuperTwisting:
     K2 integral |s|^(1/2) sign(s))``. ``k1``, ``k2`` are controller gains, not springs."""
     def __new__(
         cls,
+        *,
         kd: ArrayLike | None = None,
         lambda_: ArrayLike | None = None,
         k1: ArrayLike | None = None,
         k2: ArrayLike | None = None,
-        model: SeaLeg | None = None,
         tau_max: float = 50.0,
+        model: SeaLeg | None = None,
         motor_reference: str | None = None,
         reference_order: int | None = None,
         bandwidth: float | None = None,
@@ -681,25 +703,8 @@ class BacksteppingSuperTwisting:
         period: float | None = None,
     ) -> BacksteppingSuperTwisting: ...
     @staticmethod
-    def paper() -> BacksteppingSuperTwisting: ...
-    @property
-    def gains(self) -> dict[str, NDArray[np.float64]]: ...
-    @property
-    def tau_max(self) -> NDArray[np.float64]: ...
-    @property
-    def state(self) -> NDArray[np.float64]: ...
-    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
-    def reset(self) -> None: ...
-    @property
-    def motor_reference(self) -> MotorReference: ...
-    @property
-    def realisation(self) -> str: ...
-    @property
-    def discretisation(self) -> str: ...
-    @property
-    def step_status(self) -> str: ...
-    @property
-    def held_steps(self) -> int: ...
+    def paper() -> BacksteppingSuperTwisting:
+        """The paper's preset (Table 4 gains, Table 2 model, 50 N m limit)."""
 
 @final
 class Swarm:
@@ -734,17 +739,21 @@ class Swarm:
 
 @final
 class GainProblem:
+    """One gain-tuning problem of paper 001: eq. (52) on one settling plus one scored gait
+    cycle (``settle``, ``window``: default one period each), for the registry law named
+    ``controller``; the settings' defaults and rules are the core's ``GainProblem::new``."""
     def __new__(
         cls,
         controller: str,
         plant: SeaLeg,
         model: SeaLeg,
         reference: GaitReference,
-        dt: float,
-        control_period: float,
-        continuous: bool,
-        weights: tuple[float, float, float, float],
-        normalization: ArrayLike,
+        *,
+        dt: float = 1e-3,
+        control_period: float = 1e-3,
+        continuous: bool = False,
+        weights: ArrayLike = (1.0, 1.0, 1.0, 1e4),
+        normalization: ArrayLike = ((1e-12, 1.0), (1e-10, 1e2), (1e0, 1e12)),
         log_every: int = 1,
         tau_limit: float = 50.0,
         settle: float | None = None,
@@ -752,8 +761,11 @@ class GainProblem:
         jacobian_every: int = 1,
     ) -> GainProblem: ...
     @property
-    def gain_names(self) -> list[str]: ...
-    def evaluate(self, positions: ArrayLike, threads: int | None = None) -> NDArray[np.float64]: ...
+    def gain_names(self) -> list[str]:
+        """Gain names in the order of a particle's coordinates (each a hip, knee pair)."""
+    def evaluate(self, positions: ArrayLike, threads: int | None = None) -> NDArray[np.float64]:
+        """Costs of the rows of ``positions`` (n, dims), evaluated in parallel in Rust with the
+        GIL released; the result does not depend on ``threads``."""
 
 def simulate(
     plant: SeaLeg,
@@ -761,6 +773,7 @@ def simulate(
     reference: GaitReference,
     duration: float,
     dt: float,
+    *,
     control_period: float | None = None,
     x0: ArrayLike | None = None,
     u_limit: ArrayLike | None = None,
@@ -772,8 +785,17 @@ def simulate(
     sensor: dict[str, Any] | None = None,
     inner_loop: str = "sampled",
     checks: dict[str, float] | None = None,
-) -> SeaLegRun: ...
-def simulate_batch(runs: list[dict[str, Any]], threads: int | None = None) -> list[SeaLegRun]: ...
+) -> SeaLegRun:
+    """Runs one closed-loop simulation (the core's ``papers::p001::RunSpec``: its defaults
+    and run-mode rules; ``None`` keeps a default); returns a :class:`SeaLegRun`. ``sensor``:
+    ``counts_per_rev`` (required), ``angle_noise_std`` (0), ``seed`` (42); ``checks``: any of
+    ``saturation_share``, ``tracking_bound``, ``max_angle``, ``max_velocity``."""
+
+def simulate_batch(runs: list[dict[str, Any]], threads: int | None = None) -> list[SeaLegRun]:
+    """Runs many independent simulations in parallel (rayon), each described by a dict of
+    `simulate`'s arguments (``dt`` default 1e-3). Results come back in the order of ``runs``,
+    each identical to the same run made alone, whatever ``threads`` is."""
+
 def closed_loop_jacobian(
     plant: SeaLeg,
     controller: Any,
@@ -784,7 +806,14 @@ def closed_loop_jacobian(
     u_limit: ArrayLike | None = None,
     control_period: float | None = None,
     dt: float = 1e-5,
-) -> NDArray[np.float64]: ...
+) -> NDArray[np.float64]:
+    """Jacobian of the continuous-time closed loop (plant states, then the law's internal
+    states) at time ``t`` about state ``x`` (default: the gravity-consistent state on the
+    reference) and internal states ``xc`` (default: their initial values), shape (8 + NC,
+    8 + NC); a cascade's restricted to the internal states that carry dynamics. With
+    ``control_period``: the Jacobian of the sampled loop's one-period map instead (plant
+    integrated with RK4 steps of ``dt``)."""
+
 def mse(reference: ArrayLike, actual: ArrayLike) -> float: ...
 def peak_error(reference: ArrayLike, actual: ArrayLike) -> float: ...
 def jerk_index(dt: float, q: ArrayLike) -> float: ...

@@ -26,7 +26,7 @@ from exoctl._core import SeaLeg, TestCondition
 
 __all__ = ["CONDITIONS", "Condition", "condition_named"]
 
-_DEFAULT = TestCondition.preset("ideal")
+_DEFAULT = TestCondition.preset("ideal").params()
 
 
 @dataclass(frozen=True)
@@ -51,13 +51,13 @@ class Condition:
     """
 
     name: str
-    mass_scale: float = _DEFAULT.mass_scale
-    link_damping: float = _DEFAULT.link_damping
-    control_period: float | None = _DEFAULT.control_period
-    counts_per_rev: float | None = _DEFAULT.counts_per_rev
-    angle_noise_std: float = _DEFAULT.angle_noise_std
-    seed: int = _DEFAULT.seed
-    inner_loop: str = _DEFAULT.inner_loop
+    mass_scale: float = _DEFAULT["mass_scale"]
+    link_damping: float = _DEFAULT["link_damping"]
+    control_period: float | None = _DEFAULT["control_period"]
+    counts_per_rev: float | None = _DEFAULT["counts_per_rev"]
+    angle_noise_std: float = _DEFAULT["angle_noise_std"]
+    seed: int = _DEFAULT["seed"]
+    inner_loop: str = _DEFAULT["inner_loop"]
 
     def __post_init__(self) -> None:
         """Checks the fields (the core's rules)."""
@@ -65,7 +65,8 @@ class Condition:
 
     def _spec(self) -> TestCondition:
         """The core's condition (built on use: the dataclass stays plain data, picklable)."""
-        return TestCondition(**{f.name: getattr(self, f.name) for f in fields(self)})
+        kwargs = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "name"}
+        return TestCondition(self.name, **kwargs)
 
     def plant(self, base: SeaLeg) -> SeaLeg:
         """The plant under this condition, built from ``base``."""
@@ -77,8 +78,7 @@ class Condition:
 
 
 def _preset(name: str) -> Condition:
-    spec = TestCondition.preset(name)
-    return Condition(**{f.name: getattr(spec, f.name) for f in fields(Condition)})
+    return Condition(**TestCondition.preset(name).params())
 
 
 CONDITIONS = {name: _preset(name) for name in TestCondition.PRESETS}

@@ -1,53 +1,85 @@
 //! `exoctl.controllers`: the five laws of paper 001, one pyclass each, written once by
-//! [`law_class!`] (struct, gains table, `paper()`, `step`, `reset`, ...); only each
-//! constructor's keywords are the law's own. The classes are registered with the core's
-//! registry names (`papers::p001::LawKind`) as `_core.LAWS`, which `controllers.ALL` reads.
-//! Users' docs: `_core.pyi`.
+//! [`law_class!`] (struct, constructor, gains, `paper()`, `step`, `reset`, ...). A constructor's
+//! keywords go into the core's `papers::p001::LawSettings` (its defaults) through one table per
+//! law (its gains) and the [`shared`] table, and `BuildLaw::build` applies the rules. The
+//! classes are registered with the core's registry names (`papers::p001::LawKind`) as
+//! `_core.LAWS`, which `controllers.ALL` reads. Users' docs: `_core.pyi`.
 
 use exo_core::control::{
     sampled, BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, Controller, CtSmc,
-    CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, Discretisation, MotorLoopGains,
-    MotorReference, PdGravity, PdGravityGains, Pid, PidGains, RealisationSpec, Sampled,
-    SwitchingFeedforward, CASCADE_STATES,
+    CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, MotorReference, PdGravity, PdGravityGains,
+    Pid, PidGains, Sampled, CASCADE_STATES,
 };
-use exo_core::model::SeaLeg;
-use exo_core::papers::p001::{Law, LawKind};
+use exo_core::papers::p001::{
+    feedforward_from_name, realisation_label, BuildLaw, Law, LawKind, LawSettings,
+};
 use nalgebra::Vector2;
 use numpy::PyArray1;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{core_err, fixed, positive, svector_to_numpy, value_err};
+use crate::convert::{
+    core_err, fixed, int_arg, keyword, keyword_pair, keyword_set, keywords_dict, optional, real,
+    scalar, set_keywords, svector_to_numpy, text, value_err, Arg, Keyword,
+};
 use crate::reference::joint_sample;
 use crate::sea_leg::PySeaLeg;
 
-/// A pair of gains from a scalar or a pair; `None` gives `default`.
-fn pair(
-    name: &str,
-    obj: Option<&Bound<'_, PyAny>>,
-    default: Vector2<f64>,
-) -> PyResult<Vector2<f64>> {
-    obj.map_or(Ok(default), |v| fixed::<2>(name, v, true))
+type Table<G> = [Keyword<LawSettings<G>>];
+
+/// The settings the laws share, in the constructors' order: PID takes the first, PD+G the
+/// first two, CT-SMC the first six, the super-twisting laws all eight.
+fn shared<G>() -> [Keyword<LawSettings<G>>; 8] {
+    [
+        keyword!("tau_max": tau_max = scalar),
+        keyword_set!("model": model = model_arg),
+        keyword_set!("motor_reference": motor_reference = |n, v| optional(n, v, text)),
+        keyword!("reference_order": reference_order = |n, v| optional(n, v, order_arg)),
+        keyword!("bandwidth": bandwidth = |n, v| optional(n, v, real)),
+        keyword!("lipschitz": lipschitz = |n, v| optional(n, v, real)),
+        keyword_set!("discretisation": discretisation = text),
+        keyword!("period": period = |n, v| optional(n, v, real)),
+    ]
 }
 
-fn model_of(model: Option<PySeaLeg>) -> SeaLeg {
-    model.map(|m| m.inner).unwrap_or_else(SeaLeg::paper)
+fn model_arg(name: &str, v: Arg<'_, '_>) -> PyResult<exo_core::model::SeaLeg> {
+    let model = v.extract::<PySeaLeg>().map(|m| m.inner);
+    model.map_err(|_| PyTypeError::new_err(format!("{name}: expected an exoctl.SeaLeg")))
 }
 
-/// A cascade's realisation and discretisation keywords (rules and defaults: the core's
-/// [`Discretisation::from_name`] and [`RealisationSpec::resolve`]).
-fn settings(
-    spec: RealisationSpec<'_>,
-    discretisation: &str,
-    period: Option<f64>,
-    default: MotorReference,
-) -> PyResult<(MotorReference, Discretisation)> {
-    let d = Discretisation::from_name(discretisation, period).map_err(core_err)?;
-    Ok((spec.resolve(default).map_err(core_err)?, d))
+/// An order: any integer (below 1 the core refuses it, naming the argument).
+fn order_arg(name: &str, v: Arg<'_, '_>) -> PyResult<i64> {
+    int_arg(name, v).map(|i| i.clamp(-1, 1 << 40) as i64)
 }
 
-/// How a cascaded law realises ``q_m^des'`` and ``q_m^des''`` (its ``motor_reference``).
+/// CT-SMC's boundary layer: one for both joints, shown as a pair like every gain (so a pair of
+/// equal values is accepted too: `gains` round-trips into the constructor).
+const PHI: Keyword<LawSettings<CtSmcGains>> = Keyword {
+    name: "phi",
+    get: |s, py| Ok(svector_to_numpy(py, &Vector2::repeat(s.gains.phi)).into_any()),
+    set: |s, n, v| {
+        let phi = fixed::<2>(n, v, true)?;
+        if phi[0] != phi[1] {
+            return Err(value_err(
+                n,
+                "one boundary layer for both joints (equal values)",
+            ));
+        }
+        s.gains.phi = phi[0];
+        Ok(())
+    },
+};
+
+/// CT-STSMC's settings beside its gains (not shown in `gains`).
+const ST_EXTRA: [Keyword<LawSettings<CtSuperTwistingGains>>; 2] = [
+    keyword!("sqrt_floor": gains.sqrt_floor = scalar),
+    keyword_set!("feedforward": gains.feedforward = |n, v| {
+        feedforward_from_name(&text(n, v)?).map_err(core_err)
+    }),
+];
+
+/// How a cascaded law realises ``q_m^des'`` and ``q_m^des''`` (docs: `_core.pyi`).
 #[pyclass(name = "MotorReference", module = "exoctl._core", frozen, get_all, eq)]
 #[derive(Clone, PartialEq)]
 pub struct PyMotorReference {
@@ -66,8 +98,9 @@ impl From<MotorReference> for PyMotorReference {
             }
             MotorReference::Levant { order, lipschitz } => (Some(order), None, Some(lipschitz)),
         };
+        let kind = r.kind();
         Self {
-            kind: r.kind(),
+            kind,
             order,
             bandwidth,
             lipschitz,
@@ -85,47 +118,22 @@ impl PyMotorReference {
     }
 }
 
-/// A short label of a realisation for tables and titles.
-fn realisation_label(r: &MotorReference, d: Discretisation) -> String {
-    let label = match *r {
-        MotorReference::Analytic => "analytic q_m^des derivatives".to_string(),
-        MotorReference::CommandFilter { order, bandwidth } => {
-            format!("order-{order} command filter at {bandwidth} rad/s")
-        }
-        MotorReference::Levant { order, lipschitz } => {
-            format!("order-{order} Levant differentiator, L={lipschitz:e}")
-        }
-    };
-    match d {
-        Discretisation::Explicit => label,
-        Discretisation::Implicit { period } => {
-            format!("{label}, implicit super-twisting at h={period} s")
-        }
-    }
-}
-
-/// The getters of a cascaded law's realisation.
+/// The getters of a cascaded law's realisation (docs: `_core.pyi`).
 macro_rules! realisation_methods {
     ($py_ty:ident) => {
         #[pymethods]
         impl $py_ty {
-            /// How ``q_m^des'`` and ``q_m^des''`` are realised: ``kind`` (``"analytic"``,
-            /// ``"filter"``, ``"levant"``) and its ``order`` and ``bandwidth`` (rad/s) or
-            /// ``lipschitz`` (``None`` where the kind has none).
             #[getter]
             fn motor_reference(&self) -> PyMotorReference {
                 self.inner.law().realisation().into()
             }
 
-            /// The realisation as a short label (recorded in a result's ``setting``), with
-            /// the discretisation when it is implicit.
             #[getter]
             fn realisation(&self) -> String {
                 let law = self.inner.law();
                 realisation_label(&law.realisation(), law.discretisation())
             }
 
-            /// ``"explicit"`` or ``"implicit"`` (backward-Euler super-twisting terms).
             #[getter]
             fn discretisation(&self) -> &'static str {
                 self.inner.law().discretisation().kind()
@@ -134,11 +142,13 @@ macro_rules! realisation_methods {
     };
 }
 
-/// One law's pyclass: `$py` wraps `Sampled<$law, $nc>` as Python's `$name`;
-/// `|g| { "key": value, .. }` is its gains table (the `gains` getter and `repr`).
+/// One law's pyclass: `$py` wraps `Sampled<$law, $nc>` as Python's `$name`, built from
+/// `LawSettings::new($base)`; its positional arguments `$req` (the first gains), its `gains`
+/// table (the `gains` getter and `repr`), then `extra` keywords and the first `$shared` of
+/// [`shared`]. Docs: `_core.pyi`.
 macro_rules! law_class {
-    ($(#[$doc:meta])* $py:ident($name:tt, $law:ty, $nc:expr)
-     gains |$g:ident| { $($key:literal: $val:expr),* $(,)? }) => {
+    ($(#[$doc:meta])* $py:ident($name:tt, $law:ty, $nc:expr, $base:expr, ($($req:ident),*))
+     gains [$($gain:expr),* $(,)?] extra $extra:expr, shared $shared:literal) => {
         $(#[$doc])*
         #[pyclass(name = $name, module = "exoctl._core", from_py_object)]
         #[derive(Clone)]
@@ -147,56 +157,59 @@ macro_rules! law_class {
         }
 
         impl $py {
-            fn gain_items(&self) -> Vec<(&'static str, Vector2<f64>)> {
-                let $g = self.inner.law().gains();
-                vec![$(($key, $val)),*]
-            }
+            const GAINS: &'static Table<<$law as BuildLaw>::Gains> = &[$($gain),*];
 
-            fn built(law: exo_core::Result<$law>) -> PyResult<Self> {
-                Ok(Self { inner: sampled(law.map_err(core_err)?) })
+            fn settings(&self) -> LawSettings<<$law as BuildLaw>::Gains> {
+                LawSettings::new(*self.inner.law().gains())
             }
         }
 
         #[pymethods]
         impl $py {
-            /// The paper's preset (Table 4 gains, Table 2 model, 50 N m limit).
+            #[new]
+            #[pyo3(signature = ($($req,)* **kwargs))]
+            fn new($($req: Arg<'_, '_>,)* kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+                let mut s = LawSettings::new($base);
+                let req: &[Arg<'_, '_>] = &[$($req),*];
+                for (k, v) in Self::GAINS.iter().zip(req) {
+                    (k.set)(&mut s, k.name, v)?;
+                }
+                let extra: &Table<<$law as BuildLaw>::Gains> = &$extra;
+                let table: Vec<_> = Self::GAINS.iter().chain(extra)
+                    .chain(shared()[..$shared].iter())
+                    .map(|k| Keyword { name: k.name, get: k.get, set: k.set })
+                    .collect();
+                set_keywords(&mut s, kwargs, &table, concat!($name, " argument"), true)?;
+                let law = <$law as BuildLaw>::build(&s).map_err(core_err)?;
+                Ok(Self { inner: sampled(law) })
+            }
+
             #[staticmethod]
             fn paper() -> Self {
                 Self { inner: sampled(<$law>::paper()) }
             }
 
-            /// The gains, as a dict of (2,) arrays keyed by the constructor's argument names.
             #[getter]
             fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-                let d = PyDict::new(py);
-                for (name, v) in self.gain_items() {
-                    d.set_item(name, svector_to_numpy(py, &v))?;
-                }
-                Ok(d)
+                keywords_dict(py, &self.settings(), Self::GAINS)
             }
 
-            /// Output limit per joint, N m, shape (2,).
             #[getter]
             fn tau_max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
                 svector_to_numpy(py, self.inner.law().tau_max())
             }
 
-            /// Internal states of the sampled controller (integrators), shape (NC,).
             #[getter]
             fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
                 PyArray1::from_slice(py, self.inner.state().as_slice())
             }
 
-            /// One control step: `y` the measured state (8,), `reference` rows q, qd[, qdd,
-            /// qddd, qdddd] of shape (k, 2) (missing rows are zero). Internal states advance
-            /// by forward Euler over the time since the previous call. Returns the saturated
-            /// torque command (2,).
             fn step<'py>(
                 &mut self,
                 py: Python<'py>,
                 t: f64,
-                y: &Bound<'py, PyAny>,
-                reference: &Bound<'py, PyAny>,
+                y: Arg<'_, 'py>,
+                reference: Arg<'_, 'py>,
             ) -> PyResult<Bound<'py, PyArray1<f64>>> {
                 if !t.is_finite() {
                     return Err(value_err("t", "must be finite"));
@@ -206,66 +219,45 @@ macro_rules! law_class {
                 Ok(svector_to_numpy(py, &self.inner.step(t, &y, &r)))
             }
 
-            /// Restores the initial internal state.
             fn reset(&mut self) {
                 self.inner.reset();
             }
 
-            /// ``"ok"``, or ``"held"`` when the latest ``step`` met a non-finite value inside
-            /// the law (its command, or its states after a time jump): the states were not
-            /// advanced and the last finite command (zero before the first) was returned.
             #[getter]
             fn step_status(&self) -> &'static str {
                 if self.inner.last_step_held() { "held" } else { "ok" }
             }
 
-            /// Steps since the last reset that held the last finite command.
             #[getter]
             fn held_steps(&self) -> usize {
                 self.inner.held_steps()
             }
 
-            fn __repr__(&self) -> String {
-                let body: Vec<String> = self
-                    .gain_items()
-                    .iter()
-                    .map(|(n, v)| format!("{n}=[{}, {}]", v[0], v[1]))
-                    .collect();
-                format!("{}({})", $name, body.join(", "))
+            fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+                let s = self.settings();
+                let body = Self::GAINS.iter().map(|k| {
+                    let v: Vec<f64> = (k.get)(&s, py)?.extract()?;
+                    Ok(format!("{}=[{}, {}]", k.name, v[0], v[1]))
+                });
+                Ok(format!("{}({})", $name, body.collect::<PyResult<Vec<_>>>()?.join(", ")))
             }
         }
     };
 }
 
 law_class! {
-    /// PD with gravity compensation, paper 001 eq. (5) (docs: `_core.pyi`).
-    PyPdGravity("PdGravity", PdGravity, 0)
-    gains |g| { "kp": g.kp, "kd": g.kd, "motor_damping": g.motor_damping }
+    /// PD with gravity compensation, paper 001 eq. (5).
+    PyPdGravity("PdGravity", PdGravity, 0, PdGravityGains {
+        kp: Vector2::zeros(), kd: Vector2::zeros(), motor_damping: Vector2::zeros()
+    }, (kp, kd))
+    gains [
+        keyword_pair!("kp": gains.kp), keyword_pair!("kd": gains.kd),
+        keyword_pair!("motor_damping": gains.motor_damping),
+    ] extra [], shared 2
 }
 
 #[pymethods]
 impl PyPdGravity {
-    #[new]
-    #[pyo3(signature = (kp, kd, motor_damping = None, model = None, tau_max = 50.0))]
-    fn new(
-        kp: &Bound<'_, PyAny>,
-        kd: &Bound<'_, PyAny>,
-        motor_damping: Option<&Bound<'_, PyAny>>,
-        model: Option<PySeaLeg>,
-        tau_max: f64,
-    ) -> PyResult<Self> {
-        let gains = PdGravityGains {
-            kp: fixed::<2>("kp", kp, true)?,
-            kd: fixed::<2>("kd", kd, true)?,
-            motor_damping: pair("motor_damping", motor_damping, Vector2::zeros())?,
-        };
-        Self::built(PdGravity::new(
-            gains,
-            model_of(model),
-            positive("tau_max", tau_max)?,
-        ))
-    }
-
     #[getter]
     fn kp<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         svector_to_numpy(py, &self.inner.law().gains().kp)
@@ -291,212 +283,45 @@ impl PyPdGravity {
 
 law_class! {
     /// PID, paper 001 eq. (11)-(12), conditional-integration anti-windup.
-    PyPid("Pid", Pid, 2)
-    gains |g| { "kp": g.kp, "ki": g.ki, "kd": g.kd }
-}
-
-#[pymethods]
-impl PyPid {
-    #[new]
-    #[pyo3(signature = (kp, ki, kd, tau_max = 50.0))]
-    fn new(
-        kp: &Bound<'_, PyAny>,
-        ki: &Bound<'_, PyAny>,
-        kd: &Bound<'_, PyAny>,
-        tau_max: f64,
-    ) -> PyResult<Self> {
-        let gains = PidGains {
-            kp: fixed::<2>("kp", kp, true)?,
-            ki: fixed::<2>("ki", ki, true)?,
-            kd: fixed::<2>("kd", kd, true)?,
-        };
-        Self::built(Pid::new(gains, positive("tau_max", tau_max)?))
-    }
+    PyPid("Pid", Pid, 2, PidGains {
+        kp: Vector2::zeros(), ki: Vector2::zeros(), kd: Vector2::zeros()
+    }, (kp, ki, kd))
+    gains [keyword_pair!("kp": gains.kp), keyword_pair!("ki": gains.ki), keyword_pair!("kd": gains.kd)]
+    extra [], shared 1
 }
 
 law_class! {
     /// Computed-torque sliding mode control, paper 001 eq. (17)-(26).
-    PyCtSmc("CtSmc", CtSmc, CASCADE_STATES)
-    gains |g| {
-        "k": g.k, "lambda_": g.lambda, "kp_motor": g.motor.kp, "kv_motor": g.motor.kv,
-        "phi": Vector2::repeat(g.phi),
-    }
+    PyCtSmc("CtSmc", CtSmc, CASCADE_STATES, CtSmcGains::paper(), ())
+    gains [
+        keyword_pair!("k": gains.k), keyword_pair!("lambda_": gains.lambda),
+        keyword_pair!("kp_motor": gains.motor.kp), keyword_pair!("kv_motor": gains.motor.kv), PHI,
+    ] extra [], shared 6
 }
 realisation_methods!(PyCtSmc);
 
-#[pymethods]
-impl PyCtSmc {
-    #[new]
-    #[pyo3(signature = (k = None, lambda_ = None, kp_motor = None, kv_motor = None, phi = None, model = None, tau_max = 50.0, motor_reference = None, reference_order = None, bandwidth = None, lipschitz = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        k: Option<&Bound<'_, PyAny>>,
-        lambda_: Option<&Bound<'_, PyAny>>,
-        kp_motor: Option<&Bound<'_, PyAny>>,
-        kv_motor: Option<&Bound<'_, PyAny>>,
-        phi: Option<&Bound<'_, PyAny>>,
-        model: Option<PySeaLeg>,
-        tau_max: f64,
-        motor_reference: Option<&str>,
-        reference_order: Option<i64>,
-        bandwidth: Option<f64>,
-        lipschitz: Option<f64>,
-    ) -> PyResult<Self> {
-        let spec = RealisationSpec {
-            kind: motor_reference,
-            order: reference_order,
-            bandwidth,
-            lipschitz,
-        };
-        let (realisation, _) = settings(spec, "explicit", None, CtSmc::DEFAULT_REALISATION)?;
-        let p = CtSmcGains::paper();
-        // One boundary layer for both joints; `gains` reports it as a pair like every gain,
-        // so a pair of equal values is accepted too (params round-trip into the constructor).
-        let phi = pair("phi", phi, Vector2::repeat(p.phi))?;
-        if phi[0] != phi[1] {
-            return Err(value_err(
-                "phi",
-                "one boundary layer for both joints (equal values)",
-            ));
-        }
-        let gains = CtSmcGains {
-            k: pair("k", k, p.k)?,
-            lambda: pair("lambda_", lambda_, p.lambda)?,
-            phi: positive("phi", phi[0])?,
-            motor: MotorLoopGains {
-                kp: pair("kp_motor", kp_motor, p.motor.kp)?,
-                kv: pair("kv_motor", kv_motor, p.motor.kv)?,
-            },
-        };
-        Self::built(
-            CtSmc::new(gains, model_of(model), positive("tau_max", tau_max)?)
-                .and_then(|l| l.with_realisation(realisation)),
-        )
-    }
-}
-
 law_class! {
     /// Computed-torque super-twisting sliding mode control, paper 001 eq. (27)-(33).
-    PyCtSuperTwisting("CtSuperTwisting", CtSuperTwisting, CASCADE_STATES)
-    gains |g| {
-        "k1": g.k1, "k2": g.k2, "lambda_": g.lambda, "kp_motor": g.motor.kp,
-        "kv_motor": g.motor.kv,
-    }
+    PyCtSuperTwisting("CtSuperTwisting", CtSuperTwisting, CASCADE_STATES,
+        CtSuperTwistingGains::paper(), ())
+    gains [
+        keyword_pair!("k1": gains.k1), keyword_pair!("k2": gains.k2),
+        keyword_pair!("lambda_": gains.lambda), keyword_pair!("kp_motor": gains.motor.kp),
+        keyword_pair!("kv_motor": gains.motor.kv),
+    ] extra ST_EXTRA, shared 8
 }
 realisation_methods!(PyCtSuperTwisting);
 
-#[pymethods]
-impl PyCtSuperTwisting {
-    #[new]
-    #[pyo3(signature = (k1 = None, k2 = None, lambda_ = None, kp_motor = None, kv_motor = None, sqrt_floor = 1e-6, feedforward = "full", model = None, tau_max = 50.0, motor_reference = None, reference_order = None, bandwidth = None, lipschitz = None, discretisation = "explicit", period = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        k1: Option<&Bound<'_, PyAny>>,
-        k2: Option<&Bound<'_, PyAny>>,
-        lambda_: Option<&Bound<'_, PyAny>>,
-        kp_motor: Option<&Bound<'_, PyAny>>,
-        kv_motor: Option<&Bound<'_, PyAny>>,
-        sqrt_floor: f64,
-        feedforward: &str,
-        model: Option<PySeaLeg>,
-        tau_max: f64,
-        motor_reference: Option<&str>,
-        reference_order: Option<i64>,
-        bandwidth: Option<f64>,
-        lipschitz: Option<f64>,
-        discretisation: &str,
-        period: Option<f64>,
-    ) -> PyResult<Self> {
-        let spec = RealisationSpec {
-            kind: motor_reference,
-            order: reference_order,
-            bandwidth,
-            lipschitz,
-        };
-        let (realisation, discretisation) = settings(
-            spec,
-            discretisation,
-            period,
-            CtSuperTwisting::DEFAULT_REALISATION,
-        )?;
-        let p = CtSuperTwistingGains::paper();
-        let feedforward = match feedforward {
-            "full" => SwitchingFeedforward::Full,
-            "value" => SwitchingFeedforward::ValueOnly,
-            _ => {
-                return Err(value_err(
-                    "feedforward",
-                    format!("unknown mode {feedforward:?}; expected 'full' or 'value'"),
-                ))
-            }
-        };
-        let gains = CtSuperTwistingGains {
-            k1: pair("k1", k1, p.k1)?,
-            k2: pair("k2", k2, p.k2)?,
-            lambda: pair("lambda_", lambda_, p.lambda)?,
-            sqrt_floor: positive("sqrt_floor", sqrt_floor)?,
-            motor: MotorLoopGains {
-                kp: pair("kp_motor", kp_motor, p.motor.kp)?,
-                kv: pair("kv_motor", kv_motor, p.motor.kv)?,
-            },
-            feedforward,
-        };
-        Self::built(
-            CtSuperTwisting::new(gains, model_of(model), positive("tau_max", tau_max)?)
-                .and_then(|l| l.with_realisation(realisation))
-                .and_then(|l| l.with_discretisation(discretisation)),
-        )
-    }
-}
-
 law_class! {
     /// Backstepping with a super-twisting motor loop, paper 001 eq. (34)-(49).
-    PyBacksteppingSuperTwisting("BacksteppingSuperTwisting", BacksteppingSuperTwisting, CASCADE_STATES)
-    gains |g| { "kd": g.kd, "lambda_": g.lambda, "k1": g.k1, "k2": g.k2 }
+    PyBacksteppingSuperTwisting("BacksteppingSuperTwisting", BacksteppingSuperTwisting,
+        CASCADE_STATES, BacksteppingSuperTwistingGains::paper(), ())
+    gains [
+        keyword_pair!("kd": gains.kd), keyword_pair!("lambda_": gains.lambda),
+        keyword_pair!("k1": gains.k1), keyword_pair!("k2": gains.k2),
+    ] extra [], shared 8
 }
 realisation_methods!(PyBacksteppingSuperTwisting);
-
-#[pymethods]
-impl PyBacksteppingSuperTwisting {
-    #[new]
-    #[pyo3(signature = (kd = None, lambda_ = None, k1 = None, k2 = None, model = None, tau_max = 50.0, motor_reference = None, reference_order = None, bandwidth = None, lipschitz = None, discretisation = "explicit", period = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        kd: Option<&Bound<'_, PyAny>>,
-        lambda_: Option<&Bound<'_, PyAny>>,
-        k1: Option<&Bound<'_, PyAny>>,
-        k2: Option<&Bound<'_, PyAny>>,
-        model: Option<PySeaLeg>,
-        tau_max: f64,
-        motor_reference: Option<&str>,
-        reference_order: Option<i64>,
-        bandwidth: Option<f64>,
-        lipschitz: Option<f64>,
-        discretisation: &str,
-        period: Option<f64>,
-    ) -> PyResult<Self> {
-        let spec = RealisationSpec {
-            kind: motor_reference,
-            order: reference_order,
-            bandwidth,
-            lipschitz,
-        };
-        let default = BacksteppingSuperTwisting::DEFAULT_REALISATION;
-        let (realisation, discretisation) = settings(spec, discretisation, period, default)?;
-        let p = BacksteppingSuperTwistingGains::paper();
-        let gains = BacksteppingSuperTwistingGains {
-            kd: pair("kd", kd, p.kd)?,
-            lambda: pair("lambda_", lambda_, p.lambda)?,
-            k1: pair("k1", k1, p.k1)?,
-            k2: pair("k2", k2, p.k2)?,
-        };
-        Self::built(
-            BacksteppingSuperTwisting::new(gains, model_of(model), positive("tau_max", tau_max)?)
-                .and_then(|l| l.with_realisation(realisation))
-                .and_then(|l| l.with_discretisation(discretisation)),
-        )
-    }
-}
 
 /// The registry: the law of a controller object (one dispatch per run, outside the loop),
 /// and `register`, which adds the five classes, `MotorReference`, `LAWS` (the

@@ -340,3 +340,100 @@ pub fn keywords_dict<'py, T>(
     }
     Ok(d)
 }
+
+// ---- b1 ----
+
+/// A real number (not a bool), NaN and infinities included (the range rules are the core's).
+pub fn real(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+    refuse_complex(name, obj)?;
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(PyTypeError::new_err(format!(
+            "{name}: expected a real number, got bool"
+        )));
+    }
+    obj.extract()
+        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a real number")))
+}
+
+/// A string argument.
+pub fn text(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    obj.extract()
+        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a string")))
+}
+
+/// A bool argument.
+pub fn flag(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<bool> {
+    obj.extract()
+        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a bool")))
+}
+
+/// `None`, or what `conv` makes of the argument.
+pub fn optional<T>(
+    name: &str,
+    obj: &Bound<'_, PyAny>,
+    conv: fn(&str, &Bound<'_, PyAny>) -> PyResult<T>,
+) -> PyResult<Option<T>> {
+    (!obj.is_none()).then(|| conv(name, obj)).transpose()
+}
+
+/// A count of at least one (any size a machine word holds: the core's limits decide what is
+/// too large, naming the argument).
+pub fn at_least_one(name: &str, v: &Bound<'_, PyAny>) -> PyResult<usize> {
+    count_arg(name, v, 1, i128::from(i64::MAX))
+}
+
+/// A seed: an integer in `[0, 2**64 - 1]`.
+pub fn seed_arg(name: &str, v: &Bound<'_, PyAny>) -> PyResult<u64> {
+    count_arg(name, v, 0, i128::from(u64::MAX)).map(|s| s as u64)
+}
+
+/// A dict argument `name` of settings written into `target` through `table` (errors name
+/// the setting as `name.key`, with the class the table raised).
+pub fn keywords_into<T>(
+    name: &str,
+    obj: &Bound<'_, PyAny>,
+    mut target: T,
+    table: &[Keyword<T>],
+    skip_none: bool,
+) -> PyResult<T> {
+    let d = obj
+        .cast::<PyDict>()
+        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a dict of settings")))?;
+    let what = format!("{name} setting");
+    set_keywords(&mut target, Some(d), table, &what, skip_none).map_err(|e| {
+        let py = obj.py();
+        PyErr::from_type(e.get_type(py), format!("{name}.{}", e.value(py)))
+    })?;
+    Ok(target)
+}
+
+/// A [`Keyword`] that is only written (an argument no `params()` reads back: its getter gives
+/// `None`), for a field that is not `Copy` or has no Python value of its own.
+macro_rules! keyword_set {
+    ($name:literal: $($f:tt).+ = $conv:expr) => {
+        $crate::convert::Keyword {
+            name: $name,
+            get: |_, py| Ok(py.None().into_bound(py)),
+            set: |t, n, v| {
+                t.$($f).+ = $conv(n, v)?;
+                Ok(())
+            },
+        }
+    };
+}
+pub(crate) use keyword_set;
+
+/// A [`Keyword`] for a `[hip, knee]` pair field (a scalar sets both), read as a (2,) array.
+macro_rules! keyword_pair {
+    ($name:literal: $($f:tt).+) => {
+        $crate::convert::Keyword {
+            name: $name,
+            get: |t, py| Ok($crate::convert::svector_to_numpy(py, &t.$($f).+).into_any()),
+            set: |t, n, v| {
+                t.$($f).+ = $crate::convert::fixed::<2>(n, v, true)?;
+                Ok(())
+            },
+        }
+    };
+}
+pub(crate) use keyword_pair;

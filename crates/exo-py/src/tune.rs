@@ -1,14 +1,13 @@
 //! `exoctl._core` tuning: the swarm (ask/tell) and the gain problems, evaluated in parallel.
 
 use exo_core::papers::p001::{CostWeights, GainObjective, GainProblem, LawKind, Normalization};
-use exo_core::reference::FourierReference;
 use exo_core::tune::{Objective, PsoConfig, Swarm};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    core_err, count_arg, keyword, keywords_dict, matrix, positive, scalar, set_keywords, to_numpy1,
-    to_numpy2, value_err, vector, Keyword,
+    at_least_one, core_err, flag, keyword, keyword_set, keywords_dict, matrix, scalar, seed_arg,
+    set_keywords, to_numpy1, to_numpy2, value_err, vector, Arg, Keyword,
 };
 use crate::reference::PyGaitReference;
 use crate::sea_leg::PySeaLeg;
@@ -32,14 +31,8 @@ const SWARM: [Keyword<PsoConfig>; 10] = [
     keyword!("c1": c1 = scalar),
     keyword!("c2": c2 = scalar),
     keyword!("max_velocity": max_velocity = scalar),
-    keyword!("seed": seed = |n, v| count_arg(n, v, 0, i128::from(u64::MAX)).map(|s| s as u64)),
+    keyword!("seed": seed = seed_arg),
 ];
-
-/// A count of at least one (any size a machine word holds: the swarm's budget check, which
-/// names `particles` and the budget, decides what is too large).
-fn at_least_one(name: &str, v: &Bound<'_, PyAny>) -> PyResult<usize> {
-    count_arg(name, v, 1, i128::from(i64::MAX))
-}
 
 /// The core's default swarm settings (section 3.1), by keyword: the defaults of `Swarm` and
 /// of `exoctl.tune.pso`.
@@ -112,84 +105,79 @@ impl PySwarm {
     }
 }
 
-/// One gain-tuning problem of paper 001: eq. (52) on one settling plus one scored gait cycle.
+/// One gain-tuning problem of paper 001, eq. (52) (docs: `_core.pyi`).
 #[pyclass(name = "GainProblem", module = "exoctl._core", frozen)]
 pub struct PyGainProblem {
     inner: GainObjective,
 }
 
+/// The problem's settings by keyword, on the core's `GainProblem::new` (its defaults; `None`
+/// keeps one).
+const PROBLEM: [Keyword<GainProblem>; 10] = [
+    keyword!("dt": dt = scalar),
+    keyword!("control_period": control_period = scalar),
+    keyword!("continuous": continuous = flag),
+    keyword_set!("weights": weights = weights_arg),
+    keyword_set!("normalization": normalization = normalization_arg),
+    keyword!("log_every": log_every = at_least_one),
+    keyword!("tau_limit": tau_limit = scalar),
+    keyword!("settle": settle = scalar),
+    keyword!("window": window = scalar),
+    keyword!("jacobian_every": jacobian_every = at_least_one),
+];
+
+/// Eq. (52)'s weights `(W1, W2, W3, W4)`.
+fn weights_arg(name: &str, v: Arg<'_, '_>) -> PyResult<CostWeights> {
+    let w = vector(name, v)?;
+    let [mse_pos, mse_vel, jerk, torque] = w[..] else {
+        return Err(value_err(name, "expected four numbers (W1, W2, W3, W4)"));
+    };
+    Ok(CostWeights {
+        mse_pos,
+        mse_vel,
+        jerk,
+        torque,
+    })
+}
+
+/// The normalisation bounds, 3 rows (mse_pos, mse_vel, jerk) of `(lo, hi)`.
+fn normalization_arg(name: &str, v: Arg<'_, '_>) -> PyResult<Normalization> {
+    let (rows, n) = matrix(name, v, 2)?;
+    if rows != 3 {
+        return Err(value_err(
+            name,
+            "expected 3 rows (mse_pos, mse_vel, jerk) of (lo, hi)",
+        ));
+    }
+    let (mse_pos, mse_vel, jerk) = ((n[0], n[1]), (n[2], n[3]), (n[4], n[5]));
+    Ok(Normalization {
+        mse_pos,
+        mse_vel,
+        jerk,
+    })
+}
+
 #[pymethods]
 impl PyGainProblem {
     #[new]
-    #[pyo3(signature = (controller, plant, model, reference, dt, control_period, continuous, weights, normalization, log_every = 1, tau_limit = 50.0, settle = None, window = None, jacobian_every = 1))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (controller, plant, model, reference, **kwargs))]
     fn new(
         controller: &str,
         plant: PySeaLeg,
         model: PySeaLeg,
         reference: PyGaitReference,
-        dt: f64,
-        control_period: f64,
-        continuous: bool,
-        weights: (f64, f64, f64, f64),
-        normalization: &Bound<'_, PyAny>,
-        log_every: i64,
-        tau_limit: f64,
-        settle: Option<f64>,
-        window: Option<f64>,
-        jacobian_every: i64,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let kind = LawKind::from_name(controller).map_err(|_| {
             let known = LawKind::ALL.map(LawKind::name).join(", ");
-            value_err(
-                "controller",
-                format!("unknown controller {controller:?}; known: {known}"),
-            )
+            let reason = format!("unknown controller {controller:?}; known: {known}");
+            value_err("controller", reason)
         })?;
-        let (rows, n) = matrix("normalization", normalization, 2)?;
-        if rows != 3 {
-            return Err(value_err(
-                "normalization",
-                "expected 3 rows (mse_pos, mse_vel, jerk) of (lo, hi)",
-            ));
-        }
-        if log_every < 1 {
-            return Err(value_err("log_every", "must be at least 1"));
-        }
-        if jacobian_every < 1 {
-            return Err(value_err("jacobian_every", "must be at least 1"));
-        }
-        let period = FourierReference::period(&reference.inner);
-        let inner = GainProblem {
-            plant: plant.inner,
-            model: model.inner,
-            reference: reference.inner,
-            dt: positive("dt", dt)?,
-            control_period: positive("control_period", control_period)?,
-            continuous,
-            settle: settle.unwrap_or(period),
-            window: window.unwrap_or(period),
-            log_every: log_every as usize,
-            jacobian_every: jacobian_every as usize,
-            weights: CostWeights {
-                mse_pos: weights.0,
-                mse_vel: weights.1,
-                jerk: weights.2,
-                torque: weights.3,
-            },
-            normalization: Normalization {
-                mse_pos: (n[0], n[1]),
-                mse_vel: (n[2], n[3]),
-                jerk: (n[4], n[5]),
-            },
-            tau_limit,
-        };
-        inner.validate().map_err(core_err)?;
+        let mut problem = GainProblem::new(plant.inner, model.inner, reference.inner);
+        set_keywords(&mut problem, kwargs, &PROBLEM, "GainProblem setting", true)?;
+        problem.validate().map_err(core_err)?;
         Ok(Self {
-            inner: GainObjective {
-                kind,
-                problem: inner,
-            },
+            inner: GainObjective { kind, problem },
         })
     }
 

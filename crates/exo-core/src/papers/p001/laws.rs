@@ -7,7 +7,11 @@
 use nalgebra::{SVector, Vector2};
 
 use super::objective::TunableLaw;
-use crate::control::{BacksteppingSuperTwisting, CtSmc, CtSuperTwisting, PdGravity, Pid};
+use crate::control::{
+    BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, CtSmc, CtSmcGains, CtSuperTwisting,
+    CtSuperTwistingGains, Discretisation, MotorReference, PdGravity, PdGravityGains, Pid, PidGains,
+    RealisationSpec, SwitchingFeedforward,
+};
 use crate::error::{ExoError, Result};
 use crate::feedback::{sampled, ContinuousController};
 use crate::model::SeaLeg;
@@ -238,4 +242,133 @@ where
         )?
     };
     Ok(summary.status)
+}
+
+/// A law's constructor settings, as `exoctl.controllers` takes them by keyword: its gains
+/// (starting from the caller's base, e.g. Table 4's) and the settings the laws share;
+/// [`LawSettings::new`] holds their defaults and [`BuildLaw::build`] applies the rules.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LawSettings<G> {
+    /// The gains.
+    pub gains: G,
+    /// The controller's model of the leg (Table 2's; PD+G and the cascades).
+    pub model: SeaLeg,
+    /// Output limit per joint, N m (50).
+    pub tau_max: f64,
+    /// A cascade's realisation of `q_m^des'`, `q_m^des''` by name (`None`: the law's default).
+    pub motor_reference: Option<String>,
+    /// Its filter's or differentiator's order (`None`: the kind's default).
+    pub reference_order: Option<i64>,
+    /// Its filter's bandwidth, rad/s (`None`: the default).
+    pub bandwidth: Option<f64>,
+    /// Its differentiator's Lipschitz constant (`None`: the default).
+    pub lipschitz: Option<f64>,
+    /// The super-twisting terms' discretisation, `"explicit"` or `"implicit"`.
+    pub discretisation: String,
+    /// The implicit discretisation's sample period, s.
+    pub period: Option<f64>,
+}
+
+impl<G> LawSettings<G> {
+    /// Every default, on `gains`.
+    pub fn new(gains: G) -> Self {
+        Self {
+            gains,
+            model: SeaLeg::paper(),
+            tau_max: 50.0,
+            motor_reference: None,
+            reference_order: None,
+            bandwidth: None,
+            lipschitz: None,
+            discretisation: "explicit".to_string(),
+            period: None,
+        }
+    }
+
+    /// The realisation these settings name for a law whose default is `default`, and the
+    /// discretisation ([`RealisationSpec::resolve`], [`Discretisation::from_name`]).
+    pub fn realisation(&self, default: MotorReference) -> Result<(MotorReference, Discretisation)> {
+        let spec = RealisationSpec {
+            kind: self.motor_reference.as_deref(),
+            order: self.reference_order,
+            bandwidth: self.bandwidth,
+            lipschitz: self.lipschitz,
+        };
+        let d = Discretisation::from_name(&self.discretisation, self.period)?;
+        Ok((spec.resolve(default)?, d))
+    }
+}
+
+/// A law built from its [`LawSettings`] (checked by the law's constructor).
+pub trait BuildLaw: Sized {
+    /// Its gains.
+    type Gains;
+    /// The law.
+    fn build(settings: &LawSettings<Self::Gains>) -> Result<Self>;
+}
+
+impl BuildLaw for PdGravity {
+    type Gains = PdGravityGains;
+    fn build(s: &LawSettings<PdGravityGains>) -> Result<Self> {
+        Self::new(s.gains, s.model, s.tau_max)
+    }
+}
+
+impl BuildLaw for Pid {
+    type Gains = PidGains;
+    fn build(s: &LawSettings<PidGains>) -> Result<Self> {
+        Self::new(s.gains, s.tau_max)
+    }
+}
+
+macro_rules! build_cascade {
+    ($($law:ident($gains:ident)),*) => {$(
+        impl BuildLaw for $law {
+            type Gains = $gains;
+            fn build(s: &LawSettings<$gains>) -> Result<Self> {
+                let (realisation, discretisation) = s.realisation(Self::DEFAULT_REALISATION)?;
+                Self::new(s.gains, s.model, s.tau_max)?
+                    .with_realisation(realisation)?
+                    .with_discretisation(discretisation)
+            }
+        }
+    )*};
+}
+
+build_cascade!(
+    CtSmc(CtSmcGains),
+    CtSuperTwisting(CtSuperTwistingGains),
+    BacksteppingSuperTwisting(BacksteppingSuperTwistingGains)
+);
+
+/// `feedforward`'s modes: `"full"` or `"value"` ([`SwitchingFeedforward`]).
+pub fn feedforward_from_name(name: &str) -> Result<SwitchingFeedforward> {
+    match name {
+        "full" => Ok(SwitchingFeedforward::Full),
+        "value" => Ok(SwitchingFeedforward::ValueOnly),
+        _ => Err(ExoError::invalid(
+            "feedforward",
+            "unknown mode; expected 'full' or 'value'",
+        )),
+    }
+}
+
+/// A short label of a realisation for tables and titles (with the discretisation when it is
+/// implicit).
+pub fn realisation_label(r: &MotorReference, d: Discretisation) -> String {
+    let label = match *r {
+        MotorReference::Analytic => "analytic q_m^des derivatives".to_string(),
+        MotorReference::CommandFilter { order, bandwidth } => {
+            format!("order-{order} command filter at {bandwidth} rad/s")
+        }
+        MotorReference::Levant { order, lipschitz } => {
+            format!("order-{order} Levant differentiator, L={lipschitz:e}")
+        }
+    };
+    match d {
+        Discretisation::Explicit => label,
+        Discretisation::Implicit { period } => {
+            format!("{label}, implicit super-twisting at h={period} s")
+        }
+    }
 }

@@ -229,9 +229,40 @@ pub struct GainProblem {
 }
 
 impl GainProblem {
+    /// The problem with every default: sampled every `dt = 1 ms` with RK4, one settling and
+    /// one scored gait cycle, logged every step, eq. (52)'s weights and normalisation, a
+    /// 50 N m limit.
+    pub fn new(plant: SeaLeg, model: SeaLeg, reference: FourierReference<2>) -> Self {
+        let period = reference.period();
+        Self {
+            plant,
+            model,
+            reference,
+            dt: 1e-3,
+            control_period: 1e-3,
+            continuous: false,
+            settle: period,
+            window: period,
+            log_every: 1,
+            jacobian_every: 1,
+            weights: CostWeights::paper(),
+            normalization: Normalization::paper(),
+            tau_limit: 50.0,
+        }
+    }
+
     /// Checks the settings.
     pub fn validate(&self) -> Result<()> {
         ensure_positive("dt", self.dt)?;
+        ensure_positive("control_period", self.control_period)?;
+        if self.log_every < 1 || self.jacobian_every < 1 {
+            let name = if self.log_every < 1 {
+                "log_every"
+            } else {
+                "jacobian_every"
+            };
+            return Err(ExoError::out_of_range(name, "must be at least 1"));
+        }
         ensure_positive("window", self.window)?;
         ensure_non_negative("settle", self.settle)?;
         ensure_positive("tau_limit", self.tau_limit)?;

@@ -45,6 +45,19 @@ impl Integration {
         }
     }
 
+    /// The integrator named `"rk4"` or `"ros2"` (ROS2's Jacobian refreshed every
+    /// `refresh_every` steps).
+    pub fn from_name(name: &str, refresh_every: usize) -> Result<Self> {
+        match name {
+            "rk4" => Ok(Self::Rk4),
+            "ros2" => Ok(Self::Ros2 { refresh_every }),
+            _ => Err(ExoError::invalid(
+                "integrator",
+                "unknown integrator; expected 'rk4' or 'ros2'",
+            )),
+        }
+    }
+
     /// `"rk4"` or `"ros2"`.
     pub fn name(&self) -> &'static str {
         match self {
@@ -54,15 +67,48 @@ impl Integration {
     }
 }
 
-/// Seeded encoders on the four joint angles (velocities differenced from the counts).
+/// `inner_loop`'s modes: `"continuous"` (a cascade's motor loop in continuous time, `true`)
+/// or `"sampled"` (`false`).
+pub fn inner_loop_from_name(mode: &str) -> Result<bool> {
+    match mode {
+        "sampled" => Ok(false),
+        "continuous" => Ok(true),
+        _ => Err(ExoError::invalid(
+            "inner_loop",
+            "unknown mode; expected 'sampled' or 'continuous'",
+        )),
+    }
+}
+
+/// The name of an `inner_loop` mode (see [`inner_loop_from_name`]).
+pub const fn inner_loop_name(continuous: bool) -> &'static str {
+    if continuous {
+        "continuous"
+    } else {
+        "sampled"
+    }
+}
+
+/// Seeded encoders on the four joint angles (velocities differenced from the counts);
+/// [`EncoderSettings::default`] holds the defaults (`counts_per_rev` has none: 0 is refused).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EncoderSettings {
-    /// Counts per joint revolution.
+    /// Counts per joint revolution (required).
     pub counts_per_rev: f64,
     /// Angle noise, rad.
     pub angle_noise_std: f64,
     /// Noise seed (42).
     pub seed: u64,
+}
+
+impl Default for EncoderSettings {
+    fn default() -> Self {
+        Self {
+            counts_per_rev: 0.0,
+            angle_noise_std: 0.0,
+            seed: 42,
+        }
+    }
 }
 
 /// One run of a paper-001 law on the SEA leg; [`RunSpec::new`] holds the defaults.
@@ -89,8 +135,10 @@ pub struct RunSpec {
     pub x0: Option<SVector<f64, 8>>,
     /// Actuator limit per joint, N m (`None`: the plant's `tau_rated`).
     pub u_limit: Option<Vector2<f64>>,
-    /// The integrator (RK4).
-    pub integration: Integration,
+    /// The integrator by name, `"rk4"` or `"ros2"` (`None`: [`Integration::default_for`]).
+    pub integrator: Option<String>,
+    /// With ROS2, recompute its Jacobian every this many steps (1).
+    pub jacobian_every: usize,
     /// Integrate the law's states with the plant's (false).
     pub continuous: bool,
     /// A cascade's motor loop in continuous time, its link stage sampled (false).
@@ -121,7 +169,8 @@ impl RunSpec {
             log_every: 1,
             x0: None,
             u_limit: None,
-            integration: Integration::Rk4,
+            integrator: None,
+            jacobian_every: 1,
             continuous: false,
             two_rate: false,
             sensor: None,
@@ -134,9 +183,7 @@ impl RunSpec {
     /// limit and the initial state are valid.
     pub fn validate(&self) -> Result<()> {
         self.checks.validate()?;
-        if let Integration::Ros2 { refresh_every: 0 } = self.integration {
-            return Err(ExoError::invalid("jacobian_every", "must be at least 1"));
-        }
+        self.integration()?;
         if self.two_rate && (self.continuous || !self.law.kind().is_cascade()) {
             return Err(ExoError::invalid(
                 "inner_loop",
@@ -170,6 +217,22 @@ impl RunSpec {
             ensure_finite("x0", x0.as_slice())?;
         }
         Ok(())
+    }
+
+    /// The integrator the run uses.
+    pub fn integration(&self) -> Result<Integration> {
+        if self.jacobian_every < 1 {
+            return Err(ExoError::invalid("jacobian_every", "must be at least 1"));
+        }
+        match &self.integrator {
+            Some(name) => Integration::from_name(name, self.jacobian_every),
+            None => Ok(Integration::default_for(
+                self.law.kind(),
+                self.continuous,
+                self.two_rate,
+                self.jacobian_every,
+            )),
+        }
     }
 
     /// The engine's timing.
@@ -224,8 +287,9 @@ impl RunSpec {
                 s.seed,
             )?)),
         };
-        let (x0, limit) = (self.start(), self.limit());
+        let (x0, limit, integration) = (self.start(), self.limit(), self.integration()?);
         Ok(PreparedRun {
+            integration,
             spec: self,
             sensor,
             log,
@@ -367,6 +431,7 @@ impl Sensor<8, 8> for AnySensor {
 /// what it holds.
 pub struct PreparedRun {
     spec: RunSpec,
+    integration: Integration,
     sensor: AnySensor,
     log: TrajectoryLog,
     x0: SVector<f64, 8>,
@@ -377,6 +442,11 @@ impl PreparedRun {
     /// The spec.
     pub fn spec(&self) -> &RunSpec {
         &self.spec
+    }
+
+    /// The integrator it runs with.
+    pub fn integration(&self) -> Integration {
+        self.integration
     }
 
     /// Runs the simulation and applies the run checks.
@@ -398,7 +468,7 @@ impl PreparedRun {
             &spec.config(),
         );
         let mut log = self.log;
-        let method = spec.integration;
+        let method = self.integration;
         let se = &mut self.sensor;
         if spec.two_rate {
             let s = match spec.law {
@@ -442,4 +512,20 @@ impl PreparedRun {
         };
         s.map(|s| (s, log))
     }
+}
+
+/// A logged state row `[plant (8), law (nc)]` split into the plant's states and the law's,
+/// each row-major (the law's empty when `nc` is 0).
+pub fn split_states(x: Vec<f64>, nc: usize) -> (Vec<f64>, Vec<f64>) {
+    if nc == 0 {
+        return (x, Vec::new());
+    }
+    let rows = x.len() / (8 + nc);
+    let mut px = Vec::with_capacity(rows * 8);
+    let mut lx = Vec::with_capacity(rows * nc);
+    for row in x.chunks_exact(8 + nc) {
+        px.extend_from_slice(&row[..8]);
+        lx.extend_from_slice(&row[8..]);
+    }
+    (px, lx)
 }
