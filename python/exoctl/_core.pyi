@@ -708,6 +708,10 @@ class BacksteppingSuperTwisting(_Cascade):
 
 @final
 class Swarm:
+    """Particle swarm of paper 001 (section 3.1) as an ask/tell state machine: ``ask()`` gives
+    the positions (particles, dims), ``tell(costs)`` takes their costs. Seeded; the run depends
+    only on the seed and the costs, so particles may be evaluated anywhere, in any order. The
+    settings' defaults are the core's (``PsoConfig::paper``, :func:`swarm_defaults`)."""
     def __new__(
         cls,
         lower: ArrayLike,
@@ -724,8 +728,10 @@ class Swarm:
         max_velocity: float = ...,
         seed: int = ...,
     ) -> Swarm: ...
-    def ask(self) -> NDArray[np.float64]: ...
-    def tell(self, costs: ArrayLike) -> None: ...
+    def ask(self) -> NDArray[np.float64]:
+        """Positions to evaluate, shape (particles, dims)."""
+    def tell(self, costs: ArrayLike) -> None:
+        """Takes the costs of the last ``ask()`` (NaN counts as +inf)."""
     @property
     def finished(self) -> bool: ...
     @property
@@ -733,7 +739,9 @@ class Swarm:
     @property
     def best_cost(self) -> float: ...
     @property
-    def finite_evaluations(self) -> int: ...
+    def finite_evaluations(self) -> int:
+        """Evaluations told so far that returned a finite cost (0: nothing was evaluated
+        successfully, and ``best`` is only the first particle's starting point)."""
     @property
     def history(self) -> NDArray[np.float64]: ...
 
@@ -800,6 +808,7 @@ def closed_loop_jacobian(
     plant: SeaLeg,
     controller: Any,
     reference: GaitReference,
+    *,
     t: float = 0.0,
     x: ArrayLike | None = None,
     xc: ArrayLike | None = None,

@@ -11,7 +11,8 @@ use exo_core::control::{
     Pid, PidGains, Sampled, CASCADE_STATES,
 };
 use exo_core::papers::p001::{
-    feedforward_from_name, realisation_label, BuildLaw, Law, LawKind, LawSettings,
+    feedforward_from_name, realisation_label, realisation_settings, BuildLaw, Law, LawKind,
+    LawSettings,
 };
 use nalgebra::Vector2;
 use numpy::PyArray1;
@@ -20,8 +21,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    core_err, fixed, int_arg, keyword, keyword_pair, keyword_set, keywords_dict, optional, real,
-    scalar, set_keywords, svector_to_numpy, text, value_err, Arg, Keyword,
+    core_err, fixed, getters, int_arg, keyword, keyword_pair, keyword_set, keywords_dict, optional,
+    real, scalar, set_keywords, svector_to_numpy, text, value_err, Arg, Keyword,
 };
 use crate::reference::joint_sample;
 use crate::sea_leg::PySeaLeg;
@@ -91,13 +92,7 @@ pub struct PyMotorReference {
 
 impl From<MotorReference> for PyMotorReference {
     fn from(r: MotorReference) -> Self {
-        let (order, bandwidth, lipschitz) = match r {
-            MotorReference::Analytic => (None, None, None),
-            MotorReference::CommandFilter { order, bandwidth } => {
-                (Some(order), Some(bandwidth), None)
-            }
-            MotorReference::Levant { order, lipschitz } => (Some(order), None, Some(lipschitz)),
-        };
+        let (order, bandwidth, lipschitz) = realisation_settings(&r);
         let kind = r.kind();
         Self {
             kind,
@@ -120,25 +115,12 @@ impl PyMotorReference {
 
 /// The getters of a cascaded law's realisation (docs: `_core.pyi`).
 macro_rules! realisation_methods {
-    ($py_ty:ident) => {
-        #[pymethods]
-        impl $py_ty {
-            #[getter]
-            fn motor_reference(&self) -> PyMotorReference {
-                self.inner.law().realisation().into()
-            }
-
-            #[getter]
-            fn realisation(&self) -> String {
-                let law = self.inner.law();
-                realisation_label(&law.realisation(), law.discretisation())
-            }
-
-            #[getter]
-            fn discretisation(&self) -> &'static str {
-                self.inner.law().discretisation().kind()
-            }
-        }
+    ($py:ident) => {
+        getters!($py {
+            motor_reference = |c, _py| PyMotorReference::from(c.law().realisation());
+            realisation = |c, _py| realisation_label(&c.law().realisation(), c.law().discretisation());
+            discretisation = |c, _py| c.law().discretisation().kind();
+        });
     };
 }
 
@@ -189,20 +171,6 @@ macro_rules! law_class {
                 Self { inner: sampled(<$law>::paper()) }
             }
 
-            #[getter]
-            fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-                keywords_dict(py, &self.settings(), Self::GAINS)
-            }
-
-            #[getter]
-            fn tau_max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-                svector_to_numpy(py, self.inner.law().tau_max())
-            }
-
-            #[getter]
-            fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-                PyArray1::from_slice(py, self.inner.state().as_slice())
-            }
 
             fn step<'py>(
                 &mut self,
@@ -223,16 +191,6 @@ macro_rules! law_class {
                 self.inner.reset();
             }
 
-            #[getter]
-            fn step_status(&self) -> &'static str {
-                if self.inner.last_step_held() { "held" } else { "ok" }
-            }
-
-            #[getter]
-            fn held_steps(&self) -> usize {
-                self.inner.held_steps()
-            }
-
             fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
                 let s = self.settings();
                 let body = Self::GAINS.iter().map(|k| {
@@ -242,6 +200,14 @@ macro_rules! law_class {
                 Ok(format!("{}({})", $name, body.collect::<PyResult<Vec<_>>>()?.join(", ")))
             }
         }
+
+        getters!($py {
+            gains = |c, py| keywords_dict(py, &LawSettings::new(*c.law().gains()), Self::GAINS)?;
+            tau_max = |c, py| svector_to_numpy(py, c.law().tau_max());
+            state = |c, py| PyArray1::from_slice(py, c.state().as_slice());
+            step_status = |c, _py| if c.last_step_held() { "held" } else { "ok" };
+            held_steps = |c, _py| c.held_steps();
+        });
     };
 }
 
@@ -255,31 +221,12 @@ law_class! {
         keyword_pair!("motor_damping": gains.motor_damping),
     ] extra [], shared 2
 }
-
-#[pymethods]
-impl PyPdGravity {
-    #[getter]
-    fn kp<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        svector_to_numpy(py, &self.inner.law().gains().kp)
-    }
-
-    #[getter]
-    fn kd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        svector_to_numpy(py, &self.inner.law().gains().kd)
-    }
-
-    #[getter]
-    fn motor_damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        svector_to_numpy(py, &self.inner.law().gains().motor_damping)
-    }
-
-    #[getter]
-    fn model(&self) -> PySeaLeg {
-        PySeaLeg {
-            inner: *self.inner.law().model(),
-        }
-    }
-}
+getters!(PyPdGravity {
+    kp = |c, py| svector_to_numpy(py, &c.law().gains().kp);
+    kd = |c, py| svector_to_numpy(py, &c.law().gains().kd);
+    motor_damping = |c, py| svector_to_numpy(py, &c.law().gains().motor_damping);
+    model = |c, _py| PySeaLeg { inner: *c.law().model() };
+});
 
 law_class! {
     /// PID, paper 001 eq. (11)-(12), conditional-integration anti-windup.

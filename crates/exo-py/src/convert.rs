@@ -437,3 +437,21 @@ macro_rules! keyword_pair {
     };
 }
 pub(crate) use keyword_pair;
+
+/// A `#[pymethods]` block of read-only properties: `name = |inner, py| value;` binds `inner`
+/// to `&self.inner` and returns `value` as Python sees it (docs: `_core.pyi`).
+macro_rules! getters {
+    ($ty:ty { $($name:ident = |$inner:tt, $py:tt| $body:expr;)* }) => {
+        #[pymethods]
+        impl $ty {
+            $(
+                #[getter]
+                fn $name<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                    let ($inner, $py) = (&self.inner, py);
+                    pyo3::IntoPyObjectExt::into_bound_py_any($body, py)
+                }
+            )*
+        }
+    };
+}
+pub(crate) use getters;

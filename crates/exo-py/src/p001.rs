@@ -19,9 +19,9 @@ use pyo3::IntoPyObjectExt;
 
 use crate::controllers::law_of;
 use crate::convert::{
-    at_least_one, core_err, fixed, flag, keyword, keyword_set, keywords_dict, keywords_into,
-    optional, real, scalar, seed_arg, set_keywords, text, to_numpy1, to_numpy2, value_err, vector,
-    Arg, Keyword, OptArg,
+    at_least_one, core_err, fixed, flag, getters, keyword, keyword_set, keywords_dict,
+    keywords_into, optional, real, scalar, seed_arg, set_keywords, text, to_numpy1, to_numpy2,
+    value_err, vector, Arg, Keyword, OptArg,
 };
 use crate::reference::PyGaitReference;
 use crate::results::RunOutcome;
@@ -53,12 +53,13 @@ const RUN: [Keyword<RunSpec>; 11] = [
     keyword_set!("integrator": integrator = |n, v| text(n, v).map(Some)),
     keyword!("continuous": continuous = flag),
     keyword!("jacobian_every": jacobian_every = at_least_one),
-    keyword_set!("sensor": sensor = |n, v| sensor_of(n, v).map(Some)),
+    keyword_set!("sensor": sensor = |n, v| keywords_into(n, v, EncoderSettings::default(), &SENSOR, true).map(Some)),
     keyword!("inner_loop": two_rate = inner_loop),
     keyword_set!("checks": checks = |n, v| keywords_into(n, v, RunChecks::default(), &CHECKS, true)),
 ];
 
-/// The encoders' settings (`sensor`), on the core's `EncoderSettings::default()`.
+/// The encoders' settings (`sensor`), on the core's `EncoderSettings::default()` (whose
+/// `counts_per_rev`, 0, the core refuses: the keyword is required).
 const SENSOR: [Keyword<EncoderSettings>; 3] = [
     keyword!("counts_per_rev": counts_per_rev = scalar),
     keyword!("angle_noise_std": angle_noise_std = scalar),
@@ -72,15 +73,6 @@ const CHECKS: [Keyword<RunChecks>; 4] = [
     keyword!("max_angle": max_angle = real),
     keyword!("max_velocity": max_velocity = real),
 ];
-
-fn sensor_of(name: &str, v: Arg<'_, '_>) -> PyResult<EncoderSettings> {
-    let has_counts = v.get_item("counts_per_rev").is_ok_and(|c| !c.is_none());
-    let s = keywords_into(name, v, EncoderSettings::default(), &SENSOR, true)?;
-    if !has_counts {
-        return Err(value_err(name, "needs counts_per_rev"));
-    }
-    Ok(s)
-}
 
 /// The checked run of `simulate`'s arguments (the core's `RunSpec::prepare`, on the GIL).
 fn prepare(
@@ -216,41 +208,30 @@ fn run_result(
     })
 }
 
+/// Where `closed_loop_jacobian` is taken, on the core's `JacobianAt::new` (its defaults).
+const AT: [Keyword<JacobianAt>; 6] = [
+    keyword!("t": t = real),
+    keyword_set!("x": x = |n, v| optional(n, v, |n, v| fixed::<8>(n, v, false))),
+    keyword_set!("xc": xc = |n, v| optional(n, v, vector).map(Option::unwrap_or_default)),
+    keyword_set!("u_limit": u_limit = |n, v| optional(n, v, |n, v| fixed::<2>(n, v, true))),
+    keyword!("control_period": control_period = |n, v| optional(n, v, real)),
+    keyword!("dt": dt = real),
+];
+
 /// Jacobian of the closed loop (the core's `papers::p001::closed_loop_jacobian`; docs:
 /// `_core.pyi`).
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, t = 0.0, x = None, xc = None, u_limit = None, control_period = None, dt = 1e-5))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (plant, controller, reference, **kwargs))]
 pub fn closed_loop_jacobian<'py>(
     py: Python<'py>,
     plant: Arg<'_, 'py>,
     controller: Arg<'_, 'py>,
     reference: Arg<'_, 'py>,
-    t: f64,
-    x: OptArg<'_, 'py>,
-    xc: OptArg<'_, 'py>,
-    u_limit: OptArg<'_, 'py>,
-    control_period: Option<f64>,
-    dt: f64,
+    kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (plant, law, reference) = (
-        plant_of(plant)?,
-        law_of(controller)?,
-        reference_of(reference)?,
-    );
-    let xc = xc.map(|v| vector("xc", v)).transpose()?.unwrap_or_default();
-    let at = JacobianAt {
-        plant: &plant,
-        reference: &reference.inner,
-        t,
-        x: x.map(|v| fixed::<8>("x", v, false)).transpose()?,
-        xc: &xc,
-        u_limit: u_limit
-            .map(|v| fixed::<2>("u_limit", v, true))
-            .transpose()?,
-        sampling: control_period.map(|p| (p, dt)),
-    };
-    let (rows, width) = jacobian(&law, &at).map_err(core_err)?;
+    let mut at = JacobianAt::new(plant_of(plant)?, reference_of(reference)?.inner);
+    set_keywords(&mut at, kwargs, &AT, "closed_loop_jacobian argument", false)?;
+    let (rows, width) = jacobian(&law_of(controller)?, &at).map_err(core_err)?;
     to_numpy2(py, rows, width)
 }
 
@@ -278,6 +259,10 @@ pub struct PyTestCondition {
     inner: Condition,
 }
 
+getters!(PyTestCondition {
+    name = |c, _py| c.name.clone();
+});
+
 #[pymethods]
 impl PyTestCondition {
     #[new]
@@ -291,13 +276,7 @@ impl PyTestCondition {
 
     #[staticmethod]
     fn preset(name: &str) -> PyResult<Self> {
-        let inner = Condition::preset(name).map_err(|_| {
-            let known = conditions::PRESETS.join(", ");
-            value_err(
-                "condition",
-                format!("unknown condition {name:?}; known: {known}"),
-            )
-        })?;
+        let inner = Condition::preset(name).map_err(core_err)?;
         Ok(Self { inner })
     }
 
@@ -305,11 +284,6 @@ impl PyTestCondition {
     #[pyo3(name = "PRESETS")]
     fn presets() -> Vec<&'static str> {
         conditions::PRESETS.to_vec()
-    }
-
-    #[getter]
-    fn name(&self) -> &str {
-        &self.inner.name
     }
 
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

@@ -3,7 +3,7 @@
 //! `_core.pyi`.
 
 use exo_core::model::{HumanSegments, Plant, SeaLeg, SeaLegParams};
-use exo_core::papers::p001::check_plausible;
+use exo_core::papers::p001::plant::{check_plausible, describe, preset};
 use nalgebra::Vector2;
 use numpy::PyArray1;
 use pyo3::exceptions::{PyKeyError, PyTypeError};
@@ -12,7 +12,7 @@ use pyo3::types::{PyDict, PyList};
 use pyo3::IntoPyObjectExt;
 
 use crate::convert::{
-    array_methods, core_err, fixed, keywords_into, scalar, set_keywords, svector_to_numpy,
+    array_methods, core_err, fixed, getters, keywords_into, scalar, set_keywords, svector_to_numpy,
     value_err, Arg, Keyword,
 };
 
@@ -177,6 +177,12 @@ pub struct PySeaLeg {
     pub inner: SeaLeg,
 }
 
+getters!(PySeaLeg {
+    params = |leg, _py| PySeaLegParams { inner: *leg.params() };
+    state_dim = |_leg, _py| 8;
+    input_dim = |_leg, _py| 2;
+});
+
 array_methods! { PySeaLeg {
     /// The inertia matrix M(q_e), eq. (2), shape (2, 2).
     fn mass_matrix(q: 2) = |leg| leg.mass_matrix(&q);
@@ -203,36 +209,12 @@ array_methods! { PySeaLeg {
         })
     }
 
-    /// Table 2's parameters (human segments optional: ``SeaLeg.paper(human=True)``).
     #[staticmethod]
     #[pyo3(signature = (human = false))]
     fn paper(human: bool) -> Self {
-        let params = if human {
-            SeaLegParams::paper_with_human()
-        } else {
-            SeaLegParams::paper()
-        };
-        // The presets are valid by construction; validate anyway rather than unwrap.
         Self {
-            inner: SeaLeg::new(params).unwrap_or_else(|_| SeaLeg::paper()),
+            inner: preset(human),
         }
-    }
-
-    #[getter]
-    fn params(&self) -> PySeaLegParams {
-        PySeaLegParams {
-            inner: *self.inner.params(),
-        }
-    }
-
-    #[getter]
-    fn state_dim(&self) -> usize {
-        8
-    }
-
-    #[getter]
-    fn input_dim(&self) -> usize {
-        2
     }
 
     /// The state derivative f(t, x, tau), eq. (1), shape (8,).
@@ -263,9 +245,6 @@ array_methods! { PySeaLeg {
     }
 
     fn __repr__(&self) -> String {
-        let p = self.inner.params();
-        let human = if p.human.is_some() { "True" } else { "None" };
-        let (m1, m2, k) = (p.m1, p.m2, p.k);
-        format!("SeaLeg(m1={m1}, m2={m2}, k=({}, {}), human={human})", k[0], k[1])
+        describe(self.inner.params())
     }
 }}

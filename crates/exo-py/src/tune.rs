@@ -2,19 +2,18 @@
 
 use exo_core::papers::p001::{CostWeights, GainObjective, GainProblem, LawKind, Normalization};
 use exo_core::tune::{Objective, PsoConfig, Swarm};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    at_least_one, core_err, flag, keyword, keyword_set, keywords_dict, matrix, scalar, seed_arg,
-    set_keywords, to_numpy1, to_numpy2, value_err, vector, Arg, Keyword,
+    at_least_one, core_err, flag, getters, keyword, keyword_set, keywords_dict, matrix, scalar,
+    seed_arg, set_keywords, to_numpy1, to_numpy2, value_err, vector, Arg, Keyword,
 };
 use crate::reference::PyGaitReference;
 use crate::sea_leg::PySeaLeg;
 
-/// Particle swarm of paper 001 (section 3.1) as an ask/tell state machine: ``ask()`` gives the
-/// positions (particles, dims), ``tell(costs)`` takes their costs. Seeded; the run depends only
-/// on the seed and the costs, so particles may be evaluated anywhere, in any order.
+/// Particle swarm of paper 001 (section 3.1), ask/tell (docs: `_core.pyi`).
 #[pyclass(name = "Swarm", module = "exoctl._core")]
 pub struct PySwarm {
     inner: Swarm,
@@ -61,49 +60,26 @@ impl PySwarm {
         })
     }
 
-    /// Positions to evaluate, shape (particles, dims).
     fn ask<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         to_numpy2(py, self.inner.ask().to_vec(), self.inner.dims())
     }
 
-    /// Takes the costs of the last ``ask()`` (NaN counts as +inf).
     fn tell(&mut self, costs: &Bound<'_, PyAny>) -> PyResult<()> {
-        let costs =
-            numpy::PyArrayLike1::<f64, numpy::AllowTypeChange>::extract(costs.as_borrowed())
-                .map_err(|_| {
-                    pyo3::exceptions::PyTypeError::new_err("costs: expected a 1-D array")
-                })?;
-        let c: Vec<f64> = costs.as_array().iter().copied().collect();
-        self.inner.tell(&c).map_err(core_err)
-    }
-
-    #[getter]
-    fn finished(&self) -> bool {
-        self.inner.finished()
-    }
-
-    #[getter]
-    fn best<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
-        to_numpy1(py, self.inner.best().to_vec())
-    }
-
-    #[getter]
-    fn best_cost(&self) -> f64 {
-        self.inner.best_cost()
-    }
-
-    /// Evaluations told so far that returned a finite cost (0: nothing was evaluated
-    /// successfully, and ``best`` is only the first particle's starting point).
-    #[getter]
-    fn finite_evaluations(&self) -> usize {
-        self.inner.finite_evaluations()
-    }
-
-    #[getter]
-    fn history<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
-        to_numpy1(py, self.inner.history().to_vec())
+        let costs = costs.extract::<numpy::PyArrayLike1<'_, f64, numpy::AllowTypeChange>>();
+        let costs = costs.map_err(|_| PyTypeError::new_err("costs: expected a 1-D array"))?;
+        self.inner
+            .tell(&costs.as_array().to_vec())
+            .map_err(core_err)
     }
 }
+
+getters!(PySwarm {
+    finished = |s, _py| s.finished();
+    best = |s, py| to_numpy1(py, s.best().to_vec());
+    best_cost = |s, _py| s.best_cost();
+    finite_evaluations = |s, _py| s.finite_evaluations();
+    history = |s, py| to_numpy1(py, s.history().to_vec());
+});
 
 /// One gain-tuning problem of paper 001, eq. (52) (docs: `_core.pyi`).
 #[pyclass(name = "GainProblem", module = "exoctl._core", frozen)]
@@ -168,11 +144,7 @@ impl PyGainProblem {
         reference: PyGaitReference,
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let kind = LawKind::from_name(controller).map_err(|_| {
-            let known = LawKind::ALL.map(LawKind::name).join(", ");
-            let reason = format!("unknown controller {controller:?}; known: {known}");
-            value_err("controller", reason)
-        })?;
+        let kind = LawKind::from_name(controller).map_err(core_err)?;
         let mut problem = GainProblem::new(plant.inner, model.inner, reference.inner);
         set_keywords(&mut problem, kwargs, &PROBLEM, "GainProblem setting", true)?;
         problem.validate().map_err(core_err)?;
@@ -181,19 +153,11 @@ impl PyGainProblem {
         })
     }
 
-    /// Gain names in the order of a particle's coordinates (each a hip, knee pair).
     #[getter]
     fn gain_names(&self) -> Vec<String> {
-        self.inner
-            .kind
-            .gain_names()
-            .iter()
-            .flat_map(|n| [format!("{n}[hip]"), format!("{n}[knee]")])
-            .collect()
+        self.inner.kind.coordinate_names()
     }
 
-    /// Costs of the rows of ``positions`` (n, dims), evaluated in parallel in Rust with the
-    /// GIL released; the result does not depend on ``threads``.
     #[pyo3(signature = (positions, threads = None))]
     fn evaluate<'py>(
         &self,

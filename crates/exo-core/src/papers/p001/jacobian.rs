@@ -13,26 +13,43 @@ use crate::model::SeaLeg;
 use crate::reference::{FourierReference, JointTrajectory, ReferenceSignal};
 use crate::sim::{continuous_closed_loop_jacobian, sampled_closed_loop_jacobian};
 
-/// Where a closed-loop Jacobian is taken.
-#[derive(Debug, Clone, Copy)]
-pub struct JacobianAt<'a> {
+/// Where a closed-loop Jacobian is taken; [`JacobianAt::new`] holds the defaults.
+#[derive(Debug, Clone)]
+pub struct JacobianAt {
     /// The plant.
-    pub plant: &'a SeaLeg,
-    /// The gait.
-    pub reference: &'a FourierReference<2>,
-    /// The time, s.
+    pub plant: SeaLeg,
+    /// The time, s (0).
     pub t: f64,
+    /// The gait.
+    pub reference: FourierReference<2>,
     /// The plant state (`None`: on the reference at `t`, springs deflected against gravity, a
     /// cascade's motors on its virtual reference).
     pub x: Option<SVector<f64, 8>>,
+    /// The sampled loop's plant step, s (1e-5; RK4).
+    pub dt: f64,
     /// The law's internal states (empty: their start values; for a cascade, all of them or
     /// only those that carry dynamics).
-    pub xc: &'a [f64],
+    pub xc: Vec<f64>,
     /// The actuator limit (`None`: the plant's `tau_rated`).
     pub u_limit: Option<Vector2<f64>>,
-    /// `Some((control_period, dt))`: the sampled loop's one-period map, the plant integrated
-    /// with RK4 steps of `dt`.
-    pub sampling: Option<(f64, f64)>,
+    /// `Some(period)`: the sampled loop's one-period map (`None`: the continuous-time loop).
+    pub control_period: Option<f64>,
+}
+
+impl JacobianAt {
+    /// At `t = 0`, every default.
+    pub fn new(plant: SeaLeg, reference: FourierReference<2>) -> Self {
+        Self {
+            plant,
+            t: 0.0,
+            reference,
+            x: None,
+            dt: 1e-5,
+            xc: Vec::new(),
+            u_limit: None,
+            control_period: None,
+        }
+    }
 }
 
 /// The resolved point: `(plant, reference, t, x, xc, limit, sampling)`.
@@ -48,8 +65,9 @@ type Point<'a> = (
 
 /// The Jacobian of `law`'s closed loop at `at` (plant states, then the law's internal states),
 /// row-major, with its width.
-pub fn closed_loop_jacobian(law: &Law, at: &JacobianAt<'_>) -> Result<(Vec<f64>, usize)> {
-    if let Some((period, dt)) = at.sampling {
+pub fn closed_loop_jacobian(law: &Law, at: &JacobianAt) -> Result<(Vec<f64>, usize)> {
+    let sampling = at.control_period.map(|period| (period, at.dt));
+    if let Some((period, dt)) = sampling {
         ensure_positive("control_period", period)?;
         ensure_positive("dt", dt)?;
     }
@@ -70,7 +88,7 @@ pub fn closed_loop_jacobian(law: &Law, at: &JacobianAt<'_>) -> Result<(Vec<f64>,
             law.consistent_start(at.t, &at.plant.state_on(&r0.q, &r0.qd), &r0)
         }
     };
-    let p: Point<'_> = (at.plant, at.reference, at.t, x, at.xc, limit, at.sampling);
+    let p: Point<'_> = (&at.plant, &at.reference, at.t, x, &at.xc, limit, sampling);
     match law {
         Law::PdGravity(l) => Ok((jacobian_with::<_, 0, 8>(l, p)?, 8)),
         Law::Pid(l) => Ok((jacobian_with::<_, 2, 10>(l, p)?, 10)),

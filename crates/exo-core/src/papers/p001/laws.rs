@@ -79,6 +79,14 @@ impl LawKind {
         }
     }
 
+    /// A particle's coordinate names: each gain's `[hip]` and `[knee]`.
+    pub fn coordinate_names(self) -> Vec<String> {
+        let names = self.gain_names().iter();
+        names
+            .flat_map(|n| [format!("{n}[hip]"), format!("{n}[knee]")])
+            .collect()
+    }
+
     /// True for the cascaded laws (an outer link stage and an inner motor loop).
     pub const fn is_cascade(self) -> bool {
         matches!(
@@ -350,6 +358,15 @@ pub fn feedforward_from_name(name: &str) -> Result<SwitchingFeedforward> {
             "feedforward",
             "unknown mode; expected 'full' or 'value'",
         )),
+    }
+}
+
+/// A realisation's settings `(order, bandwidth, lipschitz)`, `None` where its kind has none.
+pub fn realisation_settings(r: &MotorReference) -> (Option<usize>, Option<f64>, Option<f64>) {
+    match *r {
+        MotorReference::Analytic => (None, None, None),
+        MotorReference::CommandFilter { order, bandwidth } => (Some(order), Some(bandwidth), None),
+        MotorReference::Levant { order, lipschitz } => (Some(order), None, Some(lipschitz)),
     }
 }
 

@@ -18,7 +18,10 @@ pub mod run;
 pub mod two_rate;
 
 pub use jacobian::{closed_loop_jacobian, JacobianAt};
-pub use laws::{feedforward_from_name, realisation_label, BuildLaw, Law, LawKind, LawSettings};
+pub use laws::{
+    feedforward_from_name, realisation_label, realisation_settings, BuildLaw, Law, LawKind,
+    LawSettings,
+};
 pub use objective::{
     CostWeights, GainObjective, GainProblem, Normalization, TunableLaw, DIVERGED_COST,
 };

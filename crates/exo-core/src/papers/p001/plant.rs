@@ -1,7 +1,29 @@
 //! How far a leg's parameters may sit from paper 001's presets (Tables 2 and 3) before
-//! `exoctl.SeaLeg` asks for `unchecked=True`: the one home of that rule.
+//! `exoctl.SeaLeg` asks for `unchecked=True` (the one home of that rule), the presets and the
+//! leg's description.
 
-use crate::model::SeaLegParams;
+use crate::model::{SeaLeg, SeaLegParams};
+
+/// Table 2's leg, with Table 3's human segments when `human`.
+pub fn preset(human: bool) -> SeaLeg {
+    let params = if human {
+        SeaLegParams::paper_with_human()
+    } else {
+        SeaLegParams::paper()
+    };
+    // The presets are valid by construction; validate anyway rather than unwrap.
+    SeaLeg::new(params).unwrap_or_else(|_| SeaLeg::paper())
+}
+
+/// A leg's short description (its masses, springs and whether it carries the human).
+pub fn describe(p: &SeaLegParams) -> String {
+    let human = if p.human.is_some() { "True" } else { "None" };
+    let (m1, m2, k) = (p.m1, p.m2, p.k);
+    format!(
+        "SeaLeg(m1={m1}, m2={m2}, k=({}, {}), human={human})",
+        k[0], k[1]
+    )
+}
 
 /// How far (a factor, either way) a positive parameter may sit from Table 2's (or Table 3's)
 /// value.
