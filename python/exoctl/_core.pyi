@@ -597,7 +597,9 @@ class Pid(_Law):
     """PID, paper 001 eq. (11)-(12): ``tau = Kp e + Kd e' + Ki xi``, ``xi' = e``,
     ``e = q_e^des - q_e``, no gravity compensation. Anti-windup by conditional integration
     (the integral of a joint is frozen while its command saturates in the error's direction)."""
-    def __new__(cls, kp: ArrayLike, ki: ArrayLike, kd: ArrayLike, *, tau_max: float = 50.0) -> Pid: ...
+    def __new__(
+        cls, kp: ArrayLike, ki: ArrayLike, kd: ArrayLike, *, tau_max: float = 50.0
+    ) -> Pid: ...
     @staticmethod
     def paper() -> Pid:
         """The paper's preset (Table 4 gains, 50 N m limit)."""

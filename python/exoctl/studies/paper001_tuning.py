@@ -67,6 +67,20 @@ def _evaluate(name: str, controller: Any) -> pd.DataFrame:
     return compare_with_paper(res.metrics(), paper_rows("table5", name))
 
 
+def _pso(name: str, seed: int, progress: bool, budget: tuple[int, int, int]) -> tune.PsoResult:
+    """The paper's swarm on controller ``name`` with ``budget`` = (particles, iterations,
+    cycles)."""
+    particles, iterations, cycles = budget
+    return tune.pso(
+        ALL[name],
+        particles=particles,
+        iterations=iterations,
+        cycles=cycles,
+        seed=seed,
+        progress=progress,
+    )
+
+
 def run_tuning(
     out: str | Path = "out",
     controllers: list[str] | None = None,
@@ -84,14 +98,7 @@ def run_tuning(
     gain_rows, metric_rows = [], []
     for name in controllers or list(ALL):
         t0 = time.perf_counter()
-        r = tune.pso(
-            ALL[name],
-            particles=particles,
-            iterations=iterations,
-            cycles=cycles,
-            seed=seed,
-            progress=progress,
-        )
+        r = _pso(name, seed, progress, (particles, iterations, cycles))
         study.seconds[name] = time.perf_counter() - t0
         study.results[name] = r
         paper = table4[table4["controller"] == name]
@@ -185,14 +192,7 @@ def variance(
     """Final cost per seed and their relative standard deviation (paper: < 1 %)."""
     rows = []
     for s in seeds:
-        r = tune.pso(
-            ALL[controller],
-            seed=s,
-            progress=progress,
-            particles=particles,
-            iterations=iterations,
-            cycles=cycles,
-        )
+        r = _pso(controller, s, progress, (particles, iterations, cycles))
         rows.append({"seed": s, "best_cost": r.best_cost})
     df = pd.DataFrame.from_records(rows)
     df.attrs["rsd"] = float(df["best_cost"].std(ddof=0) / df["best_cost"].mean())
