@@ -11,8 +11,8 @@ use exo_core::control::{
     Pid, PidGains, Sampled, CASCADE_STATES,
 };
 use exo_core::papers::p001::{
-    feedforward_from_name, realisation_label, realisation_settings, BuildLaw, Law, LawKind,
-    LawSettings,
+    feedforward_from_name, one_boundary_layer, realisation_label, realisation_settings, BuildLaw,
+    Law, LawKind, LawSettings,
 };
 use nalgebra::Vector2;
 use numpy::PyArray1;
@@ -22,7 +22,7 @@ use pyo3::types::PyDict;
 
 use crate::convert::{
     core_err, fixed, getters, int_arg, keyword, keyword_pair, keyword_set, keywords_dict, optional,
-    real, scalar, set_keywords, svector_to_numpy, text, value_err, Arg, Keyword,
+    real, scalar, set_keywords, svector_to_numpy, text, Arg, Keyword,
 };
 use crate::reference::joint_sample;
 use crate::sea_leg::PySeaLeg;
@@ -34,9 +34,13 @@ type Table<G> = [Keyword<LawSettings<G>>];
 fn shared<G>() -> [Keyword<LawSettings<G>>; 8] {
     [
         keyword!("tau_max": tau_max = scalar),
-        keyword_set!("model": model = model_arg),
+        keyword_set!("model": model = |n, v: Arg<'_, '_>| v.extract::<PySeaLeg>().map(|m| m.inner)
+            .map_err(|_| PyTypeError::new_err(format!("{n}: expected an exoctl.SeaLeg")))),
         keyword_set!("motor_reference": motor_reference = |n, v| optional(n, v, text)),
-        keyword!("reference_order": reference_order = |n, v| optional(n, v, order_arg)),
+        // Any integer (below 1 the core refuses it, naming the argument).
+        keyword!("reference_order": reference_order = |n, v| optional(n, v, |n, v| {
+            Ok(int_arg(n, v)?.clamp(-1, 1 << 40) as i64)
+        })),
         keyword!("bandwidth": bandwidth = |n, v| optional(n, v, real)),
         keyword!("lipschitz": lipschitz = |n, v| optional(n, v, real)),
         keyword_set!("discretisation": discretisation = text),
@@ -44,30 +48,12 @@ fn shared<G>() -> [Keyword<LawSettings<G>>; 8] {
     ]
 }
 
-fn model_arg(name: &str, v: Arg<'_, '_>) -> PyResult<exo_core::model::SeaLeg> {
-    let model = v.extract::<PySeaLeg>().map(|m| m.inner);
-    model.map_err(|_| PyTypeError::new_err(format!("{name}: expected an exoctl.SeaLeg")))
-}
-
-/// An order: any integer (below 1 the core refuses it, naming the argument).
-fn order_arg(name: &str, v: Arg<'_, '_>) -> PyResult<i64> {
-    int_arg(name, v).map(|i| i.clamp(-1, 1 << 40) as i64)
-}
-
-/// CT-SMC's boundary layer: one for both joints, shown as a pair like every gain (so a pair of
-/// equal values is accepted too: `gains` round-trips into the constructor).
+/// CT-SMC's boundary layer, a pair of equal values (the core's `one_boundary_layer`).
 const PHI: Keyword<LawSettings<CtSmcGains>> = Keyword {
     name: "phi",
     get: |s, py| Ok(svector_to_numpy(py, &Vector2::repeat(s.gains.phi)).into_any()),
     set: |s, n, v| {
-        let phi = fixed::<2>(n, v, true)?;
-        if phi[0] != phi[1] {
-            return Err(value_err(
-                n,
-                "one boundary layer for both joints (equal values)",
-            ));
-        }
-        s.gains.phi = phi[0];
+        s.gains.phi = one_boundary_layer(fixed::<2>(n, v, true)?).map_err(core_err)?;
         Ok(())
     },
 };
@@ -81,34 +67,27 @@ const ST_EXTRA: [Keyword<LawSettings<CtSuperTwistingGains>>; 2] = [
 ];
 
 /// How a cascaded law realises ``q_m^des'`` and ``q_m^des''`` (docs: `_core.pyi`).
-#[pyclass(name = "MotorReference", module = "exoctl._core", frozen, get_all, eq)]
+#[pyclass(name = "MotorReference", module = "exoctl._core", frozen, eq)]
 #[derive(Clone, PartialEq)]
 pub struct PyMotorReference {
-    kind: &'static str,
-    order: Option<usize>,
-    bandwidth: Option<f64>,
-    lipschitz: Option<f64>,
+    inner: MotorReference,
 }
 
-impl From<MotorReference> for PyMotorReference {
-    fn from(r: MotorReference) -> Self {
-        let (order, bandwidth, lipschitz) = realisation_settings(&r);
-        let kind = r.kind();
-        Self {
-            kind,
-            order,
-            bandwidth,
-            lipschitz,
-        }
-    }
-}
+getters!(PyMotorReference {
+    kind = |r, _py| r.kind();
+    order = |r, _py| realisation_settings(r).0;
+    bandwidth = |r, _py| realisation_settings(r).1;
+    lipschitz = |r, _py| realisation_settings(r).2;
+});
 
 #[pymethods]
 impl PyMotorReference {
     fn __repr__(&self) -> String {
+        let (kind, (order, bandwidth, lipschitz)) =
+            (self.inner.kind(), realisation_settings(&self.inner));
         format!(
-            "MotorReference(kind={:?}, order={:?}, bandwidth={:?}, lipschitz={:?})",
-            self.kind, self.order, self.bandwidth, self.lipschitz
+            "MotorReference(kind={kind:?}, order={order:?}, bandwidth={bandwidth:?}, \
+             lipschitz={lipschitz:?})"
         )
     }
 }
@@ -117,7 +96,7 @@ impl PyMotorReference {
 macro_rules! realisation_methods {
     ($py:ident) => {
         getters!($py {
-            motor_reference = |c, _py| PyMotorReference::from(c.law().realisation());
+            motor_reference = |c, _py| PyMotorReference { inner: c.law().realisation() };
             realisation = |c, _py| realisation_label(&c.law().realisation(), c.law().discretisation());
             discretisation = |c, _py| c.law().discretisation().kind();
         });
@@ -140,10 +119,6 @@ macro_rules! law_class {
 
         impl $py {
             const GAINS: &'static Table<<$law as BuildLaw>::Gains> = &[$($gain),*];
-
-            fn settings(&self) -> LawSettings<<$law as BuildLaw>::Gains> {
-                LawSettings::new(*self.inner.law().gains())
-            }
         }
 
         #[pymethods]
@@ -175,13 +150,11 @@ macro_rules! law_class {
             fn step<'py>(
                 &mut self,
                 py: Python<'py>,
-                t: f64,
+                t: Arg<'_, 'py>,
                 y: Arg<'_, 'py>,
                 reference: Arg<'_, 'py>,
             ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-                if !t.is_finite() {
-                    return Err(value_err("t", "must be finite"));
-                }
+                let t = scalar("t", t)?;
                 let y = fixed::<8>("y", y, false)?;
                 let r = joint_sample(reference)?;
                 Ok(svector_to_numpy(py, &self.inner.step(t, &y, &r)))
@@ -192,7 +165,7 @@ macro_rules! law_class {
             }
 
             fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-                let s = self.settings();
+                let s = LawSettings::new(*self.inner.law().gains());
                 let body = Self::GAINS.iter().map(|k| {
                     let v: Vec<f64> = (k.get)(&s, py)?.extract()?;
                     Ok(format!("{}=[{}, {}]", k.name, v[0], v[1]))
@@ -270,9 +243,8 @@ law_class! {
 }
 realisation_methods!(PyBacksteppingSuperTwisting);
 
-/// The registry: the law of a controller object (one dispatch per run, outside the loop),
-/// and `register`, which adds the five classes, `MotorReference`, `LAWS` (the
-/// `(registry name, class)` pairs in the order of `LawKind::ALL`) and `CASCADE_LAWS`.
+/// The registry: `law_of` (one dispatch per run, outside the loop) and `register` (the classes,
+/// `LAWS`: `(registry name, class)` in `LawKind::ALL`'s order, and `CASCADE_LAWS`).
 macro_rules! registry {
     ($($kind:ident => $py:ident),* $(,)?) => {
         /// The registry law of a controller object.

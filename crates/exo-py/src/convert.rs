@@ -423,6 +423,22 @@ macro_rules! keyword_set {
 }
 pub(crate) use keyword_set;
 
+/// A [`Keyword`] for the field `t.$f` written as `$conv(name, value)?` and read as
+/// `$shown(t.$f)` (e.g. a mode stored as a flag, shown by its name).
+macro_rules! keyword_shown {
+    ($name:literal: $($f:tt).+ = $conv:expr, shown $shown:expr) => {
+        $crate::convert::Keyword {
+            name: $name,
+            get: |t, py| pyo3::IntoPyObjectExt::into_bound_py_any($shown(t.$($f).+), py),
+            set: |t, n, v| {
+                t.$($f).+ = $conv(n, v)?;
+                Ok(())
+            },
+        }
+    };
+}
+pub(crate) use keyword_shown;
+
 /// A [`Keyword`] for a `[hip, knee]` pair field (a scalar sets both), read as a (2,) array.
 macro_rules! keyword_pair {
     ($name:literal: $($f:tt).+) => {

@@ -12,31 +12,18 @@ use exo_core::papers::p001::{
 use exo_core::prelude::*;
 use exo_core::sim::{RunChecks, RunSummary};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
-use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
-use pyo3::IntoPyObjectExt;
 
 use crate::controllers::law_of;
 use crate::convert::{
-    at_least_one, core_err, fixed, flag, getters, keyword, keyword_set, keywords_dict,
-    keywords_into, optional, real, scalar, seed_arg, set_keywords, text, to_numpy1, to_numpy2,
-    value_err, vector, Arg, Keyword, OptArg,
+    at_least_one, core_err, fixed, flag, getters, keyword, keyword_set, keyword_shown,
+    keywords_dict, keywords_into, optional, real, scalar, seed_arg, set_keywords, text, to_numpy1,
+    to_numpy2, value_err, vector, Arg, Keyword, OptArg,
 };
 use crate::reference::PyGaitReference;
 use crate::results::RunOutcome;
 use crate::sea_leg::PySeaLeg;
-
-fn plant_of(obj: Arg<'_, '_>) -> PyResult<SeaLeg> {
-    obj.extract::<PySeaLeg>()
-        .map(|p| p.inner)
-        .map_err(|_| PyTypeError::new_err("plant: expected an exoctl.SeaLeg"))
-}
-
-fn reference_of(obj: Arg<'_, '_>) -> PyResult<PyGaitReference> {
-    obj.extract::<PyGaitReference>()
-        .map_err(|_| PyTypeError::new_err("reference: expected an exoctl.GaitReference"))
-}
 
 /// `inner_loop` by name (the core's modes).
 fn inner_loop(name: &str, v: Arg<'_, '_>) -> PyResult<bool> {
@@ -76,17 +63,13 @@ const CHECKS: [Keyword<RunChecks>; 4] = [
 
 /// The checked run of `simulate`'s arguments (the core's `RunSpec::prepare`, on the GIL).
 fn prepare(
-    (plant, controller, reference): (Arg<'_, '_>, Arg<'_, '_>, Arg<'_, '_>),
+    (plant, controller, reference): (PySeaLeg, Arg<'_, '_>, PyGaitReference),
     duration: f64,
     dt: f64,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PreparedRun> {
-    let (plant, law, reference) = (
-        plant_of(plant)?,
-        law_of(controller)?,
-        reference_of(reference)?,
-    );
-    let mut spec = RunSpec::new(plant, law, reference.inner, duration, dt);
+    let law = law_of(controller)?;
+    let mut spec = RunSpec::new(plant.inner, law, reference.inner, duration, dt);
     set_keywords(&mut spec, kwargs, &RUN, "simulate argument", true)?;
     spec.prepare().map_err(core_err)
 }
@@ -96,9 +79,9 @@ fn prepare(
 #[pyo3(signature = (plant, controller, reference, duration, dt, **kwargs))]
 pub fn simulate<'py>(
     py: Python<'py>,
-    plant: Arg<'_, 'py>,
+    plant: PySeaLeg,
     controller: Arg<'_, 'py>,
-    reference: Arg<'_, 'py>,
+    reference: PyGaitReference,
     duration: f64,
     dt: f64,
     kwargs: Option<&Bound<'py, PyDict>>,
@@ -118,10 +101,11 @@ fn batch_run(d: &Bound<'_, PyDict>) -> PyResult<PreparedRun> {
         rest.del_item(k)?;
         Ok(v)
     };
-    let (plant, controller, reference) = (take("plant")?, take("controller")?, take("reference")?);
-    let duration = real("duration", &take("duration")?)?;
+    let (plant, controller) = (take("plant")?.extract()?, take("controller")?);
+    let (reference, duration) = (take("reference")?.extract()?, take("duration")?);
     let dt = take("dt").map_or(Ok(1e-3), |v| real("dt", &v))?;
-    prepare((&plant, &controller, &reference), duration, dt, Some(&rest))
+    let args = (plant, &controller, reference);
+    prepare(args, real("duration", &duration)?, dt, Some(&rest))
 }
 
 /// Runs many independent simulations in parallel (rayon); see `_core.pyi`.
@@ -161,12 +145,12 @@ pub fn simulate_batch<'py>(
 /// One run of the SEA leg, as logged by the engine (docs: `_core.pyi`).
 #[pyclass(name = "SeaLegRun", module = "exoctl._core", frozen, get_all)]
 pub struct PySeaLegRun {
+    outcome: RunOutcome,
     t: Py<PyArray1<f64>>,
     x: Py<PyArray2<f64>>,
+    steps: usize,
     xc: Py<PyArray2<f64>>,
     u: Py<PyArray2<f64>>,
-    outcome: RunOutcome,
-    steps: usize,
     saturated_samples: usize,
     control_samples: usize,
     integrator: &'static str,
@@ -175,11 +159,8 @@ pub struct PySeaLegRun {
 #[pymethods]
 impl PySeaLegRun {
     fn __repr__(&self) -> String {
-        let (steps, status) = (self.steps, &self.outcome.status);
-        format!(
-            "SeaLegRun({steps} steps, {status}, integrator={:?})",
-            self.integrator
-        )
+        let (steps, status, integrator) = (self.steps, &self.outcome.status, self.integrator);
+        format!("SeaLegRun({steps} steps, {status}, integrator={integrator:?})")
     }
 }
 
@@ -224,12 +205,12 @@ const AT: [Keyword<JacobianAt>; 6] = [
 #[pyo3(signature = (plant, controller, reference, **kwargs))]
 pub fn closed_loop_jacobian<'py>(
     py: Python<'py>,
-    plant: Arg<'_, 'py>,
+    plant: PySeaLeg,
     controller: Arg<'_, 'py>,
-    reference: Arg<'_, 'py>,
+    reference: PyGaitReference,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let mut at = JacobianAt::new(plant_of(plant)?, reference_of(reference)?.inner);
+    let mut at = JacobianAt::new(plant.inner, reference.inner);
     set_keywords(&mut at, kwargs, &AT, "closed_loop_jacobian argument", false)?;
     let (rows, width) = jacobian(&law_of(controller)?, &at).map_err(core_err)?;
     to_numpy2(py, rows, width)
@@ -243,14 +224,7 @@ const CONDITION: [Keyword<Condition>; 7] = [
     keyword!("counts_per_rev": counts_per_rev = |n, v| optional(n, v, real)),
     keyword!("angle_noise_std": angle_noise_std = real),
     keyword!("seed": seed = seed_arg),
-    Keyword {
-        name: "inner_loop",
-        get: |c, py| inner_loop_name(c.continuous_inner_loop).into_bound_py_any(py),
-        set: |c, n, v| {
-            c.continuous_inner_loop = inner_loop(n, v)?;
-            Ok(())
-        },
-    },
+    keyword_shown!("inner_loop": continuous_inner_loop = inner_loop, shown inner_loop_name),
 ];
 
 /// Paper 001's test condition, `papers::p001::Condition` (docs: `_core.pyi`).

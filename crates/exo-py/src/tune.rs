@@ -1,23 +1,17 @@
 //! `exoctl._core` tuning: the swarm (ask/tell) and the gain problems, evaluated in parallel.
 
 use exo_core::papers::p001::{CostWeights, GainObjective, GainProblem, LawKind, Normalization};
-use exo_core::tune::{Objective, PsoConfig, Swarm};
+use exo_core::tune::{costs, Objective, PsoConfig, Swarm};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
     at_least_one, core_err, flag, getters, keyword, keyword_set, keywords_dict, matrix, scalar,
-    seed_arg, set_keywords, to_numpy1, to_numpy2, value_err, vector, Arg, Keyword,
+    seed_arg, set_keywords, to_numpy1, to_numpy2, vector, Keyword,
 };
 use crate::reference::PyGaitReference;
 use crate::sea_leg::PySeaLeg;
-
-/// Particle swarm of paper 001 (section 3.1), ask/tell (docs: `_core.pyi`).
-#[pyclass(name = "Swarm", module = "exoctl._core")]
-pub struct PySwarm {
-    inner: Swarm,
-}
 
 /// The swarm's settings by keyword, on top of the core's `PsoConfig::paper` (their one home).
 const SWARM: [Keyword<PsoConfig>; 10] = [
@@ -38,6 +32,12 @@ const SWARM: [Keyword<PsoConfig>; 10] = [
 #[pyfunction]
 pub fn swarm_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     keywords_dict(py, &PsoConfig::paper(0), &SWARM)
+}
+
+/// Particle swarm of paper 001 (section 3.1), ask/tell (docs: `_core.pyi`).
+#[pyclass(name = "Swarm", module = "exoctl._core")]
+pub struct PySwarm {
+    inner: Swarm,
 }
 
 #[pymethods]
@@ -93,45 +93,16 @@ const PROBLEM: [Keyword<GainProblem>; 10] = [
     keyword!("dt": dt = scalar),
     keyword!("control_period": control_period = scalar),
     keyword!("continuous": continuous = flag),
-    keyword_set!("weights": weights = weights_arg),
-    keyword_set!("normalization": normalization = normalization_arg),
+    keyword_set!("weights": weights = |n, v| CostWeights::from_slice(&vector(n, v)?).map_err(core_err)),
+    keyword_set!("normalization": normalization = |n, v| {
+        Normalization::from_rows(&matrix(n, v, 2)?.1).map_err(core_err)
+    }),
     keyword!("log_every": log_every = at_least_one),
     keyword!("tau_limit": tau_limit = scalar),
     keyword!("settle": settle = scalar),
     keyword!("window": window = scalar),
     keyword!("jacobian_every": jacobian_every = at_least_one),
 ];
-
-/// Eq. (52)'s weights `(W1, W2, W3, W4)`.
-fn weights_arg(name: &str, v: Arg<'_, '_>) -> PyResult<CostWeights> {
-    let w = vector(name, v)?;
-    let [mse_pos, mse_vel, jerk, torque] = w[..] else {
-        return Err(value_err(name, "expected four numbers (W1, W2, W3, W4)"));
-    };
-    Ok(CostWeights {
-        mse_pos,
-        mse_vel,
-        jerk,
-        torque,
-    })
-}
-
-/// The normalisation bounds, 3 rows (mse_pos, mse_vel, jerk) of `(lo, hi)`.
-fn normalization_arg(name: &str, v: Arg<'_, '_>) -> PyResult<Normalization> {
-    let (rows, n) = matrix(name, v, 2)?;
-    if rows != 3 {
-        return Err(value_err(
-            name,
-            "expected 3 rows (mse_pos, mse_vel, jerk) of (lo, hi)",
-        ));
-    }
-    let (mse_pos, mse_vel, jerk) = ((n[0], n[1]), (n[2], n[3]), (n[4], n[5]));
-    Ok(Normalization {
-        mse_pos,
-        mse_vel,
-        jerk,
-    })
-}
 
 #[pymethods]
 impl PyGainProblem {
@@ -166,21 +137,8 @@ impl PyGainProblem {
         threads: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
         let threads = crate::guard::threads_arg("threads", threads)?;
-        let objective = &self.inner;
-        let dims = objective.dims();
-        let (_, data) = matrix("positions", positions, dims)?;
-        let costs = crate::guard::interruptible_in_pool(py, threads, || -> Vec<f64> {
-            use rayon::prelude::*;
-            data.par_chunks(dims)
-                .map(|g| {
-                    if exo_core::limits::interrupt_requested() {
-                        f64::NAN
-                    } else {
-                        objective.cost(g)
-                    }
-                })
-                .collect()
-        })?;
+        let (_, data) = matrix("positions", positions, self.inner.dims())?;
+        let costs = crate::guard::interruptible_in_pool(py, threads, || costs(&self.inner, &data))?;
         Ok(to_numpy1(py, costs))
     }
 }

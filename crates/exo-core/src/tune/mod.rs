@@ -1,5 +1,6 @@
 //! Gain tuning: a particle swarm (ask/tell, [`Swarm`]; [`minimize`] runs it in parallel) and
-//! the [`Objective`] trait it minimises, over any plant and law. A paper's own objective
+//! the [`Objective`] trait it minimises ([`costs`]: many vectors in parallel), over any plant
+//! and law. A paper's own objective
 //! lives in its wing (paper 001's eq. (52): `crate::papers::p001::GainObjective`).
 
 pub mod pso;
@@ -14,6 +15,21 @@ pub trait Objective: Sync {
     fn dims(&self) -> usize;
     /// The cost of `x` (`x.len() == dims()`).
     fn cost(&self, x: &[f64]) -> f64;
+}
+
+/// The costs of the rows of `positions` (row-major, `dims()` columns), in parallel (rayon); a
+/// row reached after an interrupt request costs NaN (the caller reports the interrupt).
+pub fn costs<O: Objective>(objective: &O, positions: &[f64]) -> Vec<f64> {
+    use rayon::prelude::*;
+    let rows = positions.par_chunks(objective.dims().max(1));
+    rows.map(|g| {
+        if crate::limits::interrupt_requested() {
+            f64::NAN
+        } else {
+            objective.cost(g)
+        }
+    })
+    .collect()
 }
 
 /// Runs the swarm of `config` on `objective` (see [`minimize`]).

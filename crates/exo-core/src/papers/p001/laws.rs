@@ -259,20 +259,20 @@ where
 pub struct LawSettings<G> {
     /// The gains.
     pub gains: G,
-    /// The controller's model of the leg (Table 2's; PD+G and the cascades).
-    pub model: SeaLeg,
-    /// Output limit per joint, N m (50).
-    pub tau_max: f64,
     /// A cascade's realisation of `q_m^des'`, `q_m^des''` by name (`None`: the law's default).
     pub motor_reference: Option<String>,
+    /// The controller's model of the leg (Table 2's; PD+G and the cascades).
+    pub model: SeaLeg,
     /// Its filter's or differentiator's order (`None`: the kind's default).
     pub reference_order: Option<i64>,
+    /// Output limit per joint, N m (50).
+    pub tau_max: f64,
     /// Its filter's bandwidth, rad/s (`None`: the default).
     pub bandwidth: Option<f64>,
-    /// Its differentiator's Lipschitz constant (`None`: the default).
-    pub lipschitz: Option<f64>,
     /// The super-twisting terms' discretisation, `"explicit"` or `"implicit"`.
     pub discretisation: String,
+    /// Its differentiator's Lipschitz constant (`None`: the default).
+    pub lipschitz: Option<f64>,
     /// The implicit discretisation's sample period, s.
     pub period: Option<f64>,
 }
@@ -348,6 +348,18 @@ build_cascade!(
     CtSuperTwisting(CtSuperTwistingGains),
     BacksteppingSuperTwisting(BacksteppingSuperTwistingGains)
 );
+
+/// CT-SMC's boundary layer `phi` from a `[hip, knee]` pair: one for both joints (shown as a
+/// pair like every gain, so a pair of equal values round-trips into the constructor).
+pub fn one_boundary_layer(phi: Vector2<f64>) -> Result<f64> {
+    if phi[0] != phi[1] {
+        return Err(ExoError::invalid(
+            "phi",
+            "one boundary layer for both joints (equal values)",
+        ));
+    }
+    Ok(phi[0])
+}
 
 /// `feedforward`'s modes: `"full"` or `"value"` ([`SwitchingFeedforward`]).
 pub fn feedforward_from_name(name: &str) -> Result<SwitchingFeedforward> {

@@ -19,8 +19,8 @@ pub mod two_rate;
 
 pub use jacobian::{closed_loop_jacobian, JacobianAt};
 pub use laws::{
-    feedforward_from_name, realisation_label, realisation_settings, BuildLaw, Law, LawKind,
-    LawSettings,
+    feedforward_from_name, one_boundary_layer, realisation_label, realisation_settings, BuildLaw,
+    Law, LawKind, LawSettings,
 };
 pub use objective::{
     CostWeights, GainObjective, GainProblem, Normalization, TunableLaw, DIVERGED_COST,

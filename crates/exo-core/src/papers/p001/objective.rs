@@ -45,6 +45,24 @@ impl CostWeights {
         }
     }
 
+    /// The weights from `(W1, W2, W3, W4)`.
+    pub fn from_slice(w: &[f64]) -> Result<Self> {
+        let [mse_pos, mse_vel, jerk, torque] = w[..] else {
+            let (expected, got) = (4, w.len());
+            return Err(ExoError::ShapeMismatch {
+                name: "weights",
+                expected,
+                got,
+            });
+        };
+        Ok(Self {
+            mse_pos,
+            mse_vel,
+            jerk,
+            torque,
+        })
+    }
+
     fn validate(&self) -> Result<()> {
         for (n, v) in [
             ("weights.mse_pos", self.mse_pos),
@@ -83,6 +101,24 @@ impl Normalization {
             mse_vel: (1e-10, 1e2),
             jerk: (1e0, 1e12),
         }
+    }
+
+    /// The bounds from 3 rows `(lo, hi)` (mse_pos, mse_vel, jerk), row-major.
+    pub fn from_rows(n: &[f64]) -> Result<Self> {
+        let [a, b, c, d, e, f] = n[..] else {
+            let (expected, got) = (6, n.len());
+            return Err(ExoError::ShapeMismatch {
+                name: "normalization",
+                expected,
+                got,
+            });
+        };
+        let (mse_pos, mse_vel, jerk) = ((a, b), (c, d), (e, f));
+        Ok(Self {
+            mse_pos,
+            mse_vel,
+            jerk,
+        })
     }
 
     fn validate(&self) -> Result<()> {

@@ -135,18 +135,18 @@ pub struct RunSpec {
     pub x0: Option<SVector<f64, 8>>,
     /// Actuator limit per joint, N m (`None`: the plant's `tau_rated`).
     pub u_limit: Option<Vector2<f64>>,
-    /// The integrator by name, `"rk4"` or `"ros2"` (`None`: [`Integration::default_for`]).
-    pub integrator: Option<String>,
-    /// With ROS2, recompute its Jacobian every this many steps (1).
-    pub jacobian_every: usize,
     /// Integrate the law's states with the plant's (false).
     pub continuous: bool,
+    /// The integrator by name, `"rk4"` or `"ros2"` (`None`: [`Integration::default_for`]).
+    pub integrator: Option<String>,
     /// A cascade's motor loop in continuous time, its link stage sampled (false).
     pub two_rate: bool,
     /// Encoders (`None`: perfect measurement).
     pub sensor: Option<EncoderSettings>,
     /// The run checks beyond divergence (their defaults).
     pub checks: RunChecks,
+    /// With ROS2, recompute its Jacobian every this many steps (1).
+    pub jacobian_every: usize,
 }
 
 impl RunSpec {
