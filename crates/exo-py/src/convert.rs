@@ -407,6 +407,16 @@ pub fn keywords_into<T>(
     Ok(target)
 }
 
+/// A [`Keyword`] table written by conversion, each conversion once:
+/// `kind conv => ["name": field, ...]; ...` makes `kind!("name": field = conv)` for each entry
+/// (`kind`: `keyword` or `keyword_set`), in the order written.
+macro_rules! keywords {
+    ($($kind:ident $conv:expr => [$($name:literal: $($f:ident).+),* $(,)?]);* $(;)?) => {
+        [$($($crate::convert::$kind!($name: $($f).+ = $conv)),*),*]
+    };
+}
+pub(crate) use keywords;
+
 /// A [`Keyword`] that is only written (an argument no `params()` reads back: its getter gives
 /// `None`), for a field that is not `Copy` or has no Python value of its own.
 macro_rules! keyword_set {

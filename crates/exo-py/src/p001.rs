@@ -17,7 +17,7 @@ use pyo3::types::{PyDict, PyDictMethods};
 
 use crate::controllers::law_of;
 use crate::convert::{
-    at_least_one, core_err, fixed, flag, getters, keyword, keyword_set, keyword_shown,
+    at_least_one, core_err, fixed, flag, getters, keyword, keyword_set, keyword_shown, keywords,
     keywords_dict, keywords_into, optional, real, scalar, seed_arg, set_keywords, text, to_numpy1,
     to_numpy2, value_err, vector, Arg, Keyword, OptArg,
 };
@@ -47,19 +47,16 @@ const RUN: [Keyword<RunSpec>; 11] = [
 
 /// The encoders' settings (`sensor`), on the core's `EncoderSettings::default()` (whose
 /// `counts_per_rev`, 0, the core refuses: the keyword is required).
-const SENSOR: [Keyword<EncoderSettings>; 3] = [
-    keyword!("counts_per_rev": counts_per_rev = scalar),
-    keyword!("angle_noise_std": angle_noise_std = scalar),
-    keyword!("seed": seed = seed_arg),
+const SENSOR: [Keyword<EncoderSettings>; 3] = keywords![
+    keyword scalar => ["counts_per_rev": counts_per_rev, "angle_noise_std": angle_noise_std];
+    keyword seed_arg => ["seed": seed];
 ];
 
 /// The run checks (`checks`), on the core's `RunChecks::default()` (`inf` disables one).
-const CHECKS: [Keyword<RunChecks>; 4] = [
-    keyword!("saturation_share": saturation_share = real),
-    keyword!("tracking_bound": tracking_bound = real),
-    keyword!("max_angle": max_angle = real),
-    keyword!("max_velocity": max_velocity = real),
-];
+const CHECKS: [Keyword<RunChecks>; 4] = keywords![keyword real => [
+    "saturation_share": saturation_share, "tracking_bound": tracking_bound,
+    "max_angle": max_angle, "max_velocity": max_velocity,
+]];
 
 /// The checked run of `simulate`'s arguments (the core's `RunSpec::prepare`, on the GIL).
 fn prepare(

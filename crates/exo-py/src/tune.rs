@@ -7,24 +7,20 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    at_least_one, core_err, flag, getters, keyword, keyword_set, keywords_dict, matrix, scalar,
-    seed_arg, set_keywords, to_numpy1, to_numpy2, vector, Keyword,
+    at_least_one, core_err, flag, getters, keywords, keywords_dict, matrix, scalar, seed_arg,
+    set_keywords, to_numpy1, to_numpy2, vector, Keyword,
 };
 use crate::reference::PyGaitReference;
 use crate::sea_leg::PySeaLeg;
 
 /// The swarm's settings by keyword, on top of the core's `PsoConfig::paper` (their one home).
-const SWARM: [Keyword<PsoConfig>; 10] = [
-    keyword!("particles": particles = at_least_one),
-    keyword!("iterations": iterations = at_least_one),
-    keyword!("cycles": cycles = at_least_one),
-    keyword!("shrink": shrink = scalar),
-    keyword!("w_start": w_start = scalar),
-    keyword!("w_end": w_end = scalar),
-    keyword!("c1": c1 = scalar),
-    keyword!("c2": c2 = scalar),
-    keyword!("max_velocity": max_velocity = scalar),
-    keyword!("seed": seed = seed_arg),
+const SWARM: [Keyword<PsoConfig>; 10] = keywords![
+    keyword at_least_one => ["particles": particles, "iterations": iterations, "cycles": cycles];
+    keyword scalar => [
+        "shrink": shrink, "w_start": w_start, "w_end": w_end, "c1": c1, "c2": c2,
+        "max_velocity": max_velocity,
+    ];
+    keyword seed_arg => ["seed": seed];
 ];
 
 /// The core's default swarm settings (section 3.1), by keyword: the defaults of `Swarm` and
@@ -89,19 +85,19 @@ pub struct PyGainProblem {
 
 /// The problem's settings by keyword, on the core's `GainProblem::new` (its defaults; `None`
 /// keeps one).
-const PROBLEM: [Keyword<GainProblem>; 10] = [
-    keyword!("dt": dt = scalar),
-    keyword!("control_period": control_period = scalar),
-    keyword!("continuous": continuous = flag),
-    keyword_set!("weights": weights = |n, v| CostWeights::from_slice(&vector(n, v)?).map_err(core_err)),
-    keyword_set!("normalization": normalization = |n, v| {
-        Normalization::from_rows(&matrix(n, v, 2)?.1).map_err(core_err)
-    }),
-    keyword!("log_every": log_every = at_least_one),
-    keyword!("tau_limit": tau_limit = scalar),
-    keyword!("settle": settle = scalar),
-    keyword!("window": window = scalar),
-    keyword!("jacobian_every": jacobian_every = at_least_one),
+const PROBLEM: [Keyword<GainProblem>; 10] = keywords![
+    keyword scalar => [
+        "dt": dt, "control_period": control_period, "tau_limit": tau_limit, "settle": settle,
+        "window": window,
+    ];
+    keyword flag => ["continuous": continuous];
+    keyword at_least_one => ["log_every": log_every, "jacobian_every": jacobian_every];
+    keyword_set |n, v| CostWeights::from_slice(&vector(n, v)?).map_err(core_err) => [
+        "weights": weights
+    ];
+    keyword_set |n, v| Normalization::from_rows(&matrix(n, v, 2)?.1).map_err(core_err) => [
+        "normalization": normalization
+    ];
 ];
 
 #[pymethods]
