@@ -1,51 +1,39 @@
 //! `exoctl._core` tuning: the swarm (ask/tell) and the gain problems, evaluated in parallel.
 
 use exo_core::papers::p001::{CostWeights, GainObjective, GainProblem, LawKind, Normalization};
-use exo_core::reference::FourierReference;
-use exo_core::tune::{Objective, PsoConfig, Swarm};
+use exo_core::tune::{costs, Objective, PsoConfig, Swarm};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    core_err, count_arg, keyword, keywords_dict, matrix, positive, scalar, set_keywords, to_numpy1,
-    to_numpy2, value_err, vector, Keyword,
+    at_least_one, core_err, flag, getters, keywords, keywords_dict, matrix, scalar, seed_arg,
+    set_keywords, to_numpy1, to_numpy2, vector, Keyword,
 };
 use crate::reference::PyGaitReference;
 use crate::sea_leg::PySeaLeg;
 
-/// Particle swarm of paper 001 (section 3.1) as an ask/tell state machine: ``ask()`` gives the
-/// positions (particles, dims), ``tell(costs)`` takes their costs. Seeded; the run depends only
-/// on the seed and the costs, so particles may be evaluated anywhere, in any order.
-#[pyclass(name = "Swarm", module = "exoctl._core")]
-pub struct PySwarm {
-    inner: Swarm,
-}
-
 /// The swarm's settings by keyword, on top of the core's `PsoConfig::paper` (their one home).
-const SWARM: [Keyword<PsoConfig>; 10] = [
-    keyword!("particles": particles = at_least_one),
-    keyword!("iterations": iterations = at_least_one),
-    keyword!("cycles": cycles = at_least_one),
-    keyword!("shrink": shrink = scalar),
-    keyword!("w_start": w_start = scalar),
-    keyword!("w_end": w_end = scalar),
-    keyword!("c1": c1 = scalar),
-    keyword!("c2": c2 = scalar),
-    keyword!("max_velocity": max_velocity = scalar),
-    keyword!("seed": seed = |n, v| count_arg(n, v, 0, i128::from(u64::MAX)).map(|s| s as u64)),
+const SWARM: [Keyword<PsoConfig>; 10] = keywords![
+    keyword at_least_one => ["particles": particles, "iterations": iterations, "cycles": cycles];
+    keyword scalar => [
+        "shrink": shrink, "w_start": w_start, "w_end": w_end, "c1": c1, "c2": c2,
+        "max_velocity": max_velocity,
+    ];
+    keyword seed_arg => ["seed": seed];
 ];
-
-/// A count of at least one (any size a machine word holds: the swarm's budget check, which
-/// names `particles` and the budget, decides what is too large).
-fn at_least_one(name: &str, v: &Bound<'_, PyAny>) -> PyResult<usize> {
-    count_arg(name, v, 1, i128::from(i64::MAX))
-}
 
 /// The core's default swarm settings (section 3.1), by keyword: the defaults of `Swarm` and
 /// of `exoctl.tune.pso`.
 #[pyfunction]
 pub fn swarm_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     keywords_dict(py, &PsoConfig::paper(0), &SWARM)
+}
+
+/// Particle swarm of paper 001 (section 3.1), ask/tell (docs: `_core.pyi`).
+#[pyclass(name = "Swarm", module = "exoctl._core")]
+pub struct PySwarm {
+    inner: Swarm,
 }
 
 #[pymethods]
@@ -68,144 +56,75 @@ impl PySwarm {
         })
     }
 
-    /// Positions to evaluate, shape (particles, dims).
     fn ask<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         to_numpy2(py, self.inner.ask().to_vec(), self.inner.dims())
     }
 
-    /// Takes the costs of the last ``ask()`` (NaN counts as +inf).
     fn tell(&mut self, costs: &Bound<'_, PyAny>) -> PyResult<()> {
-        let costs =
-            numpy::PyArrayLike1::<f64, numpy::AllowTypeChange>::extract(costs.as_borrowed())
-                .map_err(|_| {
-                    pyo3::exceptions::PyTypeError::new_err("costs: expected a 1-D array")
-                })?;
-        let c: Vec<f64> = costs.as_array().iter().copied().collect();
-        self.inner.tell(&c).map_err(core_err)
-    }
-
-    #[getter]
-    fn finished(&self) -> bool {
-        self.inner.finished()
-    }
-
-    #[getter]
-    fn best<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
-        to_numpy1(py, self.inner.best().to_vec())
-    }
-
-    #[getter]
-    fn best_cost(&self) -> f64 {
-        self.inner.best_cost()
-    }
-
-    /// Evaluations told so far that returned a finite cost (0: nothing was evaluated
-    /// successfully, and ``best`` is only the first particle's starting point).
-    #[getter]
-    fn finite_evaluations(&self) -> usize {
-        self.inner.finite_evaluations()
-    }
-
-    #[getter]
-    fn history<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
-        to_numpy1(py, self.inner.history().to_vec())
+        let costs = costs.extract::<numpy::PyArrayLike1<'_, f64, numpy::AllowTypeChange>>();
+        let costs = costs.map_err(|_| PyTypeError::new_err("costs: expected a 1-D array"))?;
+        self.inner
+            .tell(&costs.as_array().to_vec())
+            .map_err(core_err)
     }
 }
 
-/// One gain-tuning problem of paper 001: eq. (52) on one settling plus one scored gait cycle.
+getters!(PySwarm {
+    finished = |s, _py| s.finished();
+    best = |s, py| to_numpy1(py, s.best().to_vec());
+    best_cost = |s, _py| s.best_cost();
+    finite_evaluations = |s, _py| s.finite_evaluations();
+    history = |s, py| to_numpy1(py, s.history().to_vec());
+});
+
+/// One gain-tuning problem of paper 001, eq. (52) (docs: `_core.pyi`).
 #[pyclass(name = "GainProblem", module = "exoctl._core", frozen)]
 pub struct PyGainProblem {
     inner: GainObjective,
 }
 
+/// The problem's settings by keyword, on the core's `GainProblem::new` (its defaults; `None`
+/// keeps one).
+const PROBLEM: [Keyword<GainProblem>; 10] = keywords![
+    keyword scalar => [
+        "dt": dt, "control_period": control_period, "tau_limit": tau_limit, "settle": settle,
+        "window": window,
+    ];
+    keyword flag => ["continuous": continuous];
+    keyword at_least_one => ["log_every": log_every, "jacobian_every": jacobian_every];
+    keyword_set |n, v| CostWeights::from_slice(&vector(n, v)?).map_err(core_err) => [
+        "weights": weights
+    ];
+    keyword_set |n, v| Normalization::from_rows(&matrix(n, v, 2)?.1).map_err(core_err) => [
+        "normalization": normalization
+    ];
+];
+
 #[pymethods]
 impl PyGainProblem {
     #[new]
-    #[pyo3(signature = (controller, plant, model, reference, dt, control_period, continuous, weights, normalization, log_every = 1, tau_limit = 50.0, settle = None, window = None, jacobian_every = 1))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (controller, plant, model, reference, **kwargs))]
     fn new(
         controller: &str,
         plant: PySeaLeg,
         model: PySeaLeg,
         reference: PyGaitReference,
-        dt: f64,
-        control_period: f64,
-        continuous: bool,
-        weights: (f64, f64, f64, f64),
-        normalization: &Bound<'_, PyAny>,
-        log_every: i64,
-        tau_limit: f64,
-        settle: Option<f64>,
-        window: Option<f64>,
-        jacobian_every: i64,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let kind = LawKind::from_name(controller).map_err(|_| {
-            let known = LawKind::ALL.map(LawKind::name).join(", ");
-            value_err(
-                "controller",
-                format!("unknown controller {controller:?}; known: {known}"),
-            )
-        })?;
-        let (rows, n) = matrix("normalization", normalization, 2)?;
-        if rows != 3 {
-            return Err(value_err(
-                "normalization",
-                "expected 3 rows (mse_pos, mse_vel, jerk) of (lo, hi)",
-            ));
-        }
-        if log_every < 1 {
-            return Err(value_err("log_every", "must be at least 1"));
-        }
-        if jacobian_every < 1 {
-            return Err(value_err("jacobian_every", "must be at least 1"));
-        }
-        let period = FourierReference::period(&reference.inner);
-        let inner = GainProblem {
-            plant: plant.inner,
-            model: model.inner,
-            reference: reference.inner,
-            dt: positive("dt", dt)?,
-            control_period: positive("control_period", control_period)?,
-            continuous,
-            settle: settle.unwrap_or(period),
-            window: window.unwrap_or(period),
-            log_every: log_every as usize,
-            jacobian_every: jacobian_every as usize,
-            weights: CostWeights {
-                mse_pos: weights.0,
-                mse_vel: weights.1,
-                jerk: weights.2,
-                torque: weights.3,
-            },
-            normalization: Normalization {
-                mse_pos: (n[0], n[1]),
-                mse_vel: (n[2], n[3]),
-                jerk: (n[4], n[5]),
-            },
-            tau_limit,
-        };
-        inner.validate().map_err(core_err)?;
+        let kind = LawKind::from_name(controller).map_err(core_err)?;
+        let mut problem = GainProblem::new(plant.inner, model.inner, reference.inner);
+        set_keywords(&mut problem, kwargs, &PROBLEM, "GainProblem setting", true)?;
+        problem.validate().map_err(core_err)?;
         Ok(Self {
-            inner: GainObjective {
-                kind,
-                problem: inner,
-            },
+            inner: GainObjective { kind, problem },
         })
     }
 
-    /// Gain names in the order of a particle's coordinates (each a hip, knee pair).
     #[getter]
     fn gain_names(&self) -> Vec<String> {
-        self.inner
-            .kind
-            .gain_names()
-            .iter()
-            .flat_map(|n| [format!("{n}[hip]"), format!("{n}[knee]")])
-            .collect()
+        self.inner.kind.coordinate_names()
     }
 
-    /// Costs of the rows of ``positions`` (n, dims), evaluated in parallel in Rust with the
-    /// GIL released; the result does not depend on ``threads``.
     #[pyo3(signature = (positions, threads = None))]
     fn evaluate<'py>(
         &self,
@@ -214,21 +133,8 @@ impl PyGainProblem {
         threads: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
         let threads = crate::guard::threads_arg("threads", threads)?;
-        let objective = &self.inner;
-        let dims = objective.dims();
-        let (_, data) = matrix("positions", positions, dims)?;
-        let costs = crate::guard::interruptible_in_pool(py, threads, || -> Vec<f64> {
-            use rayon::prelude::*;
-            data.par_chunks(dims)
-                .map(|g| {
-                    if exo_core::limits::interrupt_requested() {
-                        f64::NAN
-                    } else {
-                        objective.cost(g)
-                    }
-                })
-                .collect()
-        })?;
+        let (_, data) = matrix("positions", positions, self.inner.dims())?;
+        let costs = crate::guard::interruptible_in_pool(py, threads, || costs(&self.inner, &data))?;
         Ok(to_numpy1(py, costs))
     }
 }

@@ -7,7 +7,11 @@
 use nalgebra::{SVector, Vector2};
 
 use super::objective::TunableLaw;
-use crate::control::{BacksteppingSuperTwisting, CtSmc, CtSuperTwisting, PdGravity, Pid};
+use crate::control::{
+    BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, CtSmc, CtSmcGains, CtSuperTwisting,
+    CtSuperTwistingGains, Discretisation, MotorReference, PdGravity, PdGravityGains, Pid, PidGains,
+    RealisationSpec, SwitchingFeedforward,
+};
 use crate::error::{ExoError, Result};
 use crate::feedback::{sampled, ContinuousController};
 use crate::model::SeaLeg;
@@ -73,6 +77,14 @@ impl LawKind {
             Self::CtSuperTwisting => CtSuperTwisting::NAMES,
             Self::Backstepping => BacksteppingSuperTwisting::NAMES,
         }
+    }
+
+    /// A particle's coordinate names: each gain's `[hip]` and `[knee]`.
+    pub fn coordinate_names(self) -> Vec<String> {
+        let names = self.gain_names().iter();
+        names
+            .flat_map(|n| [format!("{n}[hip]"), format!("{n}[knee]")])
+            .collect()
     }
 
     /// True for the cascaded laws (an outer link stage and an inner motor loop).
@@ -238,4 +250,154 @@ where
         )?
     };
     Ok(summary.status)
+}
+
+/// A law's constructor settings, as `exoctl.controllers` takes them by keyword: its gains
+/// (starting from the caller's base, e.g. Table 4's) and the settings the laws share;
+/// [`LawSettings::new`] holds their defaults and [`BuildLaw::build`] applies the rules.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LawSettings<G> {
+    /// The gains.
+    pub gains: G,
+    /// A cascade's realisation of `q_m^des'`, `q_m^des''` by name (`None`: the law's default).
+    pub motor_reference: Option<String>,
+    /// The controller's model of the leg (Table 2's; PD+G and the cascades).
+    pub model: SeaLeg,
+    /// Its filter's or differentiator's order (`None`: the kind's default).
+    pub reference_order: Option<i64>,
+    /// Output limit per joint, N m (50).
+    pub tau_max: f64,
+    /// Its filter's bandwidth, rad/s (`None`: the default).
+    pub bandwidth: Option<f64>,
+    /// The super-twisting terms' discretisation, `"explicit"` or `"implicit"`.
+    pub discretisation: String,
+    /// Its differentiator's Lipschitz constant (`None`: the default).
+    pub lipschitz: Option<f64>,
+    /// The implicit discretisation's sample period, s.
+    pub period: Option<f64>,
+}
+
+impl<G> LawSettings<G> {
+    /// Every default, on `gains`.
+    pub fn new(gains: G) -> Self {
+        Self {
+            gains,
+            model: SeaLeg::paper(),
+            tau_max: 50.0,
+            motor_reference: None,
+            reference_order: None,
+            bandwidth: None,
+            lipschitz: None,
+            discretisation: "explicit".to_string(),
+            period: None,
+        }
+    }
+
+    /// The realisation these settings name for a law whose default is `default`, and the
+    /// discretisation ([`RealisationSpec::resolve`], [`Discretisation::from_name`]).
+    pub fn realisation(&self, default: MotorReference) -> Result<(MotorReference, Discretisation)> {
+        let spec = RealisationSpec {
+            kind: self.motor_reference.as_deref(),
+            order: self.reference_order,
+            bandwidth: self.bandwidth,
+            lipschitz: self.lipschitz,
+        };
+        let d = Discretisation::from_name(&self.discretisation, self.period)?;
+        Ok((spec.resolve(default)?, d))
+    }
+}
+
+/// A law built from its [`LawSettings`] (checked by the law's constructor).
+pub trait BuildLaw: Sized {
+    /// Its gains.
+    type Gains;
+    /// The law.
+    fn build(settings: &LawSettings<Self::Gains>) -> Result<Self>;
+}
+
+impl BuildLaw for PdGravity {
+    type Gains = PdGravityGains;
+    fn build(s: &LawSettings<PdGravityGains>) -> Result<Self> {
+        Self::new(s.gains, s.model, s.tau_max)
+    }
+}
+
+impl BuildLaw for Pid {
+    type Gains = PidGains;
+    fn build(s: &LawSettings<PidGains>) -> Result<Self> {
+        Self::new(s.gains, s.tau_max)
+    }
+}
+
+macro_rules! build_cascade {
+    ($($law:ident($gains:ident)),*) => {$(
+        impl BuildLaw for $law {
+            type Gains = $gains;
+            fn build(s: &LawSettings<$gains>) -> Result<Self> {
+                let (realisation, discretisation) = s.realisation(Self::DEFAULT_REALISATION)?;
+                Self::new(s.gains, s.model, s.tau_max)?
+                    .with_realisation(realisation)?
+                    .with_discretisation(discretisation)
+            }
+        }
+    )*};
+}
+
+build_cascade!(
+    CtSmc(CtSmcGains),
+    CtSuperTwisting(CtSuperTwistingGains),
+    BacksteppingSuperTwisting(BacksteppingSuperTwistingGains)
+);
+
+/// CT-SMC's boundary layer `phi` from a `[hip, knee]` pair: one for both joints (shown as a
+/// pair like every gain, so a pair of equal values round-trips into the constructor).
+pub fn one_boundary_layer(phi: Vector2<f64>) -> Result<f64> {
+    if phi[0] != phi[1] {
+        return Err(ExoError::invalid(
+            "phi",
+            "one boundary layer for both joints (equal values)",
+        ));
+    }
+    Ok(phi[0])
+}
+
+/// `feedforward`'s modes: `"full"` or `"value"` ([`SwitchingFeedforward`]).
+pub fn feedforward_from_name(name: &str) -> Result<SwitchingFeedforward> {
+    match name {
+        "full" => Ok(SwitchingFeedforward::Full),
+        "value" => Ok(SwitchingFeedforward::ValueOnly),
+        _ => Err(ExoError::invalid(
+            "feedforward",
+            "unknown mode; expected 'full' or 'value'",
+        )),
+    }
+}
+
+/// A realisation's settings `(order, bandwidth, lipschitz)`, `None` where its kind has none.
+pub fn realisation_settings(r: &MotorReference) -> (Option<usize>, Option<f64>, Option<f64>) {
+    match *r {
+        MotorReference::Analytic => (None, None, None),
+        MotorReference::CommandFilter { order, bandwidth } => (Some(order), Some(bandwidth), None),
+        MotorReference::Levant { order, lipschitz } => (Some(order), None, Some(lipschitz)),
+    }
+}
+
+/// A short label of a realisation for tables and titles (with the discretisation when it is
+/// implicit).
+pub fn realisation_label(r: &MotorReference, d: Discretisation) -> String {
+    let label = match *r {
+        MotorReference::Analytic => "analytic q_m^des derivatives".to_string(),
+        MotorReference::CommandFilter { order, bandwidth } => {
+            format!("order-{order} command filter at {bandwidth} rad/s")
+        }
+        MotorReference::Levant { order, lipschitz } => {
+            format!("order-{order} Levant differentiator, L={lipschitz:e}")
+        }
+    };
+    match d {
+        Discretisation::Explicit => label,
+        Discretisation::Implicit { period } => {
+            format!("{label}, implicit super-twisting at h={period} s")
+        }
+    }
 }

@@ -45,6 +45,24 @@ impl CostWeights {
         }
     }
 
+    /// The weights from `(W1, W2, W3, W4)`.
+    pub fn from_slice(w: &[f64]) -> Result<Self> {
+        let [mse_pos, mse_vel, jerk, torque] = w[..] else {
+            let (expected, got) = (4, w.len());
+            return Err(ExoError::ShapeMismatch {
+                name: "weights",
+                expected,
+                got,
+            });
+        };
+        Ok(Self {
+            mse_pos,
+            mse_vel,
+            jerk,
+            torque,
+        })
+    }
+
     fn validate(&self) -> Result<()> {
         for (n, v) in [
             ("weights.mse_pos", self.mse_pos),
@@ -83,6 +101,24 @@ impl Normalization {
             mse_vel: (1e-10, 1e2),
             jerk: (1e0, 1e12),
         }
+    }
+
+    /// The bounds from 3 rows `(lo, hi)` (mse_pos, mse_vel, jerk), row-major.
+    pub fn from_rows(n: &[f64]) -> Result<Self> {
+        let [a, b, c, d, e, f] = n[..] else {
+            let (expected, got) = (6, n.len());
+            return Err(ExoError::ShapeMismatch {
+                name: "normalization",
+                expected,
+                got,
+            });
+        };
+        let (mse_pos, mse_vel, jerk) = ((a, b), (c, d), (e, f));
+        Ok(Self {
+            mse_pos,
+            mse_vel,
+            jerk,
+        })
     }
 
     fn validate(&self) -> Result<()> {
@@ -229,9 +265,40 @@ pub struct GainProblem {
 }
 
 impl GainProblem {
+    /// The problem with every default: sampled every `dt = 1 ms` with RK4, one settling and
+    /// one scored gait cycle, logged every step, eq. (52)'s weights and normalisation, a
+    /// 50 N m limit.
+    pub fn new(plant: SeaLeg, model: SeaLeg, reference: FourierReference<2>) -> Self {
+        let period = reference.period();
+        Self {
+            plant,
+            model,
+            reference,
+            dt: 1e-3,
+            control_period: 1e-3,
+            continuous: false,
+            settle: period,
+            window: period,
+            log_every: 1,
+            jacobian_every: 1,
+            weights: CostWeights::paper(),
+            normalization: Normalization::paper(),
+            tau_limit: 50.0,
+        }
+    }
+
     /// Checks the settings.
     pub fn validate(&self) -> Result<()> {
         ensure_positive("dt", self.dt)?;
+        ensure_positive("control_period", self.control_period)?;
+        if self.log_every < 1 || self.jacobian_every < 1 {
+            let name = if self.log_every < 1 {
+                "log_every"
+            } else {
+                "jacobian_every"
+            };
+            return Err(ExoError::out_of_range(name, "must be at least 1"));
+        }
         ensure_positive("window", self.window)?;
         ensure_non_negative("settle", self.settle)?;
         ensure_positive("tau_limit", self.tau_limit)?;
