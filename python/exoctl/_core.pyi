@@ -5,6 +5,7 @@ from typing import Any, TypedDict, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from typing_extensions import Self, disjoint_base
 
 __all__ = [
     "ARM_Q0",
@@ -820,6 +821,17 @@ class _HybridParams(TypedDict):
 
 @final
 class HybridSitToStand:
+    """Paper 000's hybrid exoskeleton in its 2-DOF sit-to-stand instance (eq. (1)-(4)).
+
+    Joints ``[knee, hip]`` (rad; knee -pi/2 and hip pi/2 sitting, both 0 standing). State
+    ``[theta (2), theta' (2), a (4), mu (4)]``, muscles in the order knee extensor, knee flexor,
+    hip extensor, hip flexor. Input ``[u_F (4) in [0, 1], u_M (2) in N m]``. Keyword overrides
+    (the names of :meth:`params`): masses, inertias, lengths, coms (pairs: thigh, trunk),
+    gravity, motor_limit, passive_damping (scalar or pair), per muscle (scalar or four values)
+    t_activation, t_fatigue, t_recovery, mu_min, peak_torque, optimal_angle, angle_width,
+    max_speed, direction, and per joint disturbance_amplitude, disturbance_frequency.
+    """
+
     def __new__(cls, **overrides: Any) -> HybridSitToStand: ...
     def replace(self, **overrides: Any) -> HybridSitToStand: ...
     def params(self) -> _HybridParams: ...
@@ -842,10 +854,14 @@ class HybridSitToStand:
     def gravity_torque(self, theta: ArrayLike) -> NDArray[np.float64]: ...
     def inverse_dynamics(
         self, theta: ArrayLike, theta_dot: ArrayLike, theta_ddot: ArrayLike
-    ) -> NDArray[np.float64]: ...
+    ) -> NDArray[np.float64]:
+        """Inverse dynamics ``J theta'' + C theta' + G - tau_p``: the actuation that produces
+        the motion ``(theta, theta', theta'')`` (rows of shape ``(n, 2)`` or single vectors)."""
     def rest(
         self, activation: ArrayLike, fatigue: ArrayLike, duration: float
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Muscle states ``(activation, fatigue)`` (four each) after resting ``duration`` s
+        without stimulation: the seated rest between trials."""
 
 @final
 class AllocationStatus:
@@ -860,6 +876,12 @@ class AllocationStatus:
 
 @final
 class AllocationStep:
+    """One allocation. ``stimulation`` (2,) ``[extensor, flexor]`` in [0, 1] to apply now;
+    ``fes_torque``, ``motor_torque`` predicted at the next step (N m); ``share`` the FES share
+    ``iota`` at the next step (eq. (27)); ``cost`` the exact ``J`` of the returned plan;
+    ``status`` how the solve ended; ``iterations`` QPs solved (Clarabel) or gradient
+    iterations; ``inner_iterations`` interior-point iterations summed over the QPs."""
+
     @property
     def stimulation(self) -> NDArray[np.float64]: ...
     @property
@@ -879,6 +901,12 @@ class AllocationStep:
 
 @final
 class AllocationLog:
+    """Every allocation of a trial, one entry per allocation (columns as numpy arrays): time
+    ``t`` (s), ``joint`` (0 knee, 1 hip), the stimulation of the ``extensor`` and the
+    ``flexor``, the predicted ``fes_torque`` and ``motor_torque`` at the next step (N m), the
+    FES ``share``, the plan's ``cost``, ``iterations`` and ``inner_iterations``, the wall time
+    of each solve ``micros`` (diagnostics) and each ``status``."""
+
     @property
     def t(self) -> NDArray[np.float64]: ...
     @property
@@ -907,6 +935,10 @@ class AllocationLog:
 
 @final
 class QpData:
+    """The last QP in Clarabel's form ``min x'Px/2 + q'x, A x + s = b, s in {0}^equalities x
+    R+``: dense ``P`` (full, symmetric), ``q``, dense ``A``, ``b``, the number of equality rows
+    ``equalities`` (the first rows of ``A``) and the solution ``x``."""
+
     @property
     def P(self) -> NDArray[np.float64]: ...
     @property
@@ -954,11 +986,14 @@ class _SwarmDefaults(TypedDict):
 
 def swarm_defaults() -> _SwarmDefaults: ...
 
-@final
+@disjoint_base
 class MpcAllocator:
+    """The MPC allocation of one joint's torque between FES and motor (paper 000, eq. (27),
+    (49), Table 1); ``exoctl.allocation.MpcAllocator`` extends it with its settings."""
+
     def __new__(
         cls, plant: HybridSitToStand | None = None, joint: str = "knee", **settings: Any
-    ) -> MpcAllocator: ...
+    ) -> Self: ...
     @property
     def horizon(self) -> int: ...
     @property
@@ -970,7 +1005,22 @@ class MpcAllocator:
         activation: ArrayLike,
         fatigue: ArrayLike,
         previous: ArrayLike | None = None,
-    ) -> AllocationStep: ...
+    ) -> AllocationStep:
+        """Allocate.
+
+        demand : (H,) predicted joint torque demand (N m) at steps 1..H.
+        gains : (2, H) torque gains (N m per unit ``mu a``) of the extensor and the flexor
+            along the predicted motion (``peak_torque * torque-angle * torque-velocity``).
+        activation, fatigue : (2,) current muscle states in [0, 1].
+        previous : (2,) stimulation applied over the previous step (default 0).
+
+        Returns an :class:`AllocationStep`: ``stimulation`` (2,) to apply now; ``fes_torque``,
+        ``motor_torque`` predicted at the next step (N m); ``share`` the FES share ``iota``
+        (eq. (27)); ``cost`` the exact ``J`` of the plan; ``status`` an
+        :class:`AllocationStatus` (``FALLBACK``: the previous plan, shifted and clipped, was
+        returned because the solve failed); ``iterations`` QPs or gradient iterations and
+        ``inner_iterations`` interior-point iterations summed over the QPs.
+        """
     def cost(
         self,
         u: ArrayLike,
@@ -979,14 +1029,28 @@ class MpcAllocator:
         activation: ArrayLike,
         fatigue: ArrayLike,
         previous: ArrayLike | None = None,
-    ) -> float: ...
-    def plan(self) -> NDArray[np.float64]: ...
-    def counters(self) -> tuple[int, int]: ...
-    def reset(self) -> None: ...
-    def qp_data(self) -> QpData | None: ...
+    ) -> float:
+        """The exact cost ``J`` of a plan ``u`` of shape (2, H)."""
+    def plan(self) -> NDArray[np.float64]:
+        """The current plan, shape (2, H)."""
+    def counters(self) -> tuple[int, int]:
+        """``(allocations, fallbacks)`` since construction or :meth:`reset`."""
+    def reset(self) -> None:
+        """Forget the plan and the counters."""
+    def qp_data(self) -> QpData | None:
+        """The last QP (dense ``P``, ``q``, ``A``, ``b``, ``equalities``, solution ``x``), in
+        Clarabel's form ``min x'Px/2 + q'x, A x + s = b, s in {0}^equalities x R+``; ``None``
+        for the gradient method."""
 
 @final
 class SitToStandRun:
+    """One sit-to-stand trial: ``t`` (n,) logged times (s), ``x`` (n, 12) states ``[theta,
+    theta', a (4), mu (4)]``, ``u`` (n, 6) commands ``[u_F (4), u_M (2)]``, ``r`` (n, 6) the
+    desired motion ``[theta_d, theta_d', theta_d'']``; how the run ended (``outcome``,
+    ``status``); the control samples at a limit and all of them; per joint ``counters``
+    ``(allocations, fallbacks)``; ``rejected`` allocations (invalid input); every allocation
+    made (``allocations``, empty under the NN-ILC)."""
+
     @property
     def t(self) -> NDArray[np.float64]: ...
     @property
@@ -1011,16 +1075,24 @@ class SitToStandRun:
     def allocations(self) -> AllocationLog: ...
 
 class _TrialDefaults(TypedDict):
+    hip: list[float]
     timing: list[float]
     settle: float
-    omega: float
     dt: float
-    hip: list[float]
+    control_period: float
+    allocation: _AllocationDefaults | None
+    omega: float
+    motor_only: bool
+    allocate: list[bool]
+    activation: list[float]
+    fatigue: list[float]
+    log_every: int
 
 def sit_to_stand_defaults() -> _TrialDefaults: ...
 def simulate_sit_to_stand(
     plant: HybridSitToStand | None = None,
     nominal: HybridSitToStand | None = None,
+    *,
     hip: ArrayLike | None = None,
     timing: ArrayLike | None = None,
     settle: float | None = None,
@@ -1061,6 +1133,7 @@ class NnIlc:
     def __new__(
         cls,
         nominal: HybridSitToStand | None = None,
+        *,
         hip: ArrayLike | None = None,
         timing: ArrayLike | None = None,
         settle: float | None = None,
@@ -1072,6 +1145,7 @@ class NnIlc:
     def run_trial(
         self,
         plant: HybridSitToStand | None = None,
+        *,
         activation: ArrayLike | None = None,
         fatigue: ArrayLike | None = None,
         log_every: int | None = None,

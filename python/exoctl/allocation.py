@@ -14,8 +14,7 @@ Clarabel on a sparse QP (``formulation="frozen"``: fatigue held over the horizon
 
 Example::
 
-    import numpy as np
-    from exoctl import HybridSitToStand
+        from exoctl import HybridSitToStand
     from exoctl.allocation import MpcAllocator
     exo = HybridSitToStand()
     alloc = MpcAllocator(exo, "knee", horizon=20, solver="clarabel")
@@ -30,9 +29,6 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 from typing import Any
-
-import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from exoctl import _core
 from exoctl._core import AllocationLog, AllocationStatus, AllocationStep, QpData
@@ -98,85 +94,32 @@ class AllocationSettings:
         return asdict(self)
 
 
-class MpcAllocator:
+class MpcAllocator(_core.MpcAllocator):
     """The allocation of one joint (``"knee"`` or ``"hip"``) of a :class:`HybridSitToStand`.
 
     Built once (Clarabel's QP with its fixed sparsity pattern), updated and solved at every
-    :meth:`step`. Keyword arguments are the fields of :class:`AllocationSettings`.
+    :meth:`step`. Keyword arguments are the fields of :class:`AllocationSettings`; the
+    settings used are :attr:`settings`. :meth:`step`, :meth:`cost`, :meth:`plan`,
+    :meth:`counters`, :meth:`reset`, :meth:`qp_data` and :attr:`horizon` are the core's
+    (documented in ``exoctl/_core.pyi``).
     """
 
-    def __init__(
-        self,
+    settings: AllocationSettings
+    joint: str
+
+    def __new__(
+        cls,
         plant: _core.HybridSitToStand | None = None,
         joint: str = "knee",
         settings: AllocationSettings | None = None,
         **kwargs: Any,
-    ) -> None:
+    ) -> MpcAllocator:
         if settings is not None and kwargs:
             raise TypeError("pass either settings or keyword arguments, not both")
-        self.settings = settings_of("settings", settings if settings is not None else kwargs)
-        self.joint = joint
-        self._inner = _core.MpcAllocator(plant, joint, **self.settings.as_dict())
-
-    @property
-    def horizon(self) -> int:
-        """Number of steps in the horizon."""
-        return self._inner.horizon
-
-    def step(
-        self,
-        demand: ArrayLike,
-        gains: ArrayLike,
-        activation: ArrayLike,
-        fatigue: ArrayLike,
-        previous: ArrayLike | None = None,
-    ) -> AllocationStep:
-        """Allocate.
-
-        demand : (H,) predicted joint torque demand (N m) at steps 1..H.
-        gains : (2, H) torque gains (N m per unit ``mu a``) of the extensor and the flexor
-            along the predicted motion (``peak_torque * torque-angle * torque-velocity``).
-        activation, fatigue : (2,) current muscle states in [0, 1].
-        previous : (2,) stimulation applied over the previous step (default 0).
-
-        Returns an :class:`AllocationStep`: ``stimulation`` (2,) to apply now; ``fes_torque``,
-        ``motor_torque`` predicted at the next step (N m); ``share`` the FES share ``iota``
-        (eq. (27)); ``cost`` the exact ``J`` of the plan; ``status`` an
-        :class:`AllocationStatus` (``FALLBACK``: the previous plan, shifted and clipped, was
-        returned because the solve failed); ``iterations`` QPs or gradient iterations and
-        ``inner_iterations`` interior-point iterations summed over the QPs.
-        """
-        return self._inner.step(demand, gains, activation, fatigue, previous)
-
-    def cost(
-        self,
-        u: ArrayLike,
-        demand: ArrayLike,
-        gains: ArrayLike,
-        activation: ArrayLike,
-        fatigue: ArrayLike,
-        previous: ArrayLike | None = None,
-    ) -> float:
-        """The exact cost ``J`` of a plan ``u`` of shape (2, H)."""
-        return self._inner.cost(u, demand, gains, activation, fatigue, previous)
-
-    def plan(self) -> NDArray[np.float64]:
-        """The current plan, shape (2, H)."""
-        return self._inner.plan()
-
-    def counters(self) -> tuple[int, int]:
-        """``(allocations, fallbacks)`` since construction or :meth:`reset`."""
-        return self._inner.counters()
-
-    def reset(self) -> None:
-        """Forget the plan and the counters."""
-        self._inner.reset()
-
-    def qp_data(self) -> QpData | None:
-        """The last QP (dense ``P``, ``q``, ``A``, ``b``, ``equalities``, solution ``x``), in
-        Clarabel's form ``min x'Px/2 + q'x, A x + s = b, s in {0}^equalities x R+``; ``None``
-        for the gradient method."""
-        return self._inner.qp_data()
+        chosen = settings_of("settings", settings if settings is not None else kwargs)
+        self = super().__new__(cls, plant, joint, **chosen.as_dict())
+        self.settings, self.joint = chosen, joint
+        return self
 
 
 def settings_of(name: str, value: Any) -> AllocationSettings:

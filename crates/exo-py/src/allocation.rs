@@ -2,20 +2,21 @@
 //! method), its typed results (`AllocationStep`, `AllocationStatus`, `QpData`, and the
 //! `AllocationLog` of a trial) and `allocation_defaults()`. Keyword settings go into the
 //! core's `AllocationSettings`, which holds every default and builds the checked config.
+//! The user docs are `_core.pyi`'s.
 
+use exo_core::allocation::qp::{dense, CscMatrix};
 use exo_core::allocation::{
     Allocation, AllocationInput, AllocationRecord, AllocationSettings, AllocationStatus as Core,
-    Allocator, AllocatorConfig, FormulationKind, SolverKind,
+    Allocator, FormulationKind, SolverKind,
 };
-use exo_core::model::{MuscleParams, SitToStandExo};
+use exo_core::model::SitToStandExo;
 use numpy::PyArray1;
-use pyo3::basic::CompareOp;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::PyDict;
 
 use crate::convert::{
-    count_arg, fixed, keyword, keywords_dict, matrix, scalar, set_keywords, to_numpy2, value_err,
-    vector, Arg, Keyword, OptArg,
+    count_arg, fixed, keyword, keywords_dict, matrix, named_enum, scalar, set_keywords, to_numpy2,
+    value_err, vector, Arg, Keyword, OptArg,
 };
 use crate::errors::BindResult;
 
@@ -68,7 +69,7 @@ fn iterations(name: &str, v: &Bound<'_, PyAny>) -> PyResult<u32> {
 
 /// The allocation settings by keyword (Python's `AllocationSettings` and `**settings`), on
 /// top of the core's `AllocationSettings::default()`, their one home.
-const SETTINGS: [Keyword<AllocationSettings>; 16] = [
+pub const SETTINGS: [Keyword<AllocationSettings>; 16] = [
     keyword!("horizon": horizon = |n, v| iterations(n, v).map(|h| h as usize)),
     named_keyword!("solver": solver in SolverKind::NAMES, "solver"),
     named_keyword!("formulation": formulation in FormulationKind::NAMES, "formulation"),
@@ -96,15 +97,6 @@ pub fn settings(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<AllocationSettin
     Ok(s)
 }
 
-/// The allocator config of one joint's muscles and motor limit from keyword settings.
-pub fn config(
-    muscles: [MuscleParams; 2],
-    motor_limit: f64,
-    kwargs: Option<&Bound<'_, PyDict>>,
-) -> BindResult<AllocatorConfig> {
-    Ok(settings(kwargs)?.config(muscles, motor_limit)?)
-}
-
 /// The core's default allocation settings, by keyword (`None` where the default depends on
 /// the joint or the solver): the defaults of Python's `AllocationSettings`.
 #[pyfunction]
@@ -112,82 +104,29 @@ pub fn allocation_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     keywords_dict(py, &AllocationSettings::default(), &SETTINGS)
 }
 
-/// How an allocation ended; equal to its name (`AllocationStatus.SOLVED == "solved"`).
-#[pyclass(module = "exoctl._core", name = "AllocationStatus", frozen)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum AllocationStatus {
-    /// The solver converged.
-    #[pyo3(name = "SOLVED")]
-    Solved,
-    /// The solver stopped at a reduced accuracy.
-    #[pyo3(name = "ALMOST_SOLVED")]
-    AlmostSolved,
-    /// The solve failed: the previous plan, shifted and clipped, was returned.
-    #[pyo3(name = "FALLBACK")]
-    Fallback,
-}
-
-impl From<Core> for AllocationStatus {
-    fn from(s: Core) -> Self {
-        match s {
-            Core::Solved => Self::Solved,
-            Core::AlmostSolved => Self::AlmostSolved,
-            Core::Fallback => Self::Fallback,
-        }
+named_enum!(
+    /// How an allocation ended; equal to its name (`AllocationStatus.SOLVED == "solved"`).
+    AllocationStatus = "AllocationStatus" from Core {
+        /// The solver converged.
+        Solved "SOLVED" "solved",
+        /// The solver stopped at a reduced accuracy.
+        AlmostSolved "ALMOST_SOLVED" "almost_solved",
+        /// The solve failed: the previous plan, shifted and clipped, was returned.
+        Fallback "FALLBACK" "fallback",
     }
-}
+);
 
-impl AllocationStatus {
-    const fn name(self) -> &'static str {
-        match self {
-            Self::Solved => "solved",
-            Self::AlmostSolved => "almost_solved",
-            Self::Fallback => "fallback",
-        }
-    }
-}
-
-#[pymethods]
-impl AllocationStatus {
-    /// The status's name (`"solved"`, `"almost_solved"`, `"fallback"`).
-    #[getter]
-    fn value(&self) -> &'static str {
-        self.name()
-    }
-
-    /// Equal to the same status, or to its name as a string.
-    fn __richcmp__(&self, other: Arg, op: CompareOp) -> Py<PyAny> {
-        crate::results::eq_by_name(self, self.name(), other, op)
-    }
-
-    /// Hashes like its name.
-    fn __hash__(&self, py: Python<'_>) -> PyResult<isize> {
-        PyString::new(py, self.name()).hash()
-    }
-
-    fn __str__(&self) -> &'static str {
-        self.name()
-    }
-}
-
-/// One allocation: the stimulation to apply now and what the plan predicts for the next step.
+/// One allocation: the stimulation to apply now, what the plan predicts for the next step,
+/// its cost, how the solve ended and its iterations.
 #[pyclass(module = "exoctl._core", name = "AllocationStep", frozen, get_all)]
 pub struct AllocationStep {
-    /// (2,) stimulation `[extensor, flexor]` in [0, 1].
     stimulation: Py<PyArray1<f64>>,
-    /// Predicted net FES torque at the next step (N m).
     fes_torque: f64,
-    /// Predicted motor torque at the next step (N m).
     motor_torque: f64,
-    /// FES share `iota` of the demand at the next step (eq. (27)).
     share: f64,
-    /// The exact cost `J` of the returned plan.
     cost: f64,
-    /// How the solve ended.
     status: AllocationStatus,
-    /// QPs solved (Clarabel) or gradient iterations.
     iterations: u32,
-    /// Interior-point iterations summed over the QPs.
     inner_iterations: u32,
 }
 
@@ -209,29 +148,17 @@ impl AllocationStep {
 /// Every allocation of a trial, one entry per allocation (columns as numpy arrays).
 #[pyclass(module = "exoctl._core", name = "AllocationLog", frozen, get_all)]
 pub struct AllocationLog {
-    /// Time of each allocation (s).
     t: Py<PyArray1<f64>>,
-    /// Its joint (0 knee, 1 hip).
     joint: Py<PyArray1<i64>>,
-    /// Stimulation of the extensor and of the flexor.
     extensor: Py<PyArray1<f64>>,
-    /// See `extensor`.
     flexor: Py<PyArray1<f64>>,
-    /// Predicted FES and motor torque at the next step (N m).
     fes_torque: Py<PyArray1<f64>>,
-    /// See `fes_torque`.
     motor_torque: Py<PyArray1<f64>>,
-    /// FES share.
     share: Py<PyArray1<f64>>,
-    /// Exact cost of the plan.
     cost: Py<PyArray1<f64>>,
-    /// QPs or gradient iterations, and interior-point iterations.
     iterations: Py<PyArray1<i64>>,
-    /// See `iterations`.
     inner_iterations: Py<PyArray1<i64>>,
-    /// Wall time of each solve (microseconds; diagnostics).
     micros: Py<PyArray1<f64>>,
-    /// How each solve ended.
     status: Vec<AllocationStatus>,
 }
 
@@ -271,50 +198,19 @@ impl AllocationLog {
 /// The last QP in Clarabel's form `min x'Px/2 + q'x, A x + s = b, s in {0}^equalities x R+`.
 #[pyclass(module = "exoctl._core", name = "QpData", frozen, get_all)]
 pub struct QpData {
-    /// Dense `P` (full, symmetric).
     #[pyo3(name = "P")]
     p: Py<PyAny>,
-    /// The linear cost.
     q: Py<PyArray1<f64>>,
-    /// Dense `A`.
     #[pyo3(name = "A")]
     a: Py<PyAny>,
-    /// The constraints' right-hand side.
     b: Py<PyArray1<f64>>,
-    /// The number of equality rows (the first rows of `A`).
     equalities: usize,
-    /// The solution.
     x: Py<PyArray1<f64>>,
 }
 
-/// A dense row-major copy of a CSC matrix (mirrored when `symmetric`: Clarabel keeps the
-/// upper triangle).
-fn dense(
-    py: Python<'_>,
-    m: &exo_core::allocation::qp::CscMatrix,
-    symmetric: bool,
-) -> BindResult<Py<PyAny>> {
-    let mut out = exo_core::limits::try_vec(
-        "horizon",
-        m.m.saturating_mul(m.n),
-        0.0,
-        "the dense copy grows with the square of the horizon: use a shorter horizon, \
-         or raise exoctl.set_limits(max_bytes=...)",
-    )?;
-    for c in 0..m.n {
-        for idx in m.colptr[c]..m.colptr[c + 1] {
-            let r = m.rowval[idx];
-            out[r * m.n + c] = m.nzval[idx];
-            if symmetric && r != c {
-                out[c * m.n + r] = m.nzval[idx];
-            }
-        }
-    }
-    Ok(to_numpy2(py, out, m.n)?.unbind())
-}
-
-fn joint_index(joint: &str) -> PyResult<usize> {
-    named("joint", "joint", joint, &[("knee", 0), ("hip", 1)])
+/// A CSC matrix as a dense numpy array (mirrored when `symmetric`).
+fn dense_numpy(py: Python<'_>, m: &CscMatrix<f64>, symmetric: bool) -> BindResult<Py<PyAny>> {
+    Ok(to_numpy2(py, dense(m, symmetric)?, m.n)?.unbind())
 }
 
 /// One allocation's inputs over the horizon, converted once (the core checks the lengths).
@@ -360,8 +256,8 @@ impl Inputs {
 }
 
 /// The MPC allocation of one joint's torque between FES and motor (paper 000, eq. (27), (49),
-/// Table 1). See `exoctl.allocation.MpcAllocator` for the documented Python front.
-#[pyclass(name = "MpcAllocator", module = "exoctl._core", unsendable)]
+/// Table 1). `exoctl.allocation.MpcAllocator` extends it with its settings.
+#[pyclass(name = "MpcAllocator", module = "exoctl._core", unsendable, subclass)]
 pub struct PyMpcAllocator {
     inner: Allocator,
 }
@@ -376,8 +272,8 @@ impl PyMpcAllocator {
         settings: Option<&Bound<'_, PyDict>>,
     ) -> BindResult<Self> {
         let plant = plant.map_or_else(SitToStandExo::sit_to_stand, |p| p.inner);
-        let j = joint_index(joint)?;
-        let config = config(plant.muscles[j], plant.motor_limit[j], settings)?;
+        let j = named("joint", "joint", joint, &[("knee", 0), ("hip", 1)])?;
+        let config = self::settings(settings)?.config(plant.muscles[j], plant.motor_limit[j])?;
         Ok(Self {
             inner: Allocator::new(config)?,
         })
@@ -395,7 +291,7 @@ impl PyMpcAllocator {
         self.inner.config().step
     }
 
-    /// One allocation (see `exoctl.allocation.MpcAllocator.step`).
+    /// One allocation: the stimulation to apply now and the plan's prediction.
     #[pyo3(signature = (demand, gains, activation, fatigue, previous = None))]
     fn step(
         &mut self,
@@ -450,9 +346,9 @@ impl PyMpcAllocator {
             return Ok(None);
         };
         Ok(Some(QpData {
-            p: dense(py, data.p, true)?,
+            p: dense_numpy(py, data.p, true)?,
             q: PyArray1::from_slice(py, data.q).unbind(),
-            a: dense(py, data.a, false)?,
+            a: dense_numpy(py, data.a, false)?,
             b: PyArray1::from_slice(py, data.b).unbind(),
             equalities: data.equalities,
             x: PyArray1::from_slice(py, data.x).unbind(),

@@ -340,3 +340,98 @@ pub fn keywords_dict<'py, T>(
     }
     Ok(d)
 }
+
+// ---- b2 ----
+
+/// Writes the entries of `kwargs` that `tables` know into `target` in the tables' order, not
+/// the caller's (a later keyword refines an earlier one's effect: `control_period` after
+/// `dt`), skipping `None` values. The entries they do not know are returned, or, when `what`
+/// names the call, are an error naming the first of them (as [`set_keywords`] words it).
+pub fn take_keywords<'py, T>(
+    target: &mut T,
+    kwargs: Option<&Bound<'py, PyDict>>,
+    tables: &[&[Keyword<T>]],
+    what: Option<&str>,
+) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let Some(rest) = kwargs.map(|d| d.copy()).transpose()? else {
+        return Ok(None);
+    };
+    let known = || tables.iter().flat_map(|t| t.iter());
+    for k in known() {
+        if let Some(v) = rest.get_item(k.name)? {
+            rest.del_item(k.name)?;
+            if !v.is_none() {
+                (k.set)(target, k.name, &v)?;
+            }
+        }
+    }
+    match (what, rest.iter().next()) {
+        (Some(what), Some((key, _))) => {
+            let names: Vec<&str> = known().map(|k| k.name).collect();
+            let reason = format!("unknown {what}; known: {}", names.join(", "));
+            Err(value_err(&key.extract::<String>()?, reason))
+        }
+        _ => Ok(Some(rest)),
+    }
+}
+
+/// A frozen pyclass enum mirroring the core enum `$core` variant by variant, equal to its
+/// name as a string and hashing like it (`AllocationStatus.SOLVED == "solved"`):
+/// `named_enum!(Py = "PyName" from Core { Variant "UPPER" "name", ... })`.
+macro_rules! named_enum {
+    ($(#[$m:meta])* $ty:ident = $py:tt from $core:ident {
+        $($(#[$vm:meta])* $v:ident $upper:tt $name:tt),+ $(,)?
+    }) => {
+        $(#[$m])*
+        #[pyclass(module = "exoctl._core", name = $py, frozen)]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum $ty {
+            $($(#[$vm])* #[pyo3(name = $upper)] $v),+
+        }
+
+        impl From<$core> for $ty {
+            fn from(s: $core) -> Self {
+                match s {
+                    $($core::$v => Self::$v),+
+                }
+            }
+        }
+
+        impl $ty {
+            /// Its name.
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $(Self::$v => $name),+
+                }
+            }
+        }
+
+        #[pymethods]
+        impl $ty {
+            /// Its name (the string it equals).
+            #[getter]
+            fn value(&self) -> &'static str {
+                self.name()
+            }
+
+            /// Equal to the same member, or to its name as a string.
+            fn __richcmp__(
+                &self,
+                other: &Bound<'_, PyAny>,
+                op: pyo3::basic::CompareOp,
+            ) -> Py<PyAny> {
+                $crate::results::eq_by_name(self, self.name(), other, op)
+            }
+
+            /// Hashes like its name.
+            fn __hash__(&self, py: Python<'_>) -> PyResult<isize> {
+                pyo3::types::PyString::new(py, self.name()).hash()
+            }
+
+            fn __str__(&self) -> &'static str {
+                self.name()
+            }
+        }
+    };
+}
+pub(crate) use named_enum;

@@ -1,145 +1,79 @@
 //! Paper 000's bindings: `exoctl.HybridSitToStand` (the hybrid FES + motor plant),
 //! `simulate_sit_to_stand` (one trial, a typed `SitToStandRun`), `NnIlc` (the learning
-//! controller) and `sit_to_stand_defaults()`. The trial's rules and defaults live in the core's
-//! `papers::p000::TrialSpec`; this file converts, delegates and maps errors.
+//! controller) and `sit_to_stand_defaults()`. The plant's parameters, the trial's rules and
+//! defaults live in the core's `papers::p000` (`PLANT_PARAMS`, `TrialSpec`); keyword tables
+//! here convert into them. The user docs are `_core.pyi`'s.
 
-use exo_core::control::HybridGains;
-use exo_core::model::{JointDynamics, MuscleParams, Plant, SitToStandExo};
+use exo_core::model::{JointDynamics, Plant, SitToStandExo};
 use exo_core::papers::p000::{
-    posture, rest, run_ilc_trial, run_trial, EbSign, NnIlc, NnIlcParams, TrialRun, TrialSpec,
+    fes_torque_rows, inverse_dynamics_rows, posture, rest, run_ilc_trial, run_trial, EbSign, NnIlc,
+    NnIlcParams, TrialRun, TrialSpec, PLANT_PARAMS,
 };
 use nalgebra::{SVector, Vector2};
 use numpy::PyArray1;
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyDictMethods};
+use pyo3::types::PyDict;
 use pyo3::IntoPyObjectExt;
 
-use crate::allocation::{named_keyword, AllocationLog};
+use crate::allocation::{named_keyword, AllocationLog, SETTINGS};
 use crate::convert::{
-    array_methods, count_arg, fixed, int_arg, keyword, keywords_dict, matrix, scalar, set_keywords,
-    svector_to_numpy, to_numpy1, to_numpy2, value_err, Arg, Keyword, OptArg,
+    array_methods, core_err, count_arg, fixed, int_arg, keyword, keywords_dict, matrix, scalar,
+    set_keywords, svector_to_numpy, take_keywords, to_numpy1, to_numpy2, value_err, Arg, Keyword,
+    OptArg,
 };
 use crate::errors::BindResult;
 use crate::results::{RunOutcome, RunStatus};
 
-/// A plant parameter's slots in the plant.
-type Slots = fn(&mut SitToStandExo) -> Vec<&mut f64>;
-
-/// A plant parameter read out: one value, or a list of one per slot.
-fn plant_get<'py>(p: &SitToStandExo, py: Python<'py>, slots: Slots) -> PyResult<Bound<'py, PyAny>> {
-    let mut p = *p;
-    let v: Vec<f64> = slots(&mut p).into_iter().map(|v| *v).collect();
-    match v.as_slice() {
+/// Parameter `I` of the core's table, read out: one value, or a list of one per slot.
+fn plant_get<'py, const I: usize>(
+    p: &SitToStandExo,
+    py: Python<'py>,
+) -> PyResult<Bound<'py, PyAny>> {
+    match PLANT_PARAMS[I].get(p).as_slice() {
         [one] => one.into_bound_py_any(py),
-        _ => v.into_bound_py_any(py),
+        v => v.into_bound_py_any(py),
     }
 }
 
-/// A plant parameter written: one value per slot (a scalar broadcast when `broadcast`).
-fn plant_set(
-    p: &mut SitToStandExo,
-    name: &str,
-    v: Arg,
-    slots: Slots,
-    broadcast: bool,
-) -> PyResult<()> {
-    let mut slots = slots(p);
-    let v = values(name, v, slots.len(), broadcast)?;
-    for (slot, v) in slots.iter_mut().zip(v) {
-        **slot = v;
-    }
-    Ok(())
+/// Parameter `I` written: one value per slot (1, 2 or 4; a scalar broadcast where the table
+/// says so).
+fn plant_set<const I: usize>(p: &mut SitToStandExo, name: &str, v: Arg) -> PyResult<()> {
+    let param = &PLANT_PARAMS[I];
+    let values = match param.get(p).len() {
+        1 => vec![scalar(name, v)?],
+        2 => fixed::<2>(name, v, param.broadcast)?.as_slice().to_vec(),
+        _ => fixed::<4>(name, v, param.broadcast)?.as_slice().to_vec(),
+    };
+    param.set(p, &values).map_err(core_err)
 }
 
-/// A plant keyword: its name, whether a scalar is broadcast, and its slots.
-macro_rules! plant_kw {
-    ($name:literal, $broadcast:literal, $slots:expr) => {
-        Keyword {
-            name: $name,
-            get: |p, py| plant_get(p, py, $slots),
-            set: |p, n, v| plant_set(p, n, v, $slots, $broadcast),
-        }
+/// The keywords of the core's plant parameters, by index.
+macro_rules! plant_keywords {
+    ($($i:literal)+) => {
+        [$(Keyword { name: PLANT_PARAMS[$i].name, get: plant_get::<$i>, set: plant_set::<$i> }),+]
     };
 }
+const PLANT: [Keyword<SitToStandExo>; 18] =
+    plant_keywords!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17);
 
-fn muscles(p: &mut SitToStandExo, f: fn(&mut MuscleParams) -> &mut f64) -> Vec<&mut f64> {
-    p.muscles.iter_mut().flatten().map(f).collect()
-}
-const PLANT: [Keyword<SitToStandExo>; 18] = [
-    plant_kw!("masses", false, |p| {
-        p.dynamics.links.iter_mut().map(|l| &mut l.mass).collect()
-    }),
-    plant_kw!("inertias", false, |p| {
-        p.dynamics
-            .links
-            .iter_mut()
-            .map(|l| &mut l.inertia)
-            .collect()
-    }),
-    plant_kw!("lengths", false, |p| {
-        p.dynamics.links.iter_mut().map(|l| &mut l.length).collect()
-    }),
-    plant_kw!("coms", false, |p| {
-        p.dynamics.links.iter_mut().map(|l| &mut l.com).collect()
-    }),
-    plant_kw!("gravity", false, |p| vec![&mut p.dynamics.gravity]),
-    plant_kw!("motor_limit", true, |p| p.motor_limit.iter_mut().collect()),
-    plant_kw!("passive_damping", true, |p| {
-        p.passive.iter_mut().map(|j| &mut j.damping).collect()
-    }),
-    plant_kw!("t_activation", true, |p| {
-        muscles(p, |m| &mut m.t_activation)
-    }),
-    plant_kw!("t_fatigue", true, |p| muscles(p, |m| &mut m.t_fatigue)),
-    plant_kw!("t_recovery", true, |p| muscles(p, |m| &mut m.t_recovery)),
-    plant_kw!("mu_min", true, |p| muscles(p, |m| &mut m.mu_min)),
-    plant_kw!("peak_torque", true, |p| muscles(p, |m| &mut m.peak_torque)),
-    plant_kw!("optimal_angle", true, |p| {
-        muscles(p, |m| &mut m.optimal_angle)
-    }),
-    plant_kw!("angle_width", true, |p| muscles(p, |m| &mut m.angle_width)),
-    plant_kw!("max_speed", true, |p| muscles(p, |m| &mut m.max_speed)),
-    plant_kw!("direction", true, |p| muscles(p, |m| &mut m.direction)),
-    plant_kw!("disturbance_amplitude", true, |p| {
-        p.disturbance_amplitude.iter_mut().collect()
-    }),
-    plant_kw!("disturbance_frequency", true, |p| {
-        p.disturbance_frequency.iter_mut().collect()
-    }),
-];
-
-/// `n` finite values of `name` (1, 2 or 4; a scalar broadcast when `broadcast`).
-fn values(name: &str, v: Arg, n: usize, broadcast: bool) -> PyResult<Vec<f64>> {
-    Ok(match n {
-        1 => vec![scalar(name, v)?],
-        2 => fixed::<2>(name, v, broadcast)?.as_slice().to_vec(),
-        _ => fixed::<4>(name, v, broadcast)?.as_slice().to_vec(),
-    })
-}
-
-fn apply_plant_overrides(
-    plant: &mut SitToStandExo,
+fn with_overrides(
+    mut plant: SitToStandExo,
     overrides: Option<&Bound<'_, PyDict>>,
-) -> BindResult<()> {
+) -> BindResult<PyHybridSitToStand> {
     set_keywords(
-        plant,
+        &mut plant,
         overrides,
         &PLANT,
         "HybridSitToStand parameter",
         false,
     )?;
     plant.dynamics.validate("HybridSitToStand")?;
-    Ok(plant.validate()?)
+    plant.validate()?;
+    Ok(PyHybridSitToStand { inner: plant })
 }
 
 /// Paper 000's hybrid exoskeleton in its 2-DOF sit-to-stand instance (eq. (1)-(4)).
-///
-/// Joints ``[knee, hip]`` (rad; knee -pi/2 and hip pi/2 sitting, both 0 standing). State
-/// ``[theta (2), theta' (2), a (4), mu (4)]``, muscles in the order knee extensor, knee flexor,
-/// hip extensor, hip flexor. Input ``[u_F (4) in [0, 1], u_M (2) in N m]``. Keyword overrides:
-/// masses, inertias, lengths, coms (pairs: thigh, trunk), gravity, motor_limit,
-/// passive_damping (scalar or pair), and per muscle (scalar or four values) t_activation,
-/// t_fatigue, t_recovery, mu_min, peak_torque, optimal_angle, angle_width, max_speed.
 #[pyclass(
     name = "HybridSitToStand",
     module = "exoctl._core",
@@ -151,19 +85,25 @@ pub struct PyHybridSitToStand {
     pub inner: SitToStandExo,
 }
 
-/// `(rows, data, was_1d)` of a `(2,)` or `(n, 2)` array.
-fn as_rows(name: &str, v: Arg) -> PyResult<(usize, Vec<f64>, bool)> {
-    if let Ok(single) = fixed::<2>(name, v, false) {
-        return Ok((1, vec![single[0], single[1]], true));
+/// The row-major data of a `(N,)` or `(n, N)` array, and whether it was one vector.
+fn rows<const N: usize>(name: &str, v: Arg) -> PyResult<(Vec<f64>, bool)> {
+    match fixed::<N>(name, v, false) {
+        Ok(single) => Ok((single.as_slice().to_vec(), true)),
+        Err(_) => Ok((matrix(name, v, N)?.1, false)),
     }
-    let (rows, data) = matrix(name, v, 2)?;
-    Ok((rows, data, false))
+}
+
+/// Two values per row, shaped as the input was: `(2,)` for one vector, else `(n, 2)`.
+fn pairs(py: Python<'_>, out: Vec<f64>, single: bool) -> PyResult<Bound<'_, PyAny>> {
+    match single {
+        true => Ok(to_numpy1(py, out).into_any()),
+        false => to_numpy2(py, out, 2),
+    }
 }
 
 /// Four per-muscle values (a scalar is broadcast).
 fn per_muscle(name: &str, v: Arg) -> PyResult<[f64; 4]> {
-    let s = fixed::<4>(name, v, true)?;
-    Ok([s[0], s[1], s[2], s[3]])
+    Ok(fixed::<4>(name, v, true)?.into())
 }
 
 type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
@@ -177,17 +117,13 @@ array_methods!(PyHybridSitToStand {
     #[new]
     #[pyo3(signature = (**overrides))]
     fn new(overrides: Option<&Bound<'_, PyDict>>) -> BindResult<Self> {
-        let mut inner = SitToStandExo::sit_to_stand();
-        apply_plant_overrides(&mut inner, overrides)?;
-        Ok(Self { inner })
+        with_overrides(SitToStandExo::sit_to_stand(), overrides)
     }
 
     /// A copy with further overrides.
     #[pyo3(signature = (**overrides))]
     fn replace(&self, overrides: Option<&Bound<'_, PyDict>>) -> BindResult<Self> {
-        let mut inner = self.inner;
-        apply_plant_overrides(&mut inner, overrides)?;
-        Ok(Self { inner })
+        with_overrides(self.inner, overrides)
     }
 
     /// Every parameter, as a dict of the override names.
@@ -224,10 +160,7 @@ array_methods!(PyHybridSitToStand {
         fatigue: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let q = fixed::<2>("theta", theta, false)?;
-        let qd = match theta_dot {
-            Some(v) => fixed::<2>("theta_dot", v, false)?,
-            None => Vector2::zeros(),
-        };
+        let qd = theta_dot.map_or(Ok(Vector2::zeros()), |v| fixed::<2>("theta_dot", v, false))?;
         for (name, v) in [("activation", activation), ("fatigue", fatigue)] {
             if !(0.0..=1.0).contains(&v) {
                 return Err(value_err(name, "must lie in [0, 1]"));
@@ -237,71 +170,37 @@ array_methods!(PyHybridSitToStand {
         Ok(svector_to_numpy(py, &x))
     }
 
-    /// The state derivative at `(x, u)`.
+    /// The state derivative at `(x, u)` (`Plant::checked_derivative`, every plant's rule).
     #[pyo3(signature = (x, u, t = 0.0))]
-    fn derivative<'py>(
-        &self,
-        py: Python<'py>,
-        x: Arg,
-        u: Arg,
-        t: f64,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn derivative<'py>(&self, py: Python<'py>, x: Arg, u: Arg, t: f64) -> BindResult<Bound<'py, PyArray1<f64>>> {
         let x = fixed::<12>("x", x, false)?;
         let u = fixed::<6>("u", u, false)?;
-        // One rule for every plant's derivative (SeaLeg, SerialArm): `Plant::checked_derivative`.
-        let dx = <SitToStandExo as Plant<12, 6>>::checked_derivative(&self.inner, t, &x, &u)
-            .map_err(crate::errors::to_pyerr)?;
+        let dx = <SitToStandExo as Plant<12, 6>>::checked_derivative(&self.inner, t, &x, &u)?;
         Ok(svector_to_numpy(py, &dx))
     }
 
     /// Net FES torque per joint for states `x` of shape `(12,)` or `(n, 12)`.
     fn fes_torque<'py>(&self, py: Python<'py>, x: Arg) -> PyResult<Bound<'py, PyAny>> {
-        if let Ok(single) = fixed::<12>("x", x, false) {
-            return Ok(svector_to_numpy(py, &self.inner.fes_torque(&single)).into_any());
-        }
-        let (rows, data) = matrix("x", x, 12)?;
-        let mut out = Vec::with_capacity(2 * rows);
-        for row in data.chunks_exact(12) {
-            let s = SVector::<f64, 12>::from_column_slice(row);
-            out.extend_from_slice(self.inner.fes_torque(&s).as_slice());
-        }
-        to_numpy2(py, out, 2)
+        let (x, single) = rows::<12>("x", x)?;
+        pairs(py, fes_torque_rows(&self.inner, &x), single)
     }
 
-    /// Inverse dynamics `J theta'' + C theta' + G - tau_p`: the actuation that produces the
-    /// motion `(theta, theta', theta'')` (rows of shape `(n, 2)` or single vectors).
+    /// Inverse dynamics `J theta'' + C theta' + G - tau_p` of rows `(n, 2)` or single vectors.
     fn inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
         theta: Arg,
         theta_dot: Arg,
         theta_ddot: Arg,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let (rows, q, single) = as_rows("theta", theta)?;
-        let (r2, qd, _) = as_rows("theta_dot", theta_dot)?;
-        let (r3, qdd, _) = as_rows("theta_ddot", theta_ddot)?;
-        if r2 != rows || r3 != rows {
-            return Err(value_err(
-                "theta_dot",
-                "theta, theta_dot and theta_ddot must have the same shape",
-            ));
-        }
-        let mut out = Vec::with_capacity(2 * rows);
-        let pair = |v: &[f64], r: usize| Vector2::new(v[2 * r], v[2 * r + 1]);
-        for r in 0..rows {
-            let tau = self
-                .inner
-                .inverse_dynamics(&pair(&q, r), &pair(&qd, r), &pair(&qdd, r));
-            out.extend_from_slice(tau.as_slice());
-        }
-        if single {
-            return Ok(to_numpy1(py, out).into_any());
-        }
-        to_numpy2(py, out, 2)
+    ) -> BindResult<Bound<'py, PyAny>> {
+        let (q, single) = rows::<2>("theta", theta)?;
+        let (qd, _) = rows::<2>("theta_dot", theta_dot)?;
+        let (qdd, _) = rows::<2>("theta_ddot", theta_ddot)?;
+        let tau = inverse_dynamics_rows(&self.inner, &q, &qd, &qdd)?;
+        Ok(pairs(py, tau, single)?)
     }
 
-    /// Muscle states `(activation, fatigue)` (four each) after resting `duration` s without
-    /// stimulation: the seated rest between trials.
+    /// Muscle states `(activation, fatigue)` after resting `duration` s without stimulation.
     fn rest<'py>(
         &self,
         py: Python<'py>,
@@ -320,30 +219,20 @@ array_methods!(PyHybridSitToStand {
     }
 });
 
-/// One sit-to-stand trial: the log, how it ended, and the allocations made.
+/// One sit-to-stand trial: the log ``t``, ``x`` (n, 12), ``u`` (n, 6), desired motion ``r``
+/// (n, 6), how it ended, its counts and the allocations made.
 #[pyclass(module = "exoctl._core", name = "SitToStandRun", frozen, get_all)]
 pub struct SitToStandRun {
-    /// (n,) logged times (s).
     t: Py<PyAny>,
-    /// (n, 12) states `[theta, theta', a (4), mu (4)]`.
     x: Py<PyAny>,
-    /// (n, 6) commands `[u_F (4), u_M (2)]`.
     u: Py<PyAny>,
-    /// (n, 6) desired motion `[theta_d, theta_d', theta_d'']`.
     r: Py<PyAny>,
-    /// How the run ended.
     outcome: RunOutcome,
-    /// The most severe condition that held.
     status: RunStatus,
-    /// Control samples at a limit, and all control samples.
     saturated_samples: usize,
-    /// See `saturated_samples`.
     control_samples: usize,
-    /// Per joint `(allocations, fallbacks)`.
     counters: Vec<(u64, u64)>,
-    /// Allocations rejected for invalid input.
     rejected: u64,
-    /// Every allocation made (empty under the NN-ILC).
     allocations: Py<AllocationLog>,
 }
 
@@ -380,104 +269,93 @@ impl SitToStandRun {
     }
 }
 
-/// A trial spec's motion and sampling from Python arguments (`None` keeps the default);
-/// every rule is `TrialSpec::validate`'s.
-#[allow(clippy::too_many_arguments)]
-fn spec_of(
-    nominal: SitToStandExo,
-    hip: OptArg,
-    timing: OptArg,
-    settle: OptArg,
-    dt: OptArg,
-    control_period: OptArg,
-    allocation: Option<&Bound<'_, PyDict>>,
-) -> BindResult<TrialSpec> {
-    let mut spec = TrialSpec::new(nominal);
-    if let Some(h) = hip {
-        spec.hip = fixed::<6>("hip", h, false)?.into();
-    }
-    if let Some(t) = timing {
-        spec.timing = fixed::<4>("timing", t, false)?.into();
-    }
-    spec.settle = number("settle", settle)?.unwrap_or(spec.settle);
-    spec.dt = number("dt", dt)?.unwrap_or(spec.dt);
-    spec.control_period = number("control_period", control_period)?.unwrap_or(spec.dt);
-    // Checked with the spec (TrialSpec::validate), for each joint's muscles.
-    spec.allocation = Some(crate::allocation::settings(allocation)?);
-    Ok(spec)
+fn typed(name: &str, what: &str) -> PyErr {
+    PyTypeError::new_err(format!("{name}: expected {what}"))
 }
 
-/// An optional number argument, named in its error.
-fn number(name: &str, v: OptArg) -> PyResult<Option<f64>> {
-    v.map(|v| scalar(name, v)).transpose()
-}
+/// A trial's motion, sampling and allocation by keyword, on top of `TrialSpec::new` (their
+/// one home; `TrialSpec::validate` holds the rules). Applied in this order: `dt` sets the
+/// control period too, unless `control_period` follows.
+const TRIAL: [Keyword<TrialSpec>; 6] = [
+    keyword!("hip": hip = |n, v| fixed::<6>(n, v, false).map(Into::into)),
+    keyword!("timing": timing = |n, v| fixed::<4>(n, v, false).map(Into::into)),
+    keyword!("settle": settle = scalar),
+    Keyword {
+        name: "dt",
+        get: |t, py| t.dt.into_bound_py_any(py),
+        set: |t, n, v| {
+            t.set_dt(scalar(n, v)?);
+            Ok(())
+        },
+    },
+    keyword!("control_period": control_period = scalar),
+    Keyword {
+        name: "allocation",
+        get: |t, py| match &t.allocation {
+            Some(s) => Ok(keywords_dict(py, s, &SETTINGS)?.into_any()),
+            None => Ok(py.None().into_bound(py)),
+        },
+        set: |t, n, v| {
+            let d = v
+                .cast::<PyDict>()
+                .map_err(|_| typed(n, "a dict of settings"))?;
+            t.allocation = Some(crate::allocation::settings(Some(d))?);
+            Ok(())
+        },
+    },
+];
 
-/// The muscle state and log decimation of a run.
-fn start_into(
-    spec: &mut TrialSpec,
-    activation: OptArg,
-    fatigue: OptArg,
-    log_every: OptArg,
-) -> PyResult<()> {
-    if let Some(a) = activation {
-        spec.activation = per_muscle("activation", a)?;
-    }
-    if let Some(f) = fatigue {
-        spec.fatigue = per_muscle("fatigue", f)?;
-    }
-    if let Some(n) = log_every {
-        spec.log_every = count_arg("log_every", n, 1, usize::MAX as i128)?;
-    }
-    Ok(())
-}
+/// A run's start: the muscle state and the log decimation.
+const START: [Keyword<TrialSpec>; 3] = [
+    keyword!("activation": activation = per_muscle),
+    keyword!("fatigue": fatigue = per_muscle),
+    keyword!("log_every": log_every = |n, v| count_arg(n, v, 1, usize::MAX as i128)),
+];
 
-/// One sit-to-stand trial (rise, stand, sit) of the hybrid exoskeleton under the
-/// computed-torque baseline with the MPC allocation. See `exoctl.hybrid.simulate_sit_to_stand`
-/// for the documented front; `None` keeps the core's default.
+/// The baseline's own: its gains, the FES switch and the joints allocated.
+const BASELINE: [Keyword<TrialSpec>; 3] = [
+    Keyword {
+        name: "omega",
+        get: |t, py| t.omega().into_bound_py_any(py),
+        set: |t, n, v| t.set_omega(scalar(n, v)?).map_err(core_err),
+    },
+    Keyword {
+        name: "motor_only",
+        get: |t, py| t.allocation.is_none().into_bound_py_any(py),
+        set: |t, n, v| {
+            if v.extract::<bool>().map_err(|_| typed(n, "a bool"))? {
+                t.allocation = None;
+            }
+            Ok(())
+        },
+    },
+    keyword!("allocate": allocate = |n, v: Arg| -> PyResult<[bool; 2]> {
+        v.extract::<(bool, bool)>().map(Into::into).map_err(|_| typed(n, "a pair of bools"))
+    }),
+];
+
+/// One sit-to-stand trial (rise, stand, sit) under the computed-torque baseline with the MPC
+/// allocation; keywords as `exoctl.hybrid.simulate_sit_to_stand`'s (`None` keeps the default).
 #[pyfunction]
-#[pyo3(signature = (plant = None, nominal = None, hip = None, timing = None, settle = None,
-                    omega = None, allocation = None, motor_only = false, allocate = None,
-                    activation = None, fatigue = None, dt = None, control_period = None,
-                    log_every = None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (plant = None, nominal = None, **kwargs))]
 pub fn simulate_sit_to_stand(
     py: Python<'_>,
     plant: Option<PyRef<'_, PyHybridSitToStand>>,
     nominal: Option<PyRef<'_, PyHybridSitToStand>>,
-    hip: OptArg,
-    timing: OptArg,
-    settle: OptArg,
-    omega: OptArg,
-    allocation: Option<&Bound<'_, PyDict>>,
-    motor_only: bool,
-    allocate: Option<(bool, bool)>,
-    activation: OptArg,
-    fatigue: OptArg,
-    dt: OptArg,
-    control_period: OptArg,
-    log_every: OptArg,
+    kwargs: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<SitToStandRun> {
     let plant = plant.map_or_else(SitToStandExo::sit_to_stand, |p| p.inner);
-    let nominal = nominal.map_or(plant, |p| p.inner);
-    let mut spec = spec_of(nominal, hip, timing, settle, dt, control_period, allocation)?;
+    let mut spec = TrialSpec::new(nominal.map_or(plant, |p| p.inner));
     spec.plant = plant;
-    if let Some(omega) = number("omega", omega)? {
-        exo_core::error::ensure_positive("omega", omega)?;
-        spec.gains = HybridGains::critically_damped(omega);
-    }
-    if motor_only {
-        spec.allocation = None;
-    }
-    if let Some(a) = allocate {
-        spec.allocate = [a.0, a.1];
-    }
-    start_into(&mut spec, activation, fatigue, log_every)?;
+    let tables: [&[Keyword<TrialSpec>]; 3] = [&TRIAL, &BASELINE, &START];
+    take_keywords(
+        &mut spec,
+        kwargs,
+        &tables,
+        Some("simulate_sit_to_stand argument"),
+    )?;
     let run = crate::guard::interruptible(py, move || run_trial(&spec))??;
     Ok(SitToStandRun::new(py, run)?)
-}
-
-fn typed(name: &str, what: &str) -> PyErr {
-    pyo3::exceptions::PyTypeError::new_err(format!("{name}: expected {what}"))
 }
 
 /// The NN-ILC's parameters by keyword, on top of `NnIlcParams::default()` (their one home).
@@ -522,41 +400,32 @@ pub struct PyNnIlc {
 #[pymethods]
 impl PyNnIlc {
     #[new]
-    #[pyo3(signature = (nominal = None, hip = None, timing = None, settle = None, dt = None,
-                        control_period = None, allocation = None, **params))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (nominal = None, **kwargs))]
     fn new(
         nominal: Option<PyRef<'_, PyHybridSitToStand>>,
-        hip: OptArg,
-        timing: OptArg,
-        settle: OptArg,
-        dt: OptArg,
-        control_period: OptArg,
-        allocation: Option<&Bound<'_, PyDict>>,
-        params: Option<&Bound<'_, PyDict>>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> BindResult<Self> {
-        let nominal = nominal.map_or_else(SitToStandExo::sit_to_stand, |p| p.inner);
-        let spec = spec_of(nominal, hip, timing, settle, dt, control_period, allocation)?;
+        let mut spec =
+            TrialSpec::new(nominal.map_or_else(SitToStandExo::sit_to_stand, |p| p.inner));
+        let params = take_keywords(&mut spec, kwargs, &[&TRIAL], None)?;
         let mut p = NnIlcParams::default();
-        set_keywords(&mut p, params, &NN_ILC, "NnIlc parameter", false)?;
+        set_keywords(&mut p, params.as_ref(), &NN_ILC, "NnIlc parameter", false)?;
         let inner = spec.nn_ilc(p)?;
         Ok(Self { inner, spec })
     }
 
-    /// Runs one trial on `plant` from the muscle state (four activations, four fatigues; the
-    /// controller's estimate starts there too). Learns; call `reset_trial()` before the next.
-    #[pyo3(signature = (plant = None, activation = None, fatigue = None, log_every = None))]
+    /// One trial on `plant` (default the nominal model) from the muscle state; it learns:
+    /// call `reset_trial()` before the next.
+    #[pyo3(signature = (plant = None, **kwargs))]
     fn run_trial(
         &mut self,
         py: Python<'_>,
         plant: Option<PyRef<'_, PyHybridSitToStand>>,
-        activation: OptArg,
-        fatigue: OptArg,
-        log_every: OptArg,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> BindResult<SitToStandRun> {
         let mut spec = self.spec;
         spec.plant = plant.map_or(spec.nominal, |p| p.inner);
-        start_into(&mut spec, activation, fatigue, log_every)?;
+        take_keywords(&mut spec, kwargs, &[&START], Some("run_trial argument"))?;
         let inner = &mut self.inner;
         let run = crate::guard::interruptible(py, move || run_ilc_trial(&spec, inner))??;
         Ok(SitToStandRun::new(py, run)?)
@@ -596,17 +465,15 @@ impl PyNnIlc {
     }
 }
 
-/// The core's trial defaults: timing ``[start, rise, stand, descend]``, settle, omega, dt and
-/// the hip coefficients (the defaults of `exoctl.hybrid.TrialTiming` and its functions).
+/// The core's trial defaults by keyword (`TrialSpec::new`'s): the defaults of
+/// `exoctl.hybrid.TrialTiming` and of its functions.
 #[pyfunction]
 pub fn sit_to_stand_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let spec = TrialSpec::new(SitToStandExo::sit_to_stand());
-    let d = PyDict::new(py);
-    d.set_item("timing", spec.timing)?;
-    d.set_item("settle", spec.settle)?;
-    d.set_item("omega", TrialSpec::DEFAULT_OMEGA)?;
-    d.set_item("dt", spec.dt)?;
-    d.set_item("hip", spec.hip)?;
+    let d = keywords_dict(py, &spec, &TRIAL)?;
+    for table in [&BASELINE[..], &START[..]] {
+        d.update(keywords_dict(py, &spec, table)?.as_mapping())?;
+    }
     Ok(d)
 }
 

@@ -181,6 +181,30 @@ pub struct QpData<'a> {
     pub x: &'a [f64],
 }
 
+/// A dense row-major copy of a CSC matrix, mirrored when `symmetric` (Clarabel keeps the
+/// upper triangle of `P`); `TooLarge` naming the horizon when the copy exceeds the limits.
+pub fn dense(m: &CscMatrix<f64>, symmetric: bool) -> Result<Vec<f64>> {
+    let mut out = crate::limits::try_vec(
+        "horizon",
+        m.m.saturating_mul(m.n),
+        0.0,
+        "the dense copy grows with the square of the horizon: use a shorter horizon, \
+         or raise exoctl.set_limits(max_bytes=...)",
+    )?;
+    for c in 0..m.n {
+        let (start, end) = (m.colptr[c], m.colptr[c + 1]);
+        for (&r, &v) in m.rowval[start..end].iter().zip(&m.nzval[start..end]) {
+            if let Some(slot) = out.get_mut(r * m.n + c) {
+                *slot = v;
+            }
+            if let (true, Some(slot)) = (symmetric && r != c, out.get_mut(c * m.n + r)) {
+                *slot = v;
+            }
+        }
+    }
+    Ok(out)
+}
+
 impl AllocationQp {
     /// Builds the pattern and the solver for `config` (whose solver must be Clarabel).
     pub fn new(config: &AllocatorConfig) -> Result<Self> {

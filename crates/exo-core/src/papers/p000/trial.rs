@@ -80,6 +80,26 @@ impl TrialSpec {
         }
     }
 
+    /// Sets the integration step and the control period with it (one control step per
+    /// integration step; a control period set after it refines that).
+    pub fn set_dt(&mut self, dt: f64) {
+        self.dt = dt;
+        self.control_period = dt;
+    }
+
+    /// Sets the output loop's gains to the critically damped ones of natural frequency
+    /// `omega` (rad/s; `kp = omega^2`, `kd = 2 omega`), which must be positive.
+    pub fn set_omega(&mut self, omega: f64) -> Result<()> {
+        ensure_positive("omega", omega)?;
+        self.gains = HybridGains::critically_damped(omega);
+        Ok(())
+    }
+
+    /// The natural frequency of critically damped gains (`kd / 2` of the knee's output).
+    pub fn omega(&self) -> f64 {
+        self.gains.kd[0] / 2.0
+    }
+
     /// The duration of the run.
     pub fn duration(&self) -> f64 {
         self.timing.iter().sum::<f64>() + self.settle
