@@ -4,7 +4,7 @@
 //! core's `AllocationSettings`, which holds every default and builds the checked config.
 //! The user docs are `_core.pyi`'s.
 
-use exo_core::allocation::qp::{dense, CscMatrix};
+use exo_core::allocation::qp::{dense, CscMatrix, QpData as QpView};
 use exo_core::allocation::{
     Allocation, AllocationInput, AllocationRecord, AllocationSettings, AllocationStatus as Core,
     Allocator, FormulationKind, SolverKind,
@@ -15,52 +15,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    count_arg, fixed, keyword, keywords_dict, matrix, named_enum, scalar, set_keywords, to_numpy2,
-    value_err, vector, Arg, Keyword, OptArg,
+    core_err, count_arg, fixed, keyword, keywords_dict, matrix, named, named_enum, named_keyword,
+    result_class, scalar, set_keywords, to_numpy2, vector, Arg, Keyword, OptArg,
 };
 use crate::errors::BindResult;
-
-/// A name from a `(name, value)` table, `InvalidArgumentError` naming `arg` otherwise.
-pub fn named<T: Copy>(arg: &str, what: &str, value: &str, table: &[(&str, T)]) -> PyResult<T> {
-    if let Some((_, v)) = table.iter().find(|(n, _)| *n == value) {
-        return Ok(*v);
-    }
-    let known: Vec<String> = table.iter().map(|(n, _)| format!("'{n}'")).collect();
-    Err(value_err(
-        arg,
-        format!("unknown {what} {value:?}; known: {}", known.join(", ")),
-    ))
-}
-
-/// The name of `value` in a `(name, value)` table.
-pub fn name_of<T: PartialEq>(value: &T, table: &[(&'static str, T)]) -> &'static str {
-    table
-        .iter()
-        .find(|(_, v)| v == value)
-        .map_or("", |(n, _)| n)
-}
-
-/// A [`Keyword`] for the field `t.$f` named by a `(name, value)` table (`what` the error
-/// calls it: "unknown solver ...").
-macro_rules! named_keyword {
-    ($name:literal: $f:ident in $table:expr, $what:literal) => {
-        $crate::convert::Keyword {
-            name: $name,
-            get: |t, py| {
-                let name = $crate::allocation::name_of(&t.$f, &$table);
-                pyo3::IntoPyObjectExt::into_bound_py_any(name, py)
-            },
-            set: |t, n, v| {
-                let s: String = v.extract().map_err(|_| {
-                    pyo3::exceptions::PyTypeError::new_err(format!("{n}: expected a string"))
-                })?;
-                t.$f = $crate::allocation::named(n, $what, &s, &$table)?;
-                Ok(())
-            },
-        }
-    };
-}
-pub(crate) use named_keyword;
 
 /// A count of iterations or horizon steps in `[1, u32::MAX]`.
 fn iterations(name: &str, v: &Bound<'_, PyAny>) -> PyResult<u32> {
@@ -116,77 +74,48 @@ named_enum!(
     }
 );
 
-/// One allocation: the stimulation to apply now, what the plan predicts for the next step,
-/// its cost, how the solve ended and its iterations.
-#[pyclass(module = "exoctl._core", name = "AllocationStep", frozen, get_all)]
-pub struct AllocationStep {
-    stimulation: Py<PyArray1<f64>>,
-    fes_torque: f64,
-    motor_torque: f64,
-    share: f64,
-    cost: f64,
-    status: AllocationStatus,
-    iterations: u32,
-    inner_iterations: u32,
-}
-
-impl AllocationStep {
-    fn new(py: Python<'_>, a: &Allocation) -> Self {
-        Self {
-            stimulation: PyArray1::from_slice(py, &a.stimulation).unbind(),
-            fes_torque: a.fes_torque,
-            motor_torque: a.motor_torque,
-            share: a.share,
-            cost: a.cost,
-            status: a.status.into(),
-            iterations: a.iterations,
-            inner_iterations: a.inner_iterations,
-        }
+result_class!(
+    /// One allocation: the stimulation to apply now, what the plan predicts for the next
+    /// step, its cost, how the solve ended and its iterations.
+    AllocationStep = "AllocationStep", fn new(py, a: &Allocation) {
+        stimulation: Py<PyArray1<f64>> = PyArray1::from_slice(py, &a.stimulation).unbind(),
+        fes_torque: f64 = a.fes_torque,
+        motor_torque: f64 = a.motor_torque,
+        share: f64 = a.share,
+        cost: f64 = a.cost,
+        status: AllocationStatus = a.status.into(),
+        iterations: u32 = a.iterations,
+        inner_iterations: u32 = a.inner_iterations,
     }
+);
+
+/// One column of allocation records.
+fn column<T: numpy::Element>(
+    py: Python<'_>,
+    records: &[AllocationRecord],
+    g: fn(&AllocationRecord) -> T,
+) -> Py<PyArray1<T>> {
+    PyArray1::from_iter(py, records.iter().map(g)).unbind()
 }
 
-/// Every allocation of a trial, one entry per allocation (columns as numpy arrays).
-#[pyclass(module = "exoctl._core", name = "AllocationLog", frozen, get_all)]
-pub struct AllocationLog {
-    t: Py<PyArray1<f64>>,
-    joint: Py<PyArray1<i64>>,
-    extensor: Py<PyArray1<f64>>,
-    flexor: Py<PyArray1<f64>>,
-    fes_torque: Py<PyArray1<f64>>,
-    motor_torque: Py<PyArray1<f64>>,
-    share: Py<PyArray1<f64>>,
-    cost: Py<PyArray1<f64>>,
-    iterations: Py<PyArray1<i64>>,
-    inner_iterations: Py<PyArray1<i64>>,
-    micros: Py<PyArray1<f64>>,
-    status: Vec<AllocationStatus>,
-}
-
-impl AllocationLog {
-    /// The log of a trial's allocation records.
-    pub fn new(py: Python<'_>, records: &[AllocationRecord]) -> Self {
-        let f = |g: fn(&AllocationRecord) -> f64| {
-            PyArray1::from_iter(py, records.iter().map(g)).unbind()
-        };
-        let i = |g: fn(&AllocationRecord) -> i64| {
-            PyArray1::from_iter(py, records.iter().map(g)).unbind()
-        };
-        Self {
-            t: f(|r| r.t),
-            joint: i(|r| r.joint as i64),
-            extensor: f(|r| r.allocation.stimulation[0]),
-            flexor: f(|r| r.allocation.stimulation[1]),
-            fes_torque: f(|r| r.allocation.fes_torque),
-            motor_torque: f(|r| r.allocation.motor_torque),
-            share: f(|r| r.allocation.share),
-            cost: f(|r| r.allocation.cost),
-            iterations: i(|r| i64::from(r.allocation.iterations)),
-            inner_iterations: i(|r| i64::from(r.allocation.inner_iterations)),
-            micros: f(|r| r.micros),
-            status: records.iter().map(|r| r.allocation.status.into()).collect(),
-        }
+result_class!(
+    /// Every allocation of a trial, one entry per allocation (columns as numpy arrays).
+    AllocationLog = "AllocationLog", fn new(py, records: &[AllocationRecord]) {
+        t: Py<PyArray1<f64>> = column(py, records, |r| r.t),
+        joint: Py<PyArray1<i64>> = column(py, records, |r| r.joint as i64),
+        extensor: Py<PyArray1<f64>> = column(py, records, |r| r.allocation.stimulation[0]),
+        flexor: Py<PyArray1<f64>> = column(py, records, |r| r.allocation.stimulation[1]),
+        fes_torque: Py<PyArray1<f64>> = column(py, records, |r| r.allocation.fes_torque),
+        motor_torque: Py<PyArray1<f64>> = column(py, records, |r| r.allocation.motor_torque),
+        share: Py<PyArray1<f64>> = column(py, records, |r| r.allocation.share),
+        cost: Py<PyArray1<f64>> = column(py, records, |r| r.allocation.cost),
+        iterations: Py<PyArray1<i64>> = column(py, records, |r| r.allocation.iterations.into()),
+        inner_iterations: Py<PyArray1<i64>> =
+            column(py, records, |r| r.allocation.inner_iterations.into()),
+        micros: Py<PyArray1<f64>> = column(py, records, |r| r.micros),
+        status: Vec<AllocationStatus> = records.iter().map(|r| r.allocation.status.into()).collect(),
     }
-}
+);
 
 #[pymethods]
 impl AllocationLog {
@@ -195,23 +124,26 @@ impl AllocationLog {
     }
 }
 
-/// The last QP in Clarabel's form `min x'Px/2 + q'x, A x + s = b, s in {0}^equalities x R+`.
-#[pyclass(module = "exoctl._core", name = "QpData", frozen, get_all)]
-pub struct QpData {
-    #[pyo3(name = "P")]
-    p: Py<PyAny>,
-    q: Py<PyArray1<f64>>,
-    #[pyo3(name = "A")]
-    a: Py<PyAny>,
-    b: Py<PyArray1<f64>>,
-    equalities: usize,
-    x: Py<PyArray1<f64>>,
+/// A CSC matrix as a dense numpy array (mirrored when `symmetric`).
+fn dense_numpy(py: Python<'_>, m: &CscMatrix<f64>, symmetric: bool) -> PyResult<Py<PyAny>> {
+    let data = dense(m, symmetric).map_err(core_err)?;
+    Ok(to_numpy2(py, data, m.n)?.unbind())
 }
 
-/// A CSC matrix as a dense numpy array (mirrored when `symmetric`).
-fn dense_numpy(py: Python<'_>, m: &CscMatrix<f64>, symmetric: bool) -> BindResult<Py<PyAny>> {
-    Ok(to_numpy2(py, dense(m, symmetric)?, m.n)?.unbind())
-}
+result_class!(
+    /// The last QP in Clarabel's form `min x'Px/2 + q'x, A x + s = b, s in {0}^equalities x
+    /// R+` and its solution.
+    QpData = "QpData", fn new(py, data: QpView<'_>) {
+        #[pyo3(name = "P")]
+        p: Py<PyAny> = dense_numpy(py, data.p, true)?,
+        q: Py<PyArray1<f64>> = PyArray1::from_slice(py, data.q).unbind(),
+        #[pyo3(name = "A")]
+        a: Py<PyAny> = dense_numpy(py, data.a, false)?,
+        b: Py<PyArray1<f64>> = PyArray1::from_slice(py, data.b).unbind(),
+        equalities: usize = data.equalities,
+        x: Py<PyArray1<f64>> = PyArray1::from_slice(py, data.x).unbind(),
+    }
+);
 
 /// One allocation's inputs over the horizon, converted once (the core checks the lengths).
 struct Inputs {
@@ -304,7 +236,7 @@ impl PyMpcAllocator {
     ) -> BindResult<AllocationStep> {
         let h = self.inner.config().horizon;
         let inputs = Inputs::parse(h, demand, gains, activation, fatigue, previous)?;
-        Ok(AllocationStep::new(py, &self.inner.step(&inputs.input())?))
+        Ok(AllocationStep::new(py, &self.inner.step(&inputs.input())?)?)
     }
 
     /// The exact cost `J` of a plan `u` of shape `(2, horizon)`.
@@ -341,18 +273,8 @@ impl PyMpcAllocator {
     }
 
     /// The last QP (Clarabel only); `None` for the gradient method.
-    fn qp_data(&self, py: Python<'_>) -> BindResult<Option<QpData>> {
-        let Some(data) = self.inner.qp_data() else {
-            return Ok(None);
-        };
-        Ok(Some(QpData {
-            p: dense_numpy(py, data.p, true)?,
-            q: PyArray1::from_slice(py, data.q).unbind(),
-            a: dense_numpy(py, data.a, false)?,
-            b: PyArray1::from_slice(py, data.b).unbind(),
-            equalities: data.equalities,
-            x: PyArray1::from_slice(py, data.x).unbind(),
-        }))
+    fn qp_data(&self, py: Python<'_>) -> PyResult<Option<QpData>> {
+        self.inner.qp_data().map(|d| QpData::new(py, d)).transpose()
     }
 }
 

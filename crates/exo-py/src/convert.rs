@@ -435,3 +435,68 @@ macro_rules! named_enum {
     };
 }
 pub(crate) use named_enum;
+
+/// A name from a `(name, value)` table, `InvalidArgumentError` naming `arg` otherwise.
+pub fn named<T: Copy>(arg: &str, what: &str, value: &str, table: &[(&str, T)]) -> PyResult<T> {
+    if let Some((_, v)) = table.iter().find(|(n, _)| *n == value) {
+        return Ok(*v);
+    }
+    let known: Vec<String> = table.iter().map(|(n, _)| format!("'{n}'")).collect();
+    Err(value_err(
+        arg,
+        format!("unknown {what} {value:?}; known: {}", known.join(", ")),
+    ))
+}
+
+/// The name of `value` in a `(name, value)` table.
+pub fn name_of<T: PartialEq>(value: &T, table: &[(&'static str, T)]) -> &'static str {
+    table
+        .iter()
+        .find(|(_, v)| v == value)
+        .map_or("", |(n, _)| n)
+}
+
+/// A [`Keyword`] for the field `t.$f` named by a `(name, value)` table (`what` the error
+/// calls it: "unknown solver ...").
+macro_rules! named_keyword {
+    ($name:literal: $f:ident in $table:expr, $what:literal) => {
+        $crate::convert::Keyword {
+            name: $name,
+            get: |t, py| {
+                let name = $crate::convert::name_of(&t.$f, &$table);
+                pyo3::IntoPyObjectExt::into_bound_py_any(name, py)
+            },
+            set: |t, n, v| {
+                let s: String = v.extract().map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(format!("{n}: expected a string"))
+                })?;
+                t.$f = $crate::convert::named(n, $what, &s, &$table)?;
+                Ok(())
+            },
+        }
+    };
+}
+pub(crate) use named_keyword;
+
+/// A frozen result pyclass (`get_all`) whose fields are each written once, with the
+/// expression that fills it from the core value: `result_class!(Ty = "Name", fn new(py, arg:
+/// Core) { field: Type = expr, ... })` defines the struct and `Ty::new(py, arg)`.
+macro_rules! result_class {
+    ($(#[$m:meta])* $ty:ident = $name:tt, fn new($py:ident, $arg:ident: $argty:ty) {
+        $($(#[$fm:meta])* $f:ident: $fty:ty = $e:expr),+ $(,)?
+    }) => {
+        $(#[$m])*
+        #[pyclass(module = "exoctl._core", name = $name, frozen, get_all)]
+        pub struct $ty {
+            $($(#[$fm])* $f: $fty),+
+        }
+
+        impl $ty {
+            /// The result of a core value.
+            pub fn new($py: Python<'_>, $arg: $argty) -> PyResult<Self> {
+                Ok(Self { $($f: $e),+ })
+            }
+        }
+    };
+}
+pub(crate) use result_class;

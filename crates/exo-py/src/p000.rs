@@ -6,21 +6,21 @@
 
 use exo_core::model::{JointDynamics, Plant, SitToStandExo};
 use exo_core::papers::p000::{
-    fes_torque_rows, inverse_dynamics_rows, posture, rest, run_ilc_trial, run_trial, EbSign, NnIlc,
-    NnIlcParams, TrialRun, TrialSpec, PLANT_PARAMS,
+    fes_torque_rows, inverse_dynamics_rows, posture, rest, run_ilc_trial, run_trial, state_at,
+    EbSign, NnIlc, NnIlcParams, TrialRun, TrialSpec, PLANT_PARAMS,
 };
-use nalgebra::{SVector, Vector2};
+use nalgebra::Vector2;
 use numpy::PyArray1;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use pyo3::IntoPyObjectExt;
 
-use crate::allocation::{named_keyword, AllocationLog, SETTINGS};
+use crate::allocation::{AllocationLog, SETTINGS};
 use crate::convert::{
-    array_methods, core_err, count_arg, fixed, int_arg, keyword, keywords_dict, matrix, scalar,
-    set_keywords, svector_to_numpy, take_keywords, to_numpy1, to_numpy2, value_err, Arg, Keyword,
-    OptArg,
+    array_methods, core_err, count_arg, fixed, int_arg, keyword, keywords_dict, matrix,
+    named_keyword, result_class, scalar, set_keywords, svector_to_numpy, take_keywords, to_numpy1,
+    to_numpy2, Arg, Keyword, OptArg,
 };
 use crate::errors::BindResult;
 use crate::results::{RunOutcome, RunStatus};
@@ -158,16 +158,10 @@ array_methods!(PyHybridSitToStand {
         theta_dot: OptArg,
         activation: f64,
         fatigue: f64,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    ) -> BindResult<Bound<'py, PyArray1<f64>>> {
         let q = fixed::<2>("theta", theta, false)?;
         let qd = theta_dot.map_or(Ok(Vector2::zeros()), |v| fixed::<2>("theta_dot", v, false))?;
-        for (name, v) in [("activation", activation), ("fatigue", fatigue)] {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(value_err(name, "must lie in [0, 1]"));
-            }
-        }
-        let x: SVector<f64, 12> = self.inner.state(&q, &qd, activation, fatigue);
-        Ok(svector_to_numpy(py, &x))
+        Ok(svector_to_numpy(py, &state_at(&self.inner, &q, &qd, activation, fatigue)?))
     }
 
     /// The state derivative at `(x, u)` (`Plant::checked_derivative`, every plant's rule).
@@ -219,53 +213,33 @@ array_methods!(PyHybridSitToStand {
     }
 });
 
-/// One sit-to-stand trial: the log ``t``, ``x`` (n, 12), ``u`` (n, 6), desired motion ``r``
-/// (n, 6), how it ended, its counts and the allocations made.
-#[pyclass(module = "exoctl._core", name = "SitToStandRun", frozen, get_all)]
-pub struct SitToStandRun {
-    t: Py<PyAny>,
-    x: Py<PyAny>,
-    u: Py<PyAny>,
-    r: Py<PyAny>,
-    outcome: RunOutcome,
-    status: RunStatus,
-    saturated_samples: usize,
-    control_samples: usize,
-    counters: Vec<(u64, u64)>,
-    rejected: u64,
-    allocations: Py<AllocationLog>,
-}
-
-impl SitToStandRun {
-    fn new(py: Python<'_>, run: TrialRun) -> PyResult<Self> {
-        let outcome = RunOutcome::from(&run.checked_summary());
-        let TrialRun {
-            log,
-            summary,
-            allocations,
-            counters,
-            rejected,
-        } = run;
-        Ok(Self {
-            t: to_numpy1(py, log.t).into_any().unbind(),
-            x: to_numpy2(py, log.x, 12)?.unbind(),
-            u: to_numpy2(py, log.u, 6)?.unbind(),
-            r: to_numpy2(py, log.r, 6)?.unbind(),
-            status: outcome.status,
-            outcome,
-            saturated_samples: summary.saturated_samples,
-            control_samples: summary.control_samples,
-            counters: counters.to_vec(),
-            rejected,
-            allocations: Py::new(py, AllocationLog::new(py, &allocations))?,
-        })
+result_class!(
+    /// One sit-to-stand trial: the log ``t``, ``x`` (n, 12), ``u`` (n, 6), desired motion
+    /// ``r`` (n, 6), how it ended, its counts and the allocations made.
+    SitToStandRun = "SitToStandRun", fn new(py, run: TrialRun) {
+        outcome: RunOutcome = RunOutcome::from(&run.checked_summary()),
+        t: Py<PyAny> = to_numpy1(py, run.log.t).into_any().unbind(),
+        x: Py<PyAny> = to_numpy2(py, run.log.x, 12)?.unbind(),
+        u: Py<PyAny> = to_numpy2(py, run.log.u, 6)?.unbind(),
+        r: Py<PyAny> = to_numpy2(py, run.log.r, 6)?.unbind(),
+        saturated_samples: usize = run.summary.saturated_samples,
+        control_samples: usize = run.summary.control_samples,
+        counters: Vec<(u64, u64)> = run.counters.to_vec(),
+        rejected: u64 = run.rejected,
+        allocations: Py<AllocationLog> = Py::new(py, AllocationLog::new(py, &run.allocations)?)?,
     }
-}
+);
 
 #[pymethods]
 impl SitToStandRun {
+    /// The most severe condition that held (the outcome's status).
+    #[getter]
+    fn status(&self) -> RunStatus {
+        self.outcome.status
+    }
+
     fn __repr__(&self) -> String {
-        format!("SitToStandRun({})", self.status)
+        format!("SitToStandRun({})", self.status())
     }
 }
 

@@ -6,7 +6,8 @@
 //! - [`nn_ilc`]: the paper's neural-network iterative learning controller, eq. (9)-(28), on
 //!   that exoskeleton, with the MPC's FES shares.
 //! - [`plant`]: the plant's named parameters ([`PLANT_PARAMS`], one table for setting and
-//!   reading them) and its FES torque and inverse dynamics over many samples at once.
+//!   reading them), a checked start state, and its FES torque and inverse dynamics over many
+//!   samples at once.
 //! - [`trial`]: one sit-to-stand trial ([`TrialSpec`] with `validate()`, [`run_trial`] under
 //!   the computed-torque baseline with the MPC allocation, [`run_ilc_trial`] under the
 //!   NN-ILC) and the seated [`rest`] between trials.
@@ -21,6 +22,6 @@ pub mod preset;
 pub mod trial;
 
 pub use nn_ilc::{EbSign, NnIlc, NnIlcParams, NnIlcStep};
-pub use plant::{fes_torque_rows, inverse_dynamics_rows, PlantParam, PLANT_PARAMS};
+pub use plant::{fes_torque_rows, inverse_dynamics_rows, state_at, PlantParam, PLANT_PARAMS};
 pub use preset::{posture, sit_stand_trial, HipCoefficients, DEFAULT_HIP};
 pub use trial::{rest, run_ilc_trial, run_trial, SitToStandController, TrialRun, TrialSpec};

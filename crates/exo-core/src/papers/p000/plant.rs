@@ -1,6 +1,6 @@
 //! Paper 000's plant as its callers address it: the named parameters of the sit-to-stand
 //! exoskeleton (one table, [`PLANT_PARAMS`], for setting and for reading them: the bindings'
-//! keyword overrides and `params()` dict) and its torques over many samples at once.
+//! keyword overrides and `params()` dict) and its states and torques over many samples at once.
 
 use nalgebra::{SVector, Vector2};
 
@@ -103,6 +103,23 @@ pub const PLANT_PARAMS: [PlantParam; 18] = [
         p.disturbance_frequency.iter_mut().collect()
     }),
 ];
+
+/// The state at joint angles `theta` and velocities `theta_dot` with every muscle at
+/// activation `a` and fatigue `mu`, both in `[0, 1]`.
+pub fn state_at(
+    plant: &SitToStandExo,
+    theta: &Vector2<f64>,
+    theta_dot: &Vector2<f64>,
+    a: f64,
+    mu: f64,
+) -> Result<SVector<f64, 12>> {
+    for (name, v) in [("activation", a), ("fatigue", mu)] {
+        if !(0.0..=1.0).contains(&v) {
+            return Err(ExoError::out_of_range(name, "must lie in [0, 1]"));
+        }
+    }
+    Ok(plant.state(theta, theta_dot, a, mu))
+}
 
 /// The net FES torque per joint (eq. (2)-(4)) of each state in `x` (row-major rows of 12):
 /// two values per row.
