@@ -500,3 +500,24 @@ macro_rules! result_class {
     };
 }
 pub(crate) use result_class;
+
+/// A keyword table with a run of finite-float fields named as their keywords between the
+/// entries written out: `keyword_table!([entries...] scalars(a, b, c) [entries...])`, in
+/// that order.
+macro_rules! keyword_table {
+    ([$($before:expr),* $(,)?] scalars($($f:ident),+ $(,)?) [$($after:expr),* $(,)?]) => {
+        [
+            $($before,)*
+            $($crate::convert::Keyword {
+                name: stringify!($f),
+                get: |t, py| pyo3::IntoPyObjectExt::into_bound_py_any(t.$f, py),
+                set: |t, n, v| {
+                    t.$f = $crate::convert::scalar(n, v)?;
+                    Ok(())
+                },
+            },)+
+            $($after),*
+        ]
+    };
+}
+pub(crate) use keyword_table;

@@ -18,9 +18,9 @@ use pyo3::IntoPyObjectExt;
 
 use crate::allocation::{AllocationLog, SETTINGS};
 use crate::convert::{
-    array_methods, core_err, count_arg, fixed, int_arg, keyword, keywords_dict, matrix,
-    named_keyword, result_class, scalar, set_keywords, svector_to_numpy, take_keywords, to_numpy1,
-    to_numpy2, Arg, Keyword, OptArg,
+    array_methods, core_err, count_arg, fixed, int_arg, keyword, keyword_table, keywords_dict,
+    matrix, named_keyword, result_class, scalar, set_keywords, svector_to_numpy, take_keywords,
+    to_numpy1, to_numpy2, Arg, Keyword, OptArg,
 };
 use crate::errors::BindResult;
 use crate::results::{RunOutcome, RunStatus};
@@ -333,35 +333,33 @@ pub fn simulate_sit_to_stand(
 }
 
 /// The NN-ILC's parameters by keyword, on top of `NnIlcParams::default()` (their one home).
-const NN_ILC: [Keyword<NnIlcParams>; 19] = [
-    keyword!("lambda1": lambda.0 = scalar),
-    keyword!("lambda2": lambda.1 = scalar),
-    keyword!("alpha3": alpha3 = scalar),
-    keyword!("switching": switching = scalar),
-    keyword!("boundary_layer": boundary_layer = scalar),
-    keyword!("beta2": beta2 = scalar),
-    keyword!("gamma": gamma = scalar),
-    keyword!("b_q": b_q = scalar),
-    keyword!("xi": xi = scalar),
-    keyword!("kappa1": kappa.0 = scalar),
-    keyword!("kappa2": kappa.1 = scalar),
-    keyword!("beta": beta = scalar),
-    keyword!("omega_width": omega_width = scalar),
-    keyword!("hidden": hidden = |n, v| count_arg(n, v, 1, u64::MAX as i128)),
-    keyword!("omega_nodes": omega_nodes = |n, v| count_arg(n, v, 1, u64::MAX as i128)),
-    keyword!("seed": seed = |n, v| {
-        let seed = int_arg(n, v)?;
-        u64::try_from(seed).map_err(|_| typed(n, "a non-negative integer"))
-    }),
-    keyword!("learning": learning = |n, v: Arg| v.extract().map_err(|_| typed(n, "a bool"))),
-    named_keyword!("eb_sign": eb_sign in EbSign::NAMES, "sign"),
-    keyword!("fixed_share": fixed_share = |n, v: Arg| -> PyResult<_> {
-        match v.is_none() {
-            true => Ok(None),
-            false => Ok(Some(fixed::<2>(n, v, true)?.into())),
-        }
-    }),
-];
+const NN_ILC: [Keyword<NnIlcParams>; 19] = keyword_table!(
+    [
+        keyword!("lambda1": lambda.0 = scalar),
+        keyword!("lambda2": lambda.1 = scalar),
+    ]
+    scalars(alpha3, switching, boundary_layer, beta2, gamma, b_q, xi)
+    [
+        keyword!("kappa1": kappa.0 = scalar),
+        keyword!("kappa2": kappa.1 = scalar),
+        keyword!("beta": beta = scalar),
+        keyword!("omega_width": omega_width = scalar),
+        keyword!("hidden": hidden = |n, v| count_arg(n, v, 1, u64::MAX as i128)),
+        keyword!("omega_nodes": omega_nodes = |n, v| count_arg(n, v, 1, u64::MAX as i128)),
+        keyword!("seed": seed = |n, v| {
+            let seed = int_arg(n, v)?;
+            u64::try_from(seed).map_err(|_| typed(n, "a non-negative integer"))
+        }),
+        keyword!("learning": learning = |n, v: Arg| v.extract().map_err(|_| typed(n, "a bool"))),
+        named_keyword!("eb_sign": eb_sign in EbSign::NAMES, "sign"),
+        keyword!("fixed_share": fixed_share = |n, v: Arg| -> PyResult<_> {
+            match v.is_none() {
+                true => Ok(None),
+                false => Ok(Some(fixed::<2>(n, v, true)?.into())),
+            }
+        }),
+    ]
+);
 
 /// Paper 000's NN-based iterative learning controller (eq. (9)-(28)) on the sit-to-stand
 /// exoskeleton; it keeps what it learns across trials. See `exoctl.hybrid.NnIlc`.
