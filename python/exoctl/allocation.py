@@ -14,7 +14,8 @@ Clarabel on a sparse QP (``formulation="frozen"``: fatigue held over the horizon
 
 Example::
 
-        from exoctl import HybridSitToStand
+    import numpy as np
+    from exoctl import HybridSitToStand
     from exoctl.allocation import MpcAllocator
     exo = HybridSitToStand()
     alloc = MpcAllocator(exo, "knee", horizon=20, solver="clarabel")
