@@ -481,3 +481,184 @@ macro_rules! getters {
     };
 }
 pub(crate) use getters;
+
+// ---- b2 ----
+
+/// Writes the entries of `kwargs` that `tables` know into `target` in the tables' order, not
+/// the caller's (a later keyword refines an earlier one's effect: `control_period` after
+/// `dt`), skipping `None` values. The entries they do not know are returned, or, when `what`
+/// names the call, are an error naming the first of them (as [`set_keywords`] words it).
+pub fn take_keywords<'py, T>(
+    target: &mut T,
+    kwargs: Option<&Bound<'py, PyDict>>,
+    tables: &[&[Keyword<T>]],
+    what: Option<&str>,
+) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let Some(rest) = kwargs.map(|d| d.copy()).transpose()? else {
+        return Ok(None);
+    };
+    let known = || tables.iter().flat_map(|t| t.iter());
+    for k in known() {
+        if let Some(v) = rest.get_item(k.name)? {
+            rest.del_item(k.name)?;
+            if !v.is_none() {
+                (k.set)(target, k.name, &v)?;
+            }
+        }
+    }
+    match (what, rest.iter().next()) {
+        (Some(what), Some((key, _))) => {
+            let names: Vec<&str> = known().map(|k| k.name).collect();
+            let reason = format!("unknown {what}; known: {}", names.join(", "));
+            Err(value_err(&key.extract::<String>()?, reason))
+        }
+        _ => Ok(Some(rest)),
+    }
+}
+
+/// A frozen pyclass enum mirroring the core enum `$core` variant by variant, equal to its
+/// name as a string and hashing like it (`AllocationStatus.SOLVED == "solved"`):
+/// `named_enum!(Py = "PyName" from Core { Variant "UPPER" "name", ... })`.
+macro_rules! named_enum {
+    ($(#[$m:meta])* $ty:ident = $py:tt from $core:ident {
+        $($(#[$vm:meta])* $v:ident $upper:tt $name:tt),+ $(,)?
+    }) => {
+        $(#[$m])*
+        #[pyclass(module = "exoctl._core", name = $py, frozen)]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum $ty {
+            $($(#[$vm])* #[pyo3(name = $upper)] $v),+
+        }
+
+        impl From<$core> for $ty {
+            fn from(s: $core) -> Self {
+                match s {
+                    $($core::$v => Self::$v),+
+                }
+            }
+        }
+
+        impl $ty {
+            /// Its name.
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $(Self::$v => $name),+
+                }
+            }
+        }
+
+        #[pymethods]
+        impl $ty {
+            /// Its name (the string it equals).
+            #[getter]
+            fn value(&self) -> &'static str {
+                self.name()
+            }
+
+            /// Equal to the same member, or to its name as a string.
+            fn __richcmp__(
+                &self,
+                other: &Bound<'_, PyAny>,
+                op: pyo3::basic::CompareOp,
+            ) -> Py<PyAny> {
+                $crate::results::eq_by_name(self, self.name(), other, op)
+            }
+
+            /// Hashes like its name.
+            fn __hash__(&self, py: Python<'_>) -> PyResult<isize> {
+                pyo3::types::PyString::new(py, self.name()).hash()
+            }
+
+            fn __str__(&self) -> &'static str {
+                self.name()
+            }
+        }
+    };
+}
+pub(crate) use named_enum;
+
+/// A name from a `(name, value)` table, `InvalidArgumentError` naming `arg` otherwise.
+pub fn named<T: Copy>(arg: &str, what: &str, value: &str, table: &[(&str, T)]) -> PyResult<T> {
+    if let Some((_, v)) = table.iter().find(|(n, _)| *n == value) {
+        return Ok(*v);
+    }
+    let known: Vec<String> = table.iter().map(|(n, _)| format!("'{n}'")).collect();
+    Err(value_err(
+        arg,
+        format!("unknown {what} {value:?}; known: {}", known.join(", ")),
+    ))
+}
+
+/// The name of `value` in a `(name, value)` table.
+pub fn name_of<T: PartialEq>(value: &T, table: &[(&'static str, T)]) -> &'static str {
+    table
+        .iter()
+        .find(|(_, v)| v == value)
+        .map_or("", |(n, _)| n)
+}
+
+/// A [`Keyword`] for the field `t.$f` named by a `(name, value)` table (`what` the error
+/// calls it: "unknown solver ...").
+macro_rules! named_keyword {
+    ($name:literal: $f:ident in $table:expr, $what:literal) => {
+        $crate::convert::Keyword {
+            name: $name,
+            get: |t, py| {
+                let name = $crate::convert::name_of(&t.$f, &$table);
+                pyo3::IntoPyObjectExt::into_bound_py_any(name, py)
+            },
+            set: |t, n, v| {
+                let s: String = v.extract().map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(format!("{n}: expected a string"))
+                })?;
+                t.$f = $crate::convert::named(n, $what, &s, &$table)?;
+                Ok(())
+            },
+        }
+    };
+}
+pub(crate) use named_keyword;
+
+/// A frozen result pyclass (`get_all`) whose fields are each written once, with the
+/// expression that fills it from the core value: `result_class!(Ty = "Name", fn new(py, arg:
+/// Core) { field: Type = expr, ... })` defines the struct and `Ty::new(py, arg)`.
+macro_rules! result_class {
+    ($(#[$m:meta])* $ty:ident = $name:tt, fn new($py:ident, $arg:ident: $argty:ty) {
+        $($(#[$fm:meta])* $f:ident: $fty:ty = $e:expr),+ $(,)?
+    }) => {
+        $(#[$m])*
+        #[pyclass(module = "exoctl._core", name = $name, frozen, get_all)]
+        pub struct $ty {
+            $($(#[$fm])* $f: $fty),+
+        }
+
+        impl $ty {
+            /// The result of a core value.
+            pub fn new($py: Python<'_>, $arg: $argty) -> PyResult<Self> {
+                Ok(Self { $($f: $e),+ })
+            }
+        }
+    };
+}
+pub(crate) use result_class;
+
+/// A keyword table with a run of finite-float fields named as their keywords between the
+/// entries written out: `keyword_table!([entries...] scalars(a, b, c) [entries...])`, in
+/// that order.
+macro_rules! keyword_table {
+    ([$($before:expr),* $(,)?] scalars($($f:ident),+ $(,)?) [$($after:expr),* $(,)?]) => {
+        [
+            $($before,)*
+            $($crate::convert::Keyword {
+                name: stringify!($f),
+                get: |t, py| pyo3::IntoPyObjectExt::into_bound_py_any(t.$f, py),
+                set: |t, n, v| {
+                    t.$f = $crate::convert::scalar(n, v)?;
+                    Ok(())
+                },
+            },)+
+            $($after),*
+        ]
+    };
+}
+pub(crate) use keyword_table;
