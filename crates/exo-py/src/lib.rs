@@ -36,7 +36,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sea_leg::PyHumanSegments>()?;
     arm::register(m)?;
     p002::register(m)?;
-    m.add_class::<reference::PyGaitReference>()?;
+    reference::register(m)?;
     controllers::register(m)?;
     p000::register(m)?;
     allocation::register(m)?;
@@ -48,11 +48,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(p001::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(p001::simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(p001::closed_loop_jacobian, m)?)?;
-    m.add_function(wrap_pyfunction!(metrics::mse, m)?)?;
-    m.add_function(wrap_pyfunction!(metrics::peak_error, m)?)?;
-    m.add_function(wrap_pyfunction!(metrics::jerk_index, m)?)?;
-    m.add_function(wrap_pyfunction!(metrics::peak_torque, m)?)?;
-    m.add_function(wrap_pyfunction!(metrics::peak_power, m)?)?;
-    m.add_function(wrap_pyfunction!(metrics::phase_lag_deg, m)?)?;
+    metrics::register(m)?;
     Ok(())
 }

@@ -3,55 +3,36 @@
 use exo_core::metrics;
 use pyo3::prelude::*;
 
-use crate::convert::{positive, vector};
+use crate::convert::{positive, vector, Arg};
 use crate::errors::BindResult;
 
-/// `metric(a, b)` of two equally long signals named `na` and `nb`.
-fn two(
-    metric: fn(&[f64], &[f64]) -> exo_core::Result<f64>,
-    (na, a): (&str, &Bound<'_, PyAny>),
-    (nb, b): (&str, &Bound<'_, PyAny>),
-) -> BindResult<f64> {
-    Ok(metric(
-        vector(na, a)?.as_slice(),
-        vector(nb, b)?.as_slice(),
-    )?)
+/// `metric(signals...)` of the 1-D signal arguments, each checked under its own name.
+macro_rules! signal_metrics {
+    ($($(#[$m:meta])* fn $name:ident($($arg:ident),*);)*) => {$(
+        $(#[$m])*
+        #[pyfunction]
+        pub fn $name($($arg: Arg),*) -> BindResult<f64> {
+            Ok(metrics::$name($(vector(stringify!($arg), $arg)?.as_slice()),*)?)
+        }
+    )*};
 }
 
-/// Mean squared error between two equally long signals.
-#[pyfunction]
-pub fn mse(reference: &Bound<'_, PyAny>, actual: &Bound<'_, PyAny>) -> BindResult<f64> {
-    two(metrics::mse, ("reference", reference), ("actual", actual))
-}
-
-/// Largest absolute error.
-#[pyfunction]
-pub fn peak_error(reference: &Bound<'_, PyAny>, actual: &Bound<'_, PyAny>) -> BindResult<f64> {
-    two(
-        metrics::peak_error,
-        ("reference", reference),
-        ("actual", actual),
-    )
+signal_metrics! {
+    /// Mean squared error between two equally long signals.
+    fn mse(reference, actual);
+    /// Largest absolute error.
+    fn peak_error(reference, actual);
+    /// Largest absolute torque.
+    fn peak_torque(tau);
+    /// Largest absolute mechanical power ``|tau * omega|``.
+    fn peak_power(tau, omega);
 }
 
 /// Jerk index, integral of the squared third derivative, for a signal sampled every ``dt``.
 #[pyfunction]
-pub fn jerk_index(dt: f64, q: &Bound<'_, PyAny>) -> BindResult<f64> {
+pub fn jerk_index(dt: f64, q: Arg) -> BindResult<f64> {
     let q = vector("q", q)?;
     Ok(metrics::jerk_index(positive("dt", dt)?, q.as_slice())?)
-}
-
-/// Largest absolute torque.
-#[pyfunction]
-pub fn peak_torque(tau: &Bound<'_, PyAny>) -> BindResult<f64> {
-    let tau = vector("tau", tau)?;
-    Ok(metrics::peak_torque(tau.as_slice())?)
-}
-
-/// Largest absolute mechanical power ``|tau * omega|``.
-#[pyfunction]
-pub fn peak_power(tau: &Bound<'_, PyAny>, omega: &Bound<'_, PyAny>) -> BindResult<f64> {
-    two(metrics::peak_power, ("tau", tau), ("omega", omega))
 }
 
 /// Phase lag of ``actual`` behind ``reference`` in degrees of a cycle of length ``period``.
@@ -59,18 +40,19 @@ pub fn peak_power(tau: &Bound<'_, PyAny>, omega: &Bound<'_, PyAny>) -> BindResul
 #[pyo3(signature = (dt, reference, actual, period, max_lag = None))]
 pub fn phase_lag_deg(
     dt: f64,
-    reference: &Bound<'_, PyAny>,
-    actual: &Bound<'_, PyAny>,
+    reference: Arg,
+    actual: Arg,
     period: f64,
     max_lag: Option<f64>,
 ) -> BindResult<f64> {
-    let r = vector("reference", reference)?;
-    let a = vector("actual", actual)?;
-    Ok(metrics::phase_lag_deg(
-        positive("dt", dt)?,
-        r.as_slice(),
-        a.as_slice(),
-        positive("period", period)?,
-        max_lag.map(|m| positive("max_lag", m)).transpose()?,
-    )?)
+    let (r, a) = (vector("reference", reference)?, vector("actual", actual)?);
+    let (dt, period) = (positive("dt", dt)?, positive("period", period)?);
+    let max_lag = max_lag.map(|m| positive("max_lag", m)).transpose()?;
+    Ok(metrics::phase_lag_deg(dt, &r[..], &a[..], period, max_lag)?)
+}
+
+/// Registers the metric functions.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    crate::convert::add_to_module!(m;;
+        mse, peak_error, jerk_index, peak_torque, peak_power, phase_lag_deg)
 }

@@ -1,37 +1,39 @@
-//! `exoctl.GaitReference`: periodic joint references with analytic derivatives.
+//! `exoctl.GaitReference`: periodic joint references with analytic derivatives (the user docs
+//! are in `_core.pyi`), and the conversion of a reference sample's rows.
 
-use exo_core::reference::{AngleConvention, FourierReference, GaitReference, JointTrajectory};
+use exo_core::reference::{FourierReference, GaitReference, JointTrajectory};
 use nalgebra::SVector;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{core_err, fixed, matrix, to_numpy2, value_err, vector};
+use crate::convert::{array_methods, fixed, matrix, to_numpy2, value_err, vector, Arg};
+use crate::errors::BindResult;
 
 /// Names of the rows of a reference sample, in order.
 pub const DERIVATIVE_NAMES: [&str; 5] = ["q", "qd", "qdd", "qddd", "qdddd"];
 
-/// Rows of (hip, knee) pairs as an (n, 2) array.
-fn rows_to_numpy<'py>(py: Python<'py>, rows: &[SVector<f64, 2>]) -> PyResult<Bound<'py, PyAny>> {
-    to_numpy2(py, rows.iter().flat_map(|c| [c[0], c[1]]).collect(), 2)
+/// A reference sample of `N` joints from the array-like argument `reference` of 1 to 5 rows
+/// (q, qd, qdd, qddd, qdddd); missing derivatives are zero.
+pub fn joint_rows<const N: usize>(obj: Arg) -> PyResult<JointTrajectory<N>> {
+    let (rows, data) = matrix("reference", obj, N)?;
+    if rows == 0 || rows > 5 {
+        let reason = format!("expected 1 to 5 rows (q, qd, qdd, qddd, qdddd), got {rows}");
+        return Err(value_err("reference", reason));
+    }
+    let mut s = JointTrajectory::hold(SVector::<f64, N>::zeros());
+    let slots = [&mut s.q, &mut s.qd, &mut s.qdd, &mut s.qddd, &mut s.qdddd];
+    for (slot, row) in slots.into_iter().zip(data.chunks_exact(N)) {
+        *slot = SVector::<f64, N>::from_column_slice(row);
+    }
+    Ok(s)
 }
 
-fn convention_from(name: &str) -> PyResult<AngleConvention> {
-    match name {
-        "horizontal" => Ok(AngleConvention::Horizontal),
-        "clinical" => Ok(AngleConvention::Clinical),
-        _ => Err(value_err(
-            "convention",
-            format!("unknown convention {name:?}; expected 'horizontal' or 'clinical'"),
-        )),
-    }
+/// [`joint_rows`] of the two joints of paper 001's leg.
+pub fn joint_sample(obj: Arg) -> PyResult<JointTrajectory<2>> {
+    joint_rows::<2>(obj)
 }
 
 /// A periodic hip/knee reference: a Fourier series with analytic derivatives up to the fourth.
-///
-/// ``GaitReference()`` is paper 001's preset: Winter's normative gait fitted with 6 harmonics,
-/// a 6.2 s cycle, mapped into the model's angle convention (``"horizontal"``: hip angle from
-/// the horizontal, knee flexion negative; ``"clinical"``: flexion angles unchanged).
-/// ``GaitReference.fourier(...)`` builds any series.
 #[pyclass(
     name = "GaitReference",
     module = "exoctl._core",
@@ -44,112 +46,84 @@ pub struct PyGaitReference {
     description: String,
 }
 
-#[pymethods]
 impl PyGaitReference {
-    #[new]
-    #[pyo3(signature = (period = 6.2, harmonics = 6, amplitude_scale = 1.0, convention = "horizontal"))]
-    fn new(period: f64, harmonics: i64, amplitude_scale: f64, convention: &str) -> PyResult<Self> {
-        if !(1..=24).contains(&harmonics) {
-            return Err(value_err("harmonics", "must be between 1 and 24"));
-        }
-        let spec = GaitReference {
+    fn of(spec: GaitReference) -> BindResult<Self> {
+        let GaitReference {
             period,
-            harmonics: harmonics as usize,
+            harmonics,
             amplitude_scale,
-            convention: convention_from(convention)?,
-        };
+            convention,
+        } = spec;
+        let convention = format!("{convention:?}").to_lowercase();
         Ok(Self {
-            inner: spec.build().map_err(core_err)?,
+            inner: spec.build()?,
             description: format!(
                 "GaitReference(period={period}, harmonics={harmonics}, \
                  amplitude_scale={amplitude_scale}, convention={convention:?})"
             ),
         })
     }
+}
+
+array_methods!(PyGaitReference {
+    /// Cycle period, s.
+    #[getter]
+    fn period() = |r| r.period();
+    /// Number of harmonics.
+    #[getter]
+    fn harmonics() = |r| r.harmonics();
+    /// Constant term, shape (2,).
+    #[getter]
+    fn offset() = |r| *r.offset();
+    /// Cosine coefficients, shape (H, 2).
+    #[getter]
+    fn cos() = |r| r.cos_coefficients().to_vec();
+    /// Sine coefficients, shape (H, 2).
+    #[getter]
+    fn sin() = |r| r.sin_coefficients().to_vec();
+    ;;
+    #[new]
+    #[pyo3(signature = (period = 6.2, harmonics = 6, amplitude_scale = 1.0, convention = "horizontal"))]
+    fn new(period: f64, harmonics: i64, amplitude_scale: f64, convention: &str) -> BindResult<Self> {
+        if !(1..=24).contains(&harmonics) {
+            return Err(value_err("harmonics", "must be between 1 and 24").into());
+        }
+        let convention = convention.parse()?;
+        let harmonics = harmonics as usize;
+        Self::of(GaitReference { period, harmonics, amplitude_scale, convention })
+    }
 
     /// Paper 001's preset (6.2 s, 6 harmonics, Winter amplitudes).
     #[staticmethod]
     #[pyo3(signature = (convention = "horizontal"))]
-    fn paper(convention: &str) -> PyResult<Self> {
-        Self::new(6.2, 6, 1.0, convention)
+    fn paper(convention: &str) -> BindResult<Self> {
+        Self::of(GaitReference { convention: convention.parse()?, ..GaitReference::paper() })
     }
 
-    /// Any Fourier series: ``q(t) = offset + sum_k cos[k-1] cos(k w t) + sin[k-1] sin(k w t)``
-    /// with ``w = 2 pi / period``; ``offset`` shape (2,), ``cos`` and ``sin`` shape (H, 2).
+    /// Any Fourier series (offset (2,), cos and sin (H, 2)).
     #[staticmethod]
-    fn fourier(
-        period: f64,
-        offset: &Bound<'_, PyAny>,
-        cos: &Bound<'_, PyAny>,
-        sin: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
+    fn fourier(period: f64, offset: Arg, cos: Arg, sin: Arg) -> BindResult<Self> {
         let offset = fixed::<2>("offset", offset, false)?;
-        let (hc, c) = matrix("cos", cos, 2)?;
-        let (hs, s) = matrix("sin", sin, 2)?;
+        let ((hc, c), (hs, s)) = (matrix("cos", cos, 2)?, matrix("sin", sin, 2)?);
         if hc != hs {
-            return Err(value_err(
-                "sin",
-                format!("must have as many rows as cos ({hc}), got {hs}"),
-            ));
+            let reason = format!("must have as many rows as cos ({hc}), got {hs}");
+            return Err(value_err("sin", reason).into());
         }
-        let rows = |d: &[f64]| -> Vec<SVector<f64, 2>> {
-            d.chunks_exact(2)
-                .map(|r| SVector::<f64, 2>::new(r[0], r[1]))
-                .collect()
-        };
-        Ok(Self {
-            inner: FourierReference::new(period, offset, rows(&c), rows(&s)).map_err(core_err)?,
-            description: format!("GaitReference.fourier(period={period}, harmonics={hc})"),
-        })
+        let rows = |d: &[f64]| d.chunks_exact(2).map(SVector::from_column_slice).collect();
+        let inner = FourierReference::new(period, offset, rows(&c), rows(&s))?;
+        let description = format!("GaitReference.fourier(period={period}, harmonics={hc})");
+        Ok(Self { inner, description })
     }
 
-    /// Cycle period, s.
-    #[getter]
-    fn period(&self) -> f64 {
-        self.inner.period()
-    }
-
-    /// Number of harmonics.
-    #[getter]
-    fn harmonics(&self) -> usize {
-        self.inner.harmonics()
-    }
-
-    /// Constant term, shape (2,).
-    #[getter]
-    fn offset<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
-        crate::convert::svector_to_numpy(py, self.inner.offset())
-    }
-
-    /// Cosine coefficients, shape (H, 2).
-    #[getter]
-    fn cos<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        rows_to_numpy(py, self.inner.cos_coefficients())
-    }
-
-    /// Sine coefficients, shape (H, 2).
-    #[getter]
-    fn sin<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        rows_to_numpy(py, self.inner.sin_coefficients())
-    }
-
-    /// Position and derivatives at times ``t`` (scalar or 1-D): a dict with keys
-    /// q, qd, qdd, qddd, qdddd, each of shape (n, 2) (or (2,) for a scalar ``t``).
-    fn sample<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    /// Position and derivatives at times ``t``: a dict of (n, 2) arrays ((2,) for a scalar).
+    fn sample<'py>(&self, py: Python<'py>, t: Arg<'_, 'py>) -> PyResult<Bound<'py, PyDict>> {
         let scalar_t = t.extract::<f64>().ok();
-        let times = match scalar_t {
-            Some(v) => vec![v],
-            None => vector("t", t)?,
-        };
+        let times = scalar_t.map_or_else(|| vector("t", t), |v| Ok(vec![v]))?;
         if times.iter().any(|v| !v.is_finite()) {
             return Err(value_err("t", "must be finite (no NaN or infinity)"));
         }
         let mut columns: [Vec<f64>; 5] = Default::default();
-        for c in columns.iter_mut() {
-            c.reserve(2 * times.len());
-        }
-        for &ti in &times {
-            let s: JointTrajectory<2> = self.inner.evaluate(ti);
+        for s in times.iter().map(|&ti| self.inner.evaluate(ti)) {
             for (c, v) in columns.iter_mut().zip([s.q, s.qd, s.qdd, s.qddd, s.qdddd]) {
                 c.extend_from_slice(v.as_slice());
             }
@@ -157,10 +131,9 @@ impl PyGaitReference {
         let out = PyDict::new(py);
         for (name, c) in DERIVATIVE_NAMES.iter().zip(columns) {
             let arr = to_numpy2(py, c, 2)?;
-            if scalar_t.is_some() {
-                out.set_item(name, arr.call_method1("reshape", (2,))?)?;
-            } else {
-                out.set_item(name, arr)?;
+            match scalar_t {
+                Some(_) => out.set_item(name, arr.call_method1("reshape", (2,))?)?,
+                None => out.set_item(name, arr)?,
             }
         }
         Ok(out)
@@ -169,22 +142,9 @@ impl PyGaitReference {
     fn __repr__(&self) -> String {
         self.description.clone()
     }
-}
+});
 
-/// Converts an array-like of 1 to 5 rows (q, qd, qdd, qddd, qdddd), each of 2 joints, into a
-/// reference sample; missing derivatives are zero.
-pub fn joint_sample(obj: &Bound<'_, PyAny>) -> PyResult<JointTrajectory<2>> {
-    let (rows, data) = matrix("reference", obj, 2)?;
-    if rows == 0 || rows > 5 {
-        return Err(value_err(
-            "reference",
-            format!("expected 1 to 5 rows (q, qd, qdd, qddd, qdddd), got {rows}"),
-        ));
-    }
-    let mut s = JointTrajectory::hold(SVector::<f64, 2>::zeros());
-    let slots = [&mut s.q, &mut s.qd, &mut s.qdd, &mut s.qddd, &mut s.qdddd];
-    for (slot, row) in slots.into_iter().zip(data.chunks_exact(2)) {
-        *slot = SVector::<f64, 2>::new(row[0], row[1]);
-    }
-    Ok(s)
+/// Registers the reference class.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    crate::convert::add_to_module!(m; PyGaitReference;)
 }

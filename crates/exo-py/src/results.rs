@@ -2,7 +2,8 @@
 //!
 //! Results cross into Python as frozen pyclasses, not dicts. [`RunStatus`] is an enum that
 //! also compares equal to its name (`RunStatus.COMPLETED == "completed"`), so that code
-//! written against the string statuses keeps working, and hashes like that name.
+//! written against the string statuses keeps working, and hashes like that name. The user
+//! docs of these classes are in `_core.pyi`.
 
 use exo_core::sim::{RunStatus as CoreStatus, RunSummary};
 use pyo3::basic::CompareOp;
@@ -10,23 +11,13 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyString};
 
 /// How a run ended: the most severe check that failed, or `COMPLETED`.
-#[pyclass(module = "exoctl._core", name = "RunStatus", frozen)]
+#[pyclass(module = "exoctl._core", frozen, rename_all = "SCREAMING_SNAKE_CASE")]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum RunStatus {
-    /// The full duration was simulated and no check failed.
-    #[pyo3(name = "COMPLETED")]
     Completed,
-    /// The state became non-finite.
-    #[pyo3(name = "DIVERGED")]
     Diverged,
-    /// The state left the plausible envelope (or the step lies outside the stable region).
-    #[pyo3(name = "LEFT_ENVELOPE")]
     LeftEnvelope,
-    /// A tracking error exceeded its bound.
-    #[pyo3(name = "LOST_TRACKING")]
     LostTracking,
-    /// A command sat at its limit for more than the allowed share of the samples.
-    #[pyo3(name = "SATURATED")]
     Saturated,
 }
 
@@ -63,13 +54,11 @@ impl From<CoreStatus> for RunStatus {
 
 #[pymethods]
 impl RunStatus {
-    /// The status's name (`"completed"`, `"diverged"`, ...).
     #[getter(value)]
     fn py_value(&self) -> &'static str {
         self.value()
     }
 
-    /// Equal to another `RunStatus` of the same kind, or to its name as a string.
     fn __richcmp__(&self, other: &Bound<'_, PyAny>, op: CompareOp) -> Py<PyAny> {
         eq_by_name(self, self.value(), other, op)
     }
@@ -110,14 +99,11 @@ where
 }
 
 /// How a run ended, typed: its status, when it first held, and every check that failed.
-#[pyclass(module = "exoctl._core", name = "RunOutcome", frozen, get_all)]
+#[pyclass(module = "exoctl._core", frozen, get_all)]
 #[derive(Clone, Debug)]
 pub struct RunOutcome {
-    /// The most severe condition that held (`COMPLETED` if none).
     pub status: RunStatus,
-    /// When it first held, s (`None` if completed).
     pub status_at: Option<f64>,
-    /// When the state first became non-finite, s (`None` if it never did).
     pub diverged_at: Option<f64>,
     /// Every condition that held, with the time it first held, most severe first.
     pub events: Vec<(RunStatus, f64)>,
@@ -125,12 +111,7 @@ pub struct RunOutcome {
 
 impl From<&RunSummary> for RunOutcome {
     fn from(summary: &RunSummary) -> Self {
-        let events = summary
-            .events()
-            .into_iter()
-            .flatten()
-            .map(|e| (RunStatus::from(e), e.time().unwrap_or(f64::NAN)))
-            .collect();
+        let events = summary.events().into_iter().flatten();
         let diverged_at = match summary.status {
             CoreStatus::Diverged { t } => Some(t),
             _ => None,
@@ -139,7 +120,9 @@ impl From<&RunSummary> for RunOutcome {
             status: summary.status.into(),
             status_at: summary.status.time(),
             diverged_at,
-            events,
+            events: events
+                .map(|e| (RunStatus::from(e), e.time().unwrap_or(f64::NAN)))
+                .collect(),
         }
     }
 }
@@ -164,6 +147,19 @@ pub fn field_by_name<'py, T: pyo3::PyClass>(
         .getattr(key)
         .map_err(|_| pyo3::exceptions::PyKeyError::new_err(key.to_owned()))
 }
+
+/// `__getitem__` by field name ([`field_by_name`]) for each of the frozen result classes.
+macro_rules! fields_by_name {
+    ($($ty:ty),* $(,)?) => {$(
+        #[pymethods]
+        impl $ty {
+            fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+                $crate::results::field_by_name(slf, key)
+            }
+        }
+    )*};
+}
+pub(crate) use fields_by_name;
 
 /// Registers the shared result classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -238,3 +238,19 @@ impl Default for GaitReference {
         Self::paper()
     }
 }
+
+impl core::str::FromStr for AngleConvention {
+    type Err = ExoError;
+
+    /// `"horizontal"` or `"clinical"` (an error naming `convention` otherwise).
+    fn from_str(name: &str) -> Result<Self> {
+        match name {
+            "horizontal" => Ok(Self::Horizontal),
+            "clinical" => Ok(Self::Clinical),
+            _ => Err(ExoError::invalid(
+                "convention",
+                "unknown convention; expected 'horizontal' or 'clinical'",
+            )),
+        }
+    }
+}

@@ -283,3 +283,78 @@ impl PpcSpec {
         })
     }
 }
+
+/// The names the bindings give M2/M3's settings (the inverses of [`PpcSpec::of_form`] and
+/// [`PpcSpec::on_bound_of`]), and the scalar keywords of the builder.
+impl PpcSpec {
+    /// The scalar keywords [`PpcSpec::set_scalar`] takes.
+    pub const SCALARS: [&'static str; 7] = [
+        "width", "tau_max", "t_conv", "phi", "rho_inf", "rho0", "t_shift",
+    ];
+
+    /// `"predefined"` (M3) or `"shifted"` (M2).
+    pub const fn form_name(form: &PerformanceForm) -> &'static str {
+        match form {
+            PerformanceForm::PredefinedTime { .. } => "predefined",
+            PerformanceForm::Shifted { .. } => "shifted",
+        }
+    }
+
+    /// `"continue"` or `"fallback"`.
+    pub const fn on_bound_name(on_bound: &OnBound<4>) -> &'static str {
+        match on_bound {
+            OnBound::Continue => "continue",
+            OnBound::Fallback { .. } => "fallback",
+        }
+    }
+
+    /// Sets the scalar keyword `name` (one of [`PpcSpec::SCALARS`]); a parameter of the other
+    /// form (`t_conv` for M2; `rho0`, `t_shift` for M3) is accepted and unused, as the Python
+    /// signature always allowed. `false` when `name` is not a scalar keyword.
+    pub fn set_scalar(&mut self, name: &str, v: f64) -> bool {
+        use PerformanceForm::{PredefinedTime as Pt, Shifted as Sh};
+        match (name, &mut self.form) {
+            ("width", _) => self.width = v,
+            ("tau_max", _) => self.tau_max = v,
+            ("t_conv", Pt { t_conv: x, .. })
+            | ("rho0", Sh { rho0: x, .. })
+            | ("t_shift", Sh { t_shift: x, .. })
+            | ("phi", Pt { phi: x, .. } | Sh { phi: x, .. })
+            | ("rho_inf", Pt { rho_inf: x, .. } | Sh { rho_inf: x, .. }) => *x = v,
+            ("t_conv" | "rho0" | "t_shift", _) => {}
+            _ => return false,
+        }
+        true
+    }
+}
+
+#[cfg(test)]
+mod keyword_tests {
+    use super::*;
+
+    #[test]
+    fn scalar_keywords_reach_their_form_or_are_ignored() {
+        let mut m3 = PpcSpec::default();
+        for name in PpcSpec::SCALARS {
+            assert!(m3.set_scalar(name, 0.5), "{name}");
+        }
+        assert!(!m3.set_scalar("k1", 1.0));
+        assert_eq!((m3.width, m3.tau_max), (0.5, 0.5));
+        let PerformanceForm::PredefinedTime {
+            t_conv,
+            phi,
+            rho_inf,
+        } = m3.form
+        else {
+            unreachable!("M3 is the default")
+        };
+        assert_eq!((t_conv, phi, rho_inf), (0.5, 0.5, 0.5));
+        let mut m2 = PpcSpec {
+            form: m2_form(),
+            ..PpcSpec::default()
+        };
+        assert!(m2.set_scalar("t_conv", 9.0) && m2.form == m2_form());
+        assert_eq!(PpcSpec::form_name(&m2.form), "shifted");
+        assert_eq!(PpcSpec::on_bound_name(&m2.on_bound), "continue");
+    }
+}
