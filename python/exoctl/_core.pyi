@@ -89,6 +89,15 @@ class SolverError(RuntimeError): ...
 
 @final
 class RunStatus:
+    """How a run ended: the most severe check that failed, or ``COMPLETED``. Compares equal to
+    its name (``RunStatus.COMPLETED == "completed"``) and hashes like it.
+
+    ``COMPLETED``: the full duration was simulated and no check failed; ``DIVERGED``: the
+    state became non-finite; ``LEFT_ENVELOPE``: the state left the plausible envelope (or the
+    step lies outside the stable region); ``LOST_TRACKING``: a tracking error exceeded its
+    bound; ``SATURATED``: a command sat at its limit for more than the allowed share of the
+    samples."""
+
     COMPLETED: RunStatus
     DIVERGED: RunStatus
     LEFT_ENVELOPE: RunStatus
@@ -102,6 +111,11 @@ class RunStatus:
 
 @final
 class RunOutcome:
+    """How a run ended, typed: ``status`` (the most severe condition that held,
+    ``COMPLETED`` if none), ``status_at`` (when it first held, s; ``None`` if completed),
+    ``diverged_at`` (when the state first became non-finite, s; ``None`` if it never did) and
+    ``events`` (every condition that held with the time it first held, most severe first)."""
+
     @property
     def status(self) -> RunStatus: ...
     @property
@@ -310,6 +324,16 @@ class SerialArmParams:
 
 @final
 class SerialArm:
+    """The 4-joint rigid arm of paper 002's tracking experiment, eq. (1) and (4): joints 1-4 of
+    a Franka Emika Panda with the identified parameters of Gaz et al. (2019), links 5-7 lumped
+    at the wrist centre. ``mass_scale`` multiplies every mass and inertia (a nominal model
+    ``M0, C0, G0`` of eq. (2) is ``SerialArm(mass_scale=0.8)`` when the true arm is
+    ``SerialArm()``). State ``[q (4), qd (4)]``; input: joint torque (add a human torque
+    ``tau_h = J^T F_h`` to it). ``jacobian`` is the (6, 4) geometric Jacobian of the task
+    point (rows linear then angular velocity, base frame); ``forward_kinematics`` returns
+    ``(position (3,), rotation (3, 3))`` of the task point and the last link; ``derivative``
+    takes an optional human joint torque ``tau_h`` (eq. (2), (6))."""
+
     def __new__(cls, mass_scale: float = 1.0) -> SerialArm: ...
     @staticmethod
     def panda4() -> SerialArm: ...
@@ -342,6 +366,12 @@ class SerialArm:
 
 @final
 class ArmPdGravity:
+    """M1 of paper 002: PD with gravity compensation, ``tau = -k_p e - k_d e' + G0(q)``,
+    ``e = q - q_c``. ``model`` is the nominal arm supplying ``G0`` (default: ``SerialArm()``).
+    Gains: a scalar or 4 values (default: section IV.A's 135 and 62, 85 N m). ``step(t, y,
+    reference)``: ``y = [q, qd]`` (8,), ``reference`` a ``(k, 4)`` array-like of rows
+    ``q, qd, qdd, ...`` (1 to 5 rows)."""
+
     def __new__(
         cls,
         *,
@@ -361,6 +391,23 @@ class ArmPdGravity:
 
 @final
 class PrescribedPerformance:
+    """M2 / M3 of paper 002 (prescribed performance with neural backstepping, eq. (11)-(37)).
+
+    ``form="predefined"`` is M3 (eq. (12)-(15): ``t_conv``, ``phi``, ``rho_inf``);
+    ``form="shifted"`` is M2 (eq. (11) on the shifted error ``e - psi(t) e(0)``: ``rho0``,
+    ``rho_inf``, ``phi``, ``t_shift``). Gains (a scalar or 4 values): ``k1, k2, r1, r2, h1,
+    h2, gamma``; ``p`` the leakage of (37); ``delta`` the regularisation of (36)'s
+    Moore-Penrose term; ``lambda_max`` the clamp of ``|lambda|`` (reaching it is reported in
+    ``status``). Network: ``nodes`` in (3, 7, 15) centres on the diagonal of
+    ``[lo, hi]^16`` (``centre_range``) with width ``width``; ``use_network=False`` drops it.
+    ``model``: the nominal arm ``M0, C0, G0``. ``on_bound``: what to do once an error reaches
+    its bound (always reported in ``status``): ``"continue"`` with the clamped law (the
+    paper's), or ``"fallback"`` to PD + G0 with ``fallback_kp``, ``fallback_kd`` for the rest
+    of the run. Every omitted value is the paper's (section IV.A, one home:
+    ``exo_core::papers::p002::PpcSpec``). ``error_bounds(t, e0)``: the bounds
+    ``(lower, upper)`` at times ``t`` since the start for the initial error ``e0`` of one
+    joint: eq. (18) for M3, ``psi e0 -+ rho`` for M2."""
+
     def __new__(
         cls,
         form: str = "predefined",
@@ -412,6 +459,12 @@ class PrescribedPerformance:
 
 @final
 class PpcStatus:
+    """The bound events of one run of M2/M3: ``bound_samples`` (samples at which an error
+    reached its bound), ``first_bound_time`` (s) and ``first_bound_joint`` of the first such
+    sample, ``fallback_time`` (when the fallback took over, s), ``nonfinite_samples``
+    (samples with a non-finite internal rate), ``samples`` (samples computed); ``None`` times
+    when the event did not occur."""
+
     @property
     def bound_samples(self) -> int: ...
     @property
@@ -428,6 +481,11 @@ class PpcStatus:
 
 @final
 class ArmRun:
+    """One tracking run: the log (``x`` rows ``[q, qd]``, ``u`` the applied torque, N m), the
+    desired trajectory ``q_ref, qd_ref`` at the logged times ``t``, how the run ended, the
+    control samples (all, and those with a torque at its limit) and, for M2/M3, the bound
+    events and ``e(0)`` (``None`` for M1)."""
+
     @property
     def t(self) -> NDArray[np.float64]: ...
     @property
@@ -462,10 +520,26 @@ def simulate_arm(
     u_limit: float | None = None,
     reference: dict[str, ArrayLike] | None = None,
     log_every: int | None = None,
-) -> ArmRun: ...
+) -> ArmRun:
+    """Runs paper 002's tracking loop (section IV.A): the arm ``plant`` under ``controller``
+    (copied: the object passed keeps its state) on eq. (44)'s trajectory (or ``reference``:
+    ``period``, ``offset``, ``cos``, ``sin``), explicit RK4 at ``dt``, controller sampled every
+    step, torques clipped to ``u_limit``. Omitted values are section IV.A's
+    (``exo_core::papers::p002::TrackingSpec::default``)."""
 
 @final
 class GaitReference:
+    """A periodic hip/knee reference: a Fourier series with analytic derivatives up to the
+    fourth.
+
+    ``GaitReference()`` is paper 001's preset: Winter's normative gait fitted with 6
+    harmonics, a 6.2 s cycle, mapped into the model's angle convention (``"horizontal"``: hip
+    angle from the horizontal, knee flexion negative; ``"clinical"``: flexion angles
+    unchanged). ``GaitReference.fourier(period, offset, cos, sin)`` builds any series
+    ``q(t) = offset + sum_k cos[k-1] cos(k w t) + sin[k-1] sin(k w t)`` with
+    ``w = 2 pi / period`` (``offset`` (2,), ``cos`` and ``sin`` (H, 2)). ``sample(t)``: a dict
+    with keys q, qd, qdd, qddd, qdddd, each (n, 2) (or (2,) for a scalar ``t``)."""
+
     def __new__(
         cls,
         period: float = 6.2,
@@ -1088,6 +1162,12 @@ class NnIlc:
 
 @final
 class HriRun:
+    """One interaction run: one row per logged sample of the hand (task plane: ``x, v, x_d,
+    x_c, x_hat, force, damping``), the sEMG stiffness ``k_x``, the subject's ``k_h``, the
+    envelope ``mu_bar`` and the joints (``tau, q, qd, q_c``). ``status``: ``COMPLETED``, or
+    ``DIVERGED`` (the state became non-finite at ``diverged_at``); ``bound_samples``: samples
+    at which the inner loop's error reached its bound."""
+
     @property
     def t(self) -> NDArray[np.float64]: ...
     @property
@@ -1136,27 +1216,62 @@ def simulate_hri(
     dt: float | None = None,
     nominal_scale: float | None = None,
     log_every: int = 1,
-) -> HriRun: ...
-def simulate_hri_batch(runs: list[dict[str, object]], *, log_every: int = 1) -> list[HriRun]: ...
-def hri_default_params() -> list[tuple[str, float]]: ...
+) -> HriRun:
+    """Runs paper 002's interaction loop (section IV.B) for controller ``strategy`` ('C1',
+    'C2', 'C3') and one simulated subject. ``subject``: overrides of the human (``centre``,
+    ``amplitude``, ``period``, ``k_h0``, ``k_gain``, ``c_lo``, ``c_hi``, ``tremor_rms``,
+    ``seed``); ``params``: overrides of the controllers' parameters; ``duration`` defaults to
+    one period of the figure eight; omitted values are the study's
+    (``exo_core::papers::p002::HriConfig::study``)."""
+
+def simulate_hri_batch(runs: list[dict[str, object]], *, log_every: int = 1) -> list[HriRun]:
+    """Runs many interaction loops in parallel (rayon); ``runs`` is a list of dicts with the
+    keyword arguments of :func:`simulate_hri` (``strategy`` required). Results in input
+    order, identical to the serial runs whatever the thread count."""
+
+def hri_default_params() -> list[tuple[str, float]]:
+    """The study's controller parameters (``exo_core::papers::p002::HriParams::paper``), by
+    the names :func:`simulate_hri`'s ``params`` takes."""
+
 def process_emg(
     emg: ArrayLike, rate: float, window: int, cutoff: float | None = None
-) -> NDArray[np.float64]: ...
+) -> NDArray[np.float64]:
+    """The envelope ``mu_f`` of eq. (40)-(41) and the low-pass filter for a recorded ``(n, 8)``
+    sEMG array sampled at ``rate`` Hz (moving average over ``window`` samples, Butterworth
+    cut-off ``cutoff`` Hz, default the study's). Not normalised."""
+
 def emg_stiffness(
     mu_bar: ArrayLike,
     *,
     varphi: float | None = None,
     k_min: float | None = None,
     k_max: float | None = None,
-) -> NDArray[np.float64]: ...
+) -> NDArray[np.float64]:
+    """Eq. (42)-(43): the admittance stiffness ``K_x`` for normalised envelopes ``mu_bar``
+    (``varphi``, ``k_min``, ``k_max`` default to the study's)."""
+
 def synthesize_emg(
     c: ArrayLike, *, seed: int = 0, rest: float | None = None, noise: float | None = None
-) -> NDArray[np.float64]: ...
+) -> NDArray[np.float64]:
+    """Synthetic 8-channel sEMG (rows of 8) for the co-contraction levels ``c`` (one per
+    sample): amplitude-modulated Gaussian noise, channel gains and noise from ``seed``
+    (``rest`` and ``noise`` default to the study's)."""
+
 def hri_start_point() -> tuple[float, float]: ...
 def time_hri_step(strategy: str, steps: int = 10_000) -> float: ...
 
 @final
 class InteractionController:
+    """The robot side of paper 002's interaction controller, for a device loop: one call per
+    control sample with the measured joint state, handle force and 8-channel sEMG sample
+    (eq. (40)-(43), (38), (3), (5) and M3's (36)).
+
+    ``strategy``: 'C1', 'C2' or 'C3'; ``params``: overrides of ``exoctl.hri.DEFAULT_PARAMS``
+    (set ``emg_mu_max`` from a calibration trial on real data; 0 calibrates on a simulated
+    subject of seed ``seed``); ``q0``: the start pose (the CLIK and the admittance start at
+    its task point); ``dt``: the control period, s; ``nominal_scale``: M3's nominal model.
+    ``step`` returns the saturated joint torque (4,)."""
+
     def __new__(
         cls,
         strategy: str,

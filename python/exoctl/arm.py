@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from exoctl import _core
 from exoctl._validate import integer, warn_status
-from exoctl.response import TimeResponse, outcome_fields
+from exoctl.response import TimeResponse, labels, outcome_fields
 
 __all__ = ["Q0_PAPER", "ArmResult", "simulate_arm"]
 
@@ -52,9 +52,8 @@ class ArmResult(TimeResponse):
     """
 
     _series: ClassVar[tuple[str, ...]] = ("t", "q", "qd", "u", "q_ref", "qd_ref")
-    state_labels: ClassVar[tuple[str, ...]] = tuple(f"{v}{j}" for v in ("q", "qd") for j in _JOINTS)
-    input_labels: ClassVar[tuple[str, ...]] = tuple(f"tau{j}" for j in _JOINTS)
-    reference_labels: ClassVar[tuple[str, ...]] = tuple(f"q{j}_ref" for j in _JOINTS)
+    state_labels = labels(("q", "qd"), _JOINTS)
+    input_labels, reference_labels = labels(("tau",), _JOINTS), labels("q", _JOINTS, "{}{}_ref")
     _state_fields, _input_fields, _reference_fields = ("q", "qd"), ("u",), ("q_ref",)
 
     t: FloatArray
@@ -116,16 +115,11 @@ def simulate_arm(
     reference : override of eq. (44): a dict with ``period``, ``offset``, ``cos``, ``sin``.
     log_every : log every this many steps.
     """
+    spec: dict[str, Any] = {"duration": duration, "dt": dt, "q0": q0, "qd0": qd0}
+    spec.update(u_limit=u_limit, reference=reference)
+    plant = plant if plant is not None else _core.SerialArm()
     run = _core.simulate_arm(
-        plant if plant is not None else _core.SerialArm(),
-        controller,
-        duration=duration,
-        dt=dt,
-        q0=q0,
-        qd0=qd0,
-        u_limit=u_limit,
-        reference=reference,
-        log_every=integer("log_every", log_every, maximum=2**62),
+        plant, controller, log_every=integer("log_every", log_every, maximum=2**62), **spec
     )
     x, q_ref = run.x, run.q_ref
     e0 = run.initial_error

@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from exoctl import _core
 from exoctl._core import InvalidArgumentError
 from exoctl._validate import integer, positive, warn_status
-from exoctl.response import TimeResponse
+from exoctl.response import TimeResponse, labels
 
 __all__ = [
     "DEFAULT_PARAMS",
@@ -91,9 +91,8 @@ class HriResult(TimeResponse):
         "t", "x", "v", "x_d", "x_c", "x_hat", "force", "k_x", "k_h", "mu_bar", "damping",
         "tau", "q", "qd", "q_c",
     )  # fmt: skip
-    state_labels: ClassVar[tuple[str, ...]] = tuple(f"{v}_{a}" for v in ("x", "v") for a in _PLANE)
-    input_labels: ClassVar[tuple[str, ...]] = tuple(f"F_{a}" for a in _PLANE)
-    reference_labels: ClassVar[tuple[str, ...]] = tuple(f"x_d_{a}" for a in _PLANE)
+    state_labels = labels(("x", "v"), _PLANE, "{}_{}")
+    input_labels, reference_labels = labels("F", _PLANE, "{}_{}"), labels(("x_d",), _PLANE, "{}_{}")
     _state_fields, _input_fields, _reference_fields = ("x", "v"), ("force",), ("x_d",)
 
     strategy: str
@@ -199,15 +198,9 @@ def simulate_hri(
         (default 0.8).
     log_every : log every this many samples.
     """
-    run = _core.simulate_hri(
-        strategy,
-        subject=subject,
-        params=params,
-        duration=duration,
-        dt=dt,
-        nominal_scale=nominal_scale,
-        log_every=integer("log_every", log_every, maximum=2**62),
-    )
+    spec: dict[str, Any] = {"subject": subject, "params": params, "duration": duration, "dt": dt}
+    log_every = integer("log_every", log_every, maximum=2**62)
+    run = _core.simulate_hri(strategy, nominal_scale=nominal_scale, log_every=log_every, **spec)
     return _result(strategy, run)
 
 

@@ -32,10 +32,19 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
-__all__ = ["Columns", "TimeResponse", "outcome_fields"]
+__all__ = ["Columns", "TimeResponse", "labels", "outcome_fields"]
 
 FloatArray = NDArray[np.float64]
 Response = TypeVar("Response", bound="TimeResponse")
+
+
+def labels(names: Sequence[str], axes: Sequence[str], pattern: str = "{}{}") -> tuple[str, ...]:
+    """Column labels ``pattern.format(name, axis)``, every axis of each name in turn.
+
+    ``labels(("q", "qd"), ("1", "2"))`` is ``("q1", "q2", "qd1", "qd2")``: the labels of a
+    result's states, inputs or references (:attr:`TimeResponse.state_labels` ...).
+    """
+    return tuple(pattern.format(n, a) for n in names for a in axes)
 
 
 class TimeResponse:

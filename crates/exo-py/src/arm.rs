@@ -8,7 +8,9 @@ use exo_core::papers::p002;
 use nalgebra::SVector;
 use pyo3::prelude::*;
 
-use crate::convert::{array_methods, fixed, svector_to_numpy, value_err, Arg, Arr, OptArg, PyArr};
+use crate::convert::{
+    array_methods, fixed, getters, svector_to_numpy, value_err, Arg, Arr, OptArg, PyArr,
+};
 use crate::errors::BindResult;
 
 /// The 4-joint rigid arm of paper 002's tracking experiment, eq. (1) and (4).
@@ -32,34 +34,35 @@ pub struct PySerialArmParams {
 
 crate::results::fields_by_name!(PyArmLink, PySerialArmParams);
 
-array_methods!(PyArmLink {
-    #[getter]
-    fn a() = |l| l.a;
-    #[getter]
-    fn alpha() = |l| l.alpha;
-    #[getter]
-    fn d() = |l| l.d;
-    #[getter]
-    fn offset() = |l| l.offset;
-    #[getter]
-    fn mass() = |l| l.mass;
-    #[getter]
-    fn com() = |l| l.com;
-    #[getter]
-    fn inertia() = |l| l.inertia;
-    ;;
+getters!(PyArmLink |l| {
+    a: l.a,
+    alpha: l.alpha,
+    d: l.d,
+    offset: l.offset,
+    mass: l.mass,
+    com: l.com,
+    inertia: l.inertia,
 });
 
-array_methods!(PySerialArmParams {
-    #[getter]
-    fn gravity() = |p| p.gravity;
-    #[getter]
-    fn tool() = |p| p.tool;
-    ;;
+getters!(PySerialArmParams |p| { gravity: p.gravity, tool: p.tool });
+
+#[pymethods]
+impl PySerialArmParams {
     #[getter]
     fn links(&self) -> Vec<PyArmLink> {
-        self.inner.links.iter().map(|&inner| PyArmLink { inner }).collect()
+        self.inner
+            .links
+            .iter()
+            .map(|&inner| PyArmLink { inner })
+            .collect()
     }
+}
+
+getters!(PySerialArm |arm| {
+    /// Number of joints (4).
+    dof: arm.params().links.len(),
+    /// Number of states (8).
+    state_dim: 2 * arm.params().links.len(),
 });
 
 array_methods!(PySerialArm {
@@ -79,12 +82,6 @@ array_methods!(PySerialArm {
     fn forward_kinematics(q: 4) = |arm| arm.forward_kinematics(&q);
     /// Total mechanical energy qd^T M qd / 2 + U(q), J.
     fn energy(q: 4, qd: 4) = |arm| arm.energy(&q, &qd);
-    /// Number of joints (4).
-    #[getter]
-    fn dof() = |_arm| 4usize;
-    /// Number of states (8).
-    #[getter]
-    fn state_dim() = |_arm| 8usize;
     ;;
     #[new]
     #[pyo3(signature = (mass_scale = 1.0))]
@@ -121,8 +118,14 @@ array_methods!(PySerialArm {
 
     /// The state derivative f(t, x, tau + tau_h), shape (8,) (eq. (2), (6)).
     #[pyo3(signature = (x, tau, t = 0.0, tau_h = None))]
-    fn derivative<'py>(&self, py: Python<'py>, x: Arg, tau: Arg, t: f64, tau_h: OptArg)
-        -> BindResult<Arr<'py>> {
+    fn derivative<'py>(
+        &self,
+        py: Python<'py>,
+        x: Arg,
+        tau: Arg,
+        t: f64,
+        tau_h: OptArg,
+    ) -> BindResult<Arr<'py>> {
         let x = fixed::<8>("x", x, false)?;
         let mut tau = q4("tau", tau)?;
         if let Some(h) = tau_h {

@@ -253,7 +253,8 @@ macro_rules! array_methods {
                 ) -> PyResult<Bound<'py, PyAny>> {
                     $(let $arg = $crate::convert::fixed::<$n>(stringify!($arg), $arg, false)?;)*
                     let $inner = &self.inner;
-                    $crate::convert::ToPython::to_python(&$body, py)
+                    let value = $body;
+                    $crate::convert::ToPython::to_python(&value, py)
                 }
             )*
             $($rest)*
@@ -463,3 +464,23 @@ pub fn dict_arg<'a, 'py>(arg: &str, d: Arg<'a, 'py>) -> PyResult<&'a Bound<'py, 
 pub type Arr<'py> = Bound<'py, PyArray1<f64>>;
 /// A 1-D numpy array of floats, or the error.
 pub type PyArr<'py> = PyResult<Arr<'py>>;
+
+/// Getters that read a value out of `self.inner` and return it through [`ToPython`]:
+/// `getters!(PyArmLink |l| { a: l.a, mass: l.mass })` (a doc comment may precede each).
+macro_rules! getters {
+    ($ty:ty |$inner:ident| { $($(#[$m:meta])* $name:ident: $body:expr),* $(,)? }) => {
+        #[pymethods]
+        impl $ty {
+            $(
+                $(#[$m])*
+                #[getter]
+                fn $name<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                    let $inner = &self.inner;
+                    let value = $body;
+                    $crate::convert::ToPython::to_python(&value, py)
+                }
+            )*
+        }
+    };
+}
+pub(crate) use getters;

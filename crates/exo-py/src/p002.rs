@@ -20,7 +20,7 @@ use pyo3::IntoPyObjectExt;
 
 use crate::arm::PySerialArm;
 use crate::convert::{
-    array_methods, broadcast, core_err, count_arg, dict_arg, exact, fixed, keyword, keyword_py,
+    broadcast, core_err, count_arg, dict_arg, exact, fixed, getters, keyword, keyword_py,
     keywords_dict, scalar, set_entries, set_kwargs, svector_to_numpy, to_numpy1, to_numpy2,
     value_err, Arg, Arr, Keyword, OptArg, PyArr,
 };
@@ -86,14 +86,21 @@ pub struct PyArmPdGravity {
     pub inner: ArmPdGravity<4>,
 }
 
-array_methods!(PyArmPdGravity {
+getters!(PyArmPdGravity |c| {
     /// The output limit per joint, N m.
-    #[getter]
-    fn tau_max() = |c| *c.tau_max();
-    ;;
+    tau_max: *c.tau_max(),
+});
+
+#[pymethods]
+impl PyArmPdGravity {
     #[new]
     #[pyo3(signature = (*, kp = None, kd = None, model = None, tau_max = None))]
-    fn new(kp: OptArg, kd: OptArg, model: Option<PySerialArm>, tau_max: OptArg) -> BindResult<Self> {
+    fn new(
+        kp: OptArg,
+        kd: OptArg,
+        model: Option<PySerialArm>,
+        tau_max: OptArg,
+    ) -> BindResult<Self> {
         let kp = v4("kp", kp)?.unwrap_or(V4::repeat(p002::PD_KP));
         let kd = v4("kd", kd)?.unwrap_or(V4::repeat(p002::PD_KD));
         let tau_max = real("tau_max", tau_max)?.unwrap_or(p002::TAU_MAX);
@@ -105,7 +112,9 @@ array_methods!(PyArmPdGravity {
     #[staticmethod]
     #[pyo3(signature = (model = None))]
     fn paper(model: Option<PySerialArm>) -> Self {
-        Self { inner: p002::m1(model_of(model)) }
+        Self {
+            inner: p002::m1(model_of(model)),
+        }
     }
 
     /// The gains: ``kp``, ``kd`` (4,) each.
@@ -121,39 +130,31 @@ array_methods!(PyArmPdGravity {
         let (kp, kd) = (self.inner.kp().as_slice(), self.inner.kd().as_slice());
         format!("ArmPdGravity(kp={kp:?}, kd={kd:?})")
     }
-});
-
-/// The bound events of one run of M2/M3 (``None`` times when the event did not occur).
-#[pyclass(name = "PpcStatus", module = "exoctl._core", frozen, get_all)]
-#[derive(Clone)]
-pub struct PyPpcStatus {
-    bound_samples: usize,
-    first_bound_time: Option<f64>,
-    first_bound_joint: Option<usize>,
-    fallback_time: Option<f64>,
-    nonfinite_samples: usize,
-    samples: usize,
 }
 
-impl From<PpcStatus> for PyPpcStatus {
-    fn from(s: PpcStatus) -> Self {
-        Self {
-            bound_samples: s.bound_samples,
-            first_bound_time: s.first_bound.map(|b| b.0),
-            first_bound_joint: s.first_bound.map(|b| b.1),
-            fallback_time: s.fallback_since,
-            nonfinite_samples: s.nonfinite_samples,
-            samples: s.samples,
-        }
-    }
+/// The bound events of one run of M2/M3 (``None`` times when the event did not occur).
+#[pyclass(name = "PpcStatus", module = "exoctl._core", frozen)]
+#[derive(Clone)]
+pub struct PyPpcStatus {
+    inner: PpcStatus,
 }
 
 fields_by_name!(PyPpcStatus);
 
+getters!(PyPpcStatus |s| {
+    bound_samples: s.bound_samples,
+    first_bound_time: s.first_bound.map(|b| b.0),
+    first_bound_joint: s.first_bound.map(|b| b.1),
+    fallback_time: s.fallback_since,
+    nonfinite_samples: s.nonfinite_samples,
+    samples: s.samples,
+});
+
 #[pymethods]
 impl PyPpcStatus {
     fn __repr__(&self) -> String {
-        let (n, t, s) = (self.bound_samples, self.first_bound_time, self.samples);
+        let (n, s) = (self.inner.bound_samples, self.inner.samples);
+        let t = self.inner.first_bound.map(|b| b.0);
         format!("PpcStatus(bound_samples={n}, first_bound_time={t:?}, samples={s})")
     }
 }
@@ -205,29 +206,36 @@ fn set_ppc(spec: &mut PpcSpec, name: &str, v: Arg) -> PyResult<()> {
     Ok(())
 }
 
-array_methods!(PyPrescribedPerformance {
+getters!(PyPrescribedPerformance |c| {
     /// The network size.
-    #[getter]
-    fn nodes() = |c| c.nodes();
+    nodes: c.nodes(),
     /// ``"predefined"`` (M3) or ``"shifted"`` (M2).
-    #[getter]
-    fn form() = |c| PpcSpec::form_name(&c.form());
+    form: PpcSpec::form_name(&c.form()),
     /// Whether the network term is used.
-    #[getter]
-    fn use_network() = |c| c.uses_network();
+    use_network: c.uses_network(),
     /// ``"continue"`` or ``"fallback"``.
-    #[getter]
-    fn on_bound() = |c| PpcSpec::on_bound_name(&c.on_bound());
+    on_bound: PpcSpec::on_bound_name(&c.on_bound()),
     /// The initial error ``e(0)`` of the current run.
-    #[getter]
-    fn initial_error() = |c| c.initial_error();
-    ;;
+    initial_error: c.initial_error(),
+});
+
+#[pymethods]
+impl PyPrescribedPerformance {
     #[new]
     #[pyo3(signature = (form = "predefined", *, model = None, on_bound = "continue", **kwargs))]
-    fn new(form: &str, model: Option<PySerialArm>, on_bound: &str, kwargs: Option<&Bound<'_, PyDict>>) -> BindResult<Self> {
+    fn new(
+        form: &str,
+        model: Option<PySerialArm>,
+        on_bound: &str,
+        kwargs: Option<&Bound<'_, PyDict>>,
+    ) -> BindResult<Self> {
         let mut spec = PpcSpec::of_form(form)?;
         let (mut kp, mut kd) = (None, None);
-        for (key, v) in kwargs.into_iter().flat_map(|d| d.iter()).filter(|(_, v)| !v.is_none()) {
+        for (key, v) in kwargs
+            .into_iter()
+            .flat_map(|d| d.iter())
+            .filter(|(_, v)| !v.is_none())
+        {
             match key.extract::<String>()?.as_str() {
                 "fallback_kp" => kp = v4("fallback_kp", Some(&v))?,
                 "fallback_kd" => kd = v4("fallback_kd", Some(&v))?,
@@ -235,7 +243,9 @@ array_methods!(PyPrescribedPerformance {
             }
         }
         spec.on_bound = PpcSpec::on_bound_of(on_bound, kp, kd)?;
-        Ok(Self { inner: spec.build(model_of(model))? })
+        Ok(Self {
+            inner: spec.build(model_of(model))?,
+        })
     }
 
     /// The gains: ``k1, k2, r1, r2, h1, h2, gamma`` (4,) each, ``p``, ``delta``, ``lambda_max``.
@@ -247,12 +257,19 @@ array_methods!(PyPrescribedPerformance {
     /// Bound events of the current run.
     #[getter]
     fn status(&self) -> PyPpcStatus {
-        self.inner.status().into()
+        PyPpcStatus {
+            inner: self.inner.status(),
+        }
     }
 
     /// The error bounds ``(lower, upper)`` at times ``t`` for initial error ``e0``.
     #[pyo3(signature = (t, e0 = 0.0))]
-    fn error_bounds<'py>(&self, py: Python<'py>, t: Arg, e0: f64) -> PyResult<(Arr<'py>, Arr<'py>)> {
+    fn error_bounds<'py>(
+        &self,
+        py: Python<'py>,
+        t: Arg,
+        e0: f64,
+    ) -> PyResult<(Arr<'py>, Arr<'py>)> {
         let t = crate::convert::vector("t", t)?;
         if !e0.is_finite() {
             return Err(value_err("e0", "must be finite"));
@@ -265,9 +282,10 @@ array_methods!(PyPrescribedPerformance {
     fn __repr__(&self) -> String {
         let c = &self.inner;
         let (form, nodes) = (PpcSpec::form_name(&c.form()), c.nodes());
-        format!("PrescribedPerformance(form={form:?}, nodes={nodes}, use_network={})", c.uses_network())
+        let network = c.uses_network();
+        format!("PrescribedPerformance(form={form:?}, nodes={nodes}, use_network={network})")
     }
-});
+}
 
 /// One tracking run: the log, the desired trajectory, how the run ended, the control samples
 /// and, for M2/M3, the bound events and ``e(0)``.
@@ -300,7 +318,7 @@ impl PyArmRun {
             outcome: RunOutcome::from(summary),
             saturated_samples: summary.saturated_samples,
             control_samples: summary.control_samples,
-            ppc_status: run.ppc.map(|(s, _)| s.into()),
+            ppc_status: run.ppc.map(|(inner, _)| PyPpcStatus { inner }),
             initial_error: e0,
         })
     }
@@ -605,28 +623,32 @@ pub struct PyInteractionController {
     dt: f64,
 }
 
-array_methods!(PyInteractionController {
+getters!(PyInteractionController |c| {
     /// The admittance output ``x_c`` (2,), m.
-    #[getter]
-    fn x_c() = |c| *c.admittance().position();
+    x_c: *c.admittance().position(),
     /// The intention estimate ``x_hat_d`` (2,), m (C3; the start point otherwise).
-    #[getter]
-    fn x_hat() = |c| c.intention_estimate().0;
+    x_hat: c.intention_estimate().0,
     /// The CLIK's joint command ``q_c`` (4,), rad.
-    #[getter]
-    fn q_c() = |c| *c.clik().position();
+    q_c: *c.clik().position(),
     /// ``K_x`` of the last sample (C3), N/m.
-    #[getter]
-    fn stiffness() = |c| c.stiffness();
+    stiffness: c.stiffness(),
     /// The normalised sEMG envelope of the last sample.
-    #[getter]
-    fn envelope() = |c| c.envelope();
-    ;;
+    envelope: c.envelope(),
+});
+
+#[pymethods]
+impl PyInteractionController {
     #[new]
     #[pyo3(signature = (strategy, *, params = None, q0 = None, dt = None, nominal_scale = None,
                         seed = 0))]
-    fn new(strategy: &str, params: OptArg, q0: OptArg, dt: OptArg, nominal_scale: OptArg, seed: u64)
-        -> BindResult<Self> {
+    fn new(
+        strategy: &str,
+        params: OptArg,
+        q0: OptArg,
+        dt: OptArg,
+        nominal_scale: OptArg,
+        seed: u64,
+    ) -> BindResult<Self> {
         let mut cfg = HriConfig::study(strategy.parse::<Strategy>()?, seed);
         if let Some(p) = params {
             set_params(&mut cfg.params, "params", p)?;
@@ -639,17 +661,35 @@ array_methods!(PyInteractionController {
         if let Some(q) = q0 {
             cfg.q0 = fixed::<4>("q0", q, false)?;
         }
-        Ok(Self { inner: HriController::new(&cfg)?, dt: cfg.dt })
+        Ok(Self {
+            inner: HriController::new(&cfg)?,
+            dt: cfg.dt,
+        })
     }
 
     /// One sample at ``t``: ``q, qd`` (4,), ``force`` (2,) N, ``emg`` (8,); the joint torque.
-    fn step<'py>(&mut self, py: Python<'py>, t: f64, q: Arg, qd: Arg, force: Arg, emg: Arg) -> PyArr<'py> {
-        let (t, q, qd) = (finite_t(t)?, fixed::<4>("q", q, false)?, fixed::<4>("qd", qd, false)?);
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg,
+        qd: Arg,
+        force: Arg,
+        emg: Arg,
+    ) -> PyArr<'py> {
+        let (t, q, qd) = (
+            finite_t(t)?,
+            fixed::<4>("q", q, false)?,
+            fixed::<4>("qd", qd, false)?,
+        );
         let f = fixed::<2>("force", force, false)?;
         let e = fixed::<CHANNELS>("emg", emg, false)?;
-        Ok(svector_to_numpy(py, &self.inner.step(t, self.dt, &q, &qd, &f, &e)))
+        Ok(svector_to_numpy(
+            py,
+            &self.inner.step(t, self.dt, &q, &qd, &f, &e),
+        ))
     }
-});
+}
 
 /// Registers the wing's classes and functions.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

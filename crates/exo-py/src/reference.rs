@@ -6,7 +6,7 @@ use nalgebra::SVector;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{array_methods, fixed, matrix, to_numpy2, value_err, vector, Arg};
+use crate::convert::{fixed, getters, matrix, to_numpy2, value_err, vector, Arg};
 use crate::errors::BindResult;
 
 /// Names of the rows of a reference sample, in order.
@@ -65,39 +65,50 @@ impl PyGaitReference {
     }
 }
 
-array_methods!(PyGaitReference {
+getters!(PyGaitReference |r| {
     /// Cycle period, s.
-    #[getter]
-    fn period() = |r| r.period();
+    period: r.period(),
     /// Number of harmonics.
-    #[getter]
-    fn harmonics() = |r| r.harmonics();
+    harmonics: r.harmonics(),
     /// Constant term, shape (2,).
-    #[getter]
-    fn offset() = |r| *r.offset();
+    offset: *r.offset(),
     /// Cosine coefficients, shape (H, 2).
-    #[getter]
-    fn cos() = |r| r.cos_coefficients().to_vec();
+    cos: r.cos_coefficients().to_vec(),
     /// Sine coefficients, shape (H, 2).
-    #[getter]
-    fn sin() = |r| r.sin_coefficients().to_vec();
-    ;;
+    sin: r.sin_coefficients().to_vec(),
+});
+
+#[pymethods]
+impl PyGaitReference {
     #[new]
     #[pyo3(signature = (period = 6.2, harmonics = 6, amplitude_scale = 1.0, convention = "horizontal"))]
-    fn new(period: f64, harmonics: i64, amplitude_scale: f64, convention: &str) -> BindResult<Self> {
+    fn new(
+        period: f64,
+        harmonics: i64,
+        amplitude_scale: f64,
+        convention: &str,
+    ) -> BindResult<Self> {
         if !(1..=24).contains(&harmonics) {
             return Err(value_err("harmonics", "must be between 1 and 24").into());
         }
         let convention = convention.parse()?;
         let harmonics = harmonics as usize;
-        Self::of(GaitReference { period, harmonics, amplitude_scale, convention })
+        Self::of(GaitReference {
+            period,
+            harmonics,
+            amplitude_scale,
+            convention,
+        })
     }
 
     /// Paper 001's preset (6.2 s, 6 harmonics, Winter amplitudes).
     #[staticmethod]
     #[pyo3(signature = (convention = "horizontal"))]
     fn paper(convention: &str) -> BindResult<Self> {
-        Self::of(GaitReference { convention: convention.parse()?, ..GaitReference::paper() })
+        Self::of(GaitReference {
+            convention: convention.parse()?,
+            ..GaitReference::paper()
+        })
     }
 
     /// Any Fourier series (offset (2,), cos and sin (H, 2)).
@@ -142,7 +153,7 @@ array_methods!(PyGaitReference {
     fn __repr__(&self) -> String {
         self.description.clone()
     }
-});
+}
 
 /// Registers the reference class.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
