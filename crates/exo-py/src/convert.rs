@@ -484,3 +484,27 @@ macro_rules! getters {
     };
 }
 pub(crate) use getters;
+
+/// Logged columns: row-major data with `.1` columns, as `(n,)` for one column, `(n, c)` else.
+pub struct Columns<'a>(pub &'a [f64], pub usize);
+
+impl ToPython for Columns<'_> {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        match self.1 {
+            1 => Ok(PyArray1::from_slice(py, self.0).into_any()),
+            cols => to_numpy2(py, self.0.to_vec(), cols),
+        }
+    }
+}
+
+/// [`ToPython`] for pyclasses (a copy of the value).
+macro_rules! pyclass_to_python {
+    ($($ty:ty),* $(,)?) => {$(
+        impl $crate::convert::ToPython for $ty {
+            fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                pyo3::IntoPyObjectExt::into_bound_py_any(self.clone(), py)
+            }
+        }
+    )*};
+}
+pub(crate) use pyclass_to_python;

@@ -22,7 +22,7 @@ use crate::arm::PySerialArm;
 use crate::convert::{
     broadcast, core_err, count_arg, dict_arg, exact, fixed, getters, keyword, keyword_py,
     keywords_dict, scalar, set_entries, set_kwargs, svector_to_numpy, to_numpy1, to_numpy2,
-    value_err, Arg, Arr, Keyword, OptArg, PyArr,
+    value_err, Arg, Arr, Columns, Keyword, OptArg, PyArr,
 };
 use crate::errors::BindResult;
 use crate::results::{fields_by_name, RunOutcome, RunStatus};
@@ -140,6 +140,7 @@ pub struct PyPpcStatus {
 }
 
 fields_by_name!(PyPpcStatus);
+crate::convert::pyclass_to_python!(PyPpcStatus);
 
 getters!(PyPpcStatus |s| {
     bound_samples: s.bound_samples,
@@ -289,40 +290,23 @@ impl PyPrescribedPerformance {
 
 /// One tracking run: the log, the desired trajectory, how the run ended, the control samples
 /// and, for M2/M3, the bound events and ``e(0)``.
-#[pyclass(name = "ArmRun", module = "exoctl._core", frozen, get_all)]
+#[pyclass(name = "ArmRun", module = "exoctl._core", frozen)]
 pub struct PyArmRun {
-    t: Py<PyAny>,
-    x: Py<PyAny>,
-    u: Py<PyAny>,
-    q_ref: Py<PyAny>,
-    qd_ref: Py<PyAny>,
-    outcome: RunOutcome,
-    saturated_samples: usize,
-    control_samples: usize,
-    ppc_status: Option<PyPpcStatus>,
-    initial_error: Option<Py<PyAny>>,
+    inner: TrackingRun,
 }
 
-impl PyArmRun {
-    fn new(py: Python<'_>, run: TrackingRun) -> PyResult<Self> {
-        let (summary, log) = (&run.summary, run.log);
-        let e0 = run
-            .ppc
-            .map(|(_, e0)| svector_to_numpy(py, &e0).into_any().unbind());
-        Ok(Self {
-            t: to_numpy1(py, log.t).into_any().unbind(),
-            x: to_numpy2(py, log.x, 8)?.unbind(),
-            u: to_numpy2(py, log.u, 4)?.unbind(),
-            q_ref: to_numpy2(py, run.q_ref, 4)?.unbind(),
-            qd_ref: to_numpy2(py, run.qd_ref, 4)?.unbind(),
-            outcome: RunOutcome::from(summary),
-            saturated_samples: summary.saturated_samples,
-            control_samples: summary.control_samples,
-            ppc_status: run.ppc.map(|(inner, _)| PyPpcStatus { inner }),
-            initial_error: e0,
-        })
-    }
-}
+getters!(PyArmRun |r| {
+    t: Columns(&r.log.t, 1),
+    x: Columns(&r.log.x, 8),
+    u: Columns(&r.log.u, 4),
+    q_ref: Columns(&r.q_ref, 4),
+    qd_ref: Columns(&r.qd_ref, 4),
+    outcome: RunOutcome::from(&r.summary),
+    saturated_samples: r.summary.saturated_samples,
+    control_samples: r.summary.control_samples,
+    ppc_status: r.ppc.map(|(inner, _)| PyPpcStatus { inner }),
+    initial_error: r.ppc.map(|(_, e0)| e0),
+});
 
 /// Eq. (44)'s keys (``reference=`` of :func:`simulate_arm`).
 const TRAJECTORY: [Keyword<DesiredTrajectory>; 4] = [
@@ -372,58 +356,37 @@ pub fn simulate_arm(
     let plant = plant.inner;
     let run =
         crate::guard::interruptible(py, move || p002::run_tracking(&plant, &mut law, &spec))??;
-    Ok(PyArmRun::new(py, run)?)
+    Ok(PyArmRun { inner: run })
 }
 
 /// One interaction run: one row per logged sample of the hand, the stiffnesses, the envelope
 /// and the joints.
 #[pyclass(name = "HriRun", module = "exoctl._core", frozen)]
 pub struct PyHriRun {
-    log: HriLog,
+    inner: HriLog,
 }
 
-/// Getters copying each logged column out as numpy (1-D for one column).
-macro_rules! log_columns {
-    ($($name:ident: $cols:literal),* $(,)?) => {
-        #[pymethods]
-        impl PyHriRun {
-            $(
-                #[getter]
-                fn $name<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-                    let v = self.log.$name.clone();
-                    match $cols {
-                        1 => Ok(to_numpy1(py, v).into_any()),
-                        _ => to_numpy2(py, v, $cols),
-                    }
-                }
-            )*
-
-            /// ``COMPLETED``, or ``DIVERGED`` (at ``diverged_at``).
-            #[getter]
-            fn status(&self) -> RunStatus {
-                match self.log.diverged_at {
-                    None => RunStatus::Completed,
-                    Some(_) => RunStatus::Diverged,
-                }
-            }
-
-            #[getter]
-            fn diverged_at(&self) -> Option<f64> {
-                self.log.diverged_at
-            }
-
-            #[getter]
-            fn bound_samples(&self) -> usize {
-                self.log.bound_samples
-            }
-        }
-    };
-}
-
-log_columns!(
-    t: 1, x: 2, v: 2, x_d: 2, x_c: 2, x_hat: 2, force: 2, k_x: 1, k_h: 1, mu_bar: 1,
-    damping: 2, tau: 4, q: 4, qd: 4, q_c: 4,
-);
+getters!(PyHriRun |l| {
+    t: Columns(&l.t, 1),
+    x: Columns(&l.x, 2),
+    v: Columns(&l.v, 2),
+    x_d: Columns(&l.x_d, 2),
+    x_c: Columns(&l.x_c, 2),
+    x_hat: Columns(&l.x_hat, 2),
+    force: Columns(&l.force, 2),
+    k_x: Columns(&l.k_x, 1),
+    k_h: Columns(&l.k_h, 1),
+    mu_bar: Columns(&l.mu_bar, 1),
+    damping: Columns(&l.damping, 2),
+    tau: Columns(&l.tau, 4),
+    q: Columns(&l.q, 4),
+    qd: Columns(&l.qd, 4),
+    q_c: Columns(&l.q_c, 4),
+    /// ``COMPLETED``, or ``DIVERGED`` (at ``diverged_at``).
+    status: l.diverged_at.map_or(RunStatus::Completed, |_| RunStatus::Diverged),
+    diverged_at: l.diverged_at,
+    bound_samples: l.bound_samples,
+});
 
 /// The overrides of the simulated subject (``subject=``).
 fn set_subject(h: &mut HumanParams, arg: &str, d: Arg) -> PyResult<()> {
@@ -499,7 +462,7 @@ pub fn simulate_hri(
     let d = kwargs.map_or_else(|| Ok(PyDict::new(py)), |d| d.copy())?;
     let cfg = hri_config(strategy, &d, false)?;
     let log = crate::guard::interruptible(py, move || interaction::run(&cfg, log_every))??;
-    Ok(PyHriRun { log })
+    Ok(PyHriRun { inner: log })
 }
 
 /// Runs many interaction loops in parallel (rayon), results in input order.
@@ -524,7 +487,9 @@ pub fn simulate_hri_batch<'py>(
     }
     let logs =
         crate::guard::interruptible(py, move || interaction::run_batch(&configs, log_every))?;
-    let runs = logs.into_iter().map(|log| log.map(|log| PyHriRun { log }));
+    let runs = logs
+        .into_iter()
+        .map(|log| log.map(|inner| PyHriRun { inner }));
     Ok(runs.collect::<exo_core::Result<_>>()?)
 }
 

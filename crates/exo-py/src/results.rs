@@ -161,6 +161,8 @@ macro_rules! fields_by_name {
 }
 pub(crate) use fields_by_name;
 
+crate::convert::pyclass_to_python!(RunStatus, RunOutcome);
+
 /// Registers the shared result classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     crate::convert::add_to_module!(m; RunStatus, RunOutcome;)
