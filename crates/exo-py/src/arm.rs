@@ -9,7 +9,7 @@ use nalgebra::SVector;
 use pyo3::prelude::*;
 
 use crate::convert::{
-    array_methods, fixed, getters, svector_to_numpy, value_err, Arg, Arr, OptArg, PyArr,
+    array_methods, core_err, fixed, getters, svector_to_numpy, value_err, Arg, OptArg, PyArr,
 };
 use crate::errors::BindResult;
 
@@ -118,20 +118,14 @@ array_methods!(PySerialArm {
 
     /// The state derivative f(t, x, tau + tau_h), shape (8,) (eq. (2), (6)).
     #[pyo3(signature = (x, tau, t = 0.0, tau_h = None))]
-    fn derivative<'py>(
-        &self,
-        py: Python<'py>,
-        x: Arg,
-        tau: Arg,
-        t: f64,
-        tau_h: OptArg,
-    ) -> BindResult<Arr<'py>> {
-        let x = fixed::<8>("x", x, false)?;
+    fn derivative<'py>(&self, x: Arg<'_, 'py>, tau: Arg, t: f64, tau_h: OptArg) -> PyArr<'py> {
+        let (py, x) = (x.py(), fixed::<8>("x", x, false)?);
         let mut tau = q4("tau", tau)?;
         if let Some(h) = tau_h {
             tau += q4("tau_h", h)?;
         }
-        Ok(svector_to_numpy(py, &self.inner.checked_derivative(t, &x, &tau)?))
+        let dx = self.inner.checked_derivative(t, &x, &tau).map_err(core_err)?;
+        Ok(svector_to_numpy(py, &dx))
     }
 
     /// The state ``[q, qd]`` (``qd`` defaults to zero), shape (8,).
