@@ -425,59 +425,6 @@ macro_rules! keyword_set {
         $crate::convert::Keyword {
             name: $name,
             get: |_, py| Ok(py.None().into_bound(py)),
-
-// ---- b3 ----
-
-impl ToPython for usize {
-    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        pyo3::IntoPyObjectExt::into_bound_py_any(*self, py)
-    }
-}
-
-impl ToPython for bool {
-    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        pyo3::IntoPyObjectExt::into_bound_py_any(*self, py)
-    }
-}
-
-impl ToPython for &'static str {
-    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(pyo3::types::PyString::new(py, self).into_any())
-    }
-}
-
-/// `None`, or the value.
-impl<T: ToPython> ToPython for Option<T> {
-    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        match self {
-            Some(v) => v.to_python(py),
-            None => Ok(py.None().into_bound(py)),
-        }
-    }
-}
-
-/// A tuple of the two values.
-impl<A: ToPython, B: ToPython> ToPython for (A, B) {
-    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let items = [self.0.to_python(py)?, self.1.to_python(py)?];
-        Ok(pyo3::types::PyTuple::new(py, items)?.into_any())
-    }
-}
-
-/// Rows of `N` values as an `(n, N)` array.
-impl<const N: usize> ToPython for Vec<SVector<f64, N>> {
-    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_numpy2(py, self.iter().flat_map(|r| r.iter().copied()).collect(), N)
-    }
-}
-
-/// A [`Keyword`] like `keyword!` whose value is read out through [`ToPython`] (vectors,
-/// matrices, options).
-macro_rules! keyword_py {
-    ($name:literal: $($f:tt).+ = $conv:expr) => {
-        $crate::convert::Keyword {
-            name: $name,
-            get: |t, py| $crate::convert::ToPython::to_python(&t.$($f).+, py),
             set: |t, n, v| {
                 t.$($f).+ = $conv(n, v)?;
                 Ok(())
@@ -518,84 +465,11 @@ macro_rules! keyword_pair {
 }
 pub(crate) use keyword_pair;
 
-/// A `#[pymethods]` block of read-only properties: `name = |inner, py| value;` binds `inner`
-/// to `&self.inner` and returns `value` as Python sees it (docs: `_core.pyi`).
-macro_rules! getters {
-    ($ty:ty { $($name:ident = |$inner:tt, $py:tt| $body:expr;)* }) => {
-        #[pymethods]
-        impl $ty {
-            $(
-                #[getter]
-                fn $name<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-                    let ($inner, $py) = (&self.inner, py);
-                    pyo3::IntoPyObjectExt::into_bound_py_any($body, py)
-
-pub(crate) use keyword_py;
-
-/// Writes the entries of the dict argument `arg` into `target` through `table`: a value's
-/// errors name `arg.key`, an unknown key is a `ValueError` naming `arg` and listing the known.
-pub fn set_entries<T>(
-    target: &mut T,
-    arg: &str,
-    d: &Bound<'_, PyAny>,
-    table: &[Keyword<T>],
-) -> PyResult<()> {
-    for (key, value) in dict_arg(arg, d)?.iter() {
-        let name: String = key.extract()?;
-        let Some(k) = table.iter().find(|k| k.name == name) else {
-            let known: Vec<&str> = table.iter().map(|k| k.name).collect();
-            let reason = format!("unknown key {name:?}; known: {}", known.join(", "));
-            return Err(value_err(arg, reason));
-        };
-        (k.set)(target, &format!("{arg}.{name}"), &value)?;
-    }
-    Ok(())
-}
-
-/// Positional `fixed::<N>` without broadcast, as a keyword converter.
-pub fn exact<const N: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<SVector<f64, N>> {
-    fixed::<N>(name, obj, false)
-}
-
-/// `fixed::<N>` with a scalar broadcast, as a keyword converter.
-pub fn broadcast<const N: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<SVector<f64, N>> {
-    fixed::<N>(name, obj, true)
-}
-
-/// [`set_keywords`] (`None` keeps the default) for the `**kwargs` of the function `what`,
-/// after checking that `table` knows every keyword: an unknown one is a `TypeError` naming it,
-/// as Python's own.
-pub fn set_kwargs<T>(
-    target: &mut T,
-    kwargs: Option<&Bound<'_, PyDict>>,
-    table: &[Keyword<T>],
-    what: &str,
-) -> PyResult<()> {
-    for key in kwargs.into_iter().flat_map(|d| d.keys()) {
-        let name: String = key.extract()?;
-        if !table.iter().any(|k| k.name == name) {
-            let known: Vec<&str> = table.iter().map(|k| k.name).collect();
-            let known = known.join(", ");
-            let reason = format!("{name}: unexpected keyword argument of {what}; known: {known}");
-            return Err(PyTypeError::new_err(reason));
-        }
-    }
-    set_keywords(target, kwargs, table, what, true)
-}
-
-/// The dict argument `arg` (`TypeError` naming it otherwise).
-pub fn dict_arg<'a, 'py>(arg: &str, d: Arg<'a, 'py>) -> PyResult<&'a Bound<'py, PyDict>> {
-    d.cast::<PyDict>()
-        .map_err(|_| PyTypeError::new_err(format!("{arg}: expected a dict")))
-}
-
-/// A 1-D numpy array of floats.
-pub type Arr<'py> = Bound<'py, PyArray1<f64>>;
-/// A 1-D numpy array of floats, or the error.
-pub type PyArr<'py> = PyResult<Arr<'py>>;
-
-/// Getters that read a value out of `self.inner` and return it through [`ToPython`]:
-/// `getters!(PyArmLink |l| { a: l.a, mass: l.mass })` (a doc comment may precede each).
+/// A `#[pymethods]` block of read-only properties (docs: `_core.pyi`), in one of two forms:
+/// - `getters!(PyArmLink |l| { a: l.a, mass: l.mass })`: `l` is `&self.inner`, each value goes
+///   to Python through [`ToPython`] (a doc comment may precede each);
+/// - `getters!(PySwarm { best = |s, py| to_numpy1(py, ...); })`: `s` is `&self.inner`, `py`
+///   the interpreter, and the value is anything PyO3 converts (pyclasses, strings, dicts).
 macro_rules! getters {
     ($ty:ty |$inner:ident| { $($(#[$m:meta])* $name:ident: $body:expr),* $(,)? }) => {
         #[pymethods]
@@ -607,6 +481,18 @@ macro_rules! getters {
                     let $inner = &self.inner;
                     let value = $body;
                     $crate::convert::ToPython::to_python(&value, py)
+                }
+            )*
+        }
+    };
+    ($ty:ty { $($name:ident = |$inner:tt, $py:tt| $body:expr;)* }) => {
+        #[pymethods]
+        impl $ty {
+            $(
+                #[getter]
+                fn $name<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                    let ($inner, $py) = (&self.inner, py);
+                    pyo3::IntoPyObjectExt::into_bound_py_any($body, py)
                 }
             )*
         }
@@ -794,6 +680,130 @@ macro_rules! keyword_table {
     };
 }
 pub(crate) use keyword_table;
+
+// ---- b3 ----
+
+impl ToPython for usize {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        pyo3::IntoPyObjectExt::into_bound_py_any(*self, py)
+    }
+}
+
+impl ToPython for bool {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        pyo3::IntoPyObjectExt::into_bound_py_any(*self, py)
+    }
+}
+
+impl ToPython for &'static str {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(pyo3::types::PyString::new(py, self).into_any())
+    }
+}
+
+/// `None`, or the value.
+impl<T: ToPython> ToPython for Option<T> {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        match self {
+            Some(v) => v.to_python(py),
+            None => Ok(py.None().into_bound(py)),
+        }
+    }
+}
+
+/// A tuple of the two values.
+impl<A: ToPython, B: ToPython> ToPython for (A, B) {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let items = [self.0.to_python(py)?, self.1.to_python(py)?];
+        Ok(pyo3::types::PyTuple::new(py, items)?.into_any())
+    }
+}
+
+/// Rows of `N` values as an `(n, N)` array.
+impl<const N: usize> ToPython for Vec<SVector<f64, N>> {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_numpy2(py, self.iter().flat_map(|r| r.iter().copied()).collect(), N)
+    }
+}
+
+/// A [`Keyword`] like `keyword!` whose value is read out through [`ToPython`] (vectors,
+/// matrices, options).
+macro_rules! keyword_py {
+    ($name:literal: $($f:tt).+ = $conv:expr) => {
+        $crate::convert::Keyword {
+            name: $name,
+            get: |t, py| $crate::convert::ToPython::to_python(&t.$($f).+, py),
+            set: |t, n, v| {
+                t.$($f).+ = $conv(n, v)?;
+                Ok(())
+            },
+        }
+    };
+}
+pub(crate) use keyword_py;
+
+/// Writes the entries of the dict argument `arg` into `target` through `table`: a value's
+/// errors name `arg.key`, an unknown key is a `ValueError` naming `arg` and listing the known.
+pub fn set_entries<T>(
+    target: &mut T,
+    arg: &str,
+    d: &Bound<'_, PyAny>,
+    table: &[Keyword<T>],
+) -> PyResult<()> {
+    for (key, value) in dict_arg(arg, d)?.iter() {
+        let name: String = key.extract()?;
+        let Some(k) = table.iter().find(|k| k.name == name) else {
+            let known: Vec<&str> = table.iter().map(|k| k.name).collect();
+            let reason = format!("unknown key {name:?}; known: {}", known.join(", "));
+            return Err(value_err(arg, reason));
+        };
+        (k.set)(target, &format!("{arg}.{name}"), &value)?;
+    }
+    Ok(())
+}
+
+/// Positional `fixed::<N>` without broadcast, as a keyword converter.
+pub fn exact<const N: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<SVector<f64, N>> {
+    fixed::<N>(name, obj, false)
+}
+
+/// `fixed::<N>` with a scalar broadcast, as a keyword converter.
+pub fn broadcast<const N: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<SVector<f64, N>> {
+    fixed::<N>(name, obj, true)
+}
+
+/// [`set_keywords`] (`None` keeps the default) for the `**kwargs` of the function `what`,
+/// after checking that `table` knows every keyword: an unknown one is a `TypeError` naming it,
+/// as Python's own.
+pub fn set_kwargs<T>(
+    target: &mut T,
+    kwargs: Option<&Bound<'_, PyDict>>,
+    table: &[Keyword<T>],
+    what: &str,
+) -> PyResult<()> {
+    for key in kwargs.into_iter().flat_map(|d| d.keys()) {
+        let name: String = key.extract()?;
+        if !table.iter().any(|k| k.name == name) {
+            let known: Vec<&str> = table.iter().map(|k| k.name).collect();
+            let known = known.join(", ");
+            let reason = format!("{name}: unexpected keyword argument of {what}; known: {known}");
+            return Err(PyTypeError::new_err(reason));
+        }
+    }
+    set_keywords(target, kwargs, table, what, true)
+}
+
+/// The dict argument `arg` (`TypeError` naming it otherwise).
+pub fn dict_arg<'a, 'py>(arg: &str, d: Arg<'a, 'py>) -> PyResult<&'a Bound<'py, PyDict>> {
+    d.cast::<PyDict>()
+        .map_err(|_| PyTypeError::new_err(format!("{arg}: expected a dict")))
+}
+
+/// A 1-D numpy array of floats.
+pub type Arr<'py> = Bound<'py, PyArray1<f64>>;
+/// A 1-D numpy array of floats, or the error.
+pub type PyArr<'py> = PyResult<Arr<'py>>;
+
 
 /// Logged columns: row-major data with `.1` columns, as `(n,)` for one column, `(n, c)` else.
 pub struct Columns<'a>(pub &'a [f64], pub usize);
