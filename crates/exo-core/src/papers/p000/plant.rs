@@ -157,3 +157,37 @@ pub fn inverse_dynamics_rows(
         })
         .collect())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_parameter_reads_back_what_was_written_and_checks_its_length() {
+        let mut plant = SitToStandExo::sit_to_stand();
+        for param in &PLANT_PARAMS {
+            let values: Vec<f64> = param.get(&plant).iter().map(|v| v + 0.25).collect();
+            assert!(matches!(values.len(), 1 | 2 | 4), "{}", param.name);
+            param.set(&mut plant, &values).unwrap();
+            assert_eq!(param.get(&plant), values, "{}", param.name);
+            let short = &values[..values.len() - 1];
+            assert!(param.set(&mut plant, short).is_err(), "{}", param.name);
+        }
+    }
+
+    #[test]
+    fn rows_agree_with_the_plant_and_unequal_motions_are_refused() {
+        let plant = SitToStandExo::sit_to_stand();
+        let x: SVector<f64, 12> =
+            plant.state(&Vector2::new(-1.0, 0.5), &Vector2::zeros(), 0.4, 0.9);
+        let rows = fes_torque_rows(&plant, &[x.as_slice(), x.as_slice()].concat());
+        let one = plant.fes_torque(&x);
+        assert_eq!(rows, vec![one[0], one[1], one[0], one[1]]);
+        let q = [-1.0, 0.5, -0.8, 0.4];
+        let tau = inverse_dynamics_rows(&plant, &q, &q, &q).unwrap();
+        let v = Vector2::new(-0.8, 0.4);
+        assert_eq!(&tau[2..], plant.inverse_dynamics(&v, &v, &v).as_slice());
+        assert!(inverse_dynamics_rows(&plant, &q, &q[..2], &q).is_err());
+        assert!(state_at(&plant, &v, &v, 1.5, 1.0).is_err());
+    }
+}
