@@ -804,7 +804,6 @@ pub type Arr<'py> = Bound<'py, PyArray1<f64>>;
 /// A 1-D numpy array of floats, or the error.
 pub type PyArr<'py> = PyResult<Arr<'py>>;
 
-
 /// Logged columns: row-major data with `.1` columns, as `(n,)` for one column, `(n, c)` else.
 pub struct Columns<'a>(pub &'a [f64], pub usize);
 
