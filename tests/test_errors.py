@@ -41,6 +41,34 @@ def test_each_kind_is_raised_where_it_belongs() -> None:
         )
 
 
+def _unknown_keyword_calls() -> dict[str, object]:
+    """One call per keyword table kind (constructor, run function, dict setting), each with
+    the keyword ``bogus`` that no table knows."""
+    leg, law, ref = exoctl.SeaLeg(), exoctl.controllers.PdGravity.paper(), exoctl.GaitReference()
+    arm, m1 = exoctl.SerialArm(), _core.ArmPdGravity()
+    return {
+        "Swarm": lambda: _core.Swarm([0.0], [1.0], bogus=1),
+        "SeaLeg": lambda: exoctl.SeaLeg(bogus=1.0),
+        "TestCondition": lambda: _core.TestCondition("ideal", bogus=1),
+        "simulate": lambda: _core.simulate(leg, law, ref, 0.01, 1e-3, bogus=1),
+        "simulate.checks": lambda: _core.simulate(leg, law, ref, 0.01, 1e-3, checks={"bogus": 1}),
+        "simulate_arm": lambda: _core.simulate_arm(arm, m1, bogus=1),
+        "emg_stiffness": lambda: _core.emg_stiffness(1.0, bogus=1),
+        "simulate_sit_to_stand": lambda: _core.simulate_sit_to_stand(bogus=1),
+        "set_limits": lambda: exoctl.set_limits(bogus=1),
+    }
+
+
+@pytest.mark.parametrize("call", sorted(_unknown_keyword_calls()))
+def test_an_unknown_keyword_is_one_error_of_both_conventions(call: str) -> None:
+    # Python raises TypeError for an unexpected keyword; the library's argument errors are
+    # ValueErrors. UnknownKeywordError is both, raised by every keyword table alike.
+    assert issubclass(exoctl.UnknownKeywordError, TypeError)
+    assert issubclass(exoctl.UnknownKeywordError, exoctl.InvalidArgumentError)
+    with pytest.raises(exoctl.UnknownKeywordError, match="bogus.*known: "):
+        _unknown_keyword_calls()[call]()
+
+
 def test_run_status_is_an_enum_that_equals_its_name() -> None:
     s = exoctl.RunStatus.LEFT_ENVELOPE
     assert s == "left_envelope" and s != "completed" and s.value == "left_envelope"

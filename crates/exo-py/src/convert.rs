@@ -305,6 +305,19 @@ macro_rules! keyword {
 }
 pub(crate) use keyword;
 
+/// The error for a keyword `name` that `known` does not hold: an `UnknownKeywordError`
+/// (both an `InvalidArgumentError` and a `TypeError`) naming it and listing the known ones.
+pub fn unknown_keyword<'a>(
+    py: Python<'_>,
+    name: &str,
+    what: &str,
+    known: impl Iterator<Item = &'a str>,
+) -> PyErr {
+    let known: Vec<&str> = known.collect();
+    let message = format!("{name}: unknown {what}; known: {}", known.join(", "));
+    crate::errors::unknown_keyword(py, message)
+}
+
 /// Writes each entry of `kwargs` into `target` through `table` (`what` names the struct in
 /// the error for an unknown keyword; `None` values keep the default when `skip_none`).
 pub fn set_keywords<T>(
@@ -320,9 +333,8 @@ pub fn set_keywords<T>(
             continue;
         }
         let Some(k) = table.iter().find(|k| k.name == name) else {
-            let known: Vec<&str> = table.iter().map(|k| k.name).collect();
-            let reason = format!("unknown {what}; known: {}", known.join(", "));
-            return Err(value_err(&name, reason));
+            let known = table.iter().map(|k| k.name);
+            return Err(unknown_keyword(key.py(), &name, what, known));
         };
         (k.set)(target, &name, &value)?;
     }
@@ -388,8 +400,7 @@ pub fn seed_arg(name: &str, v: &Bound<'_, PyAny>) -> PyResult<u64> {
     count_arg(name, v, 0, i128::from(u64::MAX)).map(|s| s as u64)
 }
 
-/// A dict argument `name` of settings written into `target` through `table` (errors name
-/// the setting as `name.key`, with the class the table raised).
+/// [`set_entries`] into `target`, returned (for a setting built from its default).
 pub fn keywords_into<T>(
     name: &str,
     obj: &Bound<'_, PyAny>,
@@ -397,14 +408,7 @@ pub fn keywords_into<T>(
     table: &[Keyword<T>],
     skip_none: bool,
 ) -> PyResult<T> {
-    let d = obj
-        .cast::<PyDict>()
-        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a dict of settings")))?;
-    let what = format!("{name} setting");
-    set_keywords(&mut target, Some(d), table, &what, skip_none).map_err(|e| {
-        let py = obj.py();
-        PyErr::from_type(e.get_type(py), format!("{name}.{}", e.value(py)))
-    })?;
+    set_entries(&mut target, name, obj, table, skip_none)?;
     Ok(target)
 }
 
@@ -526,9 +530,13 @@ pub fn take_keywords<'py, T>(
     }
     match (what, rest.iter().next()) {
         (Some(what), Some((key, _))) => {
-            let names: Vec<&str> = known().map(|k| k.name).collect();
-            let reason = format!("unknown {what}; known: {}", names.join(", "));
-            Err(value_err(&key.extract::<String>()?, reason))
+            let name: String = key.extract()?;
+            Err(unknown_keyword(
+                key.py(),
+                &name,
+                what,
+                known().map(|k| k.name),
+            ))
         }
         _ => Ok(Some(rest)),
     }
@@ -742,22 +750,31 @@ macro_rules! keyword_py {
 }
 pub(crate) use keyword_py;
 
-/// Writes the entries of the dict argument `arg` into `target` through `table`: a value's
-/// errors name `arg.key`, an unknown key is a `ValueError` naming `arg` and listing the known.
+/// Writes the entries of the dict argument `arg` into `target` through `table` (`None`
+/// values keep the default when `skip_none`): a value's errors name `arg.key`, and an unknown
+/// key is an `UnknownKeywordError` naming `arg.key` and listing the known ones.
 pub fn set_entries<T>(
     target: &mut T,
     arg: &str,
     d: &Bound<'_, PyAny>,
     table: &[Keyword<T>],
+    skip_none: bool,
 ) -> PyResult<()> {
     for (key, value) in dict_arg(arg, d)?.iter() {
-        let name: String = key.extract()?;
-        let Some(k) = table.iter().find(|k| k.name == name) else {
-            let known: Vec<&str> = table.iter().map(|k| k.name).collect();
-            let reason = format!("unknown key {name:?}; known: {}", known.join(", "));
-            return Err(value_err(arg, reason));
+        let key: String = key.extract()?;
+        let name = format!("{arg}.{key}");
+        let Some(k) = table.iter().find(|k| k.name == key) else {
+            let known = table.iter().map(|k| k.name);
+            return Err(unknown_keyword(
+                d.py(),
+                &name,
+                &format!("{arg} setting"),
+                known,
+            ));
         };
-        (k.set)(target, &format!("{arg}.{name}"), &value)?;
+        if !(skip_none && value.is_none()) {
+            (k.set)(target, &name, &value)?;
+        }
     }
     Ok(())
 }
@@ -770,27 +787,6 @@ pub fn exact<const N: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<SVe
 /// `fixed::<N>` with a scalar broadcast, as a keyword converter.
 pub fn broadcast<const N: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<SVector<f64, N>> {
     fixed::<N>(name, obj, true)
-}
-
-/// [`set_keywords`] (`None` keeps the default) for the `**kwargs` of the function `what`,
-/// after checking that `table` knows every keyword: an unknown one is a `TypeError` naming it,
-/// as Python's own.
-pub fn set_kwargs<T>(
-    target: &mut T,
-    kwargs: Option<&Bound<'_, PyDict>>,
-    table: &[Keyword<T>],
-    what: &str,
-) -> PyResult<()> {
-    for key in kwargs.into_iter().flat_map(|d| d.keys()) {
-        let name: String = key.extract()?;
-        if !table.iter().any(|k| k.name == name) {
-            let known: Vec<&str> = table.iter().map(|k| k.name).collect();
-            let known = known.join(", ");
-            let reason = format!("{name}: unexpected keyword argument of {what}; known: {known}");
-            return Err(PyTypeError::new_err(reason));
-        }
-    }
-    set_keywords(target, kwargs, table, what, true)
 }
 
 /// The dict argument `arg` (`TypeError` naming it otherwise).

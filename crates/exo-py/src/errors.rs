@@ -3,12 +3,16 @@
 //! Every [`ExoError`] variant has its own exception class, so that a caller can catch exactly
 //! what it can handle. The argument errors derive from `InvalidArgumentError` (itself a
 //! `ValueError`); a solver failure is a `RuntimeError`; an interrupted run re-raises
-//! `KeyboardInterrupt`. Bindings return [`BindResult`], so `?` works on core results and on
+//! `KeyboardInterrupt`. A keyword no table knows raises `UnknownKeywordError`, which is both an
+//! `InvalidArgumentError` and a `TypeError` (Python's own class for an unexpected keyword
+//! argument), so that either `except` catches it. Bindings return [`BindResult`], so `?` works on core results and on
 //! PyO3 results alike, and the mapping below is the only place an `ExoError` becomes a `PyErr`.
 
 use exo_core::ExoError;
-use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyTuple, PyType};
 
 pyo3::create_exception!(
     _core,
@@ -46,6 +50,37 @@ pyo3::create_exception!(
     PyRuntimeError,
     "A numerical solver refused or failed a problem that passed the argument checks."
 );
+
+/// `UnknownKeywordError(InvalidArgumentError, TypeError)`, made once per interpreter
+/// (`create_exception!` takes one base class; this one has two).
+fn unknown_keyword_type(py: Python<'_>) -> PyResult<&Bound<'_, PyType>> {
+    static TYPE: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+    TYPE.get_or_try_init(py, || {
+        let bases = [
+            py.get_type::<InvalidArgumentError>(),
+            py.get_type::<PyTypeError>(),
+        ];
+        let namespace = PyDict::new(py);
+        namespace.set_item("__module__", "exoctl._core")?;
+        namespace.set_item(
+            "__doc__",
+            "A keyword argument or setting name that the call does not know (names it and \
+             lists the known ones); both an InvalidArgumentError and a TypeError.",
+        )?;
+        let args = ("UnknownKeywordError", PyTuple::new(py, bases)?, namespace);
+        let t = py.get_type::<PyType>().call1(args)?.cast_into::<PyType>()?;
+        Ok(t.unbind())
+    })
+    .map(|t| t.bind(py))
+}
+
+/// An `UnknownKeywordError` with `message`.
+pub fn unknown_keyword(py: Python<'_>, message: String) -> PyErr {
+    match unknown_keyword_type(py) {
+        Ok(t) => PyErr::from_type(t.clone(), message),
+        Err(e) => e,
+    }
+}
 
 /// The Python exception of a core error.
 pub fn to_pyerr(e: ExoError) -> PyErr {
@@ -106,5 +141,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OutOfRangeError", py.get_type::<OutOfRangeError>())?;
     m.add("TooLargeError", py.get_type::<TooLargeError>())?;
     m.add("SolverError", py.get_type::<SolverError>())?;
+    m.add("UnknownKeywordError", unknown_keyword_type(py)?)?;
     Ok(())
 }

@@ -123,11 +123,8 @@ pub fn set_limits<'py>(
         for (key, value) in d.iter() {
             let name: String = key.extract()?;
             let Some(limit) = Limit::from_key(&name) else {
-                let known: Vec<&str> = limits::ALL.iter().map(|l| l.key()).collect();
-                return Err(value_err(
-                    &name,
-                    format!("unknown limit; known: {}", known.join(", ")),
-                ));
+                let known = limits::ALL.iter().map(|l| l.key());
+                return Err(crate::convert::unknown_keyword(py, &name, "limit", known));
             };
             let v = crate::convert::int_arg(&name, &value)?;
             if v < 1 || v > u64::MAX as i128 {

@@ -21,7 +21,7 @@ use pyo3::IntoPyObjectExt;
 use crate::arm::PySerialArm;
 use crate::convert::{
     broadcast, core_err, count_arg, dict_arg, exact, fixed, getters, keyword, keyword_py,
-    keywords_dict, scalar, set_entries, set_kwargs, svector_to_numpy, to_numpy1, to_numpy2,
+    keywords_dict, scalar, set_entries, set_keywords, svector_to_numpy, to_numpy1, to_numpy2,
     value_err, Arg, Arr, Columns, Keyword, OptArg, PyArr,
 };
 use crate::errors::BindResult;
@@ -326,7 +326,7 @@ const TRACKING: [Keyword<TrackingSpec>; 7] = [
     Keyword {
         name: "reference",
         get: |s, py| Ok(keywords_dict(py, &s.reference, &TRAJECTORY)?.into_any()),
-        set: |s, n, v| set_entries(&mut s.reference, n, v, &TRAJECTORY),
+        set: |s, n, v| set_entries(&mut s.reference, n, v, &TRAJECTORY, false),
     },
     keyword!("log_every": log_every = |n, v| count_arg(n, v, 0, 1 << 62)),
 ];
@@ -351,7 +351,7 @@ pub fn simulate_arm(
         return Err(PyTypeError::new_err(what).into());
     };
     let mut spec = TrackingSpec::default();
-    set_kwargs(&mut spec, kwargs, &TRACKING, "simulate_arm")?;
+    set_keywords(&mut spec, kwargs, &TRACKING, "simulate_arm argument", true)?;
     spec.validate()?;
     let plant = plant.inner;
     let run =
@@ -440,8 +440,8 @@ fn hri_config(strategy: &str, d: &Bound<'_, PyDict>, batch: bool) -> BindResult<
         d.del_item(k)?;
     }
     match batch {
-        true => set_entries(&mut cfg, "runs", d, &HRI)?,
-        false => set_kwargs(&mut cfg, Some(d), &HRI, "simulate_hri")?,
+        true => set_entries(&mut cfg, "runs", d, &HRI, false)?,
+        false => set_keywords(&mut cfg, Some(d), &HRI, "simulate_hri argument", true)?,
     }
     if !d.contains("duration")? {
         cfg.duration = cfg.human.period;
@@ -539,7 +539,7 @@ pub fn emg_stiffness<'py>(
 ) -> BindResult<Arr<'py>> {
     let m = crate::convert::vector("mu_bar", mu_bar)?;
     let mut s = HriParams::paper().stiffness;
-    set_kwargs(&mut s, kwargs, &STIFFNESS, "emg_stiffness")?;
+    set_keywords(&mut s, kwargs, &STIFFNESS, "emg_stiffness argument", true)?;
     let map = StiffnessMap::new(s.varphi, s.k_min, s.k_max)?;
     Ok(to_numpy1(py, m.iter().map(|v| map.stiffness(*v)).collect()))
 }
