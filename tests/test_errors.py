@@ -53,7 +53,7 @@ def _unknown_keyword_calls() -> dict[str, object]:
         "simulate": lambda: _core.simulate(leg, law, ref, 0.01, 1e-3, bogus=1),
         "simulate.checks": lambda: _core.simulate(leg, law, ref, 0.01, 1e-3, checks={"bogus": 1}),
         "simulate_arm": lambda: _core.simulate_arm(arm, m1, bogus=1),
-        "emg_stiffness": lambda: _core.emg_stiffness(1.0, bogus=1),
+        "emg_stiffness": lambda: _core.emg_stiffness([0.5], bogus=1),
         "simulate_sit_to_stand": lambda: _core.simulate_sit_to_stand(bogus=1),
         "set_limits": lambda: exoctl.set_limits(bogus=1),
     }
