@@ -134,7 +134,7 @@ macro_rules! law_class {
                 let extra: &Table<<$law as BuildLaw>::Gains> = &$extra;
                 let table: Vec<_> = Self::GAINS.iter().chain(extra)
                     .chain(shared()[..$shared].iter())
-                    .map(|k| Keyword { name: k.name, get: k.get, set: k.set })
+                    .copied()
                     .collect();
                 set_keywords(&mut s, kwargs, &table, concat!($name, " argument"), true)?;
                 let law = <$law as BuildLaw>::build(&s).map_err(core_err)?;

@@ -86,12 +86,16 @@ fn check_finite(name: &str, values: &[f64]) -> PyResult<()> {
     }
 }
 
+/// A float, complex numbers refused (what [`scalar`] and [`real`] share).
+fn real_number(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+    refuse_complex(name, obj)?;
+    obj.extract()
+        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a real number")))
+}
+
 /// A finite float.
 pub fn scalar(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
-    refuse_complex(name, obj)?;
-    let v: f64 = obj
-        .extract()
-        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a real number")))?;
+    let v = real_number(name, obj)?;
     check_finite(name, &[v])?;
     Ok(v)
 }
@@ -289,6 +293,14 @@ pub struct Keyword<T> {
     pub set: Setter<T>,
 }
 
+// By hand: a derive would ask `T: Copy`, but a keyword holds only a name and two functions.
+impl<T> Clone for Keyword<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for Keyword<T> {}
+
 /// A [`Keyword`] for the field `t.$f` (a `Copy` value, read out as it is), written as
 /// `$conv(name, value)?`.
 macro_rules! keyword {
@@ -358,14 +370,12 @@ pub fn keywords_dict<'py, T>(
 
 /// A real number (not a bool), NaN and infinities included (the range rules are the core's).
 pub fn real(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
-    refuse_complex(name, obj)?;
     if obj.is_instance_of::<pyo3::types::PyBool>() {
         return Err(PyTypeError::new_err(format!(
             "{name}: expected a real number, got bool"
         )));
     }
-    obj.extract()
-        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a real number")))
+    real_number(name, obj)
 }
 
 /// A string argument.
@@ -634,9 +644,7 @@ macro_rules! named_keyword {
                 pyo3::IntoPyObjectExt::into_bound_py_any(name, py)
             },
             set: |t, n, v| {
-                let s: String = v.extract().map_err(|_| {
-                    pyo3::exceptions::PyTypeError::new_err(format!("{n}: expected a string"))
-                })?;
+                let s = $crate::convert::text(n, v)?;
                 t.$f = $crate::convert::named(n, $what, &s, &$table)?;
                 Ok(())
             },
