@@ -10,7 +10,7 @@
 //!   that the gradient is exact and the method reaches the same optimum as the SQP.
 //! - (2f-iii) returns to (1a), which would reset the tolerance and re-measure the state; the
 //!   iteration returns to (2a).
-//! - (2c)'s "adaptive setting in [15]" is not given: a Barzilai-Borwein step with an Armijo
+//! - (2c)'s "adaptive setting in \[15\]" is not given: a Barzilai-Borwein step with an Armijo
 //!   backtracking on the projected step.
 
 use super::{AllocationInput, AllocationStatus, Horizon};

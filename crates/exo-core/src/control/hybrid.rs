@@ -11,6 +11,8 @@
 //!   prediction of it along the desired motion (inverse dynamics at `t + k delta` plus the
 //!   present feedback correction, decaying with the loop's time constant `2 / kd`); the split
 //!   returns the stimulation and the motor torque.
+//!
+//! [`VirtualConstraints::outputs`]: crate::reference::VirtualConstraints::outputs
 
 use nalgebra::{SMatrix, SVector};
 

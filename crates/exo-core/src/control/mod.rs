@@ -12,6 +12,8 @@
 //! helpers live in `crate::feedback`, below the engines, and are re-exported here.
 //! All working memory is taken at construction; nothing allocates or panics on finite input.
 //! Output saturation to the actuator limit is each law's last stage.
+//!
+//! [`NnIlc`]: crate::papers::p000::NnIlc
 
 pub mod arm_pd;
 pub mod backstepping;

@@ -1,6 +1,6 @@
 //! Prescribed performance control of paper 002, section III.A-C: M3 (the proposed
 //! predefined-time controller) and M2 (a classic prescribed performance controller with a
-//! shift function, the paper's ref. [48]; its exact form is not given, see below).
+//! shift function, the paper's ref. \[48\]; its exact form is not given, see below).
 //!
 //! Both share the neural backstepping layer of section III.C; they differ in the performance
 //! function and the error transformation ([`PerformanceForm`]). Per joint `i`, with

@@ -8,7 +8,7 @@
 //!
 //! The admittance runs in the `m = 2` task plane (the paper's X and Y axes), with diagonal
 //! `M_x, B_x, K_x`. `B_x` is either constant or force-adapted ([`Damping::ForceAdaptive`],
-//! our form of paper 002's ref. [21], `docs/assumptions.md` F4).
+//! our form of paper 002's ref. \[21\], `docs/assumptions.md` F4).
 //! Both states advance by semi-implicit Euler at the control period, as on a device (velocity
 //! first, then the position with the new velocity). The CLIK runs on the 3-D position of the
 //! task point: the plane's two coordinates from the admittance and the height held at its
@@ -24,7 +24,7 @@ use crate::model::SerialArm;
 pub enum Damping {
     /// A constant damping per axis, N s/m (C1, C3).
     Constant(Vector2<f64>),
-    /// C2, damping adapted to the sensed force (ref. [21], our form, F4):
+    /// C2, damping adapted to the sensed force (ref. \[21\], our form, F4):
     /// `B_i = b_min + (b_max - b_min) exp(-|F_h,i| / f_ref)` per axis: large damping (precise,
     /// heavy) when the human barely pushes, low damping (light) when they push to move.
     ForceAdaptive {

@@ -46,7 +46,7 @@ pub type InnerLoop = PrescribedPerformance<4, 16, 7>;
 pub enum Strategy {
     /// Admittance with zero stiffness and constant damping, no intention estimate.
     C1,
-    /// Force-based variable admittance (ref. [21], our form): damping adapted to `|F_h|`.
+    /// Force-based variable admittance (ref. \[21\], our form): damping adapted to `|F_h|`.
     C2,
     /// The proposed controller: intention estimate (38), sEMG stiffness (42)-(43).
     C3,
