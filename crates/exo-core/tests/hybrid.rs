@@ -62,9 +62,7 @@ fn gravity_is_the_gradient_of_the_potential_energy() {
     for q in grid() {
         let g = chain.gravity(&q);
         for k in 0..2 {
-            let h = 1e-6;
-            let (qp, qm) = support::shifted(&q, k, h);
-            let fd = (chain.potential_energy(&qp) - chain.potential_energy(&qm)) / (2.0 * h);
+            let fd = support::partial(&q, k, 1e-6, |q| chain.potential_energy(q));
             assert!((fd - g[k]).abs() < 1e-6, "{fd} vs {}", g[k]);
         }
     }

@@ -53,11 +53,9 @@ fn mass_matrix_derivative_minus_two_coriolis_is_skew_symmetric() {
         for q in grid() {
             let qd = Vector2::new(0.7 * q[1].sin() + 0.3, -1.1 * q[0].cos() + 0.2);
             // dM/dt = sum_i dM/dq_i qd_i, by central differences.
-            let h = 1e-6;
             let mut mdot = Matrix2::zeros();
             for i in 0..2 {
-                let (qp, qm) = support::shifted(&q, i, h);
-                mdot += (plant.mass_matrix(&qp) - plant.mass_matrix(&qm)) / (2.0 * h) * qd[i];
+                mdot += support::partial(&q, i, 1e-6, |q| plant.mass_matrix(q)) * qd[i];
             }
             let n = mdot - 2.0 * plant.coriolis_matrix(&q, &qd);
             let sym = n + n.transpose();
@@ -70,10 +68,8 @@ fn mass_matrix_derivative_minus_two_coriolis_is_skew_symmetric() {
 fn gravity_is_the_gradient_of_the_potential() {
     for plant in plants() {
         for q in grid() {
-            let h = 1e-6;
             for i in 0..2 {
-                let (qp, qm) = support::shifted(&q, i, h);
-                let fd = (plant.potential_energy(&qp) - plant.potential_energy(&qm)) / (2.0 * h);
+                let fd = support::partial(&q, i, 1e-6, |q| plant.potential_energy(q));
                 assert!((fd - plant.gravity(&q)[i]).abs() < 1e-7);
             }
         }

@@ -99,9 +99,7 @@ fn check_gravity_gradient<const N: usize>(arm: &SerialArm<N>) {
     for [q] in draws::<N, 1>(13, 50, [3.0]) {
         let g = arm.gravity(&q);
         for i in 0..N {
-            let h = 1e-6;
-            let (qp, qm) = support::shifted(&q, i, h);
-            let du = (arm.potential_energy(&qp) - arm.potential_energy(&qm)) / (2.0 * h);
+            let du = support::partial(&q, i, 1e-6, |q| arm.potential_energy(q));
             assert!(
                 (du - g[i]).abs() < 1e-7,
                 "G[{i}] = {} vs dU/dq = {du}",
@@ -168,18 +166,14 @@ fn forward_dynamics_inverts_rnea() {
 fn check_jacobian<const N: usize>(arm: &SerialArm<N>) {
     for [q] in draws::<N, 1>(19, 20, [3.0]) {
         let jac = arm.jacobian(&q);
+        let (_, r) = arm.forward_kinematics(&q);
         for i in 0..N {
-            let h = 1e-6;
-            let (qp, qm) = support::shifted(&q, i, h);
-            let (pp, rp) = arm.forward_kinematics(&qp);
-            let (pm, rm) = arm.forward_kinematics(&qm);
-            let dp = (pp - pm) / (2.0 * h);
+            let dp = support::partial(&q, i, 1e-6, |q| arm.forward_kinematics(q).0);
             for k in 0..3 {
                 assert!((dp[k] - jac[(k, i)]).abs() < 1e-8);
             }
             // Angular part: skew(omega) = dR/dq R^T.
-            let (_, r) = arm.forward_kinematics(&q);
-            let w = ((rp - rm) / (2.0 * h)) * r.transpose();
+            let w = support::partial(&q, i, 1e-6, |q| arm.forward_kinematics(q).1) * r.transpose();
             let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
             for k in 0..3 {
                 assert!((omega[k] - jac[(3 + k, i)]).abs() < 1e-8);

@@ -80,9 +80,7 @@ fn outputs_vanish_on_the_manifold_and_their_derivatives_are_consistent() {
     };
     let out = vc.outputs(&q, &qd, &r);
     for k in 0..2 {
-        let h = 1e-6;
-        let (qp, qm) = support::shifted(&q, k, h);
-        let col = (vc.outputs(&qp, &qd, &r).y - vc.outputs(&qm, &qd, &r).y) / (2.0 * h);
+        let col = support::partial(&q, k, 1e-6, |q| vc.outputs(q, &qd, &r).y);
         assert!((col - out.jacobian.column(k)).norm() < 1e-8);
     }
     // y' is the time derivative of y along q' and the phase's rho' (both outputs, an error of

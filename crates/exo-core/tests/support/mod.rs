@@ -158,17 +158,17 @@ pub fn pd_gravity_on_gait(config: &SimConfig, log: &mut TrajectoryLog) -> Result
     sea_leg_sampled(&plant, &mut law, &gait, &x0, config, log)
 }
 
-/// `q` with its `i`-th coordinate moved by `+h` and by `-h` (the two points of a central
-/// difference along coordinate `i`).
-pub fn shifted<const N: usize>(
-    q: &SVector<f64, N>,
-    i: usize,
-    h: f64,
-) -> (SVector<f64, N>, SVector<f64, N>) {
+/// The central difference of `f` along coordinate `i` of `q`,
+/// `(f(q + h e_i) - f(q - h e_i)) / (2 h)` (a scalar, vector or matrix `f`).
+pub fn partial<const N: usize, T, F>(q: &SVector<f64, N>, i: usize, h: f64, f: F) -> T
+where
+    T: core::ops::Sub<Output = T> + core::ops::Div<f64, Output = T>,
+    F: Fn(&SVector<f64, N>) -> T,
+{
     let (mut qp, mut qm) = (*q, *q);
     qp[i] += h;
     qm[i] -= h;
-    (qp, qm)
+    (f(&qp) - f(&qm)) / (2.0 * h)
 }
 
 /// Paper 002's prescribed-performance law on the 4-joint arm: `form`, the paper's gains and
