@@ -9,7 +9,7 @@
 
 use exo_core::control::ContinuousController;
 use exo_core::model::Plant;
-use exo_core::sim::{continuous_closed_loop_jacobian, sampled_closed_loop_jacobian};
+use exo_core::sim::ClosedLoop;
 use nalgebra::{Complex, Matrix2, Matrix3, SMatrix, SVector, Vector1, Vector2, Vector3};
 
 mod support;
@@ -139,21 +139,26 @@ fn zoh(a: &Matrix2<f64>, b: &Vector2<f64>, period: f64) -> (Matrix2<f64>, Vector
     )
 }
 
+/// The closed loop of `law` on `plant` holding the reference, its command limited to `limit`.
+fn held_loop<'a, P, C, const NX: usize, const NC: usize, const NA: usize>(
+    plant: &'a P,
+    law: &'a C,
+    limit: f64,
+) -> ClosedLoop<'a, P, C, Hold, NX, NC, 1>
+where
+    P: Plant<NX, 1>,
+    C: ContinuousController<NX, 1, NC, Reference = Zero>,
+{
+    ClosedLoop::new::<NA>(plant, law, &Hold, Vector1::new(limit)).unwrap()
+}
+
 #[test]
 fn mass_spring_damper_under_pd_has_its_closed_form_poles() {
     // m s^2 + (c + kd) s + (k + kp) = 0 -> s^2 + 8 s + 100 = 0 -> s = -4 +- j sqrt(84).
     let plant = MSD;
     let law = pd150::<0>(0.0, 0.0);
     let z = SVector::<f64, 2>::zeros();
-    let j = continuous_closed_loop_jacobian::<_, _, _, 2, 0, 1, 2>(
-        &plant,
-        &law,
-        &Hold,
-        0.0,
-        &z,
-        &Vector1::new(LIMIT),
-    )
-    .unwrap();
+    let j = held_loop::<_, _, 2, 0, 2>(&plant, &law, LIMIT).continuous_jacobian(0.0, &z);
     assert_close(&j, &Matrix2::new(0.0, 1.0, -100.0, -8.0), 1e-8);
     let eig = eigenvalues(&j);
     let w = 84.0f64.sqrt();
@@ -188,11 +193,9 @@ fn double_integrator_under_sampled_pd_has_the_zero_order_hold_map() {
     let disc = Complex::new(tr * tr / 4.0 - det, 0.0).sqrt();
     let expected = sorted(vec![tr / 2.0 + disc, tr / 2.0 - disc]);
     let z = SVector::<f64, 2>::new(0.01, -0.02);
-    let lim = Vector1::new(LIMIT);
-    let j = sampled_closed_loop_jacobian::<_, _, _, 2, 0, 1, 2>(
-        &plant, &law, &Hold, 0.0, &z, period, 1e-3, &lim,
-    )
-    .unwrap();
+    let j = held_loop::<_, _, 2, 0, 2>(&plant, &law, LIMIT)
+        .sampled_jacobian(0.0, &z, period, 1e-3)
+        .unwrap();
     // RK4 is exact on this polynomial flow: rounding only.
     assert_close(&j, &want, 1e-9);
     for (got, want) in eigenvalues(&j).iter().zip(&expected) {
@@ -205,10 +208,9 @@ fn double_integrator_under_sampled_pd_has_the_zero_order_hold_map() {
         .iter()
         .all(|l| (l.norm() - det.sqrt()).abs() < 1e-8));
     let fast = Pid::<0> { kd: 60.0, ..law };
-    let j = sampled_closed_loop_jacobian::<_, _, _, 2, 0, 1, 2>(
-        &plant, &fast, &Hold, 0.0, &z, period, 1e-3, &lim,
-    )
-    .unwrap();
+    let j = held_loop::<_, _, 2, 0, 2>(&plant, &fast, LIMIT)
+        .sampled_jacobian(0.0, &z, period, 1e-3)
+        .unwrap();
     assert!(eigenvalues(&j).iter().any(|l| l.norm() > 1.0));
 }
 
@@ -237,10 +239,7 @@ fn pendulum_case(hanging: bool) {
         0.0,
         0.0,
     );
-    let lim = Vector1::new(LIMIT);
-    let j =
-        continuous_closed_loop_jacobian::<_, _, _, 2, 1, 1, 3>(&plant, &law, &Hold, 0.0, &z, &lim)
-            .unwrap();
+    let j = held_loop::<_, _, 2, 1, 3>(&plant, &law, LIMIT).continuous_jacobian(0.0, &z);
     assert_close(&j, &a_cl, 1e-7);
     // Each eigenvalue is a root of I s^3 + (b + kd) s^2 + (g + kp) s + ki.
     for s in eigenvalues(&j) {
@@ -262,10 +261,9 @@ fn pendulum_case(hanging: bool) {
     want.fixed_view_mut::<2, 1>(0, 2).copy_from(&(gamma * ki));
     want[(2, 0)] = -period;
     want[(2, 2)] = 1.0;
-    let j = sampled_closed_loop_jacobian::<_, _, _, 2, 1, 1, 3>(
-        &plant, &law, &Hold, 0.0, &z, period, 2.5e-4, &lim,
-    )
-    .unwrap();
+    let j = held_loop::<_, _, 2, 1, 3>(&plant, &law, LIMIT)
+        .sampled_jacobian(0.0, &z, period, 2.5e-4)
+        .unwrap();
     assert_close(&j, &want, 1e-7);
     let (got, want) = (eigenvalues(&j), eigenvalues(&want));
     for (a, b) in got.iter().zip(&want) {
@@ -288,15 +286,8 @@ fn saturation_at_the_operating_point_cuts_the_feedback() {
     // A command saturated at the operating point has zero local gain: the open-loop poles.
     let plant = MSD;
     let law = pd150::<0>(10.0, 0.0); // far: u = 1500 N against a 1 N limit
-    let j = continuous_closed_loop_jacobian::<_, _, _, 2, 0, 1, 2>(
-        &plant,
-        &law,
-        &Hold,
-        0.0,
-        &Vector2::zeros(),
-        &Vector1::new(1.0),
-    )
-    .unwrap();
+    let j =
+        held_loop::<_, _, 2, 0, 2>(&plant, &law, 1.0).continuous_jacobian(0.0, &Vector2::zeros());
     assert_close(&j, &Matrix2::new(0.0, 1.0, -25.0, -0.5), 1e-8);
 }
 
@@ -315,14 +306,12 @@ fn one_actuator_limit_rule_for_every_engine_and_linearisation() {
     for bad in [f64::INFINITY, -1.0, f64::NAN] {
         let limit = Vector1::new(bad);
         let errors = [
-            continuous_closed_loop_jacobian::<_, _, _, 2, 1, 1, 3>(
-                &plant, &law, &Hold, 0.0, &z, &limit,
-            )
-            .map(|_| ()),
-            sampled_closed_loop_jacobian::<_, _, _, 2, 1, 1, 3>(
-                &plant, &law, &Hold, 0.0, &z, 1e-2, 1e-3, &limit,
-            )
-            .map(|_| ()),
+            ClosedLoop::<_, _, _, 2, 1, 1>::new::<3>(&plant, &law, &Hold, limit)
+                .map(|c| c.continuous_jacobian(0.0, &z))
+                .map(|_| ()),
+            ClosedLoop::<_, _, _, 2, 1, 1>::new::<3>(&plant, &law, &Hold, limit)
+                .and_then(|c| c.sampled_jacobian(0.0, &z, 1e-2, 1e-3))
+                .map(|_| ()),
             simulate_continuous::<_, _, _, _, 2, 1, 1, 3>(
                 &plant,
                 &law,

@@ -3,7 +3,9 @@
 //! This is the faithful simulation of a law whose sampled implementation would need a sample
 //! rate beyond what a study can afford (paper 001's cascaded laws: motor-loop poles near
 //! `-K_v / J`, about -2.5e5 rad/s with Table 4's gains). The augmented system is stiff; use an
-//! L-stable integrator ([`super::Ros2`]) or a very small RK4 step.
+//! L-stable integrator ([`super::Ros2`]) or a very small RK4 step. The same loop, linearised
+//! about a point on the reference ([`ClosedLoop::continuous_jacobian`],
+//! [`ClosedLoop::sampled_jacobian`]), decides local stability.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -13,7 +15,7 @@ use super::engine::{
 use super::integrator::{HeldInput, Integrator, OdeSystem, Rk4};
 use crate::error::{ExoError, Result};
 use crate::feedback::{saturate, ContinuousController};
-use crate::model::{forward_difference_jacobian, Plant};
+use crate::model::{central_difference_jacobian, forward_difference_jacobian, Plant};
 use crate::reference::{LogRow, ReferenceSignal};
 
 /// Plant, law and reference as one ODE over the augmented state `[x (NX), x_c (NC)]`, of size
@@ -102,6 +104,45 @@ where
             x = Rk4.step(&held, t + k as f64 * h, &x, h);
         }
         Self::join(&x, &(xc + rate * period))
+    }
+
+    /// Jacobian of the continuous-time closed loop at time `t` about the augmented state `z`,
+    /// by central differences. Its eigenvalues decide local stability when the law acts
+    /// continuously (or is sampled much faster than the closed-loop dynamics).
+    pub fn continuous_jacobian<const NA: usize>(
+        &self,
+        t: f64,
+        z: &SVector<f64, NA>,
+    ) -> SMatrix<f64, NA, NA> {
+        central_difference_jacobian(|zp| self.rhs(t, zp), z)
+    }
+
+    /// Jacobian of [`Self::sampled_map`] (central differences): the linearised one-period
+    /// map of the sampled loop. Spectral radius above 1: the sampled loop is locally unstable
+    /// at this sampling period, whatever the continuous-time loop does.
+    pub fn sampled_jacobian<const NA: usize>(
+        &self,
+        t: f64,
+        z: &SVector<f64, NA>,
+        period: f64,
+        dt: f64,
+    ) -> Result<SMatrix<f64, NA, NA>> {
+        crate::error::ensure_positive("control_period", period)?;
+        crate::error::ensure_positive("dt", dt)?;
+        // The same timing rule as the engine (a period that is not a multiple of dt is
+        // refused, not rounded), and a bounded amount of work: 2 NA one-period maps of
+        // `steps` RK4 steps.
+        let steps = super::engine::integer_ratio("control_period", period, dt)?;
+        crate::limits::Limit::MaxSteps.check(
+            "control_period",
+            crate::limits::product(&[steps, 2 * NA]),
+            "integration steps",
+            "use a shorter control_period or a larger dt, or raise exoctl.set_limits(max_steps=...)",
+        )?;
+        Ok(central_difference_jacobian(
+            |zp| self.sampled_map(t, zp, period, dt),
+            z,
+        ))
     }
 }
 

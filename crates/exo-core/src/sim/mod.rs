@@ -1,12 +1,11 @@
 //! Simulation: integrators, the sampled and continuous-time closed-loop engines (one loop,
 //! `engine::run_loop`, with a body per engine; a wing's engine reuses it), sensors and
-//! closed-loop linearisation, written against the plant and controller traits (never against
+//! closed-loop linearisation (the Jacobians of [`ClosedLoop`]), written against the plant and controller traits (never against
 //! a law or a paper). A paper's own set-ups (paper 001's two-rate loop) live in its wing.
 
 pub mod continuous;
 pub mod engine;
 pub mod integrator;
-pub mod linearize;
 pub mod sensor;
 
 pub use continuous::{simulate_continuous, ClosedLoop};
@@ -15,5 +14,4 @@ pub use engine::{
     SimConfig, TrajectoryLog,
 };
 pub use integrator::{HeldInput, Integrator, OdeSystem, Rk4, Ros2};
-pub use linearize::{continuous_closed_loop_jacobian, sampled_closed_loop_jacobian};
 pub use sensor::EncoderSensor;

@@ -11,7 +11,7 @@ use crate::error::{ensure_finite, ensure_positive, ExoError, Result};
 use crate::feedback::ContinuousController;
 use crate::model::SeaLeg;
 use crate::reference::{FourierReference, JointTrajectory, ReferenceSignal};
-use crate::sim::{continuous_closed_loop_jacobian, sampled_closed_loop_jacobian};
+use crate::sim::ClosedLoop;
 
 /// Where a closed-loop Jacobian is taken; [`JacobianAt::new`] holds the defaults.
 #[derive(Debug, Clone)]
@@ -115,14 +115,11 @@ where
         });
     };
     let z = SVector::<f64, NA>::from_fn(|i, _| if i < 8 { x[i] } else { xc[i - 8] });
+    let closed = ClosedLoop::<_, _, _, 8, NC, 2>::new::<NA>(plant, law, reference, limit)?;
     let jac = match sampling {
-        None => continuous_closed_loop_jacobian::<_, _, _, 8, NC, 2, NA>(
-            plant, law, reference, t, &z, &limit,
-        ),
-        Some((period, dt)) => sampled_closed_loop_jacobian::<_, _, _, 8, NC, 2, NA>(
-            plant, law, reference, t, &z, period, dt, &limit,
-        ),
-    }?;
+        None => closed.continuous_jacobian(t, &z),
+        Some((period, dt)) => closed.sampled_jacobian(t, &z, period, dt)?,
+    };
     // nalgebra is column-major; the result is row-major.
     Ok((0..NA)
         .flat_map(|i| (0..NA).map(move |j| (i, j)))
