@@ -152,6 +152,26 @@ pub fn ensure_non_negative(name: &'static str, value: f64) -> Result<()> {
     }
 }
 
+/// Fields of a struct, each with its own name (the last segment of its path), as
+/// `[(&'static str, value)]` for the `ensure_*` checks and the by-name setters:
+/// `named!(self => a, b.c)` is `[("a", self.a), ("c", self.b.c)]`, `named!(&mut self => a)` is
+/// `[("a", &mut self.a)]`.
+macro_rules! named {
+    (&mut $s:ident => $($head:ident $(. $tail:ident)*),+ $(,)?) => {
+        [$(($crate::error::named!(@last $head $(. $tail)*), &mut $s.$head $(. $tail)*)),+]
+    };
+    ($s:ident => $($head:ident $(. $tail:ident)*),+ $(,)?) => {
+        [$(($crate::error::named!(@last $head $(. $tail)*), $s.$head $(. $tail)*)),+]
+    };
+    (@last $last:ident) => {
+        stringify!($last)
+    };
+    (@last $first:ident $(. $rest:ident)+) => {
+        $crate::error::named!(@last $($rest).+)
+    };
+}
+pub(crate) use named;
+
 /// Checks a slice length.
 pub fn ensure_len(name: &'static str, got: usize, expected: usize) -> Result<()> {
     if got == expected {

@@ -63,6 +63,22 @@ impl<const N: usize> JointTrajectory<N> {
     }
 }
 
+/// A scalar: one column.
+impl LogRow for f64 {
+    const WIDTH: usize = 1;
+    fn append_row(&self, out: &mut Vec<f64>) {
+        out.push(*self);
+    }
+}
+
+/// A vector: its `N` entries.
+impl<const N: usize> LogRow for SVector<f64, N> {
+    const WIDTH: usize = N;
+    fn append_row(&self, out: &mut Vec<f64>) {
+        out.extend_from_slice(self.as_slice());
+    }
+}
+
 impl<const N: usize> LogRow for JointTrajectory<N> {
     const WIDTH: usize = 5 * N;
     fn append_row(&self, out: &mut Vec<f64>) {

@@ -23,14 +23,14 @@ use rayon::prelude::*;
 
 use super::arm::{m3_form, network, panda4, ppc_gains, TAU_MAX};
 use crate::control::{HumanInput, PrescribedPerformance};
-use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, ExoError, Result};
+use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, named, ExoError, Result};
 use crate::interaction::{
     Admittance, Clik, Damping, EmgProcessor, EmgSettings, EmgSynth, Human, HumanArm, HumanParams,
     StiffnessMap, CHANNELS,
 };
 use crate::model::serial_arm::{join_state, split_state};
 use crate::model::SerialArm;
-use crate::reference::JointTrajectory;
+use crate::reference::{JointTrajectory, LogRow};
 use crate::sim::{HeldInput, Integrator, Rk4};
 
 type V4 = SVector<f64, 4>;
@@ -152,25 +152,25 @@ impl HriParams {
     /// Every parameter by the name [`HriParams::set`] takes (the field's; `varphi`, `k_min`,
     /// `k_max` for the stiffness map).
     fn slots(&mut self) -> [(&'static str, &mut f64); 17] {
-        [
-            ("mass", &mut self.mass),
-            ("c1_damping", &mut self.c1_damping),
-            ("c2_b_min", &mut self.c2_b_min),
-            ("c2_b_max", &mut self.c2_b_max),
-            ("c2_f_ref", &mut self.c2_f_ref),
-            ("c3_damping", &mut self.c3_damping),
-            ("rho", &mut self.rho),
-            ("varphi", &mut self.stiffness.varphi),
-            ("k_min", &mut self.stiffness.k_min),
-            ("k_max", &mut self.stiffness.k_max),
-            ("clik_gain", &mut self.clik_gain),
-            ("mp_weight", &mut self.mp_weight),
-            ("emg_rest", &mut self.emg_rest),
-            ("emg_noise", &mut self.emg_noise),
-            ("emg_window", &mut self.emg_window),
-            ("emg_cutoff", &mut self.emg_cutoff),
-            ("emg_mu_max", &mut self.emg_mu_max),
-        ]
+        named!(&mut self =>
+            mass,
+            c1_damping,
+            c2_b_min,
+            c2_b_max,
+            c2_f_ref,
+            c3_damping,
+            rho,
+            stiffness.varphi,
+            stiffness.k_min,
+            stiffness.k_max,
+            clik_gain,
+            mp_weight,
+            emg_rest,
+            emg_noise,
+            emg_window,
+            emg_cutoff,
+            emg_mu_max,
+        )
     }
 
     /// Every parameter with its name, in declaration order.
@@ -492,39 +492,82 @@ impl HriController {
     }
 }
 
-/// Everything logged at one sample.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct HriSample {
+/// [`HriSample`] and [`HriLog`] from one field list: each sample field `name: Type` is the
+/// log's column `name` (rows of `Type`'s [`LogRow::WIDTH`] floats), with the column's doc.
+macro_rules! hri_record {
+    ($($(#[$doc:meta])* $name:ident: $ty:ty => $column:literal,)*) => {
+        /// Everything logged at one sample.
+        #[derive(Debug, Clone, Copy, PartialEq, Default)]
+        pub struct HriSample {
+            $($(#[$doc])* pub $name: $ty,)*
+        }
+
+        /// The log of one run, one row per sample (row-major arrays).
+        #[derive(Debug, Clone, PartialEq, Default)]
+        pub struct HriLog {
+            $(#[doc = $column] pub $name: Vec<f64>,)*
+            /// `None` if the run completed, else the time at which the state became non-finite.
+            pub diverged_at: Option<f64>,
+            /// Samples at which the inner loop's error reached its bound.
+            pub bound_samples: usize,
+        }
+
+        impl HriLog {
+            /// Floats per logged row (every column of every field).
+            const WIDTH: usize = 0 $(+ <$ty as LogRow>::WIDTH)*;
+
+            fn try_with_capacity(rows: usize) -> Result<Self> {
+                const HINT: &str = "log fewer rows (a larger log_every or dt, a shorter \
+                                    duration), or raise exoctl.set_limits(max_bytes=...)";
+                let bytes =
+                    crate::limits::product(&[rows, Self::WIDTH, core::mem::size_of::<f64>()]);
+                crate::limits::Limit::MaxBytes.check("log_every", bytes, "bytes of log", HINT)?;
+                let v = |k: usize| crate::limits::try_with_capacity("log_every", rows * k, HINT);
+                Ok(Self {
+                    $($name: v(<$ty as LogRow>::WIDTH)?,)*
+                    diverged_at: None,
+                    bound_samples: 0,
+                })
+            }
+
+            fn push(&mut self, s: &HriSample) {
+                $(s.$name.append_row(&mut self.$name);)*
+            }
+        }
+    };
+}
+
+hri_record! {
     /// Time, s.
-    pub t: f64,
+    t: f64 => "Times, s.",
     /// Hand (task point) position in the plane, m.
-    pub x: Vector2<f64>,
+    x: Vector2<f64> => "Hand position, rows of 2.",
     /// Hand velocity, m/s (the synergy velocity `v_s` of (45)).
-    pub v: Vector2<f64>,
+    v: Vector2<f64> => "Hand velocity, rows of 2.",
     /// The human's intention `x_d`, m.
-    pub x_d: Vector2<f64>,
+    x_d: Vector2<f64> => "Intention, rows of 2.",
     /// The admittance output `x_c`, m.
-    pub x_c: Vector2<f64>,
+    x_c: Vector2<f64> => "Admittance output, rows of 2.",
     /// The intention estimate `x_hat_d` (C3), m.
-    pub x_hat: Vector2<f64>,
+    x_hat: Vector2<f64> => "Intention estimate, rows of 2.",
     /// The interaction force `F_h`, N.
-    pub force: Vector2<f64>,
+    force: Vector2<f64> => "Force, rows of 2.",
     /// `K_x` (C3; 0 otherwise), N/m.
-    pub k_x: f64,
+    k_x: f64 => "`K_x`.",
     /// The human's true hand stiffness `K_h`, N/m.
-    pub k_h: f64,
+    k_h: f64 => "`K_h`.",
     /// Normalised sEMG envelope.
-    pub mu_bar: f64,
+    mu_bar: f64 => "Normalised envelope.",
     /// Damping used, N s/m.
-    pub damping: Vector2<f64>,
+    damping: Vector2<f64> => "Damping, rows of 2.",
     /// Joint torque, N m.
-    pub tau: V4,
+    tau: V4 => "Torque, rows of 4.",
     /// Joint position, rad.
-    pub q: V4,
+    q: V4 => "Joint position, rows of 4.",
     /// Joint velocity, rad/s.
-    pub qd: V4,
+    qd: V4 => "Joint velocity, rows of 4.",
     /// Joint command `q_c`, rad.
-    pub q_c: V4,
+    q_c: V4 => "Joint command, rows of 4.",
 }
 
 /// The closed loop: plant with the human, the robot side, the sEMG source.
@@ -610,94 +653,7 @@ impl HriLoop {
     }
 }
 
-/// The log of one run, one row per sample (row-major arrays).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct HriLog {
-    /// Times, s.
-    pub t: Vec<f64>,
-    /// Hand position, rows of 2.
-    pub x: Vec<f64>,
-    /// Hand velocity, rows of 2.
-    pub v: Vec<f64>,
-    /// Intention, rows of 2.
-    pub x_d: Vec<f64>,
-    /// Admittance output, rows of 2.
-    pub x_c: Vec<f64>,
-    /// Intention estimate, rows of 2.
-    pub x_hat: Vec<f64>,
-    /// Force, rows of 2.
-    pub force: Vec<f64>,
-    /// `K_x`.
-    pub k_x: Vec<f64>,
-    /// `K_h`.
-    pub k_h: Vec<f64>,
-    /// Normalised envelope.
-    pub mu_bar: Vec<f64>,
-    /// Damping, rows of 2.
-    pub damping: Vec<f64>,
-    /// Torque, rows of 4.
-    pub tau: Vec<f64>,
-    /// Joint position, rows of 4.
-    pub q: Vec<f64>,
-    /// Joint velocity, rows of 4.
-    pub qd: Vec<f64>,
-    /// Joint command, rows of 4.
-    pub q_c: Vec<f64>,
-    /// `None` if the run completed, else the time at which the state became non-finite.
-    pub diverged_at: Option<f64>,
-    /// Samples at which the inner loop's error reached its bound.
-    pub bound_samples: usize,
-}
-
 impl HriLog {
-    /// Floats per logged row (every column of every field).
-    const WIDTH: usize = 34;
-
-    fn try_with_capacity(rows: usize) -> Result<Self> {
-        const HINT: &str = "log fewer rows (a larger log_every or dt, a shorter duration), \
-                            or raise exoctl.set_limits(max_bytes=...)";
-        let bytes = crate::limits::product(&[rows, Self::WIDTH, core::mem::size_of::<f64>()]);
-        crate::limits::Limit::MaxBytes.check("log_every", bytes, "bytes of log", HINT)?;
-        let v = |k: usize| crate::limits::try_with_capacity("log_every", rows * k, HINT);
-        Ok(Self {
-            t: v(1)?,
-            x: v(2)?,
-            v: v(2)?,
-            x_d: v(2)?,
-            x_c: v(2)?,
-            x_hat: v(2)?,
-            force: v(2)?,
-            k_x: v(1)?,
-            k_h: v(1)?,
-            mu_bar: v(1)?,
-            damping: v(2)?,
-            tau: v(4)?,
-            q: v(4)?,
-            qd: v(4)?,
-            q_c: v(4)?,
-            diverged_at: None,
-            bound_samples: 0,
-        })
-    }
-
-    fn push(&mut self, s: &HriSample) {
-        self.t.push(s.t);
-        self.x.extend_from_slice(s.x.as_slice());
-        self.v.extend_from_slice(s.v.as_slice());
-        self.x_d.extend_from_slice(s.x_d.as_slice());
-        self.x_c.extend_from_slice(s.x_c.as_slice());
-        self.x_hat.extend_from_slice(s.x_hat.as_slice());
-        self.force.extend_from_slice(s.force.as_slice());
-        self.k_x.push(s.k_x);
-        self.k_h.push(s.k_h);
-        self.mu_bar.push(s.mu_bar);
-        self.damping.extend_from_slice(s.damping.as_slice());
-        self.tau.extend_from_slice(s.tau.as_slice());
-        self.q.extend_from_slice(s.q.as_slice());
-        self.qd.extend_from_slice(s.qd.as_slice());
-        self.q_c.extend_from_slice(s.q_c.as_slice());
-    }
-
     /// Rows logged.
     pub fn rows(&self) -> usize {
         self.t.len()
