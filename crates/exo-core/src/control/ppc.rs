@@ -67,7 +67,7 @@ use nalgebra::{SMatrix, SVector};
 
 use super::cascade::sign;
 use super::{saturate, Controller};
-use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, ExoError, Result};
+use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, named, ExoError, Result};
 use crate::model::serial_arm::split_state;
 use crate::model::SerialArm;
 use crate::nn::RbfNetwork;
@@ -254,12 +254,9 @@ impl<const N: usize> PpcGains<N> {
     fn validate(&self) -> Result<()> {
         for i in 0..N {
             ensure_positive("k1", self.k1[i])?;
-            ensure_non_negative("k2", self.k2[i])?;
-            ensure_non_negative("r1", self.r1[i])?;
-            ensure_non_negative("r2", self.r2[i])?;
-            ensure_non_negative("h1", self.h1[i])?;
-            ensure_non_negative("h2", self.h2[i])?;
-            ensure_non_negative("gamma", self.gamma[i])?;
+            for (name, v) in named!(self => k2, r1, r2, h1, h2, gamma) {
+                ensure_non_negative(name, v[i])?;
+            }
         }
         ensure_non_negative("p", self.p)?;
         ensure_positive("delta", self.delta)?;

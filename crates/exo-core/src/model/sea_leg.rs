@@ -14,7 +14,7 @@
 use nalgebra::{Matrix2, SVector, Vector2};
 
 use super::Plant;
-use crate::error::{ensure_non_negative, ensure_positive, ExoError, Result};
+use crate::error::{ensure_non_negative, ensure_positive, named, ExoError, Result};
 use crate::math::Real;
 
 /// Standard gravity used by the paper, m/s^2 (text after eq. (4)).
@@ -64,14 +64,19 @@ impl HumanSegments {
     }
 
     fn validate(&self) -> Result<()> {
-        ensure_non_negative("thigh_mass", self.thigh_mass)?;
-        ensure_non_negative("shank_mass", self.shank_mass)?;
-        ensure_non_negative("foot_mass", self.foot_mass)?;
-        ensure_non_negative("thigh_com_fraction", self.thigh_com_fraction)?;
-        ensure_non_negative("thigh_gyration_fraction", self.thigh_gyration_fraction)?;
-        ensure_non_negative("shank_com_fraction", self.shank_com_fraction)?;
-        ensure_non_negative("shank_gyration_fraction", self.shank_gyration_fraction)?;
-        ensure_non_negative("mass_scale", self.mass_scale)
+        for (name, v) in named!(self =>
+            thigh_mass,
+            shank_mass,
+            foot_mass,
+            thigh_com_fraction,
+            thigh_gyration_fraction,
+            shank_com_fraction,
+            shank_gyration_fraction,
+            mass_scale,
+        ) {
+            ensure_non_negative(name, v)?;
+        }
+        Ok(())
     }
 }
 
@@ -143,23 +148,18 @@ impl SeaLegParams {
 
     /// Checks every parameter and that the inertia matrix is positive definite for all `q_e2`.
     pub fn validate(&self) -> Result<()> {
-        for (name, v) in [
-            ("m1", self.m1),
-            ("m2", self.m2),
-            ("lc1", self.lc1),
-            ("lc2", self.lc2),
-            ("i1", self.i1),
-            ("i2", self.i2),
-        ] {
+        for (name, v) in named!(self => m1, m2, lc1, lc2, i1, i2) {
             ensure_non_negative(name, v)?;
         }
         ensure_positive("l1", self.l1)?;
         ensure_positive("l2", self.l2)?;
         for i in 0..2 {
-            ensure_positive("j", self.j[i])?;
-            ensure_positive("k", self.k[i])?;
-            ensure_non_negative("b", self.b[i])?;
-            ensure_non_negative("link_damping", self.link_damping[i])?;
+            for (name, v) in named!(self => j, k) {
+                ensure_positive(name, v[i])?;
+            }
+            for (name, v) in named!(self => b, link_damping) {
+                ensure_non_negative(name, v[i])?;
+            }
         }
         ensure_non_negative("gravity", self.gravity)?;
         ensure_positive("tau_rated", self.tau_rated)?;

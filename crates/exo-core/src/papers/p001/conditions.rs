@@ -12,7 +12,7 @@
 //!   continuous time.
 
 use super::run::EncoderSettings;
-use crate::error::{ExoError, Result};
+use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, named, ExoError, Result};
 use crate::model::SeaLegParams;
 
 /// Names of the presets, in the paper's order.
@@ -82,35 +82,19 @@ impl Condition {
 
     /// Checks every field under its own name (not as the plant parameter it scales).
     pub fn validate(&self) -> Result<()> {
-        let finite = |name: &'static str, v: f64| {
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(ExoError::NonFinite { name })
-            }
-        };
-        if !(1e-3..=1e3).contains(&finite("mass_scale", self.mass_scale)?) {
+        ensure_finite("mass_scale", &[self.mass_scale])?;
+        if !(1e-3..=1e3).contains(&self.mass_scale) {
             return Err(ExoError::out_of_range(
                 "mass_scale",
                 "must lie in [1e-3, 1e3] (a plausible leg)",
             ));
         }
-        for (name, v) in [
-            ("link_damping", self.link_damping),
-            ("angle_noise_std", self.angle_noise_std),
-        ] {
-            if finite(name, v)? < 0.0 {
-                return Err(ExoError::out_of_range(name, "must not be negative"));
-            }
+        for (name, v) in named!(self => link_damping, angle_noise_std) {
+            ensure_non_negative(name, v)?;
         }
-        for (name, v) in [
-            ("control_period", self.control_period),
-            ("counts_per_rev", self.counts_per_rev),
-        ] {
+        for (name, v) in named!(self => control_period, counts_per_rev) {
             if let Some(v) = v {
-                if finite(name, v)? <= 0.0 {
-                    return Err(ExoError::out_of_range(name, "must be strictly positive"));
-                }
+                ensure_positive(name, v)?;
             }
         }
         Ok(())
