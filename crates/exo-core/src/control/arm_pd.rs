@@ -3,9 +3,8 @@
 
 use nalgebra::SVector;
 
-use super::{saturate, Controller};
+use super::{arm_controller, saturate};
 use crate::error::{ensure_non_negative, ensure_positive, Result};
-use crate::model::serial_arm::split_state;
 use crate::model::SerialArm;
 use crate::reference::JointTrajectory;
 
@@ -85,24 +84,8 @@ impl<const N: usize> ArmPdGravity<N> {
     }
 }
 
-macro_rules! arm_pd_controller {
-    ($n:literal, $nx:literal) => {
-        impl Controller<$nx, $n> for ArmPdGravity<$n> {
-            type Reference = JointTrajectory<$n>;
-            #[inline]
-            fn step(
-                &mut self,
-                _t: f64,
-                y: &SVector<f64, $nx>,
-                r: &JointTrajectory<$n>,
-            ) -> SVector<f64, $n> {
-                let (q, qd) = split_state::<$n, $nx>(y);
-                self.command(&q, &qd, r)
-            }
-            fn reset(&mut self) {}
-        }
-    };
-}
-
-arm_pd_controller!(4, 8);
-arm_pd_controller!(7, 14);
+arm_controller!(
+    [] (4, 8) => ArmPdGravity<4>, (7, 14) => ArmPdGravity<7>;
+    |law, _t, q, qd, r| law.command(&q, &qd, r),
+    |_| ()
+);

@@ -81,6 +81,48 @@ macro_rules! pair_gains {
 }
 pub(crate) use pair_gains;
 
+/// `Controller<2N, N>` for a serial-arm law at each size `(N, 2N) => Law` (with the impl's
+/// generics in brackets): the measured state split into `(q, q')` and handed to
+/// `|law, t, q, qd, r| command`; `reset` runs `|law| reset`.
+macro_rules! arm_controller {
+    (
+        $generics:tt $(($n:literal, $nx:literal) => $law:ty),+;
+        |$this:ident, $t:pat_param, $q:ident, $qd:ident, $r:ident| $command:expr,
+        |$reset_this:pat_param| $reset:expr
+    ) => {
+        $($crate::control::arm_controller!(
+            @one $generics ($n, $nx) $law;
+            |$this, $t, $q, $qd, $r| $command,
+            |$reset_this| $reset
+        );)+
+    };
+    (
+        @one [$($generics:tt)*] ($n:literal, $nx:literal) $law:ty;
+        |$this:ident, $t:pat_param, $q:ident, $qd:ident, $r:ident| $command:expr,
+        |$reset_this:pat_param| $reset:expr
+    ) => {
+        impl<$($generics)*> $crate::feedback::Controller<$nx, $n> for $law {
+            type Reference = JointTrajectory<$n>;
+            #[inline]
+            fn step(
+                &mut self,
+                $t: f64,
+                y: &SVector<f64, $nx>,
+                $r: &JointTrajectory<$n>,
+            ) -> SVector<f64, $n> {
+                let ($q, $qd) = $crate::model::serial_arm::split_state::<$n, $nx>(y);
+                let $this = self;
+                $command
+            }
+            fn reset(&mut self) {
+                let $reset_this = self;
+                $reset
+            }
+        }
+    };
+}
+pub(crate) use arm_controller;
+
 /// Checks an output limit: finite and strictly positive.
 pub(crate) fn check_limit(tau_max: f64) -> crate::Result<nalgebra::Vector2<f64>> {
     crate::error::ensure_positive("tau_max", tau_max)?;

@@ -66,9 +66,8 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::cascade::sign;
-use super::{saturate, Controller};
+use super::{arm_controller, saturate};
 use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, named, ExoError, Result};
-use crate::model::serial_arm::split_state;
 use crate::model::SerialArm;
 use crate::nn::RbfNetwork;
 use crate::reference::JointTrajectory;
@@ -757,26 +756,10 @@ impl<const N: usize, const L: usize, const D: usize> PrescribedPerformance<N, L,
     }
 }
 
-macro_rules! ppc_controller {
-    ($n:literal, $nx:literal, $l:literal) => {
-        impl<const D: usize> Controller<$nx, $n> for PrescribedPerformance<$n, $l, D> {
-            type Reference = JointTrajectory<$n>;
-            #[inline]
-            fn step(
-                &mut self,
-                t: f64,
-                y: &SVector<f64, $nx>,
-                r: &JointTrajectory<$n>,
-            ) -> SVector<f64, $n> {
-                let (q, qd) = split_state::<$n, $nx>(y);
-                self.command(t, &q, &qd, r)
-            }
-            fn reset(&mut self) {
-                PrescribedPerformance::reset(self);
-            }
-        }
-    };
-}
-
-ppc_controller!(4, 8, 16);
-ppc_controller!(7, 14, 28);
+arm_controller!(
+    [const D: usize]
+    (4, 8) => PrescribedPerformance<4, 16, D>,
+    (7, 14) => PrescribedPerformance<7, 28, D>;
+    |law, t, q, qd, r| law.command(t, &q, &qd, r),
+    |law| PrescribedPerformance::reset(law)
+);

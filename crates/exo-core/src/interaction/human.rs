@@ -21,8 +21,8 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, ExoError, Result};
-use crate::model::serial_arm::{join_state, split_state};
-use crate::model::{Plant, SerialArm};
+use crate::model::serial_arm::arm_plant;
+use crate::model::SerialArm;
 
 /// Sinusoids per axis in the tremor.
 pub const TREMOR_COMPONENTS: usize = 3;
@@ -216,23 +216,7 @@ impl<const N: usize> HumanArm<N> {
     }
 }
 
-macro_rules! human_arm_plant {
-    ($n:literal, $nx:literal) => {
-        impl Plant<$nx, $n> for HumanArm<$n> {
-            #[inline]
-            fn derivative(
-                &self,
-                t: f64,
-                x: &SVector<f64, $nx>,
-                u: &SVector<f64, $n>,
-            ) -> SVector<f64, $nx> {
-                let (q, qd) = split_state::<$n, $nx>(x);
-                let tau = u + self.human_torque(t, &q);
-                let (v, a) = self.arm.state_derivative(&q, &qd, &tau);
-                join_state::<$n, $nx>(&v, &a)
-            }
-        }
-    };
-}
-
-human_arm_plant!(4, 8);
+arm_plant!(HumanArm: [(4, 8)], |plant, t, q, qd, u| {
+    let tau = u + plant.human_torque(t, &q);
+    plant.arm.state_derivative(&q, &qd, &tau)
+});

@@ -24,7 +24,6 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
-use super::Plant;
 use crate::error::{ensure_finite, ensure_non_negative, ExoError, Result};
 use crate::math::lu::Lu;
 
@@ -499,7 +498,8 @@ impl<const N: usize> SerialArm<N> {
         0.5 * qd.dot(&(self.mass_matrix(q) * qd)) + self.potential_energy(q)
     }
 
-    /// The state derivative as `(qd, qdd)` (the [`Plant`] impls join it into `[qd, qdd]`).
+    /// The state derivative as `(qd, qdd)` (the [`Plant`](super::Plant) impls join it into
+    /// `[qd, qdd]`).
     /// If `M(q)` is singular to working precision (only for non-finite `q`) the accelerations
     /// are NaN, which the simulation engine reports as a divergence.
     #[inline]
@@ -558,29 +558,37 @@ pub fn join_state<const N: usize, const NX: usize>(
     SVector::<f64, NX>::from_fn(|i, _| if i < N { q[i] } else { qd[i - N] })
 }
 
+/// `Plant<2N, N>` for an arm type at each size `(N, 2N)` (stable Rust cannot write `2 N` as a
+/// type): the state split into `(q, q')`, `(q', q'')` from `|arm, t, q, qd, u| ...`, joined.
 macro_rules! arm_plant {
-    ($n:literal, $nx:literal) => {
-        impl Plant<$nx, $n> for SerialArm<$n> {
-            #[inline]
-            fn derivative(
-                &self,
-                _t: f64,
-                x: &SVector<f64, $nx>,
-                u: &SVector<f64, $n>,
-            ) -> SVector<f64, $nx> {
-                let (q, qd) = split_state::<$n, $nx>(x);
-                let (v, a) = self.state_derivative(&q, &qd, u);
-                join_state::<$n, $nx>(&v, &a)
+    (
+        $arm:ident: [$(($n:literal, $nx:literal)),+],
+        |$this:ident, $t:pat_param, $q:ident, $qd:ident, $u:ident| $rates:expr
+    ) => {
+        $(
+            impl $crate::model::Plant<$nx, $n> for $arm<$n> {
+                #[inline]
+                fn derivative(
+                    &self,
+                    $t: f64,
+                    x: &SVector<f64, $nx>,
+                    $u: &SVector<f64, $n>,
+                ) -> SVector<f64, $nx> {
+                    let ($q, $qd) = $crate::model::serial_arm::split_state::<$n, $nx>(x);
+                    let $this = self;
+                    let (v, a) = $rates;
+                    $crate::model::serial_arm::join_state::<$n, $nx>(&v, &a)
+                }
             }
-        }
+        )+
     };
 }
+pub(crate) use arm_plant;
 
-arm_plant!(2, 4);
-arm_plant!(3, 6);
-arm_plant!(4, 8);
-arm_plant!(6, 12);
-arm_plant!(7, 14);
+arm_plant!(
+    SerialArm: [(2, 4), (3, 6), (4, 8), (6, 12), (7, 14)],
+    |arm, _t, q, qd, u| arm.state_derivative(&q, &qd, u)
+);
 
 /// The arm as generic joint-space dynamics (the trait the hybrid exoskeleton is generic over),
 /// so that an `N`-joint arm can carry paper 000's FES / motor actuation too.
