@@ -172,6 +172,31 @@ macro_rules! named {
 }
 pub(crate) use named;
 
+/// Fieldless enums whose variants go by names (a setting's values): each variant written once
+/// with its doc and its name gives the variant and its entry in the enum's `NAMES` table
+/// (`[(name, variant)]`, in declaration order; `names` is that table's doc).
+macro_rules! named_enum {
+    ($(
+        $(#[$doc:meta])*
+        pub enum $name:ident ($names:literal) {
+            $($(#[$vdoc:meta])* $variant:ident = $label:literal,)+
+        }
+    )+) => {$(
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum $name {
+            $($(#[$vdoc])* $variant,)+
+        }
+
+        impl $name {
+            #[doc = $names]
+            pub const NAMES: [(&'static str, Self); [$($label),+].len()] =
+                [$(($label, Self::$variant)),+];
+        }
+    )+};
+}
+pub(crate) use named_enum;
+
 /// Checks a slice length.
 pub fn ensure_len(name: &'static str, got: usize, expected: usize) -> Result<()> {
     if got == expected {

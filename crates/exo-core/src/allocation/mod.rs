@@ -152,33 +152,22 @@ pub fn default_torque_scale(muscles: &[MuscleParams; 2]) -> f64 {
     muscles[0].peak_torque.max(muscles[1].peak_torque).max(1.0)
 }
 
-/// The solver by name: the settings' form of [`AllocationSolver`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SolverKind {
-    /// The sparse QP with Clarabel (`"clarabel"`).
-    Clarabel,
-    /// The paper's Table 1 (`"gradient"`).
-    Gradient,
-}
+crate::error::named_enum! {
+    /// The solver by name: the settings' form of [`AllocationSolver`].
+    pub enum SolverKind ("Every solver with its name.") {
+        /// The sparse QP with Clarabel (`"clarabel"`).
+        Clarabel = "clarabel",
+        /// The paper's Table 1 (`"gradient"`).
+        Gradient = "gradient",
+    }
 
-/// The QP's treatment of the fatigue by name: the settings' form of [`Formulation`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FormulationKind {
-    /// Gauss-Newton sequential QP (`"sqp"`).
-    Sqp,
-    /// Fatigue held over the horizon (`"frozen"`).
-    Frozen,
-}
-
-impl SolverKind {
-    /// Every solver with its name.
-    pub const NAMES: [(&'static str, Self); 2] =
-        [("clarabel", Self::Clarabel), ("gradient", Self::Gradient)];
-}
-
-impl FormulationKind {
-    /// Every formulation with its name.
-    pub const NAMES: [(&'static str, Self); 2] = [("sqp", Self::Sqp), ("frozen", Self::Frozen)];
+    /// The QP's treatment of the fatigue by name: the settings' form of [`Formulation`].
+    pub enum FormulationKind ("Every formulation with its name.") {
+        /// Gauss-Newton sequential QP (`"sqp"`).
+        Sqp = "sqp",
+        /// Fatigue held over the horizon (`"frozen"`).
+        Frozen = "frozen",
+    }
 }
 
 /// Every allocator setting, with its default: the one home of the defaults (the bindings and

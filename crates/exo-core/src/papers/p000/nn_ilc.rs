@@ -48,20 +48,15 @@ const INPUTS: usize = 5;
 /// Regressor `v_f1 = [1, sin(phi_1), sin(phi_2)]` of the linearly parameterised drift.
 const REGRESSORS: usize = 3;
 
-/// Sign of the target in eq. (19)'s `E_b`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum EbSign {
-    /// `E_b = (v_k - v_{k-1} + xi gamma s_k)^2 / 2`: consistent with (21) and the Lyapunov
-    /// difference (the default).
-    Corrected,
-    /// As printed: `E_b = (v_k - v_{k-1} - xi gamma s_k)^2 / 2`.
-    Printed,
-}
-
-impl EbSign {
-    /// Every sign with its name.
-    pub const NAMES: [(&'static str, Self); 2] =
-        [("corrected", Self::Corrected), ("printed", Self::Printed)];
+crate::error::named_enum! {
+    /// Sign of the target in eq. (19)'s `E_b`.
+    pub enum EbSign ("Every sign with its name.") {
+        /// `E_b = (v_k - v_{k-1} + xi gamma s_k)^2 / 2`: consistent with (21) and the Lyapunov
+        /// difference (the default).
+        Corrected = "corrected",
+        /// As printed: `E_b = (v_k - v_{k-1} - xi gamma s_k)^2 / 2`.
+        Printed = "printed",
+    }
 }
 
 /// Gains and sizes of the NN-ILC (none is given in the paper; defaults in
