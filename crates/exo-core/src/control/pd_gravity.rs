@@ -2,8 +2,8 @@
 
 use nalgebra::{SVector, Vector2};
 
-use super::{clip, pair_gains, ContinuousController};
-use crate::error::{ensure_finite, ensure_positive, Result};
+use super::{check_limit, clip, pair_gains, ContinuousController};
+use crate::error::Result;
 use crate::model::sea_leg::{split, SeaLeg, SeaLegState};
 use crate::reference::JointTrajectory;
 
@@ -36,12 +36,10 @@ impl PdGravity {
     /// plant), `tau_max` the symmetric output limit.
     pub fn new(gains: PdGravityGains, model: SeaLeg, tau_max: f64) -> Result<Self> {
         gains.validate()?;
-        ensure_positive("tau_max", tau_max)?;
-        ensure_finite("tau_max", &[tau_max])?;
         Ok(Self {
             gains,
             model,
-            tau_max: Vector2::repeat(tau_max),
+            tau_max: check_limit(tau_max)?,
         })
     }
 
