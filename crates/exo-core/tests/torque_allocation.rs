@@ -291,21 +291,23 @@ fn heap_use_per_allocation() {
         AllocationSolver::Clarabel(Formulation::FrozenFatigue),
     ] {
         let mut qp = Allocator::new(config(solver)).unwrap();
-        qp.step(&p.input([0.3, 0.0])).unwrap();
-        let counts: Vec<(usize, u32)> = (0..5)
+        // From the first allocation on: Clarabel's timers are nested once at construction
+        // (`allocation::qp::quiet_timers`, docs/assumptions.md E7), so no solve allocates.
+        let counts: Vec<(usize, u32)> = (0..6)
             .map(|_| {
                 let (n, a) = common::allocations(|| qp.step(&p.input([0.3, 0.0])).unwrap());
                 (n, a.iterations)
             })
             .collect();
         eprintln!("{solver:?}: heap allocations per allocation (count, QPs): {counts:?}");
-        // Clarabel's timers allocate a little per solve (docs/assumptions.md, E7): bounded,
-        // not growing with the number of solves.
-        let per_qp: Vec<usize> = counts
-            .iter()
-            .map(|(n, q)| n / (*q as usize).max(1))
-            .collect();
-        assert!(per_qp.iter().all(|&n| n == per_qp[0]), "{counts:?}");
+        assert!(
+            counts.iter().all(|&(n, _)| n == 0),
+            "{solver:?}: {counts:?}"
+        );
+        if solver == sqp() {
+            // Several QPs within one allocation, each solve allocation-free too.
+            assert!(counts.iter().any(|&(_, qps)| qps > 1), "{counts:?}");
+        }
     }
 }
 

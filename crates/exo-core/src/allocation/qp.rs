@@ -25,6 +25,24 @@ use super::{
 };
 use crate::error::{ExoError, Result};
 
+/// Makes `solver`'s repeat solves allocate nothing (docs/assumptions.md, E7).
+///
+/// Every `solve()` resets Clarabel's root timer "solve", which drops its child timers and, with
+/// them, the map of "IP iteration"'s children: the first "scale cones" of the next solve
+/// re-allocates that map (one heap allocation per solve, measured with the counting allocator).
+/// Clarabel has no setting to turn its timers off, but `DefaultSolver::timers` and
+/// `Timers::start_as_current` are public: one outer timer, started here and never stopped,
+/// makes every later "solve" its child, which the reset no longer reaches, so the subtree and
+/// its maps persist. The answers keep their bits (timers only time); `info.solve_time` then sums
+/// over all solves, which is why no `time_limit` is set. One solve here builds the subtree, so
+/// that the caller's first solve is already allocation-free.
+fn quiet_timers(solver: &mut DefaultSolver<f64>) {
+    if let Some(timers) = solver.timers.as_mut() {
+        timers.start_as_current("exoctl");
+    }
+    solver.solve();
+}
+
 /// Variable layout of one horizon step `k = 1..H`: `u_m[k-1]`, `a_m[k]`, the slack `s_k` and,
 /// in the SQP only, `mu_m[k]`.
 #[derive(Debug, Clone, Copy)]
@@ -379,6 +397,7 @@ impl AllocationQp {
                     reason: "Clarabel refused the allocation QP",
                 }
             })?;
+        quiet_timers(&mut qp.solver);
         Ok(qp)
     }
 
