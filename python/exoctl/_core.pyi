@@ -315,19 +315,20 @@ class SeaLeg:
 
 @final
 class ArmLink:
-    """One link of a :class:`SerialArm`: modified DH parameters, mass properties."""
+    """One link of a :class:`SerialArm`: modified DH parameters (``None`` for a joint given
+    by a placement: a URDF's or a converted standard-DH table's), mass properties."""
 
     @property
-    def a(self) -> float:
+    def a(self) -> float | None:
         """``a_i`` of the modified DH convention (along the previous frame's x), m."""
     @property
-    def alpha(self) -> float:
+    def alpha(self) -> float | None:
         """``alpha_i`` (about the previous frame's x), rad."""
     @property
-    def d(self) -> float:
+    def d(self) -> float | None:
         """``d_i`` (along the new z), m."""
     @property
-    def offset(self) -> float:
+    def offset(self) -> float | None:
         """Constant joint-angle offset, rad (joint angle ``q_i + offset``)."""
     @property
     def mass(self) -> float:

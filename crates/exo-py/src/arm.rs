@@ -35,10 +35,10 @@ pub struct PySerialArmParams {
 crate::results::fields_by_name!(PyArmLink, PySerialArmParams);
 
 getters!(PyArmLink |l| {
-    a: l.a,
-    alpha: l.alpha,
-    d: l.d,
-    offset: l.offset,
+    a: l.joint.modified_dh().map(|j| j.0),
+    alpha: l.joint.modified_dh().map(|j| j.1),
+    d: l.joint.modified_dh().map(|j| j.2),
+    offset: l.joint.modified_dh().map(|j| j.3),
     mass: l.mass,
     com: l.com,
     inertia: l.inertia,

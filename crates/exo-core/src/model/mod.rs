@@ -11,6 +11,7 @@ pub mod muscle;
 pub mod planar_chain;
 pub mod sea_leg;
 pub mod serial_arm;
+pub mod urdf;
 
 use crate::error::{ExoError, Result};
 use nalgebra::{SMatrix, SVector};
@@ -19,7 +20,8 @@ pub use hybrid::{HybridExo, SitToStandExo};
 pub use muscle::{MuscleParams, PassiveJoint};
 pub use planar_chain::{PlanarChain, PlanarLink};
 pub use sea_leg::{HumanSegments, SeaLeg, SeaLegParams};
-pub use serial_arm::{Link, SerialArm, SerialArmParams};
+pub use serial_arm::{DhConvention, DhLink, JointFrame, Link, SerialArm, SerialArmParams};
+pub use urdf::{JointLimits, UrdfChain, UrdfError};
 
 /// Joint-space rigid-body dynamics `J(q) q'' + C(q, q') q' + G(q) = tau` of an `N`-joint
 /// mechanism (paper 000's eq. (2)). Implementations must not allocate or panic on finite input.

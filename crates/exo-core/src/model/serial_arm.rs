@@ -31,17 +31,142 @@ use crate::math::lu::Lu;
 /// Standard gravity, m/s^2.
 pub const STANDARD_GRAVITY: f64 = 9.81;
 
-/// One link: its joint's modified DH parameters and its rigid-body inertial parameters.
+/// Where a link's joint sits in the previous link's frame, and about which axis it turns.
+///
+/// Two forms, one kernel: `transform(q)` gives the rotation and origin of the link frame in
+/// the previous one at joint angle `q`, and `axis()` the joint axis in the link frame.
+/// The modified DH form is kept as its own variant (not converted to a placement) so that the
+/// presets' numbers keep their bits (`Rot_x(alpha) Rot_z(theta)` written out).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointFrame {
+    /// Modified (Craig) Denavit-Hartenberg: `Rot_x(alpha) Trans_x(a) Rot_z(q + offset)
+    /// Trans_z(d)`; the joint turns about the link frame's z.
+    ModifiedDh {
+        /// `a_i` (along the previous frame's x), m.
+        a: f64,
+        /// `alpha_i` (about the previous frame's x), rad.
+        alpha: f64,
+        /// `d_i` (along the new z), m.
+        d: f64,
+        /// Constant joint-angle offset, rad (joint angle = `q_i + offset`).
+        offset: f64,
+    },
+    /// A fixed placement (URDF's joint `origin`; standard DH converted, see
+    /// [`SerialArmParams::from_standard_dh`]) followed by a rotation by `q` about the unit
+    /// `axis` (expressed in the link frame, which is the placed frame turned by `q`).
+    Placed {
+        /// Rotation of the placed frame in the previous link frame.
+        rotation: Matrix3<f64>,
+        /// Origin of the placed frame in the previous link frame, m.
+        translation: Vector3<f64>,
+        /// The joint axis, a unit vector.
+        axis: Vector3<f64>,
+    },
+}
+
+impl JointFrame {
+    /// Rotation (link frame in the previous one) and origin of the link frame at angle `q`.
+    #[inline]
+    fn transform(&self, q: f64) -> (Matrix3<f64>, Vector3<f64>) {
+        match *self {
+            JointFrame::ModifiedDh {
+                a,
+                alpha,
+                d,
+                offset,
+            } => {
+                let (sa, ca) = alpha.sin_cos();
+                let (st, ct) = (q + offset).sin_cos();
+                // Rot_x(alpha) Rot_z(theta)
+                let r = Matrix3::new(ct, -st, 0.0, ca * st, ca * ct, -sa, sa * st, sa * ct, ca);
+                // Trans_x(a) then Rot_x(alpha) applied to Trans_z(d)
+                let p = Vector3::new(a, -sa * d, ca * d);
+                (r, p)
+            }
+            JointFrame::Placed {
+                rotation,
+                translation,
+                axis,
+            } => (rotation * axis_rotation(&axis, q), translation),
+        }
+    }
+
+    /// `(a, alpha, d, offset)` of a modified-DH joint; `None` for a placed one.
+    pub fn modified_dh(&self) -> Option<(f64, f64, f64, f64)> {
+        match *self {
+            JointFrame::ModifiedDh {
+                a,
+                alpha,
+                d,
+                offset,
+            } => Some((a, alpha, d, offset)),
+            JointFrame::Placed { .. } => None,
+        }
+    }
+
+    /// The joint axis in the link frame.
+    #[inline]
+    fn axis(&self) -> Vector3<f64> {
+        match self {
+            JointFrame::ModifiedDh { .. } => Vector3::z(),
+            JointFrame::Placed { axis, .. } => *axis,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        match self {
+            JointFrame::ModifiedDh {
+                a,
+                alpha,
+                d,
+                offset,
+            } => {
+                ensure_finite("link.a", &[*a])?;
+                ensure_finite("link.alpha", &[*alpha])?;
+                ensure_finite("link.d", &[*d])?;
+                ensure_finite("link.offset", &[*offset])
+            }
+            JointFrame::Placed {
+                rotation,
+                translation,
+                axis,
+            } => {
+                ensure_finite("link.rotation", rotation.as_slice())?;
+                ensure_finite("link.translation", translation.as_slice())?;
+                ensure_finite("link.axis", axis.as_slice())?;
+                if (rotation.transpose() * rotation - Matrix3::identity())
+                    .abs()
+                    .max()
+                    > 1e-9
+                    || rotation.determinant() <= 0.0
+                {
+                    return Err(ExoError::invalid(
+                        "link.rotation",
+                        "must be a rotation matrix",
+                    ));
+                }
+                if (axis.norm() - 1.0).abs() > 1e-9 {
+                    return Err(ExoError::invalid("link.axis", "must be a unit vector"));
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Rotation by `angle` about the unit vector `axis` (Rodrigues).
+#[inline]
+fn axis_rotation(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    let (s, c) = angle.sin_cos();
+    let k = axis.cross_matrix();
+    Matrix3::identity() + k * s + k * k * (1.0 - c)
+}
+
+/// One link: its joint's frame and its rigid-body inertial parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Link {
-    /// `a_i` of the modified DH convention (along the previous frame's x), m.
-    pub a: f64,
-    /// `alpha_i` (about the previous frame's x), rad.
-    pub alpha: f64,
-    /// `d_i` (along the new z), m.
-    pub d: f64,
-    /// Constant joint-angle offset, rad (joint angle = `q_i + offset`).
-    pub offset: f64,
+    /// The joint: where it sits in the previous link's frame and its axis.
+    pub joint: JointFrame,
     /// Mass, kg.
     pub mass: f64,
     /// Centre of mass in the link frame, m.
@@ -56,11 +181,33 @@ impl Link {
         Matrix3::new(v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5])
     }
 
+    /// A link on a modified-DH joint (Craig's convention).
+    pub fn modified_dh(a: f64, alpha: f64, d: f64, offset: f64) -> Self {
+        Self {
+            joint: JointFrame::ModifiedDh {
+                a,
+                alpha,
+                d,
+                offset,
+            },
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+        }
+    }
+
+    /// This link with mass `mass`, centre of mass `com` and inertia `inertia` about it.
+    pub fn with_inertia(self, mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) -> Self {
+        Self {
+            mass,
+            com,
+            inertia,
+            ..self
+        }
+    }
+
     fn validate(&self) -> Result<()> {
-        ensure_finite("link.a", &[self.a])?;
-        ensure_finite("link.alpha", &[self.alpha])?;
-        ensure_finite("link.d", &[self.d])?;
-        ensure_finite("link.offset", &[self.offset])?;
+        self.joint.validate()?;
         ensure_non_negative("link.mass", self.mass)?;
         ensure_finite("link.com", self.com.as_slice())?;
         ensure_finite("link.inertia", self.inertia.as_slice())?;
@@ -92,13 +239,7 @@ impl Link {
     /// Rotation (link frame in the previous one) and origin of the link frame at joint angle `q`.
     #[inline]
     fn transform(&self, q: f64) -> (Matrix3<f64>, Vector3<f64>) {
-        let (sa, ca) = self.alpha.sin_cos();
-        let (st, ct) = (q + self.offset).sin_cos();
-        // Rot_x(alpha) Rot_z(theta)
-        let r = Matrix3::new(ct, -st, 0.0, ca * st, ca * ct, -sa, sa * st, sa * ct, ca);
-        // Trans_x(a) then Rot_x(alpha) applied to Trans_z(d)
-        let p = Vector3::new(self.a, -sa * self.d, ca * self.d);
-        (r, p)
+        self.joint.transform(q)
     }
 }
 
@@ -111,6 +252,9 @@ pub struct SerialArmParams<const N: usize> {
     pub gravity: Vector3<f64>,
     /// The task-space point (eq. (4)) in the last link's frame, m.
     pub tool: Vector3<f64>,
+    /// The orientation of the task frame in the last link's frame (identity in the presets;
+    /// a standard-DH table's last frame, or a URDF tip reached through rotated fixed joints).
+    pub tool_rotation: Matrix3<f64>,
     /// Viscous joint friction per joint, N m s/rad (0 in the presets).
     pub viscous: SVector<f64, N>,
 }
@@ -229,15 +373,11 @@ const PANDA: [(f64, f64, f64, f64, [f64; 3], [f64; 6]); 7] = [
 
 fn panda_link(i: usize) -> Link {
     let (a, alpha, d, mass, com, inertia) = PANDA[i];
-    Link {
-        a,
-        alpha,
-        d,
-        offset: 0.0,
+    Link::modified_dh(a, alpha, d, 0.0).with_inertia(
         mass,
-        com: Vector3::from(com),
-        inertia: Link::inertia_from(inertia),
-    }
+        Vector3::from(com),
+        Link::inertia_from(inertia),
+    )
 }
 
 impl SerialArmParams<7> {
@@ -248,6 +388,7 @@ impl SerialArmParams<7> {
             links: core::array::from_fn(panda_link),
             gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
             tool: Vector3::new(0.0, 0.0, 0.107),
+            tool_rotation: Matrix3::identity(),
             viscous: SVector::zeros(),
         }
     }
@@ -289,10 +430,122 @@ impl<const N: usize> SerialArmParams<N> {
         }
         ensure_finite("gravity", self.gravity.as_slice())?;
         ensure_finite("tool", self.tool.as_slice())?;
+        ensure_finite("tool_rotation", self.tool_rotation.as_slice())?;
         for v in self.viscous.iter() {
             ensure_non_negative("viscous", *v)?;
         }
         Ok(())
+    }
+}
+
+/// The two Denavit-Hartenberg conventions [`SerialArmParams::from_dh`] reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DhConvention {
+    /// Craig's: link `i`'s frame is `Rot_x(alpha_i) Trans_x(a_i) Rot_z(q_i + offset_i)
+    /// Trans_z(d_i)` from link `i - 1`'s; joint `i` turns about link `i`'s z.
+    Modified,
+    /// Denavit and Hartenberg's: link `i`'s frame is `Rot_z(q_i + offset_i) Trans_z(d_i)
+    /// Trans_x(a_i) Rot_x(alpha_i)` from link `i - 1`'s; joint `i` turns about link `i - 1`'s
+    /// z.
+    Standard,
+}
+
+impl DhConvention {
+    /// The conventions by name, as `from_dh(convention=...)` takes them.
+    pub const NAMES: [(&'static str, DhConvention); 2] = [
+        ("modified", DhConvention::Modified),
+        ("standard", DhConvention::Standard),
+    ];
+}
+
+/// One row of a DH table with the link's mass properties (in that link's DH frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DhLink {
+    /// `a_i`, m.
+    pub a: f64,
+    /// `alpha_i`, rad.
+    pub alpha: f64,
+    /// `d_i`, m.
+    pub d: f64,
+    /// Constant joint-angle offset, rad.
+    pub offset: f64,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre of mass in the link's DH frame, m.
+    pub com: Vector3<f64>,
+    /// Inertia tensor about the centre of mass, in the link's DH frame, kg m^2.
+    pub inertia: Matrix3<f64>,
+}
+
+/// `Trans_z(d) Trans_x(a) Rot_x(alpha)`: the fixed part of a standard-DH link, as (rotation,
+/// translation).
+fn standard_dh_tail(row: &DhLink) -> (Matrix3<f64>, Vector3<f64>) {
+    let (s, c) = row.alpha.sin_cos();
+    let r = Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c);
+    (r, Vector3::new(row.a, 0.0, row.d))
+}
+
+/// Rotation by `angle` about z.
+fn rot_z(angle: f64) -> Matrix3<f64> {
+    axis_rotation(&Vector3::z(), angle)
+}
+
+impl<const N: usize> SerialArmParams<N> {
+    /// An arm from a DH table (`links`, base to tip) in either convention, `gravity` in the
+    /// base frame and the task point `tool` in the last DH frame. Not validated: pass it to
+    /// [`SerialArm::new`].
+    ///
+    /// A modified table maps one to one onto [`JointFrame::ModifiedDh`]. A standard one is
+    /// re-expressed in the frames the kernel uses (the frame right after each joint's
+    /// rotation): joint `i` is placed by link `i - 1`'s fixed part `Trans_z(d) Trans_x(a)
+    /// Rot_x(alpha)` and its offset; link `i`'s centre of mass and inertia, and the tool, are
+    /// moved through link `i`'s fixed part. The two describe the same arm: M, C qd, G and the
+    /// kinematics agree to rounding (`tests/serial_arm.rs`).
+    pub fn from_dh(
+        links: &[DhLink; N],
+        convention: DhConvention,
+        gravity: Vector3<f64>,
+        tool: Vector3<f64>,
+    ) -> Self {
+        let mut out = [Link::modified_dh(0.0, 0.0, 0.0, 0.0); N];
+        let (mut tool_in_link, mut tool_rotation) = (tool, Matrix3::identity());
+        match convention {
+            DhConvention::Modified => {
+                for (link, row) in out.iter_mut().zip(links) {
+                    *link = Link::modified_dh(row.a, row.alpha, row.d, row.offset).with_inertia(
+                        row.mass,
+                        row.com,
+                        row.inertia,
+                    );
+                }
+            }
+            DhConvention::Standard => {
+                let mut before = (Matrix3::identity(), Vector3::zeros());
+                for (link, row) in out.iter_mut().zip(links) {
+                    let (r, p) = standard_dh_tail(row);
+                    *link = Link {
+                        joint: JointFrame::Placed {
+                            rotation: before.0 * rot_z(row.offset),
+                            translation: before.1,
+                            axis: Vector3::z(),
+                        },
+                        mass: row.mass,
+                        com: r * row.com + p,
+                        inertia: r * row.inertia * r.transpose(),
+                    };
+                    before = (r, p);
+                }
+                tool_in_link = before.0 * tool + before.1;
+                tool_rotation = before.0;
+            }
+        }
+        Self {
+            links: out,
+            gravity,
+            tool: tool_in_link,
+            tool_rotation,
+            viscous: SVector::zeros(),
+        }
     }
 }
 
@@ -343,7 +596,6 @@ impl<const N: usize> SerialArm<N> {
         qdd: &SVector<f64, N>,
         gravity_scale: f64,
     ) -> SVector<f64, N> {
-        let z = Vector3::z();
         let mut rot = [Matrix3::<f64>::identity(); N];
         let mut pos = [Vector3::<f64>::zeros(); N];
         let mut force = [Vector3::<f64>::zeros(); N];
@@ -355,6 +607,7 @@ impl<const N: usize> SerialArm<N> {
         let mut vd = -self.params.gravity * gravity_scale;
         for i in 0..N {
             let link = &self.params.links[i];
+            let z = link.joint.axis();
             let (r, p) = link.transform(q[i]);
             let rt = r.transpose();
             let vd_new = rt * (wd.cross(&p) + w.cross(&w.cross(&p)) + vd);
@@ -385,7 +638,7 @@ impl<const N: usize> SerialArm<N> {
             };
             let f = f_child + force[i];
             let n = n_child + moment[i] + link.com.cross(&force[i]);
-            tau[i] = n.dot(&z);
+            tau[i] = n.dot(&link.joint.axis());
             f_next = f;
             n_next = n;
         }
@@ -455,12 +708,12 @@ impl<const N: usize> SerialArm<N> {
     }
 
     /// Forward kinematics, eq. (4): the tool point's position in the base frame, and the
-    /// orientation of the last link.
+    /// orientation of the task frame (the last link's, turned by `tool_rotation`).
     pub fn forward_kinematics(&self, q: &SVector<f64, N>) -> (Vector3<f64>, Matrix3<f64>) {
         let (rot, pos) = self.frames(q);
         match (rot.last(), pos.last()) {
-            (Some(r), Some(p)) => (p + r * self.params.tool, *r),
-            _ => (self.params.tool, Matrix3::identity()),
+            (Some(r), Some(p)) => (p + r * self.params.tool, r * self.params.tool_rotation),
+            _ => (self.params.tool, self.params.tool_rotation),
         }
     }
 
@@ -472,7 +725,7 @@ impl<const N: usize> SerialArm<N> {
         let (tip, _) = self.forward_kinematics(q);
         let mut jac = SMatrix::<f64, 6, N>::zeros();
         for i in 0..N {
-            let axis = rot[i].column(2).into_owned();
+            let axis = rot[i] * self.params.links[i].joint.axis();
             let lin = axis.cross(&(tip - pos[i]));
             for k in 0..3 {
                 jac[(k, i)] = lin[k];
@@ -576,9 +829,11 @@ macro_rules! arm_plant {
     };
 }
 
+arm_plant!(1, 2);
 arm_plant!(2, 4);
 arm_plant!(3, 6);
 arm_plant!(4, 8);
+arm_plant!(5, 10);
 arm_plant!(6, 12);
 arm_plant!(7, 14);
 

@@ -38,6 +38,7 @@ pub fn panda4_params() -> SerialArmParams<4> {
         links,
         gravity: full.gravity,
         tool: wrist,
+        tool_rotation: nalgebra::Matrix3::identity(),
         viscous: SVector::zeros(),
     }
 }
