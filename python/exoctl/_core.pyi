@@ -1,11 +1,11 @@
 """Type stubs of the Rust extension module ``exoctl._core`` (see crates/exo-py)."""
 
 from collections.abc import Iterator
-from typing import Any, TypedDict, final
+from typing import Any, Generic, TypedDict, TypeVar, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from typing_extensions import Self, disjoint_base
+from typing_extensions import Self, Unpack, disjoint_base
 
 __all__ = [
     "ARM_Q0",
@@ -90,8 +90,17 @@ class TooLargeError(OutOfRangeError): ...
 class SolverError(RuntimeError): ...
 class UnknownKeywordError(InvalidArgumentError, TypeError): ...
 
+class _Named:
+    """A status that compares equal to its name and hashes like it."""
+
+    @property
+    def value(self) -> str: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+    def __hash__(self) -> int: ...
+
 @final
-class RunStatus:
+class RunStatus(_Named):
     """How a run ended: the most severe check that failed, or ``COMPLETED``. Compares equal to
     its name (``RunStatus.COMPLETED == "completed"``) and hashes like it.
 
@@ -106,11 +115,6 @@ class RunStatus:
     LEFT_ENVELOPE: RunStatus
     LOST_TRACKING: RunStatus
     SATURATED: RunStatus
-    @property
-    def value(self) -> str: ...
-    def __eq__(self, value: object, /) -> bool: ...
-    def __ne__(self, value: object, /) -> bool: ...
-    def __hash__(self) -> int: ...
 
 @final
 class RunOutcome:
@@ -128,29 +132,35 @@ class RunOutcome:
     @property
     def events(self) -> list[tuple[RunStatus, float]]: ...
 
-@final
-class SeaLegRun:
-    """One run of the SEA leg, as logged by the engine every ``log_every`` steps: times ``t``
-    (n,), plant states ``x`` (n, 8), the law's internal states ``xc`` (n, NC; continuous and
-    two-rate runs, else (n, 0)), the applied (saturated) torque ``u`` (n, 2), how the run
-    ended (``outcome``) and its counts. The reference is not logged (sample it at ``t``)."""
+class _Run:
+    """What the engines' runs share: the log (times ``t`` (n,), states ``x`` (n, N), applied
+    inputs ``u`` (n, M)), how the run ended (``outcome``) and the run's control samples (those
+    with a command at its limit, and all)."""
 
     @property
     def t(self) -> NDArray[np.float64]: ...
     @property
     def x(self) -> NDArray[np.float64]: ...
     @property
-    def xc(self) -> NDArray[np.float64]: ...
-    @property
     def u(self) -> NDArray[np.float64]: ...
     @property
     def outcome(self) -> RunOutcome: ...
     @property
-    def steps(self) -> int: ...
-    @property
     def saturated_samples(self) -> int: ...
     @property
     def control_samples(self) -> int: ...
+
+@final
+class SeaLegRun(_Run):
+    """One run of the SEA leg, as logged by the engine every ``log_every`` steps: times ``t``
+    (n,), plant states ``x`` (n, 8), the law's internal states ``xc`` (n, NC; continuous and
+    two-rate runs, else (n, 0)), the applied (saturated) torque ``u`` (n, 2), how the run
+    ended (``outcome``) and its counts. The reference is not logged (sample it at ``t``)."""
+
+    @property
+    def xc(self) -> NDArray[np.float64]: ...
+    @property
+    def steps(self) -> int: ...
     @property
     def integrator(self) -> str: ...
 
@@ -199,8 +209,22 @@ def set_limits(**limits: int) -> dict[str, int]: ...
 def get_limits() -> dict[str, int]: ...
 def default_limits() -> dict[str, int]: ...
 
+_V = TypeVar("_V")
+
+class _Keywords(Generic[_V]):
+    """Parameters as a read-only mapping by keyword (``keys()``, ``p[name]``, ``dict(p)``), in
+    the order the constructor takes them back."""
+
+    def keys(self) -> list[str]: ...
+    def values(self) -> list[_V]: ...
+    def items(self) -> list[tuple[str, _V]]: ...
+    def __getitem__(self, key: str, /) -> _V: ...
+    def __contains__(self, key: object, /) -> bool: ...
+    def __iter__(self) -> Iterator[str]: ...
+    def __len__(self) -> int: ...
+
 @final
-class HumanSegments:
+class HumanSegments(_Keywords[float]):
     """The human's segment parameters of ``SeaLeg(human=...)`` (Table 3, De Leva geometry);
     attributes, and a mapping (``keys()``, ``h["thigh_mass"]``, ``dict(h)``) that ``human=``
     accepts."""
@@ -221,16 +245,9 @@ class HumanSegments:
     def shank_gyration_fraction(self) -> float: ...
     @property
     def mass_scale(self) -> float: ...
-    def keys(self) -> list[str]: ...
-    def values(self) -> list[float]: ...
-    def items(self) -> list[tuple[str, float]]: ...
-    def __getitem__(self, key: str, /) -> float: ...
-    def __contains__(self, key: object, /) -> bool: ...
-    def __iter__(self) -> Iterator[str]: ...
-    def __len__(self) -> int: ...
 
 @final
-class SeaLegParams:
+class SeaLegParams(_Keywords[Any]):
     """``SeaLeg.params``: Table 2's parameters as attributes (pairs as ``(hip, knee)``
     tuples), and a mapping (``keys()``, ``p["m1"]``, ``dict(p)``) that ``SeaLeg(**p)``
     accepts."""
@@ -265,13 +282,6 @@ class SeaLegParams:
     def tau_rated(self) -> float: ...
     @property
     def human(self) -> HumanSegments | None: ...
-    def keys(self) -> list[str]: ...
-    def values(self) -> list[Any]: ...
-    def items(self) -> list[tuple[str, Any]]: ...
-    def __getitem__(self, key: str, /) -> Any: ...
-    def __contains__(self, key: object, /) -> bool: ...
-    def __iter__(self) -> Iterator[str]: ...
-    def __len__(self) -> int: ...
 
 @final
 class SeaLeg:
@@ -512,28 +522,16 @@ class PpcStatus:
     def __getitem__(self, key: str, /) -> int | float | None: ...
 
 @final
-class ArmRun:
+class ArmRun(_Run):
     """One tracking run: the log (``x`` rows ``[q, qd]``, ``u`` the applied torque, N m), the
     desired trajectory ``q_ref, qd_ref`` at the logged times ``t``, how the run ended, the
     control samples (all, and those with a torque at its limit) and, for M2/M3, the bound
     events and ``e(0)`` (``None`` for M1)."""
 
     @property
-    def t(self) -> NDArray[np.float64]: ...
-    @property
-    def x(self) -> NDArray[np.float64]: ...
-    @property
-    def u(self) -> NDArray[np.float64]: ...
-    @property
     def q_ref(self) -> NDArray[np.float64]: ...
     @property
     def qd_ref(self) -> NDArray[np.float64]: ...
-    @property
-    def outcome(self) -> RunOutcome: ...
-    @property
-    def saturated_samples(self) -> int: ...
-    @property
-    def control_samples(self) -> int: ...
     @property
     def ppc_status(self) -> PpcStatus | None: ...
     @property
@@ -698,6 +696,31 @@ class MotorReference:
     def lipschitz(self) -> float | None:
         """The differentiator's Lipschitz constant (``None`` unless ``"levant"``)."""
 
+class _CascadeSettings(TypedDict, total=False):
+    """The keywords the three cascaded laws share (the core's ``LawSettings``, one table in
+    ``exo-py``'s ``controllers.rs``), each optional: ``tau_max`` the output limit per joint (N m,
+    default 50); ``model`` the law's model of the leg (default Table 2's); how ``q_m^des'``,
+    ``q_m^des''`` are realised (:class:`MotorReference`; ``None`` keeps the law's default):
+    ``motor_reference`` (``"analytic"``, ``"filter"`` or ``"levant"``), ``reference_order``
+    (the filter's or differentiator's order), ``bandwidth`` (the filter's, rad/s) and
+    ``lipschitz`` (the differentiator's constant)."""
+
+    tau_max: float
+    model: SeaLeg | None
+    motor_reference: str | None
+    reference_order: int | None
+    bandwidth: float | None
+    lipschitz: float | None
+
+class _SuperTwistingSettings(_CascadeSettings, total=False):
+    """:class:`_CascadeSettings` and the discretisation of the super-twisting terms:
+    ``discretisation`` (``"explicit"``, default, or ``"implicit"``: backward Euler) and
+    ``period`` (the sample period the implicit terms are solved for, s; only with
+    ``"implicit"``)."""
+
+    discretisation: str
+    period: float | None
+
 LAWS: list[tuple[str, type[PdGravity | Pid | CtSmc | CtSuperTwisting | BacksteppingSuperTwisting]]]
 """Paper 001's law registry (``papers::p001::LawKind``): table name and class, in table order."""
 CASCADE_LAWS: list[type[CtSmc | CtSuperTwisting | BacksteppingSuperTwisting]]
@@ -718,12 +741,7 @@ class CtSmc(_Cascade):
         kp_motor: ArrayLike | None = None,
         kv_motor: ArrayLike | None = None,
         phi: ArrayLike | None = None,
-        tau_max: float = 50.0,
-        model: SeaLeg | None = None,
-        motor_reference: str | None = None,
-        reference_order: int | None = None,
-        bandwidth: float | None = None,
-        lipschitz: float | None = None,
+        **shared: Unpack[_CascadeSettings],
     ) -> CtSmc: ...
     @staticmethod
     def paper() -> CtSmc:
@@ -745,14 +763,7 @@ class CtSuperTwisting(_Cascade):
         kv_motor: ArrayLike | None = None,
         sqrt_floor: float = 1e-6,
         feedforward: str = "full",
-        tau_max: float = 50.0,
-        model: SeaLeg | None = None,
-        motor_reference: str | None = None,
-        reference_order: int | None = None,
-        bandwidth: float | None = None,
-        lipschitz: float | None = None,
-        discretisation: str = "explicit",
-        period: float | None = None,
+        **shared: Unpack[_SuperTwistingSettings],
     ) -> CtSuperTwisting: ...
     @staticmethod
     def paper() -> CtSuperTwisting:
@@ -772,14 +783,7 @@ class BacksteppingSuperTwisting(_Cascade):
         lambda_: ArrayLike | None = None,
         k1: ArrayLike | None = None,
         k2: ArrayLike | None = None,
-        tau_max: float = 50.0,
-        model: SeaLeg | None = None,
-        motor_reference: str | None = None,
-        reference_order: int | None = None,
-        bandwidth: float | None = None,
-        lipschitz: float | None = None,
-        discretisation: str = "explicit",
-        period: float | None = None,
+        **shared: Unpack[_SuperTwistingSettings],
     ) -> BacksteppingSuperTwisting: ...
     @staticmethod
     def paper() -> BacksteppingSuperTwisting:
@@ -980,15 +984,10 @@ class HybridSitToStand:
         without stimulation: the seated rest between trials."""
 
 @final
-class AllocationStatus:
+class AllocationStatus(_Named):
     SOLVED: AllocationStatus
     ALMOST_SOLVED: AllocationStatus
     FALLBACK: AllocationStatus
-    @property
-    def value(self) -> str: ...
-    def __eq__(self, value: object, /) -> bool: ...
-    def __ne__(self, value: object, /) -> bool: ...
-    def __hash__(self) -> int: ...
 
 @final
 class AllocationStep:
@@ -1159,7 +1158,7 @@ class MpcAllocator:
         for the gradient method."""
 
 @final
-class SitToStandRun:
+class SitToStandRun(_Run):
     """One sit-to-stand trial: ``t`` (n,) logged times (s), ``x`` (n, 12) states ``[theta,
     theta', a (4), mu (4)]``, ``u`` (n, 6) commands ``[u_F (4), u_M (2)]``, ``r`` (n, 6) the
     desired motion ``[theta_d, theta_d', theta_d'']``; how the run ended (``outcome``,
@@ -1168,21 +1167,9 @@ class SitToStandRun:
     made (``allocations``, empty under the NN-ILC)."""
 
     @property
-    def t(self) -> NDArray[np.float64]: ...
-    @property
-    def x(self) -> NDArray[np.float64]: ...
-    @property
-    def u(self) -> NDArray[np.float64]: ...
-    @property
     def r(self) -> NDArray[np.float64]: ...
     @property
-    def outcome(self) -> RunOutcome: ...
-    @property
     def status(self) -> RunStatus: ...
-    @property
-    def saturated_samples(self) -> int: ...
-    @property
-    def control_samples(self) -> int: ...
     @property
     def counters(self) -> list[tuple[int, int]]: ...
     @property
