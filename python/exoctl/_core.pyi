@@ -539,23 +539,40 @@ class ArmRun(_Run):
 
 ARM_Q0: list[float]
 
+class _Trajectory(TypedDict, total=False):
+    """Eq. (44)'s trajectory, by key (omitted: section IV.A's): ``period`` (s), ``offset``,
+    ``cos``, ``sin`` (a scalar or 4 values, rad)."""
+
+    period: float
+    offset: ArrayLike
+    cos: ArrayLike
+    sin: ArrayLike
+
+class _TrackingSettings(TypedDict, total=False):
+    """The tracking loop's settings (exo-py's ``TRACKING`` table on
+    ``exo_core::papers::p002::TrackingSpec::default``: omitted or ``None``, section IV.A's):
+    ``duration`` and ``dt`` the run length and RK4 step (s), ``q0``, ``qd0`` the initial
+    joint state (4 values), ``u_limit`` the torque limit (N m), ``reference`` the trajectory
+    (:class:`_Trajectory`)."""
+
+    duration: float | None
+    dt: float | None
+    q0: ArrayLike | None
+    qd0: ArrayLike | None
+    u_limit: float | None
+    reference: _Trajectory | None
+
 def simulate_arm(
     plant: SerialArm,
     controller: ArmPdGravity | PrescribedPerformance,
     *,
-    duration: float | None = None,
-    dt: float | None = None,
-    q0: ArrayLike | None = None,
-    qd0: ArrayLike | None = None,
-    u_limit: float | None = None,
-    reference: dict[str, ArrayLike] | None = None,
     log_every: int | None = None,
+    **settings: Unpack[_TrackingSettings],
 ) -> ArmRun:
     """Runs paper 002's tracking loop (section IV.A): the arm ``plant`` under ``controller``
-    (copied: the object passed keeps its state) on eq. (44)'s trajectory (or ``reference``:
-    ``period``, ``offset``, ``cos``, ``sin``), explicit RK4 at ``dt``, controller sampled every
-    step, torques clipped to ``u_limit``. Omitted values are section IV.A's
-    (``exo_core::papers::p002::TrackingSpec::default``)."""
+    (copied: the object passed keeps its state) on eq. (44)'s trajectory (or ``reference``),
+    explicit RK4 at ``dt``, controller sampled every step, torques clipped to ``u_limit``
+    (the keywords of :class:`_TrackingSettings`)."""
 
 @final
 class GaitReference:
@@ -1310,24 +1327,33 @@ class HriRun:
 
 HRI_START_POSE: list[float]
 
-def simulate_hri(
-    strategy: str,
-    *,
-    subject: dict[str, ArrayLike] | None = None,
-    params: dict[str, float] | None = None,
-    duration: float | None = None,
-    dt: float | None = None,
-    nominal_scale: float | None = None,
-    log_every: int = 1,
-) -> HriRun:
-    """Runs paper 002's interaction loop (section IV.B) for controller ``strategy`` ('C1',
-    'C2', 'C3') and one simulated subject. ``subject``: overrides of the human (``centre``,
-    ``amplitude``, ``period``, ``k_h0``, ``k_gain``, ``c_lo``, ``c_hi``, ``tremor_rms``,
-    ``seed``); ``params``: overrides of the controllers' parameters; ``duration`` defaults to
-    one period of the figure eight; omitted values are the study's
-    (``exo_core::papers::p002::HriConfig::study``)."""
+class _HriSettings(TypedDict, total=False):
+    """One interaction run's settings (exo-py's ``HRI`` table on
+    ``exo_core::papers::p002::HriConfig::study``: omitted or ``None``, the study's value):
+    ``subject`` overrides of the simulated human (``centre`` (2,), ``amplitude`` (2,),
+    ``period`` (s), ``k_h0`` (N/m), ``k_gain``, ``c_lo``, ``c_hi``, ``tremor_rms`` (N),
+    ``seed``); ``params`` overrides of the controllers' parameters (:func:`hri_default_params`);
+    ``duration`` (s, default one period of the figure eight); ``dt`` the RK4 step and control
+    period (s); ``nominal_scale`` the masses of the inner loop's nominal model relative to the
+    true arm."""
 
-def simulate_hri_batch(runs: list[dict[str, object]], *, log_every: int = 1) -> list[HriRun]:
+    subject: dict[str, ArrayLike] | None
+    params: dict[str, float] | None
+    duration: float | None
+    dt: float | None
+    nominal_scale: float | None
+
+class _HriRunSettings(_HriSettings):
+    """An entry of :func:`simulate_hri_batch`'s ``runs``: ``strategy`` (required) and
+    :class:`_HriSettings`."""
+
+    strategy: str
+
+def simulate_hri(strategy: str, *, log_every: int = 1, **settings: Unpack[_HriSettings]) -> HriRun:
+    """Runs paper 002's interaction loop (section IV.B) for controller ``strategy`` ('C1',
+    'C2', 'C3') and one simulated subject, with the keywords of :class:`_HriSettings`."""
+
+def simulate_hri_batch(runs: list[_HriRunSettings], *, log_every: int = 1) -> list[HriRun]:
     """Runs many interaction loops in parallel (rayon); ``runs`` is a list of dicts with the
     keyword arguments of :func:`simulate_hri` (``strategy`` required). Results in input
     order, identical to the serial runs whatever the thread count."""

@@ -9,14 +9,19 @@ torques clipped to the 85 N m limit. The loop runs in Rust with the GIL released
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from exoctl import _core
 from exoctl._validate import integer, warn_status
 from exoctl.response import TimeResponse, labels, outcome_fields
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
+    from exoctl._core import _TrackingSettings
 
 __all__ = ["Q0_PAPER", "ArmResult", "simulate_arm"]
 
@@ -91,17 +96,14 @@ def simulate_arm(
     controller: _core.ArmPdGravity | _core.PrescribedPerformance,
     *,
     plant: _core.SerialArm | None = None,
-    duration: float | None = None,
-    dt: float | None = None,
-    q0: ArrayLike | None = None,
-    qd0: ArrayLike | None = None,
-    u_limit: float | None = None,
-    reference: dict[str, Any] | None = None,
     log_every: int = 1,
+    **settings: Unpack[_TrackingSettings],
 ) -> ArmResult:
     """Run the tracking loop of paper 002, section IV.A.
 
-    Omitted values are the section's (one home: ``exo_core::papers::p002::TrackingSpec``).
+    Omitted values (or ``None``) are the section's (one home:
+    ``exo_core::papers::p002::TrackingSpec``); the keywords besides ``controller``, ``plant``
+    and ``log_every`` are the core's (``_core._TrackingSettings``).
 
     Parameters
     ----------
@@ -115,11 +117,9 @@ def simulate_arm(
     reference : override of eq. (44): a dict with ``period``, ``offset``, ``cos``, ``sin``.
     log_every : log every this many steps.
     """
-    spec: dict[str, Any] = {"duration": duration, "dt": dt, "q0": q0, "qd0": qd0}
-    spec.update(u_limit=u_limit, reference=reference)
     plant = plant if plant is not None else _core.SerialArm()
     run = _core.simulate_arm(
-        plant, controller, log_every=integer("log_every", log_every, maximum=2**62), **spec
+        plant, controller, log_every=integer("log_every", log_every, maximum=2**62), **settings
     )
     x, q_ref = run.x, run.q_ref
     e0 = run.initial_error

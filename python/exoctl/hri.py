@@ -19,7 +19,7 @@ All loops run in Rust (``exo_core::papers::p002::interaction``); see
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -28,6 +28,11 @@ from exoctl import _core
 from exoctl._core import InvalidArgumentError
 from exoctl._validate import integer, positive, warn_status
 from exoctl.response import TimeResponse, labels
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
+    from exoctl._core import _HriRunSettings, _HriSettings
 
 __all__ = [
     "DEFAULT_PARAMS",
@@ -172,18 +177,12 @@ def _result(strategy: str, run: _core.HriRun) -> HriResult:
 
 
 def simulate_hri(
-    strategy: str,
-    *,
-    subject: dict[str, Any] | None = None,
-    params: dict[str, float] | None = None,
-    duration: float | None = None,
-    dt: float | None = None,
-    nominal_scale: float | None = None,
-    log_every: int = 1,
+    strategy: str, *, log_every: int = 1, **settings: Unpack[_HriSettings]
 ) -> HriResult:
     """Run one interaction task (section IV.B).
 
-    Omitted values are the study's (``exo_core::papers::p002::HriConfig::study``).
+    Omitted values (or ``None``) are the study's (``exo_core::papers::p002::HriConfig::study``);
+    the keywords besides ``strategy`` and ``log_every`` are the core's (``_core._HriSettings``).
 
     Parameters
     ----------
@@ -198,13 +197,11 @@ def simulate_hri(
         (default 0.8).
     log_every : log every this many samples.
     """
-    spec: dict[str, Any] = {"subject": subject, "params": params, "duration": duration, "dt": dt}
     log_every = integer("log_every", log_every, maximum=2**62)
-    run = _core.simulate_hri(strategy, nominal_scale=nominal_scale, log_every=log_every, **spec)
-    return _result(strategy, run)
+    return _result(strategy, _core.simulate_hri(strategy, log_every=log_every, **settings))
 
 
-def simulate_hri_batch(runs: list[dict[str, Any]], *, log_every: int = 1) -> list[HriResult]:
+def simulate_hri_batch(runs: list[_HriRunSettings], *, log_every: int = 1) -> list[HriResult]:
     """Run many tasks in parallel; each dict holds :func:`simulate_hri`'s keyword arguments
     and ``strategy``. Results in input order, independent of the number of threads."""
     log_every = integer("log_every", log_every, maximum=2**62)

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
@@ -47,6 +47,9 @@ from exoctl.studies._report import (  # noqa: E402
     markdown_table,
     ratio,
 )
+
+if TYPE_CHECKING:
+    from exoctl._core import _HriRunSettings
 
 __all__ = [
     "SUBJECT_SEED",
@@ -124,12 +127,12 @@ def run_trials(
     same subject."""
     subs = subjects(n_subjects)
     keys: list[tuple[int, str, int]] = []
-    runs: list[dict[str, Any]] = []
+    runs: list[_HriRunSettings] = []
     for i, sub in enumerate(subs):
         for k in range(trials):
             for s in strategies:
                 keys.append((i, s, k))
-                run: dict[str, Any] = {
+                run: _HriRunSettings = {
                     "strategy": s,
                     "subject": {**sub, "seed": sub["seed"] + k},
                     "duration": duration,
