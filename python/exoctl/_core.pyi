@@ -5,7 +5,7 @@ from typing import Any, Generic, TypedDict, TypeVar, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from typing_extensions import Self, Unpack, disjoint_base
+from typing_extensions import Required, Self, Unpack, disjoint_base
 
 __all__ = [
     "ARM_Q0",
@@ -202,7 +202,7 @@ class TestCondition:
         """Every setting by keyword (what ``TestCondition(**params)`` rebuilds)."""
     def plant(self, base: SeaLeg) -> SeaLeg:
         """The plant under this condition, built from ``base``."""
-    def sensor(self) -> dict[str, float | int] | None:
+    def sensor(self) -> _Sensor | None:
         """The encoder settings ``simulate`` takes, or ``None`` for perfect measurement."""
 
 def set_limits(**limits: int) -> dict[str, int]: ...
@@ -875,31 +875,59 @@ class GainProblem:
         """Costs of the rows of ``positions`` (n, dims), evaluated in parallel in Rust with the
         GIL released; the result does not depend on ``threads``."""
 
+class _Sensor(TypedDict, total=False):
+    """Seeded encoders (``sensor=`` of :func:`simulate`; exo-py's ``SENSOR`` table on the
+    core's ``EncoderSettings``): ``counts_per_rev`` (required), ``angle_noise_std`` (rad,
+    default 0), ``seed`` (default 42)."""
+
+    counts_per_rev: Required[float]
+    angle_noise_std: float
+    seed: int
+
+class _RunSettings(TypedDict, total=False):
+    """:func:`simulate`'s keywords after ``dt`` (exo-py's ``RUN`` table on the core's
+    ``papers::p001::RunSpec``: its defaults and run-mode rules; omitted or ``None``, a
+    default): ``control_period`` (s, default ``dt``), ``x0`` (8,), ``u_limit`` (a scalar or
+    a pair, N m), ``log_every`` (1), ``t0`` (s, 0), ``integrator`` (``"rk4"`` or ``"ros2"``),
+    ``continuous`` (False), ``jacobian_every`` (1), ``sensor`` (:class:`_Sensor`; default
+    perfect measurement), ``inner_loop`` (``"sampled"``, default, or ``"continuous"``) and
+    ``checks`` (any of ``saturation_share``, ``tracking_bound``, ``max_angle``,
+    ``max_velocity``)."""
+
+    control_period: float | None
+    x0: ArrayLike | None
+    u_limit: ArrayLike | None
+    log_every: int
+    t0: float
+    integrator: str | None
+    continuous: bool
+    jacobian_every: int
+    sensor: _Sensor | None
+    inner_loop: str
+    checks: dict[str, float] | None
+
+class _BatchRun(_RunSettings, total=False):
+    """An entry of :func:`simulate_batch`'s ``runs``: :func:`simulate`'s arguments, ``dt``
+    optional (default 1e-3)."""
+
+    plant: Required[SeaLeg]
+    controller: Required[Any]
+    reference: Required[GaitReference]
+    duration: Required[float]
+    dt: float
+
 def simulate(
     plant: SeaLeg,
     controller: Any,
     reference: GaitReference,
     duration: float,
     dt: float,
-    *,
-    control_period: float | None = None,
-    x0: ArrayLike | None = None,
-    u_limit: ArrayLike | None = None,
-    log_every: int = 1,
-    t0: float = 0.0,
-    integrator: str | None = None,
-    continuous: bool = False,
-    jacobian_every: int = 1,
-    sensor: dict[str, Any] | None = None,
-    inner_loop: str = "sampled",
-    checks: dict[str, float] | None = None,
+    **settings: Unpack[_RunSettings],
 ) -> SeaLegRun:
-    """Runs one closed-loop simulation (the core's ``papers::p001::RunSpec``: its defaults
-    and run-mode rules; ``None`` keeps a default); returns a :class:`SeaLegRun`. ``sensor``:
-    ``counts_per_rev`` (required), ``angle_noise_std`` (0), ``seed`` (42); ``checks``: any of
-    ``saturation_share``, ``tracking_bound``, ``max_angle``, ``max_velocity``."""
+    """Runs one closed-loop simulation with the keywords of :class:`_RunSettings`; returns a
+    :class:`SeaLegRun`."""
 
-def simulate_batch(runs: list[dict[str, Any]], threads: int | None = None) -> list[SeaLegRun]:
+def simulate_batch(runs: list[_BatchRun], threads: int | None = None) -> list[SeaLegRun]:
     """Runs many independent simulations in parallel (rayon), each described by a dict of
     `simulate`'s arguments (``dt`` default 1e-3). Results come back in the order of ``runs``,
     each identical to the same run made alone, whatever ``threads`` is."""

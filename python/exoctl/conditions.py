@@ -21,8 +21,12 @@ name, or a :class:`Condition` for custom settings.
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING
 
 from exoctl._core import SeaLeg, TestCondition
+
+if TYPE_CHECKING:
+    from exoctl._core import _Sensor
 
 __all__ = ["CONDITIONS", "Condition", "condition_named"]
 
@@ -72,7 +76,7 @@ class Condition:
         """The plant under this condition, built from ``base``."""
         return self._spec().plant(base)
 
-    def sensor(self) -> dict[str, float | int] | None:
+    def sensor(self) -> _Sensor | None:
         """Encoder settings for the engine, or ``None`` for perfect measurement."""
         return self._spec().sensor()
 

@@ -27,6 +27,8 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
+    from exoctl._core import _BatchRun
+
 __all__ = [
     "JOINTS",
     "RunStatusWarning",
@@ -326,7 +328,7 @@ def _arguments(kwargs: dict[str, Any]) -> SimpleNamespace:
     return SimpleNamespace(**bound.arguments)
 
 
-def _prepare(a: SimpleNamespace) -> tuple[dict[str, Any], _Meta]:
+def _prepare(a: SimpleNamespace) -> tuple[_BatchRun, _Meta]:
     """Checks the arguments, applies the condition, fills defaults: the keyword arguments of
     ``_core.simulate`` and what the result object needs."""
     # The core checks the values, naming the argument. Checked here once: the types the
@@ -365,7 +367,7 @@ def _prepare(a: SimpleNamespace) -> tuple[dict[str, Any], _Meta]:
         inner_loop = cond.inner_loop if (cascade and not continuous) else "sampled"
     # integrator=None: the core picks (RunSpec's default: ROS2 for a cascade's integrated
     # motor loop, RK4 otherwise).
-    kwargs = {
+    kwargs: _BatchRun = {
         "plant": cond.plant(a.plant),
         "controller": a.controller,
         "reference": reference,
