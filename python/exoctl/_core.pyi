@@ -1237,25 +1237,50 @@ class _TrialDefaults(TypedDict):
     log_every: int
 
 def sit_to_stand_defaults() -> _TrialDefaults: ...
+
+class _TrialSettings(TypedDict, total=False):
+    """A trial's motion, sampling and allocation (exo-py's ``TRIAL`` table on
+    ``papers::p000::TrialSpec::new``; omitted or ``None``, :func:`sit_to_stand_defaults`):
+    ``hip`` the hip constraint's 6 Bezier coefficients, ``timing`` ``[start, rise, stand,
+    descend]`` (s), ``settle`` (s), ``dt`` the RK4 step (s; the control period too unless
+    ``control_period`` is given), ``allocation`` the MPC allocation's settings (the keys of
+    :func:`allocation_defaults`)."""
+
+    hip: ArrayLike | None
+    timing: ArrayLike | None
+    settle: float | None
+    dt: float | None
+    control_period: float | None
+    allocation: dict[str, str | ArrayLike | None] | None
+
+class _TrialStart(TypedDict, total=False):
+    """A trial's start (exo-py's ``START`` table): the muscle states ``activation`` and
+    ``fatigue`` (a scalar or four values; default resting, fresh) and ``log_every``."""
+
+    activation: ArrayLike | None
+    fatigue: ArrayLike | None
+    log_every: int | None
+
+class _SitToStandSettings(_TrialSettings, _TrialStart, total=False):
+    """:func:`simulate_sit_to_stand`'s keywords: :class:`_TrialSettings`,
+    :class:`_TrialStart` and the baseline's own (exo-py's ``BASELINE`` table): ``omega`` the
+    output loop's natural frequency (rad/s), ``motor_only`` (no FES), ``allocate`` the joints
+    allocated ``(knee, hip)``."""
+
+    omega: float | None
+    motor_only: bool
+    allocate: tuple[bool, bool] | None
+
 def simulate_sit_to_stand(
     plant: HybridSitToStand | None = None,
     nominal: HybridSitToStand | None = None,
-    *,
-    hip: ArrayLike | None = None,
-    timing: ArrayLike | None = None,
-    settle: float | None = None,
-    omega: float | None = None,
-    allocation: dict[str, str | ArrayLike | None] | None = None,
-    motor_only: bool = False,
-    allocate: tuple[bool, bool] | None = None,
-    activation: ArrayLike | None = None,
-    fatigue: ArrayLike | None = None,
-    dt: float | None = None,
-    control_period: float | None = None,
-    log_every: int | None = None,
+    **settings: Unpack[_SitToStandSettings],
 ) -> SitToStandRun: ...
 
-class _NnIlcParams(TypedDict):
+class _NnIlcParams(TypedDict, total=False):
+    """The NN-ILC's parameters by keyword (exo-py's ``NN_ILC`` table; ``NnIlc.params()``
+    returns every one)."""
+
     lambda1: float
     lambda2: float
     alpha3: float
@@ -1276,27 +1301,16 @@ class _NnIlcParams(TypedDict):
     eb_sign: str
     fixed_share: tuple[float, float] | None
 
+class _NnIlcSettings(_TrialSettings, _NnIlcParams, total=False):
+    """:class:`NnIlc`'s keywords: the trial's settings and the parameters."""
+
 @final
 class NnIlc:
     def __new__(
-        cls,
-        nominal: HybridSitToStand | None = None,
-        *,
-        hip: ArrayLike | None = None,
-        timing: ArrayLike | None = None,
-        settle: float | None = None,
-        dt: float | None = None,
-        control_period: float | None = None,
-        allocation: dict[str, str | ArrayLike | None] | None = None,
-        **params: Any,
+        cls, nominal: HybridSitToStand | None = None, **settings: Unpack[_NnIlcSettings]
     ) -> NnIlc: ...
     def run_trial(
-        self,
-        plant: HybridSitToStand | None = None,
-        *,
-        activation: ArrayLike | None = None,
-        fatigue: ArrayLike | None = None,
-        log_every: int | None = None,
+        self, plant: HybridSitToStand | None = None, **start: Unpack[_TrialStart]
     ) -> SitToStandRun: ...
     def reset_trial(self) -> None: ...
     def reset(self) -> None: ...
