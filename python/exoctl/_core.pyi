@@ -212,8 +212,8 @@ def default_limits() -> dict[str, int]: ...
 _V = TypeVar("_V")
 
 class _Keywords(Generic[_V]):
-    """Parameters as a read-only mapping by keyword (``keys()``, ``p[name]``, ``dict(p)``), in
-    the order the constructor takes them back."""
+    """Parameters as a read-only mapping by keyword (``keys()``, ``p[name]``, ``dict(p)``),
+    which the owner's constructor takes back as keyword arguments."""
 
     def keys(self) -> list[str]: ...
     def values(self) -> list[_V]: ...
@@ -886,8 +886,8 @@ class _Sensor(TypedDict, total=False):
 
 class _RunSettings(TypedDict, total=False):
     """:func:`simulate`'s keywords after ``dt`` (exo-py's ``RUN`` table on the core's
-    ``papers::p001::RunSpec``: its defaults and run-mode rules; omitted or ``None``, a
-    default): ``control_period`` (s, default ``dt``), ``x0`` (8,), ``u_limit`` (a scalar or
+    ``papers::p001::RunSpec``: its defaults and run-mode rules; omitted, or ``None`` where
+    the type allows it, a default): ``control_period`` (s, default ``dt``), ``x0`` (8,), ``u_limit`` (a scalar or
     a pair, N m), ``log_every`` (1), ``t0`` (s, 0), ``integrator`` (``"rk4"`` or ``"ros2"``),
     ``continuous`` (False), ``jacobian_every`` (1), ``sensor`` (:class:`_Sensor`; default
     perfect measurement), ``inner_loop`` (``"sampled"``, default, or ``"continuous"``) and
