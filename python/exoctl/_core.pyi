@@ -887,12 +887,12 @@ class _Sensor(TypedDict, total=False):
 class _RunSettings(TypedDict, total=False):
     """:func:`simulate`'s keywords after ``dt`` (exo-py's ``RUN`` table on the core's
     ``papers::p001::RunSpec``: its defaults and run-mode rules; omitted, or ``None`` where
-    the type allows it, a default): ``control_period`` (s, default ``dt``), ``x0`` (8,), ``u_limit`` (a scalar or
-    a pair, N m), ``log_every`` (1), ``t0`` (s, 0), ``integrator`` (``"rk4"`` or ``"ros2"``),
-    ``continuous`` (False), ``jacobian_every`` (1), ``sensor`` (:class:`_Sensor`; default
-    perfect measurement), ``inner_loop`` (``"sampled"``, default, or ``"continuous"``) and
-    ``checks`` (any of ``saturation_share``, ``tracking_bound``, ``max_angle``,
-    ``max_velocity``)."""
+    the type allows it, a default): ``control_period`` (s, default ``dt``), ``x0`` (8,),
+    ``u_limit`` (a scalar or a pair, N m), ``log_every`` (1), ``t0`` (s, 0), ``integrator``
+    (``"rk4"`` or ``"ros2"``), ``continuous`` (False), ``jacobian_every`` (1), ``sensor``
+    (:class:`_Sensor`; default perfect measurement), ``inner_loop`` (``"sampled"``, default,
+    or ``"continuous"``) and ``checks`` (any of ``saturation_share``, ``tracking_bound``,
+    ``max_angle``, ``max_velocity``)."""
 
     control_period: float | None
     x0: ArrayLike | None
