@@ -1,11 +1,11 @@
 """Type stubs of the Rust extension module ``exoctl._core`` (see crates/exo-py)."""
 
 from collections.abc import Iterator
-from typing import Any, TypedDict, final
+from typing import Any, Generic, TypedDict, TypeVar, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from typing_extensions import Self, disjoint_base
+from typing_extensions import Required, Self, Unpack, disjoint_base
 
 __all__ = [
     "ARM_Q0",
@@ -90,8 +90,17 @@ class TooLargeError(OutOfRangeError): ...
 class SolverError(RuntimeError): ...
 class UnknownKeywordError(InvalidArgumentError, TypeError): ...
 
+class _Named:
+    """A status that compares equal to its name and hashes like it."""
+
+    @property
+    def value(self) -> str: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+    def __hash__(self) -> int: ...
+
 @final
-class RunStatus:
+class RunStatus(_Named):
     """How a run ended: the most severe check that failed, or ``COMPLETED``. Compares equal to
     its name (``RunStatus.COMPLETED == "completed"``) and hashes like it.
 
@@ -106,11 +115,6 @@ class RunStatus:
     LEFT_ENVELOPE: RunStatus
     LOST_TRACKING: RunStatus
     SATURATED: RunStatus
-    @property
-    def value(self) -> str: ...
-    def __eq__(self, value: object, /) -> bool: ...
-    def __ne__(self, value: object, /) -> bool: ...
-    def __hash__(self) -> int: ...
 
 @final
 class RunOutcome:
@@ -128,29 +132,35 @@ class RunOutcome:
     @property
     def events(self) -> list[tuple[RunStatus, float]]: ...
 
-@final
-class SeaLegRun:
-    """One run of the SEA leg, as logged by the engine every ``log_every`` steps: times ``t``
-    (n,), plant states ``x`` (n, 8), the law's internal states ``xc`` (n, NC; continuous and
-    two-rate runs, else (n, 0)), the applied (saturated) torque ``u`` (n, 2), how the run
-    ended (``outcome``) and its counts. The reference is not logged (sample it at ``t``)."""
+class _Run:
+    """What the engines' runs share: the log (times ``t`` (n,), states ``x`` (n, N), applied
+    inputs ``u`` (n, M)), how the run ended (``outcome``) and the run's control samples (those
+    with a command at its limit, and all)."""
 
     @property
     def t(self) -> NDArray[np.float64]: ...
     @property
     def x(self) -> NDArray[np.float64]: ...
     @property
-    def xc(self) -> NDArray[np.float64]: ...
-    @property
     def u(self) -> NDArray[np.float64]: ...
     @property
     def outcome(self) -> RunOutcome: ...
     @property
-    def steps(self) -> int: ...
-    @property
     def saturated_samples(self) -> int: ...
     @property
     def control_samples(self) -> int: ...
+
+@final
+class SeaLegRun(_Run):
+    """One run of the SEA leg, as logged by the engine every ``log_every`` steps: times ``t``
+    (n,), plant states ``x`` (n, 8), the law's internal states ``xc`` (n, NC; continuous and
+    two-rate runs, else (n, 0)), the applied (saturated) torque ``u`` (n, 2), how the run
+    ended (``outcome``) and its counts. The reference is not logged (sample it at ``t``)."""
+
+    @property
+    def xc(self) -> NDArray[np.float64]: ...
+    @property
+    def steps(self) -> int: ...
     @property
     def integrator(self) -> str: ...
 
@@ -192,15 +202,29 @@ class TestCondition:
         """Every setting by keyword (what ``TestCondition(**params)`` rebuilds)."""
     def plant(self, base: SeaLeg) -> SeaLeg:
         """The plant under this condition, built from ``base``."""
-    def sensor(self) -> dict[str, float | int] | None:
+    def sensor(self) -> _Sensor | None:
         """The encoder settings ``simulate`` takes, or ``None`` for perfect measurement."""
 
 def set_limits(**limits: int) -> dict[str, int]: ...
 def get_limits() -> dict[str, int]: ...
 def default_limits() -> dict[str, int]: ...
 
+_V = TypeVar("_V")
+
+class _Keywords(Generic[_V]):
+    """Parameters as a read-only mapping by keyword (``keys()``, ``p[name]``, ``dict(p)``),
+    which the owner's constructor takes back as keyword arguments."""
+
+    def keys(self) -> list[str]: ...
+    def values(self) -> list[_V]: ...
+    def items(self) -> list[tuple[str, _V]]: ...
+    def __getitem__(self, key: str, /) -> _V: ...
+    def __contains__(self, key: object, /) -> bool: ...
+    def __iter__(self) -> Iterator[str]: ...
+    def __len__(self) -> int: ...
+
 @final
-class HumanSegments:
+class HumanSegments(_Keywords[float]):
     """The human's segment parameters of ``SeaLeg(human=...)`` (Table 3, De Leva geometry);
     attributes, and a mapping (``keys()``, ``h["thigh_mass"]``, ``dict(h)``) that ``human=``
     accepts."""
@@ -221,16 +245,9 @@ class HumanSegments:
     def shank_gyration_fraction(self) -> float: ...
     @property
     def mass_scale(self) -> float: ...
-    def keys(self) -> list[str]: ...
-    def values(self) -> list[float]: ...
-    def items(self) -> list[tuple[str, float]]: ...
-    def __getitem__(self, key: str, /) -> float: ...
-    def __contains__(self, key: object, /) -> bool: ...
-    def __iter__(self) -> Iterator[str]: ...
-    def __len__(self) -> int: ...
 
 @final
-class SeaLegParams:
+class SeaLegParams(_Keywords[Any]):
     """``SeaLeg.params``: Table 2's parameters as attributes (pairs as ``(hip, knee)``
     tuples), and a mapping (``keys()``, ``p["m1"]``, ``dict(p)``) that ``SeaLeg(**p)``
     accepts."""
@@ -265,13 +282,6 @@ class SeaLegParams:
     def tau_rated(self) -> float: ...
     @property
     def human(self) -> HumanSegments | None: ...
-    def keys(self) -> list[str]: ...
-    def values(self) -> list[Any]: ...
-    def items(self) -> list[tuple[str, Any]]: ...
-    def __getitem__(self, key: str, /) -> Any: ...
-    def __contains__(self, key: object, /) -> bool: ...
-    def __iter__(self) -> Iterator[str]: ...
-    def __len__(self) -> int: ...
 
 @final
 class SeaLeg:
@@ -513,28 +523,16 @@ class PpcStatus:
     def __getitem__(self, key: str, /) -> int | float | None: ...
 
 @final
-class ArmRun:
+class ArmRun(_Run):
     """One tracking run: the log (``x`` rows ``[q, qd]``, ``u`` the applied torque, N m), the
     desired trajectory ``q_ref, qd_ref`` at the logged times ``t``, how the run ended, the
     control samples (all, and those with a torque at its limit) and, for M2/M3, the bound
     events and ``e(0)`` (``None`` for M1)."""
 
     @property
-    def t(self) -> NDArray[np.float64]: ...
-    @property
-    def x(self) -> NDArray[np.float64]: ...
-    @property
-    def u(self) -> NDArray[np.float64]: ...
-    @property
     def q_ref(self) -> NDArray[np.float64]: ...
     @property
     def qd_ref(self) -> NDArray[np.float64]: ...
-    @property
-    def outcome(self) -> RunOutcome: ...
-    @property
-    def saturated_samples(self) -> int: ...
-    @property
-    def control_samples(self) -> int: ...
     @property
     def ppc_status(self) -> PpcStatus | None: ...
     @property
@@ -542,23 +540,40 @@ class ArmRun:
 
 ARM_Q0: list[float]
 
+class _Trajectory(TypedDict, total=False):
+    """Eq. (44)'s trajectory, by key (omitted: section IV.A's): ``period`` (s), ``offset``,
+    ``cos``, ``sin`` (a scalar or 4 values, rad)."""
+
+    period: float
+    offset: ArrayLike
+    cos: ArrayLike
+    sin: ArrayLike
+
+class _TrackingSettings(TypedDict, total=False):
+    """The tracking loop's settings (exo-py's ``TRACKING`` table on
+    ``exo_core::papers::p002::TrackingSpec::default``: omitted or ``None``, section IV.A's):
+    ``duration`` and ``dt`` the run length and RK4 step (s), ``q0``, ``qd0`` the initial
+    joint state (4 values), ``u_limit`` the torque limit (N m), ``reference`` the trajectory
+    (:class:`_Trajectory`)."""
+
+    duration: float | None
+    dt: float | None
+    q0: ArrayLike | None
+    qd0: ArrayLike | None
+    u_limit: float | None
+    reference: _Trajectory | None
+
 def simulate_arm(
     plant: SerialArm,
     controller: ArmPdGravity | PrescribedPerformance,
     *,
-    duration: float | None = None,
-    dt: float | None = None,
-    q0: ArrayLike | None = None,
-    qd0: ArrayLike | None = None,
-    u_limit: float | None = None,
-    reference: dict[str, ArrayLike] | None = None,
     log_every: int | None = None,
+    **settings: Unpack[_TrackingSettings],
 ) -> ArmRun:
     """Runs paper 002's tracking loop (section IV.A): the arm ``plant`` under ``controller``
-    (copied: the object passed keeps its state) on eq. (44)'s trajectory (or ``reference``:
-    ``period``, ``offset``, ``cos``, ``sin``), explicit RK4 at ``dt``, controller sampled every
-    step, torques clipped to ``u_limit``. Omitted values are section IV.A's
-    (``exo_core::papers::p002::TrackingSpec::default``)."""
+    (copied: the object passed keeps its state) on eq. (44)'s trajectory (or ``reference``),
+    explicit RK4 at ``dt``, controller sampled every step, torques clipped to ``u_limit``
+    (the keywords of :class:`_TrackingSettings`)."""
 
 @final
 class GaitReference:
@@ -699,6 +714,31 @@ class MotorReference:
     def lipschitz(self) -> float | None:
         """The differentiator's Lipschitz constant (``None`` unless ``"levant"``)."""
 
+class _CascadeSettings(TypedDict, total=False):
+    """The keywords the three cascaded laws share (the core's ``LawSettings``, one table in
+    ``exo-py``'s ``controllers.rs``), each optional: ``tau_max`` the output limit per joint (N m,
+    default 50); ``model`` the law's model of the leg (default Table 2's); how ``q_m^des'``,
+    ``q_m^des''`` are realised (:class:`MotorReference`; ``None`` keeps the law's default):
+    ``motor_reference`` (``"analytic"``, ``"filter"`` or ``"levant"``), ``reference_order``
+    (the filter's or differentiator's order), ``bandwidth`` (the filter's, rad/s) and
+    ``lipschitz`` (the differentiator's constant)."""
+
+    tau_max: float
+    model: SeaLeg | None
+    motor_reference: str | None
+    reference_order: int | None
+    bandwidth: float | None
+    lipschitz: float | None
+
+class _SuperTwistingSettings(_CascadeSettings, total=False):
+    """:class:`_CascadeSettings` and the discretisation of the super-twisting terms:
+    ``discretisation`` (``"explicit"``, default, or ``"implicit"``: backward Euler) and
+    ``period`` (the sample period the implicit terms are solved for, s; only with
+    ``"implicit"``)."""
+
+    discretisation: str
+    period: float | None
+
 LAWS: list[tuple[str, type[PdGravity | Pid | CtSmc | CtSuperTwisting | BacksteppingSuperTwisting]]]
 """Paper 001's law registry (``papers::p001::LawKind``): table name and class, in table order."""
 CASCADE_LAWS: list[type[CtSmc | CtSuperTwisting | BacksteppingSuperTwisting]]
@@ -719,12 +759,7 @@ class CtSmc(_Cascade):
         kp_motor: ArrayLike | None = None,
         kv_motor: ArrayLike | None = None,
         phi: ArrayLike | None = None,
-        tau_max: float = 50.0,
-        model: SeaLeg | None = None,
-        motor_reference: str | None = None,
-        reference_order: int | None = None,
-        bandwidth: float | None = None,
-        lipschitz: float | None = None,
+        **shared: Unpack[_CascadeSettings],
     ) -> CtSmc: ...
     @staticmethod
     def paper() -> CtSmc:
@@ -746,14 +781,7 @@ class CtSuperTwisting(_Cascade):
         kv_motor: ArrayLike | None = None,
         sqrt_floor: float = 1e-6,
         feedforward: str = "full",
-        tau_max: float = 50.0,
-        model: SeaLeg | None = None,
-        motor_reference: str | None = None,
-        reference_order: int | None = None,
-        bandwidth: float | None = None,
-        lipschitz: float | None = None,
-        discretisation: str = "explicit",
-        period: float | None = None,
+        **shared: Unpack[_SuperTwistingSettings],
     ) -> CtSuperTwisting: ...
     @staticmethod
     def paper() -> CtSuperTwisting:
@@ -773,14 +801,7 @@ class BacksteppingSuperTwisting(_Cascade):
         lambda_: ArrayLike | None = None,
         k1: ArrayLike | None = None,
         k2: ArrayLike | None = None,
-        tau_max: float = 50.0,
-        model: SeaLeg | None = None,
-        motor_reference: str | None = None,
-        reference_order: int | None = None,
-        bandwidth: float | None = None,
-        lipschitz: float | None = None,
-        discretisation: str = "explicit",
-        period: float | None = None,
+        **shared: Unpack[_SuperTwistingSettings],
     ) -> BacksteppingSuperTwisting: ...
     @staticmethod
     def paper() -> BacksteppingSuperTwisting:
@@ -855,31 +876,59 @@ class GainProblem:
         """Costs of the rows of ``positions`` (n, dims), evaluated in parallel in Rust with the
         GIL released; the result does not depend on ``threads``."""
 
+class _Sensor(TypedDict, total=False):
+    """Seeded encoders (``sensor=`` of :func:`simulate`; exo-py's ``SENSOR`` table on the
+    core's ``EncoderSettings``): ``counts_per_rev`` (required), ``angle_noise_std`` (rad,
+    default 0), ``seed`` (default 42)."""
+
+    counts_per_rev: Required[float]
+    angle_noise_std: float
+    seed: int
+
+class _RunSettings(TypedDict, total=False):
+    """:func:`simulate`'s keywords after ``dt`` (exo-py's ``RUN`` table on the core's
+    ``papers::p001::RunSpec``: its defaults and run-mode rules; omitted, or ``None`` where
+    the type allows it, a default): ``control_period`` (s, default ``dt``), ``x0`` (8,),
+    ``u_limit`` (a scalar or a pair, N m), ``log_every`` (1), ``t0`` (s, 0), ``integrator``
+    (``"rk4"`` or ``"ros2"``), ``continuous`` (False), ``jacobian_every`` (1), ``sensor``
+    (:class:`_Sensor`; default perfect measurement), ``inner_loop`` (``"sampled"``, default,
+    or ``"continuous"``) and ``checks`` (any of ``saturation_share``, ``tracking_bound``,
+    ``max_angle``, ``max_velocity``)."""
+
+    control_period: float | None
+    x0: ArrayLike | None
+    u_limit: ArrayLike | None
+    log_every: int
+    t0: float
+    integrator: str | None
+    continuous: bool
+    jacobian_every: int
+    sensor: _Sensor | None
+    inner_loop: str
+    checks: dict[str, float] | None
+
+class _BatchRun(_RunSettings, total=False):
+    """An entry of :func:`simulate_batch`'s ``runs``: :func:`simulate`'s arguments, ``dt``
+    optional (default 1e-3)."""
+
+    plant: Required[SeaLeg]
+    controller: Required[Any]
+    reference: Required[GaitReference]
+    duration: Required[float]
+    dt: float
+
 def simulate(
     plant: SeaLeg,
     controller: Any,
     reference: GaitReference,
     duration: float,
     dt: float,
-    *,
-    control_period: float | None = None,
-    x0: ArrayLike | None = None,
-    u_limit: ArrayLike | None = None,
-    log_every: int = 1,
-    t0: float = 0.0,
-    integrator: str | None = None,
-    continuous: bool = False,
-    jacobian_every: int = 1,
-    sensor: dict[str, Any] | None = None,
-    inner_loop: str = "sampled",
-    checks: dict[str, float] | None = None,
+    **settings: Unpack[_RunSettings],
 ) -> SeaLegRun:
-    """Runs one closed-loop simulation (the core's ``papers::p001::RunSpec``: its defaults
-    and run-mode rules; ``None`` keeps a default); returns a :class:`SeaLegRun`. ``sensor``:
-    ``counts_per_rev`` (required), ``angle_noise_std`` (0), ``seed`` (42); ``checks``: any of
-    ``saturation_share``, ``tracking_bound``, ``max_angle``, ``max_velocity``."""
+    """Runs one closed-loop simulation with the keywords of :class:`_RunSettings`; returns a
+    :class:`SeaLegRun`."""
 
-def simulate_batch(runs: list[dict[str, Any]], threads: int | None = None) -> list[SeaLegRun]:
+def simulate_batch(runs: list[_BatchRun], threads: int | None = None) -> list[SeaLegRun]:
     """Runs many independent simulations in parallel (rayon), each described by a dict of
     `simulate`'s arguments (``dt`` default 1e-3). Results come back in the order of ``runs``,
     each identical to the same run made alone, whatever ``threads`` is."""
@@ -981,15 +1030,10 @@ class HybridSitToStand:
         without stimulation: the seated rest between trials."""
 
 @final
-class AllocationStatus:
+class AllocationStatus(_Named):
     SOLVED: AllocationStatus
     ALMOST_SOLVED: AllocationStatus
     FALLBACK: AllocationStatus
-    @property
-    def value(self) -> str: ...
-    def __eq__(self, value: object, /) -> bool: ...
-    def __ne__(self, value: object, /) -> bool: ...
-    def __hash__(self) -> int: ...
 
 @final
 class AllocationStep:
@@ -1160,7 +1204,7 @@ class MpcAllocator:
         for the gradient method."""
 
 @final
-class SitToStandRun:
+class SitToStandRun(_Run):
     """One sit-to-stand trial: ``t`` (n,) logged times (s), ``x`` (n, 12) states ``[theta,
     theta', a (4), mu (4)]``, ``u`` (n, 6) commands ``[u_F (4), u_M (2)]``, ``r`` (n, 6) the
     desired motion ``[theta_d, theta_d', theta_d'']``; how the run ended (``outcome``,
@@ -1169,21 +1213,9 @@ class SitToStandRun:
     made (``allocations``, empty under the NN-ILC)."""
 
     @property
-    def t(self) -> NDArray[np.float64]: ...
-    @property
-    def x(self) -> NDArray[np.float64]: ...
-    @property
-    def u(self) -> NDArray[np.float64]: ...
-    @property
     def r(self) -> NDArray[np.float64]: ...
     @property
-    def outcome(self) -> RunOutcome: ...
-    @property
     def status(self) -> RunStatus: ...
-    @property
-    def saturated_samples(self) -> int: ...
-    @property
-    def control_samples(self) -> int: ...
     @property
     def counters(self) -> list[tuple[int, int]]: ...
     @property
@@ -1206,25 +1238,50 @@ class _TrialDefaults(TypedDict):
     log_every: int
 
 def sit_to_stand_defaults() -> _TrialDefaults: ...
+
+class _TrialSettings(TypedDict, total=False):
+    """A trial's motion, sampling and allocation (exo-py's ``TRIAL`` table on
+    ``papers::p000::TrialSpec::new``; omitted or ``None``, :func:`sit_to_stand_defaults`):
+    ``hip`` the hip constraint's 6 Bezier coefficients, ``timing`` ``[start, rise, stand,
+    descend]`` (s), ``settle`` (s), ``dt`` the RK4 step (s; the control period too unless
+    ``control_period`` is given), ``allocation`` the MPC allocation's settings (the keys of
+    :func:`allocation_defaults`)."""
+
+    hip: ArrayLike | None
+    timing: ArrayLike | None
+    settle: float | None
+    dt: float | None
+    control_period: float | None
+    allocation: dict[str, str | ArrayLike | None] | None
+
+class _TrialStart(TypedDict, total=False):
+    """A trial's start (exo-py's ``START`` table): the muscle states ``activation`` and
+    ``fatigue`` (a scalar or four values; default resting, fresh) and ``log_every``."""
+
+    activation: ArrayLike | None
+    fatigue: ArrayLike | None
+    log_every: int | None
+
+class _SitToStandSettings(_TrialSettings, _TrialStart, total=False):
+    """:func:`simulate_sit_to_stand`'s keywords: :class:`_TrialSettings`,
+    :class:`_TrialStart` and the baseline's own (exo-py's ``BASELINE`` table): ``omega`` the
+    output loop's natural frequency (rad/s), ``motor_only`` (no FES), ``allocate`` the joints
+    allocated ``(knee, hip)``."""
+
+    omega: float | None
+    motor_only: bool
+    allocate: tuple[bool, bool] | None
+
 def simulate_sit_to_stand(
     plant: HybridSitToStand | None = None,
     nominal: HybridSitToStand | None = None,
-    *,
-    hip: ArrayLike | None = None,
-    timing: ArrayLike | None = None,
-    settle: float | None = None,
-    omega: float | None = None,
-    allocation: dict[str, str | ArrayLike | None] | None = None,
-    motor_only: bool = False,
-    allocate: tuple[bool, bool] | None = None,
-    activation: ArrayLike | None = None,
-    fatigue: ArrayLike | None = None,
-    dt: float | None = None,
-    control_period: float | None = None,
-    log_every: int | None = None,
+    **settings: Unpack[_SitToStandSettings],
 ) -> SitToStandRun: ...
 
-class _NnIlcParams(TypedDict):
+class _NnIlcParams(TypedDict, total=False):
+    """The NN-ILC's parameters by keyword (exo-py's ``NN_ILC`` table; ``NnIlc.params()``
+    returns every one)."""
+
     lambda1: float
     lambda2: float
     alpha3: float
@@ -1245,27 +1302,16 @@ class _NnIlcParams(TypedDict):
     eb_sign: str
     fixed_share: tuple[float, float] | None
 
+class _NnIlcSettings(_TrialSettings, _NnIlcParams, total=False):
+    """:class:`NnIlc`'s keywords: the trial's settings and the parameters."""
+
 @final
 class NnIlc:
     def __new__(
-        cls,
-        nominal: HybridSitToStand | None = None,
-        *,
-        hip: ArrayLike | None = None,
-        timing: ArrayLike | None = None,
-        settle: float | None = None,
-        dt: float | None = None,
-        control_period: float | None = None,
-        allocation: dict[str, str | ArrayLike | None] | None = None,
-        **params: Any,
+        cls, nominal: HybridSitToStand | None = None, **settings: Unpack[_NnIlcSettings]
     ) -> NnIlc: ...
     def run_trial(
-        self,
-        plant: HybridSitToStand | None = None,
-        *,
-        activation: ArrayLike | None = None,
-        fatigue: ArrayLike | None = None,
-        log_every: int | None = None,
+        self, plant: HybridSitToStand | None = None, **start: Unpack[_TrialStart]
     ) -> SitToStandRun: ...
     def reset_trial(self) -> None: ...
     def reset(self) -> None: ...
@@ -1324,24 +1370,33 @@ class HriRun:
 
 HRI_START_POSE: list[float]
 
-def simulate_hri(
-    strategy: str,
-    *,
-    subject: dict[str, ArrayLike] | None = None,
-    params: dict[str, float] | None = None,
-    duration: float | None = None,
-    dt: float | None = None,
-    nominal_scale: float | None = None,
-    log_every: int = 1,
-) -> HriRun:
-    """Runs paper 002's interaction loop (section IV.B) for controller ``strategy`` ('C1',
-    'C2', 'C3') and one simulated subject. ``subject``: overrides of the human (``centre``,
-    ``amplitude``, ``period``, ``k_h0``, ``k_gain``, ``c_lo``, ``c_hi``, ``tremor_rms``,
-    ``seed``); ``params``: overrides of the controllers' parameters; ``duration`` defaults to
-    one period of the figure eight; omitted values are the study's
-    (``exo_core::papers::p002::HriConfig::study``)."""
+class _HriSettings(TypedDict, total=False):
+    """One interaction run's settings (exo-py's ``HRI`` table on
+    ``exo_core::papers::p002::HriConfig::study``: omitted or ``None``, the study's value):
+    ``subject`` overrides of the simulated human (``centre`` (2,), ``amplitude`` (2,),
+    ``period`` (s), ``k_h0`` (N/m), ``k_gain``, ``c_lo``, ``c_hi``, ``tremor_rms`` (N),
+    ``seed``); ``params`` overrides of the controllers' parameters (:func:`hri_default_params`);
+    ``duration`` (s, default one period of the figure eight); ``dt`` the RK4 step and control
+    period (s); ``nominal_scale`` the masses of the inner loop's nominal model relative to the
+    true arm."""
 
-def simulate_hri_batch(runs: list[dict[str, object]], *, log_every: int = 1) -> list[HriRun]:
+    subject: dict[str, ArrayLike] | None
+    params: dict[str, float] | None
+    duration: float | None
+    dt: float | None
+    nominal_scale: float | None
+
+class _HriRunSettings(_HriSettings):
+    """An entry of :func:`simulate_hri_batch`'s ``runs``: ``strategy`` (required) and
+    :class:`_HriSettings`."""
+
+    strategy: str
+
+def simulate_hri(strategy: str, *, log_every: int = 1, **settings: Unpack[_HriSettings]) -> HriRun:
+    """Runs paper 002's interaction loop (section IV.B) for controller ``strategy`` ('C1',
+    'C2', 'C3') and one simulated subject, with the keywords of :class:`_HriSettings`."""
+
+def simulate_hri_batch(runs: list[_HriRunSettings], *, log_every: int = 1) -> list[HriRun]:
     """Runs many interaction loops in parallel (rayon); ``runs`` is a list of dicts with the
     keyword arguments of :func:`simulate_hri` (``strategy`` required). Results in input
     order, identical to the serial runs whatever the thread count."""
