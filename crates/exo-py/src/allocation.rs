@@ -15,7 +15,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    core_err, count_arg, fixed, keyword, keywords_dict, matrix, named, named_enum, named_keyword,
+    broadcast, core_err, count_arg, exact, keywords, keywords_dict, matrix, named, named_enum,
     result_class, scalar, set_keywords, to_numpy2, vector, Arg, Keyword, OptArg,
 };
 use crate::errors::BindResult;
@@ -27,25 +27,23 @@ fn iterations(name: &str, v: &Bound<'_, PyAny>) -> PyResult<u32> {
 
 /// The allocation settings by keyword (Python's `AllocationSettings` and `**settings`), on
 /// top of the core's `AllocationSettings::default()`, their one home.
-pub const SETTINGS: [Keyword<AllocationSettings>; 16] = [
-    keyword!("horizon": horizon = |n, v| iterations(n, v).map(|h| h as usize)),
-    named_keyword!("solver": solver in SolverKind::NAMES, "solver"),
-    named_keyword!("formulation": formulation in FormulationKind::NAMES, "formulation"),
-    keyword!("step": step = scalar),
-    keyword!("w": weights.w = scalar),
-    keyword!("u_offset": weights.u_offset = scalar),
-    keyword!("stimulation_penalty": weights.stimulation = scalar),
-    keyword!("rate_penalty": weights.stimulation_rate = scalar),
-    keyword!("slack": weights.slack = scalar),
-    keyword!("slack_linear": weights.slack_linear = scalar),
-    keyword!("qp_tolerance": qp_tolerance = scalar),
-    keyword!("torque_scale": torque_scale = |n, v| scalar(n, v).map(Some)),
-    keyword!("stimulation_bounds": stimulation_bounds = |n, v| {
-        fixed::<2>(n, v, false).map(|b| (b[0], b[1]))
-    }),
-    keyword!("qp_max_iterations": qp_max_iterations = iterations),
-    keyword!("max_iterations": max_iterations = |n, v| iterations(n, v).map(Some)),
-    keyword!("tolerance": tolerance = |n, v| scalar(n, v).map(Some)),
+pub const SETTINGS: [Keyword<AllocationSettings>; 16] = keywords![
+    "horizon": horizon = |n, v| iterations(n, v).map(|h| h as usize);
+    "solver": solver in SolverKind::NAMES, "solver";
+    "formulation": formulation in FormulationKind::NAMES, "formulation";
+    "step": step = scalar;
+    "w": weights.w = scalar;
+    "u_offset": weights.u_offset = scalar;
+    "stimulation_penalty": weights.stimulation = scalar;
+    "rate_penalty": weights.stimulation_rate = scalar;
+    "slack": weights.slack = scalar;
+    "slack_linear": weights.slack_linear = scalar;
+    "qp_tolerance": qp_tolerance = scalar;
+    "torque_scale": torque_scale = |n, v| scalar(n, v).map(Some);
+    "stimulation_bounds": stimulation_bounds = |n, v| exact::<2>(n, v).map(|b| (b[0], b[1]));
+    "qp_max_iterations": qp_max_iterations = iterations;
+    "max_iterations": max_iterations = |n, v| iterations(n, v).map(Some);
+    "tolerance": tolerance = |n, v| scalar(n, v).map(Some);
 ];
 
 /// Keyword settings on top of the core's defaults (`None` values keep the default).
@@ -162,7 +160,7 @@ impl Inputs {
         previous: OptArg,
     ) -> PyResult<Self> {
         let pair = |name: &str, v: OptArg| -> PyResult<[f64; 2]> {
-            v.map_or(Ok([0.0; 2]), |v| Ok(fixed::<2>(name, v, true)?.into()))
+            v.map_or(Ok([0.0; 2]), |v| Ok(broadcast::<2>(name, v)?.into()))
         };
         Ok(Self {
             demand: vector("demand", demand)?,
@@ -223,38 +221,6 @@ impl PyMpcAllocator {
         self.inner.config().step
     }
 
-    /// One allocation: the stimulation to apply now and the plan's prediction.
-    #[pyo3(signature = (demand, gains, activation, fatigue, previous = None))]
-    fn step(
-        &mut self,
-        py: Python<'_>,
-        demand: Arg,
-        gains: Arg,
-        activation: Arg,
-        fatigue: Arg,
-        previous: OptArg,
-    ) -> BindResult<AllocationStep> {
-        let h = self.inner.config().horizon;
-        let inputs = Inputs::parse(h, demand, gains, activation, fatigue, previous)?;
-        Ok(AllocationStep::new(py, &self.inner.step(&inputs.input())?)?)
-    }
-
-    /// The exact cost `J` of a plan `u` of shape `(2, horizon)`.
-    #[pyo3(signature = (u, demand, gains, activation, fatigue, previous = None))]
-    fn cost(
-        &mut self,
-        u: Arg,
-        demand: Arg,
-        gains: Arg,
-        activation: Arg,
-        fatigue: Arg,
-        previous: OptArg,
-    ) -> BindResult<f64> {
-        let h = self.inner.config().horizon;
-        let inputs = Inputs::parse(h, demand, gains, activation, fatigue, previous)?;
-        Ok(self.inner.cost(&matrix("u", u, h)?.1, &inputs.input())?)
-    }
-
     /// The current plan, shape `(2, horizon)` (extensor, flexor).
     fn plan<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let mut v = self.inner.plan(0).to_vec();
@@ -276,6 +242,37 @@ impl PyMpcAllocator {
     fn qp_data(&self, py: Python<'_>) -> PyResult<Option<QpData>> {
         self.inner.qp_data().map(|d| QpData::new(py, d)).transpose()
     }
+}
+
+/// The methods whose last arguments are one allocation's [`Inputs`] (`demand, gains,
+/// activation, fatigue, previous = None`, after the named ones): `$inner` is the allocator.
+macro_rules! input_methods {
+    ($($(#[$m:meta])* fn $name:ident($py:ident $(, $arg:ident)*) -> $ret:ty = |$inner:ident, $inputs:ident| $body:expr;)*) => {
+        #[pymethods]
+        impl PyMpcAllocator {
+            $(
+                $(#[$m])*
+                #[pyo3(signature = ($($arg,)* demand, gains, activation, fatigue, previous = None))]
+                #[allow(clippy::too_many_arguments)]
+                fn $name(&mut self, $py: Python<'_>, $($arg: Arg,)* demand: Arg, gains: Arg,
+                    activation: Arg, fatigue: Arg, previous: OptArg) -> BindResult<$ret> {
+                    let h = self.inner.config().horizon;
+                    let $inputs = Inputs::parse(h, demand, gains, activation, fatigue, previous)?;
+                    let $inner = &mut self.inner;
+                    $body
+                }
+            )*
+        }
+    };
+}
+
+input_methods! {
+    /// One allocation: the stimulation to apply now and the plan's prediction.
+    fn step(py) -> AllocationStep = |a, inputs| Ok(AllocationStep::new(py, &a.step(&inputs.input())?)?);
+    /// The exact cost `J` of a plan `u` of shape `(2, horizon)`.
+    fn cost(_py, u) -> f64 = |a, inputs| {
+        Ok(a.cost(&matrix("u", u, a.config().horizon)?.1, &inputs.input())?)
+    };
 }
 
 /// Registers the allocation's classes and functions.

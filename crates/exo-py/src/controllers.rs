@@ -21,8 +21,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    core_err, fixed, getters, int_arg, keyword, keyword_pair, keyword_set, keywords_dict, optional,
-    real, scalar, set_keywords, svector_to_numpy, text, Arg, Keyword,
+    broadcast, core_err, fixed, getters, int_arg, keywords, keywords_dict, optional, real, scalar,
+    set_keywords, svector_to_numpy, text, Arg, Keyword, ToPython,
 };
 use crate::reference::joint_sample;
 use crate::sea_leg::PySeaLeg;
@@ -32,38 +32,38 @@ type Table<G> = [Keyword<LawSettings<G>>];
 /// The settings the laws share, in the constructors' order: PID takes the first, PD+G the
 /// first two, CT-SMC the first six, the super-twisting laws all eight.
 fn shared<G>() -> [Keyword<LawSettings<G>>; 8] {
-    [
-        keyword!("tau_max": tau_max = scalar),
-        keyword_set!("model": model = |n, v: Arg<'_, '_>| v.extract::<PySeaLeg>().map(|m| m.inner)
-            .map_err(|_| PyTypeError::new_err(format!("{n}: expected an exoctl.SeaLeg")))),
-        keyword_set!("motor_reference": motor_reference = |n, v| optional(n, v, text)),
+    keywords![
+        "tau_max": tau_max = scalar;
+        "model": model = |n, v: Arg<'_, '_>| v.extract::<PySeaLeg>().map(|m| m.inner)
+            .map_err(|_| PyTypeError::new_err(format!("{n}: expected an exoctl.SeaLeg"))), write_only;
+        "motor_reference": motor_reference = |n, v| optional(n, v, text), write_only;
         // Any integer (below 1 the core refuses it, naming the argument).
-        keyword!("reference_order": reference_order = |n, v| optional(n, v, |n, v| {
+        "reference_order": reference_order = |n, v| optional(n, v, |n, v| {
             Ok(int_arg(n, v)?.clamp(-1, 1 << 40) as i64)
-        })),
-        keyword!("bandwidth": bandwidth = |n, v| optional(n, v, real)),
-        keyword!("lipschitz": lipschitz = |n, v| optional(n, v, real)),
-        keyword_set!("discretisation": discretisation = text),
-        keyword!("period": period = |n, v| optional(n, v, real)),
+        });
+        "bandwidth": bandwidth = |n, v| optional(n, v, real);
+        "lipschitz": lipschitz = |n, v| optional(n, v, real);
+        "discretisation": discretisation = text, write_only;
+        "period": period = |n, v| optional(n, v, real);
     ]
 }
 
 /// CT-SMC's boundary layer, a pair of equal values (the core's `one_boundary_layer`).
 const PHI: Keyword<LawSettings<CtSmcGains>> = Keyword {
     name: "phi",
-    get: |s, py| Ok(svector_to_numpy(py, &Vector2::repeat(s.gains.phi)).into_any()),
+    get: |s, py| Vector2::repeat(s.gains.phi).to_python(py),
     set: |s, n, v| {
-        s.gains.phi = one_boundary_layer(fixed::<2>(n, v, true)?).map_err(core_err)?;
+        s.gains.phi = one_boundary_layer(broadcast::<2>(n, v)?).map_err(core_err)?;
         Ok(())
     },
 };
 
 /// CT-STSMC's settings beside its gains (not shown in `gains`).
-const ST_EXTRA: [Keyword<LawSettings<CtSuperTwistingGains>>; 2] = [
-    keyword!("sqrt_floor": gains.sqrt_floor = scalar),
-    keyword_set!("feedforward": gains.feedforward = |n, v| {
+const ST_EXTRA: [Keyword<LawSettings<CtSuperTwistingGains>>; 2] = keywords![
+    "sqrt_floor": gains.sqrt_floor = scalar;
+    "feedforward": gains.feedforward = |n, v| {
         feedforward_from_name(&text(n, v)?).map_err(core_err)
-    }),
+    }, write_only;
 ];
 
 /// How a cascaded law realises ``q_m^des'`` and ``q_m^des''`` (docs: `_core.pyi`).
@@ -72,12 +72,13 @@ const ST_EXTRA: [Keyword<LawSettings<CtSuperTwistingGains>>; 2] = [
 pub struct PyMotorReference {
     inner: MotorReference,
 }
+crate::convert::pyclass_to_python!(PyMotorReference);
 
-getters!(PyMotorReference {
-    kind = |r, _py| r.kind();
-    order = |r, _py| realisation_settings(r).0;
-    bandwidth = |r, _py| realisation_settings(r).1;
-    lipschitz = |r, _py| realisation_settings(r).2;
+getters!(PyMotorReference |r| {
+    kind: r.kind(),
+    order: realisation_settings(r).0,
+    bandwidth: realisation_settings(r).1,
+    lipschitz: realisation_settings(r).2,
 });
 
 #[pymethods]
@@ -95,10 +96,10 @@ impl PyMotorReference {
 /// The getters of a cascaded law's realisation (docs: `_core.pyi`).
 macro_rules! realisation_methods {
     ($py:ident) => {
-        getters!($py {
-            motor_reference = |c, _py| PyMotorReference { inner: c.law().realisation() };
-            realisation = |c, _py| realisation_label(&c.law().realisation(), c.law().discretisation());
-            discretisation = |c, _py| c.law().discretisation().kind();
+        getters!($py |c| {
+            motor_reference: PyMotorReference { inner: c.law().realisation() },
+            realisation: realisation_label(&c.law().realisation(), c.law().discretisation()),
+            discretisation: c.law().discretisation().kind(),
         });
     };
 }
@@ -109,7 +110,7 @@ macro_rules! realisation_methods {
 /// [`shared`]. Docs: `_core.pyi`.
 macro_rules! law_class {
     ($(#[$doc:meta])* $py:ident($name:tt, $law:ty, $nc:expr, $base:expr, ($($req:ident),*))
-     gains [$($gain:expr),* $(,)?] extra $extra:expr, shared $shared:literal) => {
+     gains [$($g:literal: $($gf:ident).+),+ $(, use $k:expr)? $(,)?] extra $extra:expr, shared $shared:literal) => {
         $(#[$doc])*
         #[pyclass(name = $name, module = "exoctl._core", from_py_object)]
         #[derive(Clone)]
@@ -118,7 +119,9 @@ macro_rules! law_class {
         }
 
         impl $py {
-            const GAINS: &'static Table<<$law as BuildLaw>::Gains> = &[$($gain),*];
+            const GAINS: &'static Table<<$law as BuildLaw>::Gains> = &keywords![
+            $($g: $($gf).+ = broadcast::<2>;)+ $(use $k;)?
+        ];
         }
 
         #[pymethods]
@@ -174,12 +177,12 @@ macro_rules! law_class {
             }
         }
 
-        getters!($py {
-            gains = |c, py| keywords_dict(py, &LawSettings::new(*c.law().gains()), Self::GAINS)?;
-            tau_max = |c, py| svector_to_numpy(py, c.law().tau_max());
-            state = |c, py| PyArray1::from_slice(py, c.state().as_slice());
-            step_status = |c, _py| if c.last_step_held() { "held" } else { "ok" };
-            held_steps = |c, _py| c.held_steps();
+        getters!($py |c, py| {
+            gains: keywords_dict(py, &LawSettings::new(*c.law().gains()), Self::GAINS)?,
+            tau_max: *c.law().tau_max(),
+            state: c.state().as_slice().to_vec(),
+            step_status: if c.last_step_held() { "held" } else { "ok" },
+            held_steps: c.held_steps(),
         });
     };
 }
@@ -190,15 +193,15 @@ law_class! {
         kp: Vector2::zeros(), kd: Vector2::zeros(), motor_damping: Vector2::zeros()
     }, (kp, kd))
     gains [
-        keyword_pair!("kp": gains.kp), keyword_pair!("kd": gains.kd),
-        keyword_pair!("motor_damping": gains.motor_damping),
+        "kp": gains.kp, "kd": gains.kd,
+        "motor_damping": gains.motor_damping,
     ] extra [], shared 2
 }
-getters!(PyPdGravity {
-    kp = |c, py| svector_to_numpy(py, &c.law().gains().kp);
-    kd = |c, py| svector_to_numpy(py, &c.law().gains().kd);
-    motor_damping = |c, py| svector_to_numpy(py, &c.law().gains().motor_damping);
-    model = |c, _py| PySeaLeg { inner: *c.law().model() };
+getters!(PyPdGravity |c| {
+    kp: c.law().gains().kp,
+    kd: c.law().gains().kd,
+    motor_damping: c.law().gains().motor_damping,
+    model: PySeaLeg { inner: *c.law().model() },
 });
 
 law_class! {
@@ -206,7 +209,7 @@ law_class! {
     PyPid("Pid", Pid, 2, PidGains {
         kp: Vector2::zeros(), ki: Vector2::zeros(), kd: Vector2::zeros()
     }, (kp, ki, kd))
-    gains [keyword_pair!("kp": gains.kp), keyword_pair!("ki": gains.ki), keyword_pair!("kd": gains.kd)]
+    gains ["kp": gains.kp, "ki": gains.ki, "kd": gains.kd]
     extra [], shared 1
 }
 
@@ -214,8 +217,8 @@ law_class! {
     /// Computed-torque sliding mode control, paper 001 eq. (17)-(26).
     PyCtSmc("CtSmc", CtSmc, CASCADE_STATES, CtSmcGains::paper(), ())
     gains [
-        keyword_pair!("k": gains.k), keyword_pair!("lambda_": gains.lambda),
-        keyword_pair!("kp_motor": gains.motor.kp), keyword_pair!("kv_motor": gains.motor.kv), PHI,
+        "k": gains.k, "lambda_": gains.lambda,
+        "kp_motor": gains.motor.kp, "kv_motor": gains.motor.kv, use PHI,
     ] extra [], shared 6
 }
 realisation_methods!(PyCtSmc);
@@ -225,9 +228,9 @@ law_class! {
     PyCtSuperTwisting("CtSuperTwisting", CtSuperTwisting, CASCADE_STATES,
         CtSuperTwistingGains::paper(), ())
     gains [
-        keyword_pair!("k1": gains.k1), keyword_pair!("k2": gains.k2),
-        keyword_pair!("lambda_": gains.lambda), keyword_pair!("kp_motor": gains.motor.kp),
-        keyword_pair!("kv_motor": gains.motor.kv),
+        "k1": gains.k1, "k2": gains.k2,
+        "lambda_": gains.lambda, "kp_motor": gains.motor.kp,
+        "kv_motor": gains.motor.kv,
     ] extra ST_EXTRA, shared 8
 }
 realisation_methods!(PyCtSuperTwisting);
@@ -237,8 +240,8 @@ law_class! {
     PyBacksteppingSuperTwisting("BacksteppingSuperTwisting", BacksteppingSuperTwisting,
         CASCADE_STATES, BacksteppingSuperTwistingGains::paper(), ())
     gains [
-        keyword_pair!("kd": gains.kd), keyword_pair!("lambda_": gains.lambda),
-        keyword_pair!("k1": gains.k1), keyword_pair!("k2": gains.k2),
+        "kd": gains.kd, "lambda_": gains.lambda,
+        "k1": gains.k1, "k2": gains.k2,
     ] extra [], shared 8
 }
 realisation_methods!(PyBacksteppingSuperTwisting);

@@ -34,13 +34,11 @@ pub fn core_err(e: ExoError) -> PyErr {
 /// range checks' business, and they raise `ValueError` naming `name` (not `OverflowError`).
 pub fn int_arg(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<i128> {
     if obj.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(PyTypeError::new_err(format!(
-            "{name}: expected an integer, got bool"
-        )));
+        return Err(type_err(name, "an integer, got bool"));
     }
     let index = obj
         .call_method0("__index__")
-        .map_err(|_| PyTypeError::new_err(format!("{name}: expected an integer")))?;
+        .map_err(|_| type_err(name, "an integer"))?;
     index.extract::<i128>().map_err(|_| {
         range_err(
             name,
@@ -66,6 +64,11 @@ pub fn value_err(name: &str, reason: impl std::fmt::Display) -> PyErr {
     InvalidArgumentError::new_err(format!("{name}: {reason}"))
 }
 
+/// `TypeError` naming `name`: "`name`: expected `what`".
+pub fn type_err(name: &str, what: impl std::fmt::Display) -> PyErr {
+    PyTypeError::new_err(format!("{name}: expected {what}"))
+}
+
 /// `OutOfRangeError` (a `ValueError`) naming `name`: a number outside its interval.
 pub fn range_err(name: &str, reason: impl std::fmt::Display) -> PyErr {
     OutOfRangeError::new_err(format!("{name}: {reason}"))
@@ -89,8 +92,7 @@ fn check_finite(name: &str, values: &[f64]) -> PyResult<()> {
 /// A float, complex numbers refused (what [`scalar`] and [`real`] share).
 fn real_number(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
     refuse_complex(name, obj)?;
-    obj.extract()
-        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a real number")))
+    obj.extract().map_err(|_| type_err(name, "a real number"))
 }
 
 /// A finite float.
@@ -128,9 +130,10 @@ pub fn refuse_complex(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<()> {
         false
     };
     if complex {
-        return Err(PyTypeError::new_err(format!(
-            "{name}: expected real numbers, got complex (pass the real part explicitly)"
-        )));
+        return Err(type_err(
+            name,
+            "real numbers, got complex (pass the real part explicitly)",
+        ));
     }
     Ok(())
 }
@@ -138,9 +141,9 @@ pub fn refuse_complex(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<()> {
 /// A finite 1-D array-like of any length, copied into a `Vec`.
 pub fn vector(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     refuse_complex(name, obj)?;
-    let arr: PyArrayLike1<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
-        PyTypeError::new_err(format!("{name}: expected a 1-D array of real numbers"))
-    })?;
+    let arr: PyArrayLike1<'_, f64, AllowTypeChange> = obj
+        .extract()
+        .map_err(|_| type_err(name, "a 1-D array of real numbers"))?;
     let v: Vec<f64> = arr.as_array().iter().copied().collect();
     check_finite(name, &v)?;
     Ok(v)
@@ -172,9 +175,9 @@ pub fn fixed<const N: usize>(
 /// A finite 2-D array-like with `cols` columns; returns the row count and row-major data.
 pub fn matrix(name: &str, obj: &Bound<'_, PyAny>, cols: usize) -> PyResult<(usize, Vec<f64>)> {
     refuse_complex(name, obj)?;
-    let arr: PyArrayLike2<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
-        PyTypeError::new_err(format!("{name}: expected a 2-D array of real numbers"))
-    })?;
+    let arr: PyArrayLike2<'_, f64, AllowTypeChange> = obj
+        .extract()
+        .map_err(|_| type_err(name, "a 2-D array of real numbers"))?;
     let view = arr.as_array();
     let (rows, c) = view.dim();
     if c != cols {
@@ -231,9 +234,37 @@ impl<const R: usize, const C: usize> ToPython for nalgebra::SMatrix<f64, R, C> {
     }
 }
 
-impl ToPython for f64 {
+/// [`ToPython`] for values PyO3 converts as they are (numbers, flags, strings).
+macro_rules! to_python_as_is {
+    ($($ty:ty),*) => {$(
+        impl ToPython for $ty {
+            fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                pyo3::IntoPyObjectExt::into_bound_py_any(self.clone(), py)
+            }
+        }
+    )*};
+}
+to_python_as_is!(f64, usize, u32, u64, i64, bool, String, &'static str);
+
+/// A list of the values (as PyO3 converts a Rust array).
+impl<T: ToPython, const N: usize> ToPython for [T; N] {
     fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(pyo3::types::PyFloat::new(py, *self).into_any())
+        let items = self.iter().map(|v| v.to_python(py));
+        Ok(pyo3::types::PyList::new(py, items.collect::<PyResult<Vec<_>>>()?)?.into_any())
+    }
+}
+
+/// A `(n,)` array.
+impl ToPython for Vec<f64> {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(PyArray1::from_slice(py, self).into_any())
+    }
+}
+
+/// The Python object itself (a dict, an array built by hand).
+impl<T> ToPython for Bound<'_, T> {
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(self.as_any().clone().unbind().into_bound(py))
     }
 }
 
@@ -301,21 +332,55 @@ impl<T> Clone for Keyword<T> {
 }
 impl<T> Copy for Keyword<T> {}
 
-/// A [`Keyword`] for the field `t.$f` (a `Copy` value, read out as it is), written as
-/// `$conv(name, value)?`.
-macro_rules! keyword {
-    ($name:literal: $($f:tt).+ = $conv:expr) => {
+/// A [`Keyword`] table of a struct `T`, every entry ended by `;`, in the order written. A
+/// value is read out through [`ToPython`] and written as `conv(name, value)?`:
+/// - `"name": field.path = conv;` the field `t.field.path`;
+/// - `"name": field.path = conv, write_only;` read back as `None` (no `params()` shows it);
+/// - `"name": field.path = conv, shown f;` read back as `f(t.field.path)` (e.g. a flag by name);
+/// - `"name": field in TABLE, "what";` a value named by a `(name, value)` table ([`named`]);
+/// - `[a, b, c] = conv;` a run of fields named as their keywords;
+/// - `use KEYWORD;` a [`Keyword`] written out.
+macro_rules! keywords {
+    (@ [$($k:expr,)*]) => { [$($k),*] };
+    (@ [$($k:expr,)*] $name:literal: $($f:tt).+ = $conv:expr, write_only; $($rest:tt)*) => {
+        $crate::convert::keywords!(@ [$($k,)* $crate::convert::keywords!(@one $name,
+            |_, py| Ok(py.None().into_bound(py)), $($f).+ = $conv),] $($rest)*)
+    };
+    (@ [$($k:expr,)*] $name:literal: $($f:tt).+ = $conv:expr, shown $shown:expr; $($rest:tt)*) => {
+        $crate::convert::keywords!(@ [$($k,)* $crate::convert::keywords!(@one $name,
+            |t, py| $crate::convert::ToPython::to_python(&$shown(t.$($f).+), py),
+            $($f).+ = $conv),] $($rest)*)
+    };
+    (@ [$($k:expr,)*] $name:literal: $($f:tt).+ = $conv:expr; $($rest:tt)*) => {
+        $crate::convert::keywords!(@ [$($k,)* $crate::convert::keywords!(@one $name,
+            |t, py| $crate::convert::ToPython::to_python(&t.$($f).+, py), $($f).+ = $conv),]
+            $($rest)*)
+    };
+    (@ [$($k:expr,)*] $name:literal: $f:ident in $table:expr, $what:literal; $($rest:tt)*) => {
+        $crate::convert::keywords!(@ [$($k,)*] $name: $f = |n, v| {
+            $crate::convert::named(n, $what, &$crate::convert::text(n, v)?, &$table)
+        }, shown |v| $crate::convert::name_of(&v, &$table); $($rest)*)
+    };
+    (@ [$($k:expr,)*] [$($f:ident),+ $(,)?] = $conv:expr; $($rest:tt)*) => {
+        $crate::convert::keywords!(@ [$($k,)* $($crate::convert::keywords!(@one stringify!($f),
+            |t, py| $crate::convert::ToPython::to_python(&t.$f, py), $f = $conv),)+] $($rest)*)
+    };
+    (@ [$($k:expr,)*] use $e:expr; $($rest:tt)*) => {
+        $crate::convert::keywords!(@ [$($k,)* $e,] $($rest)*)
+    };
+    (@one $name:expr, $get:expr, $($f:tt).+ = $conv:expr) => {
         $crate::convert::Keyword {
             name: $name,
-            get: |t, py| pyo3::IntoPyObjectExt::into_bound_py_any(t.$($f).+, py),
+            get: $get,
             set: |t, n, v| {
                 t.$($f).+ = $conv(n, v)?;
                 Ok(())
             },
         }
     };
+    ($($entries:tt)*) => { $crate::convert::keywords!(@ [] $($entries)*) };
 }
-pub(crate) use keyword;
+pub(crate) use keywords;
 
 /// The error for a keyword `name` that `known` does not hold: an `UnknownKeywordError`
 /// (both an `InvalidArgumentError` and a `TypeError`) naming it and listing the known ones.
@@ -366,28 +431,31 @@ pub fn keywords_dict<'py, T>(
     Ok(d)
 }
 
-// ---- b1 ----
-
 /// A real number (not a bool), NaN and infinities included (the range rules are the core's).
 pub fn real(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
     if obj.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(PyTypeError::new_err(format!(
-            "{name}: expected a real number, got bool"
-        )));
+        return Err(type_err(name, "a real number, got bool"));
     }
     real_number(name, obj)
 }
 
 /// A string argument.
 pub fn text(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<String> {
-    obj.extract()
-        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a string")))
+    obj.extract().map_err(|_| type_err(name, "a string"))
 }
 
 /// A bool argument.
 pub fn flag(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<bool> {
-    obj.extract()
-        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a bool")))
+    obj.extract().map_err(|_| type_err(name, "a bool"))
+}
+
+/// What `conv` makes of the argument, if given (`None` when omitted).
+pub fn given<T>(
+    name: &str,
+    obj: OptArg,
+    conv: fn(&str, &Bound<'_, PyAny>) -> PyResult<T>,
+) -> PyResult<Option<T>> {
+    obj.map(|v| conv(name, v)).transpose()
 }
 
 /// `None`, or what `conv` makes of the argument.
@@ -422,99 +490,30 @@ pub fn keywords_into<T>(
     Ok(target)
 }
 
-/// A [`Keyword`] table written by conversion, each conversion once:
-/// `kind conv => ["name": field, ...]; ...` makes `kind!("name": field = conv)` for each entry
-/// (`kind`: `keyword` or `keyword_set`), in the order written.
-macro_rules! keywords {
-    ($($kind:ident $conv:expr => [$($name:literal: $($f:ident).+),* $(,)?]);* $(;)?) => {
-        [$($($crate::convert::$kind!($name: $($f).+ = $conv)),*),*]
-    };
-}
-pub(crate) use keywords;
-
-/// A [`Keyword`] that is only written (an argument no `params()` reads back: its getter gives
-/// `None`), for a field that is not `Copy` or has no Python value of its own.
-macro_rules! keyword_set {
-    ($name:literal: $($f:tt).+ = $conv:expr) => {
-        $crate::convert::Keyword {
-            name: $name,
-            get: |_, py| Ok(py.None().into_bound(py)),
-            set: |t, n, v| {
-                t.$($f).+ = $conv(n, v)?;
-                Ok(())
-            },
-        }
-    };
-}
-pub(crate) use keyword_set;
-
-/// A [`Keyword`] for the field `t.$f` written as `$conv(name, value)?` and read as
-/// `$shown(t.$f)` (e.g. a mode stored as a flag, shown by its name).
-macro_rules! keyword_shown {
-    ($name:literal: $($f:tt).+ = $conv:expr, shown $shown:expr) => {
-        $crate::convert::Keyword {
-            name: $name,
-            get: |t, py| pyo3::IntoPyObjectExt::into_bound_py_any($shown(t.$($f).+), py),
-            set: |t, n, v| {
-                t.$($f).+ = $conv(n, v)?;
-                Ok(())
-            },
-        }
-    };
-}
-pub(crate) use keyword_shown;
-
-/// A [`Keyword`] for a `[hip, knee]` pair field (a scalar sets both), read as a (2,) array.
-macro_rules! keyword_pair {
-    ($name:literal: $($f:tt).+) => {
-        $crate::convert::Keyword {
-            name: $name,
-            get: |t, py| Ok($crate::convert::svector_to_numpy(py, &t.$($f).+).into_any()),
-            set: |t, n, v| {
-                t.$($f).+ = $crate::convert::fixed::<2>(n, v, true)?;
-                Ok(())
-            },
-        }
-    };
-}
-pub(crate) use keyword_pair;
-
-/// A `#[pymethods]` block of read-only properties (docs: `_core.pyi`), in one of two forms:
-/// - `getters!(PyArmLink |l| { a: l.a, mass: l.mass })`: `l` is `&self.inner`, each value goes
-///   to Python through [`ToPython`] (a doc comment may precede each);
-/// - `getters!(PySwarm { best = |s, py| to_numpy1(py, ...); })`: `s` is `&self.inner`, `py`
-///   the interpreter, and the value is anything PyO3 converts (pyclasses, strings, dicts).
+/// A `#[pymethods]` block of read-only properties (docs: `_core.pyi`), each value going to
+/// Python through [`ToPython`]: `getters!(PyArmLink |l| { a: l.a, mass: l.mass })` binds `l`
+/// to `&self.inner` (`|l, py|` names the interpreter too); a doc comment may precede each.
 macro_rules! getters {
-    ($ty:ty |$inner:ident| { $($(#[$m:meta])* $name:ident: $body:expr),* $(,)? }) => {
+    ($ty:ty |$inner:ident| { $($body:tt)* }) => {
+        $crate::convert::getters!($ty |$inner, _py| { $($body)* });
+    };
+    ($ty:ty |$inner:ident, $py:ident| { $($(#[$m:meta])* $name:ident: $body:expr),* $(,)? }) => {
         #[pymethods]
         impl $ty {
             $(
                 $(#[$m])*
                 #[getter]
                 fn $name<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-                    let $inner = &self.inner;
+                    #[allow(unused_variables)]
+                    let ($inner, $py) = (&self.inner, py);
                     let value = $body;
                     $crate::convert::ToPython::to_python(&value, py)
                 }
             )*
         }
     };
-    ($ty:ty { $($name:ident = |$inner:tt, $py:tt| $body:expr;)* }) => {
-        #[pymethods]
-        impl $ty {
-            $(
-                #[getter]
-                fn $name<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-                    let ($inner, $py) = (&self.inner, py);
-                    pyo3::IntoPyObjectExt::into_bound_py_any($body, py)
-                }
-            )*
-        }
-    };
 }
 pub(crate) use getters;
-
-// ---- b2 ----
 
 /// Writes the entries of `kwargs` that `tables` know into `target` in the tables' order, not
 /// the caller's (a later keyword refines an earlier one's effect: `control_period` after
@@ -633,26 +632,6 @@ pub fn name_of<T: PartialEq>(value: &T, table: &[(&'static str, T)]) -> &'static
         .map_or("", |(n, _)| n)
 }
 
-/// A [`Keyword`] for the field `t.$f` named by a `(name, value)` table (`what` the error
-/// calls it: "unknown solver ...").
-macro_rules! named_keyword {
-    ($name:literal: $f:ident in $table:expr, $what:literal) => {
-        $crate::convert::Keyword {
-            name: $name,
-            get: |t, py| {
-                let name = $crate::convert::name_of(&t.$f, &$table);
-                pyo3::IntoPyObjectExt::into_bound_py_any(name, py)
-            },
-            set: |t, n, v| {
-                let s = $crate::convert::text(n, v)?;
-                t.$f = $crate::convert::named(n, $what, &s, &$table)?;
-                Ok(())
-            },
-        }
-    };
-}
-pub(crate) use named_keyword;
-
 /// A frozen result pyclass (`get_all`) whose fields are each written once, with the
 /// expression that fills it from the core value: `result_class!(Ty = "Name", fn new(py, arg:
 /// Core) { field: Type = expr, ... })` defines the struct and `Ty::new(py, arg)`.
@@ -675,47 +654,6 @@ macro_rules! result_class {
     };
 }
 pub(crate) use result_class;
-
-/// A keyword table with a run of finite-float fields named as their keywords between the
-/// entries written out: `keyword_table!([entries...] scalars(a, b, c) [entries...])`, in
-/// that order.
-macro_rules! keyword_table {
-    ([$($before:expr),* $(,)?] scalars($($f:ident),+ $(,)?) [$($after:expr),* $(,)?]) => {
-        [
-            $($before,)*
-            $($crate::convert::Keyword {
-                name: stringify!($f),
-                get: |t, py| pyo3::IntoPyObjectExt::into_bound_py_any(t.$f, py),
-                set: |t, n, v| {
-                    t.$f = $crate::convert::scalar(n, v)?;
-                    Ok(())
-                },
-            },)+
-            $($after),*
-        ]
-    };
-}
-pub(crate) use keyword_table;
-
-// ---- b3 ----
-
-impl ToPython for usize {
-    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        pyo3::IntoPyObjectExt::into_bound_py_any(*self, py)
-    }
-}
-
-impl ToPython for bool {
-    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        pyo3::IntoPyObjectExt::into_bound_py_any(*self, py)
-    }
-}
-
-impl ToPython for &'static str {
-    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(pyo3::types::PyString::new(py, self).into_any())
-    }
-}
 
 /// `None`, or the value.
 impl<T: ToPython> ToPython for Option<T> {
@@ -742,21 +680,18 @@ impl<const N: usize> ToPython for Vec<SVector<f64, N>> {
     }
 }
 
-/// A [`Keyword`] like `keyword!` whose value is read out through [`ToPython`] (vectors,
-/// matrices, options).
-macro_rules! keyword_py {
-    ($name:literal: $($f:tt).+ = $conv:expr) => {
-        $crate::convert::Keyword {
-            name: $name,
-            get: |t, py| $crate::convert::ToPython::to_python(&t.$($f).+, py),
-            set: |t, n, v| {
-                t.$($f).+ = $conv(n, v)?;
-                Ok(())
-            },
-        }
-    };
+/// Calls `f(key, "arg.key", value)` for each entry of the dict argument `arg`.
+pub fn for_entries<'py>(
+    arg: &str,
+    d: Arg<'_, 'py>,
+    mut f: impl FnMut(&str, &str, &Bound<'py, PyAny>) -> PyResult<()>,
+) -> PyResult<()> {
+    for (key, value) in dict_arg(arg, d)?.iter() {
+        let key: String = key.extract()?;
+        f(&key, &format!("{arg}.{key}"), &value)?;
+    }
+    Ok(())
 }
-pub(crate) use keyword_py;
 
 /// Writes the entries of the dict argument `arg` into `target` through `table` (`None`
 /// values keep the default when `skip_none`): a value's errors name `arg.key`, and an unknown
@@ -768,23 +703,17 @@ pub fn set_entries<T>(
     table: &[Keyword<T>],
     skip_none: bool,
 ) -> PyResult<()> {
-    for (key, value) in dict_arg(arg, d)?.iter() {
-        let key: String = key.extract()?;
-        let name = format!("{arg}.{key}");
+    for_entries(arg, d, |key, name, value| {
         let Some(k) = table.iter().find(|k| k.name == key) else {
             let known = table.iter().map(|k| k.name);
-            return Err(unknown_keyword(
-                d.py(),
-                &name,
-                &format!("{arg} setting"),
-                known,
-            ));
+            let what = format!("{arg} setting");
+            return Err(unknown_keyword(d.py(), name, &what, known));
         };
-        if !(skip_none && value.is_none()) {
-            (k.set)(target, &name, &value)?;
+        match skip_none && value.is_none() {
+            true => Ok(()),
+            false => (k.set)(target, name, value),
         }
-    }
-    Ok(())
+    })
 }
 
 /// Positional `fixed::<N>` without broadcast, as a keyword converter.
@@ -799,8 +728,7 @@ pub fn broadcast<const N: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult
 
 /// The dict argument `arg` (`TypeError` naming it otherwise).
 pub fn dict_arg<'a, 'py>(arg: &str, d: Arg<'a, 'py>) -> PyResult<&'a Bound<'py, PyDict>> {
-    d.cast::<PyDict>()
-        .map_err(|_| PyTypeError::new_err(format!("{arg}: expected a dict")))
+    d.cast::<PyDict>().map_err(|_| type_err(arg, "a dict"))
 }
 
 /// A 1-D numpy array of floats.

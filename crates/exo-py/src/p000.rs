@@ -11,16 +11,15 @@ use exo_core::papers::p000::{
 };
 use nalgebra::Vector2;
 use numpy::PyArray1;
-use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use pyo3::IntoPyObjectExt;
 
 use crate::allocation::{AllocationLog, SETTINGS};
 use crate::convert::{
-    array_methods, core_err, count_arg, fixed, int_arg, keyword, keyword_table, keywords_dict,
-    matrix, named_keyword, result_class, scalar, set_keywords, svector_to_numpy, take_keywords,
-    to_numpy1, to_numpy2, Arg, Keyword, OptArg,
+    array_methods, broadcast, core_err, count_arg, dict_arg, exact, fixed, flag, int_arg, keywords,
+    keywords_dict, matrix, optional, result_class, scalar, set_keywords, svector_to_numpy,
+    take_keywords, to_numpy1, to_numpy2, type_err, Arg, Keyword, OptArg, ToPython,
 };
 use crate::errors::BindResult;
 use crate::results::{RunOutcome, RunStatus};
@@ -243,69 +242,61 @@ impl SitToStandRun {
     }
 }
 
-fn typed(name: &str, what: &str) -> PyErr {
-    PyTypeError::new_err(format!("{name}: expected {what}"))
-}
-
 /// A trial's motion, sampling and allocation by keyword, on top of `TrialSpec::new` (their
 /// one home; `TrialSpec::validate` holds the rules). Applied in this order: `dt` sets the
 /// control period too, unless `control_period` follows.
-const TRIAL: [Keyword<TrialSpec>; 6] = [
-    keyword!("hip": hip = |n, v| fixed::<6>(n, v, false).map(Into::into)),
-    keyword!("timing": timing = |n, v| fixed::<4>(n, v, false).map(Into::into)),
-    keyword!("settle": settle = scalar),
-    Keyword {
+const TRIAL: [Keyword<TrialSpec>; 6] = keywords![
+    "hip": hip = |n, v| exact::<6>(n, v).map(Into::into);
+    "timing": timing = |n, v| exact::<4>(n, v).map(Into::into);
+    "settle": settle = scalar;
+    use Keyword {
         name: "dt",
-        get: |t, py| t.dt.into_bound_py_any(py),
+        get: |t, py| t.dt.to_python(py),
         set: |t, n, v| {
             t.set_dt(scalar(n, v)?);
             Ok(())
         },
-    },
-    keyword!("control_period": control_period = scalar),
-    Keyword {
+    };
+    "control_period": control_period = scalar;
+    use Keyword {
         name: "allocation",
-        get: |t, py| match &t.allocation {
-            Some(s) => Ok(keywords_dict(py, s, &SETTINGS)?.into_any()),
-            None => Ok(py.None().into_bound(py)),
+        get: |t, py| {
+            let d = t.allocation.as_ref().map(|s| keywords_dict(py, s, &SETTINGS));
+            d.transpose()?.to_python(py)
         },
         set: |t, n, v| {
-            let d = v
-                .cast::<PyDict>()
-                .map_err(|_| typed(n, "a dict of settings"))?;
-            t.allocation = Some(crate::allocation::settings(Some(d))?);
+            t.allocation = Some(crate::allocation::settings(Some(dict_arg(n, v)?))?);
             Ok(())
         },
-    },
+    };
 ];
 
 /// A run's start: the muscle state and the log decimation.
-const START: [Keyword<TrialSpec>; 3] = [
-    keyword!("activation": activation = per_muscle),
-    keyword!("fatigue": fatigue = per_muscle),
-    keyword!("log_every": log_every = |n, v| count_arg(n, v, 1, usize::MAX as i128)),
+const START: [Keyword<TrialSpec>; 3] = keywords![
+    [activation, fatigue] = per_muscle;
+    "log_every": log_every = |n, v| count_arg(n, v, 1, usize::MAX as i128);
 ];
 
 /// The baseline's own: its gains, the FES switch and the joints allocated.
-const BASELINE: [Keyword<TrialSpec>; 3] = [
-    Keyword {
+const BASELINE: [Keyword<TrialSpec>; 3] = keywords![
+    use Keyword {
         name: "omega",
-        get: |t, py| t.omega().into_bound_py_any(py),
+        get: |t, py| t.omega().to_python(py),
         set: |t, n, v| t.set_omega(scalar(n, v)?).map_err(core_err),
-    },
-    Keyword {
+    };
+    use Keyword {
         name: "motor_only",
-        get: |t, py| t.allocation.is_none().into_bound_py_any(py),
+        get: |t, py| t.allocation.is_none().to_python(py),
         set: |t, n, v| {
-            if v.extract::<bool>().map_err(|_| typed(n, "a bool"))? {
+            if flag(n, v)? {
                 t.allocation = None;
             }
             Ok(())
         },
-    },
-    keyword!("allocate": allocate = |n, v: Arg| -> PyResult<[bool; 2]> {
-        v.extract::<(bool, bool)>().map(Into::into).map_err(|_| typed(n, "a pair of bools"))
-    }),
+    };
+    "allocate": allocate = |n, v: Arg| -> PyResult<[bool; 2]> {
+        v.extract::<(bool, bool)>().map(Into::into).map_err(|_| type_err(n, "a pair of bools"))
+    };
 ];
 
 /// One sit-to-stand trial (rise, stand, sit) under the computed-torque baseline with the MPC
@@ -333,33 +324,22 @@ pub fn simulate_sit_to_stand(
 }
 
 /// The NN-ILC's parameters by keyword, on top of `NnIlcParams::default()` (their one home).
-const NN_ILC: [Keyword<NnIlcParams>; 19] = keyword_table!(
-    [
-        keyword!("lambda1": lambda.0 = scalar),
-        keyword!("lambda2": lambda.1 = scalar),
-    ]
-    scalars(alpha3, switching, boundary_layer, beta2, gamma, b_q, xi)
-    [
-        keyword!("kappa1": kappa.0 = scalar),
-        keyword!("kappa2": kappa.1 = scalar),
-        keyword!("beta": beta = scalar),
-        keyword!("omega_width": omega_width = scalar),
-        keyword!("hidden": hidden = |n, v| count_arg(n, v, 1, u64::MAX as i128)),
-        keyword!("omega_nodes": omega_nodes = |n, v| count_arg(n, v, 1, u64::MAX as i128)),
-        keyword!("seed": seed = |n, v| {
-            let seed = int_arg(n, v)?;
-            u64::try_from(seed).map_err(|_| typed(n, "a non-negative integer"))
-        }),
-        keyword!("learning": learning = |n, v: Arg| v.extract().map_err(|_| typed(n, "a bool"))),
-        named_keyword!("eb_sign": eb_sign in EbSign::NAMES, "sign"),
-        keyword!("fixed_share": fixed_share = |n, v: Arg| -> PyResult<_> {
-            match v.is_none() {
-                true => Ok(None),
-                false => Ok(Some(fixed::<2>(n, v, true)?.into())),
-            }
-        }),
-    ]
-);
+const NN_ILC: [Keyword<NnIlcParams>; 19] = keywords![
+    "lambda1": lambda.0 = scalar;
+    "lambda2": lambda.1 = scalar;
+    [alpha3, switching, boundary_layer, beta2, gamma, b_q, xi] = scalar;
+    "kappa1": kappa.0 = scalar;
+    "kappa2": kappa.1 = scalar;
+    [beta, omega_width] = scalar;
+    [hidden, omega_nodes] = |n, v| count_arg(n, v, 1, u64::MAX as i128);
+    "seed": seed = |n, v| {
+        let seed = int_arg(n, v)?;
+        u64::try_from(seed).map_err(|_| type_err(n, "a non-negative integer"))
+    };
+    "learning": learning = flag;
+    "eb_sign": eb_sign in EbSign::NAMES, "sign";
+    "fixed_share": fixed_share = |n, v| optional(n, v, |n, v| Ok(broadcast::<2>(n, v)?.into()));
+];
 
 /// Paper 000's NN-based iterative learning controller (eq. (9)-(28)) on the sit-to-stand
 /// exoskeleton; it keeps what it learns across trials. See `exoctl.hybrid.NnIlc`.

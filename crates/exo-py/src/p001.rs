@@ -17,9 +17,9 @@ use pyo3::types::{PyDict, PyDictMethods};
 
 use crate::controllers::law_of;
 use crate::convert::{
-    at_least_one, core_err, fixed, flag, getters, keyword, keyword_set, keyword_shown, keywords,
-    keywords_dict, keywords_into, optional, real, scalar, seed_arg, set_keywords, text, to_numpy1,
-    to_numpy2, value_err, vector, Arg, Keyword, OptArg,
+    at_least_one, broadcast, core_err, exact, flag, getters, keywords, keywords_dict,
+    keywords_into, optional, real, scalar, seed_arg, set_keywords, text, to_numpy1, to_numpy2,
+    value_err, vector, Arg, Keyword, OptArg,
 };
 use crate::reference::PyGaitReference;
 use crate::results::RunOutcome;
@@ -31,32 +31,31 @@ fn inner_loop(name: &str, v: Arg<'_, '_>) -> PyResult<bool> {
 }
 
 /// `simulate`'s keywords after `dt`, on the core's `RunSpec` (its defaults; `None` keeps one).
-const RUN: [Keyword<RunSpec>; 11] = [
-    keyword!("control_period": control_period = |n, v| real(n, v).map(Some)),
-    keyword_set!("x0": x0 = |n, v| fixed::<8>(n, v, false).map(Some)),
-    keyword_set!("u_limit": u_limit = |n, v| fixed::<2>(n, v, true).map(Some)),
-    keyword!("log_every": log_every = at_least_one),
-    keyword!("t0": t0 = real),
-    keyword_set!("integrator": integrator = |n, v| text(n, v).map(Some)),
-    keyword!("continuous": continuous = flag),
-    keyword!("jacobian_every": jacobian_every = at_least_one),
-    keyword_set!("sensor": sensor = |n, v| keywords_into(n, v, EncoderSettings::default(), &SENSOR, true).map(Some)),
-    keyword!("inner_loop": two_rate = inner_loop),
-    keyword_set!("checks": checks = |n, v| keywords_into(n, v, RunChecks::default(), &CHECKS, true)),
+const RUN: [Keyword<RunSpec>; 11] = keywords![
+    "control_period": control_period = |n, v| real(n, v).map(Some);
+    "x0": x0 = |n, v| exact::<8>(n, v).map(Some), write_only;
+    "u_limit": u_limit = |n, v| broadcast::<2>(n, v).map(Some), write_only;
+    "log_every": log_every = at_least_one;
+    "t0": t0 = real;
+    "integrator": integrator = |n, v| text(n, v).map(Some), write_only;
+    "continuous": continuous = flag;
+    "jacobian_every": jacobian_every = at_least_one;
+    "sensor": sensor = |n, v| keywords_into(n, v, EncoderSettings::default(), &SENSOR, true).map(Some), write_only;
+    "inner_loop": two_rate = inner_loop;
+    "checks": checks = |n, v| keywords_into(n, v, RunChecks::default(), &CHECKS, true), write_only;
 ];
 
 /// The encoders' settings (`sensor`), on the core's `EncoderSettings::default()` (whose
 /// `counts_per_rev`, 0, the core refuses: the keyword is required).
 const SENSOR: [Keyword<EncoderSettings>; 3] = keywords![
-    keyword scalar => ["counts_per_rev": counts_per_rev, "angle_noise_std": angle_noise_std];
-    keyword seed_arg => ["seed": seed];
+    [counts_per_rev, angle_noise_std] = scalar;
+    [seed] = seed_arg;
 ];
 
 /// The run checks (`checks`), on the core's `RunChecks::default()` (`inf` disables one).
-const CHECKS: [Keyword<RunChecks>; 4] = keywords![keyword real => [
-    "saturation_share": saturation_share, "tracking_bound": tracking_bound,
-    "max_angle": max_angle, "max_velocity": max_velocity,
-]];
+const CHECKS: [Keyword<RunChecks>; 4] = keywords![
+    [saturation_share, tracking_bound, max_angle, max_velocity] = real;
+];
 
 /// The checked run of `simulate`'s arguments (the core's `RunSpec::prepare`, on the GIL).
 fn prepare(
@@ -187,13 +186,13 @@ fn run_result(
 }
 
 /// Where `closed_loop_jacobian` is taken, on the core's `JacobianAt::new` (its defaults).
-const AT: [Keyword<JacobianAt>; 6] = [
-    keyword!("t": t = real),
-    keyword_set!("x": x = |n, v| optional(n, v, |n, v| fixed::<8>(n, v, false))),
-    keyword_set!("xc": xc = |n, v| optional(n, v, vector).map(Option::unwrap_or_default)),
-    keyword_set!("u_limit": u_limit = |n, v| optional(n, v, |n, v| fixed::<2>(n, v, true))),
-    keyword!("control_period": control_period = |n, v| optional(n, v, real)),
-    keyword!("dt": dt = real),
+const AT: [Keyword<JacobianAt>; 6] = keywords![
+    "t": t = real;
+    "x": x = |n, v| optional(n, v, exact::<8>), write_only;
+    "xc": xc = |n, v| optional(n, v, vector).map(Option::unwrap_or_default), write_only;
+    "u_limit": u_limit = |n, v| optional(n, v, broadcast::<2>), write_only;
+    "control_period": control_period = |n, v| optional(n, v, real);
+    "dt": dt = real;
 ];
 
 /// Jacobian of the closed loop (the core's `papers::p001::closed_loop_jacobian`; docs:
@@ -214,14 +213,12 @@ pub fn closed_loop_jacobian<'py>(
 }
 
 /// A test condition's settings by keyword, on the core's `Condition::new` (its defaults).
-const CONDITION: [Keyword<Condition>; 7] = [
-    keyword!("mass_scale": mass_scale = real),
-    keyword!("link_damping": link_damping = real),
-    keyword!("control_period": control_period = |n, v| optional(n, v, real)),
-    keyword!("counts_per_rev": counts_per_rev = |n, v| optional(n, v, real)),
-    keyword!("angle_noise_std": angle_noise_std = real),
-    keyword!("seed": seed = seed_arg),
-    keyword_shown!("inner_loop": continuous_inner_loop = inner_loop, shown inner_loop_name),
+const CONDITION: [Keyword<Condition>; 7] = keywords![
+    [mass_scale, link_damping] = real;
+    [control_period, counts_per_rev] = |n, v| optional(n, v, real);
+    "angle_noise_std": angle_noise_std = real;
+    "seed": seed = seed_arg;
+    "inner_loop": continuous_inner_loop = inner_loop, shown inner_loop_name;
 ];
 
 /// Paper 001's test condition, `papers::p001::Condition` (docs: `_core.pyi`).
@@ -230,9 +227,7 @@ pub struct PyTestCondition {
     inner: Condition,
 }
 
-getters!(PyTestCondition {
-    name = |c, _py| c.name.clone();
-});
+getters!(PyTestCondition |c| { name: c.name.clone() });
 
 #[pymethods]
 impl PyTestCondition {

@@ -20,42 +20,15 @@ use pyo3::IntoPyObjectExt;
 
 use crate::arm::PySerialArm;
 use crate::convert::{
-    broadcast, core_err, count_arg, dict_arg, exact, fixed, getters, keyword, keyword_py,
+    broadcast, core_err, count_arg, exact, flag, for_entries, getters, given, keywords,
     keywords_dict, scalar, set_entries, set_keywords, svector_to_numpy, to_numpy1, to_numpy2,
-    value_err, Arg, Arr, Columns, Keyword, OptArg, PyArr,
+    type_err, value_err, Arg, Arr, Columns, Keyword, OptArg, PyArr, ToPython,
 };
 use crate::errors::BindResult;
 use crate::results::{fields_by_name, RunOutcome, RunStatus};
 
-type V4 = SVector<f64, 4>;
-
-/// Four values from a scalar or a length-4 array-like, if given.
-fn v4(name: &str, obj: OptArg) -> PyResult<Option<V4>> {
-    obj.map(|v| fixed::<4>(name, v, true)).transpose()
-}
-
-/// A finite float, if given (the errors name the argument).
-fn real(name: &str, obj: OptArg) -> PyResult<Option<f64>> {
-    obj.map(|v| scalar(name, v)).transpose()
-}
-
 fn model_of(model: Option<PySerialArm>) -> SerialArm<4> {
     model.map_or_else(p002::panda4, |m| m.inner)
-}
-
-fn finite_t(t: f64) -> PyResult<f64> {
-    t.is_finite()
-        .then_some(t)
-        .ok_or_else(|| value_err("t", "must be finite"))
-}
-
-/// Writes each given value into its slot.
-macro_rules! set_given {
-    ($($slot:expr => $value:expr),* $(,)?) => {{
-        $(if let Some(v) = $value {
-            $slot = v;
-        })*
-    }};
 }
 
 /// `step` and `reset` of the tracking laws (M1, M2/M3).
@@ -64,8 +37,8 @@ macro_rules! law_step {
         #[pymethods]
         impl $ty {
             /// One sample: ``y = [q, qd]`` (8,), ``reference`` rows ``q_c, q_c'`` (1 to 5, 4).
-            fn step<'py>(&mut self, py: Python<'py>, t: f64, y: Arg, reference: Arg) -> PyArr<'py> {
-                let (t, y) = (finite_t(t)?, fixed::<8>("y", y, false)?);
+            fn step<'py>(&mut self, py: Python<'py>, t: Arg, y: Arg, reference: Arg) -> PyArr<'py> {
+                let (t, y) = (scalar("t", t)?, exact::<8>("y", y)?);
                 let r = crate::reference::joint_rows::<4>(reference)?;
                 Ok(svector_to_numpy(py, &self.inner.step(t, &y, &r)))
             }
@@ -101,9 +74,9 @@ impl PyArmPdGravity {
         model: Option<PySerialArm>,
         tau_max: OptArg,
     ) -> BindResult<Self> {
-        let kp = v4("kp", kp)?.unwrap_or(V4::repeat(p002::PD_KP));
-        let kd = v4("kd", kd)?.unwrap_or(V4::repeat(p002::PD_KD));
-        let tau_max = real("tau_max", tau_max)?.unwrap_or(p002::TAU_MAX);
+        let kp = given("kp", kp, broadcast::<4>)?.unwrap_or(SVector::repeat(p002::PD_KP));
+        let kd = given("kd", kd, broadcast::<4>)?.unwrap_or(SVector::repeat(p002::PD_KD));
+        let tau_max = given("tau_max", tau_max, scalar)?.unwrap_or(p002::TAU_MAX);
         let inner = ArmPdGravity::new(kp, kd, model_of(model), tau_max)?;
         Ok(Self { inner })
     }
@@ -172,30 +145,23 @@ pub struct PyPrescribedPerformance {
 }
 
 /// M2/M3's gains by keyword: one table for the constructor and `gains`.
-const PPC_GAINS: [Keyword<PpcGains<4>>; 10] = [
-    keyword_py!("k1": k1 = broadcast::<4>),
-    keyword_py!("k2": k2 = broadcast::<4>),
-    keyword_py!("r1": r1 = broadcast::<4>),
-    keyword_py!("r2": r2 = broadcast::<4>),
-    keyword_py!("h1": h1 = broadcast::<4>),
-    keyword_py!("h2": h2 = broadcast::<4>),
-    keyword_py!("gamma": gamma = broadcast::<4>),
-    keyword!("p": p = scalar),
-    keyword!("delta": delta = scalar),
-    keyword!("lambda_max": lambda_max = scalar),
+const PPC_GAINS: [Keyword<PpcGains<4>>; 10] = keywords![
+    [k1, k2, r1, r2, h1, h2, gamma] = broadcast::<4>;
+    [p, delta, lambda_max] = scalar;
 ];
 
 /// Writes keyword `name` into `spec` (the gains, the network, the scalars of
 /// [`PpcSpec::set_scalar`]); `TypeError` for a name that is none of them.
 fn set_ppc(spec: &mut PpcSpec, name: &str, v: Arg) -> PyResult<()> {
-    let typed = |what: &str| PyTypeError::new_err(format!("{name}: expected {what}"));
     if let Some(k) = PPC_GAINS.iter().find(|k| k.name == name) {
         return (k.set)(&mut spec.gains, name, v);
     }
     match name {
-        "nodes" => spec.nodes = v.extract().map_err(|_| typed("an integer"))?,
-        "use_network" => spec.use_network = v.extract().map_err(|_| typed("a bool"))?,
-        "centre_range" => spec.centre_range = v.extract().map_err(|_| typed("a pair (lo, hi)"))?,
+        "nodes" => spec.nodes = v.extract().map_err(|_| type_err(name, "an integer"))?,
+        "use_network" => spec.use_network = flag(name, v)?,
+        "centre_range" => {
+            spec.centre_range = v.extract().map_err(|_| type_err(name, "a pair (lo, hi)"))?;
+        }
         _ if PpcSpec::SCALARS.contains(&name) => {
             spec.set_scalar(name, scalar(name, v)?);
         }
@@ -238,8 +204,8 @@ impl PyPrescribedPerformance {
             .filter(|(_, v)| !v.is_none())
         {
             match key.extract::<String>()?.as_str() {
-                "fallback_kp" => kp = v4("fallback_kp", Some(&v))?,
-                "fallback_kd" => kd = v4("fallback_kd", Some(&v))?,
+                "fallback_kp" => kp = Some(broadcast::<4>("fallback_kp", &v)?),
+                "fallback_kd" => kd = Some(broadcast::<4>("fallback_kd", &v)?),
                 name => set_ppc(&mut spec, name, &v)?,
             }
         }
@@ -309,26 +275,22 @@ getters!(PyArmRun |r| {
 });
 
 /// Eq. (44)'s keys (``reference=`` of :func:`simulate_arm`).
-const TRAJECTORY: [Keyword<DesiredTrajectory>; 4] = [
-    keyword!("period": period = scalar),
-    keyword_py!("offset": offset = broadcast::<4>),
-    keyword_py!("cos": cos = broadcast::<4>),
-    keyword_py!("sin": sin = broadcast::<4>),
+const TRAJECTORY: [Keyword<DesiredTrajectory>; 4] = keywords![
+    [period] = scalar;
+    [offset, cos, sin] = broadcast::<4>;
 ];
 
 /// :func:`simulate_arm`'s keywords, on `TrackingSpec::default` (section IV.A).
-const TRACKING: [Keyword<TrackingSpec>; 7] = [
-    keyword!("duration": duration = scalar),
-    keyword!("dt": dt = scalar),
-    keyword_py!("q0": q0 = exact::<4>),
-    keyword_py!("qd0": qd0 = exact::<4>),
-    keyword!("u_limit": u_limit = scalar),
-    Keyword {
+const TRACKING: [Keyword<TrackingSpec>; 7] = keywords![
+    [duration, dt] = scalar;
+    [q0, qd0] = exact::<4>;
+    [u_limit] = scalar;
+    use Keyword {
         name: "reference",
-        get: |s, py| Ok(keywords_dict(py, &s.reference, &TRAJECTORY)?.into_any()),
+        get: |s, py| keywords_dict(py, &s.reference, &TRAJECTORY)?.to_python(py),
         set: |s, n, v| set_entries(&mut s.reference, n, v, &TRAJECTORY, false),
-    },
-    keyword!("log_every": log_every = |n, v| count_arg(n, v, 0, 1 << 62)),
+    };
+    "log_every": log_every = |n, v| count_arg(n, v, 0, 1 << 62);
 ];
 
 /// Runs paper 002's tracking loop (section IV.A): `plant` under a copy of `controller`.
@@ -341,14 +303,14 @@ pub fn simulate_arm(
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<PyArmRun> {
     let plant = plant.extract::<PySerialArm>();
-    let plant = plant.map_err(|_| PyTypeError::new_err("plant: expected an exoctl.SerialArm"))?;
+    let plant = plant.map_err(|_| type_err("plant", "an exoctl.SerialArm"))?;
     let mut law = if let Ok(c) = controller.extract::<PyArmPdGravity>() {
         TrackingLaw::Pd(c.inner)
     } else if let Ok(c) = controller.extract::<PyPrescribedPerformance>() {
         TrackingLaw::Ppc(c.inner)
     } else {
-        let what = "controller: expected exoctl.controllers.ArmPdGravity or PrescribedPerformance";
-        return Err(PyTypeError::new_err(what).into());
+        let what = "exoctl.controllers.ArmPdGravity or PrescribedPerformance";
+        return Err(type_err("controller", what).into());
     };
     let mut spec = TrackingSpec::default();
     set_keywords(&mut spec, kwargs, &TRACKING, "simulate_arm argument", true)?;
@@ -390,45 +352,38 @@ getters!(PyHriRun |l| {
 
 /// The overrides of the simulated subject (``subject=``).
 fn set_subject(h: &mut HumanParams, arg: &str, d: Arg) -> PyResult<()> {
-    for (key, value) in dict_arg(arg, d)?.iter() {
-        let name: String = key.extract()?;
-        let n = format!("{arg}.{name}");
-        match name.as_str() {
-            "centre" => h.centre = exact::<2>(&n, &value)?,
-            "amplitude" => h.amplitude = broadcast::<2>(&n, &value)?,
+    for_entries(arg, d, |key, n, value| {
+        match key {
+            "centre" => h.centre = exact::<2>(n, value)?,
+            "amplitude" => h.amplitude = broadcast::<2>(n, value)?,
             "seed" => h.seed = value.extract()?,
-            _ => h.set(&name, scalar(&n, &value)?).map_err(core_err)?,
+            _ => h.set(key, scalar(n, value)?).map_err(core_err)?,
         }
-    }
-    Ok(())
+        Ok(())
+    })
 }
 
 /// The overrides of the controllers' parameters (``params=``, by `HriParams::named`).
 fn set_params(p: &mut HriParams, arg: &str, d: Arg) -> PyResult<()> {
-    for (key, value) in dict_arg(arg, d)?.iter() {
-        let name: String = key.extract()?;
-        p.set(&name, scalar(&format!("{arg}.{name}"), &value)?)
-            .map_err(core_err)?;
-    }
-    Ok(())
+    for_entries(arg, d, |key, n, value| {
+        p.set(key, scalar(n, value)?).map_err(core_err)
+    })
 }
 
 /// :func:`simulate_hri`'s keywords besides ``strategy`` and ``log_every``, on
 /// `HriConfig::study` (``subject`` reads back as ``None``: it is written only).
-const HRI: [Keyword<HriConfig>; 5] = [
-    Keyword {
+const HRI: [Keyword<HriConfig>; 5] = keywords![
+    use Keyword {
         name: "subject",
         get: |_, py| Ok(py.None().into_bound(py)),
         set: |c, n, v| set_subject(&mut c.human, n, v),
-    },
-    Keyword {
+    };
+    use Keyword {
         name: "params",
         get: |c, py| c.params.named().into_bound_py_any(py),
         set: |c, n, v| set_params(&mut c.params, n, v),
-    },
-    keyword!("duration": duration = scalar),
-    keyword!("dt": dt = scalar),
-    keyword!("nominal_scale": nominal_scale = scalar),
+    };
+    [duration, dt, nominal_scale] = scalar;
 ];
 
 /// One run's configuration: the study's set-up for `strategy` with the overrides `d`
@@ -510,7 +465,7 @@ pub fn process_emg<'py>(
     cutoff: OptArg,
 ) -> BindResult<Arr<'py>> {
     let (rows, data) = crate::convert::matrix("emg", emg, CHANNELS)?;
-    let cutoff = real("cutoff", cutoff)?.unwrap_or(HriParams::paper().emg_cutoff);
+    let cutoff = given("cutoff", cutoff, scalar)?.unwrap_or(HriParams::paper().emg_cutoff);
     let mut proc = EmgProcessor::new(EmgSettings {
         rate,
         window,
@@ -523,11 +478,7 @@ pub fn process_emg<'py>(
 }
 
 /// Eq. (42)-(43)'s keywords, on the study's map.
-const STIFFNESS: [Keyword<StiffnessMap>; 3] = [
-    keyword!("varphi": varphi = scalar),
-    keyword!("k_min": k_min = scalar),
-    keyword!("k_max": k_max = scalar),
-];
+const STIFFNESS: [Keyword<StiffnessMap>; 3] = keywords![[varphi, k_min, k_max] = scalar;];
 
 /// Eq. (42)-(43): the admittance stiffness ``K_x`` for normalised envelopes ``mu_bar``.
 #[pyfunction]
@@ -556,8 +507,9 @@ pub fn synthesize_emg<'py>(
 ) -> BindResult<Bound<'py, PyAny>> {
     let c = crate::convert::vector("c", c)?;
     let p = HriParams::paper();
-    let rest = real("rest", rest)?.unwrap_or(p.emg_rest);
-    let mut synth = EmgSynth::new(rest, real("noise", noise)?.unwrap_or(p.emg_noise), seed)?;
+    let rest = given("rest", rest, scalar)?.unwrap_or(p.emg_rest);
+    let noise = given("noise", noise, scalar)?.unwrap_or(p.emg_noise);
+    let mut synth = EmgSynth::new(rest, noise, seed)?;
     let mut out = Vec::with_capacity(c.len() * CHANNELS);
     for v in c.iter() {
         out.extend_from_slice(synth.sample(*v).as_slice());
@@ -618,13 +570,12 @@ impl PyInteractionController {
         if let Some(p) = params {
             set_params(&mut cfg.params, "params", p)?;
         }
-        set_given!(
-            cfg.dt => real("dt", dt)?,
-            cfg.nominal_scale => real("nominal_scale", nominal_scale)?,
-        );
+        cfg.dt = given("dt", dt, scalar)?.unwrap_or(cfg.dt);
+        cfg.nominal_scale =
+            given("nominal_scale", nominal_scale, scalar)?.unwrap_or(cfg.nominal_scale);
         cfg.validate()?;
         if let Some(q) = q0 {
-            cfg.q0 = fixed::<4>("q0", q, false)?;
+            cfg.q0 = exact::<4>("q0", q)?;
         }
         Ok(Self {
             inner: HriController::new(&cfg)?,
@@ -636,19 +587,14 @@ impl PyInteractionController {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        t: f64,
+        t: Arg,
         q: Arg,
         qd: Arg,
         force: Arg,
         emg: Arg,
     ) -> PyArr<'py> {
-        let (t, q, qd) = (
-            finite_t(t)?,
-            fixed::<4>("q", q, false)?,
-            fixed::<4>("qd", qd, false)?,
-        );
-        let f = fixed::<2>("force", force, false)?;
-        let e = fixed::<CHANNELS>("emg", emg, false)?;
+        let (t, q, qd) = (scalar("t", t)?, exact::<4>("q", q)?, exact::<4>("qd", qd)?);
+        let (f, e) = (exact::<2>("force", force)?, exact::<CHANNELS>("emg", emg)?);
         Ok(svector_to_numpy(
             py,
             &self.inner.step(t, self.dt, &q, &qd, &f, &e),

@@ -176,11 +176,12 @@ fn human_from(name: &str, obj: Arg<'_, '_>) -> PyResult<Option<HumanSegments>> {
 pub struct PySeaLeg {
     pub inner: SeaLeg,
 }
+crate::convert::pyclass_to_python!(PySeaLeg, PySeaLegParams);
 
-getters!(PySeaLeg {
-    params = |leg, _py| PySeaLegParams { inner: *leg.params() };
-    state_dim = |_leg, _py| 8;
-    input_dim = |_leg, _py| 2;
+getters!(PySeaLeg |leg| {
+    params: PySeaLegParams { inner: *leg.params() },
+    state_dim: 8_usize,
+    input_dim: 2_usize,
 });
 
 array_methods! { PySeaLeg {

@@ -15,12 +15,9 @@ use crate::sea_leg::PySeaLeg;
 
 /// The swarm's settings by keyword, on top of the core's `PsoConfig::paper` (their one home).
 const SWARM: [Keyword<PsoConfig>; 10] = keywords![
-    keyword at_least_one => ["particles": particles, "iterations": iterations, "cycles": cycles];
-    keyword scalar => [
-        "shrink": shrink, "w_start": w_start, "w_end": w_end, "c1": c1, "c2": c2,
-        "max_velocity": max_velocity,
-    ];
-    keyword seed_arg => ["seed": seed];
+    [particles, iterations, cycles] = at_least_one;
+    [shrink, w_start, w_end, c1, c2, max_velocity] = scalar;
+    [seed] = seed_arg;
 ];
 
 /// The core's default swarm settings (section 3.1), by keyword: the defaults of `Swarm` and
@@ -69,12 +66,12 @@ impl PySwarm {
     }
 }
 
-getters!(PySwarm {
-    finished = |s, _py| s.finished();
-    best = |s, py| to_numpy1(py, s.best().to_vec());
-    best_cost = |s, _py| s.best_cost();
-    finite_evaluations = |s, _py| s.finite_evaluations();
-    history = |s, py| to_numpy1(py, s.history().to_vec());
+getters!(PySwarm |s| {
+    finished: s.finished(),
+    best: s.best().to_vec(),
+    best_cost: s.best_cost(),
+    finite_evaluations: s.finite_evaluations(),
+    history: s.history().to_vec(),
 });
 
 /// One gain-tuning problem of paper 001, eq. (52) (docs: `_core.pyi`).
@@ -86,18 +83,13 @@ pub struct PyGainProblem {
 /// The problem's settings by keyword, on the core's `GainProblem::new` (its defaults; `None`
 /// keeps one).
 const PROBLEM: [Keyword<GainProblem>; 10] = keywords![
-    keyword scalar => [
-        "dt": dt, "control_period": control_period, "tau_limit": tau_limit, "settle": settle,
-        "window": window,
-    ];
-    keyword flag => ["continuous": continuous];
-    keyword at_least_one => ["log_every": log_every, "jacobian_every": jacobian_every];
-    keyword_set |n, v| CostWeights::from_slice(&vector(n, v)?).map_err(core_err) => [
-        "weights": weights
-    ];
-    keyword_set |n, v| Normalization::from_rows(&matrix(n, v, 2)?.1).map_err(core_err) => [
-        "normalization": normalization
-    ];
+    [dt, control_period, tau_limit, settle, window] = scalar;
+    [continuous] = flag;
+    [log_every, jacobian_every] = at_least_one;
+    "weights": weights = |n, v| CostWeights::from_slice(&vector(n, v)?).map_err(core_err), write_only;
+    "normalization": normalization = |n, v| {
+        Normalization::from_rows(&matrix(n, v, 2)?.1).map_err(core_err)
+    }, write_only;
 ];
 
 #[pymethods]
