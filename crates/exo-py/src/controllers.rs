@@ -21,8 +21,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    broadcast, core_err, fixed, getters, int_arg, keywords, keywords_dict, optional, real, scalar,
-    set_keywords, svector_to_numpy, text, Arg, Keyword, ToPython,
+    broadcast, core_err, fixed, getters, int_arg, keywords, keywords_dict, optional, real, repr_of,
+    scalar, set_keywords, svector_to_numpy, text, Arg, Keyword, ToPython,
 };
 use crate::reference::joint_sample;
 use crate::sea_leg::PySeaLeg;
@@ -81,17 +81,11 @@ getters!(PyMotorReference |r| {
     lipschitz: realisation_settings(r).2,
 });
 
-#[pymethods]
-impl PyMotorReference {
-    fn __repr__(&self) -> String {
-        let (kind, (order, bandwidth, lipschitz)) =
-            (self.inner.kind(), realisation_settings(&self.inner));
-        format!(
-            "MotorReference(kind={kind:?}, order={order:?}, bandwidth={bandwidth:?}, \
-             lipschitz={lipschitz:?})"
-        )
-    }
-}
+repr_of!(
+    PyMotorReference,
+    "MotorReference",
+    [kind, order, bandwidth, lipschitz]
+);
 
 /// The getters of a cascaded law's realisation (docs: `_core.pyi`).
 macro_rules! realisation_methods {

@@ -298,9 +298,33 @@ macro_rules! array_methods {
 }
 pub(crate) use array_methods;
 
+/// `Name(a=..., b=...)` from the attributes `fields` of `obj` (each by its Python `repr`).
+pub fn repr_fields(obj: &Bound<'_, PyAny>, name: &str, fields: &[&str]) -> PyResult<String> {
+    let items = fields
+        .iter()
+        .map(|f| Ok(format!("{f}={}", obj.getattr(*f)?.repr()?)));
+    Ok(format!(
+        "{name}({})",
+        items.collect::<PyResult<Vec<_>>>()?.join(", ")
+    ))
+}
+
+/// `__repr__` of a pyclass from its properties: `repr_of!(PyPpcStatus "PpcStatus" [a, b])`.
+macro_rules! repr_of {
+    ($ty:ty, $name:literal, [$($f:ident),+ $(,)?]) => {
+        #[pymethods]
+        impl $ty {
+            fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+                $crate::convert::repr_fields(slf.as_any(), $name, &[$(stringify!($f)),+])
+            }
+        }
+    };
+}
+pub(crate) use repr_of;
+
 /// Adds classes, then functions, to module `m`: `add_to_module!(m; A, B; f, g)`.
 macro_rules! add_to_module {
-    ($m:ident; $($class:ty),* ; $($f:ident),* $(,)?) => {{
+    ($m:ident; $($class:ty),* ; $($f:path),* $(,)?) => {{
         $($m.add_class::<$class>()?;)*
         $($m.add_function(pyo3::wrap_pyfunction!($f, $m)?)?;)*
         Ok(())
@@ -338,7 +362,7 @@ impl<T> Copy for Keyword<T> {}
 /// - `"name": field.path = conv, write_only;` read back as `None` (no `params()` shows it);
 /// - `"name": field.path = conv, shown f;` read back as `f(t.field.path)` (e.g. a flag by name);
 /// - `"name": field in TABLE, "what";` a value named by a `(name, value)` table ([`named`]);
-/// - `[a, b, c] = conv;` a run of fields named as their keywords;
+/// - `[a, b, c] = conv;` a run of fields named as their keywords (`, shown f` as above);
 /// - `use KEYWORD;` a [`Keyword`] written out.
 macro_rules! keywords {
     (@ [$($k:expr,)*]) => { [$($k),*] };
@@ -364,6 +388,11 @@ macro_rules! keywords {
     (@ [$($k:expr,)*] [$($f:ident),+ $(,)?] = $conv:expr; $($rest:tt)*) => {
         $crate::convert::keywords!(@ [$($k,)* $($crate::convert::keywords!(@one stringify!($f),
             |t, py| $crate::convert::ToPython::to_python(&t.$f, py), $f = $conv),)+] $($rest)*)
+    };
+    (@ [$($k:expr,)*] [$($f:ident),+ $(,)?] = $conv:expr, shown $shown:expr; $($rest:tt)*) => {
+        $crate::convert::keywords!(@ [$($k,)* $($crate::convert::keywords!(@one stringify!($f),
+            |t, py| $crate::convert::ToPython::to_python(&$shown(t.$f), py), $f = $conv),)+]
+            $($rest)*)
     };
     (@ [$($k:expr,)*] use $e:expr; $($rest:tt)*) => {
         $crate::convert::keywords!(@ [$($k,)* $e,] $($rest)*)
@@ -568,7 +597,7 @@ macro_rules! named_enum {
         impl From<$core> for $ty {
             fn from(s: $core) -> Self {
                 match s {
-                    $($core::$v => Self::$v),+
+                    $($core::$v { .. } => Self::$v),+
                 }
             }
         }
@@ -579,6 +608,12 @@ macro_rules! named_enum {
                 match self {
                     $(Self::$v => $name),+
                 }
+            }
+        }
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
             }
         }
 

@@ -28,26 +28,16 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     results::register(m)?;
-    m.add_function(wrap_pyfunction!(guard::set_limits, m)?)?;
-    m.add_function(wrap_pyfunction!(guard::get_limits, m)?)?;
-    m.add_function(wrap_pyfunction!(guard::default_limits, m)?)?;
-    m.add_class::<sea_leg::PySeaLeg>()?;
-    m.add_class::<sea_leg::PySeaLegParams>()?;
-    m.add_class::<sea_leg::PyHumanSegments>()?;
     arm::register(m)?;
     p002::register(m)?;
     reference::register(m)?;
     controllers::register(m)?;
     p000::register(m)?;
     allocation::register(m)?;
-    m.add_class::<tune::PySwarm>()?;
-    m.add_function(wrap_pyfunction!(tune::swarm_defaults, m)?)?;
-    m.add_class::<tune::PyGainProblem>()?;
-    m.add_class::<p001::PySeaLegRun>()?;
-    m.add_class::<p001::PyTestCondition>()?;
-    m.add_function(wrap_pyfunction!(p001::simulate, m)?)?;
-    m.add_function(wrap_pyfunction!(p001::simulate_batch, m)?)?;
-    m.add_function(wrap_pyfunction!(p001::closed_loop_jacobian, m)?)?;
     metrics::register(m)?;
-    Ok(())
+    convert::add_to_module!(m;
+        sea_leg::PySeaLeg, sea_leg::PySeaLegParams, sea_leg::PyHumanSegments, tune::PySwarm,
+        tune::PyGainProblem, p001::PySeaLegRun, p001::PyTestCondition;
+        guard::set_limits, guard::get_limits, guard::default_limits, tune::swarm_defaults,
+        p001::simulate, p001::simulate_batch, p001::closed_loop_jacobian)
 }

@@ -21,8 +21,8 @@ use pyo3::IntoPyObjectExt;
 use crate::arm::PySerialArm;
 use crate::convert::{
     broadcast, core_err, count_arg, exact, flag, for_entries, getters, given, keywords,
-    keywords_dict, scalar, set_entries, set_keywords, svector_to_numpy, to_numpy1, to_numpy2,
-    type_err, value_err, Arg, Arr, Columns, Keyword, OptArg, PyArr, ToPython,
+    keywords_dict, repr_of, scalar, set_entries, set_keywords, svector_to_numpy, to_numpy1,
+    to_numpy2, type_err, value_err, Arg, Arr, Columns, Keyword, OptArg, PyArr, ToPython,
 };
 use crate::errors::BindResult;
 use crate::results::{fields_by_name, RunOutcome, RunStatus};
@@ -124,14 +124,11 @@ getters!(PyPpcStatus |s| {
     samples: s.samples,
 });
 
-#[pymethods]
-impl PyPpcStatus {
-    fn __repr__(&self) -> String {
-        let (n, s) = (self.inner.bound_samples, self.inner.samples);
-        let t = self.inner.first_bound.map(|b| b.0);
-        format!("PpcStatus(bound_samples={n}, first_bound_time={t:?}, samples={s})")
-    }
-}
+repr_of!(
+    PyPpcStatus,
+    "PpcStatus",
+    [bound_samples, first_bound_time, samples]
+);
 
 /// M2 / M3 of paper 002 (prescribed performance with neural backstepping, eq. (11)-(37)).
 #[pyclass(
@@ -173,7 +170,7 @@ fn set_ppc(spec: &mut PpcSpec, name: &str, v: Arg) -> PyResult<()> {
     Ok(())
 }
 
-getters!(PyPrescribedPerformance |c| {
+getters!(PyPrescribedPerformance |c, py| {
     /// The network size.
     nodes: c.nodes(),
     /// ``"predefined"`` (M3) or ``"shifted"`` (M2).
@@ -184,7 +181,16 @@ getters!(PyPrescribedPerformance |c| {
     on_bound: PpcSpec::on_bound_name(&c.on_bound()),
     /// The initial error ``e(0)`` of the current run.
     initial_error: c.initial_error(),
+    /// The gains: ``k1, k2, r1, r2, h1, h2, gamma`` (4,) each, ``p``, ``delta``, ``lambda_max``.
+    gains: keywords_dict(py, &c.gains(), &PPC_GAINS)?,
+    /// Bound events of the current run.
+    status: PyPpcStatus { inner: c.status() },
 });
+repr_of!(
+    PyPrescribedPerformance,
+    "PrescribedPerformance",
+    [form, nodes, use_network]
+);
 
 #[pymethods]
 impl PyPrescribedPerformance {
@@ -215,20 +221,6 @@ impl PyPrescribedPerformance {
         })
     }
 
-    /// The gains: ``k1, k2, r1, r2, h1, h2, gamma`` (4,) each, ``p``, ``delta``, ``lambda_max``.
-    #[getter]
-    fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        keywords_dict(py, &self.inner.gains(), &PPC_GAINS)
-    }
-
-    /// Bound events of the current run.
-    #[getter]
-    fn status(&self) -> PyPpcStatus {
-        PyPpcStatus {
-            inner: self.inner.status(),
-        }
-    }
-
     /// The error bounds ``(lower, upper)`` at times ``t`` for initial error ``e0``.
     #[pyo3(signature = (t, e0 = 0.0))]
     fn error_bounds<'py>(
@@ -244,13 +236,6 @@ impl PyPrescribedPerformance {
         let form = self.inner.form();
         let (lo, hi): (Vec<f64>, Vec<f64>) = t.iter().map(|t| form.error_bounds(*t, e0)).unzip();
         Ok((to_numpy1(py, lo), to_numpy1(py, hi)))
-    }
-
-    fn __repr__(&self) -> String {
-        let c = &self.inner;
-        let (form, nodes) = (PpcSpec::form_name(&c.form()), c.nodes());
-        let network = c.uses_network();
-        format!("PrescribedPerformance(form={form:?}, nodes={nodes}, use_network={network})")
     }
 }
 

@@ -10,72 +10,16 @@ use pyo3::basic::CompareOp;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyString};
 
-/// How a run ended: the most severe check that failed, or `COMPLETED`.
-#[pyclass(module = "exoctl._core", frozen, rename_all = "SCREAMING_SNAKE_CASE")]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum RunStatus {
-    Completed,
-    Diverged,
-    LeftEnvelope,
-    LostTracking,
-    Saturated,
-}
-
-impl std::fmt::Display for RunStatus {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.value())
+crate::convert::named_enum!(
+    /// How a run ended: the most severe check that failed, or `COMPLETED`.
+    RunStatus = "RunStatus" from CoreStatus {
+        Completed "COMPLETED" "completed",
+        Diverged "DIVERGED" "diverged",
+        LeftEnvelope "LEFT_ENVELOPE" "left_envelope",
+        LostTracking "LOST_TRACKING" "lost_tracking",
+        Saturated "SATURATED" "saturated",
     }
-}
-
-impl RunStatus {
-    /// The status's name as the core spells it (`"completed"`, `"left_envelope"`, ...).
-    pub const fn value(&self) -> &'static str {
-        match self {
-            Self::Completed => "completed",
-            Self::Diverged => "diverged",
-            Self::LeftEnvelope => "left_envelope",
-            Self::LostTracking => "lost_tracking",
-            Self::Saturated => "saturated",
-        }
-    }
-}
-
-impl From<CoreStatus> for RunStatus {
-    fn from(s: CoreStatus) -> Self {
-        match s {
-            CoreStatus::Completed => Self::Completed,
-            CoreStatus::Diverged { .. } => Self::Diverged,
-            CoreStatus::LeftEnvelope { .. } => Self::LeftEnvelope,
-            CoreStatus::LostTracking { .. } => Self::LostTracking,
-            CoreStatus::Saturated { .. } => Self::Saturated,
-        }
-    }
-}
-
-#[pymethods]
-impl RunStatus {
-    #[getter(value)]
-    fn py_value(&self) -> &'static str {
-        self.value()
-    }
-
-    fn __richcmp__(&self, other: &Bound<'_, PyAny>, op: CompareOp) -> Py<PyAny> {
-        eq_by_name(self, self.value(), other, op)
-    }
-
-    /// Hashes like its name, so that it finds the same dict entries as the string does.
-    fn __hash__(&self, py: Python<'_>) -> PyResult<isize> {
-        PyString::new(py, self.value()).hash()
-    }
-
-    fn __str__(&self) -> &'static str {
-        self.value()
-    }
-
-    fn __repr__(&self) -> String {
-        format!("RunStatus.{}", self.value().to_uppercase())
-    }
-}
+);
 
 /// `==` / `!=` of a frozen enum pyclass whose members equal themselves and their names
 /// (`NotImplemented` for anything else and for the orderings).

@@ -9,48 +9,24 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyKeyError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use pyo3::IntoPyObjectExt;
 
 use crate::convert::{
-    array_methods, core_err, fixed, getters, keywords_into, scalar, set_keywords, svector_to_numpy,
-    value_err, Arg, Keyword,
+    array_methods, broadcast, core_err, fixed, getters, keywords, keywords_into, scalar,
+    set_keywords, svector_to_numpy, value_err, Arg, Keyword,
 };
 
-/// A parameter's type: how it reads from a keyword and shows in Python.
-trait Param: Sized {
-    type Py;
-    fn parse(name: &str, v: Arg<'_, '_>) -> PyResult<Self>;
-    fn to_py(&self) -> Self::Py;
+/// A `[hip, knee]` pair shown as a `(hip, knee)` tuple.
+fn pair(v: Vector2<f64>) -> (f64, f64) {
+    (v[0], v[1])
 }
 
-impl Param for f64 {
-    type Py = f64;
-    fn parse(name: &str, v: Arg<'_, '_>) -> PyResult<Self> {
-        scalar(name, v)
-    }
-    fn to_py(&self) -> f64 {
-        *self
-    }
-}
-
-/// A scalar (both joints) or a pair, hip first; shown as a `(hip, knee)` tuple.
-impl Param for Vector2<f64> {
-    type Py = (f64, f64);
-    fn parse(name: &str, v: Arg<'_, '_>) -> PyResult<Self> {
-        fixed::<2>(name, v, true)
-    }
-    fn to_py(&self) -> (f64, f64) {
-        (self[0], self[1])
-    }
-}
-
-/// A frozen parameter class over core struct `$core`, from ONE table of its fields
-/// (`TABLE`, a [`Keyword`] table): the attributes, the mapping protocol (`keys`, `[name]`,
-/// `**params`) and the keyword overrides of the constructor. `+ $extra` is a nested set,
-/// converted by `$from`.
+/// A frozen parameter class over core struct `$core`, from ONE [`keywords!`] table of its
+/// fields (`TABLE`, in runs): the attributes, the mapping protocol (`keys`, `[name]`,
+/// `**params`) and the keyword overrides of the constructor.
 macro_rules! param_class {
-    ($(#[$doc:meta])* $py:ident($name:tt) for $core:ident { $($field:ident: $ty:ty),* $(,)? }
-     $(+ $extra:ident: $xty:ident = $from:expr)?) => {
+    ($(#[$doc:meta])* $py:ident($name:tt) for $core:ident {
+        $([$($f:ident),+] = $conv:expr $(, shown $shown:expr)?;)+
+    }) => {
         $(#[$doc])*
         #[pyclass(name = $name, module = "exoctl._core", frozen)]
         #[derive(Clone)]
@@ -59,31 +35,16 @@ macro_rules! param_class {
         }
 
         impl $py {
-            const TABLE: &'static [Keyword<$core>] = &[
-                $(Keyword {
-                    name: stringify!($field),
-                    get: |p, py| p.$field.to_py().into_bound_py_any(py),
-                    set: |p, n, v| { p.$field = Param::parse(n, v)?; Ok(()) },
-                },)*
-                $(Keyword {
-                    name: stringify!($extra),
-                    get: |p, py| p.$extra.map(|inner| $xty { inner }).into_bound_py_any(py),
-                    set: |p, n, v| { p.$extra = $from(n, v)?; Ok(()) },
-                },)?
-            ];
+            const TABLE: &'static [Keyword<$core>] =
+                &keywords![$([$($f),+] = $conv $(, shown $shown)?;)+];
         }
 
         #[pymethods]
         impl $py {
-            $(#[getter]
-            fn $field(&self) -> <$ty as Param>::Py {
-                self.inner.$field.to_py()
-            })*
-
-            $(#[getter]
-            fn $extra(&self) -> Option<$xty> {
-                self.inner.$extra.map(|inner| $xty { inner })
-            })?
+            $($(#[getter]
+            fn $f<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                self.__getitem__(py, stringify!($f))
+            })+)+
 
             fn keys(&self) -> Vec<&'static str> {
                 Self::TABLE.iter().map(|k| k.name).collect()
@@ -130,20 +91,23 @@ macro_rules! param_class {
 param_class! {
     /// The human's segment parameters of `SeaLeg(human=...)` (Table 3, De Leva geometry).
     PyHumanSegments("HumanSegments") for HumanSegments {
-        thigh_mass: f64, shank_mass: f64, foot_mass: f64, thigh_com_fraction: f64,
-        thigh_gyration_fraction: f64, shank_com_fraction: f64, shank_gyration_fraction: f64,
-        mass_scale: f64,
+        [thigh_mass, shank_mass, foot_mass, thigh_com_fraction, thigh_gyration_fraction,
+         shank_com_fraction, shank_gyration_fraction, mass_scale] = scalar;
     }
 }
 
 param_class! {
     /// `SeaLeg.params`: Table 2's parameters (a mapping that `SeaLeg(**params)` accepts).
     PySeaLegParams("SeaLegParams") for SeaLegParams {
-        m1: f64, m2: f64, lc1: f64, lc2: f64, l1: f64, l2: f64, i1: f64, i2: f64,
-        j: Vector2<f64>, b: Vector2<f64>, k: Vector2<f64>, gravity: f64,
-        link_damping: Vector2<f64>, tau_rated: f64,
-    } + human: PyHumanSegments = human_from
+        [m1, m2, lc1, lc2, l1, l2, i1, i2] = scalar;
+        [j, b, k] = broadcast::<2>, shown pair;
+        [gravity] = scalar;
+        [link_damping] = broadcast::<2>, shown pair;
+        [tau_rated] = scalar;
+        [human] = human_from, shown |h: Option<HumanSegments>| h.map(|inner| PyHumanSegments { inner });
+    }
 }
+crate::convert::pyclass_to_python!(PyHumanSegments);
 
 /// `human=`: None, a bool (Table 3's segments or none), a `HumanSegments` or a dict of them.
 fn human_from(name: &str, obj: Arg<'_, '_>) -> PyResult<Option<HumanSegments>> {
