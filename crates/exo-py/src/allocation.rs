@@ -15,8 +15,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    broadcast, core_err, count_arg, exact, keywords, keywords_dict, matrix, named, named_enum,
-    result_class, scalar, set_keywords, to_numpy2, vector, Arg, Keyword, OptArg,
+    broadcast, core_err, count_arg, exact, getters, keywords, keywords_dict, matrix, named,
+    named_enum, result_class, scalar, set_keywords, to_numpy2, vector, Arg, Keyword, OptArg,
 };
 use crate::errors::BindResult;
 
@@ -209,18 +209,6 @@ impl PyMpcAllocator {
         })
     }
 
-    /// Number of steps in the horizon.
-    #[getter]
-    fn horizon(&self) -> usize {
-        self.inner.config().horizon
-    }
-
-    /// Horizon step (s).
-    #[getter]
-    fn step_length(&self) -> f64 {
-        self.inner.config().step
-    }
-
     /// The current plan, shape `(2, horizon)` (extensor, flexor).
     fn plan<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let mut v = self.inner.plan(0).to_vec();
@@ -243,6 +231,13 @@ impl PyMpcAllocator {
         self.inner.qp_data().map(|d| QpData::new(py, d)).transpose()
     }
 }
+
+getters!(PyMpcAllocator |a| {
+    /// Number of steps in the horizon.
+    horizon: a.config().horizon,
+    /// Horizon step (s).
+    step_length: a.config().step,
+});
 
 /// The methods whose last arguments are one allocation's [`Inputs`] (`demand, gains,
 /// activation, fatigue, previous = None`, after the named ones): `$inner` is the allocator.

@@ -5,11 +5,10 @@
 use exo_core::model::serial_arm::{join_state, Link, SerialArmParams};
 use exo_core::model::{Plant, SerialArm};
 use exo_core::papers::p002;
-use nalgebra::SVector;
 use pyo3::prelude::*;
 
 use crate::convert::{
-    array_methods, core_err, fixed, getters, svector_to_numpy, value_err, Arg, OptArg, PyArr,
+    array_methods, core_err, exact, getters, given, svector_to_numpy, value_err, Arg, OptArg, PyArr,
 };
 use crate::errors::BindResult;
 
@@ -110,7 +109,7 @@ array_methods!(PySerialArm {
 
     /// Forward dynamics qdd = M^-1 (tau - C qd - G), shape (4,).
     fn forward_dynamics<'py>(&self, py: Python<'py>, q: Arg, qd: Arg, tau: Arg) -> PyArr<'py> {
-        let (q, qd, tau) = (q4("q", q)?, q4("qd", qd)?, q4("tau", tau)?);
+        let (q, qd, tau) = (exact::<4>("q", q)?, exact::<4>("qd", qd)?, exact::<4>("tau", tau)?);
         let qdd = self.inner.forward_dynamics(&q, &qd, &tau);
         let qdd = qdd.ok_or_else(|| value_err("q", "the inertia matrix is singular here"))?;
         Ok(svector_to_numpy(py, &qdd))
@@ -119,10 +118,10 @@ array_methods!(PySerialArm {
     /// The state derivative f(t, x, tau + tau_h), shape (8,) (eq. (2), (6)).
     #[pyo3(signature = (x, tau, t = 0.0, tau_h = None))]
     fn derivative<'py>(&self, x: Arg<'_, 'py>, tau: Arg, t: f64, tau_h: OptArg) -> PyArr<'py> {
-        let (py, x) = (x.py(), fixed::<8>("x", x, false)?);
-        let mut tau = q4("tau", tau)?;
+        let (py, x) = (x.py(), exact::<8>("x", x)?);
+        let mut tau = exact::<4>("tau", tau)?;
         if let Some(h) = tau_h {
-            tau += q4("tau_h", h)?;
+            tau += exact::<4>("tau_h", h)?;
         }
         let dx = self.inner.checked_derivative(t, &x, &tau).map_err(core_err)?;
         Ok(svector_to_numpy(py, &dx))
@@ -131,8 +130,8 @@ array_methods!(PySerialArm {
     /// The state ``[q, qd]`` (``qd`` defaults to zero), shape (8,).
     #[pyo3(signature = (q, qd = None))]
     fn state<'py>(&self, py: Python<'py>, q: Arg, qd: OptArg) -> PyArr<'py> {
-        let q = q4("q", q)?;
-        let qd = qd.map_or(Ok(SVector::zeros()), |v| q4("qd", v))?;
+        let q = exact::<4>("q", q)?;
+        let qd = given("qd", qd, exact::<4>)?.unwrap_or_default();
         Ok(svector_to_numpy(py, &join_state::<4, 8>(&q, &qd)))
     }
 
@@ -141,10 +140,6 @@ array_methods!(PySerialArm {
         format!("SerialArm(panda4, total_mass={m:.4} kg)")
     }
 });
-
-fn q4(name: &str, obj: Arg) -> PyResult<SVector<f64, 4>> {
-    fixed::<4>(name, obj, false)
-}
 
 /// Registers the arm's classes.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

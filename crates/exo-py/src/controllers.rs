@@ -21,10 +21,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    broadcast, core_err, fixed, getters, int_arg, keywords, keywords_dict, optional, real, repr_of,
+    broadcast, core_err, exact, getters, int_arg, keywords, keywords_dict, optional, real, repr_of,
     scalar, set_keywords, svector_to_numpy, text, Arg, Keyword, ToPython,
 };
-use crate::reference::joint_sample;
+use crate::reference::joint_rows;
 use crate::sea_leg::PySeaLeg;
 
 type Table<G> = [Keyword<LawSettings<G>>];
@@ -152,8 +152,8 @@ macro_rules! law_class {
                 reference: Arg<'_, 'py>,
             ) -> PyResult<Bound<'py, PyArray1<f64>>> {
                 let t = scalar("t", t)?;
-                let y = fixed::<8>("y", y, false)?;
-                let r = joint_sample(reference)?;
+                let y = exact::<8>("y", y)?;
+                let r = joint_rows::<2>(reference)?;
                 Ok(svector_to_numpy(py, &self.inner.step(t, &y, &r)))
             }
 

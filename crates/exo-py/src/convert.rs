@@ -210,11 +210,6 @@ pub fn svector_to_numpy<'py, const N: usize>(
     PyArray1::from_slice(py, v.as_slice())
 }
 
-/// The value of `key` in `d`, `None` when absent or `None`.
-pub fn kwarg<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
-    Ok(d.get_item(key)?.filter(|v| !v.is_none()))
-}
-
 /// A core value as Python sees it: a fixed-size vector or matrix as a numpy array (`(N,)` for
 /// a vector, `(R, C)` otherwise), a number as a float.
 pub trait ToPython {
@@ -669,9 +664,11 @@ pub fn name_of<T: PartialEq>(value: &T, table: &[(&'static str, T)]) -> &'static
 
 /// A frozen result pyclass (`get_all`) whose fields are each written once, with the
 /// expression that fills it from the core value: `result_class!(Ty = "Name", fn new(py, arg:
-/// Core) { field: Type = expr, ... })` defines the struct and `Ty::new(py, arg)`.
+/// Core) { field: Type = expr, ... })` defines the struct and `Ty::new(py, arg)` (`with { let
+/// ...; }` before the fields binds what several fields share).
 macro_rules! result_class {
-    ($(#[$m:meta])* $ty:ident = $name:tt, fn new($py:ident, $arg:ident: $argty:ty) {
+    ($(#[$m:meta])* $ty:ident = $name:tt, fn new($py:ident, $arg:ident: $argty:ty)
+        $(with { $(let $p:pat = $pe:expr;)* })? {
         $($(#[$fm:meta])* $f:ident: $fty:ty = $e:expr),+ $(,)?
     }) => {
         $(#[$m])*
@@ -683,6 +680,7 @@ macro_rules! result_class {
         impl $ty {
             /// The result of a core value.
             pub fn new($py: Python<'_>, $arg: $argty) -> PyResult<Self> {
+                $($(let $p = $pe;)*)?
                 Ok(Self { $($f: $e),+ })
             }
         }

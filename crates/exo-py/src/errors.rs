@@ -132,15 +132,16 @@ pub type BindResult<T> = Result<T, BindError>;
 /// Registers the exception classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
-    m.add(
-        "InvalidArgumentError",
-        py.get_type::<InvalidArgumentError>(),
-    )?;
-    m.add("ShapeError", py.get_type::<ShapeError>())?;
-    m.add("NonFiniteError", py.get_type::<NonFiniteError>())?;
-    m.add("OutOfRangeError", py.get_type::<OutOfRangeError>())?;
-    m.add("TooLargeError", py.get_type::<TooLargeError>())?;
-    m.add("SolverError", py.get_type::<SolverError>())?;
-    m.add("UnknownKeywordError", unknown_keyword_type(py)?)?;
-    Ok(())
+    macro_rules! add {
+        ($($e:ident),*) => {$(m.add(stringify!($e), py.get_type::<$e>())?;)*};
+    }
+    add!(
+        InvalidArgumentError,
+        ShapeError,
+        NonFiniteError,
+        OutOfRangeError,
+        TooLargeError,
+        SolverError
+    );
+    m.add("UnknownKeywordError", unknown_keyword_type(py)?)
 }

@@ -9,7 +9,6 @@ use exo_core::papers::p000::{
     fes_torque_rows, inverse_dynamics_rows, posture, rest, run_ilc_trial, run_trial, state_at,
     EbSign, NnIlc, NnIlcParams, TrialRun, TrialSpec, PLANT_PARAMS,
 };
-use nalgebra::Vector2;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -17,9 +16,10 @@ use pyo3::IntoPyObjectExt;
 
 use crate::allocation::{AllocationLog, SETTINGS};
 use crate::convert::{
-    array_methods, broadcast, core_err, count_arg, dict_arg, exact, fixed, flag, int_arg, keywords,
-    keywords_dict, matrix, optional, result_class, scalar, set_keywords, svector_to_numpy,
-    take_keywords, to_numpy1, to_numpy2, type_err, Arg, Keyword, OptArg, ToPython,
+    array_methods, broadcast, core_err, count_arg, dict_arg, exact, fixed, flag, given, int_arg,
+    keywords, keywords_dict, matrix, optional, result_class, scalar, set_keywords,
+    svector_to_numpy, take_keywords, to_numpy1, to_numpy2, type_err, Arg, Keyword, OptArg,
+    ToPython,
 };
 use crate::errors::BindResult;
 use crate::results::{RunOutcome, RunStatus};
@@ -86,7 +86,7 @@ pub struct PyHybridSitToStand {
 
 /// The row-major data of a `(N,)` or `(n, N)` array, and whether it was one vector.
 fn rows<const N: usize>(name: &str, v: Arg) -> PyResult<(Vec<f64>, bool)> {
-    match fixed::<N>(name, v, false) {
+    match exact::<N>(name, v) {
         Ok(single) => Ok((single.as_slice().to_vec(), true)),
         Err(_) => Ok((matrix(name, v, N)?.1, false)),
     }
@@ -102,7 +102,7 @@ fn pairs(py: Python<'_>, out: Vec<f64>, single: bool) -> PyResult<Bound<'_, PyAn
 
 /// Four per-muscle values (a scalar is broadcast).
 fn per_muscle(name: &str, v: Arg) -> PyResult<[f64; 4]> {
-    Ok(fixed::<4>(name, v, true)?.into())
+    Ok(broadcast::<4>(name, v)?.into())
 }
 
 type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
@@ -158,16 +158,16 @@ array_methods!(PyHybridSitToStand {
         activation: f64,
         fatigue: f64,
     ) -> BindResult<Bound<'py, PyArray1<f64>>> {
-        let q = fixed::<2>("theta", theta, false)?;
-        let qd = theta_dot.map_or(Ok(Vector2::zeros()), |v| fixed::<2>("theta_dot", v, false))?;
+        let q = exact::<2>("theta", theta)?;
+        let qd = given("theta_dot", theta_dot, exact::<2>)?.unwrap_or_default();
         Ok(svector_to_numpy(py, &state_at(&self.inner, &q, &qd, activation, fatigue)?))
     }
 
     /// The state derivative at `(x, u)` (`Plant::checked_derivative`, every plant's rule).
     #[pyo3(signature = (x, u, t = 0.0))]
     fn derivative<'py>(&self, py: Python<'py>, x: Arg, u: Arg, t: f64) -> BindResult<Bound<'py, PyArray1<f64>>> {
-        let x = fixed::<12>("x", x, false)?;
-        let u = fixed::<6>("u", u, false)?;
+        let x = exact::<12>("x", x)?;
+        let u = exact::<6>("u", u)?;
         let dx = <SitToStandExo as Plant<12, 6>>::checked_derivative(&self.inner, t, &x, &u)?;
         Ok(svector_to_numpy(py, &dx))
     }

@@ -18,8 +18,8 @@ use pyo3::types::{PyDict, PyDictMethods};
 use crate::controllers::law_of;
 use crate::convert::{
     at_least_one, broadcast, core_err, exact, flag, getters, keywords, keywords_dict,
-    keywords_into, optional, real, scalar, seed_arg, set_keywords, text, to_numpy1, to_numpy2,
-    value_err, vector, Arg, Keyword, OptArg,
+    keywords_into, optional, real, result_class, scalar, seed_arg, set_keywords, text, to_numpy1,
+    to_numpy2, value_err, vector, Arg, Keyword, OptArg,
 };
 use crate::reference::PyGaitReference;
 use crate::results::RunOutcome;
@@ -86,7 +86,7 @@ pub fn simulate<'py>(
     let meta = (run.integration().name(), run.spec().logged_states());
     let (summary, log) =
         crate::guard::interruptible(py, move || run.execute())?.map_err(core_err)?;
-    run_result(py, summary, log, meta)
+    PySeaLegRun::new(py, (summary, log, meta))
 }
 
 /// One run of a batch: a dict of `simulate`'s arguments (`dt` defaults to 1e-3).
@@ -133,24 +133,37 @@ pub fn simulate_batch<'py>(
             exo_core::ExoError::Interrupted => core_err(e),
             e => value_err(&format!("runs[{i}]"), e),
         })?;
-        run_result(py, summary, log, meta)
+        PySeaLegRun::new(py, (summary, log, meta))
     })
     .collect()
 }
 
-/// One run of the SEA leg, as logged by the engine (docs: `_core.pyi`).
-#[pyclass(name = "SeaLegRun", module = "exoctl._core", frozen, get_all)]
-pub struct PySeaLegRun {
-    outcome: RunOutcome,
-    t: Py<PyArray1<f64>>,
-    x: Py<PyArray2<f64>>,
-    steps: usize,
-    xc: Py<PyArray2<f64>>,
-    u: Py<PyArray2<f64>>,
-    saturated_samples: usize,
-    control_samples: usize,
-    integrator: &'static str,
+/// A run's log and the integrator's name and the law's state count (`PySeaLegRun::new`).
+type Logged = (RunSummary, TrajectoryLog, (&'static str, usize));
+
+/// Row-major `v` as a `(rows, cols)` array.
+fn array2(py: Python<'_>, v: Vec<f64>, rows: usize, cols: usize) -> PyResult<Py<PyArray2<f64>>> {
+    Ok(to_numpy1(py, v).reshape([rows, cols])?.unbind())
 }
+
+result_class!(
+    /// One run of the SEA leg, as logged by the engine (docs: `_core.pyi`).
+    PySeaLegRun = "SeaLegRun", fn new(py, run: Logged) with {
+        let (summary, TrajectoryLog { t, x, u, .. }, (integrator, nc)) = run;
+        let rows = t.len();
+        let (plant_x, law_x) = split_states(x, nc);
+    } {
+        outcome: RunOutcome = RunOutcome::from(&summary),
+        x: Py<PyArray2<f64>> = array2(py, plant_x, rows, 8)?,
+        steps: usize = summary.steps,
+        xc: Py<PyArray2<f64>> = array2(py, law_x, rows, nc)?,
+        u: Py<PyArray2<f64>> = array2(py, u, rows, 2)?,
+        t: Py<PyArray1<f64>> = to_numpy1(py, t).unbind(),
+        saturated_samples: usize = summary.saturated_samples,
+        control_samples: usize = summary.control_samples,
+        integrator: &'static str = integrator,
+    }
+);
 
 #[pymethods]
 impl PySeaLegRun {
@@ -158,31 +171,6 @@ impl PySeaLegRun {
         let (steps, status, integrator) = (self.steps, &self.outcome.status, self.integrator);
         format!("SeaLegRun({steps} steps, {status}, integrator={integrator:?})")
     }
-}
-
-fn run_result(
-    py: Python<'_>,
-    summary: RunSummary,
-    log: TrajectoryLog,
-    (integrator, nc): (&'static str, usize),
-) -> PyResult<PySeaLegRun> {
-    let TrajectoryLog { t, x, u, .. } = log;
-    let rows = t.len();
-    let (plant_x, law_x) = split_states(x, nc);
-    let array2 = |v: Vec<f64>, cols: usize| -> PyResult<Py<PyArray2<f64>>> {
-        Ok(to_numpy1(py, v).reshape([rows, cols])?.unbind())
-    };
-    Ok(PySeaLegRun {
-        t: to_numpy1(py, t).unbind(),
-        x: array2(plant_x, 8)?,
-        xc: array2(law_x, nc)?,
-        u: array2(u, 2)?,
-        outcome: RunOutcome::from(&summary),
-        steps: summary.steps,
-        saturated_samples: summary.saturated_samples,
-        control_samples: summary.control_samples,
-        integrator,
-    })
 }
 
 /// Where `closed_loop_jacobian` is taken, on the core's `JacobianAt::new` (its defaults).

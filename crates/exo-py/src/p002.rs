@@ -419,7 +419,7 @@ pub fn simulate_hri_batch<'py>(
             .cast::<PyDict>()
             .map_err(|_| value_err("runs", "expected a list of dicts"))?;
         let d = d.copy()?;
-        let strategy = crate::convert::kwarg(&d, "strategy")?;
+        let strategy = d.get_item("strategy")?.filter(|v| !v.is_none());
         let strategy = strategy.ok_or_else(|| value_err("runs", "every run needs a 'strategy'"))?;
         let strategy: String = strategy.extract()?;
         d.del_item("strategy")?;

@@ -6,7 +6,7 @@ use nalgebra::SVector;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{fixed, getters, matrix, to_numpy2, value_err, vector, Arg};
+use crate::convert::{exact, getters, matrix, to_numpy2, value_err, vector, Arg};
 use crate::errors::BindResult;
 
 /// Names of the rows of a reference sample, in order.
@@ -26,11 +26,6 @@ pub fn joint_rows<const N: usize>(obj: Arg) -> PyResult<JointTrajectory<N>> {
         *slot = SVector::<f64, N>::from_column_slice(row);
     }
     Ok(s)
-}
-
-/// [`joint_rows`] of the two joints of paper 001's leg.
-pub fn joint_sample(obj: Arg) -> PyResult<JointTrajectory<2>> {
-    joint_rows::<2>(obj)
 }
 
 /// A periodic hip/knee reference: a Fourier series with analytic derivatives up to the fourth.
@@ -114,7 +109,7 @@ impl PyGaitReference {
     /// Any Fourier series (offset (2,), cos and sin (H, 2)).
     #[staticmethod]
     fn fourier(period: f64, offset: Arg, cos: Arg, sin: Arg) -> BindResult<Self> {
-        let offset = fixed::<2>("offset", offset, false)?;
+        let offset = exact::<2>("offset", offset)?;
         let ((hc, c), (hs, s)) = (matrix("cos", cos, 2)?, matrix("sin", sin, 2)?);
         if hc != hs {
             let reason = format!("must have as many rows as cos ({hc}), got {hs}");

@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{
-    array_methods, broadcast, core_err, fixed, getters, keywords, keywords_into, scalar,
+    array_methods, broadcast, core_err, exact, getters, given, keywords, keywords_into, scalar,
     set_keywords, svector_to_numpy, value_err, Arg, Keyword,
 };
 
@@ -191,7 +191,7 @@ array_methods! { PySeaLeg {
         tau: Arg<'_, 'py>,
         t: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (x, tau) = (fixed::<8>("x", x, false)?, fixed::<2>("tau", tau, false)?);
+        let (x, tau) = (exact::<8>("x", x)?, exact::<2>("tau", tau)?);
         let dx = self.inner.checked_derivative(t, &x, &tau).map_err(core_err)?;
         Ok(svector_to_numpy(py, &dx))
     }
@@ -204,8 +204,8 @@ array_methods! { PySeaLeg {
         q: Arg<'_, 'py>,
         qd: Option<Arg<'_, 'py>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let q = fixed::<2>("q", q, false)?;
-        let qd = qd.map_or(Ok(Vector2::zeros()), |v| fixed::<2>("qd", v, false))?;
+        let q = exact::<2>("q", q)?;
+        let qd = given("qd", qd, exact::<2>)?.unwrap_or_default();
         Ok(svector_to_numpy(py, &self.inner.state_on(&q, &qd)))
     }
 
