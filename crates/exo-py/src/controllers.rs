@@ -22,7 +22,7 @@ use pyo3::types::PyDict;
 
 use crate::convert::{
     broadcast, core_err, exact, getters, int_arg, keywords, keywords_dict, optional, real, repr_of,
-    scalar, set_keywords, svector_to_numpy, text, Arg, Keyword, ToPython,
+    scalar, set_keywords, svector_to_numpy, text, Arg, Keyword,
 };
 use crate::reference::joint_rows;
 use crate::sea_leg::PySeaLeg;
@@ -49,14 +49,10 @@ fn shared<G>() -> [Keyword<LawSettings<G>>; 8] {
 }
 
 /// CT-SMC's boundary layer, a pair of equal values (the core's `one_boundary_layer`).
-const PHI: Keyword<LawSettings<CtSmcGains>> = Keyword {
-    name: "phi",
-    get: |s, py| Vector2::repeat(s.gains.phi).to_python(py),
-    set: |s, n, v| {
-        s.gains.phi = one_boundary_layer(broadcast::<2>(n, v)?).map_err(core_err)?;
-        Ok(())
-    },
-};
+const PHI: [Keyword<LawSettings<CtSmcGains>>; 1] = keywords![
+    "phi": gains.phi = |n, v| one_boundary_layer(broadcast::<2>(n, v)?).map_err(core_err),
+        shown Vector2::repeat;
+];
 
 /// CT-STSMC's settings beside its gains (not shown in `gains`).
 const ST_EXTRA: [Keyword<LawSettings<CtSuperTwistingGains>>; 2] = keywords![
@@ -212,7 +208,7 @@ law_class! {
     PyCtSmc("CtSmc", CtSmc, CASCADE_STATES, CtSmcGains::paper(), ())
     gains [
         "k": gains.k, "lambda_": gains.lambda,
-        "kp_motor": gains.motor.kp, "kv_motor": gains.motor.kv, use PHI,
+        "kp_motor": gains.motor.kp, "kv_motor": gains.motor.kv, use PHI[0],
     ] extra [], shared 6
 }
 realisation_methods!(PyCtSmc);

@@ -265,21 +265,25 @@ impl<T> ToPython for Bound<'_, T> {
 
 /// A `#[pymethods]` block whose first methods each convert their array arguments (every one
 /// by `fixed::<N>` under its own name, no broadcast) and return a fixed-size result as numpy (or a float):
-/// `fn gravity(q: 4) = |arm| arm.gravity(&q);` binds `arm` to `&self.inner`. The methods after
+/// `fn gravity(q: 4) = |arm| arm.gravity(&q);` binds `arm` to `&self.inner` (`fn f(x: 8; t =
+/// 0.0)` adds a float argument with its default, converted by PyO3). The methods after
 /// the `;;` are written out as usual.
 macro_rules! array_methods {
     ($ty:ty {
-        $($(#[$m:meta])* fn $name:ident($($arg:ident: $n:literal),*) = |$inner:ident| $body:expr;)*
+        $($(#[$m:meta])* fn $name:ident($($arg:ident: $n:literal),* $(; $s:ident = $d:tt)?)
+            = |$inner:ident| $body:expr;)*
         ;; $($rest:tt)*
     }) => {
         #[pymethods]
         impl $ty {
             $(
                 $(#[$m])*
+                #[pyo3(signature = ($($arg,)* $($s = $d)?))]
                 fn $name<'py>(
                     &self,
                     py: Python<'py>,
-                    $($arg: &Bound<'py, PyAny>),*
+                    $($arg: &Bound<'py, PyAny>,)*
+                    $($s: f64)?
                 ) -> PyResult<Bound<'py, PyAny>> {
                     $(let $arg = $crate::convert::fixed::<$n>(stringify!($arg), $arg, false)?;)*
                     let $inner = &self.inner;

@@ -112,6 +112,10 @@ array_methods!(PyHybridSitToStand {
     fn mass_matrix(theta: 2) = |p| p.dynamics.mass_matrix(&theta);
     /// The gravity torques `G(theta)`.
     fn gravity_torque(theta: 2) = |p| p.dynamics.gravity(&theta);
+    /// The state derivative at `(x, u)` (`Plant::checked_derivative`, every plant's rule).
+    fn derivative(x: 12, u: 6; t = 0.0) = |p| {
+        <SitToStandExo as Plant<12, 6>>::checked_derivative(p, t, &x, &u).map_err(core_err)?
+    };
     ;;
     #[new]
     #[pyo3(signature = (**overrides))]
@@ -161,15 +165,6 @@ array_methods!(PyHybridSitToStand {
         let q = exact::<2>("theta", theta)?;
         let qd = given("theta_dot", theta_dot, exact::<2>)?.unwrap_or_default();
         Ok(svector_to_numpy(py, &state_at(&self.inner, &q, &qd, activation, fatigue)?))
-    }
-
-    /// The state derivative at `(x, u)` (`Plant::checked_derivative`, every plant's rule).
-    #[pyo3(signature = (x, u, t = 0.0))]
-    fn derivative<'py>(&self, py: Python<'py>, x: Arg, u: Arg, t: f64) -> BindResult<Bound<'py, PyArray1<f64>>> {
-        let x = exact::<12>("x", x)?;
-        let u = exact::<6>("u", u)?;
-        let dx = <SitToStandExo as Plant<12, 6>>::checked_derivative(&self.inner, t, &x, &u)?;
-        Ok(svector_to_numpy(py, &dx))
     }
 
     /// Net FES torque per joint for states `x` of shape `(12,)` or `(n, 12)`.

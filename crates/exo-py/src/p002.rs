@@ -59,9 +59,17 @@ pub struct PyArmPdGravity {
     pub inner: ArmPdGravity<4>,
 }
 
-getters!(PyArmPdGravity |c| {
+/// M1's gains ``kp``, ``kd`` (4,) each, as `gains` shows them.
+const M1_GAINS: [Keyword<(SVector<f64, 4>, SVector<f64, 4>)>; 2] = keywords![
+    "kp": 0 = broadcast::<4>;
+    "kd": 1 = broadcast::<4>;
+];
+
+getters!(PyArmPdGravity |c, py| {
     /// The output limit per joint, N m.
     tau_max: *c.tau_max(),
+    /// The gains: ``kp``, ``kd`` (4,) each.
+    gains: keywords_dict(py, &(*c.kp(), *c.kd()), &M1_GAINS)?,
 });
 
 #[pymethods]
@@ -88,15 +96,6 @@ impl PyArmPdGravity {
         Self {
             inner: p002::m1(model_of(model)),
         }
-    }
-
-    /// The gains: ``kp``, ``kd`` (4,) each.
-    #[getter]
-    fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("kp", svector_to_numpy(py, self.inner.kp()))?;
-        d.set_item("kd", svector_to_numpy(py, self.inner.kd()))?;
-        Ok(d)
     }
 
     fn __repr__(&self) -> String {

@@ -159,6 +159,8 @@ array_methods! { PySeaLeg {
     fn energy(x: 8) = |leg| leg.energy(&x);
     /// Spring torque K (q_m - q_e) for a state, shape (2,).
     fn spring_torque(x: 8) = |leg| leg.spring_torque(&x);
+    /// The state derivative f(t, x, tau), eq. (1), shape (8,).
+    fn derivative(x: 8, tau: 2; t = 0.0) = |leg| leg.checked_derivative(t, &x, &tau).map_err(core_err)?;
     ;;
     #[new]
     #[pyo3(signature = (unchecked = false, **overrides))]
@@ -180,20 +182,6 @@ array_methods! { PySeaLeg {
         Self {
             inner: preset(human),
         }
-    }
-
-    /// The state derivative f(t, x, tau), eq. (1), shape (8,).
-    #[pyo3(signature = (x, tau, t = 0.0))]
-    fn derivative<'py>(
-        &self,
-        py: Python<'py>,
-        x: Arg<'_, 'py>,
-        tau: Arg<'_, 'py>,
-        t: f64,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (x, tau) = (exact::<8>("x", x)?, exact::<2>("tau", tau)?);
-        let dx = self.inner.checked_derivative(t, &x, &tau).map_err(core_err)?;
-        Ok(svector_to_numpy(py, &dx))
     }
 
     /// A state with links at (q, qd) and the springs deflected to hold them against gravity.
