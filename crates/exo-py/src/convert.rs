@@ -4,10 +4,14 @@
 //! caller which argument was wrong. Array-likes are accepted (lists, tuples, numpy arrays of
 //! any numeric dtype and any strides); nothing here can panic on a bad shape.
 //!
-//! The pieces every wing's bindings share: [`Keyword`] tables (a settings struct's keywords
-//! written once, for its setter and for its `params()` dict: [`set_keywords`],
-//! [`keywords_dict`]), [`ToPython`] for core values, `array_methods!` (methods that convert
-//! fixed-size array arguments and return a fixed-size result) and `add_to_module!`.
+//! The pieces every wing's bindings share: one conversion per value kind (`scalar`, `real`,
+//! `exact`/`broadcast` for fixed sizes, `vector`, `matrix`, `flag`, `text`, counts, `given`
+//! and `optional` for omitted ones), one way out ([`ToPython`]), [`Keyword`] tables written by
+//! the one `keywords!` macro (a settings struct's keywords written once, for its setter and
+//! for its `params()` dict: [`set_keywords`], [`take_keywords`], [`set_entries`],
+//! [`keywords_dict`]), `getters!` (properties), `repr_of!`, `array_methods!` (methods that
+//! convert fixed-size array arguments and return a fixed-size result), `result_class!`,
+//! `named_enum!` and `add_to_module!`.
 
 use exo_core::ExoError;
 use nalgebra::SVector;
