@@ -17,8 +17,8 @@ use pyo3::types::{PyDict, PyDictMethods};
 
 use crate::controllers::law_of;
 use crate::convert::{
-    at_least_one, core_err, fixed, flag, getters, keyword, keyword_set, keyword_shown, keywords,
-    keywords_dict, keywords_into, optional, real, scalar, seed_arg, set_keywords, text, to_numpy1,
+    at_least_one, broadcast, core_err, exact, flag, getters, keywords, keywords_dict,
+    keywords_into, optional, real, result_class, scalar, seed_arg, set_keywords, text, to_numpy1,
     to_numpy2, value_err, vector, Arg, Keyword, OptArg,
 };
 use crate::reference::PyGaitReference;
@@ -31,32 +31,31 @@ fn inner_loop(name: &str, v: Arg<'_, '_>) -> PyResult<bool> {
 }
 
 /// `simulate`'s keywords after `dt`, on the core's `RunSpec` (its defaults; `None` keeps one).
-const RUN: [Keyword<RunSpec>; 11] = [
-    keyword!("control_period": control_period = |n, v| real(n, v).map(Some)),
-    keyword_set!("x0": x0 = |n, v| fixed::<8>(n, v, false).map(Some)),
-    keyword_set!("u_limit": u_limit = |n, v| fixed::<2>(n, v, true).map(Some)),
-    keyword!("log_every": log_every = at_least_one),
-    keyword!("t0": t0 = real),
-    keyword_set!("integrator": integrator = |n, v| text(n, v).map(Some)),
-    keyword!("continuous": continuous = flag),
-    keyword!("jacobian_every": jacobian_every = at_least_one),
-    keyword_set!("sensor": sensor = |n, v| keywords_into(n, v, EncoderSettings::default(), &SENSOR, true).map(Some)),
-    keyword!("inner_loop": two_rate = inner_loop),
-    keyword_set!("checks": checks = |n, v| keywords_into(n, v, RunChecks::default(), &CHECKS, true)),
+const RUN: [Keyword<RunSpec>; 11] = keywords![
+    "control_period": control_period = |n, v| real(n, v).map(Some);
+    "x0": x0 = |n, v| exact::<8>(n, v).map(Some), write_only;
+    "u_limit": u_limit = |n, v| broadcast::<2>(n, v).map(Some), write_only;
+    "log_every": log_every = at_least_one;
+    "t0": t0 = real;
+    "integrator": integrator = |n, v| text(n, v).map(Some), write_only;
+    "continuous": continuous = flag;
+    "jacobian_every": jacobian_every = at_least_one;
+    "sensor": sensor = |n, v| keywords_into(n, v, EncoderSettings::default(), &SENSOR, true).map(Some), write_only;
+    "inner_loop": two_rate = inner_loop;
+    "checks": checks = |n, v| keywords_into(n, v, RunChecks::default(), &CHECKS, true), write_only;
 ];
 
 /// The encoders' settings (`sensor`), on the core's `EncoderSettings::default()` (whose
 /// `counts_per_rev`, 0, the core refuses: the keyword is required).
 const SENSOR: [Keyword<EncoderSettings>; 3] = keywords![
-    keyword scalar => ["counts_per_rev": counts_per_rev, "angle_noise_std": angle_noise_std];
-    keyword seed_arg => ["seed": seed];
+    [counts_per_rev, angle_noise_std] = scalar;
+    [seed] = seed_arg;
 ];
 
 /// The run checks (`checks`), on the core's `RunChecks::default()` (`inf` disables one).
-const CHECKS: [Keyword<RunChecks>; 4] = keywords![keyword real => [
-    "saturation_share": saturation_share, "tracking_bound": tracking_bound,
-    "max_angle": max_angle, "max_velocity": max_velocity,
-]];
+const CHECKS: [Keyword<RunChecks>; 4] = keywords![
+    [saturation_share, tracking_bound, max_angle, max_velocity] = real;
+];
 
 /// The checked run of `simulate`'s arguments (the core's `RunSpec::prepare`, on the GIL).
 fn prepare(
@@ -87,7 +86,7 @@ pub fn simulate<'py>(
     let meta = (run.integration().name(), run.spec().logged_states());
     let (summary, log) =
         crate::guard::interruptible(py, move || run.execute())?.map_err(core_err)?;
-    run_result(py, summary, log, meta)
+    PySeaLegRun::new(py, (summary, log, meta))
 }
 
 /// One run of a batch: a dict of `simulate`'s arguments (`dt` defaults to 1e-3).
@@ -134,24 +133,37 @@ pub fn simulate_batch<'py>(
             exo_core::ExoError::Interrupted => core_err(e),
             e => value_err(&format!("runs[{i}]"), e),
         })?;
-        run_result(py, summary, log, meta)
+        PySeaLegRun::new(py, (summary, log, meta))
     })
     .collect()
 }
 
-/// One run of the SEA leg, as logged by the engine (docs: `_core.pyi`).
-#[pyclass(name = "SeaLegRun", module = "exoctl._core", frozen, get_all)]
-pub struct PySeaLegRun {
-    outcome: RunOutcome,
-    t: Py<PyArray1<f64>>,
-    x: Py<PyArray2<f64>>,
-    steps: usize,
-    xc: Py<PyArray2<f64>>,
-    u: Py<PyArray2<f64>>,
-    saturated_samples: usize,
-    control_samples: usize,
-    integrator: &'static str,
+/// A run's log and the integrator's name and the law's state count (`PySeaLegRun::new`).
+type Logged = (RunSummary, TrajectoryLog, (&'static str, usize));
+
+/// Row-major `v` as a `(rows, cols)` array.
+fn array2(py: Python<'_>, v: Vec<f64>, rows: usize, cols: usize) -> PyResult<Py<PyArray2<f64>>> {
+    Ok(to_numpy1(py, v).reshape([rows, cols])?.unbind())
 }
+
+result_class!(
+    /// One run of the SEA leg, as logged by the engine (docs: `_core.pyi`).
+    PySeaLegRun = "SeaLegRun", fn new(py, run: Logged) with {
+        let (summary, TrajectoryLog { t, x, u, .. }, (integrator, nc)) = run;
+        let rows = t.len();
+        let (plant_x, law_x) = split_states(x, nc);
+    } {
+        outcome: RunOutcome = RunOutcome::from(&summary),
+        x: Py<PyArray2<f64>> = array2(py, plant_x, rows, 8)?,
+        steps: usize = summary.steps,
+        xc: Py<PyArray2<f64>> = array2(py, law_x, rows, nc)?,
+        u: Py<PyArray2<f64>> = array2(py, u, rows, 2)?,
+        t: Py<PyArray1<f64>> = to_numpy1(py, t).unbind(),
+        saturated_samples: usize = summary.saturated_samples,
+        control_samples: usize = summary.control_samples,
+        integrator: &'static str = integrator,
+    }
+);
 
 #[pymethods]
 impl PySeaLegRun {
@@ -161,39 +173,14 @@ impl PySeaLegRun {
     }
 }
 
-fn run_result(
-    py: Python<'_>,
-    summary: RunSummary,
-    log: TrajectoryLog,
-    (integrator, nc): (&'static str, usize),
-) -> PyResult<PySeaLegRun> {
-    let TrajectoryLog { t, x, u, .. } = log;
-    let rows = t.len();
-    let (plant_x, law_x) = split_states(x, nc);
-    let array2 = |v: Vec<f64>, cols: usize| -> PyResult<Py<PyArray2<f64>>> {
-        Ok(to_numpy1(py, v).reshape([rows, cols])?.unbind())
-    };
-    Ok(PySeaLegRun {
-        t: to_numpy1(py, t).unbind(),
-        x: array2(plant_x, 8)?,
-        xc: array2(law_x, nc)?,
-        u: array2(u, 2)?,
-        outcome: RunOutcome::from(&summary),
-        steps: summary.steps,
-        saturated_samples: summary.saturated_samples,
-        control_samples: summary.control_samples,
-        integrator,
-    })
-}
-
 /// Where `closed_loop_jacobian` is taken, on the core's `JacobianAt::new` (its defaults).
-const AT: [Keyword<JacobianAt>; 6] = [
-    keyword!("t": t = real),
-    keyword_set!("x": x = |n, v| optional(n, v, |n, v| fixed::<8>(n, v, false))),
-    keyword_set!("xc": xc = |n, v| optional(n, v, vector).map(Option::unwrap_or_default)),
-    keyword_set!("u_limit": u_limit = |n, v| optional(n, v, |n, v| fixed::<2>(n, v, true))),
-    keyword!("control_period": control_period = |n, v| optional(n, v, real)),
-    keyword!("dt": dt = real),
+const AT: [Keyword<JacobianAt>; 6] = keywords![
+    "t": t = real;
+    "x": x = |n, v| optional(n, v, exact::<8>), write_only;
+    "xc": xc = |n, v| optional(n, v, vector).map(Option::unwrap_or_default), write_only;
+    "u_limit": u_limit = |n, v| optional(n, v, broadcast::<2>), write_only;
+    "control_period": control_period = |n, v| optional(n, v, real);
+    "dt": dt = real;
 ];
 
 /// Jacobian of the closed loop (the core's `papers::p001::closed_loop_jacobian`; docs:
@@ -214,14 +201,12 @@ pub fn closed_loop_jacobian<'py>(
 }
 
 /// A test condition's settings by keyword, on the core's `Condition::new` (its defaults).
-const CONDITION: [Keyword<Condition>; 7] = [
-    keyword!("mass_scale": mass_scale = real),
-    keyword!("link_damping": link_damping = real),
-    keyword!("control_period": control_period = |n, v| optional(n, v, real)),
-    keyword!("counts_per_rev": counts_per_rev = |n, v| optional(n, v, real)),
-    keyword!("angle_noise_std": angle_noise_std = real),
-    keyword!("seed": seed = seed_arg),
-    keyword_shown!("inner_loop": continuous_inner_loop = inner_loop, shown inner_loop_name),
+const CONDITION: [Keyword<Condition>; 7] = keywords![
+    [mass_scale, link_damping] = real;
+    [control_period, counts_per_rev] = |n, v| optional(n, v, real);
+    "angle_noise_std": angle_noise_std = real;
+    "seed": seed = seed_arg;
+    "inner_loop": continuous_inner_loop = inner_loop, shown inner_loop_name;
 ];
 
 /// Paper 001's test condition, `papers::p001::Condition` (docs: `_core.pyi`).
@@ -230,9 +215,7 @@ pub struct PyTestCondition {
     inner: Condition,
 }
 
-getters!(PyTestCondition {
-    name = |c, _py| c.name.clone();
-});
+getters!(PyTestCondition |c| { name: c.name.clone() });
 
 #[pymethods]
 impl PyTestCondition {
