@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import inspect
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cache, cached_property
 from pathlib import Path
 from types import SimpleNamespace
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -323,9 +323,16 @@ class _Meta:
 def _arguments(kwargs: dict[str, Any]) -> SimpleNamespace:
     """:func:`simulate`'s arguments with its defaults filled in (``TypeError`` for a missing or
     unknown one): its signature is the one list of them."""
-    bound = inspect.signature(simulate).bind(**kwargs)
+    bound = _signature().bind(**kwargs)
     bound.apply_defaults()
     return SimpleNamespace(**bound.arguments)
+
+
+@cache
+def _signature() -> inspect.Signature:
+    """:func:`simulate`'s signature, read once (measured: reading and binding it on every call
+    took 43 us, binding the cached one 18 us; median of 2000, fast profile)."""
+    return inspect.signature(simulate)
 
 
 def _prepare(a: SimpleNamespace) -> tuple[_BatchRun, _Meta]:
