@@ -5,11 +5,13 @@
 //! x = psi(q)                                                                   (4)
 //! ```
 //!
-//! The chain is described by modified (Craig) Denavit-Hartenberg parameters, one revolute
-//! joint per link: the frame of link `i` is reached from that of link `i - 1` by
-//! `Rot_x(alpha_i) Trans_x(a_i) Rot_z(q_i + offset_i) Trans_z(d_i)`. Each link carries a mass,
-//! a centre of mass and an inertia tensor about its centre of mass, both expressed in the link
-//! frame. All quantities are computed by the recursive Newton-Euler algorithm (RNEA) over
+//! One revolute joint per link, each a [`JointFrame`]: modified (Craig) Denavit-Hartenberg
+//! parameters, the frame of link `i` reached from that of link `i - 1` by `Rot_x(alpha_i)
+//! Trans_x(a_i) Rot_z(q_i + offset_i) Trans_z(d_i)`, or a fixed placement and a unit axis (a
+//! URDF's joints, [`super::urdf`], or a standard-DH table converted by
+//! [`SerialArmParams::from_dh`]). Each link carries a mass, a centre of mass and an inertia
+//! tensor about its centre of mass, both expressed in the link frame (the frame right after
+//! its joint's rotation). All quantities are computed by the recursive Newton-Euler algorithm (RNEA) over
 //! fixed-size nalgebra types:
 //!
 //! - `G(q) = RNEA(q, 0, 0, g)`, `C(q, q') q' = RNEA(q, q', 0, 0)`;
@@ -51,7 +53,7 @@ pub enum JointFrame {
         offset: f64,
     },
     /// A fixed placement (URDF's joint `origin`; standard DH converted, see
-    /// [`SerialArmParams::from_standard_dh`]) followed by a rotation by `q` about the unit
+    /// [`SerialArmParams::from_dh`]) followed by a rotation by `q` about the unit
     /// `axis` (expressed in the link frame, which is the placed frame turned by `q`).
     Placed {
         /// Rotation of the placed frame in the previous link frame.
