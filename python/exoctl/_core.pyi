@@ -1,7 +1,8 @@
 """Type stubs of the Rust extension module ``exoctl._core`` (see crates/exo-py)."""
 
-from collections.abc import Iterator
-from typing import Any, Generic, TypedDict, TypeVar, final
+import os
+from collections.abc import Iterator, Mapping, Sequence
+from typing import Any, Generic, Literal, TypedDict, TypeVar, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -349,7 +350,7 @@ class ArmLink:
     @property
     def inertia(self) -> NDArray[np.float64]:
         """(3, 3) inertia about the centre of mass, in the link frame, kg m^2."""
-    def __getitem__(self, key: str, /) -> float | NDArray[np.float64]: ...
+    def __getitem__(self, key: str, /) -> float | NDArray[np.float64] | None: ...
 
 @final
 class SerialArmParams:
@@ -367,19 +368,55 @@ class SerialArmParams:
 
 @final
 class SerialArm:
-    """The 4-joint rigid arm of paper 002's tracking experiment, eq. (1) and (4): joints 1-4 of
-    a Franka Emika Panda with the identified parameters of Gaz et al. (2019), links 5-7 lumped
-    at the wrist centre. ``mass_scale`` multiplies every mass and inertia (a nominal model
-    ``M0, C0, G0`` of eq. (2) is ``SerialArm(mass_scale=0.8)`` when the true arm is
-    ``SerialArm()``). State ``[q (4), qd (4)]``; input: joint torque (add a human torque
-    ``tau_h = J^T F_h`` to it). ``jacobian`` is the (6, 4) geometric Jacobian of the task
-    point (rows linear then angular velocity, base frame); ``forward_kinematics`` returns
-    ``(position (3,), rotation (3, 3))`` of the task point and the last link; ``derivative``
-    takes an optional human joint torque ``tau_h`` (eq. (2), (6))."""
+    """A rigid arm of 1 to 7 revolute joints, eq. (1) and (4) of paper 002. ``SerialArm()`` is
+    paper 002's 4-joint arm: joints 1-4 of a Franka Emika Panda with the identified parameters
+    of Gaz et al. (2019), links 5-7 lumped at the wrist centre. ``mass_scale`` multiplies every
+    mass and inertia (a nominal model ``M0, C0, G0`` of eq. (2) is ``SerialArm(mass_scale=0.8)``
+    when the true arm is ``SerialArm()``). Any other arm comes from :meth:`from_dh` (a DH
+    table, either convention) or :meth:`from_urdf` (the chain between two links of a URDF).
+    State ``[q (dof), qd (dof)]``; input: joint torque (add a human torque ``tau_h = J^T F_h``
+    to it). ``jacobian`` is the (6, dof) geometric Jacobian of the task point (rows linear
+    then angular velocity, base frame); ``forward_kinematics`` returns ``(position (3,),
+    rotation (3, 3))`` of the task frame; ``derivative`` takes an optional human joint torque
+    ``tau_h`` (eq. (2), (6)). Paper 002's laws and :func:`exoctl.arm.simulate_arm` take 4-joint
+    arms (another count is a ``ValueError`` naming the argument)."""
 
     def __new__(cls, mass_scale: float = 1.0) -> SerialArm: ...
     @staticmethod
     def panda4() -> SerialArm: ...
+    @staticmethod
+    def from_dh(
+        links: Sequence[Mapping[str, ArrayLike]],
+        *,
+        convention: Literal["modified", "standard"] = "modified",
+        gravity: ArrayLike | None = None,
+        tool: ArrayLike | None = None,
+    ) -> SerialArm:
+        """An arm from a DH table: one mapping per link (1 to 7) with ``a``, ``alpha``, ``d``
+        (m, rad), ``offset`` (rad, default 0), ``mass`` (kg), ``com`` (3,) and ``inertia``
+        (about the centre of mass, (3, 3) or ``(Ixx, Ixy, Ixz, Iyy, Iyz, Izz)``), both in that
+        link's DH frame. ``convention``: ``"modified"`` (Craig: ``Rot_x(alpha) Trans_x(a)
+        Rot_z(q + offset) Trans_z(d)``) or ``"standard"`` (``Rot_z(q + offset) Trans_z(d)
+        Trans_x(a) Rot_x(alpha)``). ``gravity`` in the base frame (default ``(0, 0,
+        -9.81)``); ``tool`` the task point in the last DH frame (default the origin)."""
+    @staticmethod
+    def from_urdf(path: str | os.PathLike[str], *, base: str, tip: str) -> SerialArm:
+        """The chain from link ``base`` down to link ``tip`` of a URDF file: revolute and
+        continuous joints are the arm's joints, fixed joints are folded into the body they
+        attach to, links hanging off a chain body are folded into it with their joints at
+        zero; prismatic, floating, planar and spherical joints on the chain are refused
+        (``ValueError`` naming the joint), as are loops, missing links, negative or
+        non-positive-semi-definite inertias, a singular ``M(q)`` and more than 7 joints.
+        Gravity ``(0, 0, -9.81)`` in the base frame; the task point is ``tip``'s origin.
+        ``joint_names`` and ``joint_limits`` give the URDF's."""
+    @property
+    def joint_names(self) -> list[str] | None:
+        """The URDF's joint names, base first (``None`` for an arm not read from a URDF)."""
+    @property
+    def joint_limits(self) -> dict[str, NDArray[np.float64]] | None:
+        """The URDF's limits: ``position`` (dof, 2) rad, ``velocity`` (dof,) rad/s and
+        ``effort`` (dof,) N m, as written (infinite where none is given; a continuous joint
+        has no position limit). ``None`` for an arm not read from a URDF."""
     def scaled(self, scale: float) -> SerialArm: ...
     @property
     def dof(self) -> int: ...

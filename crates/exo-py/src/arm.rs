@@ -1,25 +1,149 @@
-//! `exoctl.SerialArm`: a 4-joint rigid arm, by default paper 002's Panda-4 preset (joints 1-4
-//! of a Franka Emika Panda, `exo_core::papers::p002::panda4`), and its typed parameters. The
+//! `exoctl.SerialArm`: a rigid arm of 1 to 7 revolute joints, from paper 002's Panda-4 preset
+//! (`exo_core::papers::p002::panda4`), a DH table (`SerialArmParams::from_dh`) or a URDF chain
+//! (`model::urdf::UrdfChain`), and its typed parameters. The joint count is a type parameter
+//! in the core; [`AnyArm`] holds one of the seven sizes and `with_arm!` dispatches on it. The
 //! user docs are in `_core.pyi`.
 
-use exo_core::model::serial_arm::{join_state, Link, SerialArmParams};
-use exo_core::model::{Plant, SerialArm};
+use exo_core::model::serial_arm::{DhConvention, DhLink, Link, STANDARD_GRAVITY};
+use exo_core::model::{JointLimits, Plant, SerialArm, SerialArmParams, UrdfChain};
 use exo_core::papers::p002;
+use nalgebra::{Matrix3, Vector3};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PySequence};
 
 use crate::convert::{
-    array_methods, core_err, exact, getters, given, svector_to_numpy, value_err, Arg, OptArg, PyArr,
+    core_err, exact, getters, keywords, named, scalar, set_entries, type_err, value_err, Arg,
+    Keyword, OptArg, ToPython,
 };
 use crate::errors::BindResult;
 
-/// The 4-joint rigid arm of paper 002's tracking experiment, eq. (1) and (4).
+/// A [`SerialArm`] of 1 to 7 joints. Held by value: there is one per Python arm object, and a
+/// box would add an indirection to every call.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AnyArm {
+    /// One joint.
+    J1(SerialArm<1>),
+    /// Two joints.
+    J2(SerialArm<2>),
+    /// Three joints.
+    J3(SerialArm<3>),
+    /// Four joints (paper 002's).
+    J4(SerialArm<4>),
+    /// Five joints.
+    J5(SerialArm<5>),
+    /// Six joints.
+    J6(SerialArm<6>),
+    /// Seven joints.
+    J7(SerialArm<7>),
+}
+
+/// `with_arm!(arm, a, N, NX => body)`: `body` with `a` the arm of its size, `N` its joint
+/// count and `NX` its state size (`2 N`) as constants.
+macro_rules! with_arm {
+    ($arm:expr, $a:ident, $n:ident, $nx:ident => $body:expr) => {
+        match $arm {
+            AnyArm::J1($a) => with_arm!(@ 1, 2, $n, $nx, $body),
+            AnyArm::J2($a) => with_arm!(@ 2, 4, $n, $nx, $body),
+            AnyArm::J3($a) => with_arm!(@ 3, 6, $n, $nx, $body),
+            AnyArm::J4($a) => with_arm!(@ 4, 8, $n, $nx, $body),
+            AnyArm::J5($a) => with_arm!(@ 5, 10, $n, $nx, $body),
+            AnyArm::J6($a) => with_arm!(@ 6, 12, $n, $nx, $body),
+            AnyArm::J7($a) => with_arm!(@ 7, 14, $n, $nx, $body),
+        }
+    };
+    (@ $v:literal, $vx:literal, $n:ident, $nx:ident, $body:expr) => {{
+        #[allow(dead_code)]
+        const $n: usize = $v;
+        #[allow(dead_code)]
+        const $nx: usize = $vx;
+        $body
+    }};
+}
+
+/// `by_joints!(n, "arg", N => body)`: `body` (a `Result` of a `SerialArm<N>`) with `N` the
+/// constant `n`, as an [`AnyArm`]; a `ValueError` naming `arg` for a count outside 1-7.
+macro_rules! by_joints {
+    ($n:expr, $arg:literal, $size:ident => $body:expr) => {
+        match $n {
+            1 => by_joints!(@ 1, $size, $body),
+            2 => by_joints!(@ 2, $size, $body),
+            3 => by_joints!(@ 3, $size, $body),
+            4 => by_joints!(@ 4, $size, $body),
+            5 => by_joints!(@ 5, $size, $body),
+            6 => by_joints!(@ 6, $size, $body),
+            7 => by_joints!(@ 7, $size, $body),
+            n => Err(value_err($arg, format!("an arm has 1 to 7 joints, not {n}"))),
+        }
+    };
+    (@ $v:literal, $size:ident, $body:expr) => {{
+        const $size: usize = $v;
+        $body.map(AnyArm::from)
+    }};
+}
+
+macro_rules! any_arm_from {
+    ($($n:literal => $variant:ident),+) => {$(
+        impl From<SerialArm<$n>> for AnyArm {
+            fn from(arm: SerialArm<$n>) -> Self {
+                AnyArm::$variant(arm)
+            }
+        }
+    )+};
+}
+any_arm_from!(1 => J1, 2 => J2, 3 => J3, 4 => J4, 5 => J5, 6 => J6, 7 => J7);
+
+/// `[q, qd]` of an `N`-joint arm (`qd` zero if not given).
+fn arm_state<'py, const N: usize, const NX: usize>(
+    py: Python<'py>,
+    _arm: &SerialArm<N>,
+    q: Arg,
+    qd: OptArg,
+) -> PyResult<Bound<'py, PyAny>> {
+    let q = exact::<N>("q", q)?;
+    let qd = qd.map_or(Ok(nalgebra::SVector::zeros()), |v| exact::<N>("qd", v))?;
+    exo_core::model::serial_arm::join_state::<N, NX>(&q, &qd).to_python(py)
+}
+
+/// A rigid arm of 1 to 7 joints, eq. (1) and (4) of paper 002.
 #[pyclass(name = "SerialArm", module = "exoctl._core", frozen, from_py_object)]
 #[derive(Clone)]
 pub struct PySerialArm {
-    pub inner: SerialArm<4>,
+    pub inner: AnyArm,
+    /// Each joint's limits and name, for an arm read from a URDF.
+    urdf: Option<(Vec<JointLimits>, Vec<String>)>,
 }
 
-/// One link: modified DH parameters and mass properties.
+impl PySerialArm {
+    fn of(inner: AnyArm) -> Self {
+        Self { inner, urdf: None }
+    }
+
+    /// The arm as the 4-joint arm paper 002's laws and tracking run take (`arg` names it).
+    pub fn four(&self, arg: &str) -> PyResult<SerialArm<4>> {
+        match self.inner {
+            AnyArm::J4(arm) => Ok(arm),
+            _ => {
+                let n = self.dof();
+                Err(value_err(
+                    arg,
+                    format!("paper 002's arm has 4 joints, this one {n}"),
+                ))
+            }
+        }
+    }
+
+    fn links(&self) -> Vec<Link> {
+        with_arm!(&self.inner, a, _N, _NX => a.params().links.to_vec())
+    }
+
+    fn dof(&self) -> usize {
+        with_arm!(&self.inner, a, _N, _NX => a.params().links.len())
+    }
+}
+
+/// One link: its joint (modified DH parameters, or ``None`` for a placed joint) and its mass
+/// properties.
 #[pyclass(name = "ArmLink", module = "exoctl._core", frozen)]
 pub struct PyArmLink {
     inner: Link,
@@ -28,7 +152,9 @@ pub struct PyArmLink {
 /// The arm's parameters: its links, gravity and the task point.
 #[pyclass(name = "SerialArmParams", module = "exoctl._core", frozen)]
 pub struct PySerialArmParams {
-    inner: SerialArmParams<4>,
+    links: Vec<Link>,
+    gravity: Vector3<f64>,
+    tool: Vector3<f64>,
 }
 
 crate::results::fields_by_name!(PyArmLink, PySerialArmParams);
@@ -43,103 +169,295 @@ getters!(PyArmLink |l| {
     inertia: l.inertia,
 });
 
-getters!(PySerialArmParams |p| { gravity: p.gravity, tool: p.tool });
-
 #[pymethods]
 impl PySerialArmParams {
     #[getter]
     fn links(&self) -> Vec<PyArmLink> {
-        self.inner
-            .links
+        self.links
             .iter()
             .map(|&inner| PyArmLink { inner })
             .collect()
     }
+
+    #[getter]
+    fn gravity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.gravity.to_python(py)
+    }
+
+    #[getter]
+    fn tool<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.tool.to_python(py)
+    }
 }
 
-getters!(PySerialArm |arm| {
-    /// Number of joints (4).
-    dof: arm.params().links.len(),
-    /// Number of states (8).
-    state_dim: 2 * arm.params().links.len(),
-});
+/// An inertia tensor: a `(3, 3)` array-like, or its six entries `(Ixx, Ixy, Ixz, Iyy, Iyz,
+/// Izz)`.
+fn inertia_arg(name: &str, v: Arg) -> PyResult<Matrix3<f64>> {
+    match exact::<6>(name, v) {
+        Ok(six) => Ok(Link::inertia_from(six.into())),
+        Err(_) => {
+            let (rows, data) = crate::convert::matrix(name, v, 3)?;
+            match rows {
+                3 => Ok(Matrix3::from_row_slice(&data)),
+                _ => Err(value_err(name, "expected a (3, 3) tensor or its 6 entries")),
+            }
+        }
+    }
+}
 
-array_methods!(PySerialArm {
-    /// The inertia matrix M(q), shape (4, 4).
-    fn mass_matrix(q: 4) = |arm| arm.mass_matrix(&q);
-    /// The Coriolis and centripetal torque C(q, qd) qd, shape (4,).
-    fn coriolis(q: 4, qd: 4) = |arm| arm.coriolis(&q, &qd);
-    /// The gravity torque G(q), shape (4,).
-    fn gravity(q: 4) = |arm| arm.gravity(&q);
-    /// Inverse dynamics M qdd + C qd + G, shape (4,).
-    fn inverse_dynamics(q: 4, qd: 4, qdd: 4) = |arm| arm.rnea(&q, &qd, &qdd, 1.0);
-    /// The geometric Jacobian of the task point, shape (6, 4).
-    fn jacobian(q: 4) = |arm| arm.jacobian(&q);
-    /// The joint torque ``J_v^T F_h`` of a force ``force`` (3,) at the task point, N m.
-    fn human_torque(q: 4, force: 3) = |arm| arm.human_torque(&q, &force);
-    /// Forward kinematics, eq. (4): ``(position (3,), rotation (3, 3))``.
-    fn forward_kinematics(q: 4) = |arm| arm.forward_kinematics(&q);
-    /// Total mechanical energy qd^T M qd / 2 + U(q), J.
-    fn energy(q: 4, qd: 4) = |arm| arm.energy(&q, &qd);
-    ;;
+/// One row of a DH table by keyword (``from_dh``'s ``links``).
+const DH_LINK: [Keyword<DhLink>; 7] = keywords![
+    [a, alpha, d, offset, mass] = scalar;
+    "com": com = exact::<3>;
+    "inertia": inertia = inertia_arg;
+];
+
+/// The keys every row of a DH table must give (``offset`` defaults to 0).
+const DH_REQUIRED: [&str; 6] = ["a", "alpha", "d", "mass", "com", "inertia"];
+
+fn dh_rows(links: Arg) -> PyResult<Vec<DhLink>> {
+    let seq = links
+        .cast::<PySequence>()
+        .map_err(|_| type_err("links", "a sequence of dicts, one per link"))?;
+    let n = seq.len()?;
+    if !(1..=7).contains(&n) {
+        return Err(value_err(
+            "links",
+            format!("an arm has 1 to 7 links, not {n}"),
+        ));
+    }
+    (0..n)
+        .map(|i| {
+            let arg = format!("links[{i}]");
+            let item = seq.get_item(i)?;
+            let d = item
+                .cast::<PyDict>()
+                .map_err(|_| type_err(&arg, "a dict of a, alpha, d, mass, com, inertia"))?;
+            if let Some(missing) = DH_REQUIRED
+                .iter()
+                .find(|k| !d.contains(**k).unwrap_or(false))
+            {
+                return Err(value_err(&arg, format!("missing '{missing}'")));
+            }
+            let mut row = DhLink::default();
+            set_entries(&mut row, &arg, d.as_any(), &DH_LINK, false)?;
+            Ok(row)
+        })
+        .collect()
+}
+
+fn urdf_err(e: exo_core::model::UrdfError) -> PyErr {
+    value_err(e.argument, e.reason)
+}
+
+fn joint_limits<'py>(py: Python<'py>, limits: &[JointLimits]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let position: Vec<f64> = limits
+        .iter()
+        .flat_map(|l| [l.position.0, l.position.1])
+        .collect();
+    d.set_item("position", crate::convert::to_numpy2(py, position, 2)?)?;
+    let velocity: Vec<f64> = limits.iter().map(|l| l.velocity).collect();
+    d.set_item("velocity", velocity.to_python(py)?)?;
+    let effort: Vec<f64> = limits.iter().map(|l| l.effort).collect();
+    d.set_item("effort", effort.to_python(py)?)?;
+    Ok(d)
+}
+
+/// The Python value of a core result (arrays, floats, tuples).
+fn out<'py>(py: Python<'py>, v: impl ToPython) -> PyResult<Bound<'py, PyAny>> {
+    v.to_python(py)
+}
+
+type Any<'py> = PyResult<Bound<'py, PyAny>>;
+
+/// A matrix as an `(R, C)` array even when `C` is 1 (a 1-joint arm's `M` is `(1, 1)`, its
+/// Jacobian `(6, 1)`; [`ToPython`] makes a column a vector).
+fn matrix_out<'py, const R: usize, const C: usize>(
+    py: Python<'py>,
+    m: &nalgebra::SMatrix<f64, R, C>,
+) -> Any<'py> {
+    let rows: Vec<f64> = m.transpose().as_slice().to_vec();
+    crate::convert::to_numpy2(py, rows, C)
+}
+
+#[pymethods]
+impl PySerialArm {
     #[new]
     #[pyo3(signature = (mass_scale = 1.0))]
     fn new(mass_scale: f64) -> BindResult<Self> {
         exo_core::error::ensure_positive("mass_scale", mass_scale)?;
         let arm = SerialArm::new(p002::panda4_params().scaled(mass_scale))?;
-        Ok(Self { inner: arm })
+        Ok(Self::of(AnyArm::J4(arm)))
     }
 
     /// The preset arm (``mass_scale = 1``).
     #[staticmethod]
     fn panda4() -> Self {
-        Self { inner: p002::panda4() }
+        Self::of(AnyArm::J4(p002::panda4()))
+    }
+
+    /// An arm from a DH table (one dict per link).
+    #[staticmethod]
+    #[pyo3(signature = (links, *, convention = "modified", gravity = None, tool = None))]
+    fn from_dh(links: Arg, convention: &str, gravity: OptArg, tool: OptArg) -> BindResult<Self> {
+        let convention = named("convention", "convention", convention, &DhConvention::NAMES)?;
+        let gravity = match gravity {
+            Some(g) => exact::<3>("gravity", g)?,
+            None => Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
+        };
+        let tool = tool.map_or(Ok(Vector3::zeros()), |t| exact::<3>("tool", t))?;
+        let rows = dh_rows(links)?;
+        let inner = by_joints!(rows.len(), "links", N => {
+            let table: [DhLink; N] = std::array::from_fn(|i| rows[i]);
+            let params = SerialArmParams::from_dh(&table, convention, gravity, tool);
+            SerialArm::new(params).map_err(core_err)
+        })?;
+        Ok(Self::of(inner))
+    }
+
+    /// The chain from link ``base`` to link ``tip`` of the URDF file ``path``.
+    #[staticmethod]
+    #[pyo3(signature = (path, *, base, tip))]
+    fn from_urdf(path: Arg, base: &str, tip: &str) -> BindResult<Self> {
+        let path: std::path::PathBuf = path
+            .extract()
+            .map_err(|_| type_err("path", "a path (str or os.PathLike)"))?;
+        let urdf = std::fs::read_to_string(&path)
+            .map_err(|e| value_err("path", format!("cannot read {}: {e}", path.display())))?;
+        let chain = UrdfChain::parse(&urdf, base, tip).map_err(urdf_err)?;
+        let inner = by_joints!(chain.links.len(), "tip", N => chain.arm::<N>().map_err(urdf_err))?;
+        let urdf = Some((chain.limits, chain.joint_names));
+        Ok(Self { inner, urdf })
     }
 
     /// This arm with masses and inertias multiplied by ``scale``.
     fn scaled(&self, scale: f64) -> BindResult<Self> {
-        Ok(Self { inner: self.inner.scaled(scale)? })
+        let inner = with_arm!(&self.inner, a, _N, _NX => a.scaled(scale).map(AnyArm::from))?;
+        Ok(Self {
+            inner,
+            urdf: self.urdf.clone(),
+        })
     }
 
     /// The parameters: links, gravity, tool.
     #[getter]
     fn params(&self) -> PySerialArmParams {
-        PySerialArmParams { inner: *self.inner.params() }
-    }
-
-    /// Forward dynamics qdd = M^-1 (tau - C qd - G), shape (4,).
-    fn forward_dynamics<'py>(&self, py: Python<'py>, q: Arg, qd: Arg, tau: Arg) -> PyArr<'py> {
-        let (q, qd, tau) = (exact::<4>("q", q)?, exact::<4>("qd", qd)?, exact::<4>("tau", tau)?);
-        let qdd = self.inner.forward_dynamics(&q, &qd, &tau);
-        let qdd = qdd.ok_or_else(|| value_err("q", "the inertia matrix is singular here"))?;
-        Ok(svector_to_numpy(py, &qdd))
-    }
-
-    /// The state derivative f(t, x, tau + tau_h), shape (8,) (eq. (2), (6)).
-    #[pyo3(signature = (x, tau, t = 0.0, tau_h = None))]
-    fn derivative<'py>(&self, x: Arg<'_, 'py>, tau: Arg, t: f64, tau_h: OptArg) -> PyArr<'py> {
-        let (py, x) = (x.py(), exact::<8>("x", x)?);
-        let mut tau = exact::<4>("tau", tau)?;
-        if let Some(h) = tau_h {
-            tau += exact::<4>("tau_h", h)?;
+        let (gravity, tool) =
+            with_arm!(&self.inner, a, _N, _NX => (a.params().gravity, a.params().tool));
+        PySerialArmParams {
+            links: self.links(),
+            gravity,
+            tool,
         }
-        let dx = self.inner.checked_derivative(t, &x, &tau).map_err(core_err)?;
-        Ok(svector_to_numpy(py, &dx))
     }
 
-    /// The state ``[q, qd]`` (``qd`` defaults to zero), shape (8,).
+    /// Number of joints.
+    #[getter(dof)]
+    fn dof_py(&self) -> usize {
+        self.dof()
+    }
+
+    /// Number of states (``2 dof``).
+    #[getter]
+    fn state_dim(&self) -> usize {
+        2 * self.dof()
+    }
+
+    /// The URDF's joint names (``None`` for an arm not read from a URDF).
+    #[getter]
+    fn joint_names(&self) -> Option<Vec<String>> {
+        self.urdf.as_ref().map(|(_, names)| names.clone())
+    }
+
+    /// The URDF's joint limits: ``position`` (dof, 2), ``velocity`` and ``effort`` (dof,).
+    #[getter]
+    fn joint_limits<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.urdf
+            .as_ref()
+            .map(|(limits, _)| joint_limits(py, limits))
+            .transpose()
+    }
+
+    /// The inertia matrix M(q), shape (dof, dof).
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: Arg) -> Any<'py> {
+        with_arm!(&self.inner, a, _N, _NX => matrix_out(py, &a.mass_matrix(&exact("q", q)?)))
+    }
+
+    /// The Coriolis and centripetal torque C(q, qd) qd, shape (dof,).
+    fn coriolis<'py>(&self, py: Python<'py>, q: Arg, qd: Arg) -> Any<'py> {
+        with_arm!(&self.inner, a, _N, _NX => out(py, a.coriolis(&exact("q", q)?, &exact("qd", qd)?)))
+    }
+
+    /// The gravity torque G(q), shape (dof,).
+    fn gravity<'py>(&self, py: Python<'py>, q: Arg) -> Any<'py> {
+        with_arm!(&self.inner, a, _N, _NX => out(py, a.gravity(&exact("q", q)?)))
+    }
+
+    /// Inverse dynamics M qdd + C qd + G, shape (dof,).
+    fn inverse_dynamics<'py>(&self, py: Python<'py>, q: Arg, qd: Arg, qdd: Arg) -> Any<'py> {
+        with_arm!(&self.inner, a, _N, _NX => {
+            let (q, qd, qdd) = (exact("q", q)?, exact("qd", qd)?, exact("qdd", qdd)?);
+            out(py, a.rnea(&q, &qd, &qdd, 1.0))
+        })
+    }
+
+    /// The geometric Jacobian of the task point, shape (6, dof).
+    fn jacobian<'py>(&self, py: Python<'py>, q: Arg) -> Any<'py> {
+        with_arm!(&self.inner, a, _N, _NX => matrix_out(py, &a.jacobian(&exact("q", q)?)))
+    }
+
+    /// The joint torque ``J_v^T F_h`` of a force ``force`` (3,) at the task point, N m.
+    fn human_torque<'py>(&self, py: Python<'py>, q: Arg, force: Arg) -> Any<'py> {
+        let force = exact::<3>("force", force)?;
+        with_arm!(&self.inner, a, _N, _NX => out(py, a.human_torque(&exact("q", q)?, &force)))
+    }
+
+    /// Forward kinematics, eq. (4): ``(position (3,), rotation (3, 3))``.
+    fn forward_kinematics<'py>(&self, py: Python<'py>, q: Arg) -> Any<'py> {
+        with_arm!(&self.inner, a, _N, _NX => out(py, a.forward_kinematics(&exact("q", q)?)))
+    }
+
+    /// Total mechanical energy qd^T M qd / 2 + U(q), J.
+    fn energy<'py>(&self, py: Python<'py>, q: Arg, qd: Arg) -> Any<'py> {
+        with_arm!(&self.inner, a, _N, _NX => out(py, a.energy(&exact("q", q)?, &exact("qd", qd)?)))
+    }
+
+    /// Forward dynamics qdd = M^-1 (tau - C qd - G), shape (dof,).
+    fn forward_dynamics<'py>(&self, py: Python<'py>, q: Arg, qd: Arg, tau: Arg) -> Any<'py> {
+        with_arm!(&self.inner, a, _N, _NX => {
+            let (q, qd, tau) = (exact("q", q)?, exact("qd", qd)?, exact("tau", tau)?);
+            let qdd = a.forward_dynamics(&q, &qd, &tau);
+            out(py, qdd.ok_or_else(|| value_err("q", "the inertia matrix is singular here"))?)
+        })
+    }
+
+    /// The state derivative f(t, x, tau + tau_h), shape (2 dof,) (eq. (2), (6)).
+    #[pyo3(signature = (x, tau, t = 0.0, tau_h = None))]
+    fn derivative<'py>(&self, x: Arg<'_, 'py>, tau: Arg, t: f64, tau_h: OptArg) -> Any<'py> {
+        let py = x.py();
+        with_arm!(&self.inner, a, N, NX => {
+            let x = exact::<NX>("x", x)?;
+            let mut tau = exact::<N>("tau", tau)?;
+            if let Some(h) = tau_h {
+                tau += exact::<N>("tau_h", h)?;
+            }
+            out(py, a.checked_derivative(t, &x, &tau).map_err(core_err)?)
+        })
+    }
+
+    /// The state ``[q, qd]`` (``qd`` defaults to zero), shape (2 dof,).
     #[pyo3(signature = (q, qd = None))]
-    fn state<'py>(&self, py: Python<'py>, q: Arg, qd: OptArg) -> PyArr<'py> {
-        let q = exact::<4>("q", q)?;
-        let qd = given("qd", qd, exact::<4>)?.unwrap_or_default();
-        Ok(svector_to_numpy(py, &join_state::<4, 8>(&q, &qd)))
+    fn state<'py>(&self, py: Python<'py>, q: Arg, qd: OptArg) -> Any<'py> {
+        with_arm!(&self.inner, a, N, NX => arm_state::<N, NX>(py, a, q, qd))
     }
 
     fn __repr__(&self) -> String {
-        let m: f64 = self.inner.params().links.iter().map(|l| l.mass).sum();
-        format!("SerialArm(panda4, total_mass={m:.4} kg)")
+        let m: f64 = self.links().iter().map(|l| l.mass).sum();
+        let n = self.dof();
+        format!("SerialArm({n} joints, total_mass={m:.4} kg)")
     }
-});
+}
 
 /// Registers the arm's classes.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -27,8 +27,10 @@ use crate::convert::{
 use crate::errors::BindResult;
 use crate::results::{fields_by_name, RunOutcome, RunStatus};
 
-fn model_of(model: Option<PySerialArm>) -> SerialArm<4> {
-    model.map_or_else(p002::panda4, |m| m.inner)
+/// The nominal arm `model` (paper 002's laws are written for its 4 joints), the preset if
+/// not given.
+fn model_of(model: Option<PySerialArm>) -> PyResult<SerialArm<4>> {
+    model.map_or_else(|| Ok(p002::panda4()), |m| m.four("model"))
 }
 
 /// `step` and `reset` of the tracking laws (M1, M2/M3).
@@ -85,17 +87,17 @@ impl PyArmPdGravity {
         let kp = given("kp", kp, broadcast::<4>)?.unwrap_or(SVector::repeat(p002::PD_KP));
         let kd = given("kd", kd, broadcast::<4>)?.unwrap_or(SVector::repeat(p002::PD_KD));
         let tau_max = given("tau_max", tau_max, scalar)?.unwrap_or(p002::TAU_MAX);
-        let inner = ArmPdGravity::new(kp, kd, model_of(model), tau_max)?;
+        let inner = ArmPdGravity::new(kp, kd, model_of(model)?, tau_max)?;
         Ok(Self { inner })
     }
 
     /// Section IV.A: ``k_p = 135``, ``k_d = 62``, 85 N m.
     #[staticmethod]
     #[pyo3(signature = (model = None))]
-    fn paper(model: Option<PySerialArm>) -> Self {
-        Self {
-            inner: p002::m1(model_of(model)),
-        }
+    fn paper(model: Option<PySerialArm>) -> PyResult<Self> {
+        Ok(Self {
+            inner: p002::m1(model_of(model)?),
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -216,7 +218,7 @@ impl PyPrescribedPerformance {
         }
         spec.on_bound = PpcSpec::on_bound_of(on_bound, kp, kd)?;
         Ok(Self {
-            inner: spec.build(model_of(model))?,
+            inner: spec.build(model_of(model)?)?,
         })
     }
 
@@ -299,7 +301,7 @@ pub fn simulate_arm(
     let mut spec = TrackingSpec::default();
     set_keywords(&mut spec, kwargs, &TRACKING, "simulate_arm argument", true)?;
     spec.validate()?;
-    let plant = plant.inner;
+    let plant = plant.four("plant")?;
     let run =
         crate::guard::interruptible(py, move || p002::run_tracking(&plant, &mut law, &spec))??;
     Ok(PyArmRun { inner: run })

@@ -460,7 +460,7 @@ impl DhConvention {
 }
 
 /// One row of a DH table with the link's mass properties (in that link's DH frame).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DhLink {
     /// `a_i`, m.
     pub a: f64,
