@@ -53,7 +53,7 @@ fn assert_close(what: &str, a: &[f64], b: &[f64]) {
 
 fn compare<const N: usize>(name: &str) {
     let (c, case) = chain(name);
-    let names: Vec<String> = numbers_names(&case["joints"]);
+    let names: Vec<String> = joint_names(&case["joints"]);
     assert_eq!(c.joint_names, names, "{name}: the chain's joints");
     let arm: SerialArm<N> = c.arm().unwrap();
     for s in case["states"].as_array().unwrap() {
@@ -91,7 +91,7 @@ fn compare<const N: usize>(name: &str) {
     }
 }
 
-fn numbers_names(v: &serde_json::Value) -> Vec<String> {
+fn joint_names(v: &serde_json::Value) -> Vec<String> {
     v.as_array()
         .unwrap()
         .iter()

@@ -264,11 +264,6 @@ fn joint_limits<'py>(py: Python<'py>, limits: &[JointLimits]) -> PyResult<Bound<
     Ok(d)
 }
 
-/// The Python value of a core result (arrays, floats, tuples).
-fn out<'py>(py: Python<'py>, v: impl ToPython) -> PyResult<Bound<'py, PyAny>> {
-    v.to_python(py)
-}
-
 type Any<'py> = PyResult<Bound<'py, PyAny>>;
 
 /// A matrix as an `(R, C)` array even when `C` is 1 (a 1-joint arm's `M` is `(1, 1)`, its
@@ -386,19 +381,21 @@ impl PySerialArm {
 
     /// The Coriolis and centripetal torque C(q, qd) qd, shape (dof,).
     fn coriolis<'py>(&self, py: Python<'py>, q: Arg, qd: Arg) -> Any<'py> {
-        with_arm!(&self.inner, a, _N, _NX => out(py, a.coriolis(&exact("q", q)?, &exact("qd", qd)?)))
+        with_arm!(&self.inner, a, _N, _NX => {
+            a.coriolis(&exact("q", q)?, &exact("qd", qd)?).to_python(py)
+        })
     }
 
     /// The gravity torque G(q), shape (dof,).
     fn gravity<'py>(&self, py: Python<'py>, q: Arg) -> Any<'py> {
-        with_arm!(&self.inner, a, _N, _NX => out(py, a.gravity(&exact("q", q)?)))
+        with_arm!(&self.inner, a, _N, _NX => a.gravity(&exact("q", q)?).to_python(py))
     }
 
     /// Inverse dynamics M qdd + C qd + G, shape (dof,).
     fn inverse_dynamics<'py>(&self, py: Python<'py>, q: Arg, qd: Arg, qdd: Arg) -> Any<'py> {
         with_arm!(&self.inner, a, _N, _NX => {
             let (q, qd, qdd) = (exact("q", q)?, exact("qd", qd)?, exact("qdd", qdd)?);
-            out(py, a.rnea(&q, &qd, &qdd, 1.0))
+            a.rnea(&q, &qd, &qdd, 1.0).to_python(py)
         })
     }
 
@@ -410,17 +407,23 @@ impl PySerialArm {
     /// The joint torque ``J_v^T F_h`` of a force ``force`` (3,) at the task point, N m.
     fn human_torque<'py>(&self, py: Python<'py>, q: Arg, force: Arg) -> Any<'py> {
         let force = exact::<3>("force", force)?;
-        with_arm!(&self.inner, a, _N, _NX => out(py, a.human_torque(&exact("q", q)?, &force)))
+        with_arm!(&self.inner, a, _N, _NX => {
+            a.human_torque(&exact("q", q)?, &force).to_python(py)
+        })
     }
 
     /// Forward kinematics, eq. (4): ``(position (3,), rotation (3, 3))``.
     fn forward_kinematics<'py>(&self, py: Python<'py>, q: Arg) -> Any<'py> {
-        with_arm!(&self.inner, a, _N, _NX => out(py, a.forward_kinematics(&exact("q", q)?)))
+        with_arm!(&self.inner, a, _N, _NX => {
+            a.forward_kinematics(&exact("q", q)?).to_python(py)
+        })
     }
 
     /// Total mechanical energy qd^T M qd / 2 + U(q), J.
     fn energy<'py>(&self, py: Python<'py>, q: Arg, qd: Arg) -> Any<'py> {
-        with_arm!(&self.inner, a, _N, _NX => out(py, a.energy(&exact("q", q)?, &exact("qd", qd)?)))
+        with_arm!(&self.inner, a, _N, _NX => {
+            a.energy(&exact("q", q)?, &exact("qd", qd)?).to_python(py)
+        })
     }
 
     /// Forward dynamics qdd = M^-1 (tau - C qd - G), shape (dof,).
@@ -428,7 +431,8 @@ impl PySerialArm {
         with_arm!(&self.inner, a, _N, _NX => {
             let (q, qd, tau) = (exact("q", q)?, exact("qd", qd)?, exact("tau", tau)?);
             let qdd = a.forward_dynamics(&q, &qd, &tau);
-            out(py, qdd.ok_or_else(|| value_err("q", "the inertia matrix is singular here"))?)
+            let qdd = qdd.ok_or_else(|| value_err("q", "the inertia matrix is singular here"))?;
+            qdd.to_python(py)
         })
     }
 
@@ -442,7 +446,7 @@ impl PySerialArm {
             if let Some(h) = tau_h {
                 tau += exact::<N>("tau_h", h)?;
             }
-            out(py, a.checked_derivative(t, &x, &tau).map_err(core_err)?)
+            a.checked_derivative(t, &x, &tau).map_err(core_err)?.to_python(py)
         })
     }
 

@@ -11,8 +11,8 @@
 //! URDF's joints, [`super::urdf`], or a standard-DH table converted by
 //! [`SerialArmParams::from_dh`]). Each link carries a mass, a centre of mass and an inertia
 //! tensor about its centre of mass, both expressed in the link frame (the frame right after
-//! its joint's rotation). All quantities are computed by the recursive Newton-Euler algorithm (RNEA) over
-//! fixed-size nalgebra types:
+//! its joint's rotation). All quantities are computed by the recursive Newton-Euler algorithm
+//! (RNEA) over fixed-size nalgebra types:
 //!
 //! - `G(q) = RNEA(q, 0, 0, g)`, `C(q, q') q' = RNEA(q, q', 0, 0)`;
 //! - `M(q)` column by column, `M e_j = RNEA(q, 0, e_j, 0)` (N passes; for the 4- and 7-joint
@@ -398,6 +398,13 @@ impl SerialArmParams<7> {
 /// A link with a point mass `m` at `p` (link frame) added: new mass, centre of mass, and
 /// inertia about the new centre of mass (parallel-axis theorem).
 pub fn merge_point_mass(link: &Link, m: f64, p: &Vector3<f64>) -> Link {
+    merge_body(link, m, p, &Matrix3::zeros())
+}
+
+/// A link with a rigid body added: mass `m`, centre of mass `p` and inertia `inertia` about
+/// it, both in the link frame (a URDF's fixed or locked links, `model::urdf`). New mass,
+/// centre of mass, and inertia about the new centre of mass (parallel-axis theorem).
+pub fn merge_body(link: &Link, m: f64, p: &Vector3<f64>, inertia: &Matrix3<f64>) -> Link {
     let total = link.mass + m;
     if total <= 0.0 {
         return *link;
@@ -408,7 +415,7 @@ pub fn merge_point_mass(link: &Link, m: f64, p: &Vector3<f64>) -> Link {
     Link {
         mass: total,
         com: c,
-        inertia: link.inertia + steiner(link.com - c, link.mass) + steiner(p - c, m),
+        inertia: link.inertia + steiner(link.com - c, link.mass) + steiner(p - c, m) + inertia,
         ..*link
     }
 }

@@ -20,7 +20,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::serial_arm::{JointFrame, Link, SerialArm, SerialArmParams, STANDARD_GRAVITY};
+use super::serial_arm::{
+    merge_body, JointFrame, Link, SerialArm, SerialArmParams, STANDARD_GRAVITY,
+};
 use crate::error::ExoError;
 
 /// Why a URDF chain was refused: the argument at fault (`"urdf"`, `"base"` or `"tip"`) and a
@@ -41,10 +43,12 @@ impl std::fmt::Display for UrdfError {
 
 impl std::error::Error for UrdfError {}
 
+/// A link's parameters refused by the arm's own checks: the URDF is at fault, and the core's
+/// message (which names the parameter) is the reason.
 impl From<ExoError> for UrdfError {
     fn from(e: ExoError) -> Self {
         Self {
-            argument: e.argument(),
+            argument: "urdf",
             reason: e.to_string(),
         }
     }
@@ -132,21 +136,6 @@ fn inertial_of(link: &urdf_rs::Link) -> Result<(f64, Vector3<f64>, Matrix3<f64>)
     Ok((i.mass.value, com, r * inertia * r.transpose()))
 }
 
-/// Adds a rigid body (`mass`, `com` and `inertia` about it, all in `body`'s frame) to `body`.
-fn merge_body(body: &mut Link, mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) {
-    let total = body.mass + mass;
-    if total <= 0.0 {
-        return;
-    }
-    let c = (body.com * body.mass + com * mass) / total;
-    let steiner =
-        |r: Vector3<f64>, m: f64| (Matrix3::identity() * r.dot(&r) - r * r.transpose()) * m;
-    body.inertia =
-        body.inertia + steiner(body.com - c, body.mass) + (inertia + steiner(com - c, mass));
-    body.com = c;
-    body.mass = total;
-}
-
 /// Folds `link` (placed at `at` in `body`'s frame) and every link below it, except through
 /// the joint `skip` (the chain's next one), into `body`; joints off the path at zero.
 fn fold_subtree(
@@ -162,12 +151,8 @@ fn fold_subtree(
     }
     let l = find_link(robot, link)?;
     let (m, com, inertia) = inertial_of(l)?;
-    merge_body(
-        body,
-        m,
-        at.0 * com + at.1,
-        at.0 * inertia * at.0.transpose(),
-    );
+    let placed = (at.0 * com + at.1, at.0 * inertia * at.0.transpose());
+    *body = merge_body(body, m, &placed.0, &placed.1);
     for j in robot.joints.iter().filter(|j| j.parent.link == link) {
         if Some(j.name.as_str()) == skip {
             continue;
@@ -243,7 +228,11 @@ impl UrdfChain {
                 T::Revolute | T::Continuous => {
                     if links.len() == MAX_JOINTS {
                         let name = &joint.name;
-                        return Err(refuse("tip", format!("more than {MAX_JOINTS} movable joints between base and tip (at joint '{name}')")));
+                        let why = format!(
+                            "more than {MAX_JOINTS} movable joints between base and tip (at \
+                             joint '{name}')"
+                        );
+                        return Err(refuse("tip", why));
                     }
                     let axis = Vector3::from(joint.axis.xyz.0);
                     let norm = axis.norm();
@@ -282,7 +271,11 @@ impl UrdfChain {
                 }
                 _ => {
                     let (name, kind) = (&joint.name, &joint.joint_type);
-                    return Err(refuse("urdf", format!("joint '{name}' is {kind:?}: a chain takes revolute, continuous and fixed joints only")));
+                    let why = format!(
+                        "joint '{name}' is {kind:?}: a chain takes revolute, continuous and \
+                         fixed joints only"
+                    );
+                    return Err(refuse("urdf", why));
                 }
             }
         }
@@ -325,7 +318,10 @@ impl UrdfChain {
             let minor = m.view((0, 0), (k, k)).clone_owned().determinant();
             if minor.is_nan() || minor <= 1e-12 * scale.powi(k as i32) {
                 let name = &self.joint_names[k - 1];
-                let why = format!("joint '{name}' moves no mass or inertia: M(q) is singular (a zero or degenerate inertia beyond it)");
+                let why = format!(
+                    "joint '{name}' moves no mass or inertia: M(q) is singular (a zero or \
+                     degenerate inertia beyond it)"
+                );
                 return Err(refuse("urdf", why));
             }
         }
