@@ -219,3 +219,31 @@ fn paper002_controller_steps_do_not_allocate() {
     });
     assert_eq!(n, 0);
 }
+
+/// A seven-joint series-elastic chain (the Panda's links behind springs): its derivative and
+/// the PD+G and PID evaluations on it allocate nothing.
+#[test]
+fn sea_chain_derivative_and_laws_do_not_allocate() {
+    use exo_core::control::{ContinuousController, PdGravity, PdGravityGains, PidGains};
+    use exo_core::model::{SeaActuators, SeaChain, SerialArm};
+    use nalgebra::SVector;
+    let chain = SeaChain::with_actuators(
+        SerialArm::panda7(),
+        SeaActuators::uniform(2000.0, 0.05, 2.0, 80.0),
+    )
+    .unwrap();
+    let pd = PdGravity::new(PdGravityGains::repeat(100.0, 5.0, 5.0), chain, 80.0).unwrap();
+    let pid = Pid::new(PidGains::<7>::repeat(100.0, 10.0, 5.0), 80.0).unwrap();
+    let x = SVector::<f64, 28>::from_fn(|i, _| 0.05 * i as f64 - 0.6);
+    let r = JointTrajectory::hold(SVector::<f64, 7>::repeat(0.2));
+    let (n, _) = allocations(|| {
+        let mut acc = 0.0;
+        for k in 0..200 {
+            acc += chain.derivative(k as f64, &x, &SVector::<f64, 7>::repeat(1.0))[20];
+            acc += pd.evaluate(0.0, &x, &SVector::zeros(), &r).0[3];
+            acc += pid.evaluate(0.0, &x, &SVector::repeat(0.1), &r).1[2];
+        }
+        acc
+    });
+    assert_eq!(n, 0);
+}

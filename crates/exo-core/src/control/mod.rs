@@ -44,17 +44,22 @@ pub use realisation::{
 };
 pub use smc::{CtSmc, CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, SwitchingFeedforward};
 
-/// Checks a pair of gains: finite and not negative.
-pub(crate) fn check_gains(name: &'static str, g: &nalgebra::Vector2<f64>) -> crate::Result<()> {
+/// Checks a gain vector: finite and not negative.
+pub(crate) fn check_gains<const N: usize>(
+    name: &'static str,
+    g: &nalgebra::SVector<f64, N>,
+) -> crate::Result<()> {
     for v in g.iter() {
         crate::error::ensure_non_negative(name, *v)?;
     }
     Ok(())
 }
 
-/// The gains struct of a SEA-leg law whose gains are all `[hip, knee]` pairs: each gain written
-/// once, with its doc and its Table 4 values, gives the `Vector2` field, its entry in `paper()`
-/// and its check in `validate()` ([`check_gains`], named by the field).
+/// The gains struct of a joint-space law whose gains are all one value per joint (paper 001's
+/// `[hip, knee]` pairs at `N = 2`, the default): each gain written once, with its doc and its
+/// Table 4 values, gives the `SVector<f64, N>` field, its entry in `paper()` (`N = 2`), its
+/// argument of `repeat()` (the same value on every joint) and its check in `validate()`
+/// ([`check_gains`], named by the field).
 macro_rules! pair_gains {
     (
         $(#[$doc:meta])*
@@ -62,17 +67,25 @@ macro_rules! pair_gains {
     ) => {
         $(#[$doc])*
         #[derive(Debug, Clone, Copy, PartialEq)]
-        pub struct $name {
-            $( $(#[$fdoc])* pub $field: nalgebra::Vector2<f64>, )+
+        pub struct $name<const N: usize = 2> {
+            $( $(#[$fdoc])* pub $field: nalgebra::SVector<f64, N>, )+
         }
 
-        impl $name {
+        impl $name<2> {
             /// Table 4 of paper 001 (hip, knee).
             pub fn paper() -> Self {
                 Self { $( $field: nalgebra::Vector2::new($hip, $knee), )+ }
             }
+        }
 
-            fn validate(&self) -> $crate::Result<()> {
+        impl<const N: usize> $name<N> {
+            /// The same value of each gain on every joint.
+            pub fn repeat($( $field: f64 ),+) -> Self {
+                Self { $( $field: nalgebra::SVector::repeat($field), )+ }
+            }
+
+            /// Checks every gain (finite, not negative), named by its field.
+            pub fn validate(&self) -> $crate::Result<()> {
                 $( $crate::control::check_gains(stringify!($field), &self.$field)?; )+
                 Ok(())
             }
@@ -123,8 +136,20 @@ macro_rules! arm_controller {
 }
 pub(crate) use arm_controller;
 
-/// Checks an output limit: finite and strictly positive.
-pub(crate) fn check_limit(tau_max: f64) -> crate::Result<nalgebra::Vector2<f64>> {
+/// Checks an output limit: finite and strictly positive; the same on every joint.
+pub(crate) fn check_limit<const N: usize>(
+    tau_max: f64,
+) -> crate::Result<nalgebra::SVector<f64, N>> {
     crate::error::ensure_positive("tau_max", tau_max)?;
-    Ok(nalgebra::Vector2::repeat(tau_max))
+    Ok(nalgebra::SVector::repeat(tau_max))
+}
+
+/// Checks a per-joint output limit: each finite and strictly positive.
+pub(crate) fn check_limits<const N: usize>(
+    tau_max: &nalgebra::SVector<f64, N>,
+) -> crate::Result<nalgebra::SVector<f64, N>> {
+    for v in tau_max.iter() {
+        crate::error::ensure_positive("tau_max", *v)?;
+    }
+    Ok(*tau_max)
 }

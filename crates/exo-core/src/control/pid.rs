@@ -1,10 +1,11 @@
-//! PID control, paper 001 eq. (11)-(12).
+//! PID control, paper 001 eq. (11)-(12), on any series-elastic chain of 1 to 7 joints
+//! (paper 001's leg is `N = 2`, the default).
 
-use nalgebra::Vector2;
+use nalgebra::{SVector, Vector2};
 
-use super::{check_limit, clip, pair_gains, ContinuousController};
+use super::{check_limit, check_limits, clip, pair_gains, ContinuousController};
 use crate::error::Result;
-use crate::model::sea_leg::{split, SeaLegState};
+use crate::model::sea_chain::split_chain;
 use crate::reference::JointTrajectory;
 
 pair_gains!(
@@ -20,20 +21,21 @@ pair_gains!(
 );
 
 /// `tau = K_p e + K_d e' + K_i xi`, `xi' = e` (12), `e = q_des - q_e`; no gravity
-/// compensation, `tau` drives the motors (Fig. 3). Internal states: `xi` (2).
+/// compensation, `tau` drives the motors (Fig. 3). Internal states: `xi` (N). Measurement:
+/// the chain state `[q, q', q_m, q_m']` (only the link half is used).
 ///
 /// Anti-windup (not in the paper): conditional integration. While a joint's unsaturated
 /// command exceeds the limit and its error would drive it further out, that joint's integral
 /// is frozen (`xi' = 0`), so the integral cannot wind up during saturation.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pid {
-    gains: PidGains,
-    tau_max: Vector2<f64>,
+pub struct Pid<const N: usize = 2> {
+    gains: PidGains<N>,
+    tau_max: SVector<f64, N>,
 }
 
-impl Pid {
-    /// Builds the law.
-    pub fn new(gains: PidGains, tau_max: f64) -> Result<Self> {
+impl<const N: usize> Pid<N> {
+    /// Builds the law; `tau_max` is the symmetric output limit on every joint.
+    pub fn new(gains: PidGains<N>, tau_max: f64) -> Result<Self> {
         gains.validate()?;
         Ok(Self {
             gains,
@@ -41,45 +43,39 @@ impl Pid {
         })
     }
 
-    /// Table 4 gains, 50 N m limit.
-    pub fn paper() -> Self {
-        Self {
-            gains: PidGains::paper(),
-            tau_max: Vector2::repeat(50.0),
-        }
+    /// As [`Self::new`] with a limit per joint.
+    pub fn with_limits(gains: PidGains<N>, tau_max: &SVector<f64, N>) -> Result<Self> {
+        gains.validate()?;
+        Ok(Self {
+            gains,
+            tau_max: check_limits(tau_max)?,
+        })
     }
 
     /// The gains.
-    pub fn gains(&self) -> &PidGains {
+    pub fn gains(&self) -> &PidGains<N> {
         &self.gains
     }
 
     /// The output limit per joint, N m.
-    pub fn tau_max(&self) -> &Vector2<f64> {
+    pub fn tau_max(&self) -> &SVector<f64, N> {
         &self.tau_max
     }
-}
 
-impl ContinuousController<8, 2, 2> for Pid {
-    type Reference = JointTrajectory<2>;
-
-    fn initial_state(&self) -> Vector2<f64> {
-        Vector2::zeros()
-    }
-
-    fn evaluate(
+    /// Eq. (11)-(12) with conditional integration: the command and `xi'`.
+    #[inline]
+    fn command(
         &self,
-        _t: f64,
-        y: &SeaLegState,
-        xi: &Vector2<f64>,
-        r: &JointTrajectory<2>,
-    ) -> (Vector2<f64>, Vector2<f64>) {
-        let (q, qd, _, _) = split(y);
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        xi: &SVector<f64, N>,
+        r: &JointTrajectory<N>,
+    ) -> (SVector<f64, N>, SVector<f64, N>) {
         let g = &self.gains;
         let e = r.q - q;
         let ed = r.qd - qd;
         let raw = g.kp.component_mul(&e) + g.kd.component_mul(&ed) + g.ki.component_mul(xi);
-        let rate = Vector2::from_fn(|i, _| {
+        let rate = SVector::<f64, N>::from_fn(|i, _| {
             let winding_up = raw[i].abs() > self.tau_max[i] && raw[i] * e[i] > 0.0;
             if winding_up {
                 0.0
@@ -90,3 +86,42 @@ impl ContinuousController<8, 2, 2> for Pid {
         (clip(&raw, &self.tau_max), rate)
     }
 }
+
+impl Pid {
+    /// Table 4 gains, 50 N m limit.
+    pub fn paper() -> Self {
+        Self {
+            gains: PidGains::paper(),
+            tau_max: Vector2::repeat(50.0),
+        }
+    }
+}
+
+/// `ContinuousController<4N, N, N>` at each size.
+macro_rules! pid_sizes {
+    ($(($n:literal, $nx:literal)),+) => {
+        $(
+            impl ContinuousController<$nx, $n, $n> for Pid<$n> {
+                type Reference = JointTrajectory<$n>;
+
+                fn initial_state(&self) -> SVector<f64, $n> {
+                    SVector::zeros()
+                }
+
+                #[inline]
+                fn evaluate(
+                    &self,
+                    _t: f64,
+                    y: &SVector<f64, $nx>,
+                    xi: &SVector<f64, $n>,
+                    r: &JointTrajectory<$n>,
+                ) -> (SVector<f64, $n>, SVector<f64, $n>) {
+                    let (q, qd, _, _) = split_chain::<$n, $nx>(y);
+                    self.command(&q, &qd, xi, r)
+                }
+            }
+        )+
+    };
+}
+
+pid_sizes!((1, 4), (2, 8), (3, 12), (4, 16), (5, 20), (6, 24), (7, 28));

@@ -9,6 +9,7 @@
 pub mod hybrid;
 pub mod muscle;
 pub mod planar_chain;
+pub mod sea_chain;
 pub mod sea_leg;
 pub mod serial_arm;
 pub mod urdf;
@@ -19,7 +20,8 @@ use nalgebra::{SMatrix, SVector};
 pub use hybrid::{HybridExo, SitToStandExo};
 pub use muscle::{MuscleParams, PassiveJoint};
 pub use planar_chain::{PlanarChain, PlanarLink};
-pub use sea_leg::{HumanSegments, SeaLeg, SeaLegParams};
+pub use sea_chain::{ChainLinks, SeaActuators, SeaChain};
+pub use sea_leg::{HumanSegments, LegLinks, SeaLeg, SeaLegParams};
 pub use serial_arm::{DhConvention, DhLink, JointFrame, Link, SerialArm, SerialArmParams};
 pub use urdf::{JointLimits, UrdfChain, UrdfError};
 

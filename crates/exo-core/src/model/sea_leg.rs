@@ -13,7 +13,8 @@
 
 use nalgebra::{Matrix2, SVector, Vector2};
 
-use super::Plant;
+use super::sea_chain::{ChainLinks, SeaActuators, SeaChain};
+use super::JointDynamics;
 use crate::error::{ensure_non_negative, ensure_positive, named, ExoError, Result};
 use crate::math::Real;
 
@@ -233,47 +234,14 @@ impl InertialConstants {
     }
 }
 
-/// The SEA leg plant, `Plant<8, 2>`: input is the motor torque `tau` (2).
+/// The link side of paper 001's leg: eq. (2)-(4) in closed form, from [`SeaLegParams`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SeaLeg {
+pub struct LegLinks {
     params: SeaLegParams,
     c: InertialConstants,
 }
 
-/// Link positions `q_e`, link velocities `q_e'`, motor positions `q_m`, motor velocities `q_m'`.
-pub type SeaLegState = SVector<f64, 8>;
-
-impl SeaLeg {
-    /// Builds the plant after validating `params`.
-    pub fn new(params: SeaLegParams) -> Result<Self> {
-        params.validate()?;
-        Ok(Self {
-            c: InertialConstants::from_params(&params),
-            params,
-        })
-    }
-
-    /// The plant with Table 2's parameters.
-    pub fn paper() -> Self {
-        let params = SeaLegParams::paper();
-        Self {
-            c: InertialConstants::from_params(&params),
-            params,
-        }
-    }
-
-    /// The parameters the plant was built from.
-    pub fn params(&self) -> &SeaLegParams {
-        &self.params
-    }
-
-    /// Inertia matrix `M(q_e)`, eq. (2).
-    #[inline]
-    pub fn mass_matrix(&self, q: &Vector2<f64>) -> Matrix2<f64> {
-        let c2 = q[1].cos();
-        self.mass_matrix_from_cos(c2)
-    }
-
+impl LegLinks {
     #[inline]
     fn mass_matrix_from_cos(&self, c2: f64) -> Matrix2<f64> {
         let m11 = self.c.a1 + 2.0 * self.c.a2 * c2;
@@ -281,25 +249,10 @@ impl SeaLeg {
         Matrix2::new(m11, m12, m12, self.c.a3)
     }
 
-    /// Coriolis and centrifugal matrix `C(q_e, q_e')`, eq. (3) (Christoffel form, so that
-    /// `M' - 2C` is skew-symmetric).
-    #[inline]
-    pub fn coriolis_matrix(&self, q: &Vector2<f64>, qd: &Vector2<f64>) -> Matrix2<f64> {
-        self.coriolis_from_sin(q[1].sin(), qd)
-    }
-
     #[inline]
     fn coriolis_from_sin(&self, s2: f64, qd: &Vector2<f64>) -> Matrix2<f64> {
         let h = self.c.a2 * s2;
         Matrix2::new(-h * qd[1], -h * (qd[0] + qd[1]), h * qd[0], 0.0)
-    }
-
-    /// Gravity vector `g(q_e)`, eq. (4).
-    #[inline]
-    pub fn gravity(&self, q: &Vector2<f64>) -> Vector2<f64> {
-        let (s1, c1) = q[0].sin_cos();
-        let (s2, c2) = q[1].sin_cos();
-        self.gravity_from_trig(s1, c1, s2, c2)
     }
 
     #[inline]
@@ -309,82 +262,138 @@ impl SeaLeg {
         let g2 = self.c.b2 * g * c12;
         Vector2::new(self.c.b1 * g * c1 + g2, g2)
     }
+}
 
-    /// Potential energy of gravity, `U(q_e)` with `g(q_e) = dU/dq_e`.
-    pub fn potential_energy(&self, q: &Vector2<f64>) -> f64 {
+impl JointDynamics<2> for LegLinks {
+    /// Eq. (2).
+    #[inline]
+    fn mass_matrix(&self, q: &Vector2<f64>) -> Matrix2<f64> {
+        self.mass_matrix_from_cos(q[1].cos())
+    }
+
+    /// Eq. (3) times `q_e'`.
+    #[inline]
+    fn coriolis(&self, q: &Vector2<f64>, qd: &Vector2<f64>) -> Vector2<f64> {
+        self.coriolis_from_sin(q[1].sin(), qd) * qd
+    }
+
+    /// Eq. (4).
+    #[inline]
+    fn gravity(&self, q: &Vector2<f64>) -> Vector2<f64> {
+        let (s1, c1) = q[0].sin_cos();
+        let (s2, c2) = q[1].sin_cos();
+        self.gravity_from_trig(s1, c1, s2, c2)
+    }
+
+    /// `U(q_e)` with `g(q_e) = dU/dq_e`.
+    fn potential_energy(&self, q: &Vector2<f64>) -> f64 {
         let g = self.params.gravity;
         g * (self.c.b1 * q[0].sin() + self.c.b2 * (q[0] + q[1]).sin())
     }
+}
 
-    /// Total mechanical energy: link and motor kinetic, spring and gravity potential.
-    pub fn energy(&self, x: &SeaLegState) -> f64 {
-        let (q, qd, qm, qdm) = split(x);
-        let link_kinetic = 0.5 * qd.dot(&(self.mass_matrix(&q) * qd));
-        let motor_kinetic = 0.5 * qdm.dot(&self.params.j.component_mul(&qdm));
-        let deflection = qm - q;
-        let spring = 0.5 * deflection.dot(&self.params.k.component_mul(&deflection));
-        link_kinetic + motor_kinetic + spring + self.potential_energy(&q)
-    }
-
-    /// The torque the springs transmit to the links, `tau_SEA = K (q_m - q_e)`.
+impl ChainLinks<2> for LegLinks {
+    /// The link half of eq. (1), solved by Cramer's rule.
     #[inline]
-    pub fn spring_torque(&self, x: &SeaLegState) -> Vector2<f64> {
-        let (q, _, qm, _) = split(x);
-        self.params.k.component_mul(&(qm - q))
-    }
-
-    /// A state at rest-consistent deflection: links at `(q, qd)`, motors wound so that the
-    /// springs hold the links against gravity (`q_m = q_e + K^-1 g(q_e)`), `q_m' = q_e'`.
-    pub fn state_on(&self, q: &Vector2<f64>, qd: &Vector2<f64>) -> SeaLegState {
-        let qm = q + self.gravity(q).component_div(&self.params.k);
-        join(q, qd, &qm, qd)
-    }
-
-    /// Link accelerations `q_e''` for a state (the link half of eq. (1)).
-    #[inline]
-    pub fn link_acceleration(&self, x: &SeaLegState) -> Vector2<f64> {
-        let (q, qd, qm, _) = split(x);
-        let (s1, c1) = q[0].sin_cos();
-        let (s2, c2) = q[1].sin_cos();
-        self.link_acceleration_with(&q, &qd, &qm, s1, c1, s2, c2)
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn link_acceleration_with(
+    fn link_acceleration(
         &self,
         q: &Vector2<f64>,
         qd: &Vector2<f64>,
-        qm: &Vector2<f64>,
-        s1: f64,
-        c1: f64,
-        s2: f64,
-        c2: f64,
+        spring_torque: &Vector2<f64>,
+        link_damping: &Vector2<f64>,
     ) -> Vector2<f64> {
+        let (s1, c1) = q[0].sin_cos();
+        let (s2, c2) = q[1].sin_cos();
         let m = self.mass_matrix_from_cos(c2);
-        let rhs = self.params.k.component_mul(&(qm - q))
+        let rhs = spring_torque
             - self.coriolis_from_sin(s2, qd) * qd
             - self.gravity_from_trig(s1, c1, s2, c2)
-            - self.params.link_damping.component_mul(qd);
+            - link_damping.component_mul(qd);
         solve2(&m, &rhs)
+    }
+}
+
+/// The SEA leg plant of paper 001, `Plant<8, 2>`: its preset of the general
+/// [`SeaChain`](super::sea_chain::SeaChain), with the closed-form link side [`LegLinks`]
+/// and Table 2's actuators. The input is the motor torque `tau` (2).
+pub type SeaLeg = SeaChain<2, LegLinks>;
+
+/// Link positions `q_e`, link velocities `q_e'`, motor positions `q_m`, motor velocities `q_m'`.
+pub type SeaLegState = SVector<f64, 8>;
+
+impl SeaChain<2, LegLinks> {
+    /// Builds the plant after validating `params`.
+    pub fn new(params: SeaLegParams) -> Result<Self> {
+        params.validate()?;
+        Ok(Self::from_valid(params))
+    }
+
+    fn from_valid(params: SeaLegParams) -> Self {
+        Self {
+            links: LegLinks {
+                c: InertialConstants::from_params(&params),
+                params,
+            },
+            actuators: SeaActuators {
+                stiffness: params.k,
+                motor_inertia: params.j,
+                motor_damping: params.b,
+                link_damping: params.link_damping,
+                torque_limit: Vector2::repeat(params.tau_rated),
+            },
+        }
+    }
+
+    /// The plant with Table 2's parameters.
+    pub fn paper() -> Self {
+        Self::from_valid(SeaLegParams::paper())
+    }
+
+    /// The parameters the plant was built from.
+    pub fn params(&self) -> &SeaLegParams {
+        &self.links.params
+    }
+
+    /// Inertia matrix `M(q_e)`, eq. (2).
+    #[inline]
+    pub fn mass_matrix(&self, q: &Vector2<f64>) -> Matrix2<f64> {
+        self.links.mass_matrix(q)
+    }
+
+    /// Coriolis and centrifugal matrix `C(q_e, q_e')`, eq. (3) (Christoffel form, so that
+    /// `M' - 2C` is skew-symmetric).
+    #[inline]
+    pub fn coriolis_matrix(&self, q: &Vector2<f64>, qd: &Vector2<f64>) -> Matrix2<f64> {
+        self.links.coriolis_from_sin(q[1].sin(), qd)
+    }
+
+    /// Gravity vector `g(q_e)`, eq. (4).
+    #[inline]
+    pub fn gravity(&self, q: &Vector2<f64>) -> Vector2<f64> {
+        self.links.gravity(q)
+    }
+
+    /// Potential energy of gravity, `U(q_e)` with `g(q_e) = dU/dq_e`.
+    pub fn potential_energy(&self, q: &Vector2<f64>) -> f64 {
+        self.links.potential_energy(q)
     }
 }
 
 /// Eq. (1)-(4) generic over the scalar type, so that controllers can evaluate them on
 /// [`crate::math::Jet`]s and obtain exact time derivatives (see `docs/assumptions.md`, B2).
 /// Pairs are `[hip, knee]`.
-impl SeaLeg {
+impl SeaChain<2, LegLinks> {
     /// `M(q) a + C(q, qd) v + g(q)`: the link torque that produces acceleration `a` when the
     /// Coriolis matrix acts on `v` (`v = qd` for computed torque, the backstepping reference
     /// velocity in eq. (35)).
     pub fn rigid_torque<T: Real>(&self, q: [T; 2], qd: [T; 2], v: [T; 2], a: [T; 2]) -> [T; 2] {
         let (s1, c1) = q[0].sin_cos();
         let (s2, c2) = q[1].sin_cos();
-        let c = &self.c;
+        let c = &self.links.c;
         let m11 = c2 * (2.0 * c.a2) + c.a1;
         let m12 = c2 * c.a2 + c.a3;
         let h = s2 * c.a2;
-        let g = self.params.gravity;
+        let g = self.links.params.gravity;
         let c12 = c1 * c2 - s1 * s2;
         let g2 = c12 * (c.b2 * g);
         let g1 = c1 * (c.b1 * g) + g2;
@@ -398,8 +407,8 @@ impl SeaLeg {
     pub fn link_acceleration_of<T: Real>(&self, q: [T; 2], qd: [T; 2], qm: [T; 2]) -> [T; 2] {
         let (s1, c1) = q[0].sin_cos();
         let (s2, c2) = q[1].sin_cos();
-        let c = &self.c;
-        let p = &self.params;
+        let c = &self.links.c;
+        let p = &self.links.params;
         let m11 = c2 * (2.0 * c.a2) + c.a1;
         let m12 = c2 * c.a2 + c.a3;
         let m22 = T::constant(c.a3);
@@ -447,19 +456,4 @@ pub fn join(
     qdm: &Vector2<f64>,
 ) -> SeaLegState {
     SeaLegState::from([q[0], q[1], qd[0], qd[1], qm[0], qm[1], qdm[0], qdm[1]])
-}
-
-impl Plant<8, 2> for SeaLeg {
-    /// Eq. (1): link dynamics driven by the spring torque, motor dynamics driven by `tau`.
-    #[inline]
-    fn derivative(&self, _t: f64, x: &SeaLegState, tau: &Vector2<f64>) -> SeaLegState {
-        let (q, qd, qm, qdm) = split(x);
-        let (s1, c1) = q[0].sin_cos();
-        let (s2, c2) = q[1].sin_cos();
-        let qdd = self.link_acceleration_with(&q, &qd, &qm, s1, c1, s2, c2);
-        let p = &self.params;
-        let qddm =
-            (tau - p.b.component_mul(&qdm) - p.k.component_mul(&(qm - q))).component_div(&p.j);
-        join(&qd, &qdd, &qdm, &qddm)
-    }
 }
