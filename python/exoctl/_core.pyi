@@ -41,6 +41,7 @@ __all__ = [
     "QpData",
     "RunOutcome",
     "RunStatus",
+    "SeaChain",
     "SeaLeg",
     "SeaLegParams",
     "SeaLegRun",
@@ -351,6 +352,45 @@ class ArmLink:
     def inertia(self) -> NDArray[np.float64]:
         """(3, 3) inertia about the centre of mass, in the link frame, kg m^2."""
     def __getitem__(self, key: str, /) -> float | NDArray[np.float64] | None: ...
+
+@final
+class SeaChain:
+    """Series elastic actuators on an :class:`SerialArm` of 1 to 7 joints: paper 001's eq. (1)
+    for any chain, ``M(q) q'' + C q' + g(q) + D q' = K (q_m - q)`` on the links and
+    ``J q_m'' + B q_m' + K (q_m - q) = tau`` on the motors. Each actuator setting is a scalar
+    (every joint) or one value per joint: ``stiffness`` ``K`` (N m/rad, positive),
+    ``motor_inertia`` ``J`` (kg m^2, positive), ``torque_limit`` (N m, positive, the limit the
+    laws default to), ``motor_damping`` ``B`` and ``link_damping`` ``D`` (N m s/rad, default 0).
+    The arm's own joint friction acts as well. State ``[q, qd, q_m, qd_m]`` (4 dof,); input:
+    the motor torques (dof,). :class:`SeaLeg` is paper 001's closed-form two-joint instance."""
+
+    def __new__(
+        cls,
+        arm: SerialArm,
+        *,
+        stiffness: ArrayLike,
+        motor_inertia: ArrayLike,
+        torque_limit: ArrayLike,
+        motor_damping: ArrayLike | None = None,
+        link_damping: ArrayLike | None = None,
+    ) -> SeaChain: ...
+    @property
+    def arm(self) -> SerialArm: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def state_dim(self) -> int: ...
+    @property
+    def actuators(self) -> dict[str, NDArray[np.float64]]:
+        """``stiffness``, ``motor_inertia``, ``motor_damping``, ``link_damping`` and
+        ``torque_limit``, each (dof,)."""
+    def derivative(self, x: ArrayLike, tau: ArrayLike, t: float = 0.0) -> NDArray[np.float64]: ...
+    def state_on(self, q: ArrayLike, qd: ArrayLike | None = None) -> NDArray[np.float64]:
+        """Links at ``(q, qd)``, motors wound so that the springs hold the links against
+        gravity (``q_m = q + K^-1 g(q)``), ``qd_m = qd``."""
+    def spring_torque(self, x: ArrayLike) -> NDArray[np.float64]: ...
+    def link_acceleration(self, x: ArrayLike) -> NDArray[np.float64]: ...
+    def energy(self, x: ArrayLike) -> float: ...
 
 @final
 class SerialArmParams:

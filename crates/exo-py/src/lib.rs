@@ -8,6 +8,7 @@
 
 mod allocation;
 mod arm;
+mod chain;
 mod controllers;
 mod convert;
 mod errors;
@@ -29,6 +30,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     results::register(m)?;
     arm::register(m)?;
+    chain::register(m)?;
     p002::register(m)?;
     reference::register(m)?;
     controllers::register(m)?;

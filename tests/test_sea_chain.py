@@ -1,0 +1,133 @@
+"""exoctl.SeaChain: series elastic actuators on any SerialArm (paper 001's eq. (1) for 1 to 7
+joints). Paper 001's SeaLeg is the chain on its two links; a URDF arm takes springs too; bad
+input names the argument."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import exoctl
+
+FIXTURES = Path(__file__).parent / "fixtures" / "urdf"
+
+
+def _leg_as_dh_arm(p: exoctl.SeaLegParams) -> exoctl.SerialArm:
+    """Paper 001's two links as a planar modified-DH arm: joint axes z, gravity along -y, so
+    that q1 is the thigh's angle from the horizontal as in eq. (4)."""
+    links = [
+        {
+            "a": a,
+            "alpha": 0.0,
+            "d": 0.0,
+            "mass": m,
+            "com": (lc, 0.0, 0.0),
+            "inertia": np.diag([i, i, i]),
+        }
+        for a, m, lc, i in ((0.0, p.m1, p.lc1, p.i1), (p.l1, p.m2, p.lc2, p.i2))
+    ]
+    return exoctl.SerialArm.from_dh(links, gravity=(0.0, -9.81, 0.0), tool=(p.l2, 0.0, 0.0))
+
+
+def _leg_chain(leg: exoctl.SeaLeg) -> exoctl.SeaChain:
+    p = leg.params
+    return exoctl.SeaChain(
+        _leg_as_dh_arm(p),
+        stiffness=p.k,
+        motor_inertia=p.j,
+        motor_damping=p.b,
+        link_damping=p.link_damping,
+        torque_limit=p.tau_rated,
+    )
+
+
+def test_the_paper_leg_is_the_chain_on_its_two_links() -> None:
+    leg = exoctl.SeaLeg(link_damping=(0.3, 0.2))
+    chain = _leg_chain(leg)
+    assert (chain.dof, chain.state_dim) == (2, 8)
+    rng = np.random.default_rng(7)
+    for _ in range(25):
+        x = rng.uniform(-2.0, 2.0, 8)
+        tau = rng.uniform(-30.0, 30.0, 2)
+        np.testing.assert_allclose(
+            chain.derivative(x, tau), leg.derivative(x, tau), rtol=1e-10, atol=1e-10
+        )
+        np.testing.assert_allclose(chain.energy(x), leg.energy(x), rtol=1e-12)
+        np.testing.assert_allclose(chain.spring_torque(x), leg.spring_torque(x), rtol=1e-14)
+    q = np.array([0.3, -0.5])
+    np.testing.assert_allclose(chain.state_on(q), leg.state_on(q), rtol=1e-12)
+
+
+def test_a_urdf_arm_behind_springs_rests_on_its_state_on() -> None:
+    arm = exoctl.SerialArm.from_urdf(FIXTURES / "panda.urdf", base="panda_link0", tip="panda_link7")
+    chain = exoctl.SeaChain(
+        arm, stiffness=3000.0, motor_inertia=0.05, motor_damping=2.0, torque_limit=87.0
+    )
+    assert (chain.dof, chain.state_dim) == (7, 28)
+    assert chain.arm.joint_names == arm.joint_names
+    for name, value in (("stiffness", 3000.0), ("motor_damping", 2.0), ("link_damping", 0.0)):
+        np.testing.assert_array_equal(chain.actuators[name], np.full(7, value))
+    q = np.linspace(-0.8, 0.8, 7)
+    x = chain.state_on(q)
+    np.testing.assert_allclose(x[14:21] - q, arm.gravity(q) / 3000.0, rtol=1e-9, atol=1e-15)
+    # The motors hold the springs' reaction: nothing moves.
+    rates = chain.derivative(x, chain.spring_torque(x))
+    assert np.abs(rates).max() < 1e-9
+    np.testing.assert_allclose(chain.link_acceleration(x), np.zeros(7), atol=1e-9)
+
+
+def test_per_joint_actuators_and_broadcast_scalars() -> None:
+    arm = exoctl.SerialArm.from_urdf(
+        FIXTURES / "double_pendulum.urdf", base="base_link", tip="link2"
+    )
+    a = exoctl.SeaChain(arm, stiffness=[100.0, 50.0], motor_inertia=0.01, torque_limit=[10.0, 5.0])
+    np.testing.assert_array_equal(a.actuators["stiffness"], [100.0, 50.0])
+    np.testing.assert_array_equal(a.actuators["motor_inertia"], [0.01, 0.01])
+    b = exoctl.SeaChain(
+        arm, stiffness=[100.0, 50.0], motor_inertia=[0.01, 0.01], torque_limit=[10.0, 5.0]
+    )
+    x = np.array([0.1, 0.2, 0.3, -0.1, 0.15, 0.25, 0.0, 0.1])
+    np.testing.assert_array_equal(a.derivative(x, [1.0, -1.0]), b.derivative(x, [1.0, -1.0]))
+    assert "2 joints" in repr(a)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "named"),
+    [
+        ({"stiffness": [1.0, 2.0, 3.0]}, ValueError, "stiffness"),
+        ({"stiffness": 0.0}, ValueError, "stiffness"),
+        ({"motor_inertia": -1.0}, ValueError, "motor_inertia"),
+        ({"motor_damping": float("nan")}, ValueError, "motor_damping"),
+        ({"link_damping": -0.1}, ValueError, "link_damping"),
+        ({"torque_limit": [1.0, 1j]}, TypeError, "torque_limit"),
+    ],
+)
+def test_bad_actuators_name_the_argument(
+    kwargs: dict[str, object], error: type[Exception], named: str
+) -> None:
+    arm = exoctl.SerialArm.from_urdf(
+        FIXTURES / "double_pendulum.urdf", base="base_link", tip="link2"
+    )
+    settings: dict[str, object] = {"stiffness": 100.0, "motor_inertia": 0.01, "torque_limit": 10.0}
+    settings.update(kwargs)
+    with pytest.raises(error, match=named):
+        exoctl.SeaChain(arm, **settings)  # type: ignore[arg-type]
+
+
+def test_bad_arguments_name_the_argument() -> None:
+    arm = exoctl.SerialArm.from_urdf(
+        FIXTURES / "double_pendulum.urdf", base="base_link", tip="link2"
+    )
+    chain = exoctl.SeaChain(arm, stiffness=100.0, motor_inertia=0.01, torque_limit=10.0)
+    with pytest.raises(TypeError, match="arm"):
+        exoctl.SeaChain(exoctl.SeaLeg(), stiffness=1.0, motor_inertia=1.0, torque_limit=1.0)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="x"):
+        chain.derivative(np.zeros(7), np.zeros(2))
+    with pytest.raises(ValueError, match="tau"):
+        chain.derivative(np.zeros(8), np.zeros(3))
+    with pytest.raises(ValueError, match="x"):
+        chain.energy([0.0] * 7 + [float("inf")])
+    with pytest.raises(ValueError, match="qd"):
+        chain.state_on([0.0, 0.0], [0.0])
