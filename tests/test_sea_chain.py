@@ -8,8 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 import exoctl
+import exoctl.data
 
 FIXTURES = Path(__file__).parent / "fixtures" / "urdf"
 
@@ -131,3 +133,91 @@ def test_bad_arguments_name_the_argument() -> None:
         chain.energy([0.0] * 7 + [float("inf")])
     with pytest.raises(ValueError, match="qd"):
         chain.state_on([0.0, 0.0], [0.0])
+
+
+def _knee_chain() -> exoctl.SeaChain:
+    arm = exoctl.SerialArm.from_urdf(exoctl.data.knee_exo_urdf(), base="thigh_cuff", tip="foot")
+    return exoctl.SeaChain(
+        arm, stiffness=300.0, motor_inertia=0.02, motor_damping=1.0, torque_limit=60.0
+    )
+
+
+def test_the_shipped_knee_exoskeleton_urdf() -> None:
+    chain = _knee_chain()
+    arm = chain.arm
+    assert (arm.dof, arm.joint_names) == (1, ["knee"])
+    limits = arm.joint_limits
+    assert limits is not None
+    np.testing.assert_array_equal(limits["position"], [[-2.1, 0.05]])
+    np.testing.assert_array_equal(limits["effort"], [60.0])
+    # The foot plate is folded into the shank: hanging straight down only the foot's centre
+    # of mass, 0.05 m ahead of the ankle, has a lever; at 90 degrees of flexion the whole
+    # moment acts (3.8 kg at 0.19 m, 1 kg at 0.43 + 0.03 m below the knee).
+    np.testing.assert_allclose(arm.gravity([0.0]), [-9.81 * 1.0 * 0.05], rtol=1e-12)
+    moment = 9.81 * (3.8 * 0.19 + 1.0 * (0.43 + 0.03))
+    np.testing.assert_allclose(arm.gravity([-np.pi / 2]), [-moment], rtol=1e-12)
+
+
+def _device_loop(law: exoctl.ChainLaw, chain: exoctl.SeaChain, seconds: float) -> float:
+    """Steps ``law`` at 1 kHz on ``chain`` (RK4 with the torque held over each period), as a
+    device would, and returns the RMSE over the second half, rad."""
+    dt = 1e-3
+
+    def reference(t: float) -> NDArray[np.float64]:
+        w = 2.0 * np.pi * 0.5
+        return np.array([[-0.6 + 0.4 * np.sin(w * t)], [0.4 * w * np.cos(w * t)]])
+
+    x = chain.state_on(reference(0.0)[0], reference(0.0)[1])
+    errors = []
+    n = round(seconds / dt)
+    for k in range(n):
+        t = k * dt
+        r = reference(t)
+        tau = law.step(t, x, r)
+        assert np.all(np.abs(tau) <= 60.0)
+        if k >= n // 2:
+            errors.append(x[0] - r[0, 0])
+        k1 = chain.derivative(x, tau)
+        k2 = chain.derivative(x + 0.5 * dt * k1, tau)
+        k3 = chain.derivative(x + 0.5 * dt * k2, tau)
+        k4 = chain.derivative(x + dt * k3, tau)
+        x = x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return float(np.sqrt(np.mean(np.square(errors))))
+
+
+def test_chain_laws_in_a_device_loop_track_the_knee() -> None:
+    chain = _knee_chain()
+    pd = exoctl.ChainLaw.pd_gravity(chain, kp=150.0, kd=8.0, motor_damping=2.0)
+    pid = exoctl.ChainLaw.pid(chain, kp=150.0, ki=100.0, kd=8.0)
+    assert (pd.kind, pid.kind, pd.dof) == ("pd_gravity", "pid", 1)
+    np.testing.assert_array_equal(pd.gains["tau_max"], [60.0])
+    rmse = {law.kind: _device_loop(law, chain, 4.0) for law in (pd, pid)}
+    # A 0.4 rad, 0.5 Hz swing: measured 0.010 rad (PD+G) and 0.012 rad (PID) RMSE.
+    assert rmse["pd_gravity"] < 0.02, rmse
+    assert rmse["pid"] < 0.02, rmse
+    # Stepping is deterministic: reset and the same calls give the same torques.
+    y = chain.state_on([-0.5])
+    pid.reset()
+    first = pid.step(0.0, y, [[-0.4]])
+    pid.step(0.01, y, [[-0.4]])
+    pid.reset()
+    np.testing.assert_array_equal(pid.step(0.0, y, [[-0.4]]), first)
+
+
+def test_chain_law_refusals_name_the_argument() -> None:
+    chain = _knee_chain()
+    with pytest.raises(ValueError, match="kp"):
+        exoctl.ChainLaw.pd_gravity(chain, kp=[1.0, 2.0], kd=1.0)
+    with pytest.raises(ValueError, match="kd"):
+        exoctl.ChainLaw.pd_gravity(chain, kp=1.0, kd=-1.0)
+    with pytest.raises(ValueError, match="tau_max"):
+        exoctl.ChainLaw.pid(chain, kp=1.0, ki=1.0, kd=1.0, tau_max=0.0)
+    with pytest.raises(TypeError, match="chain"):
+        exoctl.ChainLaw.pid(exoctl.SeaLeg(), kp=1.0, ki=1.0, kd=1.0)  # type: ignore[arg-type]
+    law = exoctl.ChainLaw.pid(chain, kp=1.0, ki=1.0, kd=1.0)
+    with pytest.raises(ValueError, match="y"):
+        law.step(0.0, np.zeros(3), [[0.0]])
+    with pytest.raises(ValueError, match="reference"):
+        law.step(0.0, np.zeros(4), [[0.0, 1.0]])
+    with pytest.raises(ValueError, match="t"):
+        law.step(float("nan"), np.zeros(4), [[0.0]])

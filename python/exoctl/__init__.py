@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from exoctl import allocation, conditions, controllers, hri, hybrid, metrics, tune
 from exoctl._core import (
+    ChainLaw,
     GaitReference,
     HybridSitToStand,
     InvalidArgumentError,
@@ -58,6 +59,7 @@ from exoctl.simulation import (
 
 __all__ = [
     "ArmResult",
+    "ChainLaw",
     "GaitReference",
     "HriResult",
     "HybridSitToStand",

@@ -18,6 +18,7 @@ __all__ = [
     "ArmRun",
     "BacksteppingSuperTwisting",
     "CASCADE_LAWS",
+    "ChainLaw",
     "CtSmc",
     "CtSuperTwisting",
     "GainProblem",
@@ -391,6 +392,46 @@ class SeaChain:
     def spring_torque(self, x: ArrayLike) -> NDArray[np.float64]: ...
     def link_acceleration(self, x: ArrayLike) -> NDArray[np.float64]: ...
     def energy(self, x: ArrayLike) -> float: ...
+
+@final
+class ChainLaw:
+    """A law for a :class:`SeaChain` of any size, sampled for a device loop: PD with gravity
+    compensation (paper 001's eq. (5), plus the optional motor-side damping
+    ``-motor_damping (qd_m - qd_des)``) or PID (eq. (11)-(12), with conditional-integration
+    anti-windup). Each gain is a scalar (every joint) or one value per joint; ``tau_max``
+    defaults to the chain's ``torque_limit``. ``step(t, y, reference)``: ``y = [q, qd, q_m,
+    qd_m]`` (4 dof,), ``reference`` rows ``q, qd, ...`` (1 to 5 rows of dof); returns the motor
+    torques (dof,). The internal states advance by forward Euler between calls; allocation-free
+    in the core. Link-side derivative gains destabilise the motor-spring mode above
+    ``kd ~ (B + motor_damping) I / J`` (link inertia I, motor inertia J): give the motors
+    damping."""
+
+    @staticmethod
+    def pd_gravity(
+        chain: SeaChain,
+        *,
+        kp: ArrayLike,
+        kd: ArrayLike,
+        motor_damping: ArrayLike | None = None,
+        tau_max: ArrayLike | None = None,
+    ) -> ChainLaw: ...
+    @staticmethod
+    def pid(
+        chain: SeaChain,
+        *,
+        kp: ArrayLike,
+        ki: ArrayLike,
+        kd: ArrayLike,
+        tau_max: ArrayLike | None = None,
+    ) -> ChainLaw: ...
+    @property
+    def kind(self) -> Literal["pd_gravity", "pid"]: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def gains(self) -> dict[str, NDArray[np.float64]]: ...
+    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
+    def reset(self) -> None: ...
 
 @final
 class SerialArmParams:

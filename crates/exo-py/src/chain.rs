@@ -2,8 +2,10 @@
 //! (`exo_core::model::SeaChain`). [`AnyChain`] holds one of the seven sizes and `with_chain!`
 //! dispatches on it. The user docs are in `_core.pyi`.
 
+use exo_core::control::{sampled, Controller, PdGravity, PdGravityGains, Pid, PidGains, Sampled};
 use exo_core::model::{Plant, SeaActuators, SeaChain, SerialArm};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::arm::{AnyArm, PySerialArm};
 use crate::convert::{core_err, exact, type_err, value_err, Arg, OptArg, ToPython};
@@ -214,7 +216,252 @@ impl PySeaChain {
     }
 }
 
-/// Registers the chain's class.
+macro_rules! chain_laws {
+    ($(($n:literal, $nx:literal, $variant:ident, $pd:ident, $pid:ident)),+) => {
+        /// PD+G (paper 001 eq. (5)) or PID (eq. (11)-(12)) on a chain of 1 to 7 joints,
+        /// sampled for a device loop (internal states advance by forward Euler between calls).
+        #[allow(clippy::large_enum_variant)]
+        #[derive(Debug, Clone)]
+        pub enum AnyChainLaw {
+            $(
+                #[doc = concat!("PD+G on ", stringify!($n), " joints.")]
+                $pd(Sampled<PdGravity<$n, SerialArm<$n>>, 0>),
+                #[doc = concat!("PID on ", stringify!($n), " joints.")]
+                $pid(Sampled<Pid<$n>, $n>),
+            )+
+        }
+
+        impl AnyChainLaw {
+            fn pd_gravity(chain: &AnyChain, g: &LawArgs) -> BindResult<Self> {
+                Ok(match chain {
+                    $(AnyChain::$variant(c) => {
+                        let gains = PdGravityGains::<$n> {
+                            kp: per_joint("kp", g.get("kp")?)?,
+                            kd: per_joint("kd", g.get("kd")?)?,
+                            motor_damping: g.optional::<$n>("motor_damping")?,
+                        };
+                        let limit = g.limit(&c.actuators().torque_limit)?;
+                        AnyChainLaw::$pd(sampled(PdGravity::with_limits(gains, *c, &limit)?))
+                    })+
+                })
+            }
+
+            fn pid(chain: &AnyChain, g: &LawArgs) -> BindResult<Self> {
+                Ok(match chain {
+                    $(AnyChain::$variant(c) => {
+                        let gains = PidGains::<$n> {
+                            kp: per_joint("kp", g.get("kp")?)?,
+                            ki: per_joint("ki", g.get("ki")?)?,
+                            kd: per_joint("kd", g.get("kd")?)?,
+                        };
+                        let limit = g.limit(&c.actuators().torque_limit)?;
+                        AnyChainLaw::$pid(sampled(Pid::with_limits(gains, &limit)?))
+                    })+
+                })
+            }
+
+            fn dof(&self) -> usize {
+                match self {
+                    $(AnyChainLaw::$pd(_) | AnyChainLaw::$pid(_) => $n,)+
+                }
+            }
+
+            fn kind(&self) -> &'static str {
+                match self {
+                    $(AnyChainLaw::$pd(_) => "pd_gravity", AnyChainLaw::$pid(_) => "pid",)+
+                }
+            }
+
+            fn step<'py>(&mut self, py: Python<'py>, t: f64, y: Arg, r: Arg) -> PyResult<Bound<'py, PyAny>> {
+                match self {
+                    $(
+                        AnyChainLaw::$pd(c) => {
+                            let (y, r) = (exact::<$nx>("y", y)?, crate::reference::joint_rows::<$n>(r)?);
+                            c.step(t, &y, &r).to_python(py)
+                        }
+                        AnyChainLaw::$pid(c) => {
+                            let (y, r) = (exact::<$nx>("y", y)?, crate::reference::joint_rows::<$n>(r)?);
+                            c.step(t, &y, &r).to_python(py)
+                        }
+                    )+
+                }
+            }
+
+            fn reset(&mut self) {
+                match self {
+                    $(AnyChainLaw::$pd(c) => c.reset(), AnyChainLaw::$pid(c) => c.reset(),)+
+                }
+            }
+
+            fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                let d = PyDict::new(py);
+                match self {
+                    $(
+                        AnyChainLaw::$pd(c) => {
+                            let g = c.law().gains();
+                            d.set_item("kp", g.kp.to_python(py)?)?;
+                            d.set_item("kd", g.kd.to_python(py)?)?;
+                            d.set_item("motor_damping", g.motor_damping.to_python(py)?)?;
+                            d.set_item("tau_max", c.law().tau_max().to_python(py)?)?;
+                        }
+                        AnyChainLaw::$pid(c) => {
+                            let g = c.law().gains();
+                            d.set_item("kp", g.kp.to_python(py)?)?;
+                            d.set_item("ki", g.ki.to_python(py)?)?;
+                            d.set_item("kd", g.kd.to_python(py)?)?;
+                            d.set_item("tau_max", c.law().tau_max().to_python(py)?)?;
+                        }
+                    )+
+                }
+                Ok(d)
+            }
+        }
+    };
+}
+chain_laws!(
+    (1, 4, J1, Pd1, Pid1),
+    (2, 8, J2, Pd2, Pid2),
+    (3, 12, J3, Pd3, Pid3),
+    (4, 16, J4, Pd4, Pid4),
+    (5, 20, J5, Pd5, Pid5),
+    (6, 24, J6, Pd6, Pid6),
+    (7, 28, J7, Pd7, Pid7)
+);
+
+/// A law constructor's keyword arguments by name.
+struct LawArgs<'a, 'py> {
+    given: &'a [(&'static str, OptArg<'a, 'py>)],
+}
+
+impl<'a, 'py> LawArgs<'a, 'py> {
+    fn lookup(&self, name: &str) -> OptArg<'a, 'py> {
+        self.given
+            .iter()
+            .find(|(n, _)| *n == name)
+            .and_then(|(_, v)| *v)
+    }
+
+    /// A required gain.
+    fn get(&self, name: &str) -> PyResult<Arg<'a, 'py>> {
+        self.lookup(name)
+            .ok_or_else(|| value_err(name, "is required (a scalar or one value per joint)"))
+    }
+
+    /// An optional gain, zero when omitted.
+    fn optional<const N: usize>(&self, name: &str) -> PyResult<nalgebra::SVector<f64, N>> {
+        self.lookup(name)
+            .map_or(Ok(nalgebra::SVector::zeros()), |v| per_joint::<N>(name, v))
+    }
+
+    /// `tau_max`, the chain's torque limit when omitted.
+    fn limit<const N: usize>(
+        &self,
+        default: &nalgebra::SVector<f64, N>,
+    ) -> PyResult<nalgebra::SVector<f64, N>> {
+        self.lookup("tau_max")
+            .map_or(Ok(*default), |v| per_joint::<N>("tau_max", v))
+    }
+}
+
+/// A law for a series-elastic chain of any size, steppable from a device loop.
+#[pyclass(name = "ChainLaw", module = "exoctl._core", from_py_object)]
+#[derive(Clone)]
+pub struct PyChainLaw {
+    pub inner: AnyChainLaw,
+}
+
+#[pymethods]
+impl PyChainLaw {
+    /// PD with gravity compensation, eq. (5) of paper 001, on ``chain``.
+    #[staticmethod]
+    #[pyo3(signature = (chain, *, kp, kd, motor_damping = None, tau_max = None))]
+    fn pd_gravity<'py>(
+        chain: PyRef<'_, PySeaChain>,
+        kp: Arg<'_, 'py>,
+        kd: Arg<'_, 'py>,
+        motor_damping: OptArg<'_, 'py>,
+        tau_max: OptArg<'_, 'py>,
+    ) -> BindResult<Self> {
+        let given = [
+            ("kp", Some(kp)),
+            ("kd", Some(kd)),
+            ("motor_damping", motor_damping),
+            ("tau_max", tau_max),
+        ];
+        let args = LawArgs { given: &given };
+        Ok(Self {
+            inner: AnyChainLaw::pd_gravity(&chain.inner, &args)?,
+        })
+    }
+
+    /// PID, eq. (11)-(12) of paper 001, for ``chain``.
+    #[staticmethod]
+    #[pyo3(signature = (chain, *, kp, ki, kd, tau_max = None))]
+    fn pid<'py>(
+        chain: PyRef<'_, PySeaChain>,
+        kp: Arg<'_, 'py>,
+        ki: Arg<'_, 'py>,
+        kd: Arg<'_, 'py>,
+        tau_max: OptArg<'_, 'py>,
+    ) -> BindResult<Self> {
+        let given = [
+            ("kp", Some(kp)),
+            ("ki", Some(ki)),
+            ("kd", Some(kd)),
+            ("tau_max", tau_max),
+        ];
+        let args = LawArgs { given: &given };
+        Ok(Self {
+            inner: AnyChainLaw::pid(&chain.inner, &args)?,
+        })
+    }
+
+    /// ``"pd_gravity"`` or ``"pid"``.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.inner.kind()
+    }
+
+    /// Number of joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+
+    /// The gains and the output limit, each (dof,).
+    #[getter]
+    fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.inner.gains(py)
+    }
+
+    /// One sample of the device loop: ``y = [q, qd, q_m, qd_m]`` (4 dof,), ``reference`` rows
+    /// ``q, qd, ...`` (1 to 5, dof); the motor torques (dof,).
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: Arg,
+        y: Arg,
+        reference: Arg,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.inner
+            .step(py, crate::convert::scalar("t", t)?, y, reference)
+    }
+
+    /// Restores the internal states after construction.
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "ChainLaw({}, {} joints)",
+            self.inner.kind(),
+            self.inner.dof()
+        )
+    }
+}
+
+/// Registers the chain's classes.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    crate::convert::add_to_module!(m; PySeaChain;)
+    crate::convert::add_to_module!(m; PySeaChain, PyChainLaw;)
 }

@@ -3,10 +3,17 @@
 from __future__ import annotations
 
 from importlib import resources
+from pathlib import Path
 
 import pandas as pd
 
-__all__ = ["PAPER001_TABLES", "PAPER002_HRI_TABLES", "paper001_table", "paper002_hri_table"]
+__all__ = [
+    "PAPER001_TABLES",
+    "PAPER002_HRI_TABLES",
+    "knee_exo_urdf",
+    "paper001_table",
+    "paper002_hri_table",
+]
 
 PAPER001_TABLES = {
     "table2": "table2_sea_leg_params.csv",
@@ -48,3 +55,11 @@ def _read(tables: dict[str, str], name: str) -> pd.DataFrame:
         raise ValueError(f"name: unknown table {name!r}; known: {known}") from None
     with resources.files(__package__).joinpath(filename).open("r") as fh:
         return pd.read_csv(fh)
+
+
+def knee_exo_urdf() -> Path:
+    """The path of the one-joint knee exoskeleton URDF shipped with exoctl (``knee_exo.urdf``:
+    thigh cuff as the base, the ``knee`` joint, the shank with a foot plate fixed at the
+    ankle; human shank and foot included). ``exoctl.SerialArm.from_urdf(knee_exo_urdf(),
+    base="thigh_cuff", tip="foot")`` reads it."""
+    return Path(str(resources.files(__package__).joinpath("knee_exo.urdf")))
