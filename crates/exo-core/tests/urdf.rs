@@ -213,3 +213,47 @@ fn bad_urdfs_are_refused_naming_what_is_wrong() {
     assert!(ok.arm::<3>().unwrap_err().reason.contains("has 2 joints"));
     assert!(ok.arm::<2>().is_ok());
 }
+
+/// Joint limits: a URDF's numbers as the arm applies them (the double pendulum's all-zero
+/// limits mean none, the Panda's are kept) and their checks.
+#[test]
+fn joint_limits_from_urdfs_and_their_report() {
+    use exo_core::model::JointLimits;
+    let pendulum =
+        UrdfChain::parse(&fixture("double_pendulum.urdf"), "base_link", "link2").unwrap();
+    let arm = pendulum.arm::<2>().unwrap();
+    assert!(arm.limits().iter().all(|l| *l == JointLimits::NONE));
+    let panda = UrdfChain::parse(&fixture("panda.urdf"), "panda_link0", "panda_link7").unwrap();
+    let arm = panda.arm::<7>().unwrap();
+    assert_eq!(arm.limits()[0].position, (-2.8973, 2.8973));
+    assert_eq!(arm.limits()[0].effort, 87.0);
+    assert_eq!(arm.limits()[6].velocity, 2.61);
+    // Scaling keeps the limits.
+    assert_eq!(arm.scaled(0.8).unwrap().limits(), arm.limits());
+    for (bad, name) in [
+        (
+            JointLimits {
+                position: (1.0, -1.0),
+                ..JointLimits::NONE
+            },
+            "limits.position",
+        ),
+        (
+            JointLimits {
+                velocity: 0.0,
+                ..JointLimits::NONE
+            },
+            "limits.velocity",
+        ),
+        (
+            JointLimits {
+                effort: f64::NAN,
+                ..JointLimits::NONE
+            },
+            "limits.effort",
+        ),
+    ] {
+        let err = arm.with_limits([bad; 7]).unwrap_err().to_string();
+        assert!(err.contains(name), "{err}");
+    }
+}

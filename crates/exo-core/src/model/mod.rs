@@ -22,8 +22,10 @@ pub use muscle::{MuscleParams, PassiveJoint};
 pub use planar_chain::{PlanarChain, PlanarLink};
 pub use sea_chain::{ChainLinks, SeaActuators, SeaChain};
 pub use sea_leg::{HumanSegments, LegLinks, SeaLeg, SeaLegParams};
-pub use serial_arm::{DhConvention, DhLink, JointFrame, Link, SerialArm, SerialArmParams};
-pub use urdf::{JointLimits, UrdfChain, UrdfError};
+pub use serial_arm::{
+    DhConvention, DhLink, JointFrame, JointLimits, Link, SerialArm, SerialArmParams,
+};
+pub use urdf::{UrdfChain, UrdfError};
 
 /// Joint-space rigid-body dynamics `J(q) q'' + C(q, q') q' + G(q) = tau` of an `N`-joint
 /// mechanism (paper 000's eq. (2)). Implementations must not allocate or panic on finite input.

@@ -557,18 +557,91 @@ impl<const N: usize> SerialArmParams<N> {
     }
 }
 
-/// The arm: validated parameters.
+/// Limits of one joint: position range, speed and torque (infinite where there is none).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Lowest and highest angle, rad.
+    pub position: (f64, f64),
+    /// Largest speed, rad/s.
+    pub velocity: f64,
+    /// Largest torque, N m.
+    pub effort: f64,
+}
+
+impl JointLimits {
+    /// No limit at all.
+    pub const NONE: Self = Self {
+        position: (f64::NEG_INFINITY, f64::INFINITY),
+        velocity: f64::INFINITY,
+        effort: f64::INFINITY,
+    };
+
+    /// The limits a URDF's numbers mean: exporters write `lower = upper = 0` and `velocity =
+    /// effort = 0` for "not given" (`docs/assumptions.md` U3), so an empty position range and a
+    /// zero speed or torque are read as no limit; anything else is kept.
+    pub fn as_given(&self) -> Self {
+        let (lo, hi) = self.position;
+        Self {
+            position: if lo < hi {
+                (lo, hi)
+            } else {
+                Self::NONE.position
+            },
+            velocity: if self.velocity > 0.0 {
+                self.velocity
+            } else {
+                f64::INFINITY
+            },
+            effort: if self.effort > 0.0 {
+                self.effort
+            } else {
+                f64::INFINITY
+            },
+        }
+    }
+
+    /// Checks the limits: no NaN, `lower < upper`, speed and torque strictly positive
+    /// (infinite for none).
+    pub fn validate(&self) -> Result<()> {
+        let (lo, hi) = self.position;
+        if lo.is_nan() || hi.is_nan() || lo >= hi {
+            return Err(ExoError::invalid(
+                "limits.position",
+                "must be a range lower < upper (infinite for none)",
+            ));
+        }
+        for (name, v) in [
+            ("limits.velocity", self.velocity),
+            ("limits.effort", self.effort),
+        ] {
+            if v.is_nan() || v <= 0.0 {
+                return Err(ExoError::invalid(
+                    name,
+                    "must be strictly positive (inf for none)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// True when `q` or `qd` lies outside the limits.
+    #[inline]
+    pub fn exceeded(&self, q: f64, qd: f64) -> bool {
+        q < self.position.0 || q > self.position.1 || qd.abs() > self.velocity
+    }
+}
+
+/// The arm: validated parameters and each joint's limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SerialArm<const N: usize> {
     params: SerialArmParams<N>,
+    limits: [JointLimits; N],
 }
 
 impl SerialArm<7> {
     /// [`SerialArmParams::panda7`].
     pub fn panda7() -> Self {
-        Self {
-            params: SerialArmParams::panda7(),
-        }
+        Self::trusted(SerialArmParams::panda7())
     }
 }
 
@@ -577,12 +650,31 @@ impl<const N: usize> SerialArm<N> {
     /// tensors symmetric and physically consistent).
     pub fn new(params: SerialArmParams<N>) -> Result<Self> {
         params.validate()?;
-        Ok(Self { params })
+        Ok(Self::trusted(params))
     }
 
     /// An arm from a preset its tests check with [`SerialArm::new`] (for infallible presets).
     pub(crate) const fn trusted(params: SerialArmParams<N>) -> Self {
-        Self { params }
+        Self {
+            params,
+            limits: [JointLimits::NONE; N],
+        }
+    }
+
+    /// This arm with joint limits (checked); an arm has none unless given them (or read from a
+    /// URDF that gives them). The engines that take limits clip the torque to `effort` and
+    /// report a run whose state leaves the position or speed limits.
+    pub fn with_limits(mut self, limits: [JointLimits; N]) -> Result<Self> {
+        for l in limits.iter() {
+            l.validate()?;
+        }
+        self.limits = limits;
+        Ok(self)
+    }
+
+    /// Each joint's limits.
+    pub fn limits(&self) -> &[JointLimits; N] {
+        &self.limits
     }
 
     /// The parameters.
@@ -593,7 +685,7 @@ impl<const N: usize> SerialArm<N> {
     /// This arm with masses and inertias scaled by `scale` (> 0): a nominal model.
     pub fn scaled(&self, scale: f64) -> Result<Self> {
         crate::error::ensure_positive("scale", scale)?;
-        Self::new(self.params.scaled(scale))
+        Self::new(self.params.scaled(scale))?.with_limits(self.limits)
     }
 
     /// Recursive Newton-Euler: `M(q) qdd + C(q, qd) qd + g_scale * G(q)` (no friction).

@@ -20,6 +20,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+pub use super::serial_arm::JointLimits;
 use super::serial_arm::{
     merge_body, JointFrame, Link, SerialArm, SerialArmParams, STANDARD_GRAVITY,
 };
@@ -66,17 +67,6 @@ type Result<T> = std::result::Result<T, UrdfError>;
 /// The most joints a chain may have (the bindings' arms have 1 to 7).
 pub const MAX_JOINTS: usize = 7;
 
-/// Limits of one joint, as the URDF gives them (infinite where it gives none).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointLimits {
-    /// Lowest and highest angle, rad.
-    pub position: (f64, f64),
-    /// Largest speed, rad/s.
-    pub velocity: f64,
-    /// Largest torque, N m.
-    pub effort: f64,
-}
-
 /// A chain read from a URDF: its links, tool point, limits and joint names, before the joint
 /// count is fixed by [`UrdfChain::arm`].
 #[derive(Debug, Clone, PartialEq)]
@@ -87,7 +77,8 @@ pub struct UrdfChain {
     pub tool: Vector3<f64>,
     /// The orientation of the tip link's frame in the last body's frame.
     pub tool_rotation: Matrix3<f64>,
-    /// Each joint's limits.
+    /// Each joint's limits, as the URDF writes them (infinite where it gives none; the arm
+    /// applies them through [`JointLimits::as_given`]).
     pub limits: Vec<JointLimits>,
     /// Each joint's name in the URDF.
     pub joint_names: Vec<String>,
@@ -309,6 +300,8 @@ impl UrdfChain {
             tool_rotation: self.tool_rotation,
             viscous: nalgebra::SVector::zeros(),
         })?;
+        let limits: [JointLimits; N] = std::array::from_fn(|i| self.limits[i].as_given());
+        let arm = arm.with_limits(limits)?;
         // M(q) must be positive definite; massless bodies are fine as long as what they carry
         // makes it so. Sylvester's criterion at q = 0 names the first joint whose leading
         // minor is not positive (a joint that moves nothing with mass or inertia).

@@ -19,7 +19,7 @@ use super::integrator::{HeldInput, Integrator};
 use crate::error::{ensure_finite, ensure_positive, ExoError, Result};
 use crate::feedback::{saturate, Controller};
 use crate::limits::{self, Limit};
-use crate::model::Plant;
+use crate::model::{JointLimits, Plant};
 use crate::reference::{LogRow, ReferenceSignal};
 
 /// Maps the true state to what the controller measures (noise, quantisation, partial state).
@@ -469,6 +469,34 @@ impl RunSummary {
         }
     }
 
+    /// Applies a plant's joint limits to a finished run's log: the first row at which joint
+    /// `i`'s angle (state column `angles[i]`) or speed (column `velocities[i]`) leaves
+    /// `limits[i]` flags `left_envelope` at its time (rows as logged, every `log_every` steps).
+    pub fn check_joint_limits(
+        &mut self,
+        log: &TrajectoryLog,
+        angles: &[usize],
+        velocities: &[usize],
+        limits: &[JointLimits],
+    ) {
+        let (nx, _, _) = log.widths();
+        if nx == 0 {
+            return;
+        }
+        let outside = log.x.chunks_exact(nx).zip(&log.t).find(|(row, _)| {
+            limits
+                .iter()
+                .zip(angles.iter().zip(velocities))
+                .any(|(l, (a, v))| {
+                    let (q, qd) = (row.get(*a).copied(), row.get(*v).copied());
+                    q.zip(qd).is_some_and(|(q, qd)| l.exceeded(q, qd))
+                })
+        });
+        if let Some((_, t)) = outside {
+            self.flag(RunStatus::LeftEnvelope { t: *t });
+        }
+    }
+
     /// Applies the tracking check: `error(i)` is the largest tracking error magnitude at log
     /// row `i`.
     pub fn check_tracking(
@@ -688,4 +716,43 @@ where
         u: SVector::<f64, NU>::zeros(),
     };
     run_loop(&mut body, *x0, &counts, config, log)
+}
+
+#[cfg(test)]
+mod joint_limit_tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// A log of one joint (columns q, qd) that leaves [-0.5, 0.5] at its third row, then its
+    /// speed limit: the first time is reported as `left_envelope`; within limits nothing is.
+    #[test]
+    fn a_log_outside_the_joint_limits_is_reported_at_its_first_row() {
+        let limits = [JointLimits {
+            position: (-0.5, 0.5),
+            velocity: 3.0,
+            ..JointLimits::NONE
+        }];
+        let mut log = TrajectoryLog::try_new(5, 2, 1, 0).unwrap();
+        for (k, (q, qd)) in [(0.1, 0.0), (0.4, 1.0), (0.6, 1.0), (0.2, 4.0), (0.0, 0.0)]
+            .into_iter()
+            .enumerate()
+        {
+            log.t.push(k as f64 * 0.1);
+            log.x.extend([q, qd]);
+            log.u.push(0.0);
+        }
+        let mut summary = RunSummary::started();
+        summary.check_joint_limits(&log, &[0], &[1], &limits);
+        assert_eq!(summary.status, RunStatus::LeftEnvelope { t: 0.2 });
+        let mut within = RunSummary::started();
+        within.check_joint_limits(&log, &[0], &[1], &[JointLimits::NONE]);
+        assert_eq!(within.status, RunStatus::Completed);
+        let speed_only = [JointLimits {
+            velocity: 3.0,
+            ..JointLimits::NONE
+        }];
+        let mut fast = RunSummary::started();
+        fast.check_joint_limits(&log, &[0], &[1], &speed_only);
+        assert!(matches!(fast.status, RunStatus::LeftEnvelope { t } if (t - 0.3).abs() < 1e-12));
+    }
 }
