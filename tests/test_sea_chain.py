@@ -221,3 +221,96 @@ def test_chain_law_refusals_name_the_argument() -> None:
         law.step(0.0, np.zeros(4), [[0.0, 1.0]])
     with pytest.raises(ValueError, match="t"):
         law.step(float("nan"), np.zeros(4), [[0.0]])
+
+
+_KNEE_SWING = {"period": 2.0, "offset": [-0.6], "cos": [[0.0]], "sin": [[0.4]]}
+
+
+def test_simulate_chain_runs_the_device_loop_in_rust() -> None:
+    """The Rust run of the knee under PD+G is the Python device loop's run: the same law
+    sampled at 1 kHz, RK4 with the torque held (the two agree to rounding)."""
+    chain = _knee_chain()
+    law = exoctl.ChainLaw.pd_gravity(chain, kp=150.0, kd=8.0, motor_damping=2.0)
+    result = exoctl.simulate_chain(chain, law, reference=_KNEE_SWING, duration=4.0)
+    assert result.status == "completed"
+    assert result.q.shape == (4001, 1) and result.states.shape == (4001, 4)
+    assert result.state_labels == ("q1", "qd1", "qm1", "qdm1")
+    np.testing.assert_array_equal(result.u_limit, [60.0])
+    # The device loop's RMSE is over its samples k = 2000 ... 3999.
+    rmse = float(np.sqrt(np.mean(result.error[2000:4000, 0] ** 2)))
+    law.reset()
+    python_rmse = _device_loop(law, chain, 4.0)
+    assert abs(rmse - python_rmse) < 1e-12 * python_rmse, (rmse, python_rmse)
+
+
+def test_a_chain_run_that_leaves_the_joint_limits_says_so() -> None:
+    """The knee URDF allows 0.05 rad of hyperextension: a swing to +0.3 rad is reported."""
+    chain = _knee_chain()
+    law = exoctl.ChainLaw.pd_gravity(chain, kp=150.0, kd=8.0, motor_damping=2.0)
+    beyond = {"period": 2.0, "offset": [-0.1], "cos": [[0.0]], "sin": [[0.4]]}
+    with pytest.warns(exoctl.RunStatusWarning, match="left_envelope"):
+        result = exoctl.simulate_chain(chain, law, reference=beyond, duration=2.0)
+    assert result.status == "left_envelope"
+    assert result.status_at is not None and 0.0 < result.status_at < 1.0
+
+
+def test_simulate_chain_on_a_seven_joint_urdf_arm() -> None:
+    arm = exoctl.SerialArm.from_urdf(FIXTURES / "panda.urdf", base="panda_link0", tip="panda_link7")
+    chain = exoctl.SeaChain(
+        arm, stiffness=4000.0, motor_inertia=0.01, motor_damping=5.0, torque_limit=87.0
+    )
+    # Per joint: the wrist's links are light and its URDF effort is 12 N m.
+    kp, kd = [400.0] * 4 + [100.0] * 3, [20.0] * 4 + [2.0] * 3
+    law = exoctl.ChainLaw.pd_gravity(chain, kp=kp, kd=kd, motor_damping=10.0)
+    q_mid = np.array([0.0, 0.3, 0.0, -1.5, 0.0, 1.8, 0.4])
+    reference = {"period": 4.0, "offset": q_mid, "cos": [np.zeros(7)], "sin": [np.full(7, 0.1)]}
+    result = exoctl.simulate_chain(chain, law, reference=reference, duration=2.0, log_every=10)
+    assert result.status == "completed", result.events
+    assert result.q.shape == (201, 7)
+    np.testing.assert_array_equal(result.u_limit, [87.0] * 4 + [12.0] * 3)
+    # Measured 0.0046 rad (the worst joint over the second second of a 0.1 rad swing).
+    assert float(result.rmse(t_from=1.0).max()) < 0.01
+
+
+def test_simulate_chain_refusals_name_the_argument() -> None:
+    chain = _knee_chain()
+    law = exoctl.ChainLaw.pid(chain, kp=1.0, ki=1.0, kd=1.0)
+    run = exoctl.simulate_chain
+    with pytest.raises(ValueError, match="reference"):
+        run(chain, law, reference={"period": 2.0, "offset": [0.0]}, duration=1.0)
+    with pytest.raises(ValueError, match="reference.offset"):
+        run(chain, law, reference={**_KNEE_SWING, "offset": [0.0, 0.0]}, duration=1.0)
+    with pytest.raises(ValueError, match="reference"):
+        run(chain, law, reference=exoctl.GaitReference(), duration=1.0)
+    with pytest.raises(TypeError, match="reference"):
+        run(chain, law, reference=[1.0], duration=1.0)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="dt"):
+        run(chain, law, reference=_KNEE_SWING, duration=1.0, dt=-1.0)
+    with pytest.raises(ValueError, match="duration"):
+        run(chain, law, reference=_KNEE_SWING, duration=float("nan"))
+    with pytest.raises(ValueError, match="u_limit"):
+        run(chain, law, reference=_KNEE_SWING, duration=1.0, u_limit=0.0)
+    with pytest.raises(ValueError, match="q0"):
+        run(chain, law, reference=_KNEE_SWING, duration=1.0, q0=[0.0, 0.0])
+    two = exoctl.SeaChain(
+        exoctl.SerialArm.from_urdf(
+            FIXTURES / "double_pendulum.urdf", base="base_link", tip="link2"
+        ),
+        stiffness=100.0,
+        motor_inertia=0.01,
+        torque_limit=10.0,
+    )
+    with pytest.raises(ValueError, match="controller"):
+        run(
+            two,
+            law,
+            reference={
+                **_KNEE_SWING,
+                "offset": [0.0, 0.0],
+                "sin": [[0.1, 0.1]],
+                "cos": [[0.0, 0.0]],
+            },
+            duration=1.0,
+        )
+    with pytest.raises(ValueError, match="log_every"):
+        run(chain, law, reference=_KNEE_SWING, duration=1.0, log_every=0)

@@ -45,6 +45,7 @@ from exoctl._core import (
 from exoctl._validate import RunStatusWarning
 from exoctl.analysis import Linearization, linearize
 from exoctl.arm import ArmResult, simulate_arm
+from exoctl.chain import ChainResult, simulate_chain
 from exoctl.hri import HriResult, process_emg, simulate_hri, simulate_hri_batch
 from exoctl.hybrid import simulate_sit_to_stand
 from exoctl.response import TimeResponse
@@ -60,6 +61,7 @@ from exoctl.simulation import (
 __all__ = [
     "ArmResult",
     "ChainLaw",
+    "ChainResult",
     "GaitReference",
     "HriResult",
     "HybridSitToStand",
@@ -94,6 +96,7 @@ __all__ = [
     "set_limits",
     "simulate",
     "simulate_arm",
+    "simulate_chain",
     "simulate_batch",
     "simulate_hri",
     "simulate_hri_batch",

@@ -19,6 +19,7 @@ __all__ = [
     "BacksteppingSuperTwisting",
     "CASCADE_LAWS",
     "ChainLaw",
+    "ChainRun",
     "CtSmc",
     "CtSuperTwisting",
     "GainProblem",
@@ -73,6 +74,7 @@ __all__ = [
     "set_limits",
     "simulate",
     "simulate_arm",
+    "simulate_chain",
     "simulate_batch",
     "simulate_hri",
     "simulate_hri_batch",
@@ -432,6 +434,34 @@ class ChainLaw:
     def gains(self) -> dict[str, NDArray[np.float64]]: ...
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
+
+@final
+class ChainRun(_Run):
+    """One tracking run of a :class:`SeaChain`: the log (``x`` rows ``[q, qd, q_m, qd_m]``,
+    ``u`` the applied motor torque, N m), the reference ``q_ref, qd_ref`` at the logged times
+    ``t``, the torque limit applied per joint (``u_limit``), how the run ended and its control
+    samples."""
+
+    @property
+    def q_ref(self) -> NDArray[np.float64]: ...
+    @property
+    def qd_ref(self) -> NDArray[np.float64]: ...
+    @property
+    def u_limit(self) -> list[float]: ...
+
+def simulate_chain(
+    plant: SeaChain,
+    controller: ChainLaw,
+    *,
+    reference: GaitReference | Mapping[str, Any],
+    duration: float,
+    dt: float = 1e-3,
+    q0: ArrayLike | None = None,
+    qd0: ArrayLike | None = None,
+    u_limit: ArrayLike | None = None,
+    log_every: int | None = None,
+) -> ChainRun:
+    """The tracking run behind :func:`exoctl.chain.simulate_chain` (its docs)."""
 
 @final
 class SerialArmParams:

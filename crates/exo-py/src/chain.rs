@@ -7,9 +7,17 @@ use exo_core::model::{Plant, SeaActuators, SeaChain, SerialArm};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use exo_core::reference::FourierReference;
+use exo_core::sim::{run_joint_tracking, JointRun, JointRunSpec, RunChecks};
+
 use crate::arm::{AnyArm, PySerialArm};
-use crate::convert::{core_err, exact, type_err, value_err, Arg, OptArg, ToPython};
+use crate::convert::{
+    core_err, count_arg, dict_arg, exact, getters, matrix, scalar, type_err, value_err, Arg,
+    Columns, OptArg, ToPython,
+};
 use crate::errors::BindResult;
+use crate::reference::PyGaitReference;
+use crate::results::RunOutcome;
 
 /// A [`SeaChain`] on a [`SerialArm`] of 1 to 7 joints, by value.
 #[allow(clippy::large_enum_variant)]
@@ -461,7 +469,166 @@ impl PyChainLaw {
     }
 }
 
-/// Registers the chain's classes.
+/// A Fourier reference of `N` joints from ``reference=``: a ``GaitReference`` (2 joints) or a
+/// dict with ``period`` (s), ``offset`` (N,) and ``cos``, ``sin`` (one row of N per harmonic).
+fn fourier_of<const N: usize>(reference: Arg) -> PyResult<FourierReference<N>> {
+    if let Ok(gait) = reference.extract::<PyGaitReference>() {
+        let inner: &dyn std::any::Any = &gait.inner;
+        return inner
+            .downcast_ref::<FourierReference<N>>()
+            .cloned()
+            .ok_or_else(|| {
+                value_err(
+                    "reference",
+                    format!("a GaitReference has 2 joints, the chain {N}"),
+                )
+            });
+    }
+    let d = dict_arg("reference", reference).map_err(|_| {
+        type_err(
+            "reference",
+            "a GaitReference or a dict of period, offset, cos, sin",
+        )
+    })?;
+    let item = |key: &str| -> PyResult<Bound<'_, PyAny>> {
+        d.get_item(key)?
+            .ok_or_else(|| value_err("reference", format!("missing key '{key}'")))
+    };
+    let period = scalar("reference.period", &item("period")?)?;
+    let offset = exact::<N>("reference.offset", &item("offset")?)?;
+    let rows = |key: &str| -> PyResult<Vec<nalgebra::SVector<f64, N>>> {
+        let name = format!("reference.{key}");
+        let (_, data) = matrix(&name, &item(key)?, N)?;
+        Ok(data
+            .chunks_exact(N)
+            .map(nalgebra::SVector::<f64, N>::from_column_slice)
+            .collect())
+    };
+    FourierReference::new(period, offset, rows("cos")?, rows("sin")?).map_err(core_err)
+}
+
+/// The result of :func:`exoctl.simulate_chain`.
+#[pyclass(name = "ChainRun", module = "exoctl._core", frozen)]
+pub struct PyChainRun {
+    inner: JointRun,
+}
+
+getters!(PyChainRun |r| {
+    t: Columns(&r.log.t, 1),
+    x: Columns(&r.log.x, r.log.widths().0),
+    u: Columns(&r.log.u, r.log.widths().1),
+    q_ref: Columns(&r.q_ref, r.log.widths().1),
+    qd_ref: Columns(&r.qd_ref, r.log.widths().1),
+    u_limit: r.u_limit.clone(),
+    outcome: RunOutcome::from(&r.summary),
+    saturated_samples: r.summary.saturated_samples,
+    control_samples: r.summary.control_samples,
+});
+
+macro_rules! simulate_sizes {
+    ($(($n:literal, $nx:literal, $variant:ident, $pd:ident, $pid:ident)),+) => {
+        /// Runs `law` on `chain` (same joint count) along `reference`.
+        #[allow(clippy::too_many_arguments)]
+        fn run_chain(
+            py: Python<'_>,
+            chain: &AnyChain,
+            law: &AnyChainLaw,
+            reference: Arg,
+            duration: f64,
+            dt: f64,
+            q0: OptArg,
+            qd0: OptArg,
+            u_limit: OptArg,
+            log_every: usize,
+        ) -> BindResult<JointRun> {
+            match chain {
+                $(AnyChain::$variant(c) => {
+                    let reference = fourier_of::<$n>(reference)?;
+                    let r0 = exo_core::reference::ReferenceSignal::sample(&reference, 0.0);
+                    let q0 = q0.map_or(Ok(r0.q), |v| exact::<$n>("q0", v))?;
+                    let qd0 = qd0.map_or(Ok(r0.qd), |v| exact::<$n>("qd0", v))?;
+                    let u_limit = u_limit.map_or(Ok(c.actuators().torque_limit), |v| per_joint::<$n>("u_limit", v))?;
+                    let spec = JointRunSpec::<$n, $nx> {
+                        duration,
+                        dt,
+                        x0: c.state_on(&q0, &qd0),
+                        u_limit,
+                        log_every,
+                        checks: RunChecks::default(),
+                    };
+                    let limits = *c.links().limits();
+                    let plant = *c;
+                    macro_rules! go {
+                        ($law:expr) => {{
+                            let mut law = $law.clone();
+                            crate::guard::interruptible(py, move || {
+                                run_joint_tracking(&plant, &mut law, &reference, &limits, &spec)
+                            })??
+                        }};
+                    }
+                    Ok(match law {
+                        AnyChainLaw::$pd(l) => go!(l),
+                        AnyChainLaw::$pid(l) => go!(l),
+                        other => {
+                            let why = format!(
+                                "a law for {} joints, the chain has {}",
+                                other.dof(),
+                                $n
+                            );
+                            return Err(value_err("controller", why).into());
+                        }
+                    })
+                })+
+            }
+        }
+    };
+}
+simulate_sizes!(
+    (1, 4, J1, Pd1, Pid1),
+    (2, 8, J2, Pd2, Pid2),
+    (3, 12, J3, Pd3, Pid3),
+    (4, 16, J4, Pd4, Pid4),
+    (5, 20, J5, Pd5, Pid5),
+    (6, 24, J6, Pd6, Pid6),
+    (7, 28, J7, Pd7, Pid7)
+);
+
+/// A tracking run of a series-elastic chain under a chain law (docs: `_core.pyi`).
+#[pyfunction]
+#[pyo3(signature = (plant, controller, *, reference, duration, dt = 1e-3, q0 = None, qd0 = None,
+                    u_limit = None, log_every = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_chain(
+    py: Python<'_>,
+    plant: PyRef<'_, PySeaChain>,
+    controller: PyRef<'_, PyChainLaw>,
+    reference: Arg,
+    duration: Arg,
+    dt: f64,
+    q0: OptArg,
+    qd0: OptArg,
+    u_limit: OptArg,
+    log_every: OptArg,
+) -> BindResult<PyChainRun> {
+    let duration = scalar("duration", duration)?;
+    let log_every = log_every.map_or(Ok(1), |v| count_arg("log_every", v, 1, 1 << 40))?;
+    let inner = run_chain(
+        py,
+        &plant.inner,
+        &controller.inner,
+        reference,
+        duration,
+        dt,
+        q0,
+        qd0,
+        u_limit,
+        log_every,
+    )?;
+    Ok(PyChainRun { inner })
+}
+
+/// Registers the chain's classes and functions.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    crate::convert::add_to_module!(m; PySeaChain, PyChainLaw;)
+    m.add_function(wrap_pyfunction!(simulate_chain, m)?)?;
+    crate::convert::add_to_module!(m; PySeaChain, PyChainLaw, PyChainRun;)
 }

@@ -6,6 +6,7 @@
 pub mod continuous;
 pub mod engine;
 pub mod integrator;
+pub mod joint_run;
 pub mod sensor;
 
 pub use continuous::{simulate_continuous, ClosedLoop};
@@ -14,4 +15,5 @@ pub use engine::{
     SimConfig, TrajectoryLog,
 };
 pub use integrator::{HeldInput, Integrator, OdeSystem, Rk4, Ros2};
+pub use joint_run::{run_joint_tracking, JointRun, JointRunSpec};
 pub use sensor::EncoderSensor;
