@@ -4,6 +4,7 @@ input names the argument."""
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,7 @@ from numpy.typing import NDArray
 
 import exoctl
 import exoctl.data
+import exoctl.tune
 
 FIXTURES = Path(__file__).parent / "fixtures" / "urdf"
 
@@ -314,3 +316,56 @@ def test_simulate_chain_refusals_name_the_argument() -> None:
         )
     with pytest.raises(ValueError, match="log_every"):
         run(chain, law, reference=_KNEE_SWING, duration=1.0, log_every=0)
+
+
+def _knee_cost(gains: NDArray[np.float64]) -> float:
+    """RMSE of the knee's swing over the second half of a 4 s run, plus a penalty for a run
+    that did not complete (the objective a user writes for their own device)."""
+    chain = _knee_chain()
+    kp, kd, md = (float(v) for v in gains)
+    law = exoctl.ChainLaw.pd_gravity(chain, kp=kp, kd=kd, motor_damping=md)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", exoctl.RunStatusWarning)
+        result = exoctl.simulate_chain(
+            chain, law, reference=_KNEE_SWING, duration=4.0, log_every=10
+        )
+    if result.status != "completed":
+        return 10.0
+    return float(result.rmse(t_from=2.0)[0])
+
+
+def test_minimize_tunes_a_chain_law_and_is_reproducible() -> None:
+    settings = {"particles": 12, "iterations": 8, "cycles": 1, "progress": False}
+    lower, upper = [10.0, 0.0, 0.0], [290.0, 20.0, 10.0]
+    names = ["kp", "kd", "motor_damping"]
+    found = exoctl.tune.minimize(_knee_cost, lower, upper, names=names, **settings)  # type: ignore[arg-type]
+    assert set(found.named) == set(names)
+    assert found.evaluations == 12 * 8
+    # Better than the hand-tuned gains of the device-loop test (0.010 rad).
+    assert found.best_cost < _knee_cost(np.array([150.0, 8.0, 2.0]))
+    assert np.all(np.diff(found.history) <= 0.0)
+    threaded = exoctl.tune.minimize(_knee_cost, lower, upper, names=names, threads=2, **settings)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(threaded.best, found.best)
+    assert threaded.best_cost == found.best_cost
+
+
+def test_minimize_refusals_name_the_argument() -> None:
+    with pytest.raises(TypeError, match="objective"):
+        exoctl.tune.minimize(3.0, 0.0, 1.0)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="names"):
+        exoctl.tune.minimize(_knee_cost, [0.0] * 3, [1.0] * 3, names=["a"])
+    with pytest.raises(ValueError, match="upper"):
+        exoctl.tune.minimize(_knee_cost, [0.0] * 3, [1.0] * 2)
+    with pytest.raises(ValueError, match="particles"):
+        exoctl.tune.minimize(_knee_cost, 0.0, 1.0, dims=3, particles=0)
+    with pytest.raises(ValueError, match="objective"):
+        exoctl.tune.minimize(
+            lambda x: float("nan"),
+            0.0,
+            1.0,
+            dims=2,
+            particles=2,
+            iterations=1,
+            cycles=1,
+            progress=False,
+        )

@@ -38,6 +38,8 @@ __all__ = [
     "DIVERGED_COST",
     "PAPER_WEIGHTS",
     "PsoResult",
+    "SwarmResult",
+    "minimize",
     "pso",
     "problem",
 ]
@@ -215,6 +217,157 @@ def _box(name: str, value: Any, dims: int, names: Sequence[str]) -> NDArray[np.f
     return arr.copy()
 
 
+@dataclass(frozen=True)
+class SwarmResult:
+    """What :func:`minimize` found.
+
+    Attributes
+    ----------
+    best : (dims,) the best position.
+    best_cost : the objective there.
+    named : the best position by ``names`` (empty if no names were given).
+    history : best cost after each iteration (iterations x cycles values).
+    evaluations : objective evaluations made.
+    seed : the swarm's seed.
+    """
+
+    best: NDArray[np.float64]
+    best_cost: float
+    named: dict[str, float]
+    history: NDArray[np.float64]
+    evaluations: int
+    seed: int
+
+
+def _fly(
+    swarm: _core.Swarm,
+    costs_of: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    total: int,
+    desc: str,
+    progress: bool,
+) -> int:
+    """Runs ``swarm`` to the end, ``costs_of`` giving each iteration's costs, with a progress
+    bar; returns the number of evaluations. Raises when no evaluation was finite."""
+    bar = tqdm(total=total, desc=desc, disable=not progress)
+    evaluations = 0
+    while not swarm.finished:
+        x = np.asarray(swarm.ask())
+        swarm.tell(costs_of(x))
+        evaluations += len(x)
+        bar.update()
+        bar.set_postfix(best=f"{swarm.best_cost:.4g}")
+    bar.close()
+    if swarm.finite_evaluations == 0:
+        raise _core.InvalidArgumentError(
+            f"objective: returned no finite cost in {evaluations} evaluations (NaN or "
+            "infinity everywhere in the box); nothing was evaluated successfully"
+        )
+    return evaluations
+
+
+def _swarm(
+    lo: NDArray[np.float64],
+    hi: NDArray[np.float64],
+    particles: int,
+    iterations: int,
+    cycles: int,
+    seed: int,
+    swarm_options: dict[str, float],
+) -> tuple[_core.Swarm, int]:
+    """The core swarm with the counts and the seed checked, and its seed."""
+    seed = integer("seed", seed, minimum=0, maximum=2**64 - 1)
+    swarm = _core.Swarm(
+        lo,
+        hi,
+        particles=_count("particles", particles),
+        iterations=_count("iterations", iterations),
+        cycles=_count("cycles", cycles),
+        seed=seed,
+        **swarm_options,
+    )
+    return swarm, seed
+
+
+def minimize(
+    objective: Callable[[NDArray[np.float64]], float],
+    lower: float | Sequence[float],
+    upper: float | Sequence[float],
+    *,
+    dims: int | None = None,
+    names: Sequence[str] | None = None,
+    particles: int = _SWARM["particles"],
+    iterations: int = _SWARM["iterations"],
+    cycles: int = _SWARM["cycles"],
+    seed: int = _SWARM["seed"],
+    executor: Executor | None = None,
+    threads: int | None = None,
+    progress: bool = True,
+    **swarm_options: float,
+) -> SwarmResult:
+    """Minimise any ``objective`` of a parameter vector with paper 001's swarm: tune any law on
+    any plant (the objective builds the law from the vector and runs it, e.g. with
+    :func:`exoctl.simulate_chain` or :func:`exoctl.simulate_arm`).
+
+    Parameters
+    ----------
+    objective : cost of a (dims,) vector; NaN counts as +inf (a diverged run), and at least
+        one evaluation must be finite.
+    lower, upper : the initial search box, per coordinate or for all.
+    dims : the number of coordinates when ``lower`` and ``upper`` are scalars (else from
+        ``names`` or the bounds).
+    names : a name per coordinate, for :attr:`SwarmResult.named`.
+    particles, iterations, cycles, seed : the swarm (paper: 150, 50, 4, 42).
+    executor : a ``concurrent.futures.Executor`` evaluating each iteration's particles (e.g.
+        ``dask.distributed.Client(...).get_executor()``).
+    threads : without an executor, evaluate on this many threads (exoctl's runs release the
+        GIL, so an objective that calls them runs in parallel); default: one, in order.
+    swarm_options : shrink, w_start, w_end, c1, c2, max_velocity (paper defaults).
+
+    The swarm's random numbers come from one seed in one place: the result is bit-identical
+    whatever evaluates the particles, in whatever order.
+    """
+    if not callable(objective):
+        raise TypeError("objective: expected a callable of a parameter vector")
+    if names is not None:
+        names = [str(n) for n in names]
+    size = [np.size(lower), np.size(upper), len(names) if names else 1, dims or 1]
+    n = max(size)
+    if dims is not None:
+        n = integer("dims", dims)
+    labels_ = list(names) if names else [f"x{i}" for i in range(n)]
+    if len(labels_) != n:
+        raise _core.InvalidArgumentError(f"names: expected {n} names, got {len(labels_)}")
+    lo = _box("lower", lower, n, labels_)
+    hi = _box("upper", upper, n, labels_)
+    swarm, seed = _swarm(lo, hi, particles, iterations, cycles, seed, swarm_options)
+    if executor is not None and not isinstance(executor, Executor):
+        raise TypeError("executor: expected a concurrent.futures.Executor")
+    if threads is not None:
+        threads = integer("threads", threads, maximum=_core.get_limits()["max_threads"])
+
+    def costs_of(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        rows = list(x)
+        if executor is not None:
+            return np.array(list(executor.map(objective, rows)), dtype=float)
+        if threads is not None and threads > 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            with ThreadPoolExecutor(threads) as pool:
+                return np.array(list(pool.map(objective, rows)), dtype=float)
+        return np.array([float(objective(row)) for row in rows])
+
+    evaluations = _fly(swarm, costs_of, int(iterations) * int(cycles), "PSO", progress)
+    best = np.asarray(swarm.best)
+    return SwarmResult(
+        best=best,
+        best_cost=float(swarm.best_cost),
+        named=dict(zip(names, (float(v) for v in best), strict=True)) if names else {},
+        history=np.asarray(swarm.history),
+        evaluations=evaluations,
+        seed=int(seed),
+    )
+
+
 def pso(
     controller: Any,
     condition: str | Condition = "ideal",
@@ -261,48 +414,26 @@ def pso(
     dims = len(local.gain_names)
     lo = _box("lower", lower, dims, local.gain_names)
     hi = _box("upper", upper, dims, local.gain_names)
-    seed = integer("seed", seed, minimum=0, maximum=2**64 - 1)
     if threads is not None:
         threads = integer("threads", threads, maximum=_core.get_limits()["max_threads"])
     if objective is not None and not callable(objective):
         raise TypeError("objective: expected a callable of a gain vector")
-    swarm = _core.Swarm(
-        lo,
-        hi,
-        particles=_count("particles", particles),
-        iterations=_count("iterations", iterations),
-        cycles=_count("cycles", cycles),
-        seed=seed,
-        **swarm_options,
-    )
+    swarm, seed = _swarm(lo, hi, particles, iterations, cycles, seed, swarm_options)
     if executor is not None and not isinstance(executor, Executor):
         raise TypeError("executor: expected a concurrent.futures.Executor")
-    total = int(iterations) * int(cycles)
-    bar = tqdm(total=total, desc=f"PSO {family}", disable=not progress)
-    evaluations = 0
-    while not swarm.finished:
-        x = np.asarray(swarm.ask())
+
+    def costs_of(x: NDArray[np.float64]) -> NDArray[np.float64]:
         if objective is not None:
             if executor is None:
-                costs = np.array([float(objective(row)) for row in x])
-            else:
-                costs = np.array(list(executor.map(objective, list(x))), dtype=float)
-        elif executor is None:
-            costs = np.asarray(local.evaluate(x, threads=threads))
-        else:
-            n = chunks or min(len(x), 16)
-            parts = np.array_split(x, n)
-            costs = np.concatenate(list(executor.map(_evaluate_chunk, [spec] * n, parts)))
-        swarm.tell(costs)
-        evaluations += len(x)
-        bar.update()
-        bar.set_postfix(best=f"{swarm.best_cost:.4g}")
-    bar.close()
-    if swarm.finite_evaluations == 0:
-        raise _core.InvalidArgumentError(
-            f"objective: returned no finite cost in {evaluations} evaluations (NaN or "
-            "infinity everywhere in the box); nothing was evaluated successfully"
-        )
+                return np.array([float(objective(row)) for row in x])
+            return np.array(list(executor.map(objective, list(x))), dtype=float)
+        if executor is None:
+            return np.asarray(local.evaluate(x, threads=threads))
+        n = chunks or min(len(x), 16)
+        parts = np.array_split(x, n)
+        return np.concatenate(list(executor.map(_evaluate_chunk, [spec] * n, parts)))
+
+    evaluations = _fly(swarm, costs_of, int(iterations) * int(cycles), f"PSO {family}", progress)
     best = np.asarray(swarm.best)
     names = [n.split("[")[0] for n in local.gain_names[::2]]
     gains = {name: best[2 * i : 2 * i + 2].copy() for i, name in enumerate(names)}
