@@ -232,3 +232,54 @@ fn bad_actuators_and_gains_name_the_argument() {
         .to_string();
     assert!(err.contains("tau_max"), "{err}");
 }
+
+/// The general joint run on a chain: the torque never exceeds a joint's `effort`, a swing past
+/// a position limit is reported as `left_envelope`, and within limits the run completes.
+#[test]
+fn the_joint_run_clips_to_effort_and_reports_the_joint_limits() {
+    use exo_core::control::sampled;
+    use exo_core::model::JointLimits;
+    use exo_core::sim::{run_joint_tracking, JointRunSpec, RunChecks};
+    let arm = planar([0.4], [0.2], [3.0], [0.05]);
+    let limits = [JointLimits {
+        position: (-0.5, 0.5),
+        effort: 20.0,
+        ..JointLimits::NONE
+    }];
+    let arm = arm.with_limits(limits).unwrap();
+    let chain =
+        SeaChain::with_actuators(arm, SeaActuators::uniform(3000.0, 0.02, 10.0, 80.0)).unwrap();
+    let run = |amplitude: f64| {
+        let reference = FourierReference::<1>::new(
+            2.0,
+            SVector::zeros(),
+            vec![SVector::zeros()],
+            vec![SVector::repeat(amplitude)],
+        )
+        .unwrap();
+        let law = PdGravity::new(PdGravityGains::repeat(600.0, 20.0, 20.0), chain, 80.0).unwrap();
+        let mut law = sampled(law);
+        let spec = JointRunSpec::<1, 4> {
+            duration: 2.0,
+            dt: 1e-3,
+            x0: chain.state_on(
+                &SVector::zeros(),
+                &SVector::repeat(amplitude * std::f64::consts::PI),
+            ),
+            u_limit: SVector::repeat(80.0),
+            log_every: 1,
+            checks: RunChecks::default(),
+        };
+        run_joint_tracking(&chain, &mut law, &reference, chain.links().limits(), &spec).unwrap()
+    };
+    let within = run(0.3);
+    assert_eq!(within.summary.status, RunStatus::Completed);
+    assert_eq!(within.u_limit, vec![20.0]);
+    assert!(within.log.u.iter().all(|u| u.abs() <= 20.0));
+    let beyond = run(0.7);
+    assert!(
+        matches!(beyond.summary.status, RunStatus::LeftEnvelope { t } if t > 0.1 && t < 0.5),
+        "{:?}",
+        beyond.summary.status
+    );
+}

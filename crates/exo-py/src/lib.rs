@@ -4,7 +4,9 @@
 //! (numpy <-> nalgebra, argument checks), `errors` (the one `ExoError` -> exception
 //! mapping), `results` (`RunStatus`, `RunOutcome`), `guard` (GIL release, Ctrl-C, thread
 //! pools, limits). Paper 001's wing: `p001` (runs and their typed result), with its plant
-//! (`sea_leg`), laws (`controllers`), gait (`reference`) and tuning problem (`tune`).
+//! (`sea_leg`), laws (`controllers`), gait (`reference`) and tuning problem (`tune`). General
+//! rooms: `arm` (any serial arm), `chain` (series-elastic chains, their laws and run),
+//! `allocation`, `metrics`.
 
 mod allocation;
 mod arm;
