@@ -61,6 +61,56 @@ macro_rules! with_arm {
     }};
 }
 
+/// `with_sized!(value, Enum, c, N, NX, L => body)`: `body` with `c` the content of the variant
+/// of `value`, an enum of the seven arm sizes `J1` to `J7` (an arm, a law of one), and `N`
+/// its joint count, `NX = 2 N` its state size and `L = 4 N` (the input count of M2/M3's
+/// network) as constants.
+macro_rules! with_sized {
+    ($value:expr, $enum:ident, $c:ident, $n:ident, $nx:ident, $l:ident => $body:expr) => {
+        match $value {
+            $enum::J1($c) => $crate::arm::with_sized!(@ 1, 2, 4, $n, $nx, $l, $body),
+            $enum::J2($c) => $crate::arm::with_sized!(@ 2, 4, 8, $n, $nx, $l, $body),
+            $enum::J3($c) => $crate::arm::with_sized!(@ 3, 6, 12, $n, $nx, $l, $body),
+            $enum::J4($c) => $crate::arm::with_sized!(@ 4, 8, 16, $n, $nx, $l, $body),
+            $enum::J5($c) => $crate::arm::with_sized!(@ 5, 10, 20, $n, $nx, $l, $body),
+            $enum::J6($c) => $crate::arm::with_sized!(@ 6, 12, 24, $n, $nx, $l, $body),
+            $enum::J7($c) => $crate::arm::with_sized!(@ 7, 14, 28, $n, $nx, $l, $body),
+        }
+    };
+    (@ $v:literal, $vx:literal, $vl:literal, $n:ident, $nx:ident, $l:ident, $body:expr) => {{
+        #[allow(dead_code)]
+        const $n: usize = $v;
+        #[allow(dead_code)]
+        const $nx: usize = $vx;
+        #[allow(dead_code)]
+        const $l: usize = $vl;
+        $body
+    }};
+}
+pub(crate) use with_sized;
+
+/// `From` each size's content into an enum of the seven sizes, and `TryFrom` back (the enum
+/// itself when it holds another size): `sized_from!(Enum: J1 => Type1, ...)`.
+macro_rules! sized_from {
+    ($enum:ident: $($variant:ident => $ty:ty),+ $(,)?) => {$(
+        impl From<$ty> for $enum {
+            fn from(v: $ty) -> Self {
+                $enum::$variant(v)
+            }
+        }
+        impl TryFrom<$enum> for $ty {
+            type Error = $enum;
+            fn try_from(v: $enum) -> Result<Self, $enum> {
+                match v {
+                    $enum::$variant(x) => Ok(x),
+                    other => Err(other),
+                }
+            }
+        }
+    )+};
+}
+pub(crate) use sized_from;
+
 /// `by_joints!(n, "arg", N => body)`: `body` (a `Result` of a `SerialArm<N>`) with `N` the
 /// constant `n`, as an [`AnyArm`]; a `ValueError` naming `arg` for a count outside 1-7.
 macro_rules! by_joints {
@@ -82,16 +132,16 @@ macro_rules! by_joints {
     }};
 }
 
-macro_rules! any_arm_from {
-    ($($n:literal => $variant:ident),+) => {$(
-        impl From<SerialArm<$n>> for AnyArm {
-            fn from(arm: SerialArm<$n>) -> Self {
-                AnyArm::$variant(arm)
-            }
-        }
-    )+};
+sized_from!(AnyArm:
+    J1 => SerialArm<1>, J2 => SerialArm<2>, J3 => SerialArm<3>, J4 => SerialArm<4>,
+    J5 => SerialArm<5>, J6 => SerialArm<6>, J7 => SerialArm<7>);
+
+impl AnyArm {
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        with_arm!(self, _a, N, _NX => N)
+    }
 }
-any_arm_from!(1 => J1, 2 => J2, 3 => J3, 4 => J4, 5 => J5, 6 => J6, 7 => J7);
 
 /// `[q, qd]` of an `N`-joint arm (`qd` zero if not given).
 fn arm_state<'py, const N: usize, const NX: usize>(
@@ -137,7 +187,8 @@ impl PySerialArm {
         with_arm!(&self.inner, a, _N, _NX => a.params().links.to_vec())
     }
 
-    fn dof(&self) -> usize {
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
         with_arm!(&self.inner, a, _N, _NX => a.params().links.len())
     }
 }

@@ -1,77 +1,149 @@
-//! Paper 002's wing from Python: M1-M3 on the 4-joint arm and the tracking run (section
-//! IV.A), the interaction loop, its device-side controller and the sEMG processing (section
-//! IV.B). Every default and rule lives in `exo_core::papers::p002`; this file converts,
-//! delegates and maps errors. The user docs are in `_core.pyi`.
+//! Paper 002's wing from Python: M1-M3 on any arm of 1 to 7 joints (the paper's 4-joint arm
+//! by default) and the tracking run (section IV.A; the general `sim::run_arm_tracking` for
+//! another joint count), the interaction loop, its device-side controller and the sEMG
+//! processing (section IV.B). Every default and rule lives in `exo_core::papers::p002` or the
+//! general rooms; this file converts, delegates and maps errors. The user docs are in
+//! `_core.pyi`.
 
-use exo_core::control::{ArmPdGravity, Controller, PpcGains, PpcStatus};
+use exo_core::control::{ArmPdGravity, Controller, PpcGains, PpcNodes, PpcSettings, PpcStatus};
 use exo_core::interaction::{
     EmgProcessor, EmgSettings, EmgSynth, HumanParams, StiffnessMap, CHANNELS,
 };
 use exo_core::model::SerialArm;
 use exo_core::papers::p002::{
     self, interaction, ArmPpc, DesiredTrajectory, HriConfig, HriController, HriLog, HriParams,
-    PpcSpec, Strategy, TrackingLaw, TrackingRun, TrackingSpec,
+    Strategy, TrackingLaw, TrackingRun, TrackingSpec,
 };
+use exo_core::reference::{FourierReference, JointTrajectory, ReferenceSignal};
+use exo_core::sim::{run_arm_tracking, ArmRunSpec, RunSummary, TrajectoryLog};
 use nalgebra::SVector;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods, PyList};
 use pyo3::IntoPyObjectExt;
 
-use crate::arm::PySerialArm;
+use crate::arm::{sized_from, with_sized, AnyArm, PySerialArm};
 use crate::convert::{
     broadcast, core_err, count_arg, exact, flag, for_entries, getters, given, keywords,
-    keywords_dict, repr_of, scalar, set_entries, set_keywords, svector_to_numpy, to_numpy1,
+    keywords_dict, matrix, repr_of, scalar, set_entries, set_keywords, svector_to_numpy, to_numpy1,
     to_numpy2, type_err, value_err, Arg, Arr, Columns, Keyword, OptArg, PyArr, ToPython,
 };
 use crate::errors::BindResult;
 use crate::results::{fields_by_name, RunOutcome, RunStatus};
 
-/// The nominal arm `model` (paper 002's laws are written for its 4 joints), the preset if
-/// not given.
+/// The nominal arm `model` of a paper preset (paper 002's laws are written for its 4 joints),
+/// the preset if not given.
 fn model_of(model: Option<PySerialArm>) -> PyResult<SerialArm<4>> {
     model.map_or_else(|| Ok(p002::panda4()), |m| m.four("model"))
 }
 
-/// `step` and `reset` of the tracking laws (M1, M2/M3).
+/// The nominal arm `model` of a law on any arm: paper 002's Panda-4 preset if not given.
+fn any_model(model: Option<PySerialArm>) -> AnyArm {
+    model.map_or(AnyArm::J4(p002::panda4()), |m| m.inner)
+}
+
+/// M1 on an arm of 1 to 7 joints, one variant per size.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnyPd {
+    /// One joint.
+    J1(ArmPdGravity<1>),
+    /// Two joints.
+    J2(ArmPdGravity<2>),
+    /// Three joints.
+    J3(ArmPdGravity<3>),
+    /// Four joints (paper 002's).
+    J4(ArmPdGravity<4>),
+    /// Five joints.
+    J5(ArmPdGravity<5>),
+    /// Six joints.
+    J6(ArmPdGravity<6>),
+    /// Seven joints.
+    J7(ArmPdGravity<7>),
+}
+
+sized_from!(AnyPd:
+    J1 => ArmPdGravity<1>, J2 => ArmPdGravity<2>, J3 => ArmPdGravity<3>, J4 => ArmPdGravity<4>,
+    J5 => ArmPdGravity<5>, J6 => ArmPdGravity<6>, J7 => ArmPdGravity<7>);
+
+/// M2/M3 on an arm of 1 to 7 joints (`L = 4 N` network inputs), one variant per size; `J4` is
+/// paper 002's [`ArmPpc`]. Held by value, as [`AnyArm`].
+#[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)]
+pub enum AnyPpc {
+    /// One joint.
+    J1(PpcNodes<1, 4>),
+    /// Two joints.
+    J2(PpcNodes<2, 8>),
+    /// Three joints.
+    J3(PpcNodes<3, 12>),
+    /// Four joints (paper 002's).
+    J4(ArmPpc),
+    /// Five joints.
+    J5(PpcNodes<5, 20>),
+    /// Six joints.
+    J6(PpcNodes<6, 24>),
+    /// Seven joints.
+    J7(PpcNodes<7, 28>),
+}
+
+sized_from!(AnyPpc:
+    J1 => PpcNodes<1, 4>, J2 => PpcNodes<2, 8>, J3 => PpcNodes<3, 12>, J4 => ArmPpc,
+    J5 => PpcNodes<5, 20>, J6 => PpcNodes<6, 24>, J7 => PpcNodes<7, 28>);
+
+/// `step`, `reset` and `dof` of the tracking laws (M1, M2/M3) on any arm.
 macro_rules! law_step {
-    ($($ty:ty),*) => {$(
+    ($($ty:ty => $any:ident),*) => {$(
         #[pymethods]
         impl $ty {
-            /// One sample: ``y = [q, qd]`` (8,), ``reference`` rows ``q_c, q_c'`` (1 to 5, 4).
+            /// One sample: ``y = [q, qd]`` (2 dof,), ``reference`` rows ``q_c, q_c'`` (1 to 5,
+            /// dof).
             fn step<'py>(&mut self, py: Python<'py>, t: Arg, y: Arg, reference: Arg) -> PyArr<'py> {
-                let (t, y) = (scalar("t", t)?, exact::<8>("y", y)?);
-                let r = crate::reference::joint_rows::<4>(reference)?;
-                Ok(svector_to_numpy(py, &self.inner.step(t, &y, &r)))
+                let t = scalar("t", t)?;
+                with_sized!(&mut self.inner, $any, c, N, NX, _L => {
+                    let y = exact::<NX>("y", y)?;
+                    let r = crate::reference::joint_rows::<N>(reference)?;
+                    Ok(svector_to_numpy(py, &Controller::<NX, N>::step(c, t, &y, &r)))
+                })
             }
 
             /// Restores the state after construction.
             fn reset(&mut self) {
-                self.inner.reset();
+                with_sized!(&mut self.inner, $any, c, N, NX, _L => Controller::<NX, N>::reset(c))
+            }
+
+            /// Number of joints.
+            #[getter]
+            fn dof(&self) -> usize {
+                with_sized!(&self.inner, $any, _c, N, _NX, _L => N)
             }
         }
     )*};
 }
-law_step!(PyArmPdGravity, PyPrescribedPerformance);
+law_step!(PyArmPdGravity => AnyPd, PyPrescribedPerformance => AnyPpc);
 
-/// M1 of paper 002: PD with gravity compensation.
+/// M1 of paper 002: PD with gravity compensation, on any arm.
 #[pyclass(name = "ArmPdGravity", module = "exoctl._core", from_py_object)]
 #[derive(Clone)]
 pub struct PyArmPdGravity {
-    pub inner: ArmPdGravity<4>,
+    pub inner: AnyPd,
 }
 
-/// M1's gains ``kp``, ``kd`` (4,) each, as `gains` shows them.
-const M1_GAINS: [Keyword<(SVector<f64, 4>, SVector<f64, 4>)>; 2] = keywords![
-    "kp": 0 = broadcast::<4>;
-    "kd": 1 = broadcast::<4>;
-];
+/// A dict of named vectors (a law's gains).
+fn vectors<'py>(py: Python<'py>, items: &[(&str, &[f64])]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, v) in items {
+        d.set_item(name, to_numpy1(py, v.to_vec()))?;
+    }
+    Ok(d)
+}
 
 getters!(PyArmPdGravity |c, py| {
     /// The output limit per joint, N m.
-    tau_max: *c.tau_max(),
-    /// The gains: ``kp``, ``kd`` (4,) each.
-    gains: keywords_dict(py, &(*c.kp(), *c.kd()), &M1_GAINS)?,
+    tau_max: with_sized!(c, AnyPd, l, _N, _NX, _L => l.tau_max().as_slice().to_vec()),
+    /// The gains: ``kp``, ``kd`` (dof,) each.
+    gains: with_sized!(c, AnyPd, l, _N, _NX, _L => {
+        vectors(py, &[("kp", l.kp().as_slice()), ("kd", l.kd().as_slice())])?
+    }),
 });
 
 #[pymethods]
@@ -84,10 +156,13 @@ impl PyArmPdGravity {
         model: Option<PySerialArm>,
         tau_max: OptArg,
     ) -> BindResult<Self> {
-        let kp = given("kp", kp, broadcast::<4>)?.unwrap_or(SVector::repeat(p002::PD_KP));
-        let kd = given("kd", kd, broadcast::<4>)?.unwrap_or(SVector::repeat(p002::PD_KD));
-        let tau_max = given("tau_max", tau_max, scalar)?.unwrap_or(p002::TAU_MAX);
-        let inner = ArmPdGravity::new(kp, kd, model_of(model)?, tau_max)?;
+        let model = any_model(model);
+        let inner = with_sized!(model, AnyArm, arm, N, _NX, _L => {
+            let kp = given("kp", kp, broadcast::<N>)?.unwrap_or(SVector::repeat(p002::PD_KP));
+            let kd = given("kd", kd, broadcast::<N>)?.unwrap_or(SVector::repeat(p002::PD_KD));
+            let tau_max = given("tau_max", tau_max, scalar)?.unwrap_or(p002::TAU_MAX);
+            AnyPd::from(ArmPdGravity::new(kp, kd, arm, tau_max)?)
+        });
         Ok(Self { inner })
     }
 
@@ -96,13 +171,15 @@ impl PyArmPdGravity {
     #[pyo3(signature = (model = None))]
     fn paper(model: Option<PySerialArm>) -> PyResult<Self> {
         Ok(Self {
-            inner: p002::m1(model_of(model)?),
+            inner: AnyPd::J4(p002::m1(model_of(model)?)),
         })
     }
 
     fn __repr__(&self) -> String {
-        let (kp, kd) = (self.inner.kp().as_slice(), self.inner.kd().as_slice());
-        format!("ArmPdGravity(kp={kp:?}, kd={kd:?})")
+        with_sized!(&self.inner, AnyPd, c, _N, _NX, _L => {
+            let (kp, kd) = (c.kp().as_slice(), c.kd().as_slice());
+            format!("ArmPdGravity(kp={kp:?}, kd={kd:?})")
+        })
     }
 }
 
@@ -131,7 +208,8 @@ repr_of!(
     [bound_samples, first_bound_time, samples]
 );
 
-/// M2 / M3 of paper 002 (prescribed performance with neural backstepping, eq. (11)-(37)).
+/// M2 / M3 of paper 002 (prescribed performance with neural backstepping, eq. (11)-(37)), on
+/// any arm.
 #[pyclass(
     name = "PrescribedPerformance",
     module = "exoctl._core",
@@ -139,19 +217,21 @@ repr_of!(
 )]
 #[derive(Clone)]
 pub struct PyPrescribedPerformance {
-    pub inner: ArmPpc,
+    pub inner: AnyPpc,
 }
 
-/// M2/M3's gains by keyword: one table for the constructor and `gains`.
-const PPC_GAINS: [Keyword<PpcGains<4>>; 10] = keywords![
-    [k1, k2, r1, r2, h1, h2, gamma] = broadcast::<4>;
-    [p, delta, lambda_max] = scalar;
-];
+/// M2/M3's gains by keyword on an `N`-joint arm: one table for the constructor and `gains`.
+fn ppc_gains<const N: usize>() -> [Keyword<PpcGains<N>>; 10] {
+    keywords![
+        [k1, k2, r1, r2, h1, h2, gamma] = broadcast::<N>;
+        [p, delta, lambda_max] = scalar;
+    ]
+}
 
 /// Writes keyword `name` into `spec` (the gains, the network, the scalars of
-/// [`PpcSpec::set_scalar`]); `TypeError` for a name that is none of them.
-fn set_ppc(spec: &mut PpcSpec, name: &str, v: Arg) -> PyResult<()> {
-    if let Some(k) = PPC_GAINS.iter().find(|k| k.name == name) {
+/// [`PpcSettings::set_scalar`]); `TypeError` for a name that is none of them.
+fn set_ppc<const N: usize>(spec: &mut PpcSettings<N>, name: &str, v: Arg) -> PyResult<()> {
+    if let Some(k) = ppc_gains::<N>().iter().find(|k| k.name == name) {
         return (k.set)(&mut spec.gains, name, v);
     }
     match name {
@@ -160,7 +240,7 @@ fn set_ppc(spec: &mut PpcSpec, name: &str, v: Arg) -> PyResult<()> {
         "centre_range" => {
             spec.centre_range = v.extract().map_err(|_| type_err(name, "a pair (lo, hi)"))?;
         }
-        _ if PpcSpec::SCALARS.contains(&name) => {
+        _ if PpcSettings::<N>::SCALARS.contains(&name) => {
             spec.set_scalar(name, scalar(name, v)?);
         }
         _ => {
@@ -173,19 +253,28 @@ fn set_ppc(spec: &mut PpcSpec, name: &str, v: Arg) -> PyResult<()> {
 
 getters!(PyPrescribedPerformance |c, py| {
     /// The network size.
-    nodes: c.nodes(),
+    nodes: with_sized!(c, AnyPpc, l, _N, _NX, _L => l.nodes()),
     /// ``"predefined"`` (M3) or ``"shifted"`` (M2).
-    form: PpcSpec::form_name(&c.form()),
+    form: with_sized!(c, AnyPpc, l, N, _NX, _L => PpcSettings::<N>::form_name(&l.form())),
     /// Whether the network term is used.
-    use_network: c.uses_network(),
+    use_network: with_sized!(c, AnyPpc, l, _N, _NX, _L => l.uses_network()),
     /// ``"continue"`` or ``"fallback"``.
-    on_bound: PpcSpec::on_bound_name(&c.on_bound()),
+    on_bound: with_sized!(c, AnyPpc, l, N, _NX, _L => {
+        PpcSettings::<N>::on_bound_name(&l.on_bound())
+    }),
     /// The initial error ``e(0)`` of the current run.
-    initial_error: c.initial_error(),
-    /// The gains: ``k1, k2, r1, r2, h1, h2, gamma`` (4,) each, ``p``, ``delta``, ``lambda_max``.
-    gains: keywords_dict(py, &c.gains(), &PPC_GAINS)?,
+    initial_error: with_sized!(c, AnyPpc, l, _N, _NX, _L => {
+        l.initial_error().as_slice().to_vec()
+    }),
+    /// The gains: ``k1, k2, r1, r2, h1, h2, gamma`` (dof,) each, ``p``, ``delta``,
+    /// ``lambda_max``.
+    gains: with_sized!(c, AnyPpc, l, N, _NX, _L => {
+        keywords_dict(py, &l.gains(), &ppc_gains::<N>())?
+    }),
     /// Bound events of the current run.
-    status: PyPpcStatus { inner: c.status() },
+    status: PyPpcStatus {
+        inner: with_sized!(c, AnyPpc, l, _N, _NX, _L => l.status()),
+    },
 });
 repr_of!(
     PyPrescribedPerformance,
@@ -203,23 +292,25 @@ impl PyPrescribedPerformance {
         on_bound: &str,
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> BindResult<Self> {
-        let mut spec = PpcSpec::of_form(form)?;
-        let (mut kp, mut kd) = (None, None);
-        for (key, v) in kwargs
-            .into_iter()
-            .flat_map(|d| d.iter())
-            .filter(|(_, v)| !v.is_none())
-        {
-            match key.extract::<String>()?.as_str() {
-                "fallback_kp" => kp = Some(broadcast::<4>("fallback_kp", &v)?),
-                "fallback_kd" => kd = Some(broadcast::<4>("fallback_kd", &v)?),
-                name => set_ppc(&mut spec, name, &v)?,
+        let model = any_model(model);
+        let inner = with_sized!(model, AnyArm, arm, N, _NX, L => {
+            let mut spec = p002::ppc_settings::<N>(form)?;
+            let (mut kp, mut kd) = (None, None);
+            for (key, v) in kwargs
+                .into_iter()
+                .flat_map(|d| d.iter())
+                .filter(|(_, v)| !v.is_none())
+            {
+                match key.extract::<String>()?.as_str() {
+                    "fallback_kp" => kp = Some(broadcast::<N>("fallback_kp", &v)?),
+                    "fallback_kd" => kd = Some(broadcast::<N>("fallback_kd", &v)?),
+                    name => set_ppc(&mut spec, name, &v)?,
+                }
             }
-        }
-        spec.on_bound = PpcSpec::on_bound_of(on_bound, kp, kd)?;
-        Ok(Self {
-            inner: spec.build(model_of(model)?)?,
-        })
+            spec.on_bound = p002::on_bound_for::<N>(on_bound, kp, kd)?;
+            AnyPpc::from(spec.build::<L>(arm)?)
+        });
+        Ok(Self { inner })
     }
 
     /// The error bounds ``(lower, upper)`` at times ``t`` for initial error ``e0``.
@@ -234,9 +325,33 @@ impl PyPrescribedPerformance {
         if !e0.is_finite() {
             return Err(value_err("e0", "must be finite"));
         }
-        let form = self.inner.form();
+        let form = with_sized!(&self.inner, AnyPpc, l, _N, _NX, _L => l.form());
         let (lo, hi): (Vec<f64>, Vec<f64>) = t.iter().map(|t| form.error_bounds(*t, e0)).unzip();
         Ok((to_numpy1(py, lo), to_numpy1(py, hi)))
+    }
+}
+
+/// A finished tracking run of an arm of any size, as the bindings show it.
+struct ArmOutcome {
+    summary: RunSummary,
+    log: TrajectoryLog,
+    q_ref: Vec<f64>,
+    qd_ref: Vec<f64>,
+    joints: usize,
+    /// M2/M3's bound events and `e(0)`; `None` for M1.
+    ppc: Option<(PpcStatus, Vec<f64>)>,
+}
+
+impl From<TrackingRun> for ArmOutcome {
+    fn from(r: TrackingRun) -> Self {
+        Self {
+            summary: r.summary,
+            log: r.log,
+            q_ref: r.q_ref,
+            qd_ref: r.qd_ref,
+            joints: 4,
+            ppc: r.ppc.map(|(s, e0)| (s, e0.as_slice().to_vec())),
+        }
     }
 }
 
@@ -244,20 +359,20 @@ impl PyPrescribedPerformance {
 /// and, for M2/M3, the bound events and ``e(0)``.
 #[pyclass(name = "ArmRun", module = "exoctl._core", frozen)]
 pub struct PyArmRun {
-    inner: TrackingRun,
+    inner: ArmOutcome,
 }
 
-getters!(PyArmRun |r| {
+getters!(PyArmRun |r, py| {
     t: Columns(&r.log.t, 1),
-    x: Columns(&r.log.x, 8),
-    u: Columns(&r.log.u, 4),
-    q_ref: Columns(&r.q_ref, 4),
-    qd_ref: Columns(&r.qd_ref, 4),
+    x: to_numpy2(py, r.log.x.clone(), 2 * r.joints)?,
+    u: to_numpy2(py, r.log.u.clone(), r.joints)?,
+    q_ref: to_numpy2(py, r.q_ref.clone(), r.joints)?,
+    qd_ref: to_numpy2(py, r.qd_ref.clone(), r.joints)?,
     outcome: RunOutcome::from(&r.summary),
     saturated_samples: r.summary.saturated_samples,
     control_samples: r.summary.control_samples,
-    ppc_status: r.ppc.map(|(inner, _)| PyPpcStatus { inner }),
-    initial_error: r.ppc.map(|(_, e0)| e0),
+    ppc_status: r.ppc.as_ref().map(|(inner, _)| PyPpcStatus { inner: *inner }),
+    initial_error: r.ppc.as_ref().map(|(_, e0)| e0.clone()),
 });
 
 /// Eq. (44)'s keys (``reference=`` of :func:`simulate_arm`).
@@ -279,7 +394,156 @@ const TRACKING: [Keyword<TrackingSpec>; 7] = keywords![
     "log_every": log_every = |n, v| count_arg(n, v, 0, 1 << 62);
 ];
 
-/// Runs paper 002's tracking loop (section IV.A): `plant` under a copy of `controller`.
+/// The most harmonics a Fourier reference of :func:`simulate_arm` takes.
+const MAX_HARMONICS: usize = 64;
+
+/// A Fourier series of `N` joints by key (``reference=`` of :func:`simulate_arm` on an arm
+/// other than paper 002's): `cos`, `sin` one row per harmonic.
+#[derive(Debug, Clone, PartialEq)]
+struct Fourier<const N: usize> {
+    period: f64,
+    offset: SVector<f64, N>,
+    cos: Vec<SVector<f64, N>>,
+    sin: Vec<SVector<f64, N>>,
+}
+
+/// One harmonic (a scalar or `N` values) or `(harmonics, N)` coefficients.
+fn harmonics<const N: usize>(name: &str, v: Arg) -> PyResult<Vec<SVector<f64, N>>> {
+    let one = match broadcast::<N>(name, v) {
+        Ok(row) => return Ok(vec![row]),
+        Err(e) => e,
+    };
+    let (rows, data) = match matrix(name, v, N) {
+        Ok(m) => m,
+        // Not 2-D: the vector's error says what is wrong.
+        Err(e) if e.is_instance_of::<PyTypeError>(v.py()) => return Err(one),
+        Err(e) => return Err(e),
+    };
+    if !(1..=MAX_HARMONICS).contains(&rows) {
+        let reason = format!("expected 1 to {MAX_HARMONICS} harmonics (rows), got {rows}");
+        return Err(value_err(name, reason));
+    }
+    Ok(data
+        .chunks_exact(N)
+        .map(SVector::from_column_slice)
+        .collect())
+}
+
+fn fourier_keys<const N: usize>() -> [Keyword<Fourier<N>>; 4] {
+    keywords![
+        [period] = scalar;
+        [offset] = broadcast::<N>;
+        [cos, sin] = harmonics::<N>;
+    ]
+}
+
+/// The reference argument of a run on an `N`-joint arm: a dict of a Fourier series, or a
+/// ``GaitReference`` (2 joints).
+fn fourier_arg<const N: usize>(name: &str, v: Arg) -> PyResult<FourierReference<N>> {
+    if let Ok(gait) = v.extract::<crate::reference::PyGaitReference>() {
+        if N != 2 {
+            let reason = format!("a GaitReference has 2 joints, the arm {N}");
+            return Err(value_err(name, reason));
+        }
+        let g = &gait.inner;
+        let rows = |r: &[SVector<f64, 2>]| {
+            r.iter()
+                .map(|c| SVector::<f64, N>::from_fn(|i, _| c[i]))
+                .collect()
+        };
+        let offset = SVector::<f64, N>::from_fn(|i, _| g.offset()[i]);
+        let (cos, sin) = (rows(g.cos_coefficients()), rows(g.sin_coefficients()));
+        return FourierReference::new(g.period(), offset, cos, sin).map_err(core_err);
+    }
+    let mut f = Fourier::<N> {
+        period: DesiredTrajectory::default().period,
+        offset: SVector::zeros(),
+        cos: Vec::new(),
+        sin: Vec::new(),
+    };
+    set_entries(&mut f, name, v, &fourier_keys::<N>(), false)?;
+    FourierReference::new(f.period, f.offset, f.cos, f.sin).map_err(core_err)
+}
+
+/// :func:`simulate_arm`'s settings on an `N`-joint arm other than paper 002's.
+struct GeneralRun<const N: usize> {
+    spec: ArmRunSpec<N>,
+    q0: Option<SVector<f64, N>>,
+    reference: Option<FourierReference<N>>,
+}
+
+fn general_keys<const N: usize>() -> [Keyword<GeneralRun<N>>; 7] {
+    keywords![
+        "duration": spec.duration = scalar;
+        "dt": spec.dt = scalar;
+        "q0": q0 = |n, v| exact::<N>(n, v).map(Some);
+        "qd0": spec.qd0 = exact::<N>;
+        "u_limit": spec.u_limit = scalar;
+        "reference": reference = |n, v| fourier_arg::<N>(n, v).map(Some), write_only;
+        "log_every": spec.log_every = |n, v| count_arg(n, v, 0, 1 << 62);
+    ]
+}
+
+/// The tracking run of `law` on the `N`-joint arm `plant` with the keywords `kwargs` (the
+/// defaults of section IV.A's where they carry over; see `_core.pyi`); `ppc` reads M2/M3's
+/// bound events after the run.
+fn run_general<C, const N: usize, const NX: usize>(
+    py: Python<'_>,
+    plant: AnyArm,
+    mut law: C,
+    kwargs: Option<&Bound<'_, PyDict>>,
+    ppc: fn(&C) -> Option<(PpcStatus, Vec<f64>)>,
+) -> BindResult<ArmOutcome>
+where
+    C: Controller<NX, N, Reference = JointTrajectory<N>> + Send,
+    SerialArm<N>: exo_core::model::Plant<NX, N> + TryFrom<AnyArm>,
+{
+    let dof = plant.dof();
+    let plant = SerialArm::<N>::try_from(plant).map_err(|_| {
+        value_err(
+            "plant",
+            format!("the arm has {dof} joints, the controller {N}"),
+        )
+    })?;
+    let paper = TrackingSpec::default();
+    let mut run = GeneralRun::<N> {
+        spec: ArmRunSpec {
+            duration: paper.duration,
+            dt: paper.dt,
+            q0: SVector::zeros(),
+            qd0: SVector::zeros(),
+            u_limit: paper.u_limit,
+            log_every: paper.log_every,
+        },
+        q0: None,
+        reference: None,
+    };
+    let what = "simulate_arm argument";
+    set_keywords(&mut run, kwargs, &general_keys::<N>(), what, true)?;
+    let reference = run.reference.ok_or_else(|| {
+        let reason = format!("required for a {N}-joint arm (eq. (44) is paper 002's 4 joints)");
+        value_err("reference", reason)
+    })?;
+    let mut spec = run.spec;
+    spec.q0 = run.q0.unwrap_or(reference.sample(0.0).q);
+    spec.validate()?;
+    let (out, law) = crate::guard::interruptible(py, move || {
+        let out = run_arm_tracking(&plant, &mut law, &reference, &spec);
+        (out, law)
+    })?;
+    let out = out?;
+    Ok(ArmOutcome {
+        summary: out.summary,
+        log: out.log,
+        q_ref: out.q_ref,
+        qd_ref: out.qd_ref,
+        joints: N,
+        ppc: ppc(&law),
+    })
+}
+
+/// Runs the tracking loop: `plant` under a copy of `controller`; paper 002's (section IV.A)
+/// on a 4-joint arm, the general one on any other.
 #[pyfunction]
 #[pyo3(signature = (plant, controller, **kwargs))]
 pub fn simulate_arm(
@@ -290,21 +554,49 @@ pub fn simulate_arm(
 ) -> BindResult<PyArmRun> {
     let plant = plant.extract::<PySerialArm>();
     let plant = plant.map_err(|_| type_err("plant", "an exoctl.SerialArm"))?;
-    let mut law = if let Ok(c) = controller.extract::<PyArmPdGravity>() {
-        TrackingLaw::Pd(c.inner)
-    } else if let Ok(c) = controller.extract::<PyPrescribedPerformance>() {
-        TrackingLaw::Ppc(c.inner)
-    } else {
-        let what = "exoctl.controllers.ArmPdGravity or PrescribedPerformance";
-        return Err(type_err("controller", what).into());
+    let pd = controller.extract::<PyArmPdGravity>().map(|c| c.inner);
+    let ppc = controller
+        .extract::<PyPrescribedPerformance>()
+        .map(|c| c.inner);
+    let inner = match (pd, ppc) {
+        (Ok(AnyPd::J4(c)), _) => paper_run(py, &plant, TrackingLaw::Pd(c), kwargs)?,
+        (_, Ok(AnyPpc::J4(c))) => paper_run(py, &plant, TrackingLaw::Ppc(c), kwargs)?,
+        (Ok(law), _) => with_sized!(law, AnyPd, c, N, NX, _L => {
+            run_general::<_, N, NX>(py, plant.inner, c, kwargs, |_| None)?
+        }),
+        (_, Ok(law)) => with_sized!(law, AnyPpc, c, N, NX, _L => {
+            run_general::<_, N, NX>(py, plant.inner, c, kwargs, |c| {
+                Some((c.status(), c.initial_error().as_slice().to_vec()))
+            })?
+        }),
+        _ => {
+            let what = "exoctl.controllers.ArmPdGravity or PrescribedPerformance";
+            return Err(type_err("controller", what).into());
+        }
     };
+    Ok(PyArmRun { inner })
+}
+
+/// Paper 002's tracking loop (section IV.A) of a 4-joint `law` on `plant`.
+fn paper_run(
+    py: Python<'_>,
+    plant: &PySerialArm,
+    mut law: TrackingLaw,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> BindResult<ArmOutcome> {
     let mut spec = TrackingSpec::default();
     set_keywords(&mut spec, kwargs, &TRACKING, "simulate_arm argument", true)?;
     spec.validate()?;
-    let plant = plant.four("plant")?;
+    let dof = plant.dof();
+    let plant = SerialArm::<4>::try_from(plant.inner).map_err(|_| {
+        value_err(
+            "plant",
+            format!("the arm has {dof} joints, the controller 4"),
+        )
+    })?;
     let run =
         crate::guard::interruptible(py, move || p002::run_tracking(&plant, &mut law, &spec))??;
-    Ok(PyArmRun { inner: run })
+    Ok(run.into())
 }
 
 /// One interaction run: one row per logged sample of the hand, the stiffnesses, the envelope

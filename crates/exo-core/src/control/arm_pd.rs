@@ -1,5 +1,6 @@
 //! M1 of paper 002 (section IV.A): PD control with gravity compensation for the n-joint arm,
-//! `tau = -k_p e - k_d e' + G0(q)`, `e = q - q_c`, with the nominal model's gravity `G0`.
+//! `tau = -k_p e - k_d e' + G0(q)`, `e = q - q_c`, with the nominal model's gravity `G0`; a
+//! [`crate::feedback::Controller`] of the arm state `[q, qd]` for every arm size, 1 to 7 joints.
 
 use nalgebra::SVector;
 
@@ -85,7 +86,9 @@ impl<const N: usize> ArmPdGravity<N> {
 }
 
 arm_controller!(
-    [] (4, 8) => ArmPdGravity<4>, (7, 14) => ArmPdGravity<7>;
+    [] (1, 2) => ArmPdGravity<1>, (2, 4) => ArmPdGravity<2>, (3, 6) => ArmPdGravity<3>,
+    (4, 8) => ArmPdGravity<4>, (5, 10) => ArmPdGravity<5>, (6, 12) => ArmPdGravity<6>,
+    (7, 14) => ArmPdGravity<7>;
     |law, _t, q, qd, r| law.command(&q, &qd, r),
     |_| ()
 );

@@ -36,7 +36,10 @@ pub use discretisation::Discretisation;
 pub use hybrid::{HybridComputedTorque, HybridGains, TorqueSplit};
 pub use pd_gravity::{PdGravity, PdGravityGains};
 pub use pid::{Pid, PidGains};
-pub use ppc::{HumanInput, OnBound, PerformanceForm, PpcGains, PpcStatus, PrescribedPerformance};
+pub use ppc::{
+    HumanInput, OnBound, PerformanceForm, PpcGains, PpcNodes, PpcSettings, PpcStatus,
+    PrescribedPerformance,
+};
 pub use realisation::{
     active_states, CascadeState, LevantDifferentiator, MotorReference, RealisationSpec,
     CASCADE_STATES, FILTER_DEFAULT_BANDWIDTH, FILTER_DEFAULT_ORDER, LEVANT_DEFAULT_LIPSCHITZ,

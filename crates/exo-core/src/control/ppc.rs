@@ -758,8 +758,216 @@ impl<const N: usize, const L: usize, const D: usize> PrescribedPerformance<N, L,
 
 arm_controller!(
     [const D: usize]
+    (1, 2) => PrescribedPerformance<1, 4, D>,
+    (2, 4) => PrescribedPerformance<2, 8, D>,
+    (3, 6) => PrescribedPerformance<3, 12, D>,
     (4, 8) => PrescribedPerformance<4, 16, D>,
+    (5, 10) => PrescribedPerformance<5, 20, D>,
+    (6, 12) => PrescribedPerformance<6, 24, D>,
     (7, 14) => PrescribedPerformance<7, 28, D>;
     |law, t, q, qd, r| law.command(t, &q, &qd, r),
     |law| PrescribedPerformance::reset(law)
+);
+
+/// M2/M3 for `N` joints (`L = 4 N` network inputs) with one of the network sizes the library
+/// compiles: 3, 7 or 15 nodes (a size is a type parameter). The size difference is a few kB,
+/// copied once per run: not worth boxing.
+#[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)]
+pub enum PpcNodes<const N: usize, const L: usize> {
+    /// 3 nodes.
+    N3(PrescribedPerformance<N, L, 3>),
+    /// 7 nodes.
+    N7(PrescribedPerformance<N, L, 7>),
+    /// 15 nodes.
+    N15(PrescribedPerformance<N, L, 15>),
+}
+
+/// `$body` with `$c` bound to the controller of every network size of a [`PpcNodes`].
+macro_rules! each_ppc_nodes {
+    ($self:expr, $c:ident => $body:expr) => {
+        match $self {
+            $crate::control::ppc::PpcNodes::N3($c) => $body,
+            $crate::control::ppc::PpcNodes::N7($c) => $body,
+            $crate::control::ppc::PpcNodes::N15($c) => $body,
+        }
+    };
+}
+pub(crate) use each_ppc_nodes;
+
+/// Everything that builds M2/M3 on an `N`-joint arm besides the nominal model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PpcSettings<const N: usize> {
+    /// The performance function (M3: predefined time; M2: shifted).
+    pub form: PerformanceForm,
+    /// The backstepping gains.
+    pub gains: PpcGains<N>,
+    /// Network size: 3, 7 or 15.
+    pub nodes: usize,
+    /// Range of the centres on each input (the centres lie on the diagonal of `[lo, hi]^L`).
+    pub centre_range: (f64, f64),
+    /// Node width.
+    pub width: f64,
+    /// Whether the network term is used (false: the ablation).
+    pub use_network: bool,
+    /// Torque limit, N m.
+    pub tau_max: f64,
+    /// What to do once an error reaches its bound.
+    pub on_bound: OnBound<N>,
+}
+
+impl<const N: usize> PpcSettings<N> {
+    /// Checks the network size (the law's own checks run in [`PpcSettings::build`]).
+    pub fn validate(&self) -> Result<()> {
+        match self.nodes {
+            3 | 7 | 15 => Ok(()),
+            _ => Err(ExoError::invalid(
+                "nodes",
+                "must be one of 3, 7, 15 (the compiled network sizes)",
+            )),
+        }
+    }
+
+    /// The controller, with `model` as the nominal arm `M0, C0, G0` (`L = 4 N`).
+    pub fn build<const L: usize>(&self, model: SerialArm<N>) -> Result<PpcNodes<N, L>> {
+        PpcNodes::build(self, model)
+    }
+
+    /// The scalar keywords [`PpcSettings::set_scalar`] takes.
+    pub const SCALARS: [&'static str; 7] = [
+        "width", "tau_max", "t_conv", "phi", "rho_inf", "rho0", "t_shift",
+    ];
+
+    /// `"predefined"` (M3) or `"shifted"` (M2).
+    pub const fn form_name(form: &PerformanceForm) -> &'static str {
+        match form {
+            PerformanceForm::PredefinedTime { .. } => "predefined",
+            PerformanceForm::Shifted { .. } => "shifted",
+        }
+    }
+
+    /// `"continue"` or `"fallback"`.
+    pub const fn on_bound_name(on_bound: &OnBound<N>) -> &'static str {
+        match on_bound {
+            OnBound::Continue => "continue",
+            OnBound::Fallback { .. } => "fallback",
+        }
+    }
+
+    /// Sets the scalar keyword `name` (one of [`PpcSettings::SCALARS`]); a parameter of the
+    /// other form (`t_conv` for M2; `rho0`, `t_shift` for M3) is accepted and unused, as the
+    /// Python signature always allowed. `false` when `name` is not a scalar keyword.
+    pub fn set_scalar(&mut self, name: &str, v: f64) -> bool {
+        use PerformanceForm::{PredefinedTime as Pt, Shifted as Sh};
+        match (name, &mut self.form) {
+            ("width", _) => self.width = v,
+            ("tau_max", _) => self.tau_max = v,
+            ("t_conv", Pt { t_conv: x, .. })
+            | ("rho0", Sh { rho0: x, .. })
+            | ("t_shift", Sh { t_shift: x, .. })
+            | ("phi", Pt { phi: x, .. } | Sh { phi: x, .. })
+            | ("rho_inf", Pt { rho_inf: x, .. } | Sh { rho_inf: x, .. }) => *x = v,
+            ("t_conv" | "rho0" | "t_shift", _) => {}
+            _ => return false,
+        }
+        true
+    }
+}
+
+impl<const N: usize, const L: usize> PpcNodes<N, L> {
+    /// The controller of `settings`, with `model` as the nominal arm `M0, C0, G0`.
+    pub fn build(settings: &PpcSettings<N>, model: SerialArm<N>) -> Result<Self> {
+        settings.validate()?;
+        let s = settings;
+        let (lo, hi) = s.centre_range;
+        macro_rules! make {
+            ($d:literal, $v:ident) => {
+                Self::$v(
+                    PrescribedPerformance::<N, L, $d>::new(
+                        s.form,
+                        s.gains,
+                        model,
+                        RbfNetwork::diagonal(lo, hi, s.width)?,
+                        s.use_network,
+                        s.tau_max,
+                    )?
+                    .with_on_bound(s.on_bound)?,
+                )
+            };
+        }
+        Ok(match s.nodes {
+            3 => make!(3, N3),
+            15 => make!(15, N15),
+            _ => make!(7, N7),
+        })
+    }
+
+    /// The network size.
+    pub fn nodes(&self) -> usize {
+        match self {
+            Self::N3(_) => 3,
+            Self::N7(_) => 7,
+            Self::N15(_) => 15,
+        }
+    }
+    /// The bound events of the current run.
+    pub fn status(&self) -> PpcStatus {
+        each_ppc_nodes!(self, c => *c.status())
+    }
+    /// The performance function.
+    pub fn form(&self) -> PerformanceForm {
+        each_ppc_nodes!(self, c => *c.form())
+    }
+    /// The gains.
+    pub fn gains(&self) -> PpcGains<N> {
+        each_ppc_nodes!(self, c => *c.gains())
+    }
+    /// The policy at a bound.
+    pub fn on_bound(&self) -> OnBound<N> {
+        each_ppc_nodes!(self, c => *c.on_bound())
+    }
+    /// Whether the network term is used.
+    pub fn uses_network(&self) -> bool {
+        each_ppc_nodes!(self, c => c.uses_network())
+    }
+    /// Output limit per joint.
+    pub fn tau_max(&self) -> SVector<f64, N> {
+        each_ppc_nodes!(self, c => *c.tau_max())
+    }
+    /// `e(0)` of the current run.
+    pub fn initial_error(&self) -> SVector<f64, N> {
+        each_ppc_nodes!(self, c => *c.initial_error())
+    }
+    /// One control sample (see [`PrescribedPerformance::command`]).
+    #[inline]
+    pub fn command(
+        &mut self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        r: &JointTrajectory<N>,
+    ) -> SVector<f64, N> {
+        each_ppc_nodes!(self, c => c.command(t, q, qd, r))
+    }
+    /// Restores the state after construction.
+    pub fn reset(&mut self) {
+        each_ppc_nodes!(self, c => PrescribedPerformance::reset(c))
+    }
+    /// Sets the human side of (36) for the next samples.
+    pub fn set_human(&mut self, human: HumanInput<N>) -> Result<()> {
+        each_ppc_nodes!(self, c => c.set_human(human))
+    }
+}
+
+arm_controller!(
+    []
+    (1, 2) => PpcNodes<1, 4>,
+    (2, 4) => PpcNodes<2, 8>,
+    (3, 6) => PpcNodes<3, 12>,
+    (4, 8) => PpcNodes<4, 16>,
+    (5, 10) => PpcNodes<5, 20>,
+    (6, 12) => PpcNodes<6, 24>,
+    (7, 14) => PpcNodes<7, 28>;
+    |law, t, q, qd, r| law.command(t, &q, &qd, r),
+    |law| PpcNodes::reset(law)
 );

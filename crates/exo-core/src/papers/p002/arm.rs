@@ -5,14 +5,11 @@
 
 use nalgebra::{SVector, Vector3};
 
-use crate::control::{
-    ArmPdGravity, HumanInput, OnBound, PerformanceForm, PpcGains, PpcStatus, PrescribedPerformance,
-};
+use crate::control::{ArmPdGravity, OnBound, PerformanceForm, PpcGains, PpcNodes, PpcSettings};
 use crate::error::{ExoError, Result};
 use crate::model::serial_arm::merge_point_mass;
 use crate::model::{SerialArm, SerialArmParams};
 use crate::nn::RbfNetwork;
-use crate::reference::JointTrajectory;
 
 type V4 = SVector<f64, 4>;
 
@@ -103,101 +100,17 @@ pub fn network<const L: usize, const D: usize>() -> Result<RbfNetwork<L, D>> {
 }
 
 /// M2/M3 on the 4-joint arm with the network sizes the library compiles (3, 7 or 15 nodes
-/// over the 16 inputs; a size is a type parameter). The size difference is a few kB, copied
-/// once per run: not worth boxing.
-#[derive(Debug, Clone, PartialEq)]
-#[allow(clippy::large_enum_variant)]
-pub enum ArmPpc {
-    /// 3 nodes.
-    N3(PrescribedPerformance<4, 16, 3>),
-    /// 7 nodes (the paper's choice in this library, docs/assumptions.md D2).
-    N7(PrescribedPerformance<4, 16, 7>),
-    /// 15 nodes.
-    N15(PrescribedPerformance<4, 16, 15>),
-}
+/// over the 16 inputs): the general [`PpcNodes`] at paper 002's size.
+pub type ArmPpc = PpcNodes<4, 16>;
 
 /// `$body` with `$c` bound to the controller of every size of an [`ArmPpc`].
-macro_rules! each_arm_ppc {
-    ($self:expr, $c:ident => $body:expr) => {
-        match $self {
-            $crate::papers::p002::arm::ArmPpc::N3($c) => $body,
-            $crate::papers::p002::arm::ArmPpc::N7($c) => $body,
-            $crate::papers::p002::arm::ArmPpc::N15($c) => $body,
-        }
-    };
-}
-pub(crate) use each_arm_ppc;
-
-impl ArmPpc {
-    /// The network size.
-    pub fn nodes(&self) -> usize {
-        match self {
-            Self::N3(_) => 3,
-            Self::N7(_) => 7,
-            Self::N15(_) => 15,
-        }
-    }
-    /// The bound events of the current run.
-    pub fn status(&self) -> PpcStatus {
-        each_arm_ppc!(self, c => *c.status())
-    }
-    /// The performance function.
-    pub fn form(&self) -> PerformanceForm {
-        each_arm_ppc!(self, c => *c.form())
-    }
-    /// The gains.
-    pub fn gains(&self) -> PpcGains<4> {
-        each_arm_ppc!(self, c => *c.gains())
-    }
-    /// The policy at a bound.
-    pub fn on_bound(&self) -> OnBound<4> {
-        each_arm_ppc!(self, c => *c.on_bound())
-    }
-    /// Whether the network term is used.
-    pub fn uses_network(&self) -> bool {
-        each_arm_ppc!(self, c => c.uses_network())
-    }
-    /// `e(0)` of the current run.
-    pub fn initial_error(&self) -> V4 {
-        each_arm_ppc!(self, c => *c.initial_error())
-    }
-    /// One sample (see [`PrescribedPerformance`]'s `Controller::step`).
-    pub fn step(&mut self, t: f64, y: &SVector<f64, 8>, r: &JointTrajectory<4>) -> V4 {
-        each_arm_ppc!(self, c => crate::control::Controller::step(c, t, y, r))
-    }
-    /// Restores the state after construction.
-    pub fn reset(&mut self) {
-        each_arm_ppc!(self, c => PrescribedPerformance::reset(c))
-    }
-    /// Sets the human side of (36) for the next samples.
-    pub fn set_human(&mut self, human: HumanInput<4>) -> Result<()> {
-        each_arm_ppc!(self, c => c.set_human(human))
-    }
-}
+pub(crate) use crate::control::ppc::each_ppc_nodes as each_arm_ppc;
 
 /// Everything that builds M2/M3 on the 4-joint arm; [`PpcSpec::default`] holds the paper's
 /// values (M3, section IV.A) and is the one home of each default.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PpcSpec {
-    /// The performance function (M3: predefined time; M2: shifted).
-    pub form: PerformanceForm,
-    /// The backstepping gains.
-    pub gains: PpcGains<4>,
-    /// Network size: 3, 7 or 15.
-    pub nodes: usize,
-    /// Range of the centres on each input.
-    pub centre_range: (f64, f64),
-    /// Node width.
-    pub width: f64,
-    /// Whether the network term is used (false: the ablation).
-    pub use_network: bool,
-    /// Torque limit, N m.
-    pub tau_max: f64,
-    /// What to do once an error reaches its bound.
-    pub on_bound: OnBound<4>,
-}
+pub type PpcSpec = PpcSettings<4>;
 
-impl Default for PpcSpec {
+impl Default for PpcSettings<4> {
     fn default() -> Self {
         Self {
             form: m3_form(),
@@ -212,21 +125,81 @@ impl Default for PpcSpec {
     }
 }
 
-impl PpcSpec {
+/// The performance function called `name`: `"predefined"` (M3) or `"shifted"` (M2), with the
+/// paper's values.
+pub fn form_of(name: &str) -> Result<PerformanceForm> {
+    match name {
+        "predefined" => Ok(m3_form()),
+        "shifted" => Ok(m2_form()),
+        _ => Err(ExoError::invalid(
+            "form",
+            "unknown form; expected 'predefined' (M3) or 'shifted' (M2)",
+        )),
+    }
+}
+
+/// M2/M3's gains on an `N`-joint arm: section IV.A's ([`ppc_gains`]) for `N = 4`; for any
+/// other `N` (the paper's values are per joint of its 4-joint arm) every joint takes the
+/// paper's values of its joints 1 and 4, which agree: `k1 = 10`, `k2 = 30`, `r1 = r2 = 12`,
+/// `h1 = h2 = 0.01`, `Q = 1` (`docs/assumptions.md` A1).
+pub fn ppc_gains_for<const N: usize>() -> PpcGains<N> {
+    let paper = ppc_gains();
+    let pick = |v: &V4| SVector::<f64, N>::from_fn(|i, _| if N == 4 { v[i] } else { v[0] });
+    PpcGains {
+        k1: pick(&paper.k1),
+        k2: pick(&paper.k2),
+        r1: pick(&paper.r1),
+        r2: pick(&paper.r2),
+        h1: pick(&paper.h1),
+        h2: pick(&paper.h2),
+        gamma: pick(&paper.gamma),
+        p: paper.p,
+        delta: paper.delta,
+        lambda_max: paper.lambda_max,
+    }
+}
+
+/// M2 (`"shifted"`) or M3 (`"predefined"`) on an `N`-joint arm with the paper's values of
+/// that form and [`ppc_gains_for`]; for `N = 4`, [`PpcSpec::of_form`].
+pub fn ppc_settings<const N: usize>(form: &str) -> Result<PpcSettings<N>> {
+    Ok(PpcSettings {
+        form: form_of(form)?,
+        gains: ppc_gains_for::<N>(),
+        nodes: 7,
+        centre_range: CENTRE_RANGE,
+        width: WIDTH,
+        use_network: true,
+        tau_max: TAU_MAX,
+        on_bound: OnBound::Continue,
+    })
+}
+
+/// The policy called `name` on an `N`-joint arm: `"continue"` (the paper's law), or
+/// `"fallback"` to PD + G0 with gains `kp`, `kd` (M1's, section IV.A, on every joint, unless
+/// given).
+pub fn on_bound_for<const N: usize>(
+    name: &str,
+    kp: Option<SVector<f64, N>>,
+    kd: Option<SVector<f64, N>>,
+) -> Result<OnBound<N>> {
+    match name {
+        "continue" => Ok(OnBound::Continue),
+        "fallback" => Ok(OnBound::Fallback {
+            kp: kp.unwrap_or(SVector::repeat(PD_KP)),
+            kd: kd.unwrap_or(SVector::repeat(PD_KD)),
+        }),
+        _ => Err(ExoError::invalid(
+            "on_bound",
+            "unknown policy; expected 'continue' or 'fallback'",
+        )),
+    }
+}
+
+impl PpcSettings<4> {
     /// M2 (`"shifted"`) or M3 (`"predefined"`) with the paper's values of that form.
     pub fn of_form(name: &str) -> Result<Self> {
-        let form = match name {
-            "predefined" => m3_form(),
-            "shifted" => m2_form(),
-            _ => {
-                return Err(ExoError::invalid(
-                    "form",
-                    "unknown form; expected 'predefined' (M3) or 'shifted' (M2)",
-                ))
-            }
-        };
         Ok(Self {
-            form,
+            form: form_of(name)?,
             ..Self::default()
         })
     }
@@ -234,98 +207,7 @@ impl PpcSpec {
     /// The policy called `name`: `"continue"` (the paper's law), or `"fallback"` to PD + G0
     /// with gains `kp`, `kd` (M1's, section IV.A, unless given).
     pub fn on_bound_of(name: &str, kp: Option<V4>, kd: Option<V4>) -> Result<OnBound<4>> {
-        match name {
-            "continue" => Ok(OnBound::Continue),
-            "fallback" => Ok(OnBound::Fallback {
-                kp: kp.unwrap_or(V4::repeat(PD_KP)),
-                kd: kd.unwrap_or(V4::repeat(PD_KD)),
-            }),
-            _ => Err(ExoError::invalid(
-                "on_bound",
-                "unknown policy; expected 'continue' or 'fallback'",
-            )),
-        }
-    }
-
-    /// Checks the spec (the law's own checks run in [`PpcSpec::build`]).
-    pub fn validate(&self) -> Result<()> {
-        match self.nodes {
-            3 | 7 | 15 => Ok(()),
-            _ => Err(ExoError::invalid(
-                "nodes",
-                "must be one of 3, 7, 15 (the compiled network sizes)",
-            )),
-        }
-    }
-
-    /// The controller, with `model` as the nominal arm `M0, C0, G0`.
-    pub fn build(&self, model: SerialArm<4>) -> Result<ArmPpc> {
-        self.validate()?;
-        let (lo, hi) = self.centre_range;
-        macro_rules! make {
-            ($d:literal, $v:ident) => {
-                ArmPpc::$v(
-                    PrescribedPerformance::<4, 16, $d>::new(
-                        self.form,
-                        self.gains,
-                        model,
-                        RbfNetwork::diagonal(lo, hi, self.width)?,
-                        self.use_network,
-                        self.tau_max,
-                    )?
-                    .with_on_bound(self.on_bound)?,
-                )
-            };
-        }
-        Ok(match self.nodes {
-            3 => make!(3, N3),
-            15 => make!(15, N15),
-            _ => make!(7, N7),
-        })
-    }
-}
-
-/// The names the bindings give M2/M3's settings (the inverses of [`PpcSpec::of_form`] and
-/// [`PpcSpec::on_bound_of`]), and the scalar keywords of the builder.
-impl PpcSpec {
-    /// The scalar keywords [`PpcSpec::set_scalar`] takes.
-    pub const SCALARS: [&'static str; 7] = [
-        "width", "tau_max", "t_conv", "phi", "rho_inf", "rho0", "t_shift",
-    ];
-
-    /// `"predefined"` (M3) or `"shifted"` (M2).
-    pub const fn form_name(form: &PerformanceForm) -> &'static str {
-        match form {
-            PerformanceForm::PredefinedTime { .. } => "predefined",
-            PerformanceForm::Shifted { .. } => "shifted",
-        }
-    }
-
-    /// `"continue"` or `"fallback"`.
-    pub const fn on_bound_name(on_bound: &OnBound<4>) -> &'static str {
-        match on_bound {
-            OnBound::Continue => "continue",
-            OnBound::Fallback { .. } => "fallback",
-        }
-    }
-
-    /// Sets the scalar keyword `name` (one of [`PpcSpec::SCALARS`]); a parameter of the other
-    /// form (`t_conv` for M2; `rho0`, `t_shift` for M3) is accepted and unused, as the Python
-    /// signature always allowed. `false` when `name` is not a scalar keyword.
-    pub fn set_scalar(&mut self, name: &str, v: f64) -> bool {
-        use PerformanceForm::{PredefinedTime as Pt, Shifted as Sh};
-        match (name, &mut self.form) {
-            ("width", _) => self.width = v,
-            ("tau_max", _) => self.tau_max = v,
-            ("t_conv", Pt { t_conv: x, .. })
-            | ("rho0", Sh { rho0: x, .. })
-            | ("t_shift", Sh { t_shift: x, .. })
-            | ("phi", Pt { phi: x, .. } | Sh { phi: x, .. })
-            | ("rho_inf", Pt { rho_inf: x, .. } | Sh { rho_inf: x, .. }) => *x = v,
-            ("t_conv" | "rho0" | "t_shift", _) => {}
-            _ => return false,
-        }
-        true
+        on_bound_for::<4>(name, kp, kd)
     }
 }
 

@@ -4,7 +4,8 @@
 //! `interaction`, `sim`):
 //!
 //! - [`arm`]: the Panda-4 preset, the paper's values of M1-M3 and of the RBF network, and
-//!   [`PpcSpec`], M2/M3's builder for the 4-joint arm ([`ArmPpc`]: one size per network);
+//!   [`PpcSpec`], M2/M3's builder for the 4-joint arm ([`ArmPpc`]: one size per network),
+//!   and the paper's values carried to an arm of any size ([`ppc_settings`], [`on_bound_for`]);
 //! - [`tracking`]: the desired trajectory eq. (44), [`TrackingSpec`] and [`run_tracking`]
 //!   (section IV.A);
 //! - [`interaction`]: the interaction loop (Fig. 1, Algorithm 1), the C1/C2/C3 strategies,
@@ -15,8 +16,8 @@ pub mod interaction;
 pub mod tracking;
 
 pub use arm::{
-    m1, m2_form, m3_form, network, panda4, panda4_params, ppc_gains, ArmPpc, PpcSpec, PD_KD, PD_KP,
-    TAU_MAX,
+    form_of, m1, m2_form, m3_form, network, on_bound_for, panda4, panda4_params, ppc_gains,
+    ppc_gains_for, ppc_settings, ArmPpc, PpcSpec, PD_KD, PD_KP, TAU_MAX,
 };
 pub use interaction::{
     nominal_subject, run, run_batch, start_point, time_controller, HriConfig, HriController,
