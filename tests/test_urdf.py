@@ -215,6 +215,6 @@ def test_bad_dh_tables_and_sizes_name_the_argument(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="^q"):
         two.mass_matrix([0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="^model: paper 002's arm has 4 joints"):
-        exoctl.controllers.ArmPdGravity(model=two)
-    with pytest.raises(ValueError, match="^plant: paper 002's arm has 4 joints"):
+        exoctl.controllers.m1(model=two)
+    with pytest.raises(ValueError, match="^plant: the arm has 2 joints, the controller 4"):
         simulate_arm(exoctl.controllers.ArmPdGravity(), plant=two, duration=0.01)

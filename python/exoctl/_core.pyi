@@ -378,8 +378,10 @@ class SerialArm:
     to it). ``jacobian`` is the (6, dof) geometric Jacobian of the task point (rows linear
     then angular velocity, base frame); ``forward_kinematics`` returns ``(position (3,),
     rotation (3, 3))`` of the task frame; ``derivative`` takes an optional human joint torque
-    ``tau_h`` (eq. (2), (6)). Paper 002's laws and :func:`exoctl.arm.simulate_arm` take 4-joint
-    arms (another count is a ``ValueError`` naming the argument)."""
+    ``tau_h`` (eq. (2), (6)). Paper 002's laws (:class:`ArmPdGravity`,
+    :class:`PrescribedPerformance`) and :func:`exoctl.arm.simulate_arm` take an arm of any size;
+    their paper presets (``ArmPdGravity.paper``, ``exoctl.controllers.m1/m2/m3``) a 4-joint
+    one (another count is a ``ValueError`` naming the argument)."""
 
     def __new__(cls, mass_scale: float = 1.0) -> SerialArm: ...
     @staticmethod
@@ -447,10 +449,12 @@ class SerialArm:
 @final
 class ArmPdGravity:
     """M1 of paper 002: PD with gravity compensation, ``tau = -k_p e - k_d e' + G0(q)``,
-    ``e = q - q_c``. ``model`` is the nominal arm supplying ``G0`` (default: ``SerialArm()``).
-    Gains: a scalar or 4 values (default: section IV.A's 135 and 62, 85 N m). ``step(t, y,
-    reference)``: ``y = [q, qd]`` (8,), ``reference`` a ``(k, 4)`` array-like of rows
-    ``q, qd, qdd, ...`` (1 to 5 rows)."""
+    ``e = q - q_c``, on an arm of 1 to 7 joints. ``model`` is the nominal arm supplying ``G0``
+    and the joint count ``dof`` (default: ``SerialArm()``, 4 joints). Gains: a scalar (every
+    joint) or ``dof`` values (default: section IV.A's 135 and 62 on every joint, 85 N m).
+    ``step(t, y, reference)``: ``y = [q, qd]`` (2 dof,), ``reference`` a ``(k, dof)``
+    array-like of rows ``q, qd, qdd, ...`` (1 to 5 rows); it allocates nothing in the core.
+    ``paper(model)``: section IV.A's M1 on a 4-joint ``model``."""
 
     def __new__(
         cls,
@@ -466,6 +470,8 @@ class ArmPdGravity:
     def gains(self) -> dict[str, NDArray[np.float64]]: ...
     @property
     def tau_max(self) -> NDArray[np.float64]: ...
+    @property
+    def dof(self) -> int: ...
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
 
@@ -473,20 +479,24 @@ class ArmPdGravity:
 class PrescribedPerformance:
     """M2 / M3 of paper 002 (prescribed performance with neural backstepping, eq. (11)-(37)).
 
-    ``form="predefined"`` is M3 (eq. (12)-(15): ``t_conv``, ``phi``, ``rho_inf``);
-    ``form="shifted"`` is M2 (eq. (11) on the shifted error ``e - psi(t) e(0)``: ``rho0``,
-    ``rho_inf``, ``phi``, ``t_shift``). Gains (a scalar or 4 values): ``k1, k2, r1, r2, h1,
-    h2, gamma``; ``p`` the leakage of (37); ``delta`` the regularisation of (36)'s
-    Moore-Penrose term; ``lambda_max`` the clamp of ``|lambda|`` (reaching it is reported in
-    ``status``). Network: ``nodes`` in (3, 7, 15) centres on the diagonal of
-    ``[lo, hi]^16`` (``centre_range``) with width ``width``; ``use_network=False`` drops it.
-    ``model``: the nominal arm ``M0, C0, G0``. ``on_bound``: what to do once an error reaches
-    its bound (always reported in ``status``): ``"continue"`` with the clamped law (the
-    paper's), or ``"fallback"`` to PD + G0 with ``fallback_kp``, ``fallback_kd`` for the rest
-    of the run. Every omitted value is the paper's (section IV.A, one home:
-    ``exo_core::papers::p002::PpcSpec``). ``error_bounds(t, e0)``: the bounds
-    ``(lower, upper)`` at times ``t`` since the start for the initial error ``e0`` of one
-    joint: eq. (18) for M3, ``psi e0 -+ rho`` for M2."""
+    On an arm of 1 to 7 joints: ``model`` is the nominal arm ``M0, C0, G0`` and gives the
+    joint count ``dof`` (default ``SerialArm()``, 4 joints). ``form="predefined"`` is M3
+    (eq. (12)-(15): ``t_conv``, ``phi``, ``rho_inf``); ``form="shifted"`` is M2 (eq. (11) on
+    the shifted error ``e - psi(t) e(0)``: ``rho0``, ``rho_inf``, ``phi``, ``t_shift``).
+    Gains (a scalar for every joint, or ``dof`` values): ``k1, k2, r1, r2, h1, h2, gamma``;
+    ``p`` the leakage of (37); ``delta`` the regularisation of (36)'s Moore-Penrose term;
+    ``lambda_max`` the clamp of ``|lambda|`` (reaching it is reported in ``status``). Network:
+    ``nodes`` in (3, 7, 15) centres on the diagonal of ``[lo, hi]^(4 dof)`` (``centre_range``;
+    the inputs ``[q, qd, alpha_bar, alpha_bar']``) with width ``width``;
+    ``use_network=False`` drops it. On the 4-joint arm every omitted gain is section IV.A's
+    per joint; on any other, each joint takes the paper's values of its joints 1 and 4
+    (``k1 = 10``, ``k2 = 30``, ``r1 = r2 = 12``, ``h1 = h2 = 0.01``, ``gamma = 1``).
+    ``on_bound``: what to do once an error reaches its bound (always reported in
+    ``status``): ``"continue"`` with the clamped law (the paper's), or ``"fallback"`` to PD +
+    G0 with ``fallback_kp``, ``fallback_kd`` (default M1's) for the rest of the run. Every
+    omitted value is the paper's (section IV.A, one home: ``exo_core::papers::p002``).
+    ``error_bounds(t, e0)``: the bounds ``(lower, upper)`` at times ``t`` since the start for
+    the initial error ``e0`` of one joint: eq. (18) for M3, ``psi e0 -+ rho`` for M2."""
 
     def __new__(
         cls,
@@ -531,6 +541,8 @@ class PrescribedPerformance:
     def status(self) -> PpcStatus: ...
     @property
     def initial_error(self) -> NDArray[np.float64]: ...
+    @property
+    def dof(self) -> int: ...
     def error_bounds(
         self, t: ArrayLike, e0: float = 0.0
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
@@ -579,7 +591,11 @@ ARM_Q0: list[float]
 
 class _Trajectory(TypedDict, total=False):
     """Eq. (44)'s trajectory, by key (omitted: section IV.A's): ``period`` (s), ``offset``,
-    ``cos``, ``sin`` (a scalar or 4 values, rad)."""
+    ``cos``, ``sin`` (a scalar or 4 values, rad). On an arm of other than 4 joints, a Fourier
+    series of its ``dof`` joints ``offset + sum_k cos[k-1] cos(k w t) + sin[k-1] sin(k w t)``,
+    ``w = 2 pi / period``: ``period`` (default ``2 pi``), ``offset`` (a scalar or dof values,
+    default 0), ``cos`` and ``sin`` (one harmonic as a scalar or dof values, or
+    ``(harmonics, dof)``, 1 to 64 rows; default none)."""
 
     period: float
     offset: ArrayLike
@@ -590,15 +606,17 @@ class _TrackingSettings(TypedDict, total=False):
     """The tracking loop's settings (exo-py's ``TRACKING`` table on
     ``exo_core::papers::p002::TrackingSpec::default``: omitted or ``None``, section IV.A's):
     ``duration`` and ``dt`` the run length and RK4 step (s), ``q0``, ``qd0`` the initial
-    joint state (4 values), ``u_limit`` the torque limit (N m), ``reference`` the trajectory
-    (:class:`_Trajectory`)."""
+    joint state (dof values; on an arm of other than 4 joints ``q0`` defaults to the
+    reference at ``t = 0``), ``u_limit`` the torque limit (N m), ``reference`` the trajectory
+    (:class:`_Trajectory`, or a :class:`GaitReference` on a 2-joint arm; required on an arm of
+    other than 4 joints)."""
 
     duration: float | None
     dt: float | None
     q0: ArrayLike | None
     qd0: ArrayLike | None
     u_limit: float | None
-    reference: _Trajectory | None
+    reference: _Trajectory | GaitReference | None
 
 def simulate_arm(
     plant: SerialArm,
@@ -607,10 +625,12 @@ def simulate_arm(
     log_every: int | None = None,
     **settings: Unpack[_TrackingSettings],
 ) -> ArmRun:
-    """Runs paper 002's tracking loop (section IV.A): the arm ``plant`` under ``controller``
-    (copied: the object passed keeps its state) on eq. (44)'s trajectory (or ``reference``),
-    explicit RK4 at ``dt``, controller sampled every step, torques clipped to ``u_limit``
-    (the keywords of :class:`_TrackingSettings`)."""
+    """Runs the arm tracking loop: the arm ``plant`` under ``controller`` of as many joints
+    (copied: the object passed keeps its state; another count is a ``ValueError`` naming
+    ``plant``), explicit RK4 at ``dt``, controller sampled every step, torques clipped to
+    ``u_limit`` (the keywords of :class:`_TrackingSettings`). On a 4-joint arm paper 002's
+    loop (section IV.A) on eq. (44)'s trajectory (or ``reference``); on any other the same
+    loop (``exo_core::sim::run_arm_tracking``) on the Fourier ``reference`` it requires."""
 
 @final
 class GaitReference:

@@ -1,15 +1,19 @@
-"""Paper 002's tracking loop from Python: :func:`simulate_arm` and its :class:`ArmResult`.
+"""The arm tracking loop from Python: :func:`simulate_arm` and its :class:`ArmResult`.
 
-The 4-joint arm (:class:`exoctl.SerialArm`) under M1 (:class:`exoctl.controllers.ArmPdGravity`)
-or M2/M3 (:class:`exoctl.controllers.PrescribedPerformance`) tracks eq. (44)'s trajectory,
-integrated by explicit RK4 with the controller sampled every step (zero-order hold) and the
-torques clipped to the 85 N m limit. The loop runs in Rust with the GIL released.
+An arm of 1 to 7 joints (:class:`exoctl.SerialArm`) under M1
+(:class:`exoctl.controllers.ArmPdGravity`) or M2/M3
+(:class:`exoctl.controllers.PrescribedPerformance`) tracks a joint reference, integrated by
+explicit RK4 with the controller sampled every step (zero-order hold) and the torques clipped
+to the limit (85 N m by default). On paper 002's 4-joint arm this is section IV.A's loop on
+eq. (44)'s trajectory; on any other arm the same loop on a Fourier reference of its joints.
+The loop runs in Rust with the GIL released.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar
+from functools import cache
+from typing import TYPE_CHECKING, ClassVar, overload
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,10 +44,10 @@ class ArmResult(TimeResponse):
     Attributes
     ----------
     t : (n,) times, s.
-    q, qd : (n, 4) joint positions and velocities (the states).
-    u : (n, 4) applied (saturated) torques, N m (the inputs).
-    q_ref, qd_ref : (n, 4) the desired trajectory (eq. (44) by default; ``q_ref`` is the
-        reference).
+    q, qd : (n, dof) joint positions and velocities (the states).
+    u : (n, dof) applied (saturated) torques, N m (the inputs).
+    q_ref, qd_ref : (n, dof) the desired trajectory (eq. (44) by default on the 4-joint arm;
+        ``q_ref`` is the reference).
     status : ``"completed"``, ``"diverged"`` (state non-finite at ``diverged_at``),
         ``"left_envelope"`` (an angle beyond 10 rad or a velocity beyond 200 rad/s),
         ``"lost_tracking"`` (a joint's error above 0.5 rad) or ``"saturated"`` (a torque at
@@ -53,7 +57,10 @@ class ArmResult(TimeResponse):
     ppc_status : for M2/M3, the controller's bound events (:class:`exoctl._core.PpcStatus`:
         ``bound_samples``, ``first_bound_time``, ``first_bound_joint``, ``fallback_time``,
         ``nonfinite_samples``, ``samples``); ``None`` for M1.
-    initial_error : (4,) ``e(0) = q(0) - q_c(0)``.
+    initial_error : (dof,) ``e(0) = q(0) - q_c(0)``.
+
+    The labels (``state_labels`` ...) name joints 1 to dof: a run of an arm of other than 4
+    joints is an instance of a subclass of this class with its own labels.
     """
 
     _series: ClassVar[tuple[str, ...]] = ("t", "q", "qd", "u", "q_ref", "qd_ref")
@@ -77,64 +84,124 @@ class ArmResult(TimeResponse):
 
     @property
     def error(self) -> FloatArray:
-        """(n, 4) tracking error ``e = q - q_c``."""
+        """(n, dof) tracking error ``e = q - q_c``."""
         return self.q - self.q_ref
 
     def rmse(self, t_from: float = 0.0) -> FloatArray:
-        """(4,) root-mean-square error per joint over ``t >= t_from`` (the paper's RMSE)."""
+        """(dof,) root-mean-square error per joint over ``t >= t_from`` (the paper's RMSE)."""
         mask = self.t >= t_from
         if not np.any(mask):
             raise _core.InvalidArgumentError(f"t_from: no samples at or after {t_from}")
         return np.asarray(np.sqrt(np.mean(self.error[mask] ** 2, axis=0)))
 
     def peak_torque(self) -> FloatArray:
-        """(4,) largest applied ``|tau|`` per joint, N m."""
+        """(dof,) largest applied ``|tau|`` per joint, N m."""
         return np.asarray(np.max(np.abs(self.u), axis=0))
 
 
+@cache
+def _result_class(dof: int) -> type[ArmResult]:
+    """:class:`ArmResult` with the labels of ``dof`` joints (itself for 4)."""
+    if dof == len(_JOINTS):
+        return ArmResult
+    joints = tuple(str(i + 1) for i in range(dof))
+    attributes = {
+        "state_labels": labels(("q", "qd"), joints),
+        "input_labels": labels(("tau",), joints),
+        "reference_labels": labels("q", joints, "{}{}_ref"),
+        "__doc__": f"An :class:`ArmResult` of a {dof}-joint arm.",
+    }
+    return type(f"ArmResult{dof}", (ArmResult,), attributes)
+
+
+_Controller = _core.ArmPdGravity | _core.PrescribedPerformance
+
+
+@overload
 def simulate_arm(
-    controller: _core.ArmPdGravity | _core.PrescribedPerformance,
+    controller: _Controller,
+    /,
+    *,
+    plant: _core.SerialArm | None = None,
+    log_every: int = 1,
+    **settings: Unpack[_TrackingSettings],
+) -> ArmResult: ...
+@overload
+def simulate_arm(
+    plant: _core.SerialArm,
+    controller: _Controller,
+    /,
+    *,
+    log_every: int = 1,
+    **settings: Unpack[_TrackingSettings],
+) -> ArmResult: ...
+def simulate_arm(
+    first: _Controller | _core.SerialArm,
+    second: _Controller | None = None,
+    /,
     *,
     plant: _core.SerialArm | None = None,
     log_every: int = 1,
     **settings: Unpack[_TrackingSettings],
 ) -> ArmResult:
-    """Run the tracking loop of paper 002, section IV.A.
+    """Run the arm tracking loop (paper 002, section IV.A, on any arm of 1 to 7 joints).
 
-    Omitted values (or ``None``) are the section's (one home:
+    Called as ``simulate_arm(controller, plant=arm, ...)`` or ``simulate_arm(arm, controller,
+    ...)``. Omitted values (or ``None``) are the section's (one home:
     ``exo_core::papers::p002::TrackingSpec``); the keywords besides ``controller``, ``plant``
     and ``log_every`` are the core's (``_core._TrackingSettings``).
 
     Parameters
     ----------
-    controller : M1 (``ArmPdGravity``) or M2/M3 (``PrescribedPerformance``); its nominal model
-        is its own (``model=`` at construction).
-    plant : the true arm (default ``SerialArm()``, Panda joints 1-4).
+    controller : M1 (``ArmPdGravity``) or M2/M3 (``PrescribedPerformance``) of as many joints
+        as the plant; its nominal model is its own (``model=`` at construction).
+    plant : the true arm (default ``SerialArm()``, Panda joints 1-4, for a 4-joint
+        controller; required for any other).
     duration, dt : run length and RK4 step, s (default 20 s at 1 ms; the controller is
         sampled every step).
-    q0, qd0 : initial joint state (default: the paper's ``q0`` (:data:`Q0_PAPER`), at rest).
+    q0, qd0 : initial joint state (default on the 4-joint arm: the paper's ``q0``
+        (:data:`Q0_PAPER`); on any other: the reference at ``t = 0``; at rest).
     u_limit : torque limit, N m (the paper: 85).
-    reference : override of eq. (44): a dict with ``period``, ``offset``, ``cos``, ``sin``.
+    reference : on the 4-joint arm, an override of eq. (44): a dict with ``period``,
+        ``offset``, ``cos``, ``sin``; on any other arm (required there), a Fourier series of
+        its joints: a dict with ``period`` (default ``2 pi``), ``offset`` (a scalar or dof
+        values), ``cos`` and ``sin`` (one harmonic as a scalar or dof values, or
+        ``(harmonics, dof)``), or a :class:`exoctl.GaitReference` for a 2-joint arm.
     log_every : log every this many steps.
     """
-    plant = plant if plant is not None else _core.SerialArm()
+    if isinstance(first, _core.SerialArm):
+        if plant is not None:
+            raise TypeError("plant: given twice (positionally and by keyword)")
+        if second is None:
+            raise TypeError("controller: missing (simulate_arm(plant, controller, ...))")
+        plant, controller = first, second
+    else:
+        if second is not None:
+            raise TypeError("plant: pass it first or by keyword (simulate_arm(plant, controller))")
+        controller = first
+    if plant is None:
+        dof = getattr(controller, "dof", None)
+        if dof not in (None, len(_JOINTS)):
+            raise ValueError(f"plant: required for a {dof}-joint controller")
+        plant = _core.SerialArm()
     run = _core.simulate_arm(
         plant, controller, log_every=integer("log_every", log_every, maximum=2**62), **settings
     )
     x, q_ref = run.x, run.q_ref
+    dof = q_ref.shape[1]
     e0 = run.initial_error
     outcome = run.outcome
-    result = ArmResult(
+    result = _result_class(dof)(
         t=run.t,
-        q=x[:, :4],
-        qd=x[:, 4:],
+        q=x[:, :dof],
+        qd=x[:, dof:],
         u=run.u,
         q_ref=q_ref,
         qd_ref=run.qd_ref,
         diverged_at=outcome.diverged_at,
         saturated_samples=run.saturated_samples,
         ppc_status=run.ppc_status,
-        initial_error=np.asarray(x[0, :4] - q_ref[0] if e0 is None else e0, dtype=np.float64),
+        initial_error=np.asarray(x[0, :dof] - q_ref[0] if e0 is None else e0, dtype=np.float64),
         **outcome_fields(outcome),
     )
     warn_status("simulate_arm", result.status, result.events)
