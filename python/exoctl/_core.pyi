@@ -595,7 +595,7 @@ class _Trajectory(TypedDict, total=False):
     series of its ``dof`` joints ``offset + sum_k cos[k-1] cos(k w t) + sin[k-1] sin(k w t)``,
     ``w = 2 pi / period``: ``period`` (default ``2 pi``), ``offset`` (a scalar or dof values,
     default 0), ``cos`` and ``sin`` (one harmonic as a scalar or dof values, or
-    ``(harmonics, dof)``, 1 to 64 rows; default none)."""
+    ``(harmonics, dof)``, 1 to 64 rows; one of them alone: the other zero; default none)."""
 
     period: float
     offset: ArrayLike

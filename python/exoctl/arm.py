@@ -166,7 +166,8 @@ def simulate_arm(
         ``offset``, ``cos``, ``sin``; on any other arm (required there), a Fourier series of
         its joints: a dict with ``period`` (default ``2 pi``), ``offset`` (a scalar or dof
         values), ``cos`` and ``sin`` (one harmonic as a scalar or dof values, or
-        ``(harmonics, dof)``), or a :class:`exoctl.GaitReference` for a 2-joint arm.
+        ``(harmonics, dof)``; one alone: the other zero), or a :class:`exoctl.GaitReference`
+        for a 2-joint arm.
     log_every : log every this many steps.
     """
     if isinstance(first, _core.SerialArm):

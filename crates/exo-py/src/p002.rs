@@ -462,6 +462,12 @@ fn fourier_arg<const N: usize>(name: &str, v: Arg) -> PyResult<FourierReference<
         sin: Vec::new(),
     };
     set_entries(&mut f, name, v, &fourier_keys::<N>(), false)?;
+    // One of `cos`, `sin` alone: the other is zero on as many harmonics.
+    match (f.cos.len(), f.sin.len()) {
+        (0, h) => f.cos = vec![SVector::zeros(); h],
+        (h, 0) => f.sin = vec![SVector::zeros(); h],
+        _ => {}
+    }
     FourierReference::new(f.period, f.offset, f.cos, f.sin).map_err(core_err)
 }
 
