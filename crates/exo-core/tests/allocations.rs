@@ -219,3 +219,69 @@ fn paper002_controller_steps_do_not_allocate() {
     });
     assert_eq!(n, 0);
 }
+
+/// A chain of `N` identical links (DH, every other joint twisted), as the any-N arm laws see it.
+fn dh_chain<const N: usize>() -> exo_core::model::SerialArm<N> {
+    use exo_core::model::serial_arm::{DhConvention, DhLink};
+    use exo_core::model::{SerialArm, SerialArmParams};
+    use nalgebra::Vector3;
+    let table: [DhLink; N] = core::array::from_fn(|i| DhLink {
+        a: if i == 0 { 0.0 } else { 0.3 },
+        alpha: 0.5 * (i % 2) as f64,
+        mass: 1.0,
+        com: Vector3::new(0.15, 0.0, 0.0),
+        inertia: nalgebra::Matrix3::identity() * 0.01,
+        ..DhLink::default()
+    });
+    let gravity = Vector3::new(0.0, 0.0, -9.81);
+    let params =
+        SerialArmParams::from_dh(&table, DhConvention::Modified, gravity, Vector3::zeros());
+    SerialArm::new(params).unwrap()
+}
+
+/// M1 and M2/M3 through the `Controller` trait on arms of 1, 2, 5 and 7 joints (the device
+/// loop's `step`), every network size on one of them.
+#[test]
+fn arm_law_steps_on_any_arm_do_not_allocate() {
+    use exo_core::control::{ArmPdGravity, PpcNodes, PpcSettings};
+    use nalgebra::SVector;
+    fn laws<const N: usize, const L: usize>(
+        nodes: usize,
+    ) -> (ArmPdGravity<N>, PpcNodes<N, L>, PpcNodes<N, L>) {
+        let arm = dh_chain::<N>();
+        let pd = ArmPdGravity::new(SVector::repeat(50.0), SVector::repeat(5.0), arm, 85.0);
+        let m3 = PpcSettings {
+            nodes,
+            ..p002::ppc_settings::<N>("predefined").unwrap()
+        };
+        let m2 = PpcSettings {
+            nodes,
+            ..p002::ppc_settings::<N>("shifted").unwrap()
+        };
+        (pd.unwrap(), m3.build(arm).unwrap(), m2.build(arm).unwrap())
+    }
+    let (mut pd1, mut m3_1, mut m2_1) = laws::<1, 4>(3);
+    let (mut pd2, mut m3_2, mut m2_2) = laws::<2, 8>(15);
+    let (mut pd5, mut m3_5, mut m2_5) = laws::<5, 20>(7);
+    let (mut pd7, mut m3_7, mut m2_7) = laws::<7, 28>(7);
+    let (n, _) = allocations(|| {
+        let mut acc = 0.0;
+        for k in 0..500 {
+            let t = k as f64 * 1e-3;
+            macro_rules! steps {
+                ($nx:literal, $n:literal, $($law:ident),+) => {{
+                    let y = SVector::<f64, $nx>::from_fn(|i, _| 0.05 * i as f64 - 0.1);
+                    let r = JointTrajectory::hold(SVector::<f64, $n>::repeat(0.2));
+                    $(acc += $law.step(t, &y, &r)[0];)+
+                }};
+            }
+            steps!(2, 1, pd1, m3_1, m2_1);
+            steps!(4, 2, pd2, m3_2, m2_2);
+            steps!(10, 5, pd5, m3_5, m2_5);
+            steps!(14, 7, pd7, m3_7, m2_7);
+        }
+        m3_7.reset();
+        acc
+    });
+    assert_eq!(n, 0);
+}

@@ -296,3 +296,108 @@ fn the_fallback_policy_keeps_a_failed_run_bounded_and_says_so() {
     });
     assert_eq!(bad.unwrap_err().argument(), "fallback_kp");
 }
+
+/// The general tracking run (`sim::run_arm_tracking`, any arm) is paper 002's run on its
+/// 4-joint arm: same log, references and outcome, bit for bit, for M1, M2 and M3 with a
+/// mismatched nominal model.
+#[test]
+fn the_general_arm_run_is_the_papers_on_four_joints() {
+    use exo_core::papers::p002::{run_tracking, PpcSpec, TrackingLaw, TrackingSpec};
+    use exo_core::sim::{run_arm_tracking, ArmRunSpec};
+    let plant = p002::panda4();
+    let nominal = plant.scaled(0.8).unwrap();
+    let spec = TrackingSpec {
+        duration: 4.0,
+        ..TrackingSpec::default()
+    };
+    let general = ArmRunSpec {
+        duration: spec.duration,
+        dt: spec.dt,
+        q0: spec.q0,
+        qd0: spec.qd0,
+        u_limit: spec.u_limit,
+        log_every: spec.log_every,
+    };
+    let reference = eq44();
+    let m2 = PpcSpec::of_form("shifted").unwrap();
+    for (name, law) in [
+        ("M1", TrackingLaw::Pd(p002::m1(nominal))),
+        ("M2", TrackingLaw::Ppc(m2.build(nominal).unwrap())),
+        (
+            "M3",
+            TrackingLaw::Ppc(PpcSpec::default().build(nominal).unwrap()),
+        ),
+    ] {
+        let paper = run_tracking(&plant, &mut law.clone(), &spec).unwrap();
+        let ours = match law {
+            TrackingLaw::Pd(mut c) => run_arm_tracking(&plant, &mut c, &reference, &general),
+            TrackingLaw::Ppc(mut c) => run_arm_tracking(&plant, &mut c, &reference, &general),
+        }
+        .unwrap();
+        assert_eq!(ours.log, paper.log, "{name}");
+        assert_eq!(ours.q_ref, paper.q_ref, "{name}");
+        assert_eq!(ours.qd_ref, paper.qd_ref, "{name}");
+        assert_eq!(ours.summary, paper.summary, "{name}");
+    }
+}
+
+/// M3 on arms of 1, 3 and 7 joints (the 7-joint Panda of Gaz et al.) through the general run:
+/// every joint's error inside the prescribed bound `rho_inf` after `T`, no bound event.
+#[test]
+fn m3_keeps_every_joint_inside_its_bound_on_any_arm() {
+    use exo_core::control::PpcNodes;
+    use exo_core::model::SerialArm;
+    use exo_core::sim::{run_arm_tracking, ArmRunSpec, RunStatus};
+    fn check<const N: usize, const NX: usize, const L: usize>(arm: SerialArm<N>, offset: f64)
+    where
+        SerialArm<N>: exo_core::model::Plant<NX, N>,
+        PpcNodes<N, L>: Controller<NX, N, Reference = JointTrajectory<N>>,
+    {
+        let cos = vec![SVector::<f64, N>::repeat(0.2)];
+        let sin = vec![SVector::<f64, N>::repeat(0.1)];
+        let reference = FourierReference::new(4.0, SVector::repeat(offset), cos, sin).unwrap();
+        let mut law: PpcNodes<N, L> = p002::ppc_settings::<N>("predefined")
+            .unwrap()
+            .build(arm)
+            .unwrap();
+        let spec = ArmRunSpec {
+            duration: 5.0,
+            dt: 1e-3,
+            q0: reference.sample(0.0).q,
+            qd0: SVector::zeros(),
+            u_limit: 85.0,
+            log_every: 1,
+        };
+        let run = run_arm_tracking(&arm, &mut law, &reference, &spec).unwrap();
+        assert_eq!(run.summary.status, RunStatus::Completed, "{N}");
+        assert_eq!(law.status().bound_samples, 0, "{N}");
+        let worst = (0..run.log.rows())
+            .filter(|&i| run.log.t[i] >= 3.0)
+            .flat_map(|i| (0..N).map(move |j| (i, j)))
+            .map(|(i, j)| (run.log.x[i * NX + j] - run.q_ref[i * N + j]).abs())
+            .fold(0.0, f64::max);
+        // rho_inf = 0.02 (the paper's) is the guarantee after T = 3 s
+        assert!(worst < 0.02, "{N}: {worst}");
+    }
+    check::<4, 8, 16>(p002::panda4(), 0.3);
+    check::<7, 14, 28>(SerialArm::panda7(), 0.3);
+    let params = exo_core::model::SerialArmParams::panda7();
+    let links: [exo_core::model::Link; 3] = core::array::from_fn(|i| params.links[i]);
+    let three = exo_core::model::SerialArmParams {
+        links,
+        gravity: params.gravity,
+        tool: nalgebra::Vector3::zeros(),
+        tool_rotation: nalgebra::Matrix3::identity(),
+        viscous: SVector::zeros(),
+    };
+    check::<3, 6, 12>(SerialArm::new(three).unwrap(), 0.3);
+    let one: [exo_core::model::Link; 1] = [params.links[1]];
+    let one = exo_core::model::SerialArmParams {
+        links: one,
+        gravity: params.gravity,
+        tool: nalgebra::Vector3::zeros(),
+        tool_rotation: nalgebra::Matrix3::identity(),
+        viscous: SVector::zeros(),
+    };
+    check::<1, 2, 4>(SerialArm::new(one).unwrap(), 0.3);
+}
