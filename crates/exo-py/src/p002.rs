@@ -42,8 +42,9 @@ fn any_model(model: Option<PySerialArm>) -> AnyArm {
     model.map_or(AnyArm::J4(p002::panda4()), |m| m.inner)
 }
 
-/// M1 on an arm of 1 to 7 joints, one variant per size.
+/// M1 on an arm of 1 to 7 joints, one variant per size. Held by value, as [`AnyArm`].
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)]
 pub enum AnyPd {
     /// One joint.
     J1(ArmPdGravity<1>),
@@ -331,6 +332,9 @@ impl PyPrescribedPerformance {
     }
 }
 
+/// M2/M3's bound events and `e(0)` after a run (`None` for M1).
+type PpcReport = Option<(PpcStatus, Vec<f64>)>;
+
 /// A finished tracking run of an arm of any size, as the bindings show it.
 struct ArmOutcome {
     summary: RunSummary,
@@ -339,7 +343,7 @@ struct ArmOutcome {
     qd_ref: Vec<f64>,
     joints: usize,
     /// M2/M3's bound events and `e(0)`; `None` for M1.
-    ppc: Option<(PpcStatus, Vec<f64>)>,
+    ppc: PpcReport,
 }
 
 impl From<TrackingRun> for ArmOutcome {
@@ -498,7 +502,7 @@ fn run_general<C, const N: usize, const NX: usize>(
     plant: AnyArm,
     mut law: C,
     kwargs: Option<&Bound<'_, PyDict>>,
-    ppc: fn(&C) -> Option<(PpcStatus, Vec<f64>)>,
+    ppc: fn(&C) -> PpcReport,
 ) -> BindResult<ArmOutcome>
 where
     C: Controller<NX, N, Reference = JointTrajectory<N>> + Send,
