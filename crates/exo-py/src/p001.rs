@@ -21,7 +21,7 @@ use crate::convert::{
     keywords_into, optional, real, result_class, scalar, seed_arg, set_keywords, text, to_numpy1,
     to_numpy2, value_err, vector, Arg, Keyword, OptArg,
 };
-use crate::reference::PyGaitReference;
+use crate::reference::{leg_reference, PyGaitReference};
 use crate::results::RunOutcome;
 use crate::sea_leg::PySeaLeg;
 
@@ -59,13 +59,14 @@ const CHECKS: [Keyword<RunChecks>; 4] = keywords![
 
 /// The checked run of `simulate`'s arguments (the core's `RunSpec::prepare`, on the GIL).
 fn prepare(
-    (plant, controller, reference): (PySeaLeg, Arg<'_, '_>, PyGaitReference),
+    (plant, controller, reference): (PySeaLeg, Arg<'_, '_>, Arg<'_, '_>),
     duration: f64,
     dt: f64,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PreparedRun> {
     let law = law_of(controller)?;
-    let mut spec = RunSpec::new(plant.inner, law, reference.inner, duration, dt);
+    let reference = leg_reference(reference)?;
+    let mut spec = RunSpec::new(plant.inner, law, reference, duration, dt);
     set_keywords(&mut spec, kwargs, &RUN, "simulate argument", true)?;
     spec.prepare().map_err(core_err)
 }
@@ -77,7 +78,7 @@ pub fn simulate<'py>(
     py: Python<'py>,
     plant: PySeaLeg,
     controller: Arg<'_, 'py>,
-    reference: PyGaitReference,
+    reference: Arg<'_, 'py>,
     duration: f64,
     dt: f64,
     kwargs: Option<&Bound<'py, PyDict>>,
@@ -98,9 +99,9 @@ fn batch_run(d: &Bound<'_, PyDict>) -> PyResult<PreparedRun> {
         Ok(v)
     };
     let (plant, controller) = (take("plant")?.extract()?, take("controller")?);
-    let (reference, duration) = (take("reference")?.extract()?, take("duration")?);
+    let (reference, duration) = (take("reference")?, take("duration")?);
     let dt = take("dt").map_or(Ok(1e-3), |v| real("dt", &v))?;
-    let args = (plant, &controller, reference);
+    let args = (plant, &controller, &reference);
     prepare(args, real("duration", &duration)?, dt, Some(&rest))
 }
 

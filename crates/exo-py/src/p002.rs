@@ -8,6 +8,7 @@ use exo_core::interaction::{
     EmgProcessor, EmgSettings, EmgSynth, HumanParams, StiffnessMap, CHANNELS,
 };
 use exo_core::model::SerialArm;
+use exo_core::papers::p002::tracking::TrackingReference;
 use exo_core::papers::p002::{
     self, interaction, ArmPpc, DesiredTrajectory, HriConfig, HriController, HriLog, HriParams,
     PpcSpec, Strategy, TrackingLaw, TrackingRun, TrackingSpec,
@@ -273,8 +274,23 @@ const TRACKING: [Keyword<TrackingSpec>; 7] = keywords![
     [u_limit] = scalar;
     use Keyword {
         name: "reference",
-        get: |s, py| keywords_dict(py, &s.reference, &TRAJECTORY)?.to_python(py),
-        set: |s, n, v| set_entries(&mut s.reference, n, v, &TRAJECTORY, false),
+        get: |s, py| match &s.reference {
+            TrackingReference::Harmonic(d) => keywords_dict(py, d, &TRAJECTORY)?.to_python(py),
+            TrackingReference::Signal(_) => Ok(py.None().into_bound(py)),
+        },
+        set: |s, n, v| {
+            if let Ok(p) = v.extract::<crate::reference::PyPiecewiseReference>() {
+                s.reference = TrackingReference::Signal(p.fixed::<4>(n)?.into());
+                return Ok(());
+            }
+            let mut d = match &s.reference {
+                TrackingReference::Harmonic(d) => *d,
+                TrackingReference::Signal(_) => DesiredTrajectory::default(),
+            };
+            set_entries(&mut d, n, v, &TRAJECTORY, false)?;
+            s.reference = TrackingReference::Harmonic(d);
+            Ok(())
+        },
     };
     "log_every": log_every = |n, v| count_arg(n, v, 0, 1 << 62);
 ];

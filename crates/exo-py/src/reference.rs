@@ -1,12 +1,21 @@
-//! `exoctl.GaitReference`: periodic joint references with analytic derivatives (the user docs
-//! are in `_core.pyi`), and the conversion of a reference sample's rows.
+//! `exoctl.GaitReference` (periodic joint references) and `PiecewiseReference` (splines and
+//! recorded trajectories of 1 to 7 joints), both with analytic derivatives (the user docs are
+//! in `_core.pyi`); the conversion of a reference sample's rows and of a run's `reference`
+//! argument.
 
-use exo_core::reference::{FourierReference, GaitReference, JointTrajectory};
+use exo_core::reference::{
+    Extrapolation, FourierReference, GaitReference, JointReference, JointTrajectory,
+    PiecewisePolynomial, PolynomialPieces,
+};
 use nalgebra::SVector;
+use numpy::{AllowTypeChange, PyArrayLike3, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{exact, getters, matrix, to_numpy2, value_err, vector, Arg};
+use crate::convert::{
+    core_err, exact, getters, matrix, name_of, named, refuse_complex, shape_err, to_numpy1,
+    to_numpy2, type_err, value_err, vector, Arg,
+};
 use crate::errors::BindResult;
 
 /// Names of the rows of a reference sample, in order.
@@ -123,26 +132,12 @@ impl PyGaitReference {
 
     /// Position and derivatives at times ``t``: a dict of (n, 2) arrays ((2,) for a scalar).
     fn sample<'py>(&self, py: Python<'py>, t: Arg<'_, 'py>) -> PyResult<Bound<'py, PyDict>> {
-        let scalar_t = t.extract::<f64>().ok();
-        let times = scalar_t.map_or_else(|| vector("t", t), |v| Ok(vec![v]))?;
-        if times.iter().any(|v| !v.is_finite()) {
-            return Err(value_err("t", "must be finite (no NaN or infinity)"));
-        }
-        let mut columns: [Vec<f64>; 5] = Default::default();
-        for s in times.iter().map(|&ti| self.inner.evaluate(ti)) {
+        sample_dict(py, t, 2, |ti, columns| {
+            let s = self.inner.evaluate(ti);
             for (c, v) in columns.iter_mut().zip([s.q, s.qd, s.qdd, s.qddd, s.qdddd]) {
                 c.extend_from_slice(v.as_slice());
             }
-        }
-        let out = PyDict::new(py);
-        for (name, c) in DERIVATIVE_NAMES.iter().zip(columns) {
-            let arr = to_numpy2(py, c, 2)?;
-            match scalar_t {
-                Some(_) => out.set_item(name, arr.call_method1("reshape", (2,))?)?,
-                None => out.set_item(name, arr)?,
-            }
-        }
-        Ok(out)
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -150,7 +145,216 @@ impl PyGaitReference {
     }
 }
 
-/// Registers the reference class.
+/// The samples of a reference of `joints` columns at the times `t` (a scalar or a 1-D
+/// array-like): `push(t_i, columns)` appends sample `i`'s `joints` values to each of the five
+/// rows (q to qdddd). A dict of (n, joints) arrays, (joints,) for a scalar `t`.
+fn sample_dict<'py>(
+    py: Python<'py>,
+    t: Arg<'_, 'py>,
+    joints: usize,
+    mut push: impl FnMut(f64, &mut [Vec<f64>; 5]),
+) -> PyResult<Bound<'py, PyDict>> {
+    let scalar_t = t.extract::<f64>().ok();
+    let times = scalar_t.map_or_else(|| vector("t", t), |v| Ok(vec![v]))?;
+    if times.iter().any(|v| !v.is_finite()) {
+        return Err(value_err("t", "must be finite (no NaN or infinity)"));
+    }
+    let mut columns: [Vec<f64>; 5] = Default::default();
+    for &ti in times.iter() {
+        push(ti, &mut columns);
+    }
+    let out = PyDict::new(py);
+    for (name, c) in DERIVATIVE_NAMES.iter().zip(columns) {
+        let arr = to_numpy2(py, c, joints)?;
+        match scalar_t {
+            Some(_) => out.set_item(name, arr.call_method1("reshape", (joints,))?)?,
+            None => out.set_item(name, arr)?,
+        }
+    }
+    Ok(out)
+}
+
+/// The joints of a [`PyPiecewiseReference`] with its extrapolation (the joint count is
+/// dynamic here, fixed when a run takes it: [`PyPiecewiseReference::fixed`]).
+#[derive(Clone)]
+pub struct Pieces {
+    joints: Vec<PolynomialPieces>,
+    extrapolation: Extrapolation,
+}
+
+impl Pieces {
+    fn range(&self) -> (f64, f64) {
+        self.joints
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                let (pa, pb) = p.range();
+                (a.min(pa), b.max(pb))
+            })
+    }
+
+    fn degree(&self) -> usize {
+        self.joints
+            .iter()
+            .map(PolynomialPieces::degree)
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+/// A piecewise-polynomial reference of 1 to 7 joints (a spline or a recorded trajectory).
+#[pyclass(
+    name = "PiecewiseReference",
+    module = "exoctl._core",
+    frozen,
+    from_py_object
+)]
+#[derive(Clone)]
+pub struct PyPiecewiseReference {
+    pub inner: Pieces,
+}
+
+/// The most joints a reference may have (the arms' limit).
+const MAX_JOINTS: usize = 7;
+
+impl PyPiecewiseReference {
+    /// The reference as a core reference of `N` joints (`ValueError` naming `name` for
+    /// another joint count).
+    pub fn fixed<const N: usize>(&self, name: &str) -> PyResult<PiecewisePolynomial<N>> {
+        let got = self.inner.joints.len();
+        if got != N {
+            let reason = format!("expected a reference of {N} joints, got {got}");
+            return Err(shape_err(name, reason));
+        }
+        PiecewisePolynomial::new(self.inner.joints.clone(), self.inner.extrapolation)
+            .map_err(core_err)
+    }
+}
+
+getters!(PyPiecewiseReference |r| {
+    /// Number of joints.
+    joints: r.joints.len(),
+    /// Highest polynomial degree.
+    degree: r.degree(),
+    /// First and last breakpoint, s.
+    t_range: (r.range().0, r.range().1),
+    /// Length of the range, s (the period when periodic).
+    period: r.range().1 - r.range().0,
+    /// ``"hold"`` or ``"periodic"``.
+    extrapolate: name_of(&r.extrapolation, &Extrapolation::NAMES).to_string(),
+});
+
+#[pymethods]
+impl PyPiecewiseReference {
+    #[new]
+    #[pyo3(signature = (breakpoints, coefficients, extrapolate = "hold"))]
+    fn new(breakpoints: Arg, coefficients: Arg, extrapolate: &str) -> PyResult<Self> {
+        let extrapolation = named(
+            "extrapolate",
+            "extrapolation",
+            extrapolate,
+            &Extrapolation::NAMES,
+        )?;
+        let breaks = vector("breakpoints", breakpoints)?;
+        refuse_complex("coefficients", coefficients)?;
+        let arr: PyArrayLike3<'_, f64, AllowTypeChange> = coefficients
+            .extract()
+            .map_err(|_| type_err("coefficients", "a 3-D array (interval, power, joint)"))?;
+        let view = arr.as_array();
+        let (m, width, joints) = view.dim();
+        if !(1..=MAX_JOINTS).contains(&joints) {
+            let reason = format!("needs 1 to {MAX_JOINTS} joints (last axis), got {joints}");
+            return Err(shape_err("coefficients", reason));
+        }
+        if !(1..=exo_core::reference::piecewise::MAX_DEGREE + 1).contains(&width) {
+            let reason = format!("degree + 1 (second axis) must be 1 to 8, got {width}");
+            return Err(shape_err("coefficients", reason));
+        }
+        if breaks.len() != m + 1 {
+            let reason = format!(
+                "expected {} breakpoints (intervals + 1), got {}",
+                m + 1,
+                breaks.len()
+            );
+            return Err(shape_err("breakpoints", reason));
+        }
+        let data: Vec<f64> = view.iter().copied().collect();
+        let joints = PolynomialPieces::columns(&breaks, width - 1, &data, joints);
+        let joints = joints.map_err(core_err)?;
+        Ok(Self {
+            inner: Pieces {
+                joints,
+                extrapolation,
+            },
+        })
+    }
+
+    /// The breakpoints, (m + 1,).
+    #[getter]
+    fn breakpoints<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let b = self.inner.joints.first().map(|p| p.breakpoints().to_vec());
+        to_numpy1(py, b.unwrap_or_default()).into_any()
+    }
+
+    /// The coefficients, (m, degree + 1, joints), powers ascending.
+    #[getter]
+    fn coefficients<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let joints = self.inner.joints.len();
+        let first = self.inner.joints.first();
+        let (m, width) = first.map_or((0, 0), |p| (p.breakpoints().len() - 1, p.degree() + 1));
+        let mut data = Vec::with_capacity(m * width * joints);
+        for k in 0..m * width {
+            data.extend(self.inner.joints.iter().map(|p| p.coefficients()[k]));
+        }
+        Ok(to_numpy1(py, data).reshape([m, width, joints])?.into_any())
+    }
+
+    /// Position and derivatives at times ``t``: a dict of (n, joints) arrays ((joints,) for a
+    /// scalar).
+    fn sample<'py>(&self, py: Python<'py>, t: Arg<'_, 'py>) -> PyResult<Bound<'py, PyDict>> {
+        let joints = &self.inner.joints;
+        sample_dict(py, t, joints.len(), |ti, columns| {
+            for p in joints.iter() {
+                let values = p.evaluate(ti, self.inner.extrapolation);
+                for (c, v) in columns.iter_mut().zip(values) {
+                    c.push(v);
+                }
+            }
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        let (a, b) = self.inner.range();
+        let joints = self.inner.joints.len();
+        let intervals = self
+            .inner
+            .joints
+            .first()
+            .map_or(0, |p| p.breakpoints().len() - 1);
+        let extrapolate = name_of(&self.inner.extrapolation, &Extrapolation::NAMES);
+        format!(
+            "PiecewiseReference(joints={joints}, degree={}, intervals={intervals}, \
+             t_range=({a}, {b}), extrapolate={extrapolate:?})",
+            self.inner.degree()
+        )
+    }
+}
+
+/// A run's `reference` argument of paper 001's leg: an `exoctl.GaitReference` or a 2-joint
+/// `PiecewiseReference` (`TypeError`/`ValueError` naming `reference` otherwise).
+pub fn leg_reference(obj: Arg) -> PyResult<JointReference<2>> {
+    if let Ok(g) = obj.extract::<PyGaitReference>() {
+        return Ok(g.inner.into());
+    }
+    match obj.extract::<PyPiecewiseReference>() {
+        Ok(p) => Ok(p.fixed::<2>("reference")?.into()),
+        Err(_) => Err(type_err(
+            "reference",
+            "an exoctl.GaitReference or a 2-joint exoctl.PiecewiseReference",
+        )),
+    }
+}
+
+/// Registers the reference classes.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    crate::convert::add_to_module!(m; PyGaitReference;)
+    crate::convert::add_to_module!(m; PyGaitReference, PyPiecewiseReference;)
 }

@@ -6,12 +6,14 @@
 //! third and fourth derivatives through `q_m^des''`).
 
 pub mod fourier;
+pub mod piecewise;
 pub mod virtual_constraint;
 pub mod winter;
 
 use nalgebra::SVector;
 
 pub use fourier::{AngleConvention, FourierReference, GaitReference};
+pub use piecewise::{Extrapolation, JointReference, PiecewisePolynomial, PolynomialPieces};
 pub use virtual_constraint::{
     Bezier, ConstrainedMotion, ManifoldSample, PhaseMove, PhaseSample, PhaseSchedule,
     VirtualConstraints,

@@ -10,7 +10,7 @@ use super::two_rate::simulate_multirate;
 use crate::error::{ensure_finite, ExoError, Result};
 use crate::feedback::sampled;
 use crate::model::SeaLeg;
-use crate::reference::{FourierReference, ReferenceSignal};
+use crate::reference::{JointReference, ReferenceSignal};
 use crate::sim::{
     simulate, simulate_continuous, EncoderSensor, IdentitySensor, Rk4, Ros2, RunChecks, RunSummary,
     Sensor, SimConfig, TrajectoryLog,
@@ -118,8 +118,8 @@ pub struct RunSpec {
     pub plant: SeaLeg,
     /// The law.
     pub law: Law,
-    /// The gait.
-    pub reference: FourierReference<2>,
+    /// The reference: the gait (a Fourier series), or a spline or recorded trajectory.
+    pub reference: JointReference<2>,
     /// Simulated time, s.
     pub duration: f64,
     /// Integration step, s.
@@ -154,14 +154,14 @@ impl RunSpec {
     pub fn new(
         plant: SeaLeg,
         law: Law,
-        reference: FourierReference<2>,
+        reference: impl Into<JointReference<2>>,
         duration: f64,
         dt: f64,
     ) -> Self {
         Self {
             plant,
             law,
-            reference,
+            reference: reference.into(),
             duration,
             dt,
             control_period: None,
@@ -389,7 +389,7 @@ fn assess(
     summary: &mut RunSummary,
     log: &TrajectoryLog,
     limit: &Vector2<f64>,
-    reference: &FourierReference<2>,
+    reference: &JointReference<2>,
     checks: &RunChecks,
 ) {
     summary.check_log(log, &[0, 1, 4, 5], &[2, 3, 6, 7], limit.as_slice(), checks);

@@ -12,7 +12,7 @@ use crate::control::{ArmPdGravity, Controller, PpcStatus};
 use crate::error::{ensure_finite, ensure_positive, Result};
 use crate::model::serial_arm::join_state;
 use crate::model::SerialArm;
-use crate::reference::{FourierReference, JointTrajectory, ReferenceSignal};
+use crate::reference::{FourierReference, JointReference, JointTrajectory, ReferenceSignal};
 use crate::sim::{simulate, IdentitySensor, Rk4, RunChecks, RunSummary, SimConfig, TrajectoryLog};
 
 type V4 = SVector<f64, 4>;
@@ -54,9 +54,29 @@ impl DesiredTrajectory {
     }
 }
 
+/// What a tracking run follows: eq. (44)'s kind of one-harmonic trajectory, or any joint
+/// reference (a Fourier series, a spline or a recorded trajectory).
+#[derive(Debug, Clone, PartialEq)]
+pub enum TrackingReference {
+    /// A one-harmonic trajectory (the default: eq. (44)).
+    Harmonic(DesiredTrajectory),
+    /// Any 4-joint reference.
+    Signal(JointReference<4>),
+}
+
+impl TrackingReference {
+    /// The reference signal (checks a harmonic trajectory's period and amplitudes).
+    pub fn signal(&self) -> Result<JointReference<4>> {
+        match self {
+            Self::Harmonic(d) => d.reference().map(JointReference::Fourier),
+            Self::Signal(r) => Ok(r.clone()),
+        }
+    }
+}
+
 /// One tracking run; [`TrackingSpec::default`] is section IV.A's set-up (20 s from [`Q0`] at
 /// rest, 1 ms, 85 N m, eq. (44)) and the one home of each default.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TrackingSpec {
     /// Run length, s.
     pub duration: f64,
@@ -69,7 +89,7 @@ pub struct TrackingSpec {
     /// Torque limit of every joint, N m.
     pub u_limit: f64,
     /// The desired trajectory.
-    pub reference: DesiredTrajectory,
+    pub reference: TrackingReference,
     /// Log every this many steps.
     pub log_every: usize,
 }
@@ -82,7 +102,7 @@ impl Default for TrackingSpec {
             q0: V4::from(Q0),
             qd0: V4::zeros(),
             u_limit: TAU_MAX,
-            reference: DesiredTrajectory::default(),
+            reference: TrackingReference::Harmonic(DesiredTrajectory::default()),
             log_every: 1,
         }
     }
@@ -102,7 +122,9 @@ impl TrackingSpec {
         ensure_finite("q0", self.q0.as_slice())?;
         ensure_finite("qd0", self.qd0.as_slice())?;
         ensure_positive("u_limit", self.u_limit)?;
-        self.reference.reference()?;
+        if let TrackingReference::Harmonic(d) = &self.reference {
+            d.reference()?;
+        }
         self.config().map(|_| ())
     }
 }
@@ -135,7 +157,7 @@ pub struct TrackingRun {
 fn run_law<C: Controller<8, 4, Reference = JointTrajectory<4>>>(
     plant: &SerialArm<4>,
     law: &mut C,
-    reference: &FourierReference<4>,
+    reference: &JointReference<4>,
     spec: &TrackingSpec,
 ) -> Result<(RunSummary, TrajectoryLog)> {
     let config = spec.config()?;
@@ -162,7 +184,7 @@ pub fn run_tracking(
     spec: &TrackingSpec,
 ) -> Result<TrackingRun> {
     spec.validate()?;
-    let reference = spec.reference.reference()?;
+    let reference = spec.reference.signal()?;
     let (mut summary, log) = match law {
         TrackingLaw::Pd(c) => run_law(plant, c, &reference, spec)?,
         TrackingLaw::Ppc(p) => each_arm_ppc!(p, c => run_law(plant, c, &reference, spec)?),
