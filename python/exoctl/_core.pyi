@@ -36,6 +36,7 @@ __all__ = [
     "OutOfRangeError",
     "PdGravity",
     "Pid",
+    "PiecewiseReference",
     "PpcStatus",
     "PrescribedPerformance",
     "QpData",
@@ -598,7 +599,7 @@ class _TrackingSettings(TypedDict, total=False):
     q0: ArrayLike | None
     qd0: ArrayLike | None
     u_limit: float | None
-    reference: _Trajectory | None
+    reference: _Trajectory | PiecewiseReference | None
 
 def simulate_arm(
     plant: SerialArm,
@@ -648,6 +649,43 @@ class GaitReference:
     def cos(self) -> NDArray[np.float64]: ...
     @property
     def sin(self) -> NDArray[np.float64]: ...
+    def sample(self, t: ArrayLike) -> dict[str, NDArray[np.float64]]: ...
+
+@final
+class PiecewiseReference:
+    """A piecewise-polynomial joint reference of 1 to 7 joints (a spline through waypoints or
+    a recorded trajectory; build one with :mod:`exoctl.references`), with analytic
+    derivatives up to the fourth (zero beyond the degree).
+
+    ``breakpoints`` (m + 1,) strictly increasing, finite; ``coefficients`` (m, degree + 1,
+    joints), powers ascending in the local variable ``t - breakpoints[i]`` on interval ``i``
+    (scipy's ``PPoly.c`` with its first axis reversed and moved after the interval axis);
+    degree at most 7. ``extrapolate``: ``"hold"`` (the end values, derivatives zero, before
+    and after the range) or ``"periodic"`` (the range repeated). ``sample(t)``: a dict with
+    keys q, qd, qdd, qddd, qdddd, each (n, joints) (or (joints,) for a scalar ``t``).
+    :func:`simulate` takes a 2-joint one, :func:`simulate_arm` a 4-joint one."""
+
+    def __new__(
+        cls,
+        breakpoints: ArrayLike,
+        coefficients: ArrayLike,
+        extrapolate: Literal["hold", "periodic"] = "hold",
+    ) -> PiecewiseReference: ...
+    @property
+    def joints(self) -> int: ...
+    @property
+    def degree(self) -> int: ...
+    @property
+    def t_range(self) -> tuple[float, float]: ...
+    @property
+    def period(self) -> float:
+        """The length of the range, s (the period when periodic)."""
+    @property
+    def extrapolate(self) -> str: ...
+    @property
+    def breakpoints(self) -> NDArray[np.float64]: ...
+    @property
+    def coefficients(self) -> NDArray[np.float64]: ...
     def sample(self, t: ArrayLike) -> dict[str, NDArray[np.float64]]: ...
 
 class _Law:
@@ -950,14 +988,14 @@ class _BatchRun(_RunSettings, total=False):
 
     plant: Required[SeaLeg]
     controller: Required[Any]
-    reference: Required[GaitReference]
+    reference: Required[GaitReference | PiecewiseReference]
     duration: Required[float]
     dt: float
 
 def simulate(
     plant: SeaLeg,
     controller: Any,
-    reference: GaitReference,
+    reference: GaitReference | PiecewiseReference,
     duration: float,
     dt: float,
     **settings: Unpack[_RunSettings],

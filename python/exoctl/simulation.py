@@ -79,7 +79,7 @@ class SimulationResult(TimeResponse):
     x: FloatArray
     xc: FloatArray
     u: FloatArray
-    reference: _core.GaitReference
+    reference: _core.GaitReference | _core.PiecewiseReference
     status: str
     diverged_at: float | None
     steps: int
@@ -218,7 +218,7 @@ class SimulationResult(TimeResponse):
 def simulate(
     plant: _core.SeaLeg,
     controller: Any,
-    reference: _core.GaitReference,
+    reference: _core.GaitReference | _core.PiecewiseReference,
     duration: float,
     dt: float = 1e-3,
     control_period: float | None = None,
@@ -239,7 +239,8 @@ def simulate(
     plant : exoctl.SeaLeg
     controller : a controller from :mod:`exoctl.controllers` (not modified: the run uses a
         copy, reset to its initial state).
-    reference : exoctl.GaitReference
+    reference : exoctl.GaitReference, or a 2-joint :class:`exoctl.references.PiecewiseReference` (a
+        spline or recorded trajectory from :mod:`exoctl.references`)
     duration : simulated time, s (> 0, an integer multiple of ``dt``).
     dt : integration step, s (RK4).
     control_period : controller sampling period, s, an integer multiple of ``dt`` (default
@@ -309,7 +310,7 @@ def simulate_batch(
 
 @dataclass(frozen=True)
 class _Meta:
-    reference: _core.GaitReference
+    reference: _core.GaitReference | _core.PiecewiseReference
     dt: float
     control_period: float
     log_every: int
@@ -349,9 +350,10 @@ def _prepare(a: SimpleNamespace) -> tuple[_BatchRun, _Meta]:
     if not isinstance(a.plant, _core.SeaLeg):
         raise TypeError(f"plant: expected an exoctl.SeaLeg, got {type(a.plant).__name__}")
     reference = a.reference
-    if not isinstance(reference, _core.GaitReference):
+    if not isinstance(reference, (_core.GaitReference, _core.PiecewiseReference)):
         raise TypeError(
-            f"reference: expected an exoctl.GaitReference, got {type(reference).__name__}"
+            "reference: expected an exoctl.GaitReference or a 2-joint PiecewiseReference, got "
+            f"{type(reference).__name__}"
         )
     cond = condition_named(a.condition)
     continuous = bool(a.continuous)
