@@ -14,6 +14,7 @@ use exo_core::ExoError;
 use nalgebra::SVector;
 
 mod common;
+mod support;
 use common::allocations;
 
 /// The limits are process-wide: the test that lowers one holds this lock, as does every test
@@ -209,4 +210,66 @@ fn the_reference_enum_samples_a_fourier_series_bit_for_bit() {
     }
     let f = FourierReference::<1>::new(2.0, SVector::zeros(), vec![], vec![]).unwrap();
     assert_eq!(JointReference::from(f).sample(0.3).q[0], 0.0);
+}
+
+/// A piecewise-linear interpolant of the gait at `intervals + 1` points of one cycle, periodic
+/// (a crude reference, enough for the run tests below).
+fn gait_polyline(intervals: usize) -> PiecewisePolynomial<2> {
+    let gait = GaitReference::paper().build().unwrap();
+    let period = gait.period();
+    let breaks: Vec<f64> = (0..=intervals)
+        .map(|i| period * i as f64 / intervals as f64)
+        .collect();
+    let mut c = Vec::new();
+    for w in breaks.windows(2) {
+        let (a, b) = (gait.sample(w[0]).q, gait.sample(w[1]).q);
+        c.extend_from_slice(a.as_slice());
+        c.extend_from_slice(((b - a) / (w[1] - w[0])).as_slice());
+    }
+    PiecewisePolynomial::shared(&breaks, 1, &c, Extrapolation::Periodic).unwrap()
+}
+
+#[test]
+fn a_whole_run_on_a_piecewise_reference_does_not_allocate() {
+    use exo_core::control::{sampled, PdGravity};
+    use exo_core::sim::{SimConfig, TrajectoryLog};
+    let _g = lock();
+    let (plant, _, x0) = support::leg_on_gait();
+    let reference = JointReference::from(gait_polyline(400));
+    let mut controller = sampled(PdGravity::paper());
+    let config = SimConfig::new(2.0, 1e-3);
+    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, 8, 2, 10);
+    let (n, summary) = allocations(|| {
+        support::sea_leg_sampled(&plant, &mut controller, &reference, &x0, &config, &mut log)
+    });
+    assert_eq!(n, 0);
+    assert!(summary.is_ok());
+}
+
+#[test]
+fn paper001_run_spec_takes_a_piecewise_reference() {
+    use exo_core::control::PdGravity;
+    use exo_core::model::SeaLeg;
+    use exo_core::papers::p001::{Law, RunSpec};
+    let _g = lock();
+    let gait = GaitReference::paper().build().unwrap();
+    let law = Law::PdGravity(PdGravity::paper());
+    let (_, on_gait) = RunSpec::new(SeaLeg::paper(), law, gait.clone(), 1.0, 1e-3)
+        .execute()
+        .unwrap();
+    // The enum's Fourier arm is the series itself: the same run, bit for bit.
+    let spec = RunSpec::new(SeaLeg::paper(), law, JointReference::Fourier(gait), 1.0, 1e-3);
+    let (_, again) = spec.execute().unwrap();
+    assert_eq!(on_gait.x, again.x);
+    // A polyline through 2000 points of the cycle: close to the gait run, not equal.
+    let (_, on_line) = RunSpec::new(SeaLeg::paper(), law, gait_polyline(2000), 1.0, 1e-3)
+        .execute()
+        .unwrap();
+    let diff = on_gait
+        .x
+        .iter()
+        .zip(on_line.x.iter())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(diff > 0.0 && diff < 1e-2, "{diff}");
 }
