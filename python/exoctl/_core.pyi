@@ -592,7 +592,7 @@ class _TrackingSettings(TypedDict, total=False):
     ``exo_core::papers::p002::TrackingSpec::default``: omitted or ``None``, section IV.A's):
     ``duration`` and ``dt`` the run length and RK4 step (s), ``q0``, ``qd0`` the initial
     joint state (4 values), ``u_limit`` the torque limit (N m), ``reference`` the trajectory
-    (:class:`_Trajectory`)."""
+    (:class:`_Trajectory`, or a 4-joint :class:`PiecewiseReference`)."""
 
     duration: float | None
     dt: float | None

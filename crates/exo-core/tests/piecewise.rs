@@ -258,7 +258,13 @@ fn paper001_run_spec_takes_a_piecewise_reference() {
         .execute()
         .unwrap();
     // The enum's Fourier arm is the series itself: the same run, bit for bit.
-    let spec = RunSpec::new(SeaLeg::paper(), law, JointReference::Fourier(gait), 1.0, 1e-3);
+    let spec = RunSpec::new(
+        SeaLeg::paper(),
+        law,
+        JointReference::Fourier(gait),
+        1.0,
+        1e-3,
+    );
     let (_, again) = spec.execute().unwrap();
     assert_eq!(on_gait.x, again.x);
     // A polyline through 2000 points of the cycle: close to the gait run, not equal.

@@ -4,7 +4,7 @@
 //! argument.
 
 use exo_core::reference::{
-    Extrapolation, FourierReference, GaitReference, JointReference, JointTrajectory,
+    piecewise, Extrapolation, FourierReference, GaitReference, JointReference, JointTrajectory,
     PiecewisePolynomial, PolynomialPieces,
 };
 use nalgebra::SVector;
@@ -184,20 +184,11 @@ pub struct Pieces {
 
 impl Pieces {
     fn range(&self) -> (f64, f64) {
-        self.joints
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                let (pa, pb) = p.range();
-                (a.min(pa), b.max(pb))
-            })
+        piecewise::span(&self.joints)
     }
 
     fn degree(&self) -> usize {
-        self.joints
-            .iter()
-            .map(PolynomialPieces::degree)
-            .max()
-            .unwrap_or(0)
+        piecewise::max_degree(&self.joints)
     }
 }
 
@@ -265,7 +256,7 @@ impl PyPiecewiseReference {
             let reason = format!("needs 1 to {MAX_JOINTS} joints (last axis), got {joints}");
             return Err(shape_err("coefficients", reason));
         }
-        if !(1..=exo_core::reference::piecewise::MAX_DEGREE + 1).contains(&width) {
+        if !(1..=piecewise::MAX_DEGREE + 1).contains(&width) {
             let reason = format!("degree + 1 (second axis) must be 1 to 8, got {width}");
             return Err(shape_err("coefficients", reason));
         }

@@ -261,17 +261,12 @@ impl<const N: usize> PiecewisePolynomial<N> {
 
     /// The highest degree over the joints.
     pub fn degree(&self) -> usize {
-        self.joints.iter().map(|p| p.degree).max().unwrap_or(0)
+        max_degree(&self.joints)
     }
 
     /// The earliest first and the latest last breakpoint over the joints.
     pub fn range(&self) -> (f64, f64) {
-        self.joints
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                let (pa, pb) = p.range();
-                (a.min(pa), b.max(pb))
-            })
+        span(&self.joints)
     }
 
     /// Position and first four derivatives at `t` (no allocation).
@@ -295,6 +290,21 @@ impl<const N: usize> ReferenceSignal for PiecewisePolynomial<N> {
     fn sample(&self, t: f64) -> JointTrajectory<N> {
         self.evaluate(t)
     }
+}
+
+/// The highest degree of `joints` (0 for none).
+pub fn max_degree(joints: &[PolynomialPieces]) -> usize {
+    joints.iter().map(|p| p.degree).max().unwrap_or(0)
+}
+
+/// The earliest first and the latest last breakpoint of `joints`.
+pub fn span(joints: &[PolynomialPieces]) -> (f64, f64) {
+    joints
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            let (pa, pb) = p.range();
+            (a.min(pa), b.max(pb))
+        })
 }
 
 /// A joint reference a run can follow: a Fourier series or a piecewise polynomial.
