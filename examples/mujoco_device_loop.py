@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from exoctl.controllers import m1
 from exoctl.interop import mujoco as xm
 
 #: Eq. (44) of paper 002 (exo_core::papers::p002::DesiredTrajectory::default).
-EQ44 = {
+EQ44: dict[str, Any] = {
     "period": 2.0 * math.pi,
     "offset": Q0_PAPER,
     "cos": (0.3, 0.0, -0.3, 0.3),
@@ -35,7 +36,7 @@ EQ44 = {
 U_LIMIT = 85.0  # N m, section IV.A
 
 
-def compare(duration: float = 20.0, dt: float = 1e-3) -> dict[str, object]:
+def compare(duration: float = 20.0, dt: float = 1e-3) -> dict[str, Any]:
     """Run both loops for ``duration`` s at step ``dt``; return the runs and their gaps."""
     arm = exoctl.SerialArm()
     model = xm.model_from_arm(arm, timestep=dt)
@@ -59,7 +60,7 @@ def compare(duration: float = 20.0, dt: float = 1e-3) -> dict[str, object]:
     }
 
 
-def plot(result: dict[str, object], path: Path) -> None:
+def plot(result: dict[str, Any], path: Path) -> None:
     """Joint angles of both loops and their difference."""
     import matplotlib
 

@@ -92,11 +92,14 @@ def mjcf(arm: _core.SerialArm, *, timestep: float = 1e-3, name: str = "exoctl_ar
     dt = positive("timestep", timestep)
     params = arm.params
     links = params.links
-    if any(link.a is None for link in links):
-        raise InvalidArgumentError(
-            "arm: its joints are placements (a URDF's or a standard-DH table's), not a"
-            " modified-DH table; build the MuJoCo model with model_from_urdf"
-        )
+    table: list[tuple[float, float, float, float]] = []
+    for link in links:
+        if link.a is None or link.alpha is None or link.d is None or link.offset is None:
+            raise InvalidArgumentError(
+                "arm: its joints are placements (a URDF's or a standard-DH table's), not a"
+                " modified-DH table; build the MuJoCo model with model_from_urdf"
+            )
+        table.append((link.a, link.alpha, link.d, link.offset))
     lines = [
         f'<mujoco model="{name}">',
         '  <compiler angle="radian" balanceinertia="false"/>',
@@ -106,8 +109,7 @@ def mjcf(arm: _core.SerialArm, *, timestep: float = 1e-3, name: str = "exoctl_ar
         "  <worldbody>",
     ]
     indent = "    "
-    for i, link in enumerate(links, start=1):
-        a, alpha, d, offset = float(link.a), float(link.alpha), float(link.d), float(link.offset)
+    for i, (link, (a, alpha, d, offset)) in enumerate(zip(links, table, strict=True), start=1):
         sa, ca = math.sin(alpha), math.cos(alpha)
         so, co = math.sin(0.5 * offset), math.cos(0.5 * offset)
         sh, ch = math.sin(0.5 * alpha), math.cos(0.5 * alpha)
