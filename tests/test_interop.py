@@ -243,6 +243,51 @@ def test_m1_in_a_mujoco_device_loop_tracks_like_simulate_arm() -> None:
     assert np.all(run.step_seconds > 0)
 
 
+class _NumpyPdGravity:
+    """PD + gravity compensation written in NumPy, the gravity from an exoctl arm: a stand-in
+    for a law of any joint count (paper 002's M1 takes 4 joints on this branch)."""
+
+    def __init__(self, arm: SerialArm, kp: np.ndarray, kd: np.ndarray) -> None:
+        self.arm, self.kp, self.kd, self.n = arm, kp, kd, arm.dof
+
+    def step(self, t: float, y: np.ndarray, r: np.ndarray) -> np.ndarray:
+        n = self.n
+        return -self.kp * (y[:n] - r[0]) - self.kd * (y[n:] - r[1]) + self.arm.gravity(y[:n])
+
+
+def test_panda7_from_its_urdf_in_a_mujoco_device_loop_matches_rk4_of_the_arm() -> None:
+    """The 7-joint Panda compiled by MuJoCo from its URDF, driven at 1 kHz, against explicit
+    RK4 (Python) of ``SerialArm.derivative`` with the same held torques: the same scheme, so
+    again only rounding separates them (measured: 7e-14 rad over 2 s)."""
+    pytest.importorskip("mujoco")
+    from exoctl.interop import mujoco as xm
+
+    arm = SerialArm.from_urdf(FIXTURES / "panda.urdf", base="panda_link0", tip="panda_link8")
+    model = xm.model_from_urdf(FIXTURES / "panda.urdf", arm, base="panda_link0")
+    q0 = np.array([0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8])
+    inertia = np.diag(arm.mass_matrix(q0))  # 20 rad/s, critically damped, per joint
+    kp, kd = inertia * 20.0**2, 2.0 * inertia * 20.0
+    wave = {"period": 2.0, "offset": q0, "cos": np.zeros(7), "sin": np.full(7, 0.2)}
+
+    def ref(t: float) -> np.ndarray:
+        return xm.fourier_rows(t, **wave)
+
+    run = xm.run_device_loop(model, _NumpyPdGravity(arm, kp, kd), ref, duration=2.0, q0=q0)
+    law, dt = _NumpyPdGravity(arm, kp, kd), 1e-3
+    x, q = np.concatenate([q0, np.zeros(7)]), [q0]
+    for k in range(2000):
+        tau = law.step(k * dt, x, ref(k * dt))
+        k1 = arm.derivative(x, tau)
+        k2 = arm.derivative(x + 0.5 * dt * k1, tau)
+        k3 = arm.derivative(x + 0.5 * dt * k2, tau)
+        k4 = arm.derivative(x + dt * k3, tau)
+        x = x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        q.append(x[:7])
+    assert np.max(np.abs(run.q - np.array(q))) < 1e-9
+    error = run.q - np.array([ref(t)[0] for t in run.t])
+    assert np.all(np.sqrt(np.mean(error**2, axis=0)) < 0.05)  # rad (measured at most 0.02)
+
+
 def test_the_mujoco_example_runs() -> None:
     pytest.importorskip("mujoco")
     example = runpy.run_path(str(ROOT / "examples" / "mujoco_device_loop.py"))
