@@ -147,12 +147,19 @@ def model_from_arm(arm: _core.SerialArm, *, timestep: float = 1e-3) -> Any:
 
 def _strip_urdf(path: str | os.PathLike[str], compiler: dict[str, str]) -> str:
     """The URDF's text without visual and collision elements (their meshes are not needed
-    for the dynamics and are usually not where MuJoCo would look)."""
+    for the dynamics and are usually not where MuJoCo would look), revolute joints as
+    continuous ones, and MuJoCo's compiler settings."""
     try:
         tree = ET.parse(os.fspath(path))
     except (OSError, ET.ParseError) as exc:
         raise InvalidArgumentError(f"urdf: cannot read {os.fspath(path)!r}: {exc}") from exc
     root = tree.getroot()
+    for joint in root.iter("joint"):
+        # No joint limit in the model (the arm has none): a revolute joint is read as a
+        # continuous one, which also spares MuJoCo's warning about limits written as
+        # lower = upper = 0 ("not given", the double pendulum's), logged to MUJOCO_LOG.TXT.
+        if joint.get("type") == "revolute":
+            joint.set("type", "continuous")
     for link in root.iter("link"):
         for tag in ("visual", "collision"):
             for child in link.findall(tag):
