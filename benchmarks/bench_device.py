@@ -42,9 +42,9 @@ import numpy as np
 from _common import write_report
 
 import exoctl
-from exoctl import SerialArm
+from exoctl import ChainLaw, SeaChain, SerialArm
 from exoctl.arm import simulate_arm
-from exoctl.controllers import ALL, ArmPdGravity, m1, m3
+from exoctl.controllers import ALL, ArmPdGravity, PrescribedPerformance, m1, m3
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "tests" / "fixtures" / "urdf"
@@ -263,8 +263,18 @@ def loop_rows(steps: int, warmup: int) -> tuple[list[dict[str, Any]], list[str]]
     for n in range(1, 8):
         arm = SerialArm() if n == 4 else _dh_chain(n)
         for label, make in (
-            ("ArmPdGravity (M1)", lambda arm: m1(model=arm)),
-            ("PrescribedPerformance (M3)", lambda arm: m3(model=arm)),
+            (
+                "ArmPdGravity (M1)",
+                lambda arm: m1(model=arm) if arm.dof == 4 else ArmPdGravity(model=arm),
+            ),
+            (
+                "PrescribedPerformance (M3)",
+                lambda arm: (
+                    m3(model=arm)
+                    if arm.dof == 4
+                    else PrescribedPerformance("predefined", model=arm)
+                ),
+            ),
         ):
             try:
                 controller = make(arm)
@@ -272,6 +282,13 @@ def loop_rows(steps: int, warmup: int) -> tuple[list[dict[str, Any]], list[str]]
                 missing.setdefault((label, str(exc).split(",")[0]), []).append(n)
                 continue
             add(label, n, controller.step, False)
+        chain = SeaChain(
+            arm, stiffness=3000.0, motor_inertia=0.02, motor_damping=5.0, torque_limit=80.0
+        )
+        add("ChainLaw PD+G (SEA chain)", n, ChainLaw.pd_gravity(chain, kp=300.0, kd=5.0).step, True)
+        add(
+            "ChainLaw PID (SEA chain)", n, ChainLaw.pid(chain, kp=300.0, ki=50.0, kd=5.0).step, True
+        )
     for (label, why), counts in missing.items():
         notes.append(f"{label}: not available for N = {counts} ({why})")
     return rows, notes

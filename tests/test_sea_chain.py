@@ -279,7 +279,7 @@ def test_simulate_chain_refusals_name_the_argument() -> None:
     law = exoctl.ChainLaw.pid(chain, kp=1.0, ki=1.0, kd=1.0)
     run = exoctl.simulate_chain
     with pytest.raises(ValueError, match="reference"):
-        run(chain, law, reference={"period": 2.0, "offset": [0.0]}, duration=1.0)
+        run(chain, law, reference={"perod": 2.0, "offset": [0.0]}, duration=1.0)
     with pytest.raises(ValueError, match="reference.offset"):
         run(chain, law, reference={**_KNEE_SWING, "offset": [0.0, 0.0]}, duration=1.0)
     with pytest.raises(ValueError, match="reference"):
@@ -369,3 +369,43 @@ def test_minimize_refusals_name_the_argument() -> None:
             cycles=1,
             progress=False,
         )
+
+
+def test_chain_and_arm_runs_take_a_spline_of_their_joints() -> None:
+    """A spline through the knee's swing drives the chain as the Fourier swing does (the
+    reference differs only by the fit), and a recorded 3-joint log drives a 3-joint arm."""
+    import exoctl.references as references
+
+    chain = _knee_chain()
+    law = exoctl.ChainLaw.pd_gravity(chain, kp=150.0, kd=8.0, motor_damping=2.0)
+    t = np.linspace(0.0, 2.0, 201)
+    q = (-0.6 + 0.4 * np.sin(np.pi * t))[:, None]
+    q[-1] = q[0]  # one period exactly
+    swing = references.spline(t, q, bc="periodic", extrapolate="periodic")
+    by_spline = exoctl.simulate_chain(chain, law, reference=swing, duration=4.0)
+    by_fourier = exoctl.simulate_chain(chain, law, reference=_KNEE_SWING, duration=4.0)
+    assert by_spline.status == "completed"
+    assert np.abs(by_spline.q - by_fourier.q).max() < 1e-6
+    arm = exoctl.SerialArm.from_dh(
+        [
+            {
+                "a": a,
+                "alpha": 0.0,
+                "d": 0.0,
+                "mass": 1.0,
+                "com": [0.1, 0, 0],
+                "inertia": np.eye(3) * 0.01,
+            }
+            for a in (0.0, 0.25, 0.25)
+        ]
+    )
+    t_log = np.linspace(0.0, 3.0, 301)
+    q_log = 0.2 * np.sin(np.outer(t_log, [1.0, 1.5, 2.0]))
+    rec = references.recorded(t_log, q_log)
+    pd = exoctl.controllers.ArmPdGravity(model=arm, kp=100.0, kd=5.0)  # light links: kd low
+    run = exoctl.simulate_arm(arm, pd, reference=rec, duration=3.0)
+    assert run.status == "completed"
+    # Measured 1.5e-3 rad (the worst joint after 1 s).
+    assert float(run.rmse(t_from=1.0).max()) < 5e-3
+    with pytest.raises(ValueError, match="reference"):
+        exoctl.simulate_chain(chain, law, reference=rec, duration=1.0)

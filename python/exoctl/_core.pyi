@@ -454,7 +454,7 @@ def simulate_chain(
     plant: SeaChain,
     controller: ChainLaw,
     *,
-    reference: GaitReference | Mapping[str, Any],
+    reference: PiecewiseReference | GaitReference | Mapping[str, Any],
     duration: float,
     dt: float = 1e-3,
     q0: ArrayLike | None = None,
@@ -742,7 +742,9 @@ def simulate_arm(
     ``plant``), explicit RK4 at ``dt``, controller sampled every step, torques clipped to
     ``u_limit`` (the keywords of :class:`_TrackingSettings`). On a 4-joint arm paper 002's
     loop (section IV.A) on eq. (44)'s trajectory (or ``reference``); on any other the same
-    loop (``exo_core::sim::run_arm_tracking``) on the Fourier ``reference`` it requires."""
+    loop (``exo_core::sim::run_joint_tracking``, with the arm's joint limits) on the
+    ``reference`` it requires (a Fourier dict, a :class:`PiecewiseReference` of the arm's
+    joints, or a :class:`GaitReference` on 2 joints)."""
 
 @final
 class GaitReference:

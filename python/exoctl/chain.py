@@ -93,7 +93,7 @@ def simulate_chain(
     plant: _core.SeaChain,
     controller: _core.ChainLaw,
     *,
-    reference: _core.GaitReference | dict[str, Any],
+    reference: _core.PiecewiseReference | _core.GaitReference | dict[str, Any],
     duration: float,
     dt: float = 1e-3,
     q0: ArrayLike | None = None,
@@ -106,9 +106,11 @@ def simulate_chain(
     Parameters
     ----------
     plant : the true chain; ``controller`` (of the same joint count) carries its own model.
-    reference : a Fourier series of the joints: a dict with ``period`` (s), ``offset`` (dof,)
-        and ``cos``, ``sin`` (one row of dof per harmonic), or a :class:`exoctl.GaitReference`
-        for a two-joint chain.
+    reference : a :class:`exoctl.PiecewiseReference` of the chain's joints (a spline or a
+        recording, :mod:`exoctl.references`); a Fourier series as a dict with ``period`` (s,
+        default ``2 pi``), ``offset`` (a scalar or dof values, default 0) and ``cos``, ``sin``
+        (one harmonic as a scalar or dof values, or one row of dof per harmonic; one alone
+        makes the other zero); or a :class:`exoctl.GaitReference` for a two-joint chain.
     duration, dt : run length and RK4 step (the law is sampled every step), s.
     q0, qd0 : initial link state (default: on the reference), with the motors wound to hold
         it (:meth:`exoctl.SeaChain.state_on`).

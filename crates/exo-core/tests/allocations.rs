@@ -243,6 +243,10 @@ fn sea_chain_derivative_and_laws_do_not_allocate() {
             acc += pd.evaluate(0.0, &x, &SVector::zeros(), &r).0[3];
             acc += pid.evaluate(0.0, &x, &SVector::repeat(0.1), &r).1[2];
         }
+        acc
+    });
+    assert_eq!(n, 0);
+}
 
 /// A chain of `N` identical links (DH, every other joint twisted), as the any-N arm laws see it.
 fn dh_chain<const N: usize>() -> exo_core::model::SerialArm<N> {

@@ -297,27 +297,29 @@ fn the_fallback_policy_keeps_a_failed_run_bounded_and_says_so() {
     assert_eq!(bad.unwrap_err().argument(), "fallback_kp");
 }
 
-/// The general tracking run (`sim::run_arm_tracking`, any arm) is paper 002's run on its
+/// The general tracking run (`sim::run_joint_tracking`, any arm or chain) is paper 002's run on its
 /// 4-joint arm: same log, references and outcome, bit for bit, for M1, M2 and M3 with a
 /// mismatched nominal model.
 #[test]
 fn the_general_arm_run_is_the_papers_on_four_joints() {
+    use exo_core::model::serial_arm::join_state;
     use exo_core::papers::p002::{run_tracking, PpcSpec, TrackingLaw, TrackingSpec};
-    use exo_core::sim::{run_arm_tracking, ArmRunSpec};
+    use exo_core::sim::{run_joint_tracking, JointRunSpec, RunChecks};
     let plant = p002::panda4();
     let nominal = plant.scaled(0.8).unwrap();
     let spec = TrackingSpec {
         duration: 4.0,
         ..TrackingSpec::default()
     };
-    let general = ArmRunSpec {
+    let general = JointRunSpec::<4, 8> {
         duration: spec.duration,
         dt: spec.dt,
-        q0: spec.q0,
-        qd0: spec.qd0,
-        u_limit: spec.u_limit,
+        x0: join_state(&spec.q0, &spec.qd0),
+        u_limit: SVector::repeat(spec.u_limit),
         log_every: spec.log_every,
+        checks: RunChecks::default(),
     };
+    let limits = *plant.limits();
     let reference = eq44();
     let m2 = PpcSpec::of_form("shifted").unwrap();
     for (name, law) in [
@@ -330,8 +332,12 @@ fn the_general_arm_run_is_the_papers_on_four_joints() {
     ] {
         let paper = run_tracking(&plant, &mut law.clone(), &spec).unwrap();
         let ours = match law {
-            TrackingLaw::Pd(mut c) => run_arm_tracking(&plant, &mut c, &reference, &general),
-            TrackingLaw::Ppc(mut c) => run_arm_tracking(&plant, &mut c, &reference, &general),
+            TrackingLaw::Pd(mut c) => {
+                run_joint_tracking(&plant, &mut c, &reference, &limits, &general)
+            }
+            TrackingLaw::Ppc(mut c) => {
+                run_joint_tracking(&plant, &mut c, &reference, &limits, &general)
+            }
         }
         .unwrap();
         assert_eq!(ours.log, paper.log, "{name}");
@@ -346,8 +352,9 @@ fn the_general_arm_run_is_the_papers_on_four_joints() {
 #[test]
 fn m3_keeps_every_joint_inside_its_bound_on_any_arm() {
     use exo_core::control::PpcNodes;
+    use exo_core::model::serial_arm::join_state;
     use exo_core::model::SerialArm;
-    use exo_core::sim::{run_arm_tracking, ArmRunSpec, RunStatus};
+    use exo_core::sim::{run_joint_tracking, JointRunSpec, RunChecks, RunStatus};
     fn check<const N: usize, const NX: usize, const L: usize>(arm: SerialArm<N>, offset: f64)
     where
         SerialArm<N>: exo_core::model::Plant<NX, N>,
@@ -360,15 +367,15 @@ fn m3_keeps_every_joint_inside_its_bound_on_any_arm() {
             .unwrap()
             .build(arm)
             .unwrap();
-        let spec = ArmRunSpec {
+        let spec = JointRunSpec::<N, NX> {
             duration: 5.0,
             dt: 1e-3,
-            q0: reference.sample(0.0).q,
-            qd0: SVector::zeros(),
-            u_limit: 85.0,
+            x0: join_state(&reference.sample(0.0).q, &SVector::zeros()),
+            u_limit: SVector::repeat(85.0),
             log_every: 1,
+            checks: RunChecks::default(),
         };
-        let run = run_arm_tracking(&arm, &mut law, &reference, &spec).unwrap();
+        let run = run_joint_tracking(&arm, &mut law, &reference, arm.limits(), &spec).unwrap();
         assert_eq!(run.summary.status, RunStatus::Completed, "{N}");
         assert_eq!(law.status().bound_samples, 0, "{N}");
         let worst = (0..run.log.rows())

@@ -7,16 +7,15 @@ use exo_core::model::{Plant, SeaActuators, SeaChain, SerialArm};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use exo_core::reference::FourierReference;
 use exo_core::sim::{run_joint_tracking, JointRun, JointRunSpec, RunChecks};
 
 use crate::arm::{AnyArm, PySerialArm};
 use crate::convert::{
-    core_err, count_arg, dict_arg, exact, getters, matrix, scalar, type_err, value_err, Arg,
-    Columns, OptArg, ToPython,
+    core_err, count_arg, exact, getters, scalar, type_err, value_err, Arg, Columns, OptArg,
+    ToPython,
 };
 use crate::errors::BindResult;
-use crate::reference::PyGaitReference;
+use crate::reference::joint_reference;
 use crate::results::RunOutcome;
 
 /// A [`SeaChain`] on a [`SerialArm`] of 1 to 7 joints, by value.
@@ -469,44 +468,6 @@ impl PyChainLaw {
     }
 }
 
-/// A Fourier reference of `N` joints from ``reference=``: a ``GaitReference`` (2 joints) or a
-/// dict with ``period`` (s), ``offset`` (N,) and ``cos``, ``sin`` (one row of N per harmonic).
-fn fourier_of<const N: usize>(reference: Arg) -> PyResult<FourierReference<N>> {
-    if let Ok(gait) = reference.extract::<PyGaitReference>() {
-        let inner: &dyn std::any::Any = &gait.inner;
-        return inner
-            .downcast_ref::<FourierReference<N>>()
-            .cloned()
-            .ok_or_else(|| {
-                value_err(
-                    "reference",
-                    format!("a GaitReference has 2 joints, the chain {N}"),
-                )
-            });
-    }
-    let d = dict_arg("reference", reference).map_err(|_| {
-        type_err(
-            "reference",
-            "a GaitReference or a dict of period, offset, cos, sin",
-        )
-    })?;
-    let item = |key: &str| -> PyResult<Bound<'_, PyAny>> {
-        d.get_item(key)?
-            .ok_or_else(|| value_err("reference", format!("missing key '{key}'")))
-    };
-    let period = scalar("reference.period", &item("period")?)?;
-    let offset = exact::<N>("reference.offset", &item("offset")?)?;
-    let rows = |key: &str| -> PyResult<Vec<nalgebra::SVector<f64, N>>> {
-        let name = format!("reference.{key}");
-        let (_, data) = matrix(&name, &item(key)?, N)?;
-        Ok(data
-            .chunks_exact(N)
-            .map(nalgebra::SVector::<f64, N>::from_column_slice)
-            .collect())
-    };
-    FourierReference::new(period, offset, rows("cos")?, rows("sin")?).map_err(core_err)
-}
-
 /// The result of :func:`exoctl.simulate_chain`.
 #[pyclass(name = "ChainRun", module = "exoctl._core", frozen)]
 pub struct PyChainRun {
@@ -543,7 +504,7 @@ macro_rules! simulate_sizes {
         ) -> BindResult<JointRun> {
             match chain {
                 $(AnyChain::$variant(c) => {
-                    let reference = fourier_of::<$n>(reference)?;
+                    let reference = joint_reference::<$n>("reference", reference)?;
                     let r0 = exo_core::reference::ReferenceSignal::sample(&reference, 0.0);
                     let q0 = q0.map_or(Ok(r0.q), |v| exact::<$n>("q0", v))?;
                     let qd0 = qd0.map_or(Ok(r0.qd), |v| exact::<$n>("qd0", v))?;

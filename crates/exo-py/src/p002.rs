@@ -1,5 +1,5 @@
 //! Paper 002's wing from Python: M1-M3 on any arm of 1 to 7 joints (the paper's 4-joint arm
-//! by default) and the tracking run (section IV.A; the general `sim::run_arm_tracking` for
+//! by default) and the tracking run (section IV.A; the general `sim::run_joint_tracking` for
 //! another joint count), the interaction loop, its device-side controller and the sEMG
 //! processing (section IV.B). Every default and rule lives in `exo_core::papers::p002` or the
 //! general rooms; this file converts, delegates and maps errors. The user docs are in
@@ -9,14 +9,15 @@ use exo_core::control::{ArmPdGravity, Controller, PpcGains, PpcNodes, PpcSetting
 use exo_core::interaction::{
     EmgProcessor, EmgSettings, EmgSynth, HumanParams, StiffnessMap, CHANNELS,
 };
+use exo_core::model::serial_arm::join_state;
 use exo_core::model::SerialArm;
 use exo_core::papers::p002::tracking::TrackingReference;
 use exo_core::papers::p002::{
     self, interaction, ArmPpc, DesiredTrajectory, HriConfig, HriController, HriLog, HriParams,
     Strategy, TrackingLaw, TrackingRun, TrackingSpec,
 };
-use exo_core::reference::{FourierReference, JointTrajectory, ReferenceSignal};
-use exo_core::sim::{run_arm_tracking, ArmRunSpec, RunSummary, TrajectoryLog};
+use exo_core::reference::{JointReference, JointTrajectory, ReferenceSignal};
+use exo_core::sim::{run_joint_tracking, JointRunSpec, RunChecks, RunSummary, TrajectoryLog};
 use nalgebra::SVector;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -26,10 +27,11 @@ use pyo3::IntoPyObjectExt;
 use crate::arm::{sized_from, with_sized, AnyArm, PySerialArm};
 use crate::convert::{
     broadcast, core_err, count_arg, exact, flag, for_entries, getters, given, keywords,
-    keywords_dict, matrix, repr_of, scalar, set_entries, set_keywords, svector_to_numpy, to_numpy1,
+    keywords_dict, repr_of, scalar, set_entries, set_keywords, svector_to_numpy, to_numpy1,
     to_numpy2, type_err, value_err, Arg, Arr, Columns, Keyword, OptArg, PyArr, ToPython,
 };
 use crate::errors::BindResult;
+use crate::reference::joint_reference;
 use crate::results::{fields_by_name, RunOutcome, RunStatus};
 
 /// The nominal arm `model` of a paper preset (paper 002's laws are written for its 4 joints),
@@ -414,99 +416,26 @@ const TRACKING: [Keyword<TrackingSpec>; 7] = keywords![
     "log_every": log_every = |n, v| count_arg(n, v, 0, 1 << 62);
 ];
 
-/// The most harmonics a Fourier reference of :func:`simulate_arm` takes.
-const MAX_HARMONICS: usize = 64;
-
-/// A Fourier series of `N` joints by key (``reference=`` of :func:`simulate_arm` on an arm
-/// other than paper 002's): `cos`, `sin` one row per harmonic.
-#[derive(Debug, Clone, PartialEq)]
-struct Fourier<const N: usize> {
-    period: f64,
-    offset: SVector<f64, N>,
-    cos: Vec<SVector<f64, N>>,
-    sin: Vec<SVector<f64, N>>,
-}
-
-/// One harmonic (a scalar or `N` values) or `(harmonics, N)` coefficients.
-fn harmonics<const N: usize>(name: &str, v: Arg) -> PyResult<Vec<SVector<f64, N>>> {
-    let one = match broadcast::<N>(name, v) {
-        Ok(row) => return Ok(vec![row]),
-        Err(e) => e,
-    };
-    let (rows, data) = match matrix(name, v, N) {
-        Ok(m) => m,
-        // Not 2-D: the vector's error says what is wrong.
-        Err(e) if e.is_instance_of::<PyTypeError>(v.py()) => return Err(one),
-        Err(e) => return Err(e),
-    };
-    if !(1..=MAX_HARMONICS).contains(&rows) {
-        let reason = format!("expected 1 to {MAX_HARMONICS} harmonics (rows), got {rows}");
-        return Err(value_err(name, reason));
-    }
-    Ok(data
-        .chunks_exact(N)
-        .map(SVector::from_column_slice)
-        .collect())
-}
-
-fn fourier_keys<const N: usize>() -> [Keyword<Fourier<N>>; 4] {
-    keywords![
-        [period] = scalar;
-        [offset] = broadcast::<N>;
-        [cos, sin] = harmonics::<N>;
-    ]
-}
-
-/// The reference argument of a run on an `N`-joint arm: a dict of a Fourier series, or a
-/// ``GaitReference`` (2 joints).
-fn fourier_arg<const N: usize>(name: &str, v: Arg) -> PyResult<FourierReference<N>> {
-    if let Ok(gait) = v.extract::<crate::reference::PyGaitReference>() {
-        if N != 2 {
-            let reason = format!("a GaitReference has 2 joints, the arm {N}");
-            return Err(value_err(name, reason));
-        }
-        let g = &gait.inner;
-        let rows = |r: &[SVector<f64, 2>]| {
-            r.iter()
-                .map(|c| SVector::<f64, N>::from_fn(|i, _| c[i]))
-                .collect()
-        };
-        let offset = SVector::<f64, N>::from_fn(|i, _| g.offset()[i]);
-        let (cos, sin) = (rows(g.cos_coefficients()), rows(g.sin_coefficients()));
-        return FourierReference::new(g.period(), offset, cos, sin).map_err(core_err);
-    }
-    let mut f = Fourier::<N> {
-        period: DesiredTrajectory::default().period,
-        offset: SVector::zeros(),
-        cos: Vec::new(),
-        sin: Vec::new(),
-    };
-    set_entries(&mut f, name, v, &fourier_keys::<N>(), false)?;
-    // One of `cos`, `sin` alone: the other is zero on as many harmonics.
-    match (f.cos.len(), f.sin.len()) {
-        (0, h) => f.cos = vec![SVector::zeros(); h],
-        (h, 0) => f.sin = vec![SVector::zeros(); h],
-        _ => {}
-    }
-    FourierReference::new(f.period, f.offset, f.cos, f.sin).map_err(core_err)
-}
-
 /// :func:`simulate_arm`'s settings on an `N`-joint arm other than paper 002's.
 struct GeneralRun<const N: usize> {
-    spec: ArmRunSpec<N>,
+    duration: f64,
+    dt: f64,
     q0: Option<SVector<f64, N>>,
-    reference: Option<FourierReference<N>>,
+    qd0: SVector<f64, N>,
+    u_limit: f64,
+    log_every: usize,
+    reference: Option<JointReference<N>>,
 }
 
 fn general_keys<const N: usize>() -> [Keyword<GeneralRun<N>>; 7] {
     keywords![
-        "duration": spec.duration = scalar;
-        "dt": spec.dt = scalar;
+        "duration": duration = scalar;
+        "dt": dt = scalar;
         "q0": q0 = |n, v| exact::<N>(n, v).map(Some);
-        "qd0": spec.qd0 = exact::<N>;
-        "u_limit": spec.u_limit = scalar;
-        "reference": reference = |n, v| fourier_arg::<N>(n, v).map(Some), write_only;
-        "log_every": spec.log_every = |n, v| count_arg(n, v, 0, 1 << 62);
+        "qd0": qd0 = exact::<N>;
+        "u_limit": u_limit = scalar;
+        "reference": reference = |n, v| joint_reference::<N>(n, v).map(Some), write_only;
+        "log_every": log_every = |n, v| count_arg(n, v, 0, 1 << 62);
     ]
 }
 
@@ -533,15 +462,12 @@ where
     })?;
     let paper = TrackingSpec::default();
     let mut run = GeneralRun::<N> {
-        spec: ArmRunSpec {
-            duration: paper.duration,
-            dt: paper.dt,
-            q0: SVector::zeros(),
-            qd0: SVector::zeros(),
-            u_limit: paper.u_limit,
-            log_every: paper.log_every,
-        },
+        duration: paper.duration,
+        dt: paper.dt,
         q0: None,
+        qd0: SVector::zeros(),
+        u_limit: paper.u_limit,
+        log_every: paper.log_every,
         reference: None,
     };
     let what = "simulate_arm argument";
@@ -550,11 +476,19 @@ where
         let reason = format!("required for a {N}-joint arm (eq. (44) is paper 002's 4 joints)");
         value_err("reference", reason)
     })?;
-    let mut spec = run.spec;
-    spec.q0 = run.q0.unwrap_or(reference.sample(0.0).q);
+    let q0 = run.q0.unwrap_or(reference.sample(0.0).q);
+    let spec = JointRunSpec::<N, NX> {
+        duration: run.duration,
+        dt: run.dt,
+        x0: join_state(&q0, &run.qd0),
+        u_limit: SVector::repeat(run.u_limit),
+        log_every: run.log_every,
+        checks: RunChecks::default(),
+    };
     spec.validate()?;
+    let limits = *plant.limits();
     let (out, law) = crate::guard::interruptible(py, move || {
-        let out = run_arm_tracking(&plant, &mut law, &reference, &spec);
+        let out = run_joint_tracking(&plant, &mut law, &reference, &limits, &spec);
         (out, law)
     })?;
     let out = out?;

@@ -13,10 +13,11 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    core_err, exact, getters, matrix, name_of, named, refuse_complex, shape_err, to_numpy1,
-    to_numpy2, type_err, value_err, vector, Arg,
+    broadcast, core_err, exact, getters, keywords, matrix, name_of, named, refuse_complex, scalar,
+    set_entries, shape_err, to_numpy1, to_numpy2, type_err, value_err, vector, Arg, Keyword,
 };
 use crate::errors::BindResult;
+use pyo3::exceptions::PyTypeError;
 
 /// Names of the rows of a reference sample, in order.
 pub const DERIVATIVE_NAMES: [&str; 5] = ["q", "qd", "qdd", "qddd", "qdddd"];
@@ -343,6 +344,91 @@ pub fn leg_reference(obj: Arg) -> PyResult<JointReference<2>> {
             "an exoctl.GaitReference or a 2-joint exoctl.PiecewiseReference",
         )),
     }
+}
+
+/// The most harmonics a Fourier reference of joint run takes.
+const MAX_HARMONICS: usize = 64;
+
+/// A Fourier series of `N` joints by key (``reference=`` of a joint run): `cos`, `sin` one row per harmonic.
+#[derive(Debug, Clone, PartialEq)]
+struct Fourier<const N: usize> {
+    period: f64,
+    offset: SVector<f64, N>,
+    cos: Vec<SVector<f64, N>>,
+    sin: Vec<SVector<f64, N>>,
+}
+
+/// One harmonic (a scalar or `N` values) or `(harmonics, N)` coefficients.
+fn harmonics<const N: usize>(name: &str, v: Arg) -> PyResult<Vec<SVector<f64, N>>> {
+    let one = match broadcast::<N>(name, v) {
+        Ok(row) => return Ok(vec![row]),
+        Err(e) => e,
+    };
+    let (rows, data) = match matrix(name, v, N) {
+        Ok(m) => m,
+        // Not 2-D: the vector's error says what is wrong.
+        Err(e) if e.is_instance_of::<PyTypeError>(v.py()) => return Err(one),
+        Err(e) => return Err(e),
+    };
+    if !(1..=MAX_HARMONICS).contains(&rows) {
+        let reason = format!("expected 1 to {MAX_HARMONICS} harmonics (rows), got {rows}");
+        return Err(value_err(name, reason));
+    }
+    Ok(data
+        .chunks_exact(N)
+        .map(SVector::from_column_slice)
+        .collect())
+}
+
+fn fourier_keys<const N: usize>() -> [Keyword<Fourier<N>>; 4] {
+    keywords![
+        [period] = scalar;
+        [offset] = broadcast::<N>;
+        [cos, sin] = harmonics::<N>;
+    ]
+}
+
+/// The reference argument of a joint run of `N` joints (an arm's, a chain's): a
+/// ``PiecewiseReference`` of `N` joints (a spline or a recording), a dict of a Fourier series
+/// (``period``, default `2 pi`; ``offset``; ``cos`` and ``sin``, one harmonic or one row per
+/// harmonic), or a ``GaitReference`` (2 joints).
+pub fn joint_reference<const N: usize>(name: &str, v: Arg) -> PyResult<JointReference<N>> {
+    if let Ok(p) = v.extract::<PyPiecewiseReference>() {
+        return Ok(p.fixed::<N>(name)?.into());
+    }
+    fourier_arg::<N>(name, v).map(JointReference::from)
+}
+
+fn fourier_arg<const N: usize>(name: &str, v: Arg) -> PyResult<FourierReference<N>> {
+    if let Ok(gait) = v.extract::<PyGaitReference>() {
+        if N != 2 {
+            let reason = format!("a GaitReference has 2 joints, the run {N}");
+            return Err(value_err(name, reason));
+        }
+        let g = &gait.inner;
+        let rows = |r: &[SVector<f64, 2>]| {
+            r.iter()
+                .map(|c| SVector::<f64, N>::from_fn(|i, _| c[i]))
+                .collect()
+        };
+        let offset = SVector::<f64, N>::from_fn(|i, _| g.offset()[i]);
+        let (cos, sin) = (rows(g.cos_coefficients()), rows(g.sin_coefficients()));
+        return FourierReference::new(g.period(), offset, cos, sin).map_err(core_err);
+    }
+    let mut f = Fourier::<N> {
+        period: std::f64::consts::TAU,
+        offset: SVector::zeros(),
+        cos: Vec::new(),
+        sin: Vec::new(),
+    };
+    set_entries(&mut f, name, v, &fourier_keys::<N>(), false)?;
+    // One of `cos`, `sin` alone: the other is zero on as many harmonics.
+    match (f.cos.len(), f.sin.len()) {
+        (0, h) => f.cos = vec![SVector::zeros(); h],
+        (h, 0) => f.sin = vec![SVector::zeros(); h],
+        _ => {}
+    }
+    FourierReference::new(f.period, f.offset, f.cos, f.sin).map_err(core_err)
 }
 
 /// Registers the reference classes.

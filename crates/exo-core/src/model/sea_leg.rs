@@ -314,7 +314,7 @@ impl ChainLinks<2> for LegLinks {
 }
 
 /// The SEA leg plant of paper 001, `Plant<8, 2>`: its preset of the general
-/// [`SeaChain`](super::sea_chain::SeaChain), with the closed-form link side [`LegLinks`]
+/// [`SeaChain`], with the closed-form link side [`LegLinks`]
 /// and Table 2's actuators. The input is the motor torque `tau` (2).
 pub type SeaLeg = SeaChain<2, LegLinks>;
 

@@ -3,14 +3,12 @@
 //! closed-loop linearisation (the Jacobians of [`ClosedLoop`]), written against the plant and controller traits (never against
 //! a law or a paper). A paper's own set-ups (paper 001's two-rate loop) live in its wing.
 
-pub mod arm_run;
 pub mod continuous;
 pub mod engine;
 pub mod integrator;
 pub mod joint_run;
 pub mod sensor;
 
-pub use arm_run::{run_arm_tracking, ArmRun, ArmRunSpec};
 pub use continuous::{simulate_continuous, ClosedLoop};
 pub use engine::{
     simulate, IdentitySensor, LeadingStateSensor, RunChecks, RunStatus, RunSummary, Sensor,
