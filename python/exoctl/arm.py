@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from exoctl import _core
 from exoctl._validate import integer, warn_status
-from exoctl.response import TimeResponse, labels, outcome_fields
+from exoctl.response import JointTracking, labels, outcome_fields
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack
@@ -38,7 +38,7 @@ _JOINTS = ("1", "2", "3", "4")
 
 
 @dataclass(frozen=True)
-class ArmResult(TimeResponse):
+class ArmResult(JointTracking):
     """One run of the tracking loop.
 
     Attributes
@@ -81,22 +81,6 @@ class ArmResult(TimeResponse):
     initial_error: FloatArray
     status_at: float | None = None
     events: dict[str, float] | None = None
-
-    @property
-    def error(self) -> FloatArray:
-        """(n, dof) tracking error ``e = q - q_c``."""
-        return self.q - self.q_ref
-
-    def rmse(self, t_from: float = 0.0) -> FloatArray:
-        """(dof,) root-mean-square error per joint over ``t >= t_from`` (the paper's RMSE)."""
-        mask = self.t >= t_from
-        if not np.any(mask):
-            raise _core.InvalidArgumentError(f"t_from: no samples at or after {t_from}")
-        return np.asarray(np.sqrt(np.mean(self.error[mask] ** 2, axis=0)))
-
-    def peak_torque(self) -> FloatArray:
-        """(dof,) largest applied ``|tau|`` per joint, N m."""
-        return np.asarray(np.max(np.abs(self.u), axis=0))
 
 
 @cache

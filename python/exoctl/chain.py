@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from exoctl import _core
 from exoctl._validate import integer, warn_status
-from exoctl.response import TimeResponse, labels, outcome_fields
+from exoctl.response import JointTracking, labels, outcome_fields
 
 __all__ = ["ChainResult", "simulate_chain"]
 
@@ -27,7 +27,7 @@ FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
-class ChainResult(TimeResponse):
+class ChainResult(JointTracking):
     """One tracking run of a series-elastic chain.
 
     Attributes
@@ -62,18 +62,6 @@ class ChainResult(TimeResponse):
     saturated_samples: int
     status_at: float | None = None
     events: dict[str, float] | None = None
-
-    @property
-    def error(self) -> FloatArray:
-        """(n, dof) tracking error ``e = q - q_ref``."""
-        return self.q - self.q_ref
-
-    def rmse(self, t_from: float = 0.0) -> FloatArray:
-        """(dof,) root-mean-square error per joint over ``t >= t_from``."""
-        mask = self.t >= t_from
-        if not np.any(mask):
-            raise _core.InvalidArgumentError(f"t_from: no samples at or after {t_from}")
-        return np.asarray(np.sqrt(np.mean(self.error[mask] ** 2, axis=0)))
 
 
 @cache

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
-__all__ = ["Columns", "TimeResponse", "labels", "outcome_fields"]
+__all__ = ["Columns", "JointTracking", "TimeResponse", "labels", "outcome_fields"]
 
 FloatArray = NDArray[np.float64]
 Response = TypeVar("Response", bound="TimeResponse")
@@ -171,6 +171,31 @@ class TimeResponse:
             fig.savefig(path, dpi=120)
             plt.close(fig)
         return fig
+
+
+class JointTracking(TimeResponse):
+    """A joint-space tracking run's error measures (an arm's, a chain's): the subclass has
+    ``q`` and ``q_ref`` (n, dof) and ``u`` (n, dof)."""
+
+    q: FloatArray
+    q_ref: FloatArray
+    u: FloatArray
+
+    @property
+    def error(self) -> FloatArray:
+        """(n, dof) tracking error ``e = q - q_ref``."""
+        return self.q - self.q_ref
+
+    def rmse(self, t_from: float = 0.0) -> FloatArray:
+        """(dof,) root-mean-square error per joint over ``t >= t_from``."""
+        mask = self.t >= t_from
+        if not np.any(mask):
+            raise _core.InvalidArgumentError(f"t_from: no samples at or after {t_from}")
+        return np.asarray(np.sqrt(np.mean(self.error[mask] ** 2, axis=0)))
+
+    def peak_torque(self) -> FloatArray:
+        """(dof,) largest applied ``|tau|`` per joint, N m."""
+        return np.asarray(np.max(np.abs(self.u), axis=0))
 
 
 class Columns:

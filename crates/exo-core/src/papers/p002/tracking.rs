@@ -12,8 +12,10 @@ use crate::control::{ArmPdGravity, Controller, PpcStatus};
 use crate::error::{ensure_finite, ensure_positive, Result};
 use crate::model::serial_arm::join_state;
 use crate::model::SerialArm;
-use crate::reference::{FourierReference, JointReference, JointTrajectory, ReferenceSignal};
-use crate::sim::{simulate, IdentitySensor, Rk4, RunChecks, RunSummary, SimConfig, TrajectoryLog};
+use crate::reference::{FourierReference, JointReference, JointTrajectory};
+use crate::sim::{
+    run_joint_tracking, JointRun, JointRunSpec, RunChecks, RunSummary, SimConfig, TrajectoryLog,
+};
 
 type V4 = SVector<f64, 4>;
 
@@ -159,22 +161,16 @@ fn run_law<C: Controller<8, 4, Reference = JointTrajectory<4>>>(
     law: &mut C,
     reference: &JointReference<4>,
     spec: &TrackingSpec,
-) -> Result<(RunSummary, TrajectoryLog)> {
-    let config = spec.config()?;
-    let mut log = TrajectoryLog::try_new(config.counts()?.rows, 8, 4, 0)?;
-    let x0: SVector<f64, 8> = join_state(&spec.q0, &spec.qd0);
-    let summary = simulate(
-        plant,
-        law,
-        reference,
-        &mut IdentitySensor,
-        &mut Rk4,
-        &x0,
-        &V4::repeat(spec.u_limit),
-        &config,
-        &mut log,
-    )?;
-    Ok((summary, log))
+) -> Result<JointRun> {
+    let general = JointRunSpec::<4, 8> {
+        duration: spec.duration,
+        dt: spec.dt,
+        x0: join_state(&spec.q0, &spec.qd0),
+        u_limit: V4::repeat(spec.u_limit),
+        log_every: spec.log_every,
+        checks: RunChecks::default(),
+    };
+    run_joint_tracking(plant, law, reference, plant.limits(), &general)
 }
 
 /// Runs `law` on `plant` as `spec` says and classifies the run.
@@ -185,39 +181,20 @@ pub fn run_tracking(
 ) -> Result<TrackingRun> {
     spec.validate()?;
     let reference = spec.reference.signal()?;
-    let (mut summary, log) = match law {
+    // The general joint run (section IV.A's loop is it on the 4-joint arm).
+    let run = match law {
         TrackingLaw::Pd(c) => run_law(plant, c, &reference, spec)?,
         TrackingLaw::Ppc(p) => each_arm_ppc!(p, c => run_law(plant, c, &reference, spec)?),
     };
-    let rows = log.rows();
-    let mut q_ref = Vec::with_capacity(rows * 4);
-    let mut qd_ref = Vec::with_capacity(rows * 4);
-    for t in log.t.iter() {
-        let s = reference.sample(*t);
-        q_ref.extend_from_slice(s.q.as_slice());
-        qd_ref.extend_from_slice(s.qd.as_slice());
-    }
-    let checks = RunChecks::default();
-    let limit = [spec.u_limit; 4];
-    summary.check_log(&log, &[0, 1, 2, 3], &[4, 5, 6, 7], &limit, &checks);
-    summary.check_tracking(
-        &log,
-        |i| {
-            (0..4)
-                .map(|j| (q_ref[i * 4 + j] - log.x[i * 8 + j]).abs())
-                .fold(0.0, f64::max)
-        },
-        &checks,
-    );
     let ppc = match law {
         TrackingLaw::Pd(_) => None,
         TrackingLaw::Ppc(p) => Some((p.status(), p.initial_error())),
     };
     Ok(TrackingRun {
-        summary,
-        log,
-        q_ref,
-        qd_ref,
+        summary: run.summary,
+        log: run.log,
+        q_ref: run.q_ref,
+        qd_ref: run.qd_ref,
         ppc,
     })
 }
