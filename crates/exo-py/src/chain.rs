@@ -1,6 +1,6 @@
 //! `exoctl.SeaChain`: series elastic actuators on an `exoctl.SerialArm` of 1 to 7 joints
-//! (`exo_core::model::SeaChain`). [`AnyChain`] holds one of the seven sizes and `with_chain!`
-//! dispatches on it. The user docs are in `_core.pyi`.
+//! (`exo_core::model::SeaChain`). [`AnyChain`] holds one of the seven sizes and `with_sized!` (the arm
+//! binding's) dispatches on it, its `L = 4 N` being the chain's state size. The user docs are in `_core.pyi`.
 
 use exo_core::control::{sampled, Controller, PdGravity, PdGravityGains, Pid, PidGains, Sampled};
 use exo_core::model::{Plant, SeaActuators, SeaChain, SerialArm};
@@ -9,10 +9,10 @@ use pyo3::types::PyDict;
 
 use exo_core::sim::{run_joint_tracking, JointRun, JointRunSpec, RunChecks};
 
-use crate::arm::{AnyArm, PySerialArm};
+use crate::arm::{with_sized, AnyArm, PySerialArm};
 use crate::convert::{
-    core_err, count_arg, exact, getters, scalar, type_err, value_err, Arg, Columns, OptArg,
-    ToPython,
+    broadcast, core_err, count_arg, exact, getters, given, scalar, type_err, value_err, Arg,
+    Columns, OptArg, ToPython,
 };
 use crate::errors::BindResult;
 use crate::reference::joint_reference;
@@ -38,29 +38,6 @@ pub enum AnyChain {
     J7(SeaChain<7, SerialArm<7>>),
 }
 
-/// `with_chain!(chain, c, N, NX => body)`: `body` with `c` the chain of its size, `N` its joint
-/// count and `NX` its state size (`4 N`) as constants.
-macro_rules! with_chain {
-    ($chain:expr, $c:ident, $n:ident, $nx:ident => $body:expr) => {
-        match $chain {
-            AnyChain::J1($c) => with_chain!(@ 1, 4, $n, $nx, $body),
-            AnyChain::J2($c) => with_chain!(@ 2, 8, $n, $nx, $body),
-            AnyChain::J3($c) => with_chain!(@ 3, 12, $n, $nx, $body),
-            AnyChain::J4($c) => with_chain!(@ 4, 16, $n, $nx, $body),
-            AnyChain::J5($c) => with_chain!(@ 5, 20, $n, $nx, $body),
-            AnyChain::J6($c) => with_chain!(@ 6, 24, $n, $nx, $body),
-            AnyChain::J7($c) => with_chain!(@ 7, 28, $n, $nx, $body),
-        }
-    };
-    (@ $v:literal, $vx:literal, $n:ident, $nx:ident, $body:expr) => {{
-        #[allow(dead_code)]
-        const $n: usize = $v;
-        #[allow(dead_code)]
-        const $nx: usize = $vx;
-        $body
-    }};
-}
-
 /// The chain's actuators from the constructor's keywords: each a scalar (every joint) or one
 /// value per joint.
 struct ActuatorArgs<'a, 'py> {
@@ -71,21 +48,18 @@ struct ActuatorArgs<'a, 'py> {
     torque_limit: Arg<'a, 'py>,
 }
 
-/// A scalar or `N` values, named `name`.
-fn per_joint<const N: usize>(name: &str, v: Arg) -> PyResult<nalgebra::SVector<f64, N>> {
-    crate::convert::broadcast::<N>(name, v)
+/// A scalar or `N` values named `name`, zero when omitted.
+fn or_zero<const N: usize>(name: &str, v: OptArg) -> PyResult<nalgebra::SVector<f64, N>> {
+    Ok(given(name, v, broadcast::<N>)?.unwrap_or_else(nalgebra::SVector::zeros))
 }
 
 fn actuators<const N: usize>(a: &ActuatorArgs) -> PyResult<SeaActuators<N>> {
-    let zero = |name: &str, v: OptArg| {
-        v.map_or(Ok(nalgebra::SVector::zeros()), |v| per_joint::<N>(name, v))
-    };
     Ok(SeaActuators {
-        stiffness: per_joint("stiffness", a.stiffness)?,
-        motor_inertia: per_joint("motor_inertia", a.motor_inertia)?,
-        motor_damping: zero("motor_damping", a.motor_damping)?,
-        link_damping: zero("link_damping", a.link_damping)?,
-        torque_limit: per_joint("torque_limit", a.torque_limit)?,
+        stiffness: broadcast("stiffness", a.stiffness)?,
+        motor_inertia: broadcast("motor_inertia", a.motor_inertia)?,
+        motor_damping: or_zero("motor_damping", a.motor_damping)?,
+        link_damping: or_zero("link_damping", a.link_damping)?,
+        torque_limit: broadcast("torque_limit", a.torque_limit)?,
     })
 }
 
@@ -150,7 +124,7 @@ impl PySeaChain {
     /// Number of joints.
     #[getter]
     fn dof(&self) -> usize {
-        with_chain!(&self.inner, _c, N, _NX => N)
+        with_sized!(&self.inner, AnyChain, _c, N, _ARM, _NX => N)
     }
 
     /// Number of states (``4 dof``: ``[q, qd, q_m, qd_m]``).
@@ -164,7 +138,7 @@ impl PySeaChain {
     #[getter]
     fn actuators<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
         let d = pyo3::types::PyDict::new(py);
-        with_chain!(&self.inner, c, _N, _NX => {
+        with_sized!(&self.inner, AnyChain, c, _N, _ARM, _NX => {
             let a = c.actuators();
             d.set_item("stiffness", a.stiffness.to_python(py)?)?;
             d.set_item("motor_inertia", a.motor_inertia.to_python(py)?)?;
@@ -179,7 +153,7 @@ impl PySeaChain {
     #[pyo3(signature = (x, tau, t = 0.0))]
     fn derivative<'py>(&self, x: Arg<'_, 'py>, tau: Arg, t: f64) -> PyResult<Bound<'py, PyAny>> {
         let py = x.py();
-        with_chain!(&self.inner, c, N, NX => {
+        with_sized!(&self.inner, AnyChain, c, N, _ARM, NX => {
             let (x, tau) = (exact::<NX>("x", x)?, exact::<N>("tau", tau)?);
             c.checked_derivative(t, &x, &tau).map_err(core_err)?.to_python(py)
         })
@@ -189,7 +163,7 @@ impl PySeaChain {
     /// gravity (``qd`` defaults to zero).
     #[pyo3(signature = (q, qd = None))]
     fn state_on<'py>(&self, py: Python<'py>, q: Arg, qd: OptArg) -> PyResult<Bound<'py, PyAny>> {
-        with_chain!(&self.inner, c, N, _NX => {
+        with_sized!(&self.inner, AnyChain, c, N, _ARM, _NX => {
             let q = exact::<N>("q", q)?;
             let qd = qd.map_or(Ok(nalgebra::SVector::zeros()), |v| exact::<N>("qd", v))?;
             c.state_on(&q, &qd).to_python(py)
@@ -198,12 +172,12 @@ impl PySeaChain {
 
     /// The spring torque ``K (q_m - q)`` of a state, shape (dof,).
     fn spring_torque<'py>(&self, py: Python<'py>, x: Arg) -> PyResult<Bound<'py, PyAny>> {
-        with_chain!(&self.inner, c, _N, NX => c.spring_torque(&exact::<NX>("x", x)?).to_python(py))
+        with_sized!(&self.inner, AnyChain, c, _N, _ARM, NX => c.spring_torque(&exact::<NX>("x", x)?).to_python(py))
     }
 
     /// The link accelerations of a state, shape (dof,).
     fn link_acceleration<'py>(&self, py: Python<'py>, x: Arg) -> PyResult<Bound<'py, PyAny>> {
-        with_chain!(&self.inner, c, _N, NX => {
+        with_sized!(&self.inner, AnyChain, c, _N, _ARM, NX => {
             let qdd = c.link_acceleration(&exact::<NX>("x", x)?);
             if !qdd.iter().all(|v| v.is_finite()) {
                 return Err(value_err("x", "the link inertia matrix is singular at this state"));
@@ -214,11 +188,11 @@ impl PySeaChain {
 
     /// Total mechanical energy of a state (link and motor kinetic, spring, gravity), J.
     fn energy<'py>(&self, py: Python<'py>, x: Arg) -> PyResult<Bound<'py, PyAny>> {
-        with_chain!(&self.inner, c, _N, NX => c.energy(&exact::<NX>("x", x)?).to_python(py))
+        with_sized!(&self.inner, AnyChain, c, _N, _ARM, NX => c.energy(&exact::<NX>("x", x)?).to_python(py))
     }
 
     fn __repr__(&self) -> String {
-        let k = with_chain!(&self.inner, c, _N, _NX => c.actuators().stiffness.as_slice().to_vec());
+        let k = with_sized!(&self.inner, AnyChain, c, _N, _ARM, _NX => c.actuators().stiffness.as_slice().to_vec());
         format!("SeaChain({} joints, stiffness={k:?} N m/rad)", self.dof())
     }
 }
@@ -239,29 +213,37 @@ macro_rules! chain_laws {
         }
 
         impl AnyChainLaw {
-            fn pd_gravity(chain: &AnyChain, g: &LawArgs) -> BindResult<Self> {
+            fn pd_gravity(
+                chain: &AnyChain,
+                kp: Arg,
+                kd: Arg,
+                motor_damping: OptArg,
+                tau_max: OptArg,
+            ) -> BindResult<Self> {
                 Ok(match chain {
                     $(AnyChain::$variant(c) => {
                         let gains = PdGravityGains::<$n> {
-                            kp: per_joint("kp", g.get("kp")?)?,
-                            kd: per_joint("kd", g.get("kd")?)?,
-                            motor_damping: g.optional::<$n>("motor_damping")?,
+                            kp: broadcast("kp", kp)?,
+                            kd: broadcast("kd", kd)?,
+                            motor_damping: or_zero("motor_damping", motor_damping)?,
                         };
-                        let limit = g.limit(&c.actuators().torque_limit)?;
+                        let limit = given("tau_max", tau_max, broadcast::<$n>)?
+                            .unwrap_or(c.actuators().torque_limit);
                         AnyChainLaw::$pd(sampled(PdGravity::with_limits(gains, *c, &limit)?))
                     })+
                 })
             }
 
-            fn pid(chain: &AnyChain, g: &LawArgs) -> BindResult<Self> {
+            fn pid(chain: &AnyChain, kp: Arg, ki: Arg, kd: Arg, tau_max: OptArg) -> BindResult<Self> {
                 Ok(match chain {
                     $(AnyChain::$variant(c) => {
                         let gains = PidGains::<$n> {
-                            kp: per_joint("kp", g.get("kp")?)?,
-                            ki: per_joint("ki", g.get("ki")?)?,
-                            kd: per_joint("kd", g.get("kd")?)?,
+                            kp: broadcast("kp", kp)?,
+                            ki: broadcast("ki", ki)?,
+                            kd: broadcast("kd", kd)?,
                         };
-                        let limit = g.limit(&c.actuators().torque_limit)?;
+                        let limit = given("tau_max", tau_max, broadcast::<$n>)?
+                            .unwrap_or(c.actuators().torque_limit);
                         AnyChainLaw::$pid(sampled(Pid::with_limits(gains, &limit)?))
                     })+
                 })
@@ -280,16 +262,18 @@ macro_rules! chain_laws {
             }
 
             fn step<'py>(&mut self, py: Python<'py>, t: f64, y: Arg, r: Arg) -> PyResult<Bound<'py, PyAny>> {
+                // The same conversion and call for either law of a size.
+                macro_rules! step_at {
+                    ($c:expr, $size:literal, $state:literal) => {{
+                        let y = exact::<$state>("y", y)?;
+                        let r = crate::reference::joint_rows::<$size>(r)?;
+                        $c.step(t, &y, &r).to_python(py)
+                    }};
+                }
                 match self {
                     $(
-                        AnyChainLaw::$pd(c) => {
-                            let (y, r) = (exact::<$nx>("y", y)?, crate::reference::joint_rows::<$n>(r)?);
-                            c.step(t, &y, &r).to_python(py)
-                        }
-                        AnyChainLaw::$pid(c) => {
-                            let (y, r) = (exact::<$nx>("y", y)?, crate::reference::joint_rows::<$n>(r)?);
-                            c.step(t, &y, &r).to_python(py)
-                        }
+                        AnyChainLaw::$pd(c) => step_at!(c, $n, $nx),
+                        AnyChainLaw::$pid(c) => step_at!(c, $n, $nx),
                     )+
                 }
             }
@@ -335,41 +319,6 @@ chain_laws!(
     (7, 28, J7, Pd7, Pid7)
 );
 
-/// A law constructor's keyword arguments by name.
-struct LawArgs<'a, 'py> {
-    given: &'a [(&'static str, OptArg<'a, 'py>)],
-}
-
-impl<'a, 'py> LawArgs<'a, 'py> {
-    fn lookup(&self, name: &str) -> OptArg<'a, 'py> {
-        self.given
-            .iter()
-            .find(|(n, _)| *n == name)
-            .and_then(|(_, v)| *v)
-    }
-
-    /// A required gain.
-    fn get(&self, name: &str) -> PyResult<Arg<'a, 'py>> {
-        self.lookup(name)
-            .ok_or_else(|| value_err(name, "is required (a scalar or one value per joint)"))
-    }
-
-    /// An optional gain, zero when omitted.
-    fn optional<const N: usize>(&self, name: &str) -> PyResult<nalgebra::SVector<f64, N>> {
-        self.lookup(name)
-            .map_or(Ok(nalgebra::SVector::zeros()), |v| per_joint::<N>(name, v))
-    }
-
-    /// `tau_max`, the chain's torque limit when omitted.
-    fn limit<const N: usize>(
-        &self,
-        default: &nalgebra::SVector<f64, N>,
-    ) -> PyResult<nalgebra::SVector<f64, N>> {
-        self.lookup("tau_max")
-            .map_or(Ok(*default), |v| per_joint::<N>("tau_max", v))
-    }
-}
-
 /// A law for a series-elastic chain of any size, steppable from a device loop.
 #[pyclass(name = "ChainLaw", module = "exoctl._core", from_py_object)]
 #[derive(Clone)]
@@ -389,15 +338,8 @@ impl PyChainLaw {
         motor_damping: OptArg<'_, 'py>,
         tau_max: OptArg<'_, 'py>,
     ) -> BindResult<Self> {
-        let given = [
-            ("kp", Some(kp)),
-            ("kd", Some(kd)),
-            ("motor_damping", motor_damping),
-            ("tau_max", tau_max),
-        ];
-        let args = LawArgs { given: &given };
         Ok(Self {
-            inner: AnyChainLaw::pd_gravity(&chain.inner, &args)?,
+            inner: AnyChainLaw::pd_gravity(&chain.inner, kp, kd, motor_damping, tau_max)?,
         })
     }
 
@@ -411,15 +353,8 @@ impl PyChainLaw {
         kd: Arg<'_, 'py>,
         tau_max: OptArg<'_, 'py>,
     ) -> BindResult<Self> {
-        let given = [
-            ("kp", Some(kp)),
-            ("ki", Some(ki)),
-            ("kd", Some(kd)),
-            ("tau_max", tau_max),
-        ];
-        let args = LawArgs { given: &given };
         Ok(Self {
-            inner: AnyChainLaw::pid(&chain.inner, &args)?,
+            inner: AnyChainLaw::pid(&chain.inner, kp, ki, kd, tau_max)?,
         })
     }
 
@@ -508,7 +443,8 @@ macro_rules! simulate_sizes {
                     let r0 = exo_core::reference::ReferenceSignal::sample(&reference, 0.0);
                     let q0 = q0.map_or(Ok(r0.q), |v| exact::<$n>("q0", v))?;
                     let qd0 = qd0.map_or(Ok(r0.qd), |v| exact::<$n>("qd0", v))?;
-                    let u_limit = u_limit.map_or(Ok(c.actuators().torque_limit), |v| per_joint::<$n>("u_limit", v))?;
+                    let u_limit = given("u_limit", u_limit, broadcast::<$n>)?
+                        .unwrap_or(c.actuators().torque_limit);
                     let spec = JointRunSpec::<$n, $nx> {
                         duration,
                         dt,
