@@ -248,6 +248,62 @@ fn sea_chain_derivative_and_laws_do_not_allocate() {
     assert_eq!(n, 0);
 }
 
+/// The cascaded laws on the same seven-joint chain (filter and Levant realisations, explicit
+/// and implicit terms, BS-ST-SMC's `C(q, q') V` by polarisation), sampled as in a device loop:
+/// no allocation.
+#[test]
+fn chain_cascade_steps_do_not_allocate() {
+    use exo_core::control::{
+        BacksteppingSuperTwistingGains, Discretisation, MotorReference, SeaChainCascade,
+    };
+    use exo_core::model::{SeaActuators, SeaChain, SerialArm};
+    use nalgebra::SVector;
+    let chain = SeaChain::with_actuators(
+        SerialArm::panda7(),
+        SeaActuators::uniform(2000.0, 0.05, 2.0, 80.0),
+    )
+    .unwrap();
+    let limit = SVector::<f64, 7>::repeat(80.0);
+    let ct = SeaChainCascade::new(
+        exo_core::control::CtSmcGains {
+            k: SVector::repeat(2.0),
+            lambda: SVector::repeat(20.0),
+            phi: 0.05,
+            motor: exo_core::control::MotorLoopGains {
+                kp: SVector::repeat(500.0),
+                kv: SVector::repeat(10.0),
+            },
+        },
+        chain,
+        &limit,
+    )
+    .unwrap()
+    .with_realisation(MotorReference::levant(2, 1e3).unwrap())
+    .unwrap();
+    let bs = SeaChainCascade::new(
+        BacksteppingSuperTwistingGains::<7>::repeat(2.0, 20.0, 50.0, 100.0),
+        chain,
+        &limit,
+    )
+    .unwrap()
+    .with_discretisation(Discretisation::implicit(1e-3).unwrap())
+    .unwrap();
+    let mut ct = sampled(ct);
+    let mut bs = sampled(bs);
+    let r = JointTrajectory::hold(SVector::<f64, 7>::repeat(0.2));
+    let (n, _) = allocations(|| {
+        let mut acc = 0.0;
+        for k in 0..200 {
+            let t = k as f64 * 1e-3;
+            let x = SVector::<f64, 28>::from_fn(|i, _| 0.05 * i as f64 - 0.6 + 1e-3 * t);
+            acc += ct.step(t, &x, &r)[3];
+            acc += bs.step(t, &x, &r)[5];
+        }
+        acc
+    });
+    assert_eq!(n, 0);
+}
+
 /// A chain of `N` identical links (DH, every other joint twisted), as the any-N arm laws see it.
 fn dh_chain<const N: usize>() -> exo_core::model::SerialArm<N> {
     use exo_core::model::serial_arm::{DhConvention, DhLink};

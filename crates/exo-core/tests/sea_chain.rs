@@ -283,3 +283,372 @@ fn the_joint_run_clips_to_effort_and_reports_the_joint_limits() {
         beyond.summary.status
     );
 }
+
+mod cascades {
+    //! Paper 001's cascaded laws on chains (`control::chain_cascade`).
+    use super::*;
+    use exo_core::control::{
+        sampled, BacksteppingSuperTwisting, BacksteppingSuperTwistingGains, ChainCascadeGains,
+        CtSmc, CtSmcGains, CtSuperTwisting, CtSuperTwistingGains, Discretisation, MotorLoopGains,
+        MotorReference, SeaChainCascade,
+    };
+    use exo_core::model::sea_chain::ChainLinks;
+    use exo_core::reference::JointTrajectory;
+    use exo_core::sim::{run_joint_tracking, JointRunSpec, RunChecks};
+
+    /// A point of a smooth reference and a state near it (the torques stay inside 50 N m).
+    fn sample_point(k: usize) -> (SVector<f64, 8>, SVector<f64, 10>, JointTrajectory<2>) {
+        let s = k as f64;
+        let r = JointTrajectory {
+            q: SVector::from([0.4 * (0.3 * s).sin(), -0.5 + 0.3 * (0.7 * s).cos()]),
+            qd: SVector::from([0.8 * (0.5 * s).cos(), 0.6 * (1.1 * s).sin()]),
+            qdd: SVector::from([1.5 * (0.9 * s).sin(), -1.2 * (0.4 * s).cos()]),
+            qddd: SVector::zeros(),
+            qdddd: SVector::zeros(),
+        };
+        let x = SVector::<f64, 8>::from_fn(|i, _| {
+            let base = [
+                r.q[0], r.q[1], r.qd[0], r.qd[1], r.q[0], r.q[1], r.qd[0], r.qd[1],
+            ][i];
+            base + 0.01 * (1.7 * s + 0.9 * i as f64).sin()
+        });
+        let xc = SVector::<f64, 10>::from_fn(|i, _| {
+            0.05 * (0.6 * s + 1.3 * i as f64).cos()
+                + x[4 + (i % 2)] * f64::from(u8::from(i == 2 || i == 6))
+        });
+        (x, xc, r)
+    }
+
+    fn assert_same<const NC: usize>(
+        label: &str,
+        a: &(SVector<f64, 2>, SVector<f64, NC>),
+        b: &(SVector<f64, 2>, SVector<f64, NC>),
+    ) {
+        for i in 0..2 {
+            assert!(
+                close(a.0[i], b.0[i], 1e-9),
+                "{label} torque {i}: {} vs {}",
+                a.0[i],
+                b.0[i]
+            );
+        }
+        for i in 0..NC {
+            assert!(
+                close(a.1[i], b.1[i], 1e-9),
+                "{label} rate {i}: {} vs {}",
+                a.1[i],
+                b.1[i]
+            );
+        }
+    }
+
+    /// Compares a leg law with the chain law of the same gains on the leg and on the
+    /// equivalent DH arm (Christoffel `C(q, q') V` by polarisation in the RNEA), with the same
+    /// realisation: one implementation of the formulas, up to rounding.
+    fn same_law_three_ways<G, L>(
+        label: &str,
+        gains: G,
+        leg_law: L,
+        realisation: MotorReference,
+        discretisation: Discretisation,
+    ) where
+        G: ChainCascadeGains<2>,
+        L: ContinuousController<8, 2, 10, Reference = JointTrajectory<2>>,
+        SeaChainCascade<2, exo_core::model::LegLinks, G>:
+            ContinuousController<8, 2, 10, Reference = JointTrajectory<2>>,
+        SeaChainCascade<2, SerialArm<2>, G>:
+            ContinuousController<8, 2, 10, Reference = JointTrajectory<2>>,
+    {
+        let p = SeaLegParams::paper();
+        let limit = SVector::<f64, 2>::repeat(50.0);
+        let on_leg = SeaChainCascade::new(gains, SeaLeg::paper(), &limit)
+            .unwrap()
+            .with_realisation(realisation)
+            .unwrap()
+            .with_discretisation(discretisation)
+            .unwrap();
+        let arm = planar([p.l1, p.l2], [p.lc1, p.lc2], [p.m1, p.m2], [p.i1, p.i2]);
+        let dh = SeaChain::with_actuators(arm, leg_actuators(&p)).unwrap();
+        let on_arm = SeaChainCascade::new(gains, dh, &limit)
+            .unwrap()
+            .with_realisation(realisation)
+            .unwrap()
+            .with_discretisation(discretisation)
+            .unwrap();
+        for k in 0..40 {
+            let (x, xc, r) = sample_point(k);
+            let leg = leg_law.evaluate(0.0, &x, &xc, &r);
+            assert_same(
+                &format!("{label} leg law vs chain law, point {k}"),
+                &leg,
+                &on_leg.evaluate(0.0, &x, &xc, &r),
+            );
+            assert_same(
+                &format!("{label} leg vs DH arm, point {k}"),
+                &leg,
+                &on_arm.evaluate(0.0, &x, &xc, &r),
+            );
+            let started = leg_law.start_states(0.0, &x, &xc, &r);
+            let ours = on_leg.start_states(0.0, &x, &xc, &r);
+            for i in 0..10 {
+                assert!(close(started[i], ours[i], 1e-12), "{label} start state {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_chain_cascades_are_the_leg_laws_on_the_leg() {
+        let filter = MotorReference::command_filter(2, 2.0e4).unwrap();
+        let levant = MotorReference::levant(2, 1.0e4).unwrap();
+        for realisation in [filter, levant] {
+            same_law_three_ways(
+                "CT-SMC",
+                CtSmcGains::paper(),
+                CtSmc::paper().with_realisation(realisation).unwrap(),
+                realisation,
+                Discretisation::Explicit,
+            );
+            same_law_three_ways(
+                "CT-ST-SMC",
+                CtSuperTwistingGains::paper(),
+                CtSuperTwisting::paper()
+                    .with_realisation(realisation)
+                    .unwrap(),
+                realisation,
+                Discretisation::Explicit,
+            );
+            same_law_three_ways(
+                "BS-ST-SMC",
+                BacksteppingSuperTwistingGains::paper(),
+                BacksteppingSuperTwisting::paper()
+                    .with_realisation(realisation)
+                    .unwrap(),
+                realisation,
+                Discretisation::Explicit,
+            );
+        }
+        let implicit = Discretisation::implicit(1e-3).unwrap();
+        same_law_three_ways(
+            "CT-ST-SMC implicit",
+            CtSuperTwistingGains::paper(),
+            CtSuperTwisting::paper()
+                .with_realisation(filter)
+                .unwrap()
+                .with_discretisation(implicit)
+                .unwrap(),
+            filter,
+            implicit,
+        );
+    }
+
+    /// `M a + C(q, q') v + g` of a DH arm equals the leg's closed form with `v != q'`.
+    #[test]
+    fn rigid_torque_with_another_velocity_matches_the_closed_form() {
+        let p = SeaLegParams::paper();
+        let arm = planar([p.l1, p.l2], [p.lc1, p.lc2], [p.m1, p.m2], [p.i1, p.i2]);
+        let leg = SeaLeg::paper();
+        for k in 0..30 {
+            let s = k as f64;
+            let v = |w: f64| SVector::<f64, 2>::new((w * s).sin() * 2.0, (0.7 * w * s).cos());
+            let (q, qd, vv, a) = (v(0.3), v(1.1), v(2.3), v(0.9));
+            let dh = ChainLinks::rigid_torque(&arm, &q, &qd, &vv, &a);
+            let closed = ChainLinks::rigid_torque(leg.links(), &q, &qd, &vv, &a);
+            for i in 0..2 {
+                assert!(
+                    close(dh[i], closed[i], 1e-10),
+                    "{k}/{i}: {} vs {}",
+                    dh[i],
+                    closed[i]
+                );
+            }
+        }
+    }
+
+    fn three_joint_chain() -> SeaChain<3, SerialArm<3>> {
+        let arm = planar(
+            [0.4, 0.35, 0.2],
+            [0.2, 0.15, 0.1],
+            [3.0, 2.0, 1.0],
+            [0.05, 0.03, 0.01],
+        );
+        SeaChain::with_actuators(arm, SeaActuators::uniform(300.0, 0.02, 1.0, 80.0)).unwrap()
+    }
+
+    fn motor_loop() -> MotorLoopGains<3> {
+        // J e'' + Kv e' + Kp e = 0 with a double pole at -300 rad/s for J = 0.02.
+        MotorLoopGains {
+            kp: SVector::repeat(0.02 * 300.0 * 300.0),
+            kv: SVector::repeat(2.0 * 0.02 * 300.0),
+        }
+    }
+
+    /// Each cascade tracks a sine on a three-joint chain in continuous time (RK4 at 0.1 ms).
+    #[test]
+    fn the_cascades_track_on_a_three_joint_chain() {
+        let chain = three_joint_chain();
+        let reference = sine_reference::<3>(0.3);
+        let r0 = reference.sample(0.0);
+        let limit = SVector::<f64, 3>::repeat(80.0);
+        let ct = SeaChainCascade::new(
+            CtSmcGains {
+                k: SVector::repeat(2.0),
+                lambda: SVector::repeat(20.0),
+                phi: 0.05,
+                motor: motor_loop(),
+            },
+            chain,
+            &limit,
+        )
+        .unwrap();
+        let st = SeaChainCascade::new(
+            CtSuperTwistingGains {
+                k1: SVector::repeat(1.0),
+                k2: SVector::repeat(5.0),
+                lambda: SVector::repeat(20.0),
+                sqrt_floor: 1e-6,
+                motor: motor_loop(),
+                feedforward: exo_core::control::SwitchingFeedforward::ValueOnly,
+            },
+            chain,
+            &limit,
+        )
+        .unwrap();
+        let bs = SeaChainCascade::new(
+            BacksteppingSuperTwistingGains::<3> {
+                kd: SVector::repeat(2.0),
+                lambda: SVector::repeat(20.0),
+                k1: SVector::repeat(50.0),
+                k2: SVector::repeat(100.0),
+            },
+            chain,
+            &limit,
+        )
+        .unwrap();
+        // Continuous time: a fast filter (5e3 rad/s; RK4 at 0.1 ms, w dt = 0.5).
+        let fast = MotorReference::command_filter(2, 5.0e3).unwrap();
+        let (ct_fast, st_fast, bs_fast) = (
+            ct.with_realisation(fast).unwrap(),
+            st.with_realisation(fast).unwrap(),
+            bs.with_realisation(fast).unwrap(),
+        );
+        let x0 = chain.state_on(&r0.q, &r0.qd);
+        let rmse = [
+            tracking_rmse::<12, 3, 15, 27, _>(
+                &chain,
+                &ct_fast,
+                &reference,
+                &ct_fast.consistent_start(0.0, &x0, &ct_fast.initial_state(), &r0),
+            ),
+            tracking_rmse::<12, 3, 15, 27, _>(
+                &chain,
+                &st_fast,
+                &reference,
+                &st_fast.consistent_start(0.0, &x0, &st_fast.initial_state(), &r0),
+            ),
+            tracking_rmse::<12, 3, 15, 27, _>(
+                &chain,
+                &bs_fast,
+                &reference,
+                &bs_fast.consistent_start(0.0, &x0, &bs_fast.initial_state(), &r0),
+            ),
+        ];
+        eprintln!(
+            "RMSE over the last 2 s: CT-SMC {:e}, CT-ST-SMC {:e}, BS-ST-SMC {:e} rad",
+            rmse[0], rmse[1], rmse[2]
+        );
+        // Measured: 5.1e-3, 2.2e-2 (the explicit super-twisting term chatters) and 5.1e-4 rad.
+        for ((name, e), bound) in ["CT-SMC", "CT-ST-SMC", "BS-ST-SMC"]
+            .iter()
+            .zip(rmse)
+            .zip([1e-2, 0.05, 1e-3])
+        {
+            assert!(e < bound, "{name}: RMSE {e}");
+        }
+
+        // Sampled at 1 kHz (the device loop and `simulate_chain`) with the default realisation
+        // (a filter at 500 rad/s, whose lag the stiff spring turns into torque error), the
+        // same laws track as PD+G does on such a chain (0.025 rad in the test above).
+        for (name, tracked, bound) in [
+            ("CT-SMC", sampled_rmse(&chain, ct, &reference), 0.05),
+            ("CT-ST-SMC", sampled_rmse(&chain, st, &reference), 0.05),
+            ("BS-ST-SMC", sampled_rmse(&chain, bs, &reference), 0.01),
+        ] {
+            eprintln!("{name} sampled at 1 kHz: RMSE {tracked:e} rad");
+            assert!(tracked < bound, "{name} sampled: RMSE {tracked}");
+        }
+    }
+
+    fn sampled_rmse<G: ChainCascadeGains<3>>(
+        chain: &SeaChain<3, SerialArm<3>>,
+        law: SeaChainCascade<3, SerialArm<3>, G>,
+        reference: &FourierReference<3>,
+    ) -> f64
+    where
+        SeaChainCascade<3, SerialArm<3>, G>:
+            ContinuousController<12, 3, 15, Reference = JointTrajectory<3>>,
+    {
+        let r0 = reference.sample(0.0);
+        let x0 = law.consistent_start(
+            0.0,
+            &chain.state_on(&r0.q, &r0.qd),
+            &law.initial_state(),
+            &r0,
+        );
+        let mut controller = sampled(law);
+        let spec = JointRunSpec::<3, 12> {
+            duration: 4.0,
+            dt: 1e-3,
+            x0,
+            u_limit: SVector::repeat(80.0),
+            log_every: 1,
+            checks: RunChecks::default(),
+        };
+        let run = run_joint_tracking(
+            chain,
+            &mut controller,
+            reference,
+            chain.links().limits(),
+            &spec,
+        )
+        .unwrap();
+        assert_eq!(run.summary.status, RunStatus::Completed);
+        let rows = run.log.rows();
+        let (mut sum, mut n) = (0.0, 0);
+        for row in rows / 2..rows {
+            for j in 0..3 {
+                sum += (run.q_ref[row * 3 + j] - run.log.x[row * 12 + j]).powi(2);
+                n += 1;
+            }
+        }
+        (sum / n as f64).sqrt()
+    }
+
+    #[test]
+    fn bad_settings_name_the_argument() {
+        let chain = three_joint_chain();
+        let limit = SVector::<f64, 3>::repeat(80.0);
+        let gains = CtSmcGains {
+            k: SVector::repeat(2.0),
+            lambda: SVector::repeat(20.0),
+            phi: 0.05,
+            motor: motor_loop(),
+        };
+        let law = SeaChainCascade::new(gains, chain, &limit).unwrap();
+        let e = law.with_realisation(MotorReference::Analytic).unwrap_err();
+        assert!(e.to_string().contains("motor_reference"), "{e}");
+        let e = law
+            .with_discretisation(Discretisation::implicit(1e-3).unwrap())
+            .unwrap_err();
+        assert!(e.to_string().contains("discretisation"), "{e}");
+        let mut bad = gains;
+        bad.lambda[1] = -1.0;
+        let e = SeaChainCascade::new(bad, chain, &limit).unwrap_err();
+        assert!(e.to_string().contains("lambda"), "{e}");
+        let e = SeaChainCascade::new(gains, chain, &SVector::from([1.0, 0.0, 1.0])).unwrap_err();
+        assert!(e.to_string().contains("tau_max"), "{e}");
+        let mut bad = gains;
+        bad.motor.kv[0] = f64::NAN;
+        let e = SeaChainCascade::new(bad, chain, &limit).unwrap_err();
+        assert!(e.to_string().contains("kv_motor"), "{e}");
+    }
+}

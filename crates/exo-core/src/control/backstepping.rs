@@ -3,10 +3,9 @@
 use nalgebra::Vector2;
 
 use super::cascade::{
-    cascade_law_limits, link_jets, model_based_law, motor_reference, reference_jets, signed_sqrt,
+    cascade_law_limits, link_jets, model_based_law, motor_reference, reference_jets,
     stateless_outer, CascadeLaw, Pair,
 };
-use super::discretisation::{implicit_twisting_integral, Discretisation};
 use super::realisation::MotorReference;
 use super::{check_limit, pair_gains, ContinuousController};
 use crate::error::Result;
@@ -77,29 +76,16 @@ impl CascadeLaw for BacksteppingSuperTwisting {
         integral: &Vector2<f64>,
     ) -> (Vector2<f64>, Vector2<f64>) {
         let (q, _, qm, qdm) = split(y);
-        let p = self.model.params();
-        let g = &self.gains;
-        let mut rate = Vector2::zeros();
-        let tau = Vector2::from_fn(|i, _| {
-            let em = qm[i] - qm_des[i].d[0];
-            let emd = qdm[i] - qm_des[i].d[1];
-            let phi = match self.discretisation {
-                Discretisation::Explicit => signed_sqrt(emd + em),
-                // One backward-Euler step of (44): phi(s+), and the integral at I + h phi(s+).
-                Discretisation::Implicit { period } => {
-                    implicit_twisting_integral(emd + em, integral[i], g.k1[i], g.k2[i], period)
-                }
-            };
-            let integral_next = match self.discretisation {
-                Discretisation::Explicit => integral[i],
-                Discretisation::Implicit { period } => integral[i] + period * phi,
-            };
-            rate[i] = phi;
-            p.b[i] * qdm[i] + p.k[i] * (qm[i] - q[i]) + p.j[i] * qm_des[i].d[2]
-                - p.j[i] * emd
-                - p.j[i] * (g.k1[i] * phi + g.k2[i] * integral_next)
-        });
-        (tau, rate)
+        super::chain_cascade::super_twisting_motor_torque(
+            self.model.actuators(),
+            &self.gains,
+            self.discretisation,
+            &q,
+            &qm,
+            &qdm,
+            qm_des,
+            integral,
+        )
     }
 
     cascade_law_limits!();

@@ -10,7 +10,7 @@
 //! may instead realise the derivatives with a command filter or Levant's differentiator
 //! (`super::realisation`), whose states follow the law's own in its state vector.
 
-use nalgebra::Vector2;
+use nalgebra::{SVector, Vector2};
 
 use super::realisation::{CascadeState, MotorReference};
 use super::{check_gains, clip};
@@ -102,14 +102,14 @@ pub fn sign(s: f64) -> f64 {
 
 /// Gains of the computed-torque motor loop, eq. (26) (Table 4: `Kp_motor`, `Kv_motor`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MotorLoopGains {
+pub struct MotorLoopGains<const N: usize = 2> {
     /// `K_p` on the motor position error, N m/rad.
-    pub kp: Vector2<f64>,
+    pub kp: SVector<f64, N>,
     /// `K_v` on the motor velocity error, N m s/rad.
-    pub kv: Vector2<f64>,
+    pub kv: SVector<f64, N>,
 }
 
-impl MotorLoopGains {
+impl<const N: usize> MotorLoopGains<N> {
     /// Checks both gains (finite, not negative), named `kp_motor` and `kv_motor`.
     pub(crate) fn validate(&self) -> Result<()> {
         check_gains("kp_motor", &self.kp)?;
@@ -126,14 +126,14 @@ pub fn computed_torque_motor_loop(
     qm_des: &Pair,
 ) -> Vector2<f64> {
     let (q, _, qm, qdm) = split(y);
-    let p = model.params();
-    Vector2::from_fn(|i, _| {
-        let e = qm[i] - qm_des[i].d[0];
-        let ed = qdm[i] - qm_des[i].d[1];
-        p.j[i] * qm_des[i].d[2] - gains.kv[i] * ed - gains.kp[i] * e
-            + p.b[i] * qdm[i]
-            + p.k[i] * (qm[i] - q[i])
-    })
+    super::chain_cascade::computed_torque_motor_torque(
+        model.actuators(),
+        gains,
+        &q,
+        &qm,
+        &qdm,
+        qm_des,
+    )
 }
 
 /// Moves the motor states of `y` onto a cascade's virtual reference: `q_m = q_m^des`, then

@@ -18,6 +18,7 @@
 pub mod arm_pd;
 pub mod backstepping;
 pub mod cascade;
+pub mod chain_cascade;
 pub mod discretisation;
 pub mod hybrid;
 pub mod pd_gravity;
@@ -32,6 +33,10 @@ pub use crate::feedback::{
 pub use arm_pd::ArmPdGravity;
 pub use backstepping::{BacksteppingSuperTwisting, BacksteppingSuperTwistingGains};
 pub use cascade::{CascadeLaw, MotorLoopGains};
+pub use chain_cascade::{
+    ChainBacksteppingSuperTwisting, ChainCascadeGains, ChainCtSmc, ChainCtSuperTwisting,
+    SeaChainCascade, CHAIN_DEFAULT_REALISATION,
+};
 pub use discretisation::Discretisation;
 pub use hybrid::{HybridComputedTorque, HybridGains, TorqueSplit};
 pub use pd_gravity::{PdGravity, PdGravityGains};

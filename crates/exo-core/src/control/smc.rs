@@ -2,7 +2,7 @@
 //! sliding mode (CT-ST-SMC, eq. (27)-(33)) for the SEA leg, each with the motor loop of
 //! eq. (26).
 
-use nalgebra::Vector2;
+use nalgebra::{SVector, Vector2};
 
 use super::cascade::{
     cascade_law_limits, computed_torque_inner, link_jets, model_based_law, motor_reference,
@@ -19,18 +19,18 @@ use crate::reference::JointTrajectory;
 
 /// Gains of [`CtSmc`] (Table 4, `ct_smc`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CtSmcGains {
+pub struct CtSmcGains<const N: usize = 2> {
     /// Switching gain `k` of eq. (21).
-    pub k: Vector2<f64>,
+    pub k: SVector<f64, N>,
     /// Surface slope `Lambda` of eq. (19), 1/s.
-    pub lambda: Vector2<f64>,
+    pub lambda: SVector<f64, N>,
     /// Boundary-layer width `phi` of eq. (22), rad/s (not given in the paper: 0.01 by default).
     pub phi: f64,
     /// Motor loop, eq. (26).
-    pub motor: MotorLoopGains,
+    pub motor: MotorLoopGains<N>,
 }
 
-impl CtSmcGains {
+impl CtSmcGains<2> {
     /// Table 4 (hip, knee); `phi = 0.01` rad/s (the paper: "phi > 0 and being small").
     pub fn paper() -> Self {
         Self {
@@ -43,8 +43,11 @@ impl CtSmcGains {
             },
         }
     }
+}
 
-    fn validate(&self) -> Result<()> {
+impl<const N: usize> CtSmcGains<N> {
+    /// Checks every gain (finite, not negative; `phi` positive), named by its field.
+    pub fn validate(&self) -> Result<()> {
         check_gains("k", &self.k)?;
         check_gains("lambda", &self.lambda)?;
         self.motor.validate()?;
@@ -115,19 +118,20 @@ impl CascadeLaw for CtSmc {
 
 /// Gains of [`CtSuperTwisting`] (Table 4, `ct_stsmc`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CtSuperTwistingGains {
+pub struct CtSuperTwistingGains<const N: usize = 2> {
     /// `k1` of eq. (31) (the `|s|^(1/2)` term).
-    pub k1: Vector2<f64>,
+    pub k1: SVector<f64, N>,
     /// `k2` of eq. (31) (the integral of `sign(s)`).
-    pub k2: Vector2<f64>,
+    pub k2: SVector<f64, N>,
     /// Surface slope `Lambda`, 1/s.
-    pub lambda: Vector2<f64>,
+    pub lambda: SVector<f64, N>,
     /// Floor under `|s|` in the derivatives of `|s|^(1/2)` that feed `q_m^des'`, `q_m^des''`
-    /// (rad/s; not in the paper, see `docs/assumptions.md`).
+    /// (rad/s; not in the paper, see `docs/assumptions.md`; the analytic realisation only).
     pub sqrt_floor: f64,
     /// Motor loop, eq. (26).
-    pub motor: MotorLoopGains,
-    /// Which derivatives of the super-twisting term `v` enter `q_m^des'`, `q_m^des''`.
+    pub motor: MotorLoopGains<N>,
+    /// Which derivatives of the super-twisting term `v` enter `q_m^des'`, `q_m^des''` (the
+    /// analytic realisation only).
     pub feedforward: SwitchingFeedforward,
 }
 
@@ -146,7 +150,7 @@ pub enum SwitchingFeedforward {
     ValueOnly,
 }
 
-impl CtSuperTwistingGains {
+impl CtSuperTwistingGains<2> {
     /// Table 4 (hip, knee); `sqrt_floor = 1e-6`.
     pub fn paper() -> Self {
         Self {
@@ -161,8 +165,11 @@ impl CtSuperTwistingGains {
             feedforward: SwitchingFeedforward::Full,
         }
     }
+}
 
-    fn validate(&self) -> Result<()> {
+impl<const N: usize> CtSuperTwistingGains<N> {
+    /// Checks every gain (finite, not negative; `sqrt_floor` positive), named by its field.
+    pub fn validate(&self) -> Result<()> {
         check_gains("k1", &self.k1)?;
         check_gains("k2", &self.k2)?;
         check_gains("lambda", &self.lambda)?;

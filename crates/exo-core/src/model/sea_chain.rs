@@ -32,6 +32,18 @@ pub trait ChainLinks<const N: usize>: JointDynamics<N> {
         spring_torque: &SVector<f64, N>,
         link_damping: &SVector<f64, N>,
     ) -> SVector<f64, N>;
+
+    /// `M(q) a + C(q, q') v + g(q)`: the link torque that gives the acceleration `a` with the
+    /// Coriolis matrix acting on `v` (`v = q'` for computed torque; the backstepping reference
+    /// velocity `V` of paper 001's eq. (35)). `C` is the Christoffel-symbol matrix, for which
+    /// `M' - 2 C` is skew-symmetric (the backstepping proof needs it).
+    fn rigid_torque(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+        a: &SVector<f64, N>,
+    ) -> SVector<f64, N>;
 }
 
 /// The arm's own joint friction (its `viscous` parameters) acts on top of the link damping `D`.
@@ -47,6 +59,26 @@ impl<const N: usize> ChainLinks<N> for SerialArm<N> {
         let tau = spring_torque - link_damping.component_mul(qd);
         self.forward_dynamics(q, qd, &tau)
             .unwrap_or_else(|| SVector::repeat(f64::NAN))
+    }
+
+    /// One RNEA pass for `M a + C(q, q') q' + g`; for `v != q'`, the Christoffel form's
+    /// `C(q, q') v - C(q, q') q' = B(q', v - q')` of the symmetric bilinear form `B` with
+    /// `B(w, w) = C(q, w) w`, by polarisation: `B(x, y) = (h(x + y) - h(x - y)) / 4`,
+    /// `h(w) = C(q, w) w` (two more passes without gravity).
+    #[inline]
+    fn rigid_torque(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+        a: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        let mut tau = self.rnea(q, qd, a, 1.0);
+        if v != qd {
+            let d = v - qd;
+            tau += (self.coriolis(q, &(qd + d)) - self.coriolis(q, &(qd - d))) * 0.25;
+        }
+        tau
     }
 }
 

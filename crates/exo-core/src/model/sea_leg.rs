@@ -262,6 +262,25 @@ impl LegLinks {
         let g2 = self.c.b2 * g * c12;
         Vector2::new(self.c.b1 * g * c1 + g2, g2)
     }
+
+    /// `M(q) a + C(q, qd) v + g(q)` (eq. (2)-(4)) on any scalar type: the link torque that
+    /// produces acceleration `a` when the Coriolis matrix acts on `v`.
+    pub fn rigid_torque_of<T: Real>(&self, q: [T; 2], qd: [T; 2], v: [T; 2], a: [T; 2]) -> [T; 2] {
+        let (s1, c1) = q[0].sin_cos();
+        let (s2, c2) = q[1].sin_cos();
+        let c = &self.c;
+        let m11 = c2 * (2.0 * c.a2) + c.a1;
+        let m12 = c2 * c.a2 + c.a3;
+        let h = s2 * c.a2;
+        let g = self.params.gravity;
+        let c12 = c1 * c2 - s1 * s2;
+        let g2 = c12 * (c.b2 * g);
+        let g1 = c1 * (c.b1 * g) + g2;
+        [
+            m11 * a[0] + m12 * a[1] - h * qd[1] * v[0] - h * (qd[0] + qd[1]) * v[1] + g1,
+            m12 * a[0] + a[1] * c.a3 + h * qd[0] * v[0] + g2,
+        ]
+    }
 }
 
 impl JointDynamics<2> for LegLinks {
@@ -310,6 +329,18 @@ impl ChainLinks<2> for LegLinks {
             - self.gravity_from_trig(s1, c1, s2, c2)
             - link_damping.component_mul(qd);
         solve2(&m, &rhs)
+    }
+
+    #[inline]
+    fn rigid_torque(
+        &self,
+        q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        v: &Vector2<f64>,
+        a: &Vector2<f64>,
+    ) -> Vector2<f64> {
+        let [h, k] = self.rigid_torque_of([q[0], q[1]], [qd[0], qd[1]], [v[0], v[1]], [a[0], a[1]]);
+        Vector2::new(h, k)
     }
 }
 
@@ -387,20 +418,7 @@ impl SeaChain<2, LegLinks> {
     /// Coriolis matrix acts on `v` (`v = qd` for computed torque, the backstepping reference
     /// velocity in eq. (35)).
     pub fn rigid_torque<T: Real>(&self, q: [T; 2], qd: [T; 2], v: [T; 2], a: [T; 2]) -> [T; 2] {
-        let (s1, c1) = q[0].sin_cos();
-        let (s2, c2) = q[1].sin_cos();
-        let c = &self.links.c;
-        let m11 = c2 * (2.0 * c.a2) + c.a1;
-        let m12 = c2 * c.a2 + c.a3;
-        let h = s2 * c.a2;
-        let g = self.links.params.gravity;
-        let c12 = c1 * c2 - s1 * s2;
-        let g2 = c12 * (c.b2 * g);
-        let g1 = c1 * (c.b1 * g) + g2;
-        [
-            m11 * a[0] + m12 * a[1] - h * qd[1] * v[0] - h * (qd[0] + qd[1]) * v[1] + g1,
-            m12 * a[0] + a[1] * c.a3 + h * qd[0] * v[0] + g2,
-        ]
+        self.links.rigid_torque_of(q, qd, v, a)
     }
 
     /// Link accelerations `q_e''` from the link half of eq. (1), including the link damping.
