@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -160,16 +161,23 @@ def test_the_shipped_knee_exoskeleton_urdf() -> None:
     np.testing.assert_allclose(arm.gravity([-np.pi / 2]), [-moment], rtol=1e-12)
 
 
-def _device_loop(law: exoctl.ChainLaw, chain: exoctl.SeaChain, seconds: float) -> float:
+def _device_loop(
+    law: exoctl.ChainLaw,
+    chain: exoctl.SeaChain,
+    seconds: float,
+    x0: NDArray[np.float64] | None = None,
+) -> float:
     """Steps ``law`` at 1 kHz on ``chain`` (RK4 with the torque held over each period), as a
-    device would, and returns the RMSE over the second half, rad."""
+    device would, from ``x0`` (default: the springs holding the reference's start), and
+    returns the RMSE over the second half, rad."""
     dt = 1e-3
 
     def reference(t: float) -> NDArray[np.float64]:
         w = 2.0 * np.pi * 0.5
-        return np.array([[-0.6 + 0.4 * np.sin(w * t)], [0.4 * w * np.cos(w * t)]])
+        s, c = np.sin(w * t), np.cos(w * t)
+        return np.array([[-0.6 + 0.4 * s], [0.4 * w * c], [-0.4 * w * w * s]])
 
-    x = chain.state_on(reference(0.0)[0], reference(0.0)[1])
+    x = chain.state_on(reference(0.0)[0], reference(0.0)[1]) if x0 is None else x0
     errors = []
     n = round(seconds / dt)
     for k in range(n):
@@ -409,3 +417,155 @@ def test_chain_and_arm_runs_take_a_spline_of_their_joints() -> None:
     assert float(run.rmse(t_from=1.0).max()) < 5e-3
     with pytest.raises(ValueError, match="reference"):
         exoctl.simulate_chain(chain, law, reference=rec, duration=1.0)
+
+
+# Paper 001's cascaded laws on chains (ChainLaw.ct_smc, .ct_super_twisting,
+# .backstepping_super_twisting): the leg's laws on the leg, any chain otherwise.
+
+_CASCADES: dict[str, Any] = {
+    "ct_smc": exoctl.controllers.CtSmc,
+    "ct_super_twisting": exoctl.controllers.CtSuperTwisting,
+    "backstepping_super_twisting": exoctl.controllers.BacksteppingSuperTwisting,
+}
+
+
+def _chain_cascade(kind: str, chain: exoctl.SeaChain, **settings: object) -> exoctl.ChainLaw:
+    build = getattr(exoctl.ChainLaw, kind)
+    law: exoctl.ChainLaw = build(chain, **settings)
+    return law
+
+
+@pytest.mark.parametrize("kind", sorted(_CASCADES))
+@pytest.mark.parametrize(
+    "realisation",
+    [
+        {"motor_reference": "filter", "bandwidth": 2.0e4},
+        {"motor_reference": "levant", "reference_order": 2, "lipschitz": 1.0e4},
+    ],
+)
+def test_the_chain_cascades_are_the_leg_laws_on_the_leg(
+    kind: str, realisation: dict[str, object]
+) -> None:
+    """Table 4's gains on the leg's two links as a DH arm: the chain law's device-loop steps
+    equal the leg law's (same realisation) to rounding, along a run of samples."""
+    leg_law = _CASCADES[kind](**_CASCADES[kind].paper().gains | realisation)
+    gains = dict(_CASCADES[kind].paper().gains)
+    if "phi" in gains:
+        gains["phi"] = float(gains["phi"][0])
+    chain_law = _chain_cascade(
+        kind, _leg_chain(exoctl.SeaLeg()), tau_max=50.0, **gains, **realisation
+    )
+    assert chain_law.kind == kind
+    assert chain_law.motor_reference is not None
+    assert chain_law.motor_reference.kind == realisation["motor_reference"]
+    rng = np.random.default_rng(3)
+    for k in range(30):
+        t = 1e-3 * k
+        q_ref = np.array([0.3 * np.sin(2 * t), -0.6 + 0.2 * np.cos(3 * t)])
+        r = np.array(
+            [
+                q_ref,
+                [0.6 * np.cos(2 * t), -0.6 * np.sin(3 * t)],
+                [-1.2 * np.sin(2 * t), -1.8 * np.cos(3 * t)],
+            ]
+        )
+        y = np.concatenate([q_ref, r[1], q_ref, r[1]]) + rng.normal(0.0, 0.005, 8)
+        np.testing.assert_allclose(
+            chain_law.step(t, y, r), leg_law.step(t, y, r), rtol=1e-9, atol=1e-9
+        )
+
+
+_KNEE_CASCADES: dict[str, dict[str, object]] = {
+    # The knee: J = 0.02 kg m^2, K = 300 N m/rad; motor loops with a double pole at 300 rad/s.
+    "ct_smc": {"k": 2.0, "lambda_": 20.0, "phi": 0.05, "kp_motor": 1800.0, "kv_motor": 12.0},
+    "ct_super_twisting": {
+        "k1": 2.0,
+        "k2": 20.0,
+        "lambda_": 20.0,
+        "kp_motor": 1800.0,
+        "kv_motor": 12.0,
+    },
+    "backstepping_super_twisting": {"kd": 2.0, "lambda_": 20.0, "k1": 50.0, "k2": 100.0},
+}
+
+
+@pytest.mark.parametrize("kind", sorted(_KNEE_CASCADES))
+def test_the_cascades_track_the_knee_in_simulate_chain(kind: str) -> None:
+    chain = _knee_chain()
+    law = _chain_cascade(kind, chain, **_KNEE_CASCADES[kind])
+    run = exoctl.simulate_chain(chain, law, reference=_KNEE_SWING, duration=4.0)
+    assert run.status == "completed", run.events
+    half = len(run.t) // 2
+    rmse = float(np.sqrt(np.mean(np.square(run.error[half:]))))
+    # Measured at 1 kHz with the default filter (1000 rad/s): CT-SMC 1.7e-3, CT-ST-SMC 1.2e-5,
+    # BS-ST-SMC 8.8e-3 rad; PD+G on the same swing: 0.010 rad (above).
+    bound = {"ct_smc": 5e-3, "ct_super_twisting": 1e-4, "backstepping_super_twisting": 0.02}[kind]
+    assert rmse < bound, rmse
+    # The run starts with the motor on the realised virtual reference, at rest (the filter
+    # starts in steady state), not moving with the link as the gravity hold would.
+    assert run.qdm[0, 0] == 0.0 and run.qd[0, 0] != 0.0
+    # The same law stepped from Python from the run's start tracks as well.
+    again = _chain_cascade(kind, chain, **_KNEE_CASCADES[kind])
+    assert _device_loop(again, chain, 4.0, x0=run.states[0]) < bound
+
+
+def test_implicit_super_twisting_and_levant_on_a_chain() -> None:
+    chain = _knee_chain()
+    for kind in ("ct_super_twisting", "backstepping_super_twisting"):
+        law = _chain_cascade(
+            kind, chain, **_KNEE_CASCADES[kind], discretisation="implicit", period=1e-3
+        )
+        assert law.discretisation == "implicit"
+        run = exoctl.simulate_chain(chain, law, reference=_KNEE_SWING, duration=2.0)
+        assert run.status == "completed", (kind, run.events)
+    law = _chain_cascade(
+        "ct_smc",
+        chain,
+        **_KNEE_CASCADES["ct_smc"],
+        motor_reference="levant",
+        reference_order=2,
+        lipschitz=1e3,
+    )
+    assert law.motor_reference is not None and law.motor_reference.lipschitz == 1e3
+    run = exoctl.simulate_chain(chain, law, reference=_KNEE_SWING, duration=2.0)
+    assert run.status == "completed", run.events
+
+
+def test_chain_cascade_refusals_name_the_argument() -> None:
+    chain = _knee_chain()
+    ct = _KNEE_CASCADES["ct_smc"]
+    with pytest.raises(ValueError, match="motor_reference"):
+        _chain_cascade("ct_smc", chain, **ct, motor_reference="analytic")
+    with pytest.raises(ValueError, match="motor_reference"):
+        _chain_cascade("ct_smc", chain, **ct, motor_reference="spline")
+    with pytest.raises(ValueError, match="bandwidth"):
+        _chain_cascade("ct_smc", chain, **ct, bandwidth=-1.0)
+    with pytest.raises(ValueError, match="reference_order"):
+        _chain_cascade("ct_smc", chain, **ct, motor_reference="levant", reference_order=9)
+    with pytest.raises(ValueError, match="lipschitz"):
+        _chain_cascade("ct_smc", chain, **ct, motor_reference="filter", lipschitz=1.0)
+    with pytest.raises(ValueError, match="^k: expected shape"):
+        _chain_cascade("ct_smc", chain, **{**ct, "k": [1.0, 2.0]})
+    # The core names the gain by its field, as paper 001's CtSmc does: "lambda".
+    with pytest.raises(ValueError, match="lambda"):
+        _chain_cascade("ct_smc", chain, **{**ct, "lambda_": -1.0})
+    with pytest.raises(ValueError, match="phi"):
+        _chain_cascade("ct_smc", chain, **{**ct, "phi": 0.0})
+    with pytest.raises(ValueError, match="kv_motor"):
+        _chain_cascade("ct_smc", chain, **{**ct, "kv_motor": float("nan")})
+    st = _KNEE_CASCADES["ct_super_twisting"]
+    with pytest.raises(ValueError, match="period"):
+        _chain_cascade("ct_super_twisting", chain, **st, discretisation="implicit", period=0.0)
+    with pytest.raises(ValueError, match="period"):
+        _chain_cascade("ct_super_twisting", chain, **st, period=1e-3)
+    with pytest.raises(ValueError, match="discretisation"):
+        _chain_cascade("ct_super_twisting", chain, **st, discretisation="trapezoidal")
+    with pytest.raises(TypeError, match="discretisation"):
+        _chain_cascade("ct_smc", chain, **ct, discretisation="implicit")
+    with pytest.raises(TypeError, match="tau_max"):
+        _chain_cascade(
+            "backstepping_super_twisting",
+            chain,
+            **_KNEE_CASCADES["backstepping_super_twisting"],
+            tau_max="big",
+        )

@@ -407,7 +407,19 @@ class ChainLaw:
     torques (dof,). The internal states advance by forward Euler between calls; allocation-free
     in the core. Link-side derivative gains destabilise the motor-spring mode above
     ``kd ~ (B + motor_damping) I / J`` (link inertia I, motor inertia J): give the motors
-    damping."""
+    damping.
+
+    The cascades (``ct_smc``, ``ct_super_twisting``, ``backstepping_super_twisting``) are paper
+    001's laws with per-joint gains on the chain's own model: the outer stage gives the value
+    of ``q_m^des = q + K^-1 u``, whose derivatives come from a command filter (default: order
+    2 at 1000 rad/s, for a 1 kHz loop) or Levant's differentiator (``motor_reference="levant"``
+    with ``reference_order`` and ``lipschitz``); ``"analytic"`` is refused (it needs the link
+    model on Taylor jets, which paper 001's leg laws have). The filter's lag times the spring
+    stiffness is torque error: a faster loop takes a faster filter (forward Euler in a sampled
+    loop is stable for ``bandwidth * period < 2`` and does not ring up to 1).
+    ``discretisation="implicit"`` (with ``period``, default 1 ms) solves the super-twisting
+    terms by backward Euler. In :func:`simulate_chain` a cascade starts with its motors on its
+    virtual reference."""
 
     @staticmethod
     def pd_gravity(
@@ -427,12 +439,78 @@ class ChainLaw:
         kd: ArrayLike,
         tau_max: ArrayLike | None = None,
     ) -> ChainLaw: ...
+    @staticmethod
+    def ct_smc(
+        chain: SeaChain,
+        *,
+        k: ArrayLike,
+        lambda_: ArrayLike,
+        kp_motor: ArrayLike,
+        kv_motor: ArrayLike,
+        phi: float | None = None,
+        tau_max: ArrayLike | None = None,
+        motor_reference: str | None = None,
+        reference_order: int | None = None,
+        bandwidth: float | None = None,
+        lipschitz: float | None = None,
+    ) -> ChainLaw:
+        """CT-SMC, eq. (17)-(26): ``u = M (q_des'' - Lambda e' - k sat(s / phi)) + C q' + g``,
+        ``s = e' + Lambda e``, ``e = q - q_des``; motor loop ``tau = J q_m^des'' - Kv e_m' -
+        Kp e_m + B q_m' + K (q_m - q)``. ``phi``: one boundary layer, rad/s (default 0.01)."""
+    @staticmethod
+    def ct_super_twisting(
+        chain: SeaChain,
+        *,
+        k1: ArrayLike,
+        k2: ArrayLike,
+        lambda_: ArrayLike,
+        kp_motor: ArrayLike,
+        kv_motor: ArrayLike,
+        tau_max: ArrayLike | None = None,
+        motor_reference: str | None = None,
+        reference_order: int | None = None,
+        bandwidth: float | None = None,
+        lipschitz: float | None = None,
+        discretisation: str | None = None,
+        period: float | None = None,
+    ) -> ChainLaw:
+        """CT-ST-SMC, eq. (27)-(33): ``v = -k1 |s|^(1/2) sign(s) + z``, ``z' = -k2 sign(s)`` in
+        place of CT-SMC's switching term; the same motor loop."""
+    @staticmethod
+    def backstepping_super_twisting(
+        chain: SeaChain,
+        *,
+        kd: ArrayLike,
+        lambda_: ArrayLike,
+        k1: ArrayLike,
+        k2: ArrayLike,
+        tau_max: ArrayLike | None = None,
+        motor_reference: str | None = None,
+        reference_order: int | None = None,
+        bandwidth: float | None = None,
+        lipschitz: float | None = None,
+        discretisation: str | None = None,
+        period: float | None = None,
+    ) -> ChainLaw:
+        """BS-ST-SMC, eq. (34)-(49): ``q_m^des = q + K^-1 [M V' + C(q, q') V + g - Kd r]``,
+        ``V = q_des' - Lambda e``, ``r = q' - V``; the super-twisting motor loop on ``s = e_m' +
+        e_m``. ``k1``, ``k2`` are controller gains, not springs."""
     @property
-    def kind(self) -> Literal["pd_gravity", "pid"]: ...
+    def motor_reference(self) -> MotorReference | None:
+        """A cascade's realisation of ``q_m^des'``, ``q_m^des''`` (``None`` for PD+G, PID)."""
+    @property
+    def discretisation(self) -> Literal["explicit", "implicit"] | None:
+        """A cascade's discretisation of its super-twisting terms (``None`` for PD+G, PID)."""
+    @property
+    def kind(
+        self,
+    ) -> Literal[
+        "pd_gravity", "pid", "ct_smc", "ct_super_twisting", "backstepping_super_twisting"
+    ]: ...
     @property
     def dof(self) -> int: ...
     @property
-    def gains(self) -> dict[str, NDArray[np.float64]]: ...
+    def gains(self) -> dict[str, NDArray[np.float64] | float]: ...
     def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
     def reset(self) -> None: ...
 

@@ -566,8 +566,9 @@ mod cascades {
         }
 
         // Sampled at 1 kHz (the device loop and `simulate_chain`) with the default realisation
-        // (a filter at 500 rad/s, whose lag the stiff spring turns into torque error), the
-        // same laws track as PD+G does on such a chain (0.025 rad in the test above).
+        // (a filter at 1000 rad/s, whose lag the spring turns into torque error), the same
+        // laws track as PD+G does on such a chain (0.025 rad in the test above). Measured:
+        // 2.1e-2, 2.3e-2 and 1.9e-3 rad.
         for (name, tracked, bound) in [
             ("CT-SMC", sampled_rmse(&chain, ct, &reference), 0.05),
             ("CT-ST-SMC", sampled_rmse(&chain, st, &reference), 0.05),

@@ -2,7 +2,12 @@
 //! (`exo_core::model::SeaChain`). [`AnyChain`] holds one of the seven sizes and `with_sized!` (the arm
 //! binding's) dispatches on it, its `L = 4 N` being the chain's state size. The user docs are in `_core.pyi`.
 
-use exo_core::control::{sampled, Controller, PdGravity, PdGravityGains, Pid, PidGains, Sampled};
+use exo_core::control::{
+    sampled, BacksteppingSuperTwistingGains, ChainBacksteppingSuperTwisting, ChainCascadeGains,
+    ChainCtSmc, ChainCtSuperTwisting, ContinuousController, Controller, CtSmcGains,
+    CtSuperTwistingGains, Discretisation, MotorLoopGains, PdGravity, PdGravityGains, Pid, PidGains,
+    RealisationSpec, Sampled, SeaChainCascade, CHAIN_DEFAULT_REALISATION,
+};
 use exo_core::model::{Plant, SeaActuators, SeaChain, SerialArm};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -11,8 +16,8 @@ use exo_core::sim::{run_joint_tracking, JointRun, JointRunSpec, RunChecks};
 
 use crate::arm::{with_sized, AnyArm, PySerialArm};
 use crate::convert::{
-    broadcast, core_err, count_arg, exact, getters, given, scalar, type_err, value_err, Arg,
-    Columns, OptArg, ToPython,
+    broadcast, core_err, count_arg, exact, getters, given, int_arg, real, scalar, text, type_err,
+    value_err, Arg, Columns, OptArg, ToPython,
 };
 use crate::errors::BindResult;
 use crate::reference::joint_reference;
@@ -197,10 +202,72 @@ impl PySeaChain {
     }
 }
 
+/// A chain cascade's realisation of `q_m^des'`, `q_m^des''` and discretisation of its
+/// super-twisting terms, from the keywords `motor_reference`, `reference_order`, `bandwidth`,
+/// `lipschitz`, `discretisation` and `period` (the core's `RealisationSpec` and
+/// `Discretisation::from_name` hold the defaults and rules).
+struct CascadeOptions {
+    kind: Option<String>,
+    order: Option<i64>,
+    bandwidth: Option<f64>,
+    lipschitz: Option<f64>,
+    discretisation: Option<String>,
+    period: Option<f64>,
+}
+
+impl CascadeOptions {
+    fn from_args(
+        motor_reference: OptArg,
+        reference_order: OptArg,
+        bandwidth: OptArg,
+        lipschitz: OptArg,
+        discretisation: OptArg,
+        period: OptArg,
+    ) -> PyResult<Self> {
+        Ok(Self {
+            kind: given("motor_reference", motor_reference, text)?,
+            // Any integer: below 1 the core refuses it, naming the argument.
+            order: given("reference_order", reference_order, |n, v| {
+                Ok(int_arg(n, v)?.clamp(-1, 1 << 40) as i64)
+            })?,
+            bandwidth: given("bandwidth", bandwidth, real)?,
+            lipschitz: given("lipschitz", lipschitz, real)?,
+            discretisation: given("discretisation", discretisation, text)?,
+            period: given("period", period, real)?,
+        })
+    }
+
+    /// `law` with these settings (defaults: the chain's filter, explicit terms).
+    fn apply<const N: usize, G: ChainCascadeGains<N>>(
+        &self,
+        law: SeaChainCascade<N, SerialArm<N>, G>,
+    ) -> BindResult<SeaChainCascade<N, SerialArm<N>, G>> {
+        let spec = RealisationSpec {
+            kind: self.kind.as_deref(),
+            order: self.order,
+            bandwidth: self.bandwidth,
+            lipschitz: self.lipschitz,
+        };
+        let law = law.with_realisation(spec.resolve(CHAIN_DEFAULT_REALISATION)?)?;
+        let kind = self.discretisation.as_deref().unwrap_or("explicit");
+        Ok(law.with_discretisation(Discretisation::from_name(kind, self.period)?)?)
+    }
+}
+
+/// The motor loop of eq. (26) from `kp_motor`, `kv_motor`.
+fn motor_loop<const N: usize>(kp: Arg, kv: Arg) -> PyResult<MotorLoopGains<N>> {
+    Ok(MotorLoopGains {
+        kp: broadcast("kp_motor", kp)?,
+        kv: broadcast("kv_motor", kv)?,
+    })
+}
+
 macro_rules! chain_laws {
-    ($(($n:literal, $nx:literal, $variant:ident, $pd:ident, $pid:ident)),+) => {
-        /// PD+G (paper 001 eq. (5)) or PID (eq. (11)-(12)) on a chain of 1 to 7 joints,
-        /// sampled for a device loop (internal states advance by forward Euler between calls).
+    ($(($n:literal, $nx:literal, $nc:literal, $variant:ident, $pd:ident, $pid:ident, $ct:ident,
+        $st:ident, $bs:ident)),+) => {
+        /// PD+G (paper 001 eq. (5)), PID (eq. (11)-(12)) or a cascade (CT-SMC, CT-ST-SMC,
+        /// BS-ST-SMC) on a chain of 1 to 7 joints, sampled for a device loop (internal states
+        /// advance by forward Euler between calls).
         #[allow(clippy::large_enum_variant)]
         #[derive(Debug, Clone)]
         pub enum AnyChainLaw {
@@ -209,6 +276,12 @@ macro_rules! chain_laws {
                 $pd(Sampled<PdGravity<$n, SerialArm<$n>>, 0>),
                 #[doc = concat!("PID on ", stringify!($n), " joints.")]
                 $pid(Sampled<Pid<$n>, $n>),
+                #[doc = concat!("CT-SMC on ", stringify!($n), " joints.")]
+                $ct(Sampled<ChainCtSmc<$n, SerialArm<$n>>, $nc>),
+                #[doc = concat!("CT-ST-SMC on ", stringify!($n), " joints.")]
+                $st(Sampled<ChainCtSuperTwisting<$n, SerialArm<$n>>, $nc>),
+                #[doc = concat!("BS-ST-SMC on ", stringify!($n), " joints.")]
+                $bs(Sampled<ChainBacksteppingSuperTwisting<$n, SerialArm<$n>>, $nc>),
             )+
         }
 
@@ -249,15 +322,105 @@ macro_rules! chain_laws {
                 })
             }
 
+            #[allow(clippy::too_many_arguments)]
+            fn ct_smc(
+                chain: &AnyChain,
+                k: Arg,
+                lambda: Arg,
+                kp_motor: Arg,
+                kv_motor: Arg,
+                phi: f64,
+                tau_max: OptArg,
+                options: &CascadeOptions,
+            ) -> BindResult<Self> {
+                Ok(match chain {
+                    $(AnyChain::$variant(c) => {
+                        let gains = CtSmcGains::<$n> {
+                            k: broadcast("k", k)?,
+                            lambda: broadcast("lambda_", lambda)?,
+                            phi,
+                            motor: motor_loop(kp_motor, kv_motor)?,
+                        };
+                        let limit = given("tau_max", tau_max, broadcast::<$n>)?
+                            .unwrap_or(c.actuators().torque_limit);
+                        let law = options.apply(SeaChainCascade::new(gains, *c, &limit)?)?;
+                        AnyChainLaw::$ct(sampled(law))
+                    })+
+                })
+            }
+
+            #[allow(clippy::too_many_arguments)]
+            fn ct_super_twisting(
+                chain: &AnyChain,
+                k1: Arg,
+                k2: Arg,
+                lambda: Arg,
+                kp_motor: Arg,
+                kv_motor: Arg,
+                tau_max: OptArg,
+                options: &CascadeOptions,
+            ) -> BindResult<Self> {
+                Ok(match chain {
+                    $(AnyChain::$variant(c) => {
+                        let gains = CtSuperTwistingGains::<$n> {
+                            k1: broadcast("k1", k1)?,
+                            k2: broadcast("k2", k2)?,
+                            lambda: broadcast("lambda_", lambda)?,
+                            motor: motor_loop(kp_motor, kv_motor)?,
+                            // The analytic realisation's settings, unused on a chain.
+                            sqrt_floor: 1e-6,
+                            feedforward: exo_core::control::SwitchingFeedforward::ValueOnly,
+                        };
+                        let limit = given("tau_max", tau_max, broadcast::<$n>)?
+                            .unwrap_or(c.actuators().torque_limit);
+                        let law = options.apply(SeaChainCascade::new(gains, *c, &limit)?)?;
+                        AnyChainLaw::$st(sampled(law))
+                    })+
+                })
+            }
+
+            #[allow(clippy::too_many_arguments)]
+            fn backstepping_super_twisting(
+                chain: &AnyChain,
+                kd: Arg,
+                lambda: Arg,
+                k1: Arg,
+                k2: Arg,
+                tau_max: OptArg,
+                options: &CascadeOptions,
+            ) -> BindResult<Self> {
+                Ok(match chain {
+                    $(AnyChain::$variant(c) => {
+                        let gains = BacksteppingSuperTwistingGains::<$n> {
+                            kd: broadcast("kd", kd)?,
+                            lambda: broadcast("lambda_", lambda)?,
+                            k1: broadcast("k1", k1)?,
+                            k2: broadcast("k2", k2)?,
+                        };
+                        let limit = given("tau_max", tau_max, broadcast::<$n>)?
+                            .unwrap_or(c.actuators().torque_limit);
+                        let law = options.apply(SeaChainCascade::new(gains, *c, &limit)?)?;
+                        AnyChainLaw::$bs(sampled(law))
+                    })+
+                })
+            }
+
             fn dof(&self) -> usize {
                 match self {
-                    $(AnyChainLaw::$pd(_) | AnyChainLaw::$pid(_) => $n,)+
+                    $(AnyChainLaw::$pd(_) | AnyChainLaw::$pid(_) | AnyChainLaw::$ct(_)
+                      | AnyChainLaw::$st(_) | AnyChainLaw::$bs(_) => $n,)+
                 }
             }
 
             fn kind(&self) -> &'static str {
                 match self {
-                    $(AnyChainLaw::$pd(_) => "pd_gravity", AnyChainLaw::$pid(_) => "pid",)+
+                    $(
+                        AnyChainLaw::$pd(_) => "pd_gravity",
+                        AnyChainLaw::$pid(_) => "pid",
+                        AnyChainLaw::$ct(_) => "ct_smc",
+                        AnyChainLaw::$st(_) => "ct_super_twisting",
+                        AnyChainLaw::$bs(_) => "backstepping_super_twisting",
+                    )+
                 }
             }
 
@@ -274,13 +437,22 @@ macro_rules! chain_laws {
                     $(
                         AnyChainLaw::$pd(c) => step_at!(c, $n, $nx),
                         AnyChainLaw::$pid(c) => step_at!(c, $n, $nx),
+                        AnyChainLaw::$ct(c) => step_at!(c, $n, $nx),
+                        AnyChainLaw::$st(c) => step_at!(c, $n, $nx),
+                        AnyChainLaw::$bs(c) => step_at!(c, $n, $nx),
                     )+
                 }
             }
 
             fn reset(&mut self) {
                 match self {
-                    $(AnyChainLaw::$pd(c) => c.reset(), AnyChainLaw::$pid(c) => c.reset(),)+
+                    $(
+                        AnyChainLaw::$pd(c) => c.reset(),
+                        AnyChainLaw::$pid(c) => c.reset(),
+                        AnyChainLaw::$ct(c) => c.reset(),
+                        AnyChainLaw::$st(c) => c.reset(),
+                        AnyChainLaw::$bs(c) => c.reset(),
+                    )+
                 }
             }
 
@@ -302,21 +474,59 @@ macro_rules! chain_laws {
                             d.set_item("kd", g.kd.to_python(py)?)?;
                             d.set_item("tau_max", c.law().tau_max().to_python(py)?)?;
                         }
+                        AnyChainLaw::$ct(c) => {
+                            let g = c.law().gains();
+                            d.set_item("k", g.k.to_python(py)?)?;
+                            d.set_item("lambda_", g.lambda.to_python(py)?)?;
+                            d.set_item("phi", g.phi)?;
+                            d.set_item("kp_motor", g.motor.kp.to_python(py)?)?;
+                            d.set_item("kv_motor", g.motor.kv.to_python(py)?)?;
+                            d.set_item("tau_max", c.law().tau_max().to_python(py)?)?;
+                        }
+                        AnyChainLaw::$st(c) => {
+                            let g = c.law().gains();
+                            d.set_item("k1", g.k1.to_python(py)?)?;
+                            d.set_item("k2", g.k2.to_python(py)?)?;
+                            d.set_item("lambda_", g.lambda.to_python(py)?)?;
+                            d.set_item("kp_motor", g.motor.kp.to_python(py)?)?;
+                            d.set_item("kv_motor", g.motor.kv.to_python(py)?)?;
+                            d.set_item("tau_max", c.law().tau_max().to_python(py)?)?;
+                        }
+                        AnyChainLaw::$bs(c) => {
+                            let g = c.law().gains();
+                            d.set_item("kd", g.kd.to_python(py)?)?;
+                            d.set_item("lambda_", g.lambda.to_python(py)?)?;
+                            d.set_item("k1", g.k1.to_python(py)?)?;
+                            d.set_item("k2", g.k2.to_python(py)?)?;
+                            d.set_item("tau_max", c.law().tau_max().to_python(py)?)?;
+                        }
                     )+
                 }
                 Ok(d)
+            }
+
+            /// A cascade's realisation and discretisation, `None` for PD+G and PID.
+            fn cascade_setting(&self) -> Option<(exo_core::control::MotorReference, Discretisation)> {
+                match self {
+                    $(
+                        AnyChainLaw::$ct(c) => Some((c.law().realisation(), c.law().discretisation())),
+                        AnyChainLaw::$st(c) => Some((c.law().realisation(), c.law().discretisation())),
+                        AnyChainLaw::$bs(c) => Some((c.law().realisation(), c.law().discretisation())),
+                    )+
+                    _ => None,
+                }
             }
         }
     };
 }
 chain_laws!(
-    (1, 4, J1, Pd1, Pid1),
-    (2, 8, J2, Pd2, Pid2),
-    (3, 12, J3, Pd3, Pid3),
-    (4, 16, J4, Pd4, Pid4),
-    (5, 20, J5, Pd5, Pid5),
-    (6, 24, J6, Pd6, Pid6),
-    (7, 28, J7, Pd7, Pid7)
+    (1, 4, 5, J1, Pd1, Pid1, Ct1, St1, Bs1),
+    (2, 8, 10, J2, Pd2, Pid2, Ct2, St2, Bs2),
+    (3, 12, 15, J3, Pd3, Pid3, Ct3, St3, Bs3),
+    (4, 16, 20, J4, Pd4, Pid4, Ct4, St4, Bs4),
+    (5, 20, 25, J5, Pd5, Pid5, Ct5, St5, Bs5),
+    (6, 24, 30, J6, Pd6, Pid6, Ct6, St6, Bs6),
+    (7, 28, 35, J7, Pd7, Pid7, Ct7, St7, Bs7)
 );
 
 /// A law for a series-elastic chain of any size, steppable from a device loop.
@@ -358,7 +568,150 @@ impl PyChainLaw {
         })
     }
 
-    /// ``"pd_gravity"`` or ``"pid"``.
+    /// Computed-torque sliding mode, paper 001 eq. (17)-(26), on ``chain``.
+    #[staticmethod]
+    #[pyo3(signature = (chain, *, k, lambda_, kp_motor, kv_motor, phi = None, tau_max = None,
+                        motor_reference = None, reference_order = None, bandwidth = None,
+                        lipschitz = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn ct_smc<'py>(
+        chain: PyRef<'_, PySeaChain>,
+        k: Arg<'_, 'py>,
+        lambda_: Arg<'_, 'py>,
+        kp_motor: Arg<'_, 'py>,
+        kv_motor: Arg<'_, 'py>,
+        phi: OptArg<'_, 'py>,
+        tau_max: OptArg<'_, 'py>,
+        motor_reference: OptArg<'_, 'py>,
+        reference_order: OptArg<'_, 'py>,
+        bandwidth: OptArg<'_, 'py>,
+        lipschitz: OptArg<'_, 'py>,
+    ) -> BindResult<Self> {
+        let options = CascadeOptions::from_args(
+            motor_reference,
+            reference_order,
+            bandwidth,
+            lipschitz,
+            None,
+            None,
+        )?;
+        // The paper's default boundary layer (Table 4 gives none), rad/s.
+        let phi = given("phi", phi, real)?.unwrap_or(CtSmcGains::paper().phi);
+        Ok(Self {
+            inner: AnyChainLaw::ct_smc(
+                &chain.inner,
+                k,
+                lambda_,
+                kp_motor,
+                kv_motor,
+                phi,
+                tau_max,
+                &options,
+            )?,
+        })
+    }
+
+    /// Computed-torque super-twisting sliding mode, paper 001 eq. (27)-(33), on ``chain``.
+    #[staticmethod]
+    #[pyo3(signature = (chain, *, k1, k2, lambda_, kp_motor, kv_motor, tau_max = None,
+                        motor_reference = None, reference_order = None, bandwidth = None,
+                        lipschitz = None, discretisation = None, period = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn ct_super_twisting<'py>(
+        chain: PyRef<'_, PySeaChain>,
+        k1: Arg<'_, 'py>,
+        k2: Arg<'_, 'py>,
+        lambda_: Arg<'_, 'py>,
+        kp_motor: Arg<'_, 'py>,
+        kv_motor: Arg<'_, 'py>,
+        tau_max: OptArg<'_, 'py>,
+        motor_reference: OptArg<'_, 'py>,
+        reference_order: OptArg<'_, 'py>,
+        bandwidth: OptArg<'_, 'py>,
+        lipschitz: OptArg<'_, 'py>,
+        discretisation: OptArg<'_, 'py>,
+        period: OptArg<'_, 'py>,
+    ) -> BindResult<Self> {
+        let options = CascadeOptions::from_args(
+            motor_reference,
+            reference_order,
+            bandwidth,
+            lipschitz,
+            discretisation,
+            period,
+        )?;
+        Ok(Self {
+            inner: AnyChainLaw::ct_super_twisting(
+                &chain.inner,
+                k1,
+                k2,
+                lambda_,
+                kp_motor,
+                kv_motor,
+                tau_max,
+                &options,
+            )?,
+        })
+    }
+
+    /// Backstepping with a super-twisting motor loop, paper 001 eq. (34)-(49), on ``chain``.
+    #[staticmethod]
+    #[pyo3(signature = (chain, *, kd, lambda_, k1, k2, tau_max = None, motor_reference = None,
+                        reference_order = None, bandwidth = None, lipschitz = None,
+                        discretisation = None, period = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn backstepping_super_twisting<'py>(
+        chain: PyRef<'_, PySeaChain>,
+        kd: Arg<'_, 'py>,
+        lambda_: Arg<'_, 'py>,
+        k1: Arg<'_, 'py>,
+        k2: Arg<'_, 'py>,
+        tau_max: OptArg<'_, 'py>,
+        motor_reference: OptArg<'_, 'py>,
+        reference_order: OptArg<'_, 'py>,
+        bandwidth: OptArg<'_, 'py>,
+        lipschitz: OptArg<'_, 'py>,
+        discretisation: OptArg<'_, 'py>,
+        period: OptArg<'_, 'py>,
+    ) -> BindResult<Self> {
+        let options = CascadeOptions::from_args(
+            motor_reference,
+            reference_order,
+            bandwidth,
+            lipschitz,
+            discretisation,
+            period,
+        )?;
+        Ok(Self {
+            inner: AnyChainLaw::backstepping_super_twisting(
+                &chain.inner,
+                kd,
+                lambda_,
+                k1,
+                k2,
+                tau_max,
+                &options,
+            )?,
+        })
+    }
+
+    /// A cascade's realisation of ``q_m^des'``, ``q_m^des''`` (``None`` for PD+G and PID).
+    #[getter]
+    fn motor_reference(&self) -> Option<crate::controllers::PyMotorReference> {
+        self.inner
+            .cascade_setting()
+            .map(|(r, _)| crate::controllers::PyMotorReference { inner: r })
+    }
+
+    /// A cascade's discretisation of its super-twisting terms, ``"explicit"`` or
+    /// ``"implicit"`` (``None`` for PD+G and PID).
+    #[getter]
+    fn discretisation(&self) -> Option<&'static str> {
+        self.inner.cascade_setting().map(|(_, d)| d.kind())
+    }
+
+    /// ``"pd_gravity"``, ``"pid"``, ``"ct_smc"``, ``"ct_super_twisting"`` or
+    /// ``"backstepping_super_twisting"``.
     #[getter]
     fn kind(&self) -> &'static str {
         self.inner.kind()
@@ -422,7 +775,8 @@ getters!(PyChainRun |r| {
 });
 
 macro_rules! simulate_sizes {
-    ($(($n:literal, $nx:literal, $variant:ident, $pd:ident, $pid:ident)),+) => {
+    ($(($n:literal, $nx:literal, $nc:literal, $variant:ident, $pd:ident, $pid:ident, $ct:ident,
+        $st:ident, $bs:ident)),+) => {
         /// Runs `law` on `chain` (same joint count) along `reference`.
         #[allow(clippy::too_many_arguments)]
         fn run_chain(
@@ -445,16 +799,27 @@ macro_rules! simulate_sizes {
                     let qd0 = qd0.map_or(Ok(r0.qd), |v| exact::<$n>("qd0", v))?;
                     let u_limit = given("u_limit", u_limit, broadcast::<$n>)?
                         .unwrap_or(c.actuators().torque_limit);
-                    let spec = JointRunSpec::<$n, $nx> {
+                    let held = c.state_on(&q0, &qd0);
+                    let mut spec = JointRunSpec::<$n, $nx> {
                         duration,
                         dt,
-                        x0: c.state_on(&q0, &qd0),
+                        x0: held,
                         u_limit,
                         log_every,
                         checks: RunChecks::default(),
                     };
                     let limits = *c.links().limits();
                     let plant = *c;
+                    // A cascade starts with its motors on its virtual reference (as paper
+                    // 001's leg runs do); PD+G and PID from the springs holding the links.
+                    macro_rules! go_cascade {
+                        ($law:expr) => {{
+                            let first = $law.law();
+                            let xc0 = first.start_states(0.0, &held, &first.initial_state(), &r0);
+                            spec.x0 = first.consistent_start(0.0, &held, &xc0, &r0);
+                            go!($law)
+                        }};
+                    }
                     macro_rules! go {
                         ($law:expr) => {{
                             let mut law = $law.clone();
@@ -466,6 +831,9 @@ macro_rules! simulate_sizes {
                     Ok(match law {
                         AnyChainLaw::$pd(l) => go!(l),
                         AnyChainLaw::$pid(l) => go!(l),
+                        AnyChainLaw::$ct(l) => go_cascade!(l),
+                        AnyChainLaw::$st(l) => go_cascade!(l),
+                        AnyChainLaw::$bs(l) => go_cascade!(l),
                         other => {
                             let why = format!(
                                 "a law for {} joints, the chain has {}",
@@ -481,13 +849,13 @@ macro_rules! simulate_sizes {
     };
 }
 simulate_sizes!(
-    (1, 4, J1, Pd1, Pid1),
-    (2, 8, J2, Pd2, Pid2),
-    (3, 12, J3, Pd3, Pid3),
-    (4, 16, J4, Pd4, Pid4),
-    (5, 20, J5, Pd5, Pid5),
-    (6, 24, J6, Pd6, Pid6),
-    (7, 28, J7, Pd7, Pid7)
+    (1, 4, 5, J1, Pd1, Pid1, Ct1, St1, Bs1),
+    (2, 8, 10, J2, Pd2, Pid2, Ct2, St2, Bs2),
+    (3, 12, 15, J3, Pd3, Pid3, Ct3, St3, Bs3),
+    (4, 16, 20, J4, Pd4, Pid4, Ct4, St4, Bs4),
+    (5, 20, 25, J5, Pd5, Pid5, Ct5, St5, Bs5),
+    (6, 24, 30, J6, Pd6, Pid6, Ct6, St6, Bs6),
+    (7, 28, 35, J7, Pd7, Pid7, Ct7, St7, Bs7)
 );
 
 /// A tracking run of a series-elastic chain under a chain law (docs: `_core.pyi`).

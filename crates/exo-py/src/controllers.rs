@@ -66,7 +66,7 @@ const ST_EXTRA: [Keyword<LawSettings<CtSuperTwistingGains>>; 2] = keywords![
 #[pyclass(name = "MotorReference", module = "exoctl._core", frozen, eq)]
 #[derive(Clone, PartialEq)]
 pub struct PyMotorReference {
-    inner: MotorReference,
+    pub(crate) inner: MotorReference,
 }
 crate::convert::pyclass_to_python!(PyMotorReference);
 

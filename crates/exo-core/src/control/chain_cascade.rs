@@ -33,13 +33,14 @@ use crate::reference::JointTrajectory;
 pub const CHAIN_CASCADE_STATES_PER_JOINT: usize = 1 + MAX_STATES;
 
 /// The realisation a chain cascade starts with: a second-order critically damped command
-/// filter at 500 rad/s. A device loop or `exoctl.simulate_chain` samples the law and advances
-/// the filter by forward Euler, stable for `w h < 2` and close to the continuous filter for
-/// `w h <= 0.5`: 500 rad/s suits a 1 kHz loop (lag about `2 / w` = 4 ms). See
-/// `docs/assumptions.md` C1.
+/// filter at 1000 rad/s. A device loop or `exoctl.simulate_chain` samples the law and advances
+/// the filter by forward Euler, whose double eigenvalue `1 - w h` is stable for `w h < 2` and
+/// does not ring for `w h <= 1`: 1000 rad/s is the fastest such filter of a 1 kHz loop (lag
+/// about `2 / w` = 2 ms, which the spring turns into torque error). See `docs/assumptions.md`
+/// U8.
 pub const CHAIN_DEFAULT_REALISATION: MotorReference = MotorReference::CommandFilter {
     order: 2,
-    bandwidth: 500.0,
+    bandwidth: 1000.0,
 };
 
 /// The measured chain state, split: link `q`, `q'` and motor `q_m`, `q_m'`.
