@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from exoctl import allocation, conditions, controllers, hri, hybrid, metrics, tune
 from exoctl._core import (
+    AdmittanceLoop,
     ChainLaw,
     GaitReference,
     HybridSitToStand,
@@ -60,6 +61,7 @@ from exoctl.simulation import (
 )
 
 __all__ = [
+    "AdmittanceLoop",
     "ArmResult",
     "ChainLaw",
     "ChainResult",

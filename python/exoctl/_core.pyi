@@ -10,6 +10,7 @@ from typing_extensions import Required, Self, Unpack, disjoint_base
 
 __all__ = [
     "ARM_Q0",
+    "AdmittanceLoop",
     "AllocationLog",
     "AllocationStatus",
     "AllocationStep",
@@ -1717,6 +1718,50 @@ def synthesize_emg(
 
 def hri_start_point() -> tuple[float, float]: ...
 def time_hri_step(strategy: str, steps: int = 10_000) -> float: ...
+
+@final
+class AdmittanceLoop:
+    """Paper 002's outer loop around a joint-space law on any arm of 1 to 7 joints: the sensed
+    handle force drives the admittance (3), ``M_x x_c'' + B_x x_c' + K_x (x_c - x_d) = F_h``,
+    in the arm's task plane (base-frame X and Y) about the rest point ``x_d`` (default: the
+    task point of ``q0``); the CLIK (5), ``q_c' = K_c J^T (x_c - psi(q_c))`` with the height
+    held, turns ``x_c`` into the joint command that ``inner`` tracks. Paper 002's C1 is this
+    loop with ``K_x = 0`` around M3 (:class:`InteractionController` adds the sEMG stiffness and
+    the intention estimate of C3). ``inner`` is an :class:`ArmPdGravity` or a
+    :class:`PrescribedPerformance` of as many joints as ``arm`` (copied: the loop steps its own
+    copy; M3 gets no human-torque feed-forward here). ``mass``, ``damping`` (N s/m) and
+    ``stiffness`` (N/m, default 0) are scalars or one value per task axis; ``period`` is the
+    control period (s, default 1e-3) by which the admittance and the CLIK advance. Allocation-
+    free in the core."""
+
+    def __new__(
+        cls,
+        arm: SerialArm,
+        inner: ArmPdGravity | PrescribedPerformance,
+        *,
+        mass: ArrayLike,
+        damping: ArrayLike,
+        clik_gain: float,
+        q0: ArrayLike,
+        stiffness: ArrayLike | None = None,
+        period: float | None = None,
+        rest_point: ArrayLike | None = None,
+    ) -> AdmittanceLoop: ...
+    def step(self, t: float, y: ArrayLike, force: ArrayLike) -> NDArray[np.float64]:
+        """One control sample: ``y = [q, qd]`` (2 dof,), the sensed force (2,), N; the joint
+        torques (dof,)."""
+    def reset(self) -> None: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def x_c(self) -> NDArray[np.float64]:
+        """The admittance's output (2,), m."""
+    @property
+    def q_c(self) -> NDArray[np.float64]:
+        """The CLIK's joint command (dof,), rad."""
+    @property
+    def rest_point(self) -> NDArray[np.float64]:
+        """The rest point ``x_d`` (2,), m."""
 
 @final
 class InteractionController:

@@ -369,3 +369,33 @@ fn arm_law_steps_on_any_arm_do_not_allocate() {
     });
     assert_eq!(n, 0);
 }
+
+/// The admittance loop around M1 on the seven-joint Panda: a step allocates nothing.
+#[test]
+fn admittance_loop_step_does_not_allocate() {
+    use exo_core::control::ArmPdGravity;
+    use exo_core::interaction::{AdmittanceLoop, AdmittanceSettings, Damping};
+    use exo_core::model::SerialArm;
+    use nalgebra::{SVector, Vector2};
+    let arm = SerialArm::panda7();
+    let pd = ArmPdGravity::new(SVector::repeat(100.0), SVector::repeat(10.0), arm, 80.0).unwrap();
+    let q0 = SVector::<f64, 7>::from_column_slice(&[0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8]);
+    let settings = AdmittanceSettings {
+        mass: Vector2::repeat(1.0),
+        damping: Damping::Constant(Vector2::repeat(80.0)),
+        stiffness: Vector2::repeat(100.0),
+        clik_gain: 50.0,
+        period: 1e-3,
+        q0,
+    };
+    let mut l = AdmittanceLoop::<7, 14, _>::new(arm, pd, settings).unwrap();
+    let (n, _) = allocations(|| {
+        let mut acc = 0.0;
+        for k in 0..200 {
+            let force = Vector2::new(2.0, -1.0 + 0.01 * k as f64);
+            acc += l.step(k as f64 * 1e-3, &q0, &SVector::zeros(), &force)[2];
+        }
+        acc
+    });
+    assert_eq!(n, 0);
+}

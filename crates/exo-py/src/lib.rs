@@ -6,8 +6,10 @@
 //! pools, limits). Paper 001's wing: `p001` (runs and their typed result), with its plant
 //! (`sea_leg`), laws (`controllers`), gait (`reference`) and tuning problem (`tune`). General
 //! rooms: `arm` (any serial arm), `chain` (series-elastic chains, their laws and run),
+//! `admittance` (the admittance loop around an arm law),
 //! `allocation`, `metrics`.
 
+mod admittance;
 mod allocation;
 mod arm;
 mod chain;
@@ -33,6 +35,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     results::register(m)?;
     arm::register(m)?;
     chain::register(m)?;
+    admittance::register(m)?;
     p002::register(m)?;
     reference::register(m)?;
     controllers::register(m)?;
