@@ -11,14 +11,20 @@
 //! URDF's joints, [`super::urdf`], or a standard-DH table converted by
 //! [`SerialArmParams::from_dh`]). Each link carries a mass, a centre of mass and an inertia
 //! tensor about its centre of mass, both expressed in the link frame (the frame right after
-//! its joint's rotation). All quantities are computed by the recursive Newton-Euler algorithm
-//! (RNEA) over fixed-size nalgebra types:
+//! its joint's rotation). The dynamics follow Featherstone, *Rigid Body Dynamics Algorithms*
+//! (Springer, 2008), over fixed-size 3-vectors and 3x3 matrices written out component by
+//! component (nalgebra's generic products are not always inlined):
 //!
-//! - `G(q) = RNEA(q, 0, 0, g)`, `C(q, q') q' = RNEA(q, q', 0, 0)`;
-//! - `M(q)` column by column, `M e_j = RNEA(q, 0, e_j, 0)` (N passes; for the 4- and 7-joint
-//!   arms this is cheaper than the bookkeeping of a composite-rigid-body pass and it shares one
-//!   tested kernel);
-//! - forward dynamics `q'' = M^-1 (tau - C q' - G)` by a fixed-size LU.
+//! - inverse dynamics by the recursive Newton-Euler algorithm (RNEA, ch. 5, Table 5.1, in
+//!   the link-frame 3-vector form of Craig's eq. (6.45)-(6.53)): `G(q) = RNEA(q, 0, 0, g)`,
+//!   `C(q, q') q' = RNEA(q, q', 0, 0)`;
+//! - `M(q)` by the composite-rigid-body algorithm (CRBA, ch. 6, Table 6.2), one pass: the
+//!   composite inertias of the subtrees, tip to base, then each joint's column from the force
+//!   its composite body needs to turn about the joint at unit acceleration, carried to the
+//!   joints below it; `M` is symmetric by construction;
+//! - forward dynamics `q'' = M^-1 (tau - C q' - G)` (sec. 6.1-6.2) by a fixed-size Cholesky
+//!   factorisation of the positive-definite `M` ([`crate::math::Cholesky`]), the joint
+//!   transforms computed once for both the CRBA and the RNEA bias pass.
 //!
 //! Nothing allocates and nothing panics on finite input. State ordering: `x = [q (N), q' (N)]`.
 //! The input is the total joint torque; a human torque `tau_h = J^T F_h` of eq. (1)/(2) enters
@@ -27,7 +33,7 @@
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use crate::error::{ensure_finite, ensure_non_negative, ExoError, Result};
-use crate::math::lu::Lu;
+use crate::math::Cholesky;
 
 /// Standard gravity, m/s^2.
 pub const STANDARD_GRAVITY: f64 = 9.81;
@@ -88,7 +94,7 @@ impl JointFrame {
                 rotation,
                 translation,
                 axis,
-            } => (rotation * axis_rotation(&axis, q), translation),
+            } => (mat_mul(&rotation, &rodrigues(&axis, q)), translation),
         }
     }
 
@@ -161,6 +167,142 @@ fn axis_rotation(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
     let (s, c) = angle.sin_cos();
     let k = axis.cross_matrix();
     Matrix3::identity() + k * s + k * k * (1.0 - c)
+}
+
+/// [`axis_rotation`] written out, `c I + s [a]x + (1 - c) a a^T` (the same rotation to
+/// rounding, as the joint transforms use it).
+#[inline(always)]
+fn rodrigues(a: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    let (s, c) = angle.sin_cos();
+    let t = 1.0 - c;
+    let (x, y, z) = (a.x, a.y, a.z);
+    let (tx, ty, tz) = (t * x, t * y, t * z);
+    let (sx, sy, sz) = (s * x, s * y, s * z);
+    Matrix3::new(
+        tx * x + c,
+        tx * y - sz,
+        tx * z + sy,
+        tx * y + sz,
+        ty * y + c,
+        ty * z - sx,
+        tx * z - sy,
+        ty * z + sx,
+        tz * z + c,
+    )
+}
+
+// The 3-vector and 3x3 kernels of the dynamics, written out: in the `fast` and release
+// profiles nalgebra's generic `Matrix3 * Vector3` went through a non-inlined gemv
+// (`array_axcpy`), a quarter of the RNEA's instructions (callgrind, docs/assumptions.md D).
+
+/// `r v`.
+#[inline(always)]
+fn mul(r: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        r.m11 * v.x + r.m12 * v.y + r.m13 * v.z,
+        r.m21 * v.x + r.m22 * v.y + r.m23 * v.z,
+        r.m31 * v.x + r.m32 * v.y + r.m33 * v.z,
+    )
+}
+
+/// `r^T v`.
+#[inline(always)]
+fn tmul(r: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        r.m11 * v.x + r.m21 * v.y + r.m31 * v.z,
+        r.m12 * v.x + r.m22 * v.y + r.m32 * v.z,
+        r.m13 * v.x + r.m23 * v.y + r.m33 * v.z,
+    )
+}
+
+/// `a x b`.
+#[inline(always)]
+fn cross(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        a.y * b.z - a.z * b.y,
+        a.z * b.x - a.x * b.z,
+        a.x * b.y - a.y * b.x,
+    )
+}
+
+/// `a . b`.
+#[inline(always)]
+fn dot(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    a.x * b.x + a.y * b.y + a.z * b.z
+}
+
+/// `a b`.
+#[inline(always)]
+fn mat_mul(a: &Matrix3<f64>, b: &Matrix3<f64>) -> Matrix3<f64> {
+    let col = |j: usize| mul(a, &Vector3::new(b[(0, j)], b[(1, j)], b[(2, j)]));
+    let (c0, c1, c2) = (col(0), col(1), col(2));
+    Matrix3::new(c0.x, c1.x, c2.x, c0.y, c1.y, c2.y, c0.z, c1.z, c2.z)
+}
+
+/// `r s r^T` for a symmetric `s` (the result is symmetric; its upper triangle is computed
+/// and mirrored).
+#[inline(always)]
+fn congruence(r: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
+    let a = mat_mul(r, s);
+    let row = |i: usize| Vector3::new(r[(i, 0)], r[(i, 1)], r[(i, 2)]);
+    let (r0, r1, r2) = (row(0), row(1), row(2));
+    let ar = |i: usize, rj: &Vector3<f64>| a[(i, 0)] * rj.x + a[(i, 1)] * rj.y + a[(i, 2)] * rj.z;
+    let (m00, m01, m02) = (ar(0, &r0), ar(0, &r1), ar(0, &r2));
+    let (m11, m12, m22) = (ar(1, &r1), ar(1, &r2), ar(2, &r2));
+    Matrix3::new(m00, m01, m02, m01, m11, m12, m02, m12, m22)
+}
+
+/// A rigid body as the CRBA composes them, in one link frame: mass, first moment `h = m c`
+/// and rotational inertia about the frame's origin `I_o = I_c - m [c]x [c]x` (Featherstone
+/// eq. (2.63), the spatial inertia's three blocks).
+#[derive(Debug, Clone, Copy)]
+struct Body {
+    mass: f64,
+    h: Vector3<f64>,
+    inertia: Matrix3<f64>,
+}
+
+impl Body {
+    /// A link's body in its own frame.
+    #[inline(always)]
+    fn of(link: &Link) -> Self {
+        let (m, c) = (link.mass, link.com);
+        Self {
+            mass: m,
+            h: c * m,
+            inertia: link.inertia + parallel_axis(&c, m),
+        }
+    }
+
+    /// Adds `child`, whose frame sits at `p` with rotation `r` in this body's frame
+    /// (Featherstone eq. (2.66), `I_parent += X^* I_child X` written out for 3-vectors): the
+    /// child's inertia about its origin turned into this frame, `r I r^T`, and moved to this
+    /// origin, `+ 2 (p . h') 1 - p h'^T - h' p^T + m (|p|^2 1 - p p^T)` with `h' = r h`.
+    #[inline(always)]
+    fn add(&mut self, child: &Body, r: &Matrix3<f64>, p: &Vector3<f64>) {
+        let hr = mul(r, &child.h);
+        let turned = congruence(r, &child.inertia);
+        let ph = dot(p, &hr);
+        let mut shift = parallel_axis(p, child.mass);
+        for i in 0..3 {
+            shift[(i, i)] += 2.0 * ph;
+            for j in 0..3 {
+                shift[(i, j)] -= p[i] * hr[j] + hr[i] * p[j];
+            }
+        }
+        self.inertia += turned + shift;
+        self.h += hr + p * child.mass;
+        self.mass += child.mass;
+    }
+}
+
+/// `m (|c|^2 1 - c c^T)`: the inertia of a point mass `m` at `c` about the origin.
+#[inline(always)]
+fn parallel_axis(c: &Vector3<f64>, m: f64) -> Matrix3<f64> {
+    let (x, y, z) = (c.x, c.y, c.z);
+    let (xx, yy, zz) = (m * x * x, m * y * y, m * z * z);
+    let (xy, xz, yz) = (m * x * y, m * x * z, m * y * z);
+    Matrix3::new(yy + zz, -xy, -xz, -xy, xx + zz, -yz, -xz, -yz, xx + yy)
 }
 
 /// One link: its joint's frame and its rigid-body inertial parameters.
@@ -688,6 +830,17 @@ impl<const N: usize> SerialArm<N> {
         Self::new(self.params.scaled(scale))?.with_limits(self.limits)
     }
 
+    /// Each link frame's rotation in its parent's frame and its origin there, at `q`.
+    #[inline]
+    fn link_transforms(&self, q: &SVector<f64, N>) -> ([Matrix3<f64>; N], [Vector3<f64>; N]) {
+        let mut rot = [Matrix3::<f64>::identity(); N];
+        let mut pos = [Vector3::<f64>::zeros(); N];
+        for i in 0..N {
+            (rot[i], pos[i]) = self.params.links[i].transform(q[i]);
+        }
+        (rot, pos)
+    }
+
     /// Recursive Newton-Euler: `M(q) qdd + C(q, qd) qd + g_scale * G(q)` (no friction).
     pub fn rnea(
         &self,
@@ -696,66 +849,105 @@ impl<const N: usize> SerialArm<N> {
         qdd: &SVector<f64, N>,
         gravity_scale: f64,
     ) -> SVector<f64, N> {
-        let mut rot = [Matrix3::<f64>::identity(); N];
-        let mut pos = [Vector3::<f64>::zeros(); N];
+        let (rot, pos) = self.link_transforms(q);
+        self.rnea_at(&rot, &pos, qd, qdd, gravity_scale)
+    }
+
+    /// [`Self::rnea`] on given joint transforms (Featherstone Table 5.1; Craig eq.
+    /// (6.45)-(6.53) in each link's frame): outward, each link's angular velocity `w`,
+    /// angular acceleration `w'` and origin acceleration `v'` (the base accelerating against
+    /// gravity) and the force `f = m a_c` and moment `n = I_c w' + w x I_c w` they need at
+    /// the centre of mass; inward, the force and moment each joint transmits, and its torque
+    /// about the axis.
+    #[inline]
+    fn rnea_at(
+        &self,
+        rot: &[Matrix3<f64>; N],
+        pos: &[Vector3<f64>; N],
+        qd: &SVector<f64, N>,
+        qdd: &SVector<f64, N>,
+        gravity_scale: f64,
+    ) -> SVector<f64, N> {
         let mut force = [Vector3::<f64>::zeros(); N];
         let mut moment = [Vector3::<f64>::zeros(); N];
-        // Outward: link velocities and accelerations in link frames. The base "accelerates"
-        // against gravity.
         let mut w = Vector3::zeros();
         let mut wd = Vector3::zeros();
         let mut vd = -self.params.gravity * gravity_scale;
         for i in 0..N {
             let link = &self.params.links[i];
             let z = link.joint.axis();
-            let (r, p) = link.transform(q[i]);
-            let rt = r.transpose();
-            let vd_new = rt * (wd.cross(&p) + w.cross(&w.cross(&p)) + vd);
-            let w_prev = rt * w;
-            let w_new = w_prev + z * qd[i];
-            let wd_new = rt * wd + w_prev.cross(&(z * qd[i])) + z * qdd[i];
-            let vdc = wd_new.cross(&link.com) + w_new.cross(&w_new.cross(&link.com)) + vd_new;
+            let (r, p) = (&rot[i], &pos[i]);
+            let vd_new = tmul(r, &(cross(&wd, p) + cross(&w, &cross(&w, p)) + vd));
+            let w_prev = tmul(r, &w);
+            let zqd = z * qd[i];
+            let w_new = w_prev + zqd;
+            let wd_new = tmul(r, &wd) + cross(&w_prev, &zqd) + z * qdd[i];
+            let c = &link.com;
+            let vdc = cross(&wd_new, c) + cross(&w_new, &cross(&w_new, c)) + vd_new;
             force[i] = vdc * link.mass;
-            moment[i] = link.inertia * wd_new + w_new.cross(&(link.inertia * w_new));
-            rot[i] = r;
-            pos[i] = p;
+            moment[i] = mul(&link.inertia, &wd_new)
+                + cross(&w_new, &mul(&link.inertia, &w_new))
+                + cross(c, &force[i]);
             w = w_new;
             wd = wd_new;
             vd = vd_new;
         }
-        // Inward: forces and moments at each joint.
+        // Inward: `f`, `n` are what link `i + 1` needs from joint `i + 1`, in its frame.
         let mut tau = SVector::<f64, N>::zeros();
-        let mut f_next = Vector3::zeros();
-        let mut n_next = Vector3::zeros();
+        let mut f = Vector3::zeros();
+        let mut n = Vector3::zeros();
         for i in (0..N).rev() {
-            let link = &self.params.links[i];
-            let (f_child, n_child) = if i + 1 < N {
-                let r = rot[i + 1];
-                let fc = r * f_next;
-                (fc, r * n_next + pos[i + 1].cross(&fc))
-            } else {
-                (Vector3::zeros(), Vector3::zeros())
-            };
-            let f = f_child + force[i];
-            let n = n_child + moment[i] + link.com.cross(&force[i]);
-            tau[i] = n.dot(&link.joint.axis());
-            f_next = f;
-            n_next = n;
+            if i + 1 < N {
+                let r = &rot[i + 1];
+                let fc = mul(r, &f);
+                n = mul(r, &n) + cross(&pos[i + 1], &fc);
+                f = fc;
+            }
+            f += force[i];
+            n += moment[i];
+            tau[i] = dot(&n, &self.params.links[i].joint.axis());
         }
         tau
     }
 
-    /// The inertia matrix `M(q)` of eq. (1), symmetric positive definite.
+    /// The inertia matrix `M(q)` of eq. (1), symmetric positive definite, by the
+    /// composite-rigid-body algorithm (Featherstone Table 6.2).
     pub fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        let zero = SVector::<f64, N>::zeros();
-        let mut m = SMatrix::<f64, N, N>::zeros();
-        for j in 0..N {
-            let mut e = SVector::<f64, N>::zeros();
-            e[j] = 1.0;
-            m.set_column(j, &self.rnea(q, &zero, &e, 0.0));
+        let (rot, pos) = self.link_transforms(q);
+        self.crba_at(&rot, &pos)
+    }
+
+    /// [`Self::mass_matrix`] on given joint transforms. Composite bodies tip to base (each
+    /// link with everything beyond it, in its frame); then for each joint `i` the spatial
+    /// force `F = I^c_i S_i` its composite needs at a unit acceleration about the axis `s_i`
+    /// (moment `I_o s_i`, force `s_i x h` at the origin), `M_ii = s_i . n`, carried joint by
+    /// joint towards the base (`n <- r n + p x r f`, `f <- r f`): `M_ij = M_ji = s_j . n`.
+    #[inline]
+    fn crba_at(&self, rot: &[Matrix3<f64>; N], pos: &[Vector3<f64>; N]) -> SMatrix<f64, N, N> {
+        let links = &self.params.links;
+        let mut body: [Body; N] = core::array::from_fn(|i| Body::of(&links[i]));
+        for i in (1..N).rev() {
+            let child = body[i];
+            body[i - 1].add(&child, &rot[i], &pos[i]);
         }
-        // Symmetrise the rounding.
-        (m + m.transpose()) * 0.5
+        let mut m = SMatrix::<f64, N, N>::zeros();
+        for i in 0..N {
+            let s = links[i].joint.axis();
+            let b = &body[i];
+            let mut n = mul(&b.inertia, &s);
+            let mut f = cross(&s, &b.h);
+            m[(i, i)] = dot(&s, &n);
+            for j in (0..i).rev() {
+                let r = &rot[j + 1];
+                let fp = mul(r, &f);
+                n = mul(r, &n) + cross(&pos[j + 1], &fp);
+                f = fp;
+                let v = dot(&links[j].joint.axis(), &n);
+                m[(i, j)] = v;
+                m[(j, i)] = v;
+            }
+        }
+        m
     }
 
     /// The Coriolis and centripetal torque `C(q, qd) qd` of eq. (1).
@@ -779,16 +971,20 @@ impl<const N: usize> SerialArm<N> {
         self.params.viscous.component_mul(qd)
     }
 
-    /// Forward dynamics `q'' = M^-1 (tau - C qd - G - D qd)`; `None` if `M` is singular to
-    /// working precision (it is not, for valid parameters and finite `q`).
+    /// Forward dynamics `q'' = M^-1 (tau - C qd - G - D qd)` (Featherstone sec. 6.1: the
+    /// RNEA bias, the CRBA `M` on the same joint transforms, a Cholesky solve); `None` if `M`
+    /// is not positive definite to working precision (it is, for valid parameters with
+    /// inertia about every joint axis and finite `q`).
     pub fn forward_dynamics(
         &self,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         tau: &SVector<f64, N>,
     ) -> Option<SVector<f64, N>> {
-        let rhs = tau - self.bias(q, qd) - self.friction(qd);
-        Lu::new(&self.mass_matrix(q)).map(|lu| lu.solve(&rhs))
+        let (rot, pos) = self.link_transforms(q);
+        let bias = self.rnea_at(&rot, &pos, qd, &SVector::zeros(), 1.0);
+        let rhs = tau - bias - self.friction(qd);
+        Cholesky::new(&self.crba_at(&rot, &pos)).map(|chol| chol.solve(&rhs))
     }
 
     /// Frames of every link in the base frame: rotations and origins.
