@@ -313,3 +313,30 @@ fn arm_law_steps_on_any_arm_do_not_allocate() {
     });
     assert_eq!(n, 0);
 }
+
+/// The arm's dynamics one by one (CRBA mass matrix, Cholesky forward dynamics, RNEA and its
+/// gravity / bias / Coriolis passes) on a URDF arm, whose joints are placed frames.
+#[test]
+fn serial_arm_crba_and_rnea_do_not_allocate() {
+    use exo_core::model::UrdfChain;
+    use nalgebra::SVector;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/urdf");
+    let text = std::fs::read_to_string(dir.join("panda.urdf")).unwrap();
+    let arm = UrdfChain::parse(&text, "panda_link0", "panda_link8")
+        .unwrap()
+        .arm::<7>()
+        .unwrap();
+    let (n, _) = allocations(|| {
+        let mut acc = 0.0;
+        for k in 0..200 {
+            let q = SVector::<f64, 7>::from_fn(|i, _| 0.1 * (i + k) as f64 - 0.5);
+            let qd = SVector::<f64, 7>::repeat(0.3);
+            acc += arm.mass_matrix(&q)[(2, 5)];
+            acc += arm.forward_dynamics(&q, &qd, &qd).map_or(0.0, |a| a[3]);
+            acc += arm.rnea(&q, &qd, &qd, 1.0)[1];
+            acc += arm.gravity(&q)[2] + arm.bias(&q, &qd)[4] + arm.coriolis(&q, &qd)[6];
+        }
+        acc
+    });
+    assert_eq!(n, 0);
+}

@@ -3,11 +3,11 @@
 //! of the free arm, the Jacobian against finite differences of the forward kinematics).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use exo_core::model::serial_arm::{join_state, merge_point_mass};
-use exo_core::model::{Plant, SerialArm, SerialArmParams};
+use exo_core::model::serial_arm::{join_state, merge_point_mass, DhConvention, DhLink, Link};
+use exo_core::model::{Plant, SerialArm, SerialArmParams, UrdfChain};
 use exo_core::papers::p002;
 use exo_core::sim::{HeldInput, Integrator, Rk4};
-use nalgebra::{SVector, Vector3};
+use nalgebra::{SMatrix, SVector, Vector3};
 
 mod support;
 
@@ -257,4 +257,87 @@ fn human_torque_is_the_virtual_work_of_the_force() {
         let b = arm.forward_dynamics(&q, &qd, &tau_h).unwrap();
         assert_eq!(a, b);
     }
+}
+
+/// `M(q)` column by column from the RNEA, `M e_j = RNEA(q, 0, e_j, 0)`: what `mass_matrix`
+/// computed before the CRBA, kept here as its oracle.
+fn rnea_mass_matrix<const N: usize>(arm: &SerialArm<N>, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+    let zero = SVector::<f64, N>::zeros();
+    SMatrix::<f64, N, N>::from_fn(|i, j| {
+        let mut e = zero;
+        e[j] = 1.0;
+        arm.rnea(q, &zero, &e, 0.0)[i]
+    })
+}
+
+/// The CRBA's `M` (Featherstone Table 6.2) against N RNEA passes, to 1e-12 relative (the
+/// largest entry's difference over the largest entry), exactly symmetric; and the Cholesky
+/// forward dynamics against the RNEA it inverts.
+fn check_crba<const N: usize>(what: &str, arm: &SerialArm<N>) {
+    for [q, qd, qdd] in draws::<N, 3>(23, 100, [3.2, 2.0, 5.0]) {
+        let m = arm.mass_matrix(&q);
+        let oracle = rnea_mass_matrix(arm, &q);
+        let err = (m - oracle).abs().max() / oracle.abs().max();
+        assert!(
+            err < 1e-12,
+            "{what}: CRBA vs RNEA columns, relative {err:e}"
+        );
+        assert_eq!(m, m.transpose(), "{what}: M not exactly symmetric");
+        let tau = arm.rnea(&q, &qd, &qdd, 1.0);
+        let back = arm.forward_dynamics(&q, &qd, &tau).unwrap();
+        let scale = 1.0 + qdd.abs().max();
+        assert!(
+            (back - qdd).abs().max() < 1e-10 * scale,
+            "{what}: forward dynamics {back} vs {qdd}"
+        );
+    }
+}
+
+fn urdf_arm<const N: usize>(file: &str, base: &str, tip: &str) -> SerialArm<N> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/urdf");
+    let text = std::fs::read_to_string(dir.join(file)).unwrap();
+    UrdfChain::parse(&text, base, tip)
+        .unwrap()
+        .arm::<N>()
+        .unwrap()
+}
+
+/// A 5-joint standard-DH arm with off-axis centres of mass and full inertia tensors (its
+/// joints become placed frames, [`SerialArmParams::from_dh`]).
+fn standard_dh_arm() -> SerialArm<5> {
+    let links: [DhLink; 5] = std::array::from_fn(|i| {
+        let k = i as f64;
+        DhLink {
+            a: 0.1 + 0.05 * k,
+            alpha: [0.5, -0.5, 0.0, 0.5, -0.5][i] * std::f64::consts::PI,
+            d: 0.2 - 0.03 * k,
+            offset: 0.1 * k - 0.2,
+            mass: 2.0 - 0.3 * k,
+            com: Vector3::new(-0.05 + 0.01 * k, 0.02, 0.03 - 0.01 * k),
+            inertia: Link::inertia_from([0.02, 0.001, -0.002, 0.03, 0.002, 0.025]),
+        }
+    });
+    let gravity = Vector3::new(0.3, -0.2, -9.81);
+    let params = SerialArmParams::from_dh(
+        &links,
+        DhConvention::Standard,
+        gravity,
+        Vector3::new(0.0, 0.0, 0.1),
+    );
+    SerialArm::new(params).unwrap()
+}
+
+#[test]
+fn the_composite_rigid_body_mass_matrix_equals_the_rnea_columns() {
+    check_crba(
+        "Panda URDF",
+        &urdf_arm::<7>("panda.urdf", "panda_link0", "panda_link8"),
+    );
+    check_crba(
+        "double pendulum URDF",
+        &urdf_arm::<2>("double_pendulum.urdf", "base_link", "link2"),
+    );
+    check_crba("standard-DH arm", &standard_dh_arm());
+    check_crba("Panda modified DH", &SerialArm::panda7());
+    check_crba("paper 002's arm", &p002::panda4());
 }
