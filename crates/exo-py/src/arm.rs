@@ -8,6 +8,7 @@ use exo_core::model::serial_arm::{DhConvention, DhLink, Link, STANDARD_GRAVITY};
 use exo_core::model::{JointLimits, Plant, SerialArm, SerialArmParams, UrdfChain};
 use exo_core::papers::p002;
 use nalgebra::{Matrix3, Vector3};
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods, ToPyArray};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PySequence};
 
@@ -317,14 +318,42 @@ fn joint_limits<'py>(py: Python<'py>, limits: &[JointLimits]) -> PyResult<Bound<
 
 type Any<'py> = PyResult<Bound<'py, PyAny>>;
 
-/// A matrix as an `(R, C)` array even when `C` is 1 (a 1-joint arm's `M` is `(1, 1)`, its
-/// Jacobian `(6, 1)`; [`ToPython`] makes a column a vector).
+/// A matrix as a C-ordered `(R, C)` array even when `C` is 1 (a 1-joint arm's `M` is
+/// `(1, 1)`, its Jacobian `(6, 1)`; [`ToPython`] makes a column a vector): one NumPy
+/// allocation and a copy of the transpose's storage (which is `m` row by row).
 fn matrix_out<'py, const R: usize, const C: usize>(
     py: Python<'py>,
     m: &nalgebra::SMatrix<f64, R, C>,
 ) -> Any<'py> {
-    let rows: Vec<f64> = m.transpose().as_slice().to_vec();
-    crate::convert::to_numpy2(py, rows, C)
+    let rows = m.transpose();
+    let view = numpy::ndarray::ArrayView2::from_shape((R, C), rows.as_slice())
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    Ok(view.to_pyarray(py).into_any())
+}
+
+/// The dynamics methods' vector argument: [`exact`] with a fast path for what a device loop
+/// or a batch passes, a 1-D float64 NumPy array of `N` finite entries, read entry by entry
+/// (no borrow bookkeeping, no dtype probe, no intermediate `Vec`). Anything else (lists,
+/// other dtypes, other shapes, non-finite entries) goes through [`exact`], which converts it
+/// or raises its error naming `name`, as before.
+#[inline]
+fn vector_arg<const N: usize>(name: &str, obj: Arg) -> PyResult<nalgebra::SVector<f64, N>> {
+    if let Ok(arr) = obj.cast::<PyArray1<f64>>() {
+        if PyUntypedArrayMethods::len(arr) == N {
+            let mut v = nalgebra::SVector::<f64, N>::zeros();
+            let read = (0..N).all(|i| match arr.get_owned([i]) {
+                Some(x) if x.is_finite() => {
+                    v[i] = x;
+                    true
+                }
+                _ => false,
+            });
+            if read {
+                return Ok(v);
+            }
+        }
+    }
+    exact::<N>(name, obj)
 }
 
 #[pymethods]
@@ -427,25 +456,25 @@ impl PySerialArm {
 
     /// The inertia matrix M(q), shape (dof, dof).
     fn mass_matrix<'py>(&self, py: Python<'py>, q: Arg) -> Any<'py> {
-        with_arm!(&self.inner, a, _N, _NX => matrix_out(py, &a.mass_matrix(&exact("q", q)?)))
+        with_arm!(&self.inner, a, _N, _NX => matrix_out(py, &a.mass_matrix(&vector_arg("q", q)?)))
     }
 
     /// The Coriolis and centripetal torque C(q, qd) qd, shape (dof,).
     fn coriolis<'py>(&self, py: Python<'py>, q: Arg, qd: Arg) -> Any<'py> {
         with_arm!(&self.inner, a, _N, _NX => {
-            a.coriolis(&exact("q", q)?, &exact("qd", qd)?).to_python(py)
+            a.coriolis(&vector_arg("q", q)?, &vector_arg("qd", qd)?).to_python(py)
         })
     }
 
     /// The gravity torque G(q), shape (dof,).
     fn gravity<'py>(&self, py: Python<'py>, q: Arg) -> Any<'py> {
-        with_arm!(&self.inner, a, _N, _NX => a.gravity(&exact("q", q)?).to_python(py))
+        with_arm!(&self.inner, a, _N, _NX => a.gravity(&vector_arg("q", q)?).to_python(py))
     }
 
     /// Inverse dynamics M qdd + C qd + G, shape (dof,).
     fn inverse_dynamics<'py>(&self, py: Python<'py>, q: Arg, qd: Arg, qdd: Arg) -> Any<'py> {
         with_arm!(&self.inner, a, _N, _NX => {
-            let (q, qd, qdd) = (exact("q", q)?, exact("qd", qd)?, exact("qdd", qdd)?);
+            let (q, qd, qdd) = (vector_arg("q", q)?, vector_arg("qd", qd)?, vector_arg("qdd", qdd)?);
             a.rnea(&q, &qd, &qdd, 1.0).to_python(py)
         })
     }
@@ -480,7 +509,7 @@ impl PySerialArm {
     /// Forward dynamics qdd = M^-1 (tau - C qd - G), shape (dof,).
     fn forward_dynamics<'py>(&self, py: Python<'py>, q: Arg, qd: Arg, tau: Arg) -> Any<'py> {
         with_arm!(&self.inner, a, _N, _NX => {
-            let (q, qd, tau) = (exact("q", q)?, exact("qd", qd)?, exact("tau", tau)?);
+            let (q, qd, tau) = (vector_arg("q", q)?, vector_arg("qd", qd)?, vector_arg("tau", tau)?);
             let qdd = a.forward_dynamics(&q, &qd, &tau);
             let qdd = qdd.ok_or_else(|| value_err("q", "the inertia matrix is singular here"))?;
             qdd.to_python(py)
