@@ -1,16 +1,18 @@
 """Your own device: ``SerialArm`` dynamics next to Pinocchio, and the device loop's call time.
 
 (a) Rigid-body dynamics on the same URDF (tests/fixtures/urdf: the 7-joint Panda, the
-double pendulum), both called from Python, in the same run: exoctl's ``mass_matrix``,
-``coriolis`` (``C(q, qd) qd``), ``gravity`` and ``inverse_dynamics`` against Pinocchio's
-``crba``, ``rnea(q, qd, 0)`` on a gravity-free copy of the model, ``computeGeneralizedGravity``
-and ``rnea(q, qd, qdd)``. Pinocchio's model is the URDF with every joint off the chain locked at
+double pendulum), both called from Python, in the same run: exoctl's ``mass_matrix`` (CRBA),
+``coriolis`` (``C(q, qd) qd``), ``gravity``, ``inverse_dynamics`` (RNEA) and
+``forward_dynamics`` (CRBA, RNEA bias and a Cholesky solve) against Pinocchio's ``crba``,
+``rnea(q, qd, 0)`` on a gravity-free copy of the model, ``computeGeneralizedGravity``,
+``rnea(q, qd, qdd)`` and ``aba(q, qd, tau)`` (the articulated-body algorithm, O(N)).
+Pinocchio's model is the URDF with every joint off the chain locked at
 zero (``tests/fixtures/urdf/pinocchio_oracle.py``'s reduction, the same chain as
 ``SerialArm.from_urdf``). Per call: the median of ``--calls`` individually timed calls at one
 random state; batch: a Python loop over ``--batch`` random states (neither library takes a
 batch of states in one call), the least of ``--repeats`` loops divided by the batch size.
-exoctl returns a new NumPy array and checks its input at every call; Pinocchio's ``crba``
-returns a view of its workspace (the upper triangle only).
+exoctl returns a new NumPy array and checks its input (shape, finite) at every call;
+Pinocchio's ``crba`` returns a view of its workspace (the upper triangle only).
 
 (b) The device loop: ``controller.step(t, y, reference)`` of every controller that has it, for
 each joint count it accepts (paper 001's five laws on the 2-joint SEA leg; the arm laws on
@@ -134,6 +136,9 @@ def _chain_rows(
     np.testing.assert_allclose(
         arm.inverse_dynamics(q, qd, qdd), pin.rnea(model, data, q, qd, qdd), atol=1e-9
     )
+    np.testing.assert_allclose(
+        arm.forward_dynamics(q, qd, qdd), pin.aba(model, data, q, qd, qdd), rtol=1e-9, atol=1e-9
+    )
     pairs: list[tuple[str, Callable[..., object], Callable[..., object]]] = [
         (
             "mass matrix / crba",
@@ -154,6 +159,11 @@ def _chain_rows(
             "inverse dynamics / rnea",
             lambda q, qd, qdd: arm.inverse_dynamics(q, qd, qdd),
             lambda q, qd, qdd: pin.rnea(model, data, q, qd, qdd),
+        ),
+        (
+            "forward dynamics / aba (tau = the third vector)",
+            lambda q, qd, tau: arm.forward_dynamics(q, qd, tau),
+            lambda q, qd, tau: pin.aba(model, data, q, qd, tau),
         ),
     ]
     rows = []

@@ -90,9 +90,7 @@ def test_the_mass_matrix_equals_the_inverse_dynamics_columns() -> None:
         ],
         convention="standard",
     )
-    pendulum = SerialArm.from_urdf(
-        FIXTURES / "double_pendulum.urdf", base="base_link", tip="link2"
-    )
+    pendulum = SerialArm.from_urdf(FIXTURES / "double_pendulum.urdf", base="base_link", tip="link2")
     for arm in (panda(), pendulum, dh):
         n = arm.dof
         zero = np.zeros(n)
