@@ -271,8 +271,8 @@ fn rnea_mass_matrix<const N: usize>(arm: &SerialArm<N>, q: &SVector<f64, N>) -> 
 }
 
 /// The CRBA's `M` (Featherstone Table 6.2) against N RNEA passes, to 1e-12 relative (the
-/// largest entry's difference over the largest entry), exactly symmetric; and the Cholesky
-/// forward dynamics against the RNEA it inverts.
+/// largest entry's difference over the largest entry), exactly symmetric; the composite-body
+/// gravity against the RNEA's; and the Cholesky forward dynamics against the RNEA it inverts.
 fn check_crba<const N: usize>(what: &str, arm: &SerialArm<N>) {
     for [q, qd, qdd] in draws::<N, 3>(23, 100, [3.2, 2.0, 5.0]) {
         let m = arm.mass_matrix(&q);
@@ -283,6 +283,13 @@ fn check_crba<const N: usize>(what: &str, arm: &SerialArm<N>) {
             "{what}: CRBA vs RNEA columns, relative {err:e}"
         );
         assert_eq!(m, m.transpose(), "{what}: M not exactly symmetric");
+        let zero = SVector::<f64, N>::zeros();
+        let (g, g_rnea) = (arm.gravity(&q), arm.rnea(&q, &zero, &zero, 1.0));
+        let err = (g - g_rnea).abs().max() / g_rnea.abs().max();
+        assert!(
+            err < 1e-12,
+            "{what}: composite G vs RNEA G, relative {err:e}"
+        );
         let tau = arm.rnea(&q, &qd, &qdd, 1.0);
         let back = arm.forward_dynamics(&q, &qd, &tau).unwrap();
         let scale = 1.0 + qdd.abs().max();

@@ -955,10 +955,34 @@ impl<const N: usize> SerialArm<N> {
         self.rnea(q, qd, &SVector::zeros(), 0.0)
     }
 
-    /// The gravity torque `G(q)` of eq. (1).
+    /// The gravity torque `G(q)` of eq. (1): `RNEA(q, 0, 0, g)` without its velocity and
+    /// acceleration terms. With nothing moving, joint `i` holds the weight of everything
+    /// beyond it: `G_i = s_i . (h_i x (-g_i))`, `h_i` the first moment (mass times centre of
+    /// mass) of the composite body of links `i..N` about joint `i`'s origin and `g_i` gravity,
+    /// both in link `i`'s frame (the composite first moments of the CRBA's pass, Featherstone
+    /// Table 6.2; one rotation of `g` and one of `h` per link).
     pub fn gravity(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
-        let zero = SVector::<f64, N>::zeros();
-        self.rnea(q, &zero, &zero, 1.0)
+        let (rot, pos) = self.link_transforms(q);
+        let links = &self.params.links;
+        let mut g = [Vector3::<f64>::zeros(); N];
+        let mut down = self.params.gravity;
+        for i in 0..N {
+            down = tmul(&rot[i], &down);
+            g[i] = down;
+        }
+        let mut tau = SVector::<f64, N>::zeros();
+        // `h` and `mass`: the composite body of links `i + 1..N`, then of `i..N`.
+        let mut h = Vector3::zeros();
+        let mut mass = 0.0;
+        for i in (0..N).rev() {
+            if i + 1 < N {
+                h = mul(&rot[i + 1], &h) + pos[i + 1] * mass;
+            }
+            h += links[i].com * links[i].mass;
+            mass += links[i].mass;
+            tau[i] = -dot(&links[i].joint.axis(), &cross(&h, &g[i]));
+        }
+        tau
     }
 
     /// `C(q, qd) qd + G(q)` in one pass.
