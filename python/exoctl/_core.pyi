@@ -433,7 +433,18 @@ class ChainLaw:
     def dof(self) -> int: ...
     @property
     def gains(self) -> dict[str, NDArray[np.float64]]: ...
-    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
+    def step(
+        self,
+        t: float,
+        y: ArrayLike,
+        reference: ArrayLike,
+        *,
+        out: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
+        """One sample of the device loop (arguments: see the class). Returns a new array of
+        shape (dof,), or fills ``out`` (a writeable float64 array of that shape the caller
+        owns) and returns it. ``y`` and ``reference`` given as C-contiguous float64 arrays
+        are read in place (the fast path); other array-likes are converted first."""
     def reset(self) -> None: ...
 
 @final
@@ -584,7 +595,18 @@ class ArmPdGravity:
     def tau_max(self) -> NDArray[np.float64]: ...
     @property
     def dof(self) -> int: ...
-    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
+    def step(
+        self,
+        t: float,
+        y: ArrayLike,
+        reference: ArrayLike,
+        *,
+        out: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
+        """One sample of the device loop (arguments: see the class). Returns a new array of
+        shape (dof,), or fills ``out`` (a writeable float64 array of that shape the caller
+        owns) and returns it. ``y`` and ``reference`` given as C-contiguous float64 arrays
+        are read in place (the fast path); other array-likes are converted first."""
     def reset(self) -> None: ...
 
 @final
@@ -658,7 +680,18 @@ class PrescribedPerformance:
     def error_bounds(
         self, t: ArrayLike, e0: float = 0.0
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
-    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]: ...
+    def step(
+        self,
+        t: float,
+        y: ArrayLike,
+        reference: ArrayLike,
+        *,
+        out: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
+        """One sample of the device loop (arguments: see the class). Returns a new array of
+        shape (dof,), or fills ``out`` (a writeable float64 array of that shape the caller
+        owns) and returns it. ``y`` and ``reference`` given as C-contiguous float64 arrays
+        are read in place (the fast path); other array-likes are converted first."""
     def reset(self) -> None: ...
 
 @final
@@ -834,11 +867,20 @@ class _Law:
     @property
     def state(self) -> NDArray[np.float64]:
         """Internal states of the sampled controller (integrators), shape (NC,)."""
-    def step(self, t: float, y: ArrayLike, reference: ArrayLike) -> NDArray[np.float64]:
+    def step(
+        self,
+        t: float,
+        y: ArrayLike,
+        reference: ArrayLike,
+        *,
+        out: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
         """One control step: ``y`` the measured state (8,), ``reference`` rows q, qd[, qdd,
         qddd, qdddd] of shape (k, 2) (missing rows are zero). Internal states advance by
         forward Euler over the time since the previous call. Returns the saturated torque
-        command (2,)."""
+        command (2,): a new array, or ``out`` (a writeable float64 array of shape (2,) the
+        caller owns) filled with it. Inputs given as C-contiguous float64 arrays are read in
+        place, the device loop's fast path; anything else array-like is converted first."""
     def reset(self) -> None:
         """Restores the initial internal state."""
     @property

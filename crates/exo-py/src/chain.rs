@@ -261,13 +261,22 @@ macro_rules! chain_laws {
                 }
             }
 
-            fn step<'py>(&mut self, py: Python<'py>, t: f64, y: Arg, r: Arg) -> PyResult<Bound<'py, PyAny>> {
+            fn step<'py>(
+                &mut self,
+                py: Python<'py>,
+                t: f64,
+                y: Arg,
+                r: Arg,
+                out: OptArg<'_, 'py>,
+            ) -> PyResult<Bound<'py, PyAny>> {
                 // The same conversion and call for either law of a size.
                 macro_rules! step_at {
                     ($c:expr, $size:literal, $state:literal) => {{
                         let y = exact::<$state>("y", y)?;
                         let r = crate::reference::joint_rows::<$size>(r)?;
-                        $c.step(t, &y, &r).to_python(py)
+                        let out = crate::convert::out_arg::<$size>(out)?;
+                        let u = $c.step(t, &y, &r);
+                        Ok(crate::convert::vector_out(py, &u, out)?.into_any())
                     }};
                 }
                 match self {
@@ -377,16 +386,18 @@ impl PyChainLaw {
     }
 
     /// One sample of the device loop: ``y = [q, qd, q_m, qd_m]`` (4 dof,), ``reference`` rows
-    /// ``q, qd, ...`` (1 to 5, dof); the motor torques (dof,).
+    /// ``q, qd, ...`` (1 to 5, dof); the motor torques (dof,), written into ``out`` if given.
+    #[pyo3(signature = (t, y, reference, *, out = None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         t: Arg,
         y: Arg,
         reference: Arg,
+        out: OptArg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyAny>> {
         self.inner
-            .step(py, crate::convert::scalar("t", t)?, y, reference)
+            .step(py, crate::convert::scalar("t", t)?, y, reference, out)
     }
 
     /// Restores the internal states after construction.

@@ -21,8 +21,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    broadcast, core_err, exact, getters, int_arg, keywords, keywords_dict, optional, real, repr_of,
-    scalar, set_keywords, svector_to_numpy, text, Arg, Keyword,
+    broadcast, core_err, exact, getters, int_arg, keywords, keywords_dict, optional, out_arg, real,
+    repr_of, scalar, set_keywords, text, vector_out, Arg, Keyword, OptArg,
 };
 use crate::reference::joint_rows;
 use crate::sea_leg::PySeaLeg;
@@ -140,17 +140,20 @@ macro_rules! law_class {
             }
 
 
+            #[pyo3(signature = (t, y, reference, *, out = None))]
             fn step<'py>(
                 &mut self,
                 py: Python<'py>,
                 t: Arg<'_, 'py>,
                 y: Arg<'_, 'py>,
                 reference: Arg<'_, 'py>,
+                out: OptArg<'_, 'py>,
             ) -> PyResult<Bound<'py, PyArray1<f64>>> {
                 let t = scalar("t", t)?;
                 let y = exact::<8>("y", y)?;
                 let r = joint_rows::<2>(reference)?;
-                Ok(svector_to_numpy(py, &self.inner.step(t, &y, &r)))
+                let out = out_arg::<2>(out)?;
+                vector_out(py, &self.inner.step(t, &y, &r), out)
             }
 
             fn reset(&mut self) {

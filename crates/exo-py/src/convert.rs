@@ -15,7 +15,10 @@
 
 use exo_core::ExoError;
 use nalgebra::SVector;
-use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2, PyArrayMethods};
+use numpy::{
+    AllowTypeChange, Ix1, PyArray, PyArray1, PyArrayLike1, PyArrayLike2, PyArrayMethods,
+    PyUntypedArrayMethods,
+};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
@@ -83,7 +86,8 @@ pub fn shape_err(name: &str, reason: impl std::fmt::Display) -> PyErr {
     ShapeError::new_err(format!("{name}: {reason}"))
 }
 
-fn check_finite(name: &str, values: &[f64]) -> PyResult<()> {
+/// `NonFiniteError` naming `name` unless every value is finite.
+pub fn check_finite(name: &str, values: &[f64]) -> PyResult<()> {
     if values.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
@@ -118,6 +122,11 @@ pub fn positive(name: &str, v: f64) -> PyResult<f64> {
 /// `TypeError` naming `name` when `obj` holds complex numbers: converting them to float would
 /// silently drop the imaginary part.
 pub fn refuse_complex(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<()> {
+    // A float (numpy's float64 is one) or an int is real: answered without the attribute
+    // lookups below, whose failure on a float (no `dtype`) costs an exception.
+    if obj.is_instance_of::<pyo3::types::PyFloat>() || obj.is_instance_of::<pyo3::types::PyInt>() {
+        return Ok(());
+    }
     let complex = if obj.is_instance_of::<pyo3::types::PyComplex>() {
         true
     } else if let Ok(kind) = obj.getattr("dtype").and_then(|d| d.getattr("kind")) {
@@ -153,12 +162,38 @@ pub fn vector(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     Ok(v)
 }
 
+/// The values of `obj` in row-major order and its shape, read in place, when it is a
+/// C-contiguous, aligned numpy array of float64 with `D`'s number of dimensions; `None` for
+/// any other object (the general conversions then take it, with their checks and errors).
+/// The device loop's fast path: no copy into a temporary, no borrow bookkeeping.
+pub fn f64_array<'a, D: numpy::ndarray::Dimension + 'static>(
+    obj: &'a Bound<'_, PyAny>,
+) -> Option<(&'a [f64], &'a [usize])> {
+    let arr = obj.cast::<PyArray<f64, D>>().ok()?;
+    if !arr.is_c_contiguous() {
+        return None;
+    }
+    // SAFETY: `as_slice` checks alignment and contiguity. Nothing aliases the data mutably
+    // while the slice lives: the GIL is held (the module does not declare itself free of it),
+    // no Python code runs until the callers have copied the values out, and this crate keeps
+    // no Rust borrow of a caller's array between calls (a write to `out` comes after the
+    // inputs are copied). Python may change the array between calls, as with any borrow.
+    let values = unsafe { arr.as_slice() }.ok()?;
+    Some((values, arr.shape()))
+}
+
 /// A finite vector of exactly `N` entries; a scalar is broadcast when `broadcast` is set.
 pub fn fixed<const N: usize>(
     name: &str,
     obj: &Bound<'_, PyAny>,
     broadcast: bool,
 ) -> PyResult<SVector<f64, N>> {
+    if !broadcast {
+        if let Some((values, _)) = f64_array::<Ix1>(obj).filter(|(v, _)| v.len() == N) {
+            check_finite(name, values)?;
+            return Ok(SVector::<f64, N>::from_column_slice(values));
+        }
+    }
     refuse_complex(name, obj)?;
     if broadcast {
         if let Ok(v) = obj.extract::<f64>() {
@@ -212,6 +247,55 @@ pub fn svector_to_numpy<'py, const N: usize>(
     v: &SVector<f64, N>,
 ) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, v.as_slice())
+}
+
+/// The caller's array `out` for a step's result of `N` values, checked before the step runs
+/// (a refused call changes no state): `None` when omitted or `None`, else a writeable,
+/// C-contiguous, aligned numpy array of float64 of shape `(N,)` (`TypeError`/`ValueError`
+/// naming `out` otherwise).
+pub fn out_arg<'a, 'py, const N: usize>(
+    out: OptArg<'a, 'py>,
+) -> PyResult<Option<&'a Bound<'py, PyArray1<f64>>>> {
+    let Some(out) = out.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    let arr = out
+        .cast::<PyArray1<f64>>()
+        .map_err(|_| type_err("out", format!("a numpy array of float64 of shape ({N},)")))?;
+    if arr.len() != N {
+        let reason = format!("expected shape ({N},), got ({},)", arr.len());
+        return Err(shape_err("out", reason));
+    }
+    // SAFETY: `arr` is a live numpy array (the cast checked it); this reads its flags.
+    let flags = unsafe { (*numpy::npyffi::_PyArray_GET_ITEM_DATA(arr.as_array_ptr())).flags };
+    if flags & numpy::npyffi::NPY_ARRAY_WRITEABLE == 0 {
+        return Err(value_err("out", "must be writeable"));
+    }
+    if !(arr.is_c_contiguous() && arr.is_aligned()) {
+        return Err(value_err("out", "must be contiguous and aligned"));
+    }
+    Ok(Some(arr))
+}
+
+/// A step's result `v`: written into the caller's `out` (checked by [`out_arg`]) and
+/// returned, or a new array when there is none.
+pub fn vector_out<'py, const N: usize>(
+    py: Python<'py>,
+    v: &SVector<f64, N>,
+    out: Option<&Bound<'py, PyArray1<f64>>>,
+) -> PyArr<'py> {
+    let Some(arr) = out else {
+        return Ok(svector_to_numpy(py, v));
+    };
+    // SAFETY: `as_slice_mut` checks alignment and contiguity, and `out_arg` that numpy lets
+    // the array be written. Nothing else refers to the data while the slice lives: the GIL is
+    // held, no Python code runs before the copy ends, the step's inputs were copied out before
+    // (so `out` may even be a view of `y`), and this crate keeps no Rust borrow of a caller's
+    // array between calls (see `f64_array`).
+    let slot = unsafe { arr.as_slice_mut() }
+        .map_err(|_| value_err("out", "must be contiguous and aligned"))?;
+    slot.copy_from_slice(v.as_slice());
+    Ok(arr.clone())
 }
 
 /// A core value as Python sees it: a fixed-size vector or matrix as a numpy array (`(N,)` for

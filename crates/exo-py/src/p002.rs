@@ -27,8 +27,9 @@ use pyo3::IntoPyObjectExt;
 use crate::arm::{sized_from, with_sized, AnyArm, PySerialArm};
 use crate::convert::{
     broadcast, core_err, count_arg, exact, flag, for_entries, getters, given, keywords,
-    keywords_dict, repr_of, scalar, set_entries, set_keywords, svector_to_numpy, to_numpy1,
-    to_numpy2, type_err, value_err, Arg, Arr, Columns, Keyword, OptArg, PyArr, ToPython,
+    keywords_dict, out_arg, repr_of, scalar, set_entries, set_keywords, svector_to_numpy,
+    to_numpy1, to_numpy2, type_err, value_err, vector_out, Arg, Arr, Columns, Keyword, OptArg,
+    PyArr, ToPython,
 };
 use crate::errors::BindResult;
 use crate::reference::joint_reference;
@@ -100,13 +101,22 @@ macro_rules! law_step {
         #[pymethods]
         impl $ty {
             /// One sample: ``y = [q, qd]`` (2 dof,), ``reference`` rows ``q_c, q_c'`` (1 to 5,
-            /// dof).
-            fn step<'py>(&mut self, py: Python<'py>, t: Arg, y: Arg, reference: Arg) -> PyArr<'py> {
+            /// dof); the torques (dof,), written into ``out`` if given.
+            #[pyo3(signature = (t, y, reference, *, out = None))]
+            fn step<'py>(
+                &mut self,
+                py: Python<'py>,
+                t: Arg,
+                y: Arg,
+                reference: Arg,
+                out: OptArg<'_, 'py>,
+            ) -> PyArr<'py> {
                 let t = scalar("t", t)?;
                 with_sized!(&mut self.inner, $any, c, N, NX, _L => {
                     let y = exact::<NX>("y", y)?;
                     let r = crate::reference::joint_rows::<N>(reference)?;
-                    Ok(svector_to_numpy(py, &Controller::<NX, N>::step(c, t, &y, &r)))
+                    let out = out_arg::<N>(out)?;
+                    vector_out(py, &Controller::<NX, N>::step(c, t, &y, &r), out)
                 })
             }
 

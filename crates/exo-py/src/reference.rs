@@ -8,13 +8,14 @@ use exo_core::reference::{
     PiecewisePolynomial, PolynomialPieces,
 };
 use nalgebra::SVector;
-use numpy::{AllowTypeChange, PyArrayLike3, PyArrayMethods};
+use numpy::{AllowTypeChange, Ix2, PyArrayLike3, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    broadcast, core_err, exact, getters, keywords, matrix, name_of, named, refuse_complex, scalar,
-    set_entries, shape_err, to_numpy1, to_numpy2, type_err, value_err, vector, Arg, Keyword,
+    broadcast, check_finite, core_err, exact, f64_array, getters, keywords, matrix, name_of, named,
+    refuse_complex, scalar, set_entries, shape_err, to_numpy1, to_numpy2, type_err, value_err,
+    vector, Arg, Keyword,
 };
 use crate::errors::BindResult;
 use pyo3::exceptions::PyTypeError;
@@ -25,17 +26,31 @@ pub const DERIVATIVE_NAMES: [&str; 5] = ["q", "qd", "qdd", "qddd", "qdddd"];
 /// A reference sample of `N` joints from the array-like argument `reference` of 1 to 5 rows
 /// (q, qd, qdd, qddd, qdddd); missing derivatives are zero.
 pub fn joint_rows<const N: usize>(obj: Arg) -> PyResult<JointTrajectory<N>> {
+    // A C-contiguous float64 array of 1 to 5 rows is read in place (the device loop's path);
+    // anything else is converted and checked by `matrix`, with the same errors.
+    if let Some((data, shape)) = f64_array::<Ix2>(obj) {
+        if shape[1] == N && (1..=5).contains(&shape[0]) {
+            check_finite("reference", data)?;
+            return Ok(trajectory_of_rows(data));
+        }
+    }
     let (rows, data) = matrix("reference", obj, N)?;
     if rows == 0 || rows > 5 {
         let reason = format!("expected 1 to 5 rows (q, qd, qdd, qddd, qdddd), got {rows}");
         return Err(value_err("reference", reason));
     }
+    Ok(trajectory_of_rows(&data))
+}
+
+/// The sample whose rows `q, qd, ...` are `data` (row-major, at most 5 rows of `N`); the
+/// missing derivatives are zero.
+fn trajectory_of_rows<const N: usize>(data: &[f64]) -> JointTrajectory<N> {
     let mut s = JointTrajectory::hold(SVector::<f64, N>::zeros());
     let slots = [&mut s.q, &mut s.qd, &mut s.qdd, &mut s.qddd, &mut s.qdddd];
     for (slot, row) in slots.into_iter().zip(data.chunks_exact(N)) {
         *slot = SVector::<f64, N>::from_column_slice(row);
     }
-    Ok(s)
+    s
 }
 
 /// A periodic hip/knee reference: a Fourier series with analytic derivatives up to the fourth.
