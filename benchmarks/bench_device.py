@@ -16,7 +16,9 @@ returns a view of its workspace (the upper triangle only).
 each joint count it accepts (paper 001's five laws on the 2-joint SEA leg; the arm laws on
 ``SerialArm.from_dh`` chains of 1 to 7 joints where they take them, otherwise the 4-joint
 Panda preset), each call timed on its own over ``--steps`` samples of a tracking run's time
-(after ``--warmup`` calls): median and 99th percentile. Baselines through the same timer: an
+(after ``--warmup`` calls): median and 99th percentile, for the plain call (a new result
+array) and for ``step(t, y, reference, out=buf)`` into a caller-owned array, each form on its
+own controller, the two alternating in four blocks. Baselines through the same timer: an
 empty Python function of the same arguments (the timer's and the call's own cost) and a NumPy
 PD law ``clip(-kp e - kd e', -tau_max, tau_max)`` of the same size.
 
@@ -32,6 +34,7 @@ from __future__ import annotations
 import argparse
 import csv
 import importlib.util
+import itertools
 import statistics
 import time
 from collections.abc import Callable
@@ -231,16 +234,36 @@ def loop_rows(steps: int, warmup: int) -> tuple[list[dict[str, Any]], list[str]]
     notes: list[str] = []
     missing: dict[tuple[str, str], list[int]] = {}
 
-    def add(name: str, n: int, step: Callable[[float, Any, Any], object], motor: bool) -> None:
+    def add(name: str, n: int, make: Callable[[], Any], motor: bool, out: bool = True) -> None:
+        """Times ``step(t, y, r)`` of the callable ``make()`` returns and, with ``out``,
+        ``step(t, y, r, out=buf)`` (the result written into a caller-owned array) of a
+        second one on the same samples: each goes through the samples in order (warm-up
+        first), the two forms alternating block by block so that both see the same load."""
         ts, ys, refs = _samples(n, steps + warmup, dt, motor)
-        times = _timed(step, ys, refs, ts)[warmup:]
+        buf = np.empty(n)
+        plain, other = make(), make()
+
+        def into(t: float, y: Any, r: Any) -> object:
+            return other(t, y, r, out=buf)
+
+        forms: list[Callable[[float, Any, Any], object]] = [plain, into] if out else [plain]
+        times: list[list[np.ndarray]] = [[] for _ in forms]
+        bounds = [0, warmup] + [warmup + (b + 1) * steps // 4 for b in range(4)]
+        for b, (lo, hi) in enumerate(itertools.pairwise(bounds)):
+            for k, form in enumerate(forms):
+                block = _timed(form, ys[lo:hi], refs[lo:hi], ts[lo:hi])
+                if b > 0:  # the first block is the warm-up
+                    times[k].append(block)
+        stats = [np.concatenate(t) for t in times]
         rows.append(
             {
                 "controller": name,
                 "joints": n,
-                "median_us": float(np.median(times)) * 1e6,
-                "p99_us": float(np.percentile(times, 99)) * 1e6,
-                "calls": times.size,
+                "median_us": float(np.median(stats[0])) * 1e6,
+                "p99_us": float(np.percentile(stats[0], 99)) * 1e6,
+                "median_out_us": float(np.median(stats[-1])) * 1e6 if out else float("nan"),
+                "p99_out_us": float(np.percentile(stats[-1], 99)) * 1e6 if out else float("nan"),
+                "calls": stats[0].size,
             }
         )
 
@@ -255,11 +278,11 @@ def loop_rows(steps: int, warmup: int) -> tuple[list[dict[str, Any]], list[str]]
 
         return step
 
-    add("(empty Python function, with the timer)", 2, empty, True)
+    add("(empty Python function, with the timer)", 2, lambda: empty, True, out=False)
     for name, cls in ALL.items():
-        add(f"{name} (paper 001, SEA leg)", 2, cls.paper().step, True)
+        add(f"{name} (paper 001, SEA leg)", 2, lambda cls=cls: cls.paper().step, True)
     for n in (2, 4, 7):
-        add("(NumPy PD, baseline)", n, numpy_pd(n), False)
+        add("(NumPy PD, baseline)", n, lambda n=n: numpy_pd(n), False, out=False)
     for n in range(1, 8):
         arm = SerialArm() if n == 4 else _dh_chain(n)
         for label, make in (
@@ -277,18 +300,19 @@ def loop_rows(steps: int, warmup: int) -> tuple[list[dict[str, Any]], list[str]]
             ),
         ):
             try:
-                controller = make(arm)
+                make(arm)  # a joint count the law does not take is listed, not timed
             except ValueError as exc:
                 missing.setdefault((label, str(exc).split(",")[0]), []).append(n)
                 continue
-            add(label, n, controller.step, False)
+            add(label, n, lambda make=make, arm=arm: make(arm).step, False)
         chain = SeaChain(
             arm, stiffness=3000.0, motor_inertia=0.02, motor_damping=5.0, torque_limit=80.0
         )
-        add("ChainLaw PD+G (SEA chain)", n, ChainLaw.pd_gravity(chain, kp=300.0, kd=5.0).step, True)
-        add(
-            "ChainLaw PID (SEA chain)", n, ChainLaw.pid(chain, kp=300.0, ki=50.0, kd=5.0).step, True
-        )
+        for label, law in (
+            ("ChainLaw PD+G (SEA chain)", lambda c: ChainLaw.pd_gravity(c, kp=300.0, kd=5.0)),
+            ("ChainLaw PID (SEA chain)", lambda c: ChainLaw.pid(c, kp=300.0, ki=50.0, kd=5.0)),
+        ):
+            add(label, n, lambda law=law, chain=chain: law(chain).step, True)
     for (label, why), counts in missing.items():
         notes.append(f"{label}: not available for N = {counts} ({why})")
     return rows, notes
@@ -386,15 +410,18 @@ def main() -> None:
     lines += [
         "## (b) The device loop: `controller.step(t, y, reference)` through Python",
         "",
-        f"Each call timed on its own (`time.perf_counter_ns`), {args.steps} calls after "
-        f"{args.warmup} warm-up calls; the first row is the cost of the timer and of a Python "
-        "call that does nothing.",
+        f"Each call timed on its own (`time.perf_counter_ns`), {args.steps} calls (after "
+        f"{args.warmup} warm-up calls per block of four); the first row is the cost of the timer "
+        "and of a Python call that does nothing. `out=`: the same law and samples with the "
+        "result written into a caller-owned array (`step(t, y, r, out=buf)`), alternated with "
+        "the plain call block by block.",
         "",
-        "| controller | joints | median [us] | p99 [us] |",
-        "|---|---:|---:|---:|",
+        "| controller | joints | median [us] | p99 [us] | median, out= [us] | p99, out= [us] |",
+        "|---|---:|---:|---:|---:|---:|",
     ]
     lines += [
-        f"| {r['controller']} | {r['joints']} | {r['median_us']:.2f} | {r['p99_us']:.2f} |"
+        f"| {r['controller']} | {r['joints']} | {r['median_us']:.2f} | {r['p99_us']:.2f} | "
+        f"{r['median_out_us']:.2f} | {r['p99_out_us']:.2f} |".replace("nan", "-")
         for r in loop
     ]
     lines += [""] + [f"- {note}" for note in loop_notes] + [""]
