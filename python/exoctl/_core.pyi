@@ -72,6 +72,7 @@ __all__ = [
     "peak_torque",
     "phase_lag_deg",
     "process_emg",
+    "request_interrupt",
     "set_limits",
     "simulate",
     "simulate_arm",
@@ -1140,6 +1141,14 @@ def simulate_batch(runs: list[_BatchRun], threads: int | None = None) -> list[Se
     """Runs many independent simulations in parallel (rayon), each described by a dict of
     `simulate`'s arguments (``dt`` default 1e-3). Results come back in the order of ``runs``,
     each identical to the same run made alone, whatever ``threads`` is."""
+
+# --- batches of runs of any plant (crates/exo-py/src/batch.rs) ----------------------------
+
+def request_interrupt() -> None:
+    """Asks every run in progress to stop at its next check, as Ctrl-C does: each raises
+    ``KeyboardInterrupt`` within a few milliseconds. Cleared when the last run in flight ends.
+    ``exoctl.simulate_batch`` calls it on Ctrl-C for the arm and chain runs of its thread
+    pool (a worker thread sees no signal)."""
 
 def closed_loop_jacobian(
     plant: SeaLeg,

@@ -172,6 +172,13 @@ def simulate_arm(
     run = _core.simulate_arm(
         plant, controller, log_every=integer("log_every", log_every, maximum=2**62), **settings
     )
+    result = _result(run)
+    warn_status("simulate_arm", result.status, result.events)
+    return result
+
+
+def _result(run: _core.ArmRun) -> ArmResult:
+    """The :class:`ArmResult` of a core run (no status warning: the caller warns)."""
     x, q_ref = run.x, run.q_ref
     dof = q_ref.shape[1]
     e0 = run.initial_error
@@ -189,5 +196,4 @@ def simulate_arm(
         initial_error=np.asarray(x[0, :dof] - q_ref[0] if e0 is None else e0, dtype=np.float64),
         **outcome_fields(outcome),
     )
-    warn_status("simulate_arm", result.status, result.events)
     return result

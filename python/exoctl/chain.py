@@ -118,10 +118,16 @@ def simulate_chain(
         u_limit=u_limit,
         log_every=log_every,
     )
-    n = plant.dof
+    result = _result(run, plant.dof)
+    warn_status("simulate_chain", result.status, result.events)
+    return result
+
+
+def _result(run: _core.ChainRun, n: int) -> ChainResult:
+    """The :class:`ChainResult` of a core run of ``n`` joints (no status warning: the caller
+    warns)."""
     x = run.x
-    cls = _result_class(n)
-    result = cls(
+    return _result_class(n)(
         t=run.t,
         q=x[:, :n],
         qd=x[:, n : 2 * n],
@@ -135,5 +141,3 @@ def simulate_chain(
         saturated_samples=run.saturated_samples,
         **outcome_fields(run.outcome),
     )
-    warn_status("simulate_chain", result.status, result.events)
-    return result

@@ -10,6 +10,7 @@
 
 mod allocation;
 mod arm;
+mod batch;
 mod chain;
 mod controllers;
 mod convert;
@@ -32,6 +33,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     results::register(m)?;
     arm::register(m)?;
+    batch::register(m)?;
     chain::register(m)?;
     p002::register(m)?;
     reference::register(m)?;
