@@ -13,6 +13,11 @@ Quick start::
     res = exoctl.simulate(leg, ctl, ref, duration=6.2, dt=1e-3)
     print(res.metrics())
 
+    arm = exoctl.SerialArm.from_dh(rows)      # or SerialArm.from_urdf(path, base=..., tip=...)
+    law = exoctl.controllers.PrescribedPerformance(model=arm.scaled(0.8))  # M3, 20 % light model
+    run = exoctl.simulate(arm, law, {"period": 4.0, "sin": 0.2}, duration=5.0)  # an ArmResult
+    # exoctl.simulate(chain, exoctl.ChainLaw.pd_gravity(chain, kp=..., kd=...), ...) on a SeaChain
+
     exo = exoctl.HybridSitToStand()           # paper 000, FES + motor, sit-to-stand
     trial = exoctl.simulate_sit_to_stand(exo)  # MPC allocation with Clarabel
     trial.fes_share, trial.fatigue

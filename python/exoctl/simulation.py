@@ -466,7 +466,8 @@ def _in_threads(calls: Sequence[Callable[[], Any]], threads: int | None) -> list
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="exoctl-simulate")
     futures: list[Future[Any]] = []
     try:
-        futures = [pool.submit(call) for call in calls]
+        for call in calls:
+            futures.append(pool.submit(call))
         wait(futures, return_when=FIRST_EXCEPTION)
     except BaseException:  # KeyboardInterrupt while waiting: stop the runs in flight
         for f in futures:
