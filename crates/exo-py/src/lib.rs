@@ -12,6 +12,7 @@
 mod admittance;
 mod allocation;
 mod arm;
+mod batch;
 mod chain;
 mod controllers;
 mod convert;
@@ -34,6 +35,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     results::register(m)?;
     arm::register(m)?;
+    batch::register(m)?;
     chain::register(m)?;
     admittance::register(m)?;
     p002::register(m)?;
