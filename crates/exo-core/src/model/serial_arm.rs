@@ -193,7 +193,7 @@ fn rodrigues(a: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
 
 // The 3-vector and 3x3 kernels of the dynamics, written out: in the `fast` and release
 // profiles nalgebra's generic `Matrix3 * Vector3` went through a non-inlined gemv
-// (`array_axcpy`), a quarter of the RNEA's instructions (callgrind, docs/assumptions.md D).
+// (`array_axcpy`), a quarter of the RNEA's instructions (callgrind, docs/assumptions.md M).
 
 /// `r v`.
 #[inline(always)]
