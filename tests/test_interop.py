@@ -92,8 +92,13 @@ def test_statespace_bode_margin_and_dc_gain(stable_loop: exoctl.Linearization) -
     gm, pm, wcg, wcp = ct.margin(hip)
     assert np.isfinite(pm) and wcp > 0
     assert abs(abs(complex(hip(1j * wcp))) - 1.0) < 1e-6
-    # DC gain -C A^-1 B + D.
-    np.testing.assert_allclose(ct.dcgain(sys_), -c @ np.linalg.solve(a, b) + d, rtol=1e-9)
+    # DC gain -C A^-1 B + D. The knee-to-hip entry is zero up to round-off (6e-19 against
+    # entries of 1e-1), where python-control's solve and NumPy's differ in the third digit; an
+    # absolute floor at 1e-12 of the largest entry keeps the check relative for the others.
+    want = -c @ np.linalg.solve(a, b) + d
+    np.testing.assert_allclose(
+        ct.dcgain(sys_), want, rtol=1e-9, atol=1e-12 * float(np.abs(want).max())
+    )
 
 
 def test_sampled_loop_is_a_discrete_statespace_given_b() -> None:
