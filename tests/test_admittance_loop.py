@@ -137,3 +137,34 @@ def test_admittance_loop_refusals_name_the_argument() -> None:
         loop.step(0.0, np.zeros(4), [np.nan, 0.0])
     with pytest.raises(ValueError, match="t"):
         loop.step(np.inf, np.zeros(4), np.zeros(2))
+
+
+def test_step_into_a_callers_array_gives_the_same_bits_and_a_refused_out_changes_nothing() -> None:
+    arm = _planar_arm()
+
+    def make() -> exoctl.AdmittanceLoop:
+        pd = ArmPdGravity(model=arm, kp=400.0, kd=40.0, tau_max=80.0)
+        return exoctl.AdmittanceLoop(
+            arm, pd, mass=2.0, damping=40.0, stiffness=200.0, clik_gain=1000.0, q0=Q0
+        )
+
+    plain, into = make(), make()
+    out = np.empty(2)
+    y = np.concatenate([Q0, [0.1, -0.2]])
+    for k in range(5):
+        force = np.array([4.0, -2.0 + k])
+        want = plain.step(k * 1e-3, y, force)
+        got = into.step(k * 1e-3, y, force, out=out)
+        assert got is out
+        np.testing.assert_array_equal(out, want)
+    before = into.x_c.copy()
+    with pytest.raises(ValueError, match="out"):
+        into.step(0.005, y, [0.0, 0.0], out=np.empty(3))
+    with pytest.raises(TypeError, match="out"):
+        into.step(0.005, y, [0.0, 0.0], out=np.empty(2, dtype=np.float32))
+    with pytest.raises(ValueError, match="out"):
+        into.step(0.005, y, [0.0, 0.0], out=np.empty(4)[::2])
+    np.testing.assert_array_equal(into.x_c, before)
+    np.testing.assert_array_equal(
+        into.step(0.005, y, [1.0, 1.0], out=out), plain.step(0.005, y, [1.0, 1.0])
+    )

@@ -13,9 +13,11 @@ Quick start::
     res = exoctl.simulate(leg, ctl, ref, duration=6.2, dt=1e-3)
     print(res.metrics())
 
-    arm = exoctl.SerialArm.from_dh(rows)      # or SerialArm.from_urdf(path, base=..., tip=...)
+    import exoctl.data                        # SerialArm.from_urdf(path, base=..., tip=...)
+    arm = exoctl.SerialArm.from_urdf(exoctl.data.knee_exo_urdf(), base="thigh_cuff", tip="foot")
     law = exoctl.controllers.PrescribedPerformance(model=arm.scaled(0.8))  # M3, 20 % light model
-    run = exoctl.simulate(arm, law, {"period": 4.0, "sin": 0.2}, duration=5.0)  # an ArmResult
+    swing = {"period": 4.0, "offset": -0.6, "sin": 0.2}                   # knee, rad
+    run = exoctl.simulate(arm, law, swing, duration=5.0, q0=[-0.6])       # an ArmResult
     # exoctl.simulate(chain, exoctl.ChainLaw.pd_gravity(chain, kp=..., kd=...), ...) on a SeaChain
 
     exo = exoctl.HybridSitToStand()           # paper 000, FES + motor, sit-to-stand

@@ -1798,9 +1798,17 @@ class AdmittanceLoop:
         period: float | None = None,
         rest_point: ArrayLike | None = None,
     ) -> AdmittanceLoop: ...
-    def step(self, t: float, y: ArrayLike, force: ArrayLike) -> NDArray[np.float64]:
+    def step(
+        self,
+        t: float,
+        y: ArrayLike,
+        force: ArrayLike,
+        *,
+        out: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
         """One control sample: ``y = [q, qd]`` (2 dof,), the sensed force (2,), N; the joint
-        torques (dof,)."""
+        torques (dof,), a new array or written into ``out`` (a writeable float64 array of
+        that shape the caller owns, checked before the loop steps) and returned."""
     def reset(self) -> None: ...
     @property
     def dof(self) -> int: ...

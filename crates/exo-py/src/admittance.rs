@@ -8,7 +8,7 @@ use nalgebra::Vector2;
 use pyo3::prelude::*;
 
 use crate::arm::{AnyArm, PySerialArm};
-use crate::convert::{broadcast, exact, given, scalar, svector_to_numpy, type_err, value_err};
+use crate::convert::{broadcast, exact, given, out_arg, scalar, type_err, value_err, vector_out};
 use crate::convert::{Arg, OptArg, PyArr, ToPython};
 use crate::errors::BindResult;
 use crate::p002::{AnyPd, AnyPpc, PyArmPdGravity, PyPrescribedPerformance};
@@ -163,14 +163,24 @@ impl PyAdmittanceLoop {
     }
 
     /// One control sample: ``y = [q, qd]`` (2 dof,), the sensed handle force ``force`` (2,),
-    /// N, in the task plane; the joint torques (dof,).
-    fn step<'py>(&mut self, py: Python<'py>, t: Arg, y: Arg, force: Arg) -> PyArr<'py> {
+    /// N, in the task plane; the joint torques (dof,), written into ``out`` if given (checked
+    /// before the loop steps, as the other laws' ``out``).
+    #[pyo3(signature = (t, y, force, *, out = None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: Arg,
+        y: Arg,
+        force: Arg,
+        out: OptArg<'_, 'py>,
+    ) -> PyArr<'py> {
         let t = scalar("t", t)?;
         let force = exact::<2>("force", force)?;
         with_loop!(&mut self.inner, l, N, NX => {
             let y = exact::<NX>("y", y)?;
+            let out = out_arg::<N>(out)?;
             let (q, qd) = exo_core::model::serial_arm::split_state::<N, NX>(&y);
-            Ok(svector_to_numpy(py, &l.step(t, &q, &qd, &force)))
+            vector_out(py, &l.step(t, &q, &qd, &force), out)
         })
     }
 
