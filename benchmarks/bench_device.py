@@ -17,15 +17,18 @@ Pinocchio's ``crba`` returns a view of its workspace (the upper triangle only).
 (b) The device loop: ``controller.step(t, y, reference)`` of every controller that has it, for
 each joint count it accepts (paper 001's five laws on the 2-joint SEA leg; the arm laws on
 ``SerialArm.from_dh`` chains of 1 to 7 joints where they take them, otherwise the 4-joint
-Panda preset), each call timed on its own over ``--steps`` samples of a tracking run's time
-(after ``--warmup`` calls): median and 99th percentile, for the plain call (a new result
-array) and for ``step(t, y, reference, out=buf)`` into a caller-owned array, each form on its
-own controller, the two alternating in four blocks. Baselines through the same timer: an
+Panda preset; ``ChainLaw``'s PD+G, PID and paper 001's three cascades on series elastic chains
+of those arms; ``AdmittanceLoop`` around M1, whose third argument is a sensed force), each call
+timed on its own over ``--steps`` samples of a tracking run's time (after ``--warmup`` calls):
+median and 99th percentile, for the plain call (a new result array) and for
+``step(t, y, reference, out=buf)`` into a caller-owned array, each form on its own controller,
+the two alternating in four blocks. Baselines through the same timer: an
 empty Python function of the same arguments (the timer's and the call's own cost) and a NumPy
 PD law ``clip(-kp e - kd e', -tau_max, tau_max)`` of the same size.
 
-(c) A closed loop through ``exoctl.arm.simulate_arm``: M1 on the 4-joint arm (20 s at 1 ms),
-and PD + gravity on the 7-joint Panda where ``simulate_arm`` takes it; steps per second.
+(c) Closed loops through ``exoctl.simulate`` (20 s at 1 ms, RK4, logged every step): M1 and
+M3 on the 4-joint arm, PD + gravity and M3 on the 7-joint Panda URDF, and PD + gravity on
+that Panda behind series springs (a ``SeaChain``); steps per second.
 
 Markdown and CSV to ``--out`` (default ``out/bench``): ``device.md``, ``device_dynamics.csv``,
 ``device_loop.csv``. Timing only; nothing is asserted.
@@ -47,8 +50,7 @@ import numpy as np
 from _common import write_report
 
 import exoctl
-from exoctl import ChainLaw, SeaChain, SerialArm
-from exoctl.arm import simulate_arm
+from exoctl import AdmittanceLoop, ChainLaw, SeaChain, SerialArm
 from exoctl.controllers import ALL, ArmPdGravity, PrescribedPerformance, m1, m3
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -57,6 +59,8 @@ CHAINS = [
     ("panda", "panda.urdf", "panda_link0", "panda_link8"),
     ("double_pendulum", "double_pendulum.urdf", "base_link", "link2"),
 ]
+# The cascades' link gain and motor loop in (b) (a double pole at 300 rad/s for J = 0.02).
+MOTOR_LOOP = {"lambda_": 20.0, "kp_motor": 1800.0, "kv_motor": 12.0}
 
 
 def _per_call(fn: Callable[..., object], args: tuple, calls: int) -> float:
@@ -244,12 +248,23 @@ def loop_rows(steps: int, warmup: int) -> tuple[list[dict[str, Any]], list[str]]
     notes: list[str] = []
     missing: dict[tuple[str, str], list[int]] = {}
 
-    def add(name: str, n: int, make: Callable[[], Any], motor: bool, out: bool = True) -> None:
+    def add(
+        name: str,
+        n: int,
+        make: Callable[[], Any],
+        motor: bool,
+        out: bool = True,
+        force: bool = False,
+    ) -> None:
         """Times ``step(t, y, r)`` of the callable ``make()`` returns and, with ``out``,
         ``step(t, y, r, out=buf)`` (the result written into a caller-owned array) of a
         second one on the same samples: each goes through the samples in order (warm-up
-        first), the two forms alternating block by block so that both see the same load."""
+        first), the two forms alternating block by block so that both see the same load.
+        With ``force``, ``r`` is a sensed task-plane force (2,) instead of reference rows
+        (the admittance loop's third argument)."""
         ts, ys, refs = _samples(n, steps + warmup, dt, motor)
+        if force:
+            refs = [np.array([2.0 * np.sin(t), -1.0]) for t in ts]
         buf = np.empty(n)
         plain, other = make(), make()
 
@@ -321,8 +336,36 @@ def loop_rows(steps: int, warmup: int) -> tuple[list[dict[str, Any]], list[str]]
         for label, law in (
             ("ChainLaw PD+G (SEA chain)", lambda c: ChainLaw.pd_gravity(c, kp=300.0, kd=5.0)),
             ("ChainLaw PID (SEA chain)", lambda c: ChainLaw.pid(c, kp=300.0, ki=50.0, kd=5.0)),
+            (
+                "ChainLaw CT-SMC (SEA chain)",
+                lambda c: ChainLaw.ct_smc(c, k=2.0, phi=0.05, **MOTOR_LOOP),
+            ),
+            (
+                "ChainLaw CT-ST-SMC (SEA chain)",
+                lambda c: ChainLaw.ct_super_twisting(c, k1=2.0, k2=20.0, **MOTOR_LOOP),
+            ),
+            (
+                "ChainLaw BS-ST-SMC (SEA chain)",
+                lambda c: ChainLaw.backstepping_super_twisting(
+                    c, kd=2.0, lambda_=20.0, k1=50.0, k2=100.0
+                ),
+            ),
         ):
             add(label, n, lambda law=law, chain=chain: law(chain).step, True)
+
+        def admittance(arm: SerialArm = arm) -> Any:
+            inner = ArmPdGravity(model=arm, kp=400.0, kd=40.0, tau_max=80.0)
+            q0 = 0.3 * np.sin(np.arange(arm.dof)) + 0.5
+            return AdmittanceLoop(
+                arm, inner, mass=2.0, damping=40.0, stiffness=200.0, clik_gain=1000.0, q0=q0
+            )
+
+        try:
+            admittance()
+        except ValueError as exc:
+            missing.setdefault(("AdmittanceLoop", str(exc).split(",")[0]), []).append(n)
+        else:
+            add("AdmittanceLoop around M1", n, lambda: admittance().step, False, force=True)
     for (label, why), counts in missing.items():
         notes.append(f"{label}: not available for N = {counts} ({why})")
     return rows, notes
@@ -330,33 +373,52 @@ def loop_rows(steps: int, warmup: int) -> tuple[list[dict[str, Any]], list[str]]
 
 def closed_loop_rows() -> tuple[list[dict[str, Any]], list[str]]:
     rows, notes = [], []
-    cases: list[tuple[str, Callable[[], Any]]] = [
-        ("M1, 4-joint Panda preset", lambda: (SerialArm(), m1())),
-        ("M3, 4-joint Panda preset", lambda: (SerialArm(), m3())),
+    panda = SerialArm.from_urdf(FIXTURES / "panda.urdf", base="panda_link0", tip="panda_link8")
+    # The Panda cases of tests/test_arm_laws.py and tests/test_sea_chain.py (their gains, the
+    # wrist's lower; references about a bent pose).
+    home = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
+    swing = {"period": 4.0, "offset": home, "cos": 0.2, "sin": 0.1}
+    kp, kd = [400.0] * 4 + [50.0, 50.0, 20.0], [40.0] * 4 + [4.0, 4.0, 1.5]
+    springs = SeaChain(
+        SerialArm.from_urdf(FIXTURES / "panda.urdf", base="panda_link0", tip="panda_link7"),
+        stiffness=4000.0,
+        motor_inertia=0.01,
+        motor_damping=5.0,
+        torque_limit=87.0,
+    )
+    mid = [0.0, 0.3, 0.0, -1.5, 0.0, 1.8, 0.4]
+    spring_swing = {"period": 4.0, "offset": mid, "sin": 0.1}
+    spring_law = ChainLaw.pd_gravity(
+        springs, kp=[400.0] * 4 + [100.0] * 3, kd=[20.0] * 4 + [2.0] * 3, motor_damping=10.0
+    )
+    cases: list[tuple[str, Callable[[], tuple[Any, Any, Any, dict[str, Any]]]]] = [
+        ("M1, 4-joint Panda preset", lambda: (SerialArm(), m1(), None, {})),
+        ("M3, 4-joint Panda preset", lambda: (SerialArm(), m3(), None, {})),
         (
             "PD+G (ArmPdGravity), 7-joint Panda URDF",
-            lambda: (
-                (
-                    arm := SerialArm.from_urdf(
-                        FIXTURES / "panda.urdf", base="panda_link0", tip="panda_link8"
-                    )
-                ),
-                ArmPdGravity(model=arm),
-            ),
+            lambda: (panda, ArmPdGravity(model=panda, kp=kp, kd=kd), swing, {}),
+        ),
+        (
+            "M3 (PrescribedPerformance), 7-joint Panda URDF, model 20 % light",
+            lambda: (panda, PrescribedPerformance(model=panda.scaled(0.8)), swing, {}),
+        ),
+        (
+            "PD+G (ChainLaw), 7-joint Panda URDF behind springs",
+            lambda: (springs, spring_law, spring_swing, {}),
         ),
     ]
     for label, make in cases:
         try:
-            arm, controller = make()
-            simulate_arm(controller, plant=arm, duration=0.1, dt=1e-3)
+            plant, controller, reference, start = make()
+            exoctl.simulate(plant, controller, reference, duration=0.1, dt=1e-3, **start)
         except (ValueError, TypeError) as exc:
-            notes.append(f"{label}: not available through simulate_arm ({exc})")
+            notes.append(f"{label}: not available through simulate ({exc})")
             continue
         times = []
         for _ in range(3):
-            start = time.perf_counter()
-            res = simulate_arm(controller, plant=arm, duration=20.0, dt=1e-3)
-            times.append(time.perf_counter() - start)
+            begin = time.perf_counter()
+            res = exoctl.simulate(plant, controller, reference, duration=20.0, dt=1e-3, **start)
+            times.append(time.perf_counter() - begin)
         wall = statistics.median(times)
         rows.append(
             {
@@ -439,7 +501,7 @@ def main() -> None:
 
     closed, closed_notes = closed_loop_rows()
     lines += [
-        "## (c) Closed loop through `simulate_arm` (20 s at 1 ms, median of 3)",
+        "## (c) Closed loop through `exoctl.simulate` (20 s at 1 ms, RK4, median of 3)",
         "",
         "| case | steps | wall [s] | steps/s | status |",
         "|---|---:|---:|---:|---|",

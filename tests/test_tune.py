@@ -156,3 +156,158 @@ def test_swarm_defaults_have_one_home_the_papers_values() -> None:
         assert params[name].default == d[name]
     with pytest.raises(ValueError, match="bogus"):
         _core.Swarm([0.0], [1.0], bogus=1)
+
+
+# Paper 001's objective, eq. (52), on any plant's run (tune.paper001_cost).
+
+
+def _eq52_by_hand(run, t_from: float) -> float:  # type: ignore[no-untyped-def]
+    """Eq. (52) written out in NumPy (the jerk index is exoctl.metrics', eq. (51))."""
+    from exoctl import metrics
+
+    keep = run.t >= t_from - 1e-9
+    q, qd = np.atleast_2d(run.q.T).T[keep], np.atleast_2d(run.qd.T).T[keep]
+    qr, qdr = np.atleast_2d(run.q_ref.T).T[keep], np.atleast_2d(run.qd_ref.T).T[keep]
+    u = np.atleast_2d(run.u.T).T[keep]
+    t = run.t[keep]
+
+    def scale(v: float, lo: float, hi: float) -> float:
+        return float(np.clip((np.log10(v) - np.log10(lo)) / (np.log10(hi) - np.log10(lo)), 0, 1))
+
+    (p_lo, p_hi), (v_lo, v_hi), (j_lo, j_hi) = tune.DEFAULT_NORMALIZATION
+    n = q.shape[1]
+    terms = [
+        sum(scale(np.mean((qr[:, j] - q[:, j]) ** 2), p_lo, p_hi) for j in range(n)) / n,
+        sum(scale(np.mean((qdr[:, j] - qd[:, j]) ** 2), v_lo, v_hi) for j in range(n)) / n,
+        sum(scale(metrics.jerk_index(t, q[:, j]), j_lo, j_hi) for j in range(n)) / n,
+    ]
+    excess = max(float(np.max(np.abs(u))) - 50.0, 0.0)
+    w1, w2, w3, w4 = tune.PAPER_WEIGHTS
+    return w1 * terms[0] + w2 * terms[1] + w3 * terms[2] + w4 * excess
+
+
+def test_paper001_cost_of_a_leg_run_is_the_swarms_cost() -> None:
+    import exoctl
+
+    gains = np.array([209.4915, 8.9701, 0.3, 0.0])  # (kp hip, kp knee, kd hip, kd knee)
+    swarm_cost = tune.problem(PdGravity).evaluate(gains[None, :])[0]
+    # The swarm's run: one settling cycle and one scored, 1 ms, unsaturated, no motor damping.
+    law = PdGravity(kp=gains[:2], kd=gains[2:], motor_damping=[0.0, 0.0], tau_max=1e300)
+    run = exoctl.simulate(
+        exoctl.SeaLeg(), law, exoctl.GaitReference(), duration=12.4, dt=1e-3, u_limit=1e300
+    )
+    assert run.status == "completed"
+    # Two code paths to the same trajectory (the swarm's unsaturated run, simulate's):
+    # measured 9e-14 relative apart.
+    assert tune.paper001_cost(run, t_from=6.2) == pytest.approx(swarm_cost, rel=1e-11)
+    assert tune.paper001_cost(run, t_from=6.2) == pytest.approx(_eq52_by_hand(run, 6.2), rel=1e-9)
+
+
+def _three_joint_arm():  # type: ignore[no-untyped-def]
+    import exoctl
+
+    links = [
+        {
+            "a": a,
+            "alpha": al,
+            "d": 0.0,
+            "mass": 1.5,
+            "com": (0.15, 0.0, 0.0),
+            "inertia": 0.01 * np.eye(3),
+        }
+        for a, al in ((0.0, 0.0), (0.3, 1.2), (0.3, 0.0))
+    ]
+    return exoctl.SerialArm.from_dh(links, gravity=(0.0, 0.0, -9.81), tool=(0.2, 0.0, 0.0))
+
+
+def test_paper001_cost_on_an_arm_and_a_chain_averages_over_their_joints() -> None:
+    import exoctl
+    import exoctl.data
+    from exoctl.controllers import ArmPdGravity
+
+    arm = _three_joint_arm()
+    swing = {"period": 2.0, "offset": [0.2, -0.3, 0.5], "sin": 0.2}
+    run = exoctl.simulate(
+        arm, ArmPdGravity(model=arm, kp=150.0, kd=15.0), swing, duration=2.0, q0=[0.2, -0.3, 0.5]
+    )
+    assert run.status == "completed" and run.q.shape[1] == 3
+    assert tune.paper001_cost(run, t_from=1.0) == pytest.approx(_eq52_by_hand(run, 1.0), rel=1e-9)
+    knee = exoctl.SerialArm.from_urdf(exoctl.data.knee_exo_urdf(), base="thigh_cuff", tip="foot")
+    sea = exoctl.SeaChain(
+        knee, stiffness=300.0, motor_inertia=0.02, motor_damping=1.0, torque_limit=1e6
+    )
+    knee_swing = {"period": 2.0, "offset": [-0.6], "sin": [[0.4]]}
+    law = exoctl.ChainLaw.pd_gravity(sea, kp=200.0, kd=5.0, motor_damping=3.0)
+    chain_run = exoctl.simulate(sea, law, knee_swing, duration=4.0)
+    cost = tune.paper001_cost(chain_run, t_from=2.0)
+    assert cost == pytest.approx(_eq52_by_hand(chain_run, 2.0), rel=1e-9)
+    # The torque penalty: the same run scored against a 5 N m limit pays W4 per N m over it.
+    excess = float(np.max(np.abs(chain_run.u[chain_run.t >= 2.0 - 1e-9]))) - 5.0
+    assert excess > 0
+    assert tune.paper001_cost(chain_run, t_from=2.0, tau_limit=5.0) == pytest.approx(
+        cost + 1e4 * excess, rel=1e-12
+    )
+
+
+def test_minimize_tunes_a_chain_on_paper001_cost() -> None:
+    import warnings
+
+    import exoctl
+    import exoctl.data
+
+    knee = exoctl.SerialArm.from_urdf(exoctl.data.knee_exo_urdf(), base="thigh_cuff", tip="foot")
+    sea = exoctl.SeaChain(
+        knee, stiffness=300.0, motor_inertia=0.02, motor_damping=1.0, torque_limit=1e6
+    )
+    swing = {"period": 2.0, "offset": [-0.6], "sin": [[0.4]]}
+
+    def cost(x: np.ndarray) -> float:
+        law = exoctl.ChainLaw.pd_gravity(sea, kp=x[0], kd=x[1], motor_damping=x[2])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # failed runs are scored, not reported
+            run = exoctl.simulate(sea, law, swing, duration=4.0, log_every=2)
+        return tune.paper001_cost(run, t_from=2.0, horizon=4.0)
+
+    start = cost(np.array([100.0, 2.0, 1.0]))
+    found = tune.minimize(
+        cost, [10, 0, 0], [290, 20, 10], particles=8, iterations=5, cycles=1, progress=False
+    )
+    assert found.best_cost < start
+    assert found.best_cost == pytest.approx(cost(found.best), rel=0, abs=0)
+
+
+def test_paper001_cost_of_a_diverged_run_and_bad_input() -> None:
+    import warnings
+
+    import exoctl
+    import exoctl.data
+
+    knee = exoctl.SerialArm.from_urdf(exoctl.data.knee_exo_urdf(), base="thigh_cuff", tip="foot")
+    stiff = exoctl.SeaChain(
+        knee, stiffness=3e5, motor_inertia=0.02, motor_damping=1.0, torque_limit=1e12
+    )
+    swing = {"period": 2.0, "offset": [-0.6], "sin": [[0.4]]}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run = exoctl.simulate(
+            stiff, exoctl.ChainLaw.pd_gravity(stiff, kp=1e5, kd=1e3), swing, duration=4.0
+        )
+    assert run.status == "diverged" and run.status_at is not None
+    want = tune.DIVERGED_COST * (2.0 - run.status_at / 4.0)
+    assert tune.paper001_cost(run, horizon=4.0) == want
+    assert tune.paper001_cost(run) == 2.0 * tune.DIVERGED_COST
+    good = exoctl.simulate(
+        exoctl.SeaLeg(), PdGravity.paper(), exoctl.GaitReference(), duration=1.0, dt=1e-3
+    )
+    with pytest.raises(TypeError, match="run"):
+        tune.paper001_cost({"t": [0.0]})
+    with pytest.raises(ValueError, match="t_from"):
+        tune.paper001_cost(good, t_from=0.999)
+    with pytest.raises(ValueError, match="weights"):
+        tune.paper001_cost(good, weights=[1.0, 1.0])
+    with pytest.raises(ValueError, match="normalization"):
+        tune.paper001_cost(good, normalization=[[1.0, 0.5], [1e-10, 1e2], [1.0, 1e12]])
+    with pytest.raises(ValueError, match="tau_limit"):
+        tune.paper001_cost(good, tau_limit=-1.0)
+    with pytest.raises(ValueError, match="horizon"):
+        tune.paper001_cost(good, horizon=0.0)

@@ -1484,6 +1484,22 @@ class _SwarmDefaults(TypedDict):
     seed: int
 
 def swarm_defaults() -> _SwarmDefaults: ...
+def paper001_window_cost(
+    q: ArrayLike,
+    qd: ArrayLike,
+    q_ref: ArrayLike,
+    qd_ref: ArrayLike,
+    u: ArrayLike,
+    sample: float,
+    *,
+    weights: ArrayLike | None = None,
+    normalization: ArrayLike | None = None,
+    tau_limit: float | None = None,
+) -> float:
+    """Eq. (52) of one logged window: ``q, qd, q_ref, qd_ref, u`` of shape (rows, dof), 1 to 7
+    joints, sampled every ``sample`` s; ``weights`` (W1..W4), ``normalization`` (3 rows of
+    (lo, hi)) and ``tau_limit`` default to the paper's (use :func:`exoctl.tune.paper001_cost`
+    on a run)."""
 
 @disjoint_base
 class MpcAllocator:

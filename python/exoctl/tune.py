@@ -40,6 +40,7 @@ __all__ = [
     "PsoResult",
     "SwarmResult",
     "minimize",
+    "paper001_cost",
     "pso",
     "problem",
 ]
@@ -365,6 +366,74 @@ def minimize(
         history=np.asarray(swarm.history),
         evaluations=evaluations,
         seed=int(seed),
+    )
+
+
+def paper001_cost(
+    run: Any,
+    *,
+    t_from: float = 0.0,
+    weights: Sequence[float] | None = None,
+    normalization: Sequence[Sequence[float]] | None = None,
+    tau_limit: float | None = None,
+    horizon: float | None = None,
+) -> float:
+    """Paper 001's objective, eq. (52), of any plant's run: the cost :func:`pso` minimises on
+    the leg, for :func:`minimize` on an arm or a chain of 1 to 7 joints.
+
+    ``J = W1 MSEp + W2 MSEv + W3 JI + W4 P_tau`` over the logged rows with ``t >= t_from`` (the
+    swarm scores one gait cycle after a settling one: pass the settling time), each error term
+    normalised on a log scale (``normalization``, default :data:`DEFAULT_NORMALIZATION`) and
+    averaged over the joints, ``P_tau`` the largest excess of ``|u|`` over ``tau_limit``
+    (default 50 N m), weights ``(W1, W2, W3, W4)`` (default :data:`PAPER_WEIGHTS`). The same
+    core function scores the swarm's own runs.
+
+    ``run`` is a result of :func:`exoctl.simulate` (a leg's, an arm's or a chain's) logged at a
+    constant step. ``u`` is the torque the run applied: for ``P_tau`` to see an excess, as in
+    the paper's tuning, simulate with a torque limit above the one penalised (``u_limit``, or
+    the chain's ``torque_limit``). A run that diverged costs ``DIVERGED_COST * (2 - t / horizon)``
+    (``t`` when it diverged, ``horizon`` the run's planned duration; without it, ``2 *
+    DIVERGED_COST``): finite, and larger the earlier it failed, as the swarm's.
+    """
+    for field in ("t", "q", "qd", "q_ref", "qd_ref", "u", "status"):
+        if not hasattr(run, field):
+            raise TypeError(
+                f"run: expected a result of exoctl.simulate (with t, q, qd, q_ref, qd_ref, u), "
+                f"got {type(run).__name__} without {field!r}"
+            )
+    if horizon is not None:
+        horizon = positive("horizon", horizon)
+    if run.status == "diverged":
+        at = run.status_at if run.status_at is not None else 0.0
+        share = min(max(at / horizon, 0.0), 1.0) if horizon is not None else 0.0
+        return DIVERGED_COST * (2.0 - share)
+    window = run.window(start=t_from)
+    t = np.asarray(window.t, dtype=float)
+    if t.size < 5:
+        raise _core.InvalidArgumentError(
+            f"t_from: {t.size} logged rows at or after {t_from}; eq. (52) needs at least 5"
+        )
+    steps = np.diff(t)
+    sample = float(np.median(steps))
+    if not np.allclose(steps, sample, rtol=1e-6, atol=0.0):
+        raise _core.InvalidArgumentError("run: logged at a varying step; eq. (52) needs one")
+
+    def rows(values: Any) -> NDArray[np.float64]:
+        a = np.asarray(values, dtype=float)
+        return a[:, None] if a.ndim == 1 else a
+
+    return float(
+        _core.paper001_window_cost(
+            rows(window.q),
+            rows(window.qd),
+            rows(window.q_ref),
+            rows(window.qd_ref),
+            rows(window.u),
+            sample,
+            weights=weights,
+            normalization=normalization,
+            tau_limit=tau_limit,
+        )
     )
 
 

@@ -9,7 +9,7 @@
 //! or `none`, the set-up alone) under `valgrind --tool=callgrind`: it makes 1000 calls of that
 //! function on the Panda and nothing else, so `(count(WHAT) - count(none)) / 1000` is the
 //! instructions per call.
-#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use criterion::{criterion_group, Criterion};
 use exo_core::model::{SerialArm, UrdfChain};

@@ -48,5 +48,5 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         sea_leg::PySeaLeg, sea_leg::PySeaLegParams, sea_leg::PyHumanSegments, tune::PySwarm,
         tune::PyGainProblem, p001::PySeaLegRun, p001::PyTestCondition;
         guard::set_limits, guard::get_limits, guard::default_limits, tune::swarm_defaults,
-        p001::simulate, p001::simulate_batch, p001::closed_loop_jacobian)
+        tune::paper001_window_cost, p001::simulate, p001::simulate_batch, p001::closed_loop_jacobian)
 }

@@ -1,14 +1,17 @@
 //! `exoctl._core` tuning: the swarm (ask/tell) and the gain problems, evaluated in parallel.
 
-use exo_core::papers::p001::{CostWeights, GainObjective, GainProblem, LawKind, Normalization};
+use exo_core::metrics::Column;
+use exo_core::papers::p001::{
+    window_cost, CostWeights, GainObjective, GainProblem, LawKind, Normalization,
+};
 use exo_core::tune::{costs, Objective, PsoConfig, Swarm};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    at_least_one, core_err, flag, getters, keywords, keywords_dict, matrix, scalar, seed_arg,
-    set_keywords, to_numpy1, to_numpy2, vector, Keyword,
+    at_least_one, core_err, flag, getters, keywords, keywords_dict, matrix, positive, scalar,
+    seed_arg, set_keywords, shape_err, to_numpy1, to_numpy2, type_err, vector, Keyword,
 };
 use crate::reference::PyGaitReference;
 use crate::sea_leg::PySeaLeg;
@@ -73,6 +76,71 @@ getters!(PySwarm |s| {
     finite_evaluations: s.finite_evaluations(),
     history: s.history().to_vec(),
 });
+
+/// Eq. (52)'s cost of one logged window of any plant's run (docs: `_core.pyi`): `q`, `qd`,
+/// `q_ref`, `qd_ref`, `u` of shape (rows, dof), sampled every `sample` seconds.
+#[pyfunction]
+#[pyo3(signature = (q, qd, q_ref, qd_ref, u, sample, *, weights = None, normalization = None,
+    tau_limit = None))]
+#[allow(clippy::too_many_arguments)] // the Python signature: five arrays and the settings
+pub fn paper001_window_cost(
+    q: &Bound<'_, PyAny>,
+    qd: &Bound<'_, PyAny>,
+    q_ref: &Bound<'_, PyAny>,
+    qd_ref: &Bound<'_, PyAny>,
+    u: &Bound<'_, PyAny>,
+    sample: &Bound<'_, PyAny>,
+    weights: Option<&Bound<'_, PyAny>>,
+    normalization: Option<&Bound<'_, PyAny>>,
+    tau_limit: Option<&Bound<'_, PyAny>>,
+) -> PyResult<f64> {
+    let dof = q
+        .extract::<numpy::PyArrayLike2<'_, f64, numpy::AllowTypeChange>>()
+        .map_err(|_| type_err("q", "a 2-D array (rows, dof) of real numbers"))?
+        .as_array()
+        .ncols();
+    if !(1..=7).contains(&dof) {
+        return Err(shape_err("q", format!("expected 1 to 7 joints, got {dof}")));
+    }
+    let (rows, q) = matrix("q", q, dof)?;
+    let mut series = vec![q];
+    for (name, obj) in [("qd", qd), ("q_ref", q_ref), ("qd_ref", qd_ref), ("u", u)] {
+        let (n, data) = matrix(name, obj, dof)?;
+        if n != rows {
+            return Err(shape_err(
+                name,
+                format!("expected {rows} rows as q, got {n}"),
+            ));
+        }
+        series.push(data);
+    }
+    let sample = positive("sample", scalar("sample", sample)?)?;
+    let tau_limit = match tau_limit.filter(|t| !t.is_none()) {
+        Some(t) => positive("tau_limit", scalar("tau_limit", t)?)?,
+        None => GainProblem::DEFAULT_TAU_LIMIT,
+    };
+    let weights = match weights.filter(|w| !w.is_none()) {
+        Some(w) => CostWeights::from_slice(&vector("weights", w)?).map_err(core_err)?,
+        None => CostWeights::paper(),
+    };
+    let normalization = match normalization.filter(|n| !n.is_none()) {
+        Some(n) => Normalization::from_rows(&matrix("normalization", n, 2)?.1).map_err(core_err)?,
+        None => Normalization::paper(),
+    };
+    let column = |k: usize, j: usize| Column::new(&series[k], dof, j, 0, rows).map_err(core_err);
+    let joints = (0..dof)
+        .map(|j| Ok([column(0, j)?, column(1, j)?, column(2, j)?, column(3, j)?]))
+        .collect::<PyResult<Vec<_>>>()?;
+    window_cost(
+        &weights,
+        &normalization,
+        tau_limit,
+        sample,
+        &joints,
+        &series[4],
+    )
+    .map_err(core_err)
+}
 
 /// One gain-tuning problem of paper 001, eq. (52) (docs: `_core.pyi`).
 #[pyclass(name = "GainProblem", module = "exoctl._core", frozen)]

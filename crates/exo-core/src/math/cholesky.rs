@@ -28,8 +28,8 @@ impl<const N: usize> Cholesky<N> {
             for k in 0..j {
                 d -= l[(j, k)] * l[(j, k)];
             }
-            // `!(d > 0)` also catches NaN.
-            if !(d > 0.0) || !d.is_finite() {
+            // A NaN pivot fails `is_finite`.
+            if d <= 0.0 || !d.is_finite() {
                 return None;
             }
             let ljj = d.sqrt();

@@ -23,7 +23,7 @@ pub use laws::{
     Law, LawKind, LawSettings,
 };
 pub use objective::{
-    CostWeights, GainObjective, GainProblem, Normalization, TunableLaw, DIVERGED_COST,
+    window_cost, CostWeights, GainObjective, GainProblem, Normalization, TunableLaw, DIVERGED_COST,
 };
 pub use plant::check_plausible;
 pub use run::{

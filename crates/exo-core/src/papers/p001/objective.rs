@@ -265,6 +265,9 @@ pub struct GainProblem {
 }
 
 impl GainProblem {
+    /// The actuator limit eq. (52)'s torque penalty measures against by default, N m.
+    pub const DEFAULT_TAU_LIMIT: f64 = 50.0;
+
     /// The problem with every default: sampled every `dt = 1 ms` with RK4, one settling and
     /// one scored gait cycle, logged every step, eq. (52)'s weights and normalisation, a
     /// 50 N m limit.
@@ -283,7 +286,7 @@ impl GainProblem {
             jacobian_every: 1,
             weights: CostWeights::paper(),
             normalization: Normalization::paper(),
-            tau_limit: 50.0,
+            tau_limit: Self::DEFAULT_TAU_LIMIT,
         }
     }
 
@@ -369,24 +372,60 @@ impl GainProblem {
         if rows < 5 {
             return Err(ExoError::invalid("window", "too short for the metrics"));
         }
-        let n = &self.normalization;
-        let mut terms = [0.0; 3];
-        for j in 0..2 {
-            let q = Column::new(&log.x, width, j, first, rows)?;
-            let qd = Column::new(&log.x, width, 2 + j, first, rows)?;
-            let qr = Column::new(&log.r, 10, j, first, rows)?;
-            let qdr = Column::new(&log.r, 10, 2 + j, first, rows)?;
-            terms[0] += 0.5 * Normalization::scale(mse(&qr, &q)?, n.mse_pos);
-            terms[1] += 0.5 * Normalization::scale(mse(&qdr, &qd)?, n.mse_vel);
-            terms[2] += 0.5 * Normalization::scale(jerk_index(sample, &q)?, n.jerk);
+        let mut joints = [[Column::new(&log.x, width, 0, first, rows)?; 4]; 2];
+        for (j, columns) in joints.iter_mut().enumerate() {
+            *columns = [
+                Column::new(&log.x, width, j, first, rows)?,
+                Column::new(&log.x, width, 2 + j, first, rows)?,
+                Column::new(&log.r, 10, j, first, rows)?,
+                Column::new(&log.r, 10, 2 + j, first, rows)?,
+            ];
         }
-        let excess = log.u[first * 2..]
-            .iter()
-            .map(|u| (u.abs() - self.tau_limit).max(0.0))
-            .fold(0.0, f64::max);
-        let w = &self.weights;
-        Ok(w.mse_pos * terms[0] + w.mse_vel * terms[1] + w.jerk * terms[2] + w.torque * excess)
+        window_cost(
+            &self.weights,
+            &self.normalization,
+            self.tau_limit,
+            sample,
+            &joints,
+            &log.u[first * 2..],
+        )
     }
+}
+
+/// Eq. (52) of one logged window of any number of joints: `joints[j] = [q, q', q_ref,
+/// q_ref']` of joint `j` sampled every `sample` seconds, `u` every commanded torque of the
+/// window (any layout). The three error terms are normalised (`normalization`) per joint and
+/// averaged over the joints (paper 001 has two: the factor `1/2`), `P_tau` is the largest
+/// excess of `|u|` over `tau_limit`. The swarm's [`GainProblem::cost_of`] and
+/// `exoctl.tune.paper001_cost` (any plant's run) both score with it.
+pub fn window_cost(
+    weights: &CostWeights,
+    normalization: &Normalization,
+    tau_limit: f64,
+    sample: f64,
+    joints: &[[Column<'_>; 4]],
+    u: &[f64],
+) -> Result<f64> {
+    if joints.is_empty() {
+        return Err(ExoError::invalid("joints", "at least one joint"));
+    }
+    weights.validate()?;
+    normalization.validate()?;
+    ensure_positive("tau_limit", tau_limit)?;
+    let n = normalization;
+    let share = 1.0 / joints.len() as f64;
+    let mut terms = [0.0; 3];
+    for [q, qd, qr, qdr] in joints {
+        terms[0] += share * Normalization::scale(mse(qr, q)?, n.mse_pos);
+        terms[1] += share * Normalization::scale(mse(qdr, qd)?, n.mse_vel);
+        terms[2] += share * Normalization::scale(jerk_index(sample, q)?, n.jerk);
+    }
+    let excess = u
+        .iter()
+        .map(|u| (u.abs() - tau_limit).max(0.0))
+        .fold(0.0, f64::max);
+    let w = weights;
+    Ok(w.mse_pos * terms[0] + w.mse_vel * terms[1] + w.jerk * terms[2] + w.torque * excess)
 }
 
 /// Eq. (52) for one law of the registry: the [`crate::tune::Objective`] a swarm minimises.
