@@ -5,10 +5,10 @@
 //!
 //! `cargo bench -p exo-core --bench dynamics` (criterion). For instruction counts under
 //! valgrind, `cargo bench -p exo-core --bench dynamics --no-run`, then run the bench binary it
-//! names with `--callgrind WHAT` (`mass_matrix`, `forward_dynamics`, `rnea`, `gravity`, `bias`
-//! or `none`, the set-up alone) under `valgrind --tool=callgrind`: it makes 1000 calls of that
-//! function on the Panda and nothing else, so `(count(WHAT) - count(none)) / 1000` is the
-//! instructions per call.
+//! names with `--callgrind WHAT` (`mass_matrix`, `forward_dynamics`, `rnea`, `gravity`, `bias`,
+//! `mass_matrix_and_bias` or `none`, the set-up alone) under `valgrind --tool=callgrind`: it
+//! makes 1000 calls of that function on the Panda and nothing else, so `(count(WHAT) -
+//! count(none)) / 1000` is the instructions per call.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use criterion::{criterion_group, Criterion};
@@ -80,6 +80,10 @@ fn callgrind(what: &str) {
             "rnea" => arm.rnea(black_box(q), qd, qdd, 1.0)[0],
             "gravity" => arm.gravity(black_box(q))[0],
             "bias" => arm.bias(black_box(q), qd)[0],
+            "mass_matrix_and_bias" => {
+                let (m, b) = arm.mass_matrix_and_bias(black_box(q), qd);
+                m[(0, 0)] + b[0]
+            }
             "none" => black_box(q)[0],
             other => panic!("--callgrind: unknown function {other}"),
         };

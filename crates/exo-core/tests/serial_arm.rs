@@ -290,6 +290,12 @@ fn check_crba<const N: usize>(what: &str, arm: &SerialArm<N>) {
             err < 1e-12,
             "{what}: composite G vs RNEA G, relative {err:e}"
         );
+        // The shared-transform pair is the two calls' numbers, bit for bit.
+        assert_eq!(
+            arm.mass_matrix_and_bias(&q, &qd),
+            (m, arm.bias(&q, &qd)),
+            "{what}: mass_matrix_and_bias"
+        );
         let tau = arm.rnea(&q, &qd, &qdd, 1.0);
         let back = arm.forward_dynamics(&q, &qd, &tau).unwrap();
         let scale = 1.0 + qdd.abs().max();

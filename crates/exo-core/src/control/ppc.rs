@@ -719,8 +719,7 @@ impl<const N: usize, const L: usize, const D: usize> PrescribedPerformance<N, L,
             (SVector::zeros(), SMatrix::zeros())
         };
         // (36)
-        let m0 = self.model.mass_matrix(q);
-        let bias = self.model.bias(q, qd);
+        let (m0, bias) = self.model.mass_matrix_and_bias(q, qd);
         let h = &self.human;
         let inner = -w1.component_mul(&v1) - nn - g.k2.component_mul(&z2) + alpha_bar_dot;
         // (36) with the sign of (q_d - q) re-derived (F2): v2^T (M0^-1 tau part) = scalar makes

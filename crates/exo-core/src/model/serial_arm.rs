@@ -990,6 +990,19 @@ impl<const N: usize> SerialArm<N> {
         self.rnea(q, qd, &SVector::zeros(), 1.0)
     }
 
+    /// `M(q)` and `C(q, qd) qd + G(q)` on one set of joint transforms: the same numbers as
+    /// [`Self::mass_matrix`] and [`Self::bias`], without computing the transforms twice (for
+    /// laws that need both, as paper 002's eq. (36)).
+    pub fn mass_matrix_and_bias(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+        let (rot, pos) = self.link_transforms(q);
+        let m = self.crba_at(&rot, &pos);
+        (m, self.rnea_at(&rot, &pos, qd, &SVector::zeros(), 1.0))
+    }
+
     /// Viscous friction torque `D qd` (zero in the presets).
     pub fn friction(&self, qd: &SVector<f64, N>) -> SVector<f64, N> {
         self.params.viscous.component_mul(qd)
