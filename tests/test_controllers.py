@@ -134,3 +134,10 @@ def test_sampled_linearisation_shows_why_a_1khz_motor_loop_fails(leg, gait) -> N
     gentle = exoctl.controllers.PdGravity(kp=[50.0, 5.0], kd=[0.3, 0.0], motor_damping=0.05)
     assert exoctl.linearize(leg, gentle, gait).stable
     assert exoctl.linearize(leg, gentle, gait, control_period=1e-3, dt=1e-4).spectral_radius < 1
+
+
+def test_a_bad_lambda_is_named_as_the_keyword_the_caller_passed() -> None:
+    # The core's gain is "lambda", a Python keyword: the bindings take and name "lambda_".
+    for cls in (CtSmc, BacksteppingSuperTwisting):
+        with pytest.raises(ValueError, match="^lambda_: must not be negative"):
+            cls(lambda_=[-1.0, 1.0])

@@ -546,8 +546,8 @@ def test_chain_cascade_refusals_name_the_argument() -> None:
         _chain_cascade("ct_smc", chain, **ct, motor_reference="filter", lipschitz=1.0)
     with pytest.raises(ValueError, match="^k: expected shape"):
         _chain_cascade("ct_smc", chain, **{**ct, "k": [1.0, 2.0]})
-    # The core names the gain by its field, as paper 001's CtSmc does: "lambda".
-    with pytest.raises(ValueError, match="lambda"):
+    # The core names the gain "lambda"; the error names the keyword the caller passed.
+    with pytest.raises(ValueError, match="^lambda_:"):
         _chain_cascade("ct_smc", chain, **{**ct, "lambda_": -1.0})
     with pytest.raises(ValueError, match="phi"):
         _chain_cascade("ct_smc", chain, **{**ct, "phi": 0.0})

@@ -82,9 +82,18 @@ pub fn unknown_keyword(py: Python<'_>, message: String) -> PyErr {
     }
 }
 
+/// Core argument names that Python spells otherwise (`lambda` is a Python keyword: the
+/// bindings take `lambda_`), so that an error names the argument the caller passed.
+const PYTHON_SPELLING: [(&str, &str); 1] = [("lambda:", "lambda_:")];
+
 /// The Python exception of a core error.
 pub fn to_pyerr(e: ExoError) -> PyErr {
-    let message = e.to_string();
+    let mut message = e.to_string();
+    for (core, python) in PYTHON_SPELLING {
+        if let Some(rest) = message.strip_prefix(core) {
+            message = format!("{python}{rest}");
+        }
+    }
     match e {
         ExoError::InvalidArgument { .. } => InvalidArgumentError::new_err(message),
         ExoError::ShapeMismatch { .. } => ShapeError::new_err(message),
