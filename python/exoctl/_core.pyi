@@ -68,6 +68,7 @@ __all__ = [
     "hri_start_point",
     "jerk_index",
     "mse",
+    "paper001_window_cost",
     "peak_error",
     "peak_power",
     "peak_torque",
