@@ -3,7 +3,10 @@
 //! gradient method. Reports median, 99th percentile and worst case in microseconds and the
 //! heap allocations per allocation (a counting global allocator).
 //!
-//! Run: `cargo bench -p exo-core --bench allocation` (add `-- --quick` for a short run).
+//! Run: `cargo bench -p exo-core --bench allocation` (add `-- --quick` for a short run;
+//! `--horizon H`, `--solver NAME` (a substring of the solver's name, e.g. `frozen`, `SQP`,
+//! `gradient`) and `--steps N` select one case, e.g. for
+//! `valgrind --tool=callgrind --toggle-collect='*Allocator*step*'`).
 
 #![allow(unsafe_code, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -67,12 +70,25 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn main() {
-    let quick = std::env::args().any(|a| a == "--quick");
-    let steps = if quick { 200 } else { 2000 };
+    let args: Vec<String> = std::env::args().collect();
+    let option = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .cloned()
+    };
+    let quick = args.iter().any(|a| a == "--quick");
+    let steps = option("--steps")
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(if quick { 200 } else { 2000 });
+    let horizons: Vec<usize> = option("--horizon")
+        .and_then(|s| s.parse().ok())
+        .map_or(vec![10, 20, 40], |h| vec![h]);
+    let only = option("--solver");
     let exo = SitToStandExo::sit_to_stand();
     println!("| solver | horizon | median us | p99 us | worst us | heap allocations per allocation | QPs or iterations (mean, interior-point iterations) | fallbacks |");
     println!("|---|---|---|---|---|---|---|---|");
-    for h in [10usize, 20, 40] {
+    for h in horizons {
         for (name, solver) in [
             (
                 "Clarabel frozen-fatigue QP",
@@ -93,6 +109,9 @@ fn main() {
                 },
             ),
         ] {
+            if only.as_deref().is_some_and(|o| !name.contains(o)) {
+                continue;
+            }
             let mut config = AllocatorConfig::new(exo.muscles[0], exo.motor_limit[0]);
             config.horizon = h;
             config.solver = solver;
