@@ -1,5 +1,6 @@
 //! Allocation step timing (paper 000, issue 5): build once, update + solve per step, at
-//! horizons 10, 20 and 40, for the frozen-fatigue QP, the SQP (Clarabel) and the Table 1
+//! horizons 10, 20 and 40, for the frozen-fatigue QP and the SQP (with Clarabel and with
+//! exoctl's interior-point method, `allocation::ipm`) and the Table 1
 //! gradient method. Reports median, 99th percentile and worst case in microseconds and the
 //! heap allocations per allocation (a counting global allocator).
 //!
@@ -97,6 +98,17 @@ fn main() {
             (
                 "Clarabel SQP (stops at du < 1e-4)",
                 AllocationSolver::Clarabel(Formulation::Sqp {
+                    max_iterations: 5,
+                    tolerance: 1e-4,
+                }),
+            ),
+            (
+                "Interior frozen-fatigue QP",
+                AllocationSolver::Interior(Formulation::FrozenFatigue),
+            ),
+            (
+                "Interior SQP (stops at du < 1e-4)",
+                AllocationSolver::Interior(Formulation::Sqp {
                     max_iterations: 5,
                     tolerance: 1e-4,
                 }),

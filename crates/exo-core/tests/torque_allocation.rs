@@ -289,6 +289,11 @@ fn heap_use_per_allocation() {
     for solver in [
         sqp(),
         AllocationSolver::Clarabel(Formulation::FrozenFatigue),
+        AllocationSolver::Interior(Formulation::FrozenFatigue),
+        AllocationSolver::Interior(Formulation::Sqp {
+            max_iterations: 10,
+            tolerance: 1e-8,
+        }),
     ] {
         let mut qp = Allocator::new(config(solver)).unwrap();
         // From the first allocation on: Clarabel's timers are nested once at construction
@@ -304,7 +309,7 @@ fn heap_use_per_allocation() {
             counts.iter().all(|&(n, _)| n == 0),
             "{solver:?}: {counts:?}"
         );
-        if solver == sqp() {
+        if matches!(solver, AllocationSolver::Clarabel(Formulation::Sqp { .. })) {
             // Several QPs within one allocation, each solve allocation-free too.
             assert!(counts.iter().any(|&(_, qps)| qps > 1), "{counts:?}");
         }
@@ -332,4 +337,94 @@ fn a_failed_solve_falls_back_to_the_warm_start_and_is_counted() {
         Allocator::new(c).unwrap_err().argument(),
         "qp_max_iterations"
     );
+}
+
+/// A closed-loop knee sequence along a rise (the allocation bench's): demand and gains over
+/// the horizon drift with time, the muscles follow the applied stimulation (activation and
+/// fatigue as the plant integrates them). Runs `solvers` side by side, each on its own state,
+/// and returns per solver the applied stimulations, costs and interior-point iterations.
+fn rise(solvers: &[AllocatorConfig], steps: usize) -> Vec<(Vec<[f64; 2]>, Vec<f64>, u32)> {
+    let exo = SitToStandExo::sit_to_stand();
+    solvers
+        .iter()
+        .map(|config| {
+            let mut alloc = Allocator::new(*config).unwrap();
+            let h = config.horizon;
+            let (mut a, mut mu, mut prev) = ([0.0, 0.0], [1.0, 1.0], [0.0, 0.0]);
+            let (mut applied, mut costs, mut inner) = (Vec::new(), Vec::new(), 0);
+            for step in 0..steps {
+                let mut demand = vec![0.0; h];
+                let mut gains = [vec![0.0; h], vec![0.0; h]];
+                for k in 1..=h {
+                    let t = (step + k) as f64 * config.step;
+                    let phase = (t / 6.0).fract();
+                    let theta = -1.57 + 1.5 * (std::f64::consts::PI * phase).sin();
+                    demand[k - 1] = 40.0
+                        + 80.0 * (1.0 - phase) * (2.0 * std::f64::consts::PI * phase).cos().abs();
+                    for m in 0..2 {
+                        gains[m][k - 1] = exo.muscles[0][m].torque_gain(theta, 0.3);
+                    }
+                }
+                let out = alloc
+                    .step(&AllocationInput {
+                        demand: &demand,
+                        gains: [&gains[0], &gains[1]],
+                        activation: a,
+                        fatigue: mu,
+                        previous: prev,
+                    })
+                    .unwrap();
+                assert_eq!(out.status, AllocationStatus::Solved, "step {step}: {out:?}");
+                for m in 0..2 {
+                    let muscle = exo.muscles[0][m];
+                    mu[m] = muscle.fatigue_step(mu[m], a[m], config.step).0;
+                    a[m] = muscle.activation_step(a[m], out.stimulation[m], config.step);
+                }
+                prev = out.stimulation;
+                applied.push(out.stimulation);
+                costs.push(out.cost);
+                inner += out.inner_iterations;
+            }
+            (applied, costs, inner)
+        })
+        .collect()
+}
+
+#[test]
+fn the_interior_point_method_gives_clarabels_answer() {
+    let exo = SitToStandExo::sit_to_stand();
+    for formulation in [
+        Formulation::FrozenFatigue,
+        Formulation::Sqp {
+            max_iterations: 5,
+            tolerance: 1e-4,
+        },
+    ] {
+        for tolerance in [1e-6, 1e-9] {
+            let mut clarabel = AllocatorConfig::new(exo.muscles[0], exo.motor_limit[0]);
+            clarabel.solver = AllocationSolver::Clarabel(formulation);
+            clarabel.qp_tolerance = tolerance;
+            let mut interior = clarabel;
+            interior.solver = AllocationSolver::Interior(formulation);
+            // 6 s: one whole rise of the sequence, 120 allocations in closed loop.
+            let runs = rise(&[clarabel, interior], 120);
+            let (mut du, mut dj) = (0.0_f64, 0.0_f64);
+            for (i, (u, j)) in runs[0].0.iter().zip(&runs[0].1).enumerate() {
+                for m in 0..2 {
+                    du = du.max((u[m] - runs[1].0[i][m]).abs());
+                }
+                dj = dj.max((j - runs[1].1[i]).abs() / j.abs().max(1e-12));
+            }
+            eprintln!(
+                "{formulation:?} at {tolerance:e}: applied stimulation within {du:.2e}, cost \
+                 within {dj:.2e} relative; interior-point iterations {} (Clarabel {})",
+                runs[1].2, runs[0].2
+            );
+            // Both solve the same QP to `tolerance`: the answers differ by the tolerance times
+            // the QP's conditioning, not by a formulation error (which would be >= 1e-3).
+            let bound = if tolerance < 1e-8 { 1e-6 } else { 1e-4 };
+            assert!(du < bound, "{formulation:?} at {tolerance:e}: {du:e}");
+            assert!(dj < bound, "{formulation:?} at {tolerance:e}: {dj:e}");
+        }
+    }
 }

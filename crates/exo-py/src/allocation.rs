@@ -10,13 +10,16 @@ use exo_core::allocation::{
     Allocator, FormulationKind, SolverKind,
 };
 use exo_core::model::SitToStandExo;
+use std::borrow::Cow;
+
+use numpy::ndarray::{Ix1, Ix2};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    broadcast, core_err, count_arg, exact, getters, keywords, keywords_dict, matrix, named,
-    named_enum, result_class, scalar, set_keywords, to_numpy2, vector, Arg, Keyword, OptArg,
+    broadcast, core_err, count_arg, exact, f64_array, getters, keywords, keywords_dict, matrix,
+    named, named_enum, result_class, scalar, set_keywords, to_numpy2, vector, Arg, Keyword, OptArg,
 };
 use crate::errors::BindResult;
 
@@ -143,18 +146,20 @@ result_class!(
     }
 );
 
-/// One allocation's inputs over the horizon, converted once (the core checks the lengths).
-struct Inputs {
-    demand: Vec<f64>,
-    gains: Vec<f64>,
+/// One allocation's inputs over the horizon, converted once (the core checks the lengths,
+/// the finiteness and the signs). C-contiguous float64 arrays of the right dimension are read
+/// in place (`convert::f64_array`, the device loop's fast path); anything else is copied.
+struct Inputs<'a> {
+    demand: Cow<'a, [f64]>,
+    gains: Cow<'a, [f64]>,
     states: [[f64; 2]; 3],
 }
 
-impl Inputs {
+impl<'a> Inputs<'a> {
     fn parse(
         horizon: usize,
-        demand: Arg,
-        gains: Arg,
+        demand: Arg<'a, '_>,
+        gains: Arg<'a, '_>,
         activation: Arg,
         fatigue: Arg,
         previous: OptArg,
@@ -162,9 +167,17 @@ impl Inputs {
         let pair = |name: &str, v: OptArg| -> PyResult<[f64; 2]> {
             v.map_or(Ok([0.0; 2]), |v| Ok(broadcast::<2>(name, v)?.into()))
         };
+        let demand = match f64_array::<Ix1>(demand) {
+            Some((values, _)) => Cow::Borrowed(values),
+            None => Cow::Owned(vector("demand", demand)?),
+        };
+        let gains = match f64_array::<Ix2>(gains).filter(|(_, shape)| shape[1] == horizon) {
+            Some((values, _)) => Cow::Borrowed(values),
+            None => Cow::Owned(matrix("gains", gains, horizon)?.1),
+        };
         Ok(Self {
-            demand: vector("demand", demand)?,
-            gains: matrix("gains", gains, horizon)?.1,
+            demand,
+            gains,
             states: [
                 pair("activation", Some(activation))?,
                 pair("fatigue", Some(fatigue))?,

@@ -188,11 +188,10 @@ pub fn fixed<const N: usize>(
     obj: &Bound<'_, PyAny>,
     broadcast: bool,
 ) -> PyResult<SVector<f64, N>> {
-    if !broadcast {
-        if let Some((values, _)) = f64_array::<Ix1>(obj).filter(|(v, _)| v.len() == N) {
-            check_finite(name, values)?;
-            return Ok(SVector::<f64, N>::from_column_slice(values));
-        }
+    // An array of exactly N float64 values is read in place, broadcast or not.
+    if let Some((values, _)) = f64_array::<Ix1>(obj).filter(|(v, _)| v.len() == N) {
+        check_finite(name, values)?;
+        return Ok(SVector::<f64, N>::from_column_slice(values));
     }
     refuse_complex(name, obj)?;
     if broadcast {

@@ -47,6 +47,7 @@
 //! [`AllocatorConfig`].
 
 pub mod gradient;
+pub mod ipm;
 pub mod qp;
 pub mod split;
 
@@ -109,6 +110,9 @@ pub enum Formulation {
 pub enum AllocationSolver {
     /// The sparse QP with Clarabel.
     Clarabel(Formulation),
+    /// The same QP with exoctl's own interior-point method on its banded reduced KKT system
+    /// ([`ipm`]): same answer to the tolerance, several times cheaper.
+    Interior(Formulation),
     /// The paper's Table 1: projected gradient with costates and an adaptive step.
     Gradient {
         /// `N_t` of Table 1 (2f-ii).
@@ -157,6 +161,8 @@ crate::error::named_enum! {
     pub enum SolverKind ("Every solver with its name.") {
         /// The sparse QP with Clarabel (`"clarabel"`).
         Clarabel = "clarabel",
+        /// The same QP with exoctl's banded interior-point method (`"interior"`).
+        Interior = "interior",
         /// The paper's Table 1 (`"gradient"`).
         Gradient = "gradient",
     }
@@ -243,6 +249,15 @@ impl AllocationSettings {
             }
             (SolverKind::Clarabel, FormulationKind::Frozen) => {
                 AllocationSolver::Clarabel(Formulation::FrozenFatigue)
+            }
+            (SolverKind::Interior, FormulationKind::Sqp) => {
+                AllocationSolver::Interior(Formulation::Sqp {
+                    max_iterations: self.max_iterations.unwrap_or(Self::SQP_MAX_ITERATIONS),
+                    tolerance: self.tolerance.unwrap_or(Self::SQP_TOLERANCE),
+                })
+            }
+            (SolverKind::Interior, FormulationKind::Frozen) => {
+                AllocationSolver::Interior(Formulation::FrozenFatigue)
             }
             (SolverKind::Gradient, _) => AllocationSolver::Gradient {
                 max_iterations: self.max_iterations.unwrap_or(Self::GRADIENT_MAX_ITERATIONS),
@@ -379,6 +394,10 @@ impl AllocatorConfig {
                 max_iterations,
                 tolerance,
             })
+            | AllocationSolver::Interior(Formulation::Sqp {
+                max_iterations,
+                tolerance,
+            })
             | AllocationSolver::Gradient {
                 max_iterations,
                 tolerance,
@@ -390,7 +409,8 @@ impl AllocatorConfig {
                     ));
                 }
             }
-            AllocationSolver::Clarabel(Formulation::FrozenFatigue) => {}
+            AllocationSolver::Clarabel(Formulation::FrozenFatigue)
+            | AllocationSolver::Interior(Formulation::FrozenFatigue) => {}
         }
         Ok(())
     }
@@ -647,7 +667,9 @@ impl Allocator {
         config.validate()?;
         let n = 2 * config.horizon;
         let qp = match config.solver {
-            AllocationSolver::Clarabel(_) => Some(qp::AllocationQp::new(&config)?),
+            AllocationSolver::Clarabel(_) | AllocationSolver::Interior(_) => {
+                Some(qp::AllocationQp::new(&config)?)
+            }
             AllocationSolver::Gradient { .. } => None,
         };
         Ok(Self {
@@ -774,16 +796,18 @@ impl Allocator {
         self.check_input(input)?;
         self.warm_start(input);
         let (status, iterations, inner) = match self.horizon.config.solver {
-            AllocationSolver::Clarabel(formulation) => match self.qp.as_mut() {
-                Some(qp) => qp.solve(
-                    &mut self.horizon,
-                    formulation,
-                    input,
-                    &self.nominal,
-                    &mut self.plan,
-                ),
-                None => (AllocationStatus::Fallback, 0, 0),
-            },
+            AllocationSolver::Clarabel(formulation) | AllocationSolver::Interior(formulation) => {
+                match self.qp.as_mut() {
+                    Some(qp) => qp.solve(
+                        &mut self.horizon,
+                        formulation,
+                        input,
+                        &self.nominal,
+                        &mut self.plan,
+                    ),
+                    None => (AllocationStatus::Fallback, 0, 0),
+                }
+            }
             AllocationSolver::Gradient {
                 max_iterations,
                 tolerance,

@@ -20,6 +20,7 @@
 pub use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
+use super::ipm::{BandIpm, IpmStatus};
 use super::{
     AllocationInput, AllocationSolver, AllocationStatus, AllocatorConfig, Formulation, Horizon,
 };
@@ -153,9 +154,19 @@ fn packed(i: usize, j: usize) -> usize {
     j * (j + 1) / 2 + i
 }
 
-/// The Clarabel QP of one allocator.
+/// What solves the QP: Clarabel, or exoctl's banded interior-point method on the same data.
+enum Backend {
+    Clarabel(Box<DefaultSolver<f64>>),
+    Interior {
+        ipm: Box<BandIpm>,
+        tolerance: f64,
+        max_iterations: u32,
+    },
+}
+
+/// The QP of one allocator.
 pub struct AllocationQp {
-    solver: DefaultSolver<f64>,
+    backend: Backend,
     horizon: usize,
     layout: Layout,
     /// Current non-zero values (CSC order) of `P` and `A` and their slot positions.
@@ -226,12 +237,13 @@ pub fn dense(m: &CscMatrix<f64>, symmetric: bool) -> Result<Vec<f64>> {
 impl AllocationQp {
     /// Builds the pattern and the solver for `config` (whose solver must be Clarabel).
     pub fn new(config: &AllocatorConfig) -> Result<Self> {
-        let formulation = match config.solver {
-            AllocationSolver::Clarabel(f) => f,
+        let (formulation, clarabel) = match config.solver {
+            AllocationSolver::Clarabel(f) => (f, true),
+            AllocationSolver::Interior(f) => (f, false),
             AllocationSolver::Gradient { .. } => {
                 return Err(ExoError::invalid(
                     "solver",
-                    "the QP needs the Clarabel solver",
+                    "the QP needs the Clarabel or the interior solver",
                 ))
             }
         };
@@ -349,13 +361,24 @@ impl AllocationQp {
             tol_ktratio: (10.0 * config.qp_tolerance).min(1e-4),
             ..DefaultSettings::default()
         };
+        let backend = if clarabel {
+            Backend::Clarabel(Box::new(
+                DefaultSolver::new(&p_csc, &q, &a_csc, &b, &cones, settings.clone()).map_err(
+                    |_| ExoError::SolverFailed {
+                        name: "config",
+                        reason: "Clarabel refused the allocation QP",
+                    },
+                )?,
+            ))
+        } else {
+            Backend::Interior {
+                ipm: Box::new(BandIpm::new(&p_csc, &a_csc, equalities)),
+                tolerance: config.qp_tolerance,
+                max_iterations: config.qp_max_iterations,
+            }
+        };
         let mut qp = Self {
-            solver: DefaultSolver::new(&p_csc, &q, &a_csc, &b, &cones, settings.clone()).map_err(
-                |_| ExoError::SolverFailed {
-                    name: "config",
-                    reason: "Clarabel refused the allocation QP",
-                },
-            )?,
+            backend,
             horizon: h,
             layout,
             p_values: p_csc.nzval.clone(),
@@ -390,14 +413,16 @@ impl AllocationQp {
         qp.linearise(&typical, &input);
         qp.p.nzval.copy_from_slice(&qp.p_values);
         qp.a.nzval.copy_from_slice(&qp.a_values);
-        qp.solver =
-            DefaultSolver::new(&qp.p, &qp.q, &qp.a, &qp.b, &cones, settings).map_err(|_| {
-                ExoError::SolverFailed {
-                    name: "config",
-                    reason: "Clarabel refused the allocation QP",
-                }
-            })?;
-        quiet_timers(&mut qp.solver);
+        if let Backend::Clarabel(solver) = &mut qp.backend {
+            **solver =
+                DefaultSolver::new(&qp.p, &qp.q, &qp.a, &qp.b, &cones, settings).map_err(|_| {
+                    ExoError::SolverFailed {
+                        name: "config",
+                        reason: "Clarabel refused the allocation QP",
+                    }
+                })?;
+            quiet_timers(solver);
+        }
         Ok(qp)
     }
 
@@ -515,25 +540,51 @@ impl AllocationQp {
         for qp in 1..=max_qps {
             horizon.predict(plan, input);
             self.linearise(horizon, input);
-            let updated = self
-                .solver
-                .update_P(&self.p_values)
-                .and_then(|_| self.solver.update_A(&self.a_values))
-                .and_then(|_| self.solver.update_b(&self.b))
-                .and_then(|_| self.solver.update_q(&self.q));
-            if updated.is_err() {
-                return (AllocationStatus::Fallback, qp, inner);
-            }
             self.p.nzval.copy_from_slice(&self.p_values);
             self.a.nzval.copy_from_slice(&self.a_values);
-            self.solver.solve();
-            inner += self.solver.info.iterations;
-            let quality = match self.solver.solution.status {
-                SolverStatus::Solved => AllocationStatus::Solved,
-                SolverStatus::AlmostSolved => AllocationStatus::AlmostSolved,
-                _ => return (AllocationStatus::Fallback, qp, inner),
+            let quality = match &mut self.backend {
+                Backend::Clarabel(solver) => {
+                    let updated = solver
+                        .update_P(&self.p_values)
+                        .and_then(|_| solver.update_A(&self.a_values))
+                        .and_then(|_| solver.update_b(&self.b))
+                        .and_then(|_| solver.update_q(&self.q));
+                    if updated.is_err() {
+                        return (AllocationStatus::Fallback, qp, inner);
+                    }
+                    solver.solve();
+                    inner += solver.info.iterations;
+                    let quality = match solver.solution.status {
+                        SolverStatus::Solved => AllocationStatus::Solved,
+                        SolverStatus::AlmostSolved => AllocationStatus::AlmostSolved,
+                        _ => return (AllocationStatus::Fallback, qp, inner),
+                    };
+                    self.x.copy_from_slice(&solver.solution.x);
+                    quality
+                }
+                Backend::Interior {
+                    ipm,
+                    tolerance,
+                    max_iterations,
+                } => {
+                    let status = ipm.solve(
+                        &self.p,
+                        &self.q,
+                        &self.a,
+                        &self.b,
+                        *tolerance,
+                        *max_iterations,
+                    );
+                    inner += ipm.iterations;
+                    let quality = match status {
+                        IpmStatus::Solved => AllocationStatus::Solved,
+                        IpmStatus::AlmostSolved => AllocationStatus::AlmostSolved,
+                        IpmStatus::Failed => return (AllocationStatus::Fallback, qp, inner),
+                    };
+                    self.x.copy_from_slice(ipm.x());
+                    quality
+                }
             };
-            self.x.copy_from_slice(&self.solver.solution.x);
             let mut change = 0.0_f64;
             for m in 0..2 {
                 for k in 1..=h {

@@ -1,0 +1,671 @@
+//! exoctl's own interior-point method for the allocation QP ([`super::qp`]'s data, the same
+//! problem Clarabel solves): a Mehrotra predictor-corrector on
+//!
+//! `min x'Px/2 + q'x  s.t.  E x = e,  G x + s = h,  s >= 0`
+//!
+//! (`A = [E; G]`, `b = [e; h]`, the first `equalities` rows of `A` being `E`). The inequalities
+//! are eliminated with their diagonal scaling `W = Z / S`, leaving the quasi-definite system
+//! `[P + G'WG + dp I, E'; E, -dd I]`, which the QP's stage structure makes banded once
+//! variables and equality rows are interleaved stage by stage. It is factorised as `L D L'` on
+//! a dense band (no pivoting, no fill outside the band, every buffer taken at construction):
+//! about `n b^2 / 2` operations for `n` unknowns and half-bandwidth `b`, against the general
+//! sparse `L D L'` of the full `[P, A'; A, -W^-1]` (inequality rows included) that Clarabel
+//! factorises. The regularisation `dp = dd = 1e-10` (raised where a pivot has the wrong sign
+//! or is tiny, as Clarabel's dynamic regularisation does) is removed by one step of iterative
+//! refinement against the unregularised matrix; residuals are always computed exactly, so it
+//! affects the search direction only, never the point the method converges to.
+//!
+//! The allocation QP is always feasible (the motor limit is soft) and strictly convex in the
+//! stimulation and the slack, so no infeasibility detection is needed: a solve that does not
+//! reach the tolerance within the iteration limit, or produces a non-finite value, fails
+//! (the allocator then falls back to the shifted plan).
+
+use clarabel::algebra::CscMatrix;
+
+/// Fraction of the step to the boundary taken.
+const STEP_FRACTION: f64 = 0.99;
+/// Static regularisation of the primal and the dual block.
+const REGULARISATION: f64 = 1e-10;
+/// A pivot whose magnitude falls below this, or has the wrong sign, is replaced by it (signed).
+const PIVOT_FLOOR: f64 = 1e-9;
+
+/// How a solve ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IpmStatus {
+    /// Residuals and gap within the tolerance.
+    Solved,
+    /// Within a hundred times the tolerance at the iteration limit.
+    AlmostSolved,
+    /// Not converged, or a non-finite value.
+    Failed,
+}
+
+/// A symmetric matrix on a dense band: row `i` holds columns `i - bw ..= i` at
+/// `i * (bw + 1) + (j + bw - i)`; factorised in place into `L` (unit diagonal implied) and `D`.
+#[derive(Debug, Clone)]
+struct Band {
+    n: usize,
+    bw: usize,
+    values: Vec<f64>,
+    diagonal: Vec<f64>,
+}
+
+impl Band {
+    fn new(n: usize, bw: usize) -> Self {
+        Self {
+            n,
+            bw,
+            values: vec![0.0; n * (bw + 1)],
+            diagonal: vec![0.0; n],
+        }
+    }
+
+    /// Slot of `(i, j)`, `j <= i <= j + bw`.
+    #[inline]
+    fn slot(&self, i: usize, j: usize) -> usize {
+        i * (self.bw + 1) + (j + self.bw - i)
+    }
+
+    /// `L D L'` in place; `positive[i]` tells the pivot's expected sign. Pivots of the wrong
+    /// sign or too small are replaced by `PIVOT_FLOOR` with the expected sign.
+    fn factorise(&mut self, positive: &[bool], work: &mut [f64]) {
+        let (n, bw) = (self.n, self.bw);
+        let w = bw + 1;
+        for i in 0..n {
+            let first = i.saturating_sub(bw);
+            // Row i's entries of columns first..i sit at row[first + bw - i ..bw]; work[k -
+            // first] = L_ik d_k as they are finished.
+            let (done, rest) = self.values.split_at_mut(i * w);
+            let row = &mut rest[..w];
+            let offset = first + bw - i;
+            for j in first..i {
+                let k0 = first.max(j.saturating_sub(bw));
+                let rj = &done[j * w + k0 + bw - j..j * w + bw];
+                let li = &work[k0 - first..j - first];
+                let dot: f64 = rj.iter().zip(li).map(|(a, b)| a * b).sum();
+                let l = (row[j + bw - i] - dot) / self.diagonal[j];
+                row[j + bw - i] = l;
+                work[j - first] = l * self.diagonal[j];
+            }
+            let mut d = row[bw];
+            for (l, ld) in row[offset..bw].iter().zip(&work[..i - first]) {
+                d -= l * ld;
+            }
+            let ok = if positive[i] {
+                d > PIVOT_FLOOR
+            } else {
+                d < -PIVOT_FLOOR
+            };
+            if !ok {
+                d = if positive[i] {
+                    PIVOT_FLOOR
+                } else {
+                    -PIVOT_FLOOR
+                };
+            }
+            self.diagonal[i] = d;
+        }
+    }
+
+    /// Solves `L D L' x = b` in place.
+    fn solve(&self, x: &mut [f64]) {
+        let (n, bw) = (self.n, self.bw);
+        let w = bw + 1;
+        for i in 0..n {
+            let first = i.saturating_sub(bw);
+            let row = &self.values[i * w + first + bw - i..i * w + bw];
+            let dot: f64 = row.iter().zip(&x[first..i]).map(|(l, v)| l * v).sum();
+            x[i] -= dot;
+        }
+        for (v, d) in x.iter_mut().zip(&self.diagonal) {
+            *v /= d;
+        }
+        for i in (0..n).rev() {
+            let v = x[i];
+            let first = i.saturating_sub(bw);
+            let row = &self.values[i * w + first + bw - i..i * w + bw];
+            for (xk, l) in x[first..i].iter_mut().zip(row) {
+                *xk -= l * v;
+            }
+        }
+    }
+}
+
+/// The interior-point solver of one allocation QP's pattern, with every buffer.
+#[derive(Debug, Clone)]
+pub struct BandIpm {
+    /// Variables, equality rows, inequality rows.
+    n: usize,
+    equalities: usize,
+    inequalities: usize,
+    /// Band position of variable `j` (`position[j]`) and of equality row `r`
+    /// (`position[n + r]`).
+    position: Vec<usize>,
+    /// Band slots of `P`'s stored entries (CSC order), and of `E`'s.
+    p_slot: Vec<usize>,
+    /// Per `A` entry (CSC order): its band slot if an equality row, `usize::MAX` otherwise.
+    e_slot: Vec<usize>,
+    /// The inequality rows in CSR form (`G` only): row `r` is `row_start[r]..row_start[r+1]`
+    /// of `(column, A entry index)`.
+    row_start: Vec<usize>,
+    row_entries: Vec<(usize, usize)>,
+    /// Band slot of each pair `(i <= j)` of each inequality row's entries, in row order.
+    pair_slot: Vec<usize>,
+    band: Band,
+    /// The unregularised matrix's diagonal regularisation, per band position (`+dp`/`-dd`).
+    positive: Vec<bool>,
+    // Iterates and work vectors.
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    s: Vec<f64>,
+    rd: Vec<f64>,
+    re: Vec<f64>,
+    ri: Vec<f64>,
+    w: Vec<f64>,
+    rhs: Vec<f64>,
+    sol: Vec<f64>,
+    residual: Vec<f64>,
+    dx: Vec<f64>,
+    dz: Vec<f64>,
+    ds: Vec<f64>,
+    ds_aff: Vec<f64>,
+    dz_aff: Vec<f64>,
+    tmp: Vec<f64>,
+    /// Scratch of [`Self::multiply`] (inequality rows).
+    scratch: Vec<f64>,
+    /// Scratch of the factorisation (one band row).
+    factor_work: Vec<f64>,
+    /// Interior-point iterations of the last solve.
+    pub iterations: u32,
+}
+
+impl BandIpm {
+    /// The solver for QPs with the patterns of `p` (upper triangle) and `a` (the first
+    /// `equalities` rows equalities, the rest inequalities).
+    pub fn new(p: &CscMatrix<f64>, a: &CscMatrix<f64>, equalities: usize) -> Self {
+        let n = p.n;
+        let rows = a.m;
+        let inequalities = rows - equalities;
+        // Order: each equality row right before the last variable it involves (the variable it
+        // defines, in the QP's stage order), so that its pivot follows an eliminated
+        // variable's and is well away from zero.
+        let mut last = vec![0usize; equalities];
+        for c in 0..n {
+            for &r in &a.rowval[a.colptr[c]..a.colptr[c + 1]] {
+                if r < equalities {
+                    last[r] = last[r].max(c);
+                }
+            }
+        }
+        let mut keys: Vec<(usize, usize, usize)> = (0..n).map(|j| (j, 1, j)).collect();
+        keys.extend((0..equalities).map(|r| (last[r], 0, n + r)));
+        keys.sort_unstable();
+        let mut position = vec![0usize; n + equalities];
+        for (pos, &(_, _, item)) in keys.iter().enumerate() {
+            position[item] = pos;
+        }
+        // CSR of the inequality rows.
+        let mut count = vec![0usize; inequalities + 1];
+        for &r in &a.rowval {
+            if r >= equalities {
+                count[r - equalities + 1] += 1;
+            }
+        }
+        for r in 0..inequalities {
+            count[r + 1] += count[r];
+        }
+        let row_start = count.clone();
+        let mut fill = count;
+        let mut row_entries = vec![(0usize, 0usize); row_start[inequalities]];
+        for c in 0..n {
+            for idx in a.colptr[c]..a.colptr[c + 1] {
+                let r = a.rowval[idx];
+                if r >= equalities {
+                    let g = r - equalities;
+                    row_entries[fill[g]] = (c, idx);
+                    fill[g] += 1;
+                }
+            }
+        }
+        // Bandwidth over every entry of the reduced matrix.
+        let mut bw = 0usize;
+        let mut widen = |i: usize, j: usize| bw = bw.max(i.abs_diff(j));
+        for c in 0..n {
+            for &r in &p.rowval[p.colptr[c]..p.colptr[c + 1]] {
+                widen(position[r], position[c]);
+            }
+            for &r in &a.rowval[a.colptr[c]..a.colptr[c + 1]] {
+                if r < equalities {
+                    widen(position[n + r], position[c]);
+                }
+            }
+        }
+        for g in 0..inequalities {
+            let entries = &row_entries[row_start[g]..row_start[g + 1]];
+            for &(ci, _) in entries {
+                for &(cj, _) in entries {
+                    widen(position[ci], position[cj]);
+                }
+            }
+        }
+        let dim = n + equalities;
+        let band = Band::new(dim, bw);
+        let lower = |i: usize, j: usize| {
+            let (hi, lo) = if i >= j { (i, j) } else { (j, i) };
+            band.slot(hi, lo)
+        };
+        let mut p_slot = Vec::with_capacity(p.nzval.len());
+        for c in 0..n {
+            for &r in &p.rowval[p.colptr[c]..p.colptr[c + 1]] {
+                p_slot.push(lower(position[r], position[c]));
+            }
+        }
+        let mut e_slot = vec![usize::MAX; a.nzval.len()];
+        for c in 0..n {
+            for idx in a.colptr[c]..a.colptr[c + 1] {
+                let r = a.rowval[idx];
+                if r < equalities {
+                    e_slot[idx] = lower(position[n + r], position[c]);
+                }
+            }
+        }
+        let mut pair_slot = Vec::new();
+        for g in 0..inequalities {
+            let entries = &row_entries[row_start[g]..row_start[g + 1]];
+            for (i, &(ci, _)) in entries.iter().enumerate() {
+                for &(cj, _) in &entries[..=i] {
+                    pair_slot.push(lower(position[ci], position[cj]));
+                }
+            }
+        }
+        let mut positive = vec![true; dim];
+        for r in 0..equalities {
+            positive[position[n + r]] = false;
+        }
+        Self {
+            n,
+            equalities,
+            inequalities,
+            position,
+            p_slot,
+            e_slot,
+            row_start,
+            row_entries,
+            pair_slot,
+            band,
+            positive,
+            x: vec![0.0; n],
+            y: vec![0.0; equalities],
+            z: vec![0.0; inequalities],
+            s: vec![0.0; inequalities],
+            rd: vec![0.0; n],
+            re: vec![0.0; equalities],
+            ri: vec![0.0; inequalities],
+            w: vec![0.0; inequalities],
+            rhs: vec![0.0; dim],
+            sol: vec![0.0; dim],
+            residual: vec![0.0; dim],
+            dx: vec![0.0; n],
+            dz: vec![0.0; inequalities],
+            ds: vec![0.0; inequalities],
+            ds_aff: vec![0.0; inequalities],
+            dz_aff: vec![0.0; inequalities],
+            tmp: vec![0.0; inequalities],
+            scratch: vec![0.0; inequalities],
+            factor_work: vec![0.0; bw + 1],
+            iterations: 0,
+        }
+    }
+
+    /// Half-bandwidth of the reduced matrix.
+    pub fn bandwidth(&self) -> usize {
+        self.band.bw
+    }
+
+    /// The last primal solution.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// Assembles `[P + G'WG, E'; E, 0]` into the band, with the static regularisation
+    /// `+dp` / `-dd` on the diagonal when `regularise`.
+    fn assemble(&mut self, p: &CscMatrix<f64>, a: &CscMatrix<f64>, regularise: bool) {
+        let band = &mut self.band;
+        band.values.fill(0.0);
+        for (&slot, &v) in self.p_slot.iter().zip(&p.nzval) {
+            band.values[slot] += v;
+        }
+        for (&slot, &v) in self.e_slot.iter().zip(&a.nzval) {
+            if slot != usize::MAX {
+                band.values[slot] += v;
+            }
+        }
+        let mut pair = 0;
+        for g in 0..self.inequalities {
+            let entries = &self.row_entries[self.row_start[g]..self.row_start[g + 1]];
+            let w = self.w[g];
+            for (i, &(_, ii)) in entries.iter().enumerate() {
+                let vi = w * a.nzval[ii];
+                for &(_, jj) in &entries[..=i] {
+                    band.values[self.pair_slot[pair]] += vi * a.nzval[jj];
+                    pair += 1;
+                }
+            }
+        }
+        if regularise {
+            for (i, &pos) in self.positive.iter().enumerate() {
+                let slot = band.slot(i, i);
+                band.values[slot] += if pos { REGULARISATION } else { -REGULARISATION };
+            }
+        }
+    }
+
+    /// `out = K v` with the unregularised reduced matrix, from the data (not the band).
+    fn multiply(&mut self, p: &CscMatrix<f64>, a: &CscMatrix<f64>, v: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        out.fill(0.0);
+        for c in 0..n {
+            let vc = v[self.position[c]];
+            for idx in p.colptr[c]..p.colptr[c + 1] {
+                let r = p.rowval[idx];
+                let val = p.nzval[idx];
+                out[self.position[r]] += val * vc;
+                if r != c {
+                    out[self.position[c]] += val * v[self.position[r]];
+                }
+            }
+        }
+        // G'WG v: t = W (G v), out += G' t.
+        self.scratch.fill(0.0);
+        for c in 0..n {
+            let vc = v[self.position[c]];
+            for idx in a.colptr[c]..a.colptr[c + 1] {
+                let r = a.rowval[idx];
+                let val = a.nzval[idx];
+                if r < self.equalities {
+                    let pr = self.position[n + r];
+                    out[pr] += val * vc;
+                    out[self.position[c]] += val * v[pr];
+                } else {
+                    self.scratch[r - self.equalities] += val * vc;
+                }
+            }
+        }
+        for (t, w) in self.scratch.iter_mut().zip(&self.w) {
+            *t *= w;
+        }
+        for c in 0..n {
+            let mut sum = 0.0;
+            for idx in a.colptr[c]..a.colptr[c + 1] {
+                let r = a.rowval[idx];
+                if r >= self.equalities {
+                    sum += a.nzval[idx] * self.scratch[r - self.equalities];
+                }
+            }
+            out[self.position[c]] += sum;
+        }
+    }
+
+    /// Solves the reduced system for `rhs` (band order) into `sol`, with one refinement
+    /// step against the unregularised matrix.
+    fn solve_reduced(&mut self, p: &CscMatrix<f64>, a: &CscMatrix<f64>) {
+        self.sol.copy_from_slice(&self.rhs);
+        self.band.solve(&mut self.sol);
+        let sol = core::mem::take(&mut self.sol);
+        let mut residual = core::mem::take(&mut self.residual);
+        self.multiply(p, a, &sol, &mut residual);
+        self.sol = sol;
+        for (r, b) in residual.iter_mut().zip(&self.rhs) {
+            *r = b - *r;
+        }
+        self.band.solve(&mut residual);
+        for (s, r) in self.sol.iter_mut().zip(&residual) {
+            *s += r;
+        }
+        self.residual = residual;
+    }
+
+    /// `G v` into `out` (inequality rows only).
+    fn g_times(a: &CscMatrix<f64>, equalities: usize, v: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+        for (c, vc) in v.iter().enumerate() {
+            for idx in a.colptr[c]..a.colptr[c + 1] {
+                let r = a.rowval[idx];
+                if r >= equalities {
+                    out[r - equalities] += a.nzval[idx] * vc;
+                }
+            }
+        }
+    }
+
+    /// The reduced right-hand side for `-rd - G' t` (primal) and `-re` (dual), `t` in `tmp`.
+    fn reduced_rhs(&mut self, a: &CscMatrix<f64>) {
+        let n = self.n;
+        for c in 0..n {
+            let mut v = -self.rd[c];
+            for idx in a.colptr[c]..a.colptr[c + 1] {
+                let r = a.rowval[idx];
+                if r >= self.equalities {
+                    v -= a.nzval[idx] * self.tmp[r - self.equalities];
+                }
+            }
+            self.rhs[self.position[c]] = v;
+        }
+        for r in 0..self.equalities {
+            self.rhs[self.position[n + r]] = -self.re[r];
+        }
+    }
+
+    /// The residuals of the current iterate; returns `(primal infeasibility, dual
+    /// infeasibility, primal objective)`.
+    fn residuals(
+        &mut self,
+        p: &CscMatrix<f64>,
+        q: &[f64],
+        a: &CscMatrix<f64>,
+        b: &[f64],
+    ) -> (f64, f64, f64) {
+        let (n, neq) = (self.n, self.equalities);
+        self.rd.copy_from_slice(q);
+        let mut quad = 0.0;
+        for c in 0..n {
+            for idx in p.colptr[c]..p.colptr[c + 1] {
+                let r = p.rowval[idx];
+                let v = p.nzval[idx];
+                self.rd[r] += v * self.x[c];
+                if r != c {
+                    self.rd[c] += v * self.x[r];
+                    quad += 2.0 * v * self.x[r] * self.x[c];
+                } else {
+                    quad += v * self.x[r] * self.x[c];
+                }
+            }
+        }
+        let linear: f64 = q.iter().zip(&self.x).map(|(q, x)| q * x).sum();
+        for (re, be) in self.re.iter_mut().zip(&b[..neq]) {
+            *re = -be;
+        }
+        for (ri, (s, h)) in self.ri.iter_mut().zip(self.s.iter().zip(&b[neq..])) {
+            *ri = s - h;
+        }
+        for c in 0..n {
+            let xc = self.x[c];
+            let mut dual = 0.0;
+            for idx in a.colptr[c]..a.colptr[c + 1] {
+                let r = a.rowval[idx];
+                let v = a.nzval[idx];
+                if r < neq {
+                    self.re[r] += v * xc;
+                    dual += v * self.y[r];
+                } else {
+                    self.ri[r - neq] += v * xc;
+                    dual += v * self.z[r - neq];
+                }
+            }
+            self.rd[c] += dual;
+        }
+        let inf = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let primal = inf(&self.re).max(inf(&self.ri));
+        (primal, inf(&self.rd), 0.5 * quad + linear)
+    }
+
+    /// The largest step in `(0, 1]` keeping `v + alpha dv >= 0`.
+    fn max_step(v: &[f64], dv: &[f64]) -> f64 {
+        let mut alpha = 1.0_f64;
+        for (x, d) in v.iter().zip(dv) {
+            if *d < 0.0 {
+                alpha = alpha.min(-x / d);
+            }
+        }
+        alpha
+    }
+
+    /// Minimises the QP; `tolerance` bounds the residuals (relative to `1 +` the data's
+    /// size) and the gap `s'z` (relative to `1 + |objective|`).
+    pub fn solve(
+        &mut self,
+        p: &CscMatrix<f64>,
+        q: &[f64],
+        a: &CscMatrix<f64>,
+        b: &[f64],
+        tolerance: f64,
+        max_iterations: u32,
+    ) -> IpmStatus {
+        let (n, neq, m) = (self.n, self.equalities, self.inequalities);
+        self.iterations = 0;
+        let inf = |v: &[f64]| v.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()));
+        let scale_primal = 1.0 + inf(b);
+        let scale_dual = 1.0 + inf(q);
+        // Start: minimise x'Px/2 + q'x + |Gx - h|^2/2 subject to Ex = e (W = I), then move
+        // s = h - Gx and z into the interior.
+        self.w.fill(1.0);
+        self.assemble(p, a, true);
+        self.band.factorise(&self.positive, &mut self.factor_work);
+        for c in 0..n {
+            let mut v = -q[c];
+            for idx in a.colptr[c]..a.colptr[c + 1] {
+                let r = a.rowval[idx];
+                if r >= neq {
+                    v += a.nzval[idx] * b[r];
+                }
+            }
+            self.rhs[self.position[c]] = v;
+        }
+        for r in 0..neq {
+            self.rhs[self.position[n + r]] = b[r];
+        }
+        self.solve_reduced(p, a);
+        for c in 0..n {
+            self.x[c] = self.sol[self.position[c]];
+        }
+        for r in 0..neq {
+            self.y[r] = self.sol[self.position[n + r]];
+        }
+        Self::g_times(a, neq, &self.x, &mut self.tmp);
+        for g in 0..m {
+            self.s[g] = b[neq + g] - self.tmp[g];
+            self.z[g] = -self.s[g];
+        }
+        let shift = |v: &mut [f64]| {
+            let lowest = v.iter().fold(f64::INFINITY, |acc, x| acc.min(*x));
+            let by = if lowest <= 0.0 { 1.0 - lowest } else { 0.0 };
+            for x in v.iter_mut() {
+                *x = (*x + by).max(1e-2);
+            }
+        };
+        shift(&mut self.s);
+        shift(&mut self.z);
+        while self.iterations < max_iterations {
+            let (primal, dual, objective) = self.residuals(p, q, a, b);
+            let gap: f64 = self.s.iter().zip(&self.z).map(|(s, z)| s * z).sum();
+            if !(primal.is_finite() && dual.is_finite() && gap.is_finite()) {
+                return IpmStatus::Failed;
+            }
+            let within = |factor: f64| {
+                primal <= factor * tolerance * scale_primal
+                    && dual <= factor * tolerance * scale_dual
+                    && gap <= factor * tolerance * (1.0 + objective.abs())
+            };
+            if within(1.0) {
+                return IpmStatus::Solved;
+            }
+            self.iterations += 1;
+            let mu = gap / m as f64;
+            for g in 0..m {
+                self.w[g] = self.z[g] / self.s[g];
+            }
+            self.assemble(p, a, true);
+            self.band.factorise(&self.positive, &mut self.factor_work);
+            // Predictor: r_c = s z; t = W r_i - z.
+            for g in 0..m {
+                self.tmp[g] = self.w[g] * self.ri[g] - self.z[g];
+            }
+            self.direction(p, a);
+            for g in 0..m {
+                self.ds_aff[g] = self.ds[g];
+                self.dz_aff[g] = self.dz[g];
+            }
+            let alpha =
+                Self::max_step(&self.s, &self.ds_aff).min(Self::max_step(&self.z, &self.dz_aff));
+            let mut mu_aff = 0.0;
+            for g in 0..m {
+                mu_aff +=
+                    (self.s[g] + alpha * self.ds_aff[g]) * (self.z[g] + alpha * self.dz_aff[g]);
+            }
+            mu_aff /= m as f64;
+            let sigma = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
+            // Corrector: r_c = s z + ds_aff dz_aff - sigma mu; t = W r_i - r_c / s.
+            for g in 0..m {
+                let rc = self.s[g] * self.z[g] + self.ds_aff[g] * self.dz_aff[g] - sigma * mu;
+                self.tmp[g] = self.w[g] * self.ri[g] - rc / self.s[g];
+            }
+            self.direction(p, a);
+            let alpha = (STEP_FRACTION
+                * Self::max_step(&self.s, &self.ds).min(Self::max_step(&self.z, &self.dz)))
+            .min(1.0);
+            for c in 0..n {
+                self.x[c] += alpha * self.dx[c];
+            }
+            for r in 0..neq {
+                self.y[r] += alpha * self.sol[self.position[n + r]];
+            }
+            for g in 0..m {
+                self.s[g] += alpha * self.ds[g];
+                self.z[g] += alpha * self.dz[g];
+            }
+        }
+        let (primal, dual, objective) = self.residuals(p, q, a, b);
+        let gap: f64 = self.s.iter().zip(&self.z).map(|(s, z)| s * z).sum();
+        let within = |factor: f64| {
+            primal <= factor * tolerance * scale_primal
+                && dual <= factor * tolerance * scale_dual
+                && gap <= factor * tolerance * (1.0 + objective.abs())
+        };
+        if within(1.0) {
+            IpmStatus::Solved
+        } else if within(100.0) {
+            IpmStatus::AlmostSolved
+        } else {
+            IpmStatus::Failed
+        }
+    }
+
+    /// The Newton direction for `t` in `tmp` (the eliminated inequality terms): `dx`, the
+    /// dual step in `sol`'s equality positions, `dz = W G dx + t`, `ds = -r_i - G dx`.
+    fn direction(&mut self, p: &CscMatrix<f64>, a: &CscMatrix<f64>) {
+        let n = self.n;
+        self.reduced_rhs(a);
+        self.solve_reduced(p, a);
+        for c in 0..n {
+            self.dx[c] = self.sol[self.position[c]];
+        }
+        let mut gdx = core::mem::take(&mut self.ds);
+        Self::g_times(a, self.equalities, &self.dx, &mut gdx);
+        for g in 0..self.inequalities {
+            self.dz[g] = self.w[g] * gdx[g] + self.tmp[g];
+            gdx[g] = -self.ri[g] - gdx[g];
+        }
+        self.ds = gdx;
+    }
+}
