@@ -3,7 +3,8 @@
 1. The Rust core alone: ``cargo bench -p exo-core --bench allocation`` (median, 99th
    percentile, worst case, heap allocations per allocation), its table printed as is.
 2. From Python, on the same sequence of knee allocations (horizons 10, 20, 40): exoctl's
-   ``MpcAllocator`` (Clarabel SQP, Clarabel frozen-fatigue QP, Table 1 gradient); the same
+   ``MpcAllocator`` (Clarabel SQP, Clarabel frozen-fatigue QP, the same two with exoctl's
+   interior-point method ``solver="interior"``, Table 1 gradient); the same
    frozen-fatigue QPs (exported by exoctl after each step) re-solved with the PyPI ``clarabel``
    package (built once, ``update`` per step) and with ``osqp`` (built once, warm-started); and a
    plain NumPy implementation of the Table 1 gradient method.
@@ -198,6 +199,14 @@ def python_side(steps: int) -> list[dict]:
             (
                 "exoctl Clarabel frozen QP (Python API)",
                 AllocationSettings(horizon=h, formulation="frozen"),
+            ),
+            (
+                "exoctl interior-point SQP (Python API)",
+                AllocationSettings(horizon=h, solver="interior"),
+            ),
+            (
+                "exoctl interior-point frozen QP (Python API)",
+                AllocationSettings(horizon=h, solver="interior", formulation="frozen"),
             ),
             (
                 "exoctl Table 1 gradient (Python API)",

@@ -197,6 +197,48 @@ def test_sqp_gradient_and_frozen_reach_the_same_cost(exo) -> None:
     assert costs["sqp"] <= costs["frozen"] < costs["sqp"] * (1 + 1e-4)
 
 
+def _stimulation_gap(a, b) -> float:
+    """Largest difference of the applied stimulations of two trials' allocation logs."""
+    return max(
+        float(np.max(np.abs(np.asarray(getattr(a, c)) - np.asarray(getattr(b, c)))))
+        for c in ("extensor", "flexor")
+    )
+
+
+@pytest.mark.parametrize("formulation", ["sqp", "frozen"])
+def test_interior_solver_gives_clarabels_answer_on_the_trial(exo, formulation) -> None:
+    """exoctl's interior-point method on the same QPs as Clarabel, along the paper's
+    sit-to-stand trial (closed loop, every allocation of both joints). Solved tightly, the two
+    agree (measured: stimulation within 2.7e-5, joint state within 1.2e-5). At the default
+    tolerance 1e-6 neither pins the stimulation down better than a few 1e-3 where it is weakly
+    determined (measured: Clarabel 3.7e-3 / 2.9e-3 from the tight answer, the interior method
+    4.2e-3 / 3.5e-3, SQP / frozen): the interior method must be about as close."""
+    runs = {
+        (solver, tol): simulate_sit_to_stand(
+            exo,
+            allocation=AllocationSettings(
+                solver=solver, formulation=formulation, qp_tolerance=tol
+            ),
+        )
+        for solver in ("clarabel", "interior")
+        for tol in (1e-6, 1e-10)
+    }
+    tight = runs[("clarabel", 1e-10)]
+    assert len(tight.allocations) > 100
+    assert _stimulation_gap(runs[("interior", 1e-10)].allocations, tight.allocations) < 1e-4
+    assert np.max(np.abs(runs[("interior", 1e-10)].x - tight.x)) < 1e-4
+    clarabel = _stimulation_gap(runs[("clarabel", 1e-6)].allocations, tight.allocations)
+    interior = _stimulation_gap(runs[("interior", 1e-6)].allocations, tight.allocations)
+    assert interior < 2 * clarabel, (interior, clarabel)
+    # The trial's summed allocation cost: both within 1e-5 relative of the tight one.
+    best = float(np.sum(tight.allocations.cost))
+    for solver in ("clarabel", "interior"):
+        total = float(np.sum(runs[(solver, 1e-6)].allocations.cost))
+        assert abs(total - best) < 1e-5 * best, (solver, total, best)
+    for run in runs.values():
+        assert all(f == 0 for _, f in run.counters)
+
+
 def test_share_falls_with_fatigue_and_matches_the_weight_at_fresh_muscle(exo) -> None:
     shares = []
     for f in (1.0, 0.7, 0.4):

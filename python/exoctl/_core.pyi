@@ -1378,7 +1378,7 @@ class AllocationStep:
     """One allocation. ``stimulation`` (2,) ``[extensor, flexor]`` in [0, 1] to apply now;
     ``fes_torque``, ``motor_torque`` predicted at the next step (N m); ``share`` the FES share
     ``iota`` at the next step (eq. (27)); ``cost`` the exact ``J`` of the returned plan;
-    ``status`` how the solve ended; ``iterations`` QPs solved (Clarabel) or gradient
+    ``status`` how the solve ended; ``iterations`` QPs solved (Clarabel, interior) or gradient
     iterations; ``inner_iterations`` interior-point iterations summed over the QPs."""
 
     @property
@@ -1538,8 +1538,8 @@ class MpcAllocator:
         """Forget the plan and the counters."""
     def qp_data(self) -> QpData | None:
         """The last QP (dense ``P``, ``q``, ``A``, ``b``, ``equalities``, solution ``x``), in
-        Clarabel's form ``min x'Px/2 + q'x, A x + s = b, s in {0}^equalities x R+``; ``None``
-        for the gradient method."""
+        Clarabel's form ``min x'Px/2 + q'x, A x + s = b, s in {0}^equalities x R+`` (the same
+        QP for ``solver="interior"``); ``None`` for the gradient method."""
 
 @final
 class SitToStandRun(_Run):

@@ -8,9 +8,11 @@ horizon so as to minimise the discretised eq. (49) of paper 000,
 with the motor taking the remainder of the demand (eq. (27)) and the muscles' activation and
 fatigue predicted exactly as the plant integrates them. Two solvers minimise the same ``J``:
 Clarabel on a sparse QP (``formulation="frozen"``: fatigue held over the horizon, one QP;
-``"sqp"``: Gauss-Newton sequential QP, about two QPs), and the paper's Table 1 gradient method
+``"sqp"``: Gauss-Newton sequential QP, about two QPs), the same QPs with exoctl's own
+allocation-free interior-point method (``solver="interior"``: Clarabel's answer to the
+tolerance, a few times faster), and the paper's Table 1 gradient method
 (``solver="gradient"``), corrected with an activation costate. See ``docs/assumptions.md``
-(E5-E7) for every choice the paper leaves open.
+(E5-E7, Q) for every choice the paper leaves open.
 
 Example::
 
@@ -58,8 +60,9 @@ class AllocationSettings:
 
     horizon, step : number of steps and their length (s); the device should allocate every
         ``step`` (the plan is shifted by one step between calls). Default 20 x 50 ms.
-    solver : ``"clarabel"`` or ``"gradient"`` (Table 1).
-    formulation : ``"sqp"`` or ``"frozen"`` (Clarabel only).
+    solver : ``"clarabel"``, ``"interior"`` (the same QP with exoctl's banded interior-point
+        method) or ``"gradient"`` (Table 1).
+    formulation : ``"sqp"`` or ``"frozen"`` (QP solvers only).
     w, u_offset : the weight ``w / (mu + U)`` of eq. (49); fresh-muscle FES share is about
         ``(1 + U) / (1 + U + w)``.
     stimulation_penalty, rate_penalty : small penalties on ``u^2`` and on its step change,
@@ -67,8 +70,8 @@ class AllocationSettings:
     slack, slack_linear : quadratic and linear penalties on exceeding the motor limit.
     torque_scale : torque normalisation (N m); default the larger muscle peak torque.
     stimulation_bounds : ``(lower, upper)`` within [0, 1] (a comfort limit lowers ``upper``).
-    qp_tolerance : Clarabel's gap and feasibility tolerance on the normalised QP (1e-6).
-    qp_max_iterations : Clarabel's interior-point limit per QP (100); reaching it falls back.
+    qp_tolerance : the QP solver's gap and feasibility tolerance on the normalised QP (1e-6).
+    qp_max_iterations : its interior-point limit per QP (100); reaching it falls back.
     max_iterations, tolerance : SQP (default 5, 1e-4 on the stimulation change) or Table 1
         (default 200, 1e-10 on the cost change).
     """

@@ -50,6 +50,8 @@ struct Sequence {
 }
 
 impl Sequence {
+    /// Not inlined, so that callgrind can subtract the input generation from an allocation.
+    #[inline(never)]
     fn fill(&self, step: usize, demand: &mut [f64], gains: &mut [Vec<f64>; 2]) {
         let t0 = step as f64 * self.dt;
         for k in 1..=self.h {

@@ -40,57 +40,97 @@ pub enum IpmStatus {
     Failed,
 }
 
-/// A symmetric matrix on a dense band: row `i` holds columns `i - bw ..= i` at
-/// `i * (bw + 1) + (j + bw - i)`; factorised in place into `L` (unit diagonal implied) and `D`.
+/// Clarabel's convergence measures of an iterate ([`BandIpm::measures`]).
+#[derive(Debug, Clone, Copy)]
+struct Measures {
+    primal: f64,
+    dual: f64,
+    gap: f64,
+    gap_relative: f64,
+    complementarity: f64,
+}
+
+impl Measures {
+    fn finite(&self) -> bool {
+        self.primal.is_finite()
+            && self.dual.is_finite()
+            && self.gap.is_finite()
+            && self.complementarity.is_finite()
+    }
+
+    /// Clarabel's `is_solved` with every tolerance `tol`.
+    fn within(&self, tol: f64) -> bool {
+        (self.gap < tol || self.gap_relative < tol) && self.primal < tol && self.dual < tol
+    }
+}
+
+/// A symmetric matrix on its envelope (skyline): row `i` holds columns `first[i] ..= i`
+/// contiguously from `start[i]`; `L D L'` keeps every fill-in inside the envelope, so it is
+/// factorised in place into `L` (unit diagonal implied) and `D`.
 #[derive(Debug, Clone)]
-struct Band {
-    n: usize,
-    bw: usize,
+struct Skyline {
+    first: Vec<usize>,
+    start: Vec<usize>,
     values: Vec<f64>,
     diagonal: Vec<f64>,
 }
 
-impl Band {
-    fn new(n: usize, bw: usize) -> Self {
+impl Skyline {
+    /// The envelope of rows whose first stored column is `first[i] <= i`.
+    fn new(first: Vec<usize>) -> Self {
+        let mut start = Vec::with_capacity(first.len());
+        let mut len = 0;
+        for (i, &f) in first.iter().enumerate() {
+            start.push(len);
+            len += i + 1 - f;
+        }
+        let n = first.len();
         Self {
-            n,
-            bw,
-            values: vec![0.0; n * (bw + 1)],
+            first,
+            start,
+            values: vec![0.0; len],
             diagonal: vec![0.0; n],
         }
     }
 
-    /// Slot of `(i, j)`, `j <= i <= j + bw`.
+    /// Slot of `(i, j)`, `first[i] <= j <= i`.
     #[inline]
     fn slot(&self, i: usize, j: usize) -> usize {
-        i * (self.bw + 1) + (j + self.bw - i)
+        self.start[i] + j - self.first[i]
     }
 
-    /// `L D L'` in place; `positive[i]` tells the pivot's expected sign. Pivots of the wrong
-    /// sign or too small are replaced by `PIVOT_FLOOR` with the expected sign.
+    /// The row `i`'s stored entries left of the diagonal (columns `first[i] .. i`).
+    #[inline]
+    fn row(&self, i: usize) -> &[f64] {
+        let s = self.start[i];
+        &self.values[s..s + i - self.first[i]]
+    }
+
+    /// `L D L'` in place, row by row (up-looking); `positive[i]` tells the pivot's expected
+    /// sign. Pivots of the wrong sign or too small are replaced by `PIVOT_FLOOR` with the
+    /// expected sign. `work` holds one row (`L_ik d_k`).
     fn factorise(&mut self, positive: &[bool], work: &mut [f64]) {
-        let (n, bw) = (self.n, self.bw);
-        let w = bw + 1;
-        for i in 0..n {
-            let first = i.saturating_sub(bw);
-            // Row i's entries of columns first..i sit at row[first + bw - i ..bw]; work[k -
-            // first] = L_ik d_k as they are finished.
-            let (done, rest) = self.values.split_at_mut(i * w);
-            let row = &mut rest[..w];
-            let offset = first + bw - i;
-            for j in first..i {
-                let k0 = first.max(j.saturating_sub(bw));
-                let rj = &done[j * w + k0 + bw - j..j * w + bw];
-                let li = &work[k0 - first..j - first];
-                let dot: f64 = rj.iter().zip(li).map(|(a, b)| a * b).sum();
-                let l = (row[j + bw - i] - dot) / self.diagonal[j];
-                row[j + bw - i] = l;
-                work[j - first] = l * self.diagonal[j];
+        for i in 0..self.first.len() {
+            let fi = self.first[i];
+            let si = self.start[i];
+            for j in fi..i {
+                let fj = self.first[j];
+                let k0 = fi.max(fj);
+                let sj = self.start[j];
+                let lj = &self.values[sj + k0 - fj..sj + j - fj];
+                let dot: f64 = lj
+                    .iter()
+                    .zip(&work[k0 - fi..j - fi])
+                    .map(|(a, b)| a * b)
+                    .sum();
+                let d = self.diagonal[j];
+                let l = (self.values[si + j - fi] - dot) / d;
+                self.values[si + j - fi] = l;
+                work[j - fi] = l * d;
             }
-            let mut d = row[bw];
-            for (l, ld) in row[offset..bw].iter().zip(&work[..i - first]) {
-                d -= l * ld;
-            }
+            let li = &self.values[si..si + i - fi];
+            let dot: f64 = li.iter().zip(&work[..i - fi]).map(|(a, b)| a * b).sum();
+            let mut d = self.values[si + i - fi] - dot;
             let ok = if positive[i] {
                 d > PIVOT_FLOOR
             } else {
@@ -109,12 +149,10 @@ impl Band {
 
     /// Solves `L D L' x = b` in place.
     fn solve(&self, x: &mut [f64]) {
-        let (n, bw) = (self.n, self.bw);
-        let w = bw + 1;
+        let n = self.first.len();
         for i in 0..n {
-            let first = i.saturating_sub(bw);
-            let row = &self.values[i * w + first + bw - i..i * w + bw];
-            let dot: f64 = row.iter().zip(&x[first..i]).map(|(l, v)| l * v).sum();
+            let fi = self.first[i];
+            let dot: f64 = self.row(i).iter().zip(&x[fi..i]).map(|(l, v)| l * v).sum();
             x[i] -= dot;
         }
         for (v, d) in x.iter_mut().zip(&self.diagonal) {
@@ -122,9 +160,8 @@ impl Band {
         }
         for i in (0..n).rev() {
             let v = x[i];
-            let first = i.saturating_sub(bw);
-            let row = &self.values[i * w + first + bw - i..i * w + bw];
-            for (xk, l) in x[first..i].iter_mut().zip(row) {
+            let fi = self.first[i];
+            for (xk, l) in x[fi..i].iter_mut().zip(self.row(i)) {
                 *xk -= l * v;
             }
         }
@@ -151,8 +188,9 @@ pub struct BandIpm {
     row_entries: Vec<(usize, usize)>,
     /// Band slot of each pair `(i <= j)` of each inequality row's entries, in row order.
     pair_slot: Vec<usize>,
-    band: Band,
-    /// The unregularised matrix's diagonal regularisation, per band position (`+dp`/`-dd`).
+    band: Skyline,
+    /// The expected sign of each pivot (band order): positive for a variable, negative for an
+    /// equality row.
     positive: Vec<bool>,
     // Iterates and work vectors.
     x: Vec<f64>,
@@ -165,15 +203,12 @@ pub struct BandIpm {
     w: Vec<f64>,
     rhs: Vec<f64>,
     sol: Vec<f64>,
-    residual: Vec<f64>,
     dx: Vec<f64>,
     dz: Vec<f64>,
     ds: Vec<f64>,
     ds_aff: Vec<f64>,
     dz_aff: Vec<f64>,
     tmp: Vec<f64>,
-    /// Scratch of [`Self::multiply`] (inequality rows).
-    scratch: Vec<f64>,
     /// Scratch of the factorisation (one band row).
     factor_work: Vec<f64>,
     /// Interior-point iterations of the last solve.
@@ -228,9 +263,13 @@ impl BandIpm {
                 }
             }
         }
-        // Bandwidth over every entry of the reduced matrix.
-        let mut bw = 0usize;
-        let mut widen = |i: usize, j: usize| bw = bw.max(i.abs_diff(j));
+        // The envelope: each row's first column over every entry of the reduced matrix.
+        let dim = n + equalities;
+        let mut first: Vec<usize> = (0..dim).collect();
+        let mut widen = |i: usize, j: usize| {
+            let (hi, lo) = if i >= j { (i, j) } else { (j, i) };
+            first[hi] = first[hi].min(lo);
+        };
         for c in 0..n {
             for &r in &p.rowval[p.colptr[c]..p.colptr[c + 1]] {
                 widen(position[r], position[c]);
@@ -249,8 +288,8 @@ impl BandIpm {
                 }
             }
         }
-        let dim = n + equalities;
-        let band = Band::new(dim, bw);
+        let widest = (0..dim).map(|i| i - first[i]).max().unwrap_or(0);
+        let band = Skyline::new(first);
         let lower = |i: usize, j: usize| {
             let (hi, lo) = if i >= j { (i, j) } else { (j, i) };
             band.slot(hi, lo)
@@ -305,22 +344,20 @@ impl BandIpm {
             w: vec![0.0; inequalities],
             rhs: vec![0.0; dim],
             sol: vec![0.0; dim],
-            residual: vec![0.0; dim],
             dx: vec![0.0; n],
             dz: vec![0.0; inequalities],
             ds: vec![0.0; inequalities],
             ds_aff: vec![0.0; inequalities],
             dz_aff: vec![0.0; inequalities],
             tmp: vec![0.0; inequalities],
-            scratch: vec![0.0; inequalities],
-            factor_work: vec![0.0; bw + 1],
+            factor_work: vec![0.0; widest + 1],
             iterations: 0,
         }
     }
 
-    /// Half-bandwidth of the reduced matrix.
-    pub fn bandwidth(&self) -> usize {
-        self.band.bw
+    /// The reduced matrix's order and the number of entries of its envelope.
+    pub fn envelope(&self) -> (usize, usize) {
+        (self.band.first.len(), self.band.values.len())
     }
 
     /// The last primal solution.
@@ -361,69 +398,10 @@ impl BandIpm {
         }
     }
 
-    /// `out = K v` with the unregularised reduced matrix, from the data (not the band).
-    fn multiply(&mut self, p: &CscMatrix<f64>, a: &CscMatrix<f64>, v: &[f64], out: &mut [f64]) {
-        let n = self.n;
-        out.fill(0.0);
-        for c in 0..n {
-            let vc = v[self.position[c]];
-            for idx in p.colptr[c]..p.colptr[c + 1] {
-                let r = p.rowval[idx];
-                let val = p.nzval[idx];
-                out[self.position[r]] += val * vc;
-                if r != c {
-                    out[self.position[c]] += val * v[self.position[r]];
-                }
-            }
-        }
-        // G'WG v: t = W (G v), out += G' t.
-        self.scratch.fill(0.0);
-        for c in 0..n {
-            let vc = v[self.position[c]];
-            for idx in a.colptr[c]..a.colptr[c + 1] {
-                let r = a.rowval[idx];
-                let val = a.nzval[idx];
-                if r < self.equalities {
-                    let pr = self.position[n + r];
-                    out[pr] += val * vc;
-                    out[self.position[c]] += val * v[pr];
-                } else {
-                    self.scratch[r - self.equalities] += val * vc;
-                }
-            }
-        }
-        for (t, w) in self.scratch.iter_mut().zip(&self.w) {
-            *t *= w;
-        }
-        for c in 0..n {
-            let mut sum = 0.0;
-            for idx in a.colptr[c]..a.colptr[c + 1] {
-                let r = a.rowval[idx];
-                if r >= self.equalities {
-                    sum += a.nzval[idx] * self.scratch[r - self.equalities];
-                }
-            }
-            out[self.position[c]] += sum;
-        }
-    }
-
-    /// Solves the reduced system for `rhs` (band order) into `sol`, with one refinement
-    /// step against the unregularised matrix.
-    fn solve_reduced(&mut self, p: &CscMatrix<f64>, a: &CscMatrix<f64>) {
+    /// Solves the reduced system for `rhs` (band order) into `sol`.
+    fn solve_reduced(&mut self) {
         self.sol.copy_from_slice(&self.rhs);
         self.band.solve(&mut self.sol);
-        let sol = core::mem::take(&mut self.sol);
-        let mut residual = core::mem::take(&mut self.residual);
-        self.multiply(p, a, &sol, &mut residual);
-        self.sol = sol;
-        for (r, b) in residual.iter_mut().zip(&self.rhs) {
-            *r = b - *r;
-        }
-        self.band.solve(&mut residual);
-        for (s, r) in self.sol.iter_mut().zip(&residual) {
-            *s += r;
-        }
-        self.residual = residual;
     }
 
     /// `G v` into `out` (inequality rows only).
@@ -457,15 +435,17 @@ impl BandIpm {
         }
     }
 
-    /// The residuals of the current iterate; returns `(primal infeasibility, dual
-    /// infeasibility, primal objective)`.
-    fn residuals(
+    /// The residuals of the current iterate and Clarabel's convergence measures (its rule in
+    /// `DefaultInfo::update`, on unscaled data): the relative primal and dual residuals
+    /// `|r_p| / max(1, |b|_inf + |x| + |s|)`, `|r_d| / max(1, |q|_inf + |x| + |z|)` (2-norms
+    /// otherwise), the absolute and relative gap between the primal and the dual objective.
+    fn measures(
         &mut self,
         p: &CscMatrix<f64>,
         q: &[f64],
         a: &CscMatrix<f64>,
         b: &[f64],
-    ) -> (f64, f64, f64) {
+    ) -> Measures {
         let (n, neq) = (self.n, self.equalities);
         self.rd.copy_from_slice(q);
         let mut quad = 0.0;
@@ -482,7 +462,9 @@ impl BandIpm {
                 }
             }
         }
-        let linear: f64 = q.iter().zip(&self.x).map(|(q, x)| q * x).sum();
+        let dot = |u: &[f64], v: &[f64]| -> f64 { u.iter().zip(v).map(|(a, b)| a * b).sum() };
+        let linear = dot(q, &self.x);
+        let dual_linear = dot(&b[..neq], &self.y) + dot(&b[neq..], &self.z);
         for (re, be) in self.re.iter_mut().zip(&b[..neq]) {
             *re = -be;
         }
@@ -505,9 +487,20 @@ impl BandIpm {
             }
             self.rd[c] += dual;
         }
+        let norm = |v: &[f64]| dot(v, v).sqrt();
         let inf = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-        let primal = inf(&self.re).max(inf(&self.ri));
-        (primal, inf(&self.rd), 0.5 * quad + linear)
+        let (nx, ns, nz) = (norm(&self.x), norm(&self.s), norm(&self.z));
+        let primal_cost = 0.5 * quad + linear;
+        let dual_cost = -dual_linear - 0.5 * quad;
+        let gap = (primal_cost - dual_cost).abs();
+        Measures {
+            primal: (dot(&self.re, &self.re) + dot(&self.ri, &self.ri)).sqrt()
+                / (inf(b) + nx + ns).max(1.0),
+            dual: norm(&self.rd) / (inf(q) + nx + nz).max(1.0),
+            gap,
+            gap_relative: gap / primal_cost.abs().min(dual_cost.abs()).max(1.0),
+            complementarity: dot(&self.s, &self.z),
+        }
     }
 
     /// The largest step in `(0, 1]` keeping `v + alpha dv >= 0`.
@@ -534,9 +527,6 @@ impl BandIpm {
     ) -> IpmStatus {
         let (n, neq, m) = (self.n, self.equalities, self.inequalities);
         self.iterations = 0;
-        let inf = |v: &[f64]| v.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()));
-        let scale_primal = 1.0 + inf(b);
-        let scale_dual = 1.0 + inf(q);
         // Start: minimise x'Px/2 + q'x + |Gx - h|^2/2 subject to Ex = e (W = I), then move
         // s = h - Gx and z into the interior.
         self.w.fill(1.0);
@@ -555,7 +545,7 @@ impl BandIpm {
         for r in 0..neq {
             self.rhs[self.position[n + r]] = b[r];
         }
-        self.solve_reduced(p, a);
+        self.solve_reduced();
         for c in 0..n {
             self.x[c] = self.sol[self.position[c]];
         }
@@ -577,21 +567,15 @@ impl BandIpm {
         shift(&mut self.s);
         shift(&mut self.z);
         while self.iterations < max_iterations {
-            let (primal, dual, objective) = self.residuals(p, q, a, b);
-            let gap: f64 = self.s.iter().zip(&self.z).map(|(s, z)| s * z).sum();
-            if !(primal.is_finite() && dual.is_finite() && gap.is_finite()) {
+            let measures = self.measures(p, q, a, b);
+            if !measures.finite() {
                 return IpmStatus::Failed;
             }
-            let within = |factor: f64| {
-                primal <= factor * tolerance * scale_primal
-                    && dual <= factor * tolerance * scale_dual
-                    && gap <= factor * tolerance * (1.0 + objective.abs())
-            };
-            if within(1.0) {
+            if measures.within(tolerance) {
                 return IpmStatus::Solved;
             }
             self.iterations += 1;
-            let mu = gap / m as f64;
+            let mu = measures.complementarity / m as f64;
             for g in 0..m {
                 self.w[g] = self.z[g] / self.s[g];
             }
@@ -601,7 +585,7 @@ impl BandIpm {
             for g in 0..m {
                 self.tmp[g] = self.w[g] * self.ri[g] - self.z[g];
             }
-            self.direction(p, a);
+            self.direction(a);
             for g in 0..m {
                 self.ds_aff[g] = self.ds[g];
                 self.dz_aff[g] = self.dz[g];
@@ -620,7 +604,7 @@ impl BandIpm {
                 let rc = self.s[g] * self.z[g] + self.ds_aff[g] * self.dz_aff[g] - sigma * mu;
                 self.tmp[g] = self.w[g] * self.ri[g] - rc / self.s[g];
             }
-            self.direction(p, a);
+            self.direction(a);
             let alpha = (STEP_FRACTION
                 * Self::max_step(&self.s, &self.ds).min(Self::max_step(&self.z, &self.dz)))
             .min(1.0);
@@ -635,16 +619,12 @@ impl BandIpm {
                 self.z[g] += alpha * self.dz[g];
             }
         }
-        let (primal, dual, objective) = self.residuals(p, q, a, b);
-        let gap: f64 = self.s.iter().zip(&self.z).map(|(s, z)| s * z).sum();
-        let within = |factor: f64| {
-            primal <= factor * tolerance * scale_primal
-                && dual <= factor * tolerance * scale_dual
-                && gap <= factor * tolerance * (1.0 + objective.abs())
-        };
-        if within(1.0) {
+        let measures = self.measures(p, q, a, b);
+        if !measures.finite() {
+            IpmStatus::Failed
+        } else if measures.within(tolerance) {
             IpmStatus::Solved
-        } else if within(100.0) {
+        } else if measures.within(100.0 * tolerance) {
             IpmStatus::AlmostSolved
         } else {
             IpmStatus::Failed
@@ -653,10 +633,10 @@ impl BandIpm {
 
     /// The Newton direction for `t` in `tmp` (the eliminated inequality terms): `dx`, the
     /// dual step in `sol`'s equality positions, `dz = W G dx + t`, `ds = -r_i - G dx`.
-    fn direction(&mut self, p: &CscMatrix<f64>, a: &CscMatrix<f64>) {
+    fn direction(&mut self, a: &CscMatrix<f64>) {
         let n = self.n;
         self.reduced_rhs(a);
-        self.solve_reduced(p, a);
+        self.solve_reduced();
         for c in 0..n {
             self.dx[c] = self.sol[self.position[c]];
         }

@@ -472,6 +472,8 @@ pub struct Allocation {
 #[derive(Debug, Clone)]
 pub struct Horizon {
     config: AllocatorConfig,
+    /// Each muscle's activation pole `exp(-delta / T_a)` over one step, computed once.
+    alpha: [f64; 2],
     /// `a_m[k]`, `k = 0..=H`, at `m * (H + 1) + k`.
     activation: Vec<f64>,
     /// `mu_m[k]`, same layout.
@@ -489,6 +491,7 @@ impl Horizon {
         let h = config.horizon;
         Self {
             config,
+            alpha: config.muscles.map(|m| m.activation_pole(config.step)),
             activation: vec![0.0; 2 * (h + 1)],
             fatigue: vec![0.0; 2 * (h + 1)],
             fatigue_mu: vec![0.0; 2 * h],
@@ -509,7 +512,7 @@ impl Horizon {
         let dt = self.config.step;
         for m in 0..2 {
             let muscle = self.config.muscles[m];
-            let alpha = muscle.activation_pole(dt);
+            let alpha = self.alpha[m];
             let i0 = self.state(m, 0);
             self.activation[i0] = input.activation[m];
             self.fatigue[i0] = input.fatigue[m];
@@ -601,7 +604,7 @@ impl Horizon {
         }
         if let Some(grad) = gradient {
             for m in 0..2 {
-                let alpha = cfg.muscles[m].activation_pole(dt);
+                let alpha = self.alpha[m];
                 // Backward sweep, Table 1 (2a) with the activation costate added: the
                 // stage terms stored above plus the propagation through a[k+1] and mu[k+1].
                 for k in (1..h).rev() {
