@@ -216,9 +216,7 @@ def test_interior_solver_gives_clarabels_answer_on_the_trial(exo, formulation) -
     runs = {
         (solver, tol): simulate_sit_to_stand(
             exo,
-            allocation=AllocationSettings(
-                solver=solver, formulation=formulation, qp_tolerance=tol
-            ),
+            allocation=AllocationSettings(solver=solver, formulation=formulation, qp_tolerance=tol),
         )
         for solver in ("clarabel", "interior")
         for tol in (1e-6, 1e-10)

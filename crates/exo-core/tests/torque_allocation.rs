@@ -361,8 +361,8 @@ fn rise(solvers: &[AllocatorConfig], steps: usize) -> Vec<(Vec<[f64; 2]>, Vec<f6
                     let theta = -1.57 + 1.5 * (std::f64::consts::PI * phase).sin();
                     demand[k - 1] = 40.0
                         + 80.0 * (1.0 - phase) * (2.0 * std::f64::consts::PI * phase).cos().abs();
-                    for m in 0..2 {
-                        gains[m][k - 1] = exo.muscles[0][m].torque_gain(theta, 0.3);
+                    for (g, muscle) in gains.iter_mut().zip(&exo.muscles[0]) {
+                        g[k - 1] = muscle.torque_gain(theta, 0.3);
                     }
                 }
                 let out = alloc
@@ -410,8 +410,8 @@ fn the_interior_point_method_gives_clarabels_answer() {
             let runs = rise(&[clarabel, interior], 120);
             let (mut du, mut dj) = (0.0_f64, 0.0_f64);
             for (i, (u, j)) in runs[0].0.iter().zip(&runs[0].1).enumerate() {
-                for m in 0..2 {
-                    du = du.max((u[m] - runs[1].0[i][m]).abs());
+                for (x, y) in u.iter().zip(&runs[1].0[i]) {
+                    du = du.max((x - y).abs());
                 }
                 dj = dj.max((j - runs[1].1[i]).abs() / j.abs().max(1e-12));
             }

@@ -5,20 +5,22 @@
 //!
 //! (`A = [E; G]`, `b = [e; h]`, the first `equalities` rows of `A` being `E`). The inequalities
 //! are eliminated with their diagonal scaling `W = Z / S`, leaving the quasi-definite system
-//! `[P + G'WG + dp I, E'; E, -dd I]`, which the QP's stage structure makes banded once
-//! variables and equality rows are interleaved stage by stage. It is factorised as `L D L'` on
-//! a dense band (no pivoting, no fill outside the band, every buffer taken at construction):
-//! about `n b^2 / 2` operations for `n` unknowns and half-bandwidth `b`, against the general
-//! sparse `L D L'` of the full `[P, A'; A, -W^-1]` (inequality rows included) that Clarabel
-//! factorises. The regularisation `dp = dd = 1e-10` (raised where a pivot has the wrong sign
-//! or is tiny, as Clarabel's dynamic regularisation does) is removed by one step of iterative
-//! refinement against the unregularised matrix; residuals are always computed exactly, so it
-//! affects the search direction only, never the point the method converges to.
+//! `[P + G'WG + dp I, E'; E, -dd I]` of the variables and the equality rows only (`9 H` or
+//! `11 H` unknowns, against the `14 H` or `18 H` of Clarabel's KKT system with the inequality
+//! rows). Interleaved stage by stage (each equality row just before the variable it defines),
+//! the QP's stage structure keeps it within a narrow envelope, and it is factorised as
+//! `L D L'` on that envelope (a skyline: no pivoting, every fill-in inside the envelope, every
+//! buffer taken at construction). The regularisation `dp = dd = 1e-10` (a pivot of the wrong
+//! sign or smaller than `1e-9` is replaced, as Clarabel's dynamic regularisation does) changes
+//! the search direction only: residuals are computed exactly from the data, so the point the
+//! method converges to is the QP's (measured: one step of iterative refinement changed no
+//! answer and no iteration count, so there is none). It stops by Clarabel's rule
+//! ([`InteriorPoint::solve`]).
 //!
 //! The allocation QP is always feasible (the motor limit is soft) and strictly convex in the
 //! stimulation and the slack, so no infeasibility detection is needed: a solve that does not
 //! reach the tolerance within the iteration limit, or produces a non-finite value, fails
-//! (the allocator then falls back to the shifted plan).
+//! (the allocator then falls back to the shifted plan). docs/assumptions.md, Q.
 
 use clarabel::algebra::CscMatrix;
 
@@ -40,7 +42,7 @@ pub enum IpmStatus {
     Failed,
 }
 
-/// Clarabel's convergence measures of an iterate ([`BandIpm::measures`]).
+/// Clarabel's convergence measures of an iterate ([`InteriorPoint::measures`]).
 #[derive(Debug, Clone, Copy)]
 struct Measures {
     primal: f64,
@@ -170,26 +172,26 @@ impl Skyline {
 
 /// The interior-point solver of one allocation QP's pattern, with every buffer.
 #[derive(Debug, Clone)]
-pub struct BandIpm {
+pub struct InteriorPoint {
     /// Variables, equality rows, inequality rows.
     n: usize,
     equalities: usize,
     inequalities: usize,
-    /// Band position of variable `j` (`position[j]`) and of equality row `r`
+    /// Position in the factorised order of variable `j` (`position[j]`) and of equality row `r`
     /// (`position[n + r]`).
     position: Vec<usize>,
-    /// Band slots of `P`'s stored entries (CSC order), and of `E`'s.
+    /// Envelope slots of `P`'s stored entries (CSC order), and of `E`'s.
     p_slot: Vec<usize>,
-    /// Per `A` entry (CSC order): its band slot if an equality row, `usize::MAX` otherwise.
+    /// Per `A` entry (CSC order): its envelope slot if an equality row, `usize::MAX` otherwise.
     e_slot: Vec<usize>,
     /// The inequality rows in CSR form (`G` only): row `r` is `row_start[r]..row_start[r+1]`
     /// of `(column, A entry index)`.
     row_start: Vec<usize>,
     row_entries: Vec<(usize, usize)>,
-    /// Band slot of each pair `(i <= j)` of each inequality row's entries, in row order.
+    /// Envelope slot of each pair `(i <= j)` of each inequality row's entries, in row order.
     pair_slot: Vec<usize>,
     band: Skyline,
-    /// The expected sign of each pivot (band order): positive for a variable, negative for an
+    /// The expected sign of each pivot (factorised order): positive for a variable, negative for an
     /// equality row.
     positive: Vec<bool>,
     // Iterates and work vectors.
@@ -209,13 +211,13 @@ pub struct BandIpm {
     ds_aff: Vec<f64>,
     dz_aff: Vec<f64>,
     tmp: Vec<f64>,
-    /// Scratch of the factorisation (one band row).
+    /// Scratch of the factorisation (one envelope row).
     factor_work: Vec<f64>,
     /// Interior-point iterations of the last solve.
     pub iterations: u32,
 }
 
-impl BandIpm {
+impl InteriorPoint {
     /// The solver for QPs with the patterns of `p` (upper triangle) and `a` (the first
     /// `equalities` rows equalities, the rest inequalities).
     pub fn new(p: &CscMatrix<f64>, a: &CscMatrix<f64>, equalities: usize) -> Self {
@@ -302,10 +304,10 @@ impl BandIpm {
         }
         let mut e_slot = vec![usize::MAX; a.nzval.len()];
         for c in 0..n {
-            for idx in a.colptr[c]..a.colptr[c + 1] {
-                let r = a.rowval[idx];
+            let range = a.colptr[c]..a.colptr[c + 1];
+            for (slot, &r) in e_slot[range.clone()].iter_mut().zip(&a.rowval[range]) {
                 if r < equalities {
-                    e_slot[idx] = lower(position[n + r], position[c]);
+                    *slot = lower(position[n + r], position[c]);
                 }
             }
         }
@@ -365,7 +367,7 @@ impl BandIpm {
         &self.x
     }
 
-    /// Assembles `[P + G'WG, E'; E, 0]` into the band, with the static regularisation
+    /// Assembles `[P + G'WG, E'; E, 0]` into the envelope, with the static regularisation
     /// `+dp` / `-dd` on the diagonal when `regularise`.
     fn assemble(&mut self, p: &CscMatrix<f64>, a: &CscMatrix<f64>, regularise: bool) {
         let band = &mut self.band;
@@ -398,7 +400,7 @@ impl BandIpm {
         }
     }
 
-    /// Solves the reduced system for `rhs` (band order) into `sol`.
+    /// Solves the reduced system for `rhs` (factorised order) into `sol`.
     fn solve_reduced(&mut self) {
         self.sol.copy_from_slice(&self.rhs);
         self.band.solve(&mut self.sol);
@@ -514,8 +516,10 @@ impl BandIpm {
         alpha
     }
 
-    /// Minimises the QP; `tolerance` bounds the residuals (relative to `1 +` the data's
-    /// size) and the gap `s'z` (relative to `1 + |objective|`).
+    /// Minimises the QP. Solved by Clarabel's rule with every tolerance `tolerance`: the
+    /// relative primal and dual residuals below it and the absolute or the relative gap
+    /// between the primal and the dual objective below it; at the iteration limit, within a
+    /// hundred times it is `AlmostSolved`, otherwise `Failed`.
     pub fn solve(
         &mut self,
         p: &CscMatrix<f64>,
@@ -532,8 +536,8 @@ impl BandIpm {
         self.w.fill(1.0);
         self.assemble(p, a, true);
         self.band.factorise(&self.positive, &mut self.factor_work);
-        for c in 0..n {
-            let mut v = -q[c];
+        for (c, qc) in q.iter().enumerate() {
+            let mut v = -qc;
             for idx in a.colptr[c]..a.colptr[c + 1] {
                 let r = a.rowval[idx];
                 if r >= neq {
@@ -542,8 +546,8 @@ impl BandIpm {
             }
             self.rhs[self.position[c]] = v;
         }
-        for r in 0..neq {
-            self.rhs[self.position[n + r]] = b[r];
+        for (r, br) in b[..neq].iter().enumerate() {
+            self.rhs[self.position[n + r]] = *br;
         }
         self.solve_reduced();
         for c in 0..n {
@@ -642,9 +646,9 @@ impl BandIpm {
         }
         let mut gdx = core::mem::take(&mut self.ds);
         Self::g_times(a, self.equalities, &self.dx, &mut gdx);
-        for g in 0..self.inequalities {
-            self.dz[g] = self.w[g] * gdx[g] + self.tmp[g];
-            gdx[g] = -self.ri[g] - gdx[g];
+        for (g, v) in gdx.iter_mut().enumerate() {
+            self.dz[g] = self.w[g] * *v + self.tmp[g];
+            *v = -self.ri[g] - *v;
         }
         self.ds = gdx;
     }

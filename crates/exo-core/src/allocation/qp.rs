@@ -20,7 +20,7 @@
 pub use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
-use super::ipm::{BandIpm, IpmStatus};
+use super::ipm::{InteriorPoint, IpmStatus};
 use super::{
     AllocationInput, AllocationSolver, AllocationStatus, AllocatorConfig, Formulation, Horizon,
 };
@@ -158,7 +158,7 @@ fn packed(i: usize, j: usize) -> usize {
 enum Backend {
     Clarabel(Box<DefaultSolver<f64>>),
     Interior {
-        ipm: Box<BandIpm>,
+        ipm: Box<InteriorPoint>,
         tolerance: f64,
         max_iterations: u32,
     },
@@ -372,7 +372,7 @@ impl AllocationQp {
             ))
         } else {
             Backend::Interior {
-                ipm: Box::new(BandIpm::new(&p_csc, &a_csc, equalities)),
+                ipm: Box::new(InteriorPoint::new(&p_csc, &a_csc, equalities)),
                 tolerance: config.qp_tolerance,
                 max_iterations: config.qp_max_iterations,
             }
