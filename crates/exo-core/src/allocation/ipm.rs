@@ -191,6 +191,8 @@ pub struct InteriorPoint {
     /// Envelope slot of each pair `(i <= j)` of each inequality row's entries, in row order.
     pair_slot: Vec<usize>,
     band: Skyline,
+    /// `[P, E'; E, 0]` on the envelope, assembled once per solve.
+    fixed: Vec<f64>,
     /// The expected sign of each pivot (factorised order): positive for a variable, negative for an
     /// equality row.
     positive: Vec<bool>,
@@ -334,6 +336,7 @@ impl InteriorPoint {
             row_start,
             row_entries,
             pair_slot,
+            fixed: vec![0.0; band.values.len()],
             band,
             positive,
             x: vec![0.0; n],
@@ -369,17 +372,9 @@ impl InteriorPoint {
 
     /// Assembles `[P + G'WG, E'; E, 0]` into the envelope, with the static regularisation
     /// `+dp` / `-dd` on the diagonal when `regularise`.
-    fn assemble(&mut self, p: &CscMatrix<f64>, a: &CscMatrix<f64>, regularise: bool) {
+    fn assemble(&mut self, a: &CscMatrix<f64>, regularise: bool) {
         let band = &mut self.band;
-        band.values.fill(0.0);
-        for (&slot, &v) in self.p_slot.iter().zip(&p.nzval) {
-            band.values[slot] += v;
-        }
-        for (&slot, &v) in self.e_slot.iter().zip(&a.nzval) {
-            if slot != usize::MAX {
-                band.values[slot] += v;
-            }
-        }
+        band.values.copy_from_slice(&self.fixed);
         let mut pair = 0;
         for g in 0..self.inequalities {
             let entries = &self.row_entries[self.row_start[g]..self.row_start[g + 1]];
@@ -396,6 +391,19 @@ impl InteriorPoint {
             for (i, &pos) in self.positive.iter().enumerate() {
                 let slot = band.slot(i, i);
                 band.values[slot] += if pos { REGULARISATION } else { -REGULARISATION };
+            }
+        }
+    }
+
+    /// The part of the reduced matrix that stays over a solve, `[P, E'; E, 0]`, into `fixed`.
+    fn assemble_fixed(&mut self, p: &CscMatrix<f64>, a: &CscMatrix<f64>) {
+        self.fixed.fill(0.0);
+        for (&slot, &v) in self.p_slot.iter().zip(&p.nzval) {
+            self.fixed[slot] += v;
+        }
+        for (&slot, &v) in self.e_slot.iter().zip(&a.nzval) {
+            if slot != usize::MAX {
+                self.fixed[slot] += v;
             }
         }
     }
@@ -528,48 +536,59 @@ impl InteriorPoint {
         b: &[f64],
         tolerance: f64,
         max_iterations: u32,
+        warm: Option<f64>,
     ) -> IpmStatus {
         let (n, neq, m) = (self.n, self.equalities, self.inequalities);
         self.iterations = 0;
-        // Start: minimise x'Px/2 + q'x + |Gx - h|^2/2 subject to Ex = e (W = I), then move
-        // s = h - Gx and z into the interior.
-        self.w.fill(1.0);
-        self.assemble(p, a, true);
-        self.band.factorise(&self.positive, &mut self.factor_work);
-        for (c, qc) in q.iter().enumerate() {
-            let mut v = -qc;
-            for idx in a.colptr[c]..a.colptr[c + 1] {
-                let r = a.rowval[idx];
-                if r >= neq {
-                    v += a.nzval[idx] * b[r];
+        if let Some(floor) = warm {
+            // Warm start from the last solve (the same pattern, nearby data): its primal and
+            // dual point, with the slacks and multipliers lifted off the boundary.
+            for (s, z) in self.s.iter_mut().zip(self.z.iter_mut()) {
+                *s = s.max(floor);
+                *z = z.max(floor);
+            }
+        } else {
+            // Start: minimise x'Px/2 + q'x + |Gx - h|^2/2 subject to Ex = e (W = I), then move
+            // s = h - Gx and z into the interior.
+            self.w.fill(1.0);
+            self.assemble_fixed(p, a);
+            self.assemble(a, true);
+            self.band.factorise(&self.positive, &mut self.factor_work);
+            for (c, qc) in q.iter().enumerate() {
+                let mut v = -qc;
+                for idx in a.colptr[c]..a.colptr[c + 1] {
+                    let r = a.rowval[idx];
+                    if r >= neq {
+                        v += a.nzval[idx] * b[r];
+                    }
                 }
+                self.rhs[self.position[c]] = v;
             }
-            self.rhs[self.position[c]] = v;
-        }
-        for (r, br) in b[..neq].iter().enumerate() {
-            self.rhs[self.position[n + r]] = *br;
-        }
-        self.solve_reduced();
-        for c in 0..n {
-            self.x[c] = self.sol[self.position[c]];
-        }
-        for r in 0..neq {
-            self.y[r] = self.sol[self.position[n + r]];
-        }
-        Self::g_times(a, neq, &self.x, &mut self.tmp);
-        for g in 0..m {
-            self.s[g] = b[neq + g] - self.tmp[g];
-            self.z[g] = -self.s[g];
-        }
-        let shift = |v: &mut [f64]| {
-            let lowest = v.iter().fold(f64::INFINITY, |acc, x| acc.min(*x));
-            let by = if lowest <= 0.0 { 1.0 - lowest } else { 0.0 };
-            for x in v.iter_mut() {
-                *x = (*x + by).max(1e-2);
+            for (r, br) in b[..neq].iter().enumerate() {
+                self.rhs[self.position[n + r]] = *br;
             }
-        };
-        shift(&mut self.s);
-        shift(&mut self.z);
+            self.solve_reduced();
+            for c in 0..n {
+                self.x[c] = self.sol[self.position[c]];
+            }
+            for r in 0..neq {
+                self.y[r] = self.sol[self.position[n + r]];
+            }
+            Self::g_times(a, neq, &self.x, &mut self.tmp);
+            for g in 0..m {
+                self.s[g] = b[neq + g] - self.tmp[g];
+                self.z[g] = -self.s[g];
+            }
+            let shift = |v: &mut [f64]| {
+                let lowest = v.iter().fold(f64::INFINITY, |acc, x| acc.min(*x));
+                let by = if lowest <= 0.0 { 1.0 - lowest } else { 0.0 };
+                for x in v.iter_mut() {
+                    *x = (*x + by).max(1e-2);
+                }
+            };
+            shift(&mut self.s);
+            shift(&mut self.z);
+        }
         while self.iterations < max_iterations {
             let measures = self.measures(p, q, a, b);
             if !measures.finite() {
@@ -583,7 +602,7 @@ impl InteriorPoint {
             for g in 0..m {
                 self.w[g] = self.z[g] / self.s[g];
             }
-            self.assemble(p, a, true);
+            self.assemble(a, true);
             self.band.factorise(&self.positive, &mut self.factor_work);
             // Predictor: r_c = s z; t = W r_i - z.
             for g in 0..m {

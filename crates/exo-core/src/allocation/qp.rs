@@ -94,6 +94,12 @@ impl Layout {
     }
 }
 
+/// The interior method starts an SQP's later QPs from the previous QP's point, its slacks and
+/// multipliers lifted to at least this (docs/assumptions.md, Q3: measured over a closed-loop
+/// rise, 1694 interior-point iterations cold, 1337 / 1213 / 1128 / 1091 with floors 1e-1 /
+/// 1e-3 / 1e-4 / 1e-5, answers as close to Clarabel's; `f64::INFINITY` turns it off).
+const WARM: f64 = 1e-4;
+
 /// Inequality rows per step: `u <= upper` (2), `-u <= -lower` (2), `-s <= 0`, `+-m - s <= M`.
 const INEQUALITIES_PER_STEP: usize = 7;
 
@@ -567,6 +573,7 @@ impl AllocationQp {
                     tolerance,
                     max_iterations,
                 } => {
+                    let warm = (qp > 1 && WARM.is_finite()).then_some(WARM);
                     let status = ipm.solve(
                         &self.p,
                         &self.q,
@@ -574,6 +581,7 @@ impl AllocationQp {
                         &self.b,
                         *tolerance,
                         *max_iterations,
+                        warm,
                     );
                     inner += ipm.iterations;
                     let quality = match status {
