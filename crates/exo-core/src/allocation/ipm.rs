@@ -31,6 +31,15 @@ const REGULARISATION: f64 = 1e-10;
 /// A pivot whose magnitude falls below this, or has the wrong sign, is replaced by it (signed).
 const PIVOT_FLOOR: f64 = 1e-9;
 
+/// When a solve stops.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stop {
+    /// Every tolerance of Clarabel's rule.
+    pub tolerance: f64,
+    /// The iteration limit.
+    pub max_iterations: u32,
+}
+
 /// How a solve ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum IpmStatus {
@@ -527,17 +536,22 @@ impl InteriorPoint {
     /// Minimises the QP. Solved by Clarabel's rule with every tolerance `tolerance`: the
     /// relative primal and dual residuals below it and the absolute or the relative gap
     /// between the primal and the dual objective below it; at the iteration limit, within a
-    /// hundred times it is `AlmostSolved`, otherwise `Failed`.
+    /// hundred times it is `AlmostSolved`, otherwise `Failed`. `warm`: start from the last
+    /// solve's point (the same pattern, nearby data), its slacks and multipliers floored at
+    /// this, instead of the cold start.
     pub fn solve(
         &mut self,
         p: &CscMatrix<f64>,
         q: &[f64],
         a: &CscMatrix<f64>,
         b: &[f64],
-        tolerance: f64,
-        max_iterations: u32,
+        stop: Stop,
         warm: Option<f64>,
     ) -> IpmStatus {
+        let Stop {
+            tolerance,
+            max_iterations,
+        } = stop;
         let (n, neq, m) = (self.n, self.equalities, self.inequalities);
         self.iterations = 0;
         if let Some(floor) = warm {

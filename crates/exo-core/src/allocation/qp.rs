@@ -20,7 +20,7 @@
 pub use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
-use super::ipm::{InteriorPoint, IpmStatus};
+use super::ipm::{InteriorPoint, IpmStatus, Stop};
 use super::{
     AllocationInput, AllocationSolver, AllocationStatus, AllocatorConfig, Formulation, Horizon,
 };
@@ -163,11 +163,7 @@ fn packed(i: usize, j: usize) -> usize {
 /// What solves the QP: Clarabel, or exoctl's banded interior-point method on the same data.
 enum Backend {
     Clarabel(Box<DefaultSolver<f64>>),
-    Interior {
-        ipm: Box<InteriorPoint>,
-        tolerance: f64,
-        max_iterations: u32,
-    },
+    Interior { ipm: Box<InteriorPoint>, stop: Stop },
 }
 
 /// The QP of one allocator.
@@ -379,8 +375,10 @@ impl AllocationQp {
         } else {
             Backend::Interior {
                 ipm: Box::new(InteriorPoint::new(&p_csc, &a_csc, equalities)),
-                tolerance: config.qp_tolerance,
-                max_iterations: config.qp_max_iterations,
+                stop: Stop {
+                    tolerance: config.qp_tolerance,
+                    max_iterations: config.qp_max_iterations,
+                },
             }
         };
         let mut qp = Self {
@@ -568,21 +566,9 @@ impl AllocationQp {
                     self.x.copy_from_slice(&solver.solution.x);
                     quality
                 }
-                Backend::Interior {
-                    ipm,
-                    tolerance,
-                    max_iterations,
-                } => {
+                Backend::Interior { ipm, stop } => {
                     let warm = (qp > 1 && WARM.is_finite()).then_some(WARM);
-                    let status = ipm.solve(
-                        &self.p,
-                        &self.q,
-                        &self.a,
-                        &self.b,
-                        *tolerance,
-                        *max_iterations,
-                        warm,
-                    );
+                    let status = ipm.solve(&self.p, &self.q, &self.a, &self.b, *stop, warm);
                     inner += ipm.iterations;
                     let quality = match status {
                         IpmStatus::Solved => AllocationStatus::Solved,
