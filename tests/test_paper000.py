@@ -209,10 +209,10 @@ def _stimulation_gap(a, b) -> float:
 def test_interior_solver_gives_clarabels_answer_on_the_trial(exo, formulation) -> None:
     """exoctl's interior-point method on the same QPs as Clarabel, along the paper's
     sit-to-stand trial (closed loop, every allocation of both joints). Solved tightly, the two
-    agree (measured: stimulation within 2.2e-5 / 2.7e-5, joint state within 8.6e-6 / 1.2e-5,
+    agree (measured: stimulation within 2.2e-5 / 1.7e-5, joint state within 8.6e-6 / 6.1e-6,
     SQP / frozen). At the default tolerance 1e-6 the stimulation is not pinned down better
     than a few 1e-3 where it is weakly determined (measured: Clarabel 3.7e-3 / 2.9e-3 from the
-    tight answer, the interior method 2.1e-5 / 3.5e-3): the interior method must be about as
+    tight answer, the interior method 3.7e-5 / 2.8e-3): the interior method must be about as
     close as Clarabel."""
     runs = {
         (solver, tol): simulate_sit_to_stand(

@@ -24,8 +24,10 @@
 
 use clarabel::algebra::CscMatrix;
 
-/// Fraction of the step to the boundary taken.
-const STEP_FRACTION: f64 = 0.99;
+/// Fraction of the step to the boundary taken (measured over the closed-loop rise of the
+/// tests: 0.99, Clarabel's default, 840 / 1128 interior-point iterations frozen / SQP; 0.995,
+/// 779 / 1022 with the answers as close to Clarabel's; 0.999 ended 3e-4 away at 1e-6).
+const STEP_FRACTION: f64 = 0.995;
 /// Static regularisation of the primal and the dual block.
 const REGULARISATION: f64 = 1e-10;
 /// A pivot whose magnitude falls below this, or has the wrong sign, is replaced by it (signed).
