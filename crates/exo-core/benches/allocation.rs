@@ -1,9 +1,13 @@
 //! Allocation step timing (paper 000, issue 5): build once, update + solve per step, at
-//! horizons 10, 20 and 40, for the frozen-fatigue QP, the SQP (Clarabel) and the Table 1
+//! horizons 10, 20 and 40, for the frozen-fatigue QP and the SQP (with Clarabel and with
+//! exoctl's interior-point method, `allocation::ipm`) and the Table 1
 //! gradient method. Reports median, 99th percentile and worst case in microseconds and the
 //! heap allocations per allocation (a counting global allocator).
 //!
-//! Run: `cargo bench -p exo-core --bench allocation` (add `-- --quick` for a short run).
+//! Run: `cargo bench -p exo-core --bench allocation` (add `-- --quick` for a short run;
+//! `--horizon H`, `--solver NAME` (a substring of the solver's name, e.g. `frozen`, `SQP`,
+//! `gradient`) and `--steps N` select one case, e.g. for
+//! `valgrind --tool=callgrind --toggle-collect='*Allocator*step*'`).
 
 #![allow(unsafe_code, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -46,6 +50,8 @@ struct Sequence {
 }
 
 impl Sequence {
+    /// Not inlined, so that callgrind can subtract the input generation from an allocation.
+    #[inline(never)]
     fn fill(&self, step: usize, demand: &mut [f64], gains: &mut [Vec<f64>; 2]) {
         let t0 = step as f64 * self.dt;
         for k in 1..=self.h {
@@ -67,12 +73,25 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn main() {
-    let quick = std::env::args().any(|a| a == "--quick");
-    let steps = if quick { 200 } else { 2000 };
+    let args: Vec<String> = std::env::args().collect();
+    let option = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .cloned()
+    };
+    let quick = args.iter().any(|a| a == "--quick");
+    let steps = option("--steps")
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(if quick { 200 } else { 2000 });
+    let horizons: Vec<usize> = option("--horizon")
+        .and_then(|s| s.parse().ok())
+        .map_or(vec![10, 20, 40], |h| vec![h]);
+    let only = option("--solver");
     let exo = SitToStandExo::sit_to_stand();
     println!("| solver | horizon | median us | p99 us | worst us | heap allocations per allocation | QPs or iterations (mean, interior-point iterations) | fallbacks |");
     println!("|---|---|---|---|---|---|---|---|");
-    for h in [10usize, 20, 40] {
+    for h in horizons {
         for (name, solver) in [
             (
                 "Clarabel frozen-fatigue QP",
@@ -86,6 +105,17 @@ fn main() {
                 }),
             ),
             (
+                "Interior frozen-fatigue QP",
+                AllocationSolver::Interior(Formulation::FrozenFatigue),
+            ),
+            (
+                "Interior SQP (stops at du < 1e-4)",
+                AllocationSolver::Interior(Formulation::Sqp {
+                    max_iterations: 5,
+                    tolerance: 1e-4,
+                }),
+            ),
+            (
                 "Table 1 gradient",
                 AllocationSolver::Gradient {
                     max_iterations: 200,
@@ -93,6 +123,9 @@ fn main() {
                 },
             ),
         ] {
+            if only.as_deref().is_some_and(|o| !name.contains(o)) {
+                continue;
+            }
             let mut config = AllocatorConfig::new(exo.muscles[0], exo.motor_limit[0]);
             config.horizon = h;
             config.solver = solver;
