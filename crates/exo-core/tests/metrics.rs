@@ -112,3 +112,56 @@ fn bad_metric_inputs_are_errors_not_panics() {
         "period"
     );
 }
+
+/// The jerk index fed one sample at a time is the batch one, and both equal, bit for bit, the
+/// per-sample stencils and trapezoidal rule written out directly (the oracle below, the
+/// form the batch metric had before it streamed), for every length from the shortest (5).
+#[test]
+fn the_streamed_jerk_index_is_the_stencil_formula_bit_for_bit() {
+    use exo_core::metrics::JerkIndex;
+    fn oracle(dt: f64, p: &[f64]) -> f64 {
+        let n = p.len();
+        let td = |i: usize| {
+            let w = if i >= 2 && i + 2 < n {
+                -p[i - 2] + 2.0 * p[i - 1] - 2.0 * p[i + 1] + p[i + 2]
+            } else if i == 0 {
+                -5.0 * p[0] + 18.0 * p[1] - 24.0 * p[2] + 14.0 * p[3] - 3.0 * p[4]
+            } else if i == 1 {
+                -3.0 * p[0] + 10.0 * p[1] - 12.0 * p[2] + 6.0 * p[3] - p[4]
+            } else if i == n - 2 {
+                p[n - 5] - 6.0 * p[n - 4] + 12.0 * p[n - 3] - 10.0 * p[n - 2] + 3.0 * p[n - 1]
+            } else {
+                3.0 * p[n - 5] - 14.0 * p[n - 4] + 24.0 * p[n - 3] - 18.0 * p[n - 2]
+                    + 5.0 * p[n - 1]
+            };
+            (w * (0.5 / (dt * dt * dt))).powi(2)
+        };
+        let mut integral = 0.0;
+        let mut previous = td(0);
+        for i in 1..n {
+            let current = td(i);
+            integral += 0.5 * (previous + current) * dt;
+            previous = current;
+        }
+        integral
+    }
+    let dt = 1e-3;
+    let q = sampled(400, dt, |t| {
+        (7.0 * t).sin() + 0.3 * (31.0 * t).cos() + t * t * t
+    });
+    for n in 5..q.len() {
+        let want = oracle(dt, &q[..n]);
+        assert_eq!(
+            jerk_index(dt, &q[..n]).unwrap().to_bits(),
+            want.to_bits(),
+            "n = {n}"
+        );
+        let mut acc = JerkIndex::new(dt).unwrap();
+        q[..n].iter().for_each(|v| acc.push(*v));
+        assert_eq!(acc.finish().unwrap().to_bits(), want.to_bits(), "n = {n}");
+    }
+    let mut short = JerkIndex::new(dt).unwrap();
+    (0..4).for_each(|i| short.push(i as f64));
+    assert_eq!(short.finish().unwrap_err().argument(), "q");
+    assert_eq!(JerkIndex::new(0.0).unwrap_err().argument(), "dt");
+}

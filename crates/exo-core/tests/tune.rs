@@ -201,3 +201,79 @@ fn cascades_are_scored_in_continuous_time() {
     // tested is that the cascade's cost is finite in continuous time (sampled, it diverges).
     assert!(cost.is_finite() && cost < 3.0, "{cost}");
 }
+
+/// Eq. (52) as it was computed before the objective was scored online: the run logged (the
+/// reference with it), then the batch metrics on the log's window. The oracle of
+/// `the_online_objective_is_the_logged_one_bit_for_bit`.
+fn cost_from_log<L: TunableLaw>(p: &GainProblem, gains: &[f64]) -> f64 {
+    use exo_core::metrics::{jerk_index, mse, Column};
+    let law = L::from_gains(gains, p.model, f64::MAX).unwrap().into_law();
+    let config = SimConfig {
+        t0: 0.0,
+        duration: p.settle + p.window,
+        dt: p.dt,
+        control_period: if p.continuous { p.dt } else { p.control_period },
+        log_every: p.log_every,
+    };
+    let width = if p.continuous { 8 + law.states() } else { 8 };
+    let mut log = TrajectoryLog::new(config.counts().unwrap().rows, width, 2, 10);
+    let status = law
+        .run_unsaturated(&p.plant, &p.reference, &config, p.continuous, 1, &mut log)
+        .unwrap();
+    if let RunStatus::Diverged { t } = status {
+        let horizon = p.settle + p.window;
+        return exo_core::papers::p001::DIVERGED_COST * (2.0 - (t / horizon).clamp(0.0, 1.0));
+    }
+    let sample = p.dt * p.log_every as f64;
+    let first = (p.settle / sample).round() as usize;
+    let rows = log.rows() - first;
+    let n = &p.normalization;
+    let mut terms = [0.0; 3];
+    for j in 0..2 {
+        let q = Column::new(&log.x, width, j, first, rows).unwrap();
+        let qd = Column::new(&log.x, width, 2 + j, first, rows).unwrap();
+        let qr = Column::new(&log.r, 10, j, first, rows).unwrap();
+        let qdr = Column::new(&log.r, 10, 2 + j, first, rows).unwrap();
+        terms[0] += 0.5 * Normalization::scale(mse(&qr, &q).unwrap(), n.mse_pos);
+        terms[1] += 0.5 * Normalization::scale(mse(&qdr, &qd).unwrap(), n.mse_vel);
+        terms[2] += 0.5 * Normalization::scale(jerk_index(sample, &q).unwrap(), n.jerk);
+    }
+    let excess = log.u[first * 2..]
+        .iter()
+        .map(|u| (u.abs() - p.tau_limit).max(0.0))
+        .fold(0.0, f64::max);
+    let w = &p.weights;
+    w.mse_pos * terms[0] + w.mse_vel * terms[1] + w.jerk * terms[2] + w.torque * excess
+}
+
+/// The objective computed as the run goes is the one its log gives, to the last bit: Table
+/// 4's gains, weak ones, ones that saturate far beyond 50 N m, ones that diverge; sampled and
+/// logged every step or every 3rd, and a cascade in continuous time.
+#[test]
+fn the_online_objective_is_the_logged_one_bit_for_bit() {
+    let table4 = <PdGravity as TunableLaw>::gain_vector(&PdGravity::paper());
+    let mut every3 = problem(false);
+    every3.log_every = 3;
+    for p in [problem(false), every3] {
+        for g in [
+            table4.clone(),
+            vec![5.0, 1.0, 0.1, 0.0],
+            vec![5000.0, 5000.0, 0.0, 0.0],
+            vec![4000.0, 3000.0, 2500.0, 4000.0],
+        ] {
+            let (online, logged) = (p.cost::<PdGravity>(&g), cost_from_log::<PdGravity>(&p, &g));
+            assert_eq!(
+                online.to_bits(),
+                logged.to_bits(),
+                "{g:?}: {online} vs {logged}"
+            );
+        }
+    }
+    let mut p = problem(true);
+    p.settle = 0.05;
+    p.window = 0.05;
+    let g = <CtSmc as TunableLaw>::gain_vector(&CtSmc::paper());
+    let (online, logged) = (p.cost::<CtSmc>(&g), cost_from_log::<CtSmc>(&p, &g));
+    assert!(online.is_finite());
+    assert_eq!(online.to_bits(), logged.to_bits(), "{online} vs {logged}");
+}

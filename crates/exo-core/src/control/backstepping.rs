@@ -50,6 +50,7 @@ impl BacksteppingSuperTwisting {
     pub const DEFAULT_REALISATION: MotorReference = MotorReference::Analytic;
 
     /// The backstepping virtual motor reference (35) with two derivatives.
+    #[inline(always)]
     pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
         let g = &self.gains;
         let (q, qd) = link_jets(&self.model, y);

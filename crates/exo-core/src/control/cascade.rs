@@ -28,6 +28,7 @@ pub type Pair = [J3; 2];
 
 /// The link state as jets: `q = [q, q', q'']`, `qd = [q', q'', q''']`, with `q''` and `q'''`
 /// predicted by `model` from the measured state.
+#[inline(always)]
 pub fn link_jets(model: &SeaLeg, y: &SeaLegState) -> (Pair, Pair) {
     let (q, qd, qm, qdm) = split(y);
     let qdd = model.link_acceleration_of([q[0], q[1]], [qd[0], qd[1]], [qm[0], qm[1]]);
@@ -119,6 +120,7 @@ impl<const N: usize> MotorLoopGains<N> {
 
 /// Eq. (26): `tau = J q_m^des'' - K_v (q_m' - q_m^des') - K_p (q_m - q_m^des) + B q_m' +
 /// K (q_m - q_e)`, which turns the motor error dynamics into `J e'' + K_v e' + K_p e = 0`.
+#[inline(always)]
 pub fn computed_torque_motor_loop(
     model: &SeaLeg,
     gains: &MotorLoopGains,

@@ -85,6 +85,7 @@ impl CtSmc {
     pub const DEFAULT_REALISATION: MotorReference = MotorReference::Analytic;
 
     /// The virtual motor reference `q_m^des` with two derivatives (eq. (21), (25)).
+    #[inline(always)]
     pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
         let g = &self.gains;
         let (q, qd) = link_jets(&self.model, y);
@@ -204,6 +205,7 @@ impl CtSuperTwisting {
     /// (period `h`): `v = -k1 phi+ + z+` from one backward-Euler step of (32)
     /// ([`implicit_super_twisting`]), `z' = (z+ - z) / h`, and only the value of `v` enters
     /// `q_m^des` (its derivatives are the realisation's).
+    #[inline(always)]
     pub fn motor_reference(
         &self,
         y: &SeaLegState,

@@ -125,14 +125,43 @@ fn check_pair<A: Signal + ?Sized, B: Signal + ?Sized>(reference: &A, actual: &B)
 /// Mean squared error between `reference` and `actual`.
 pub fn mse<A: Signal + ?Sized, B: Signal + ?Sized>(reference: &A, actual: &B) -> Result<f64> {
     check_pair(reference, actual)?;
-    let n = reference.len();
-    let sum: f64 = (0..n)
-        .map(|i| {
-            let e = reference.at(i) - actual.at(i);
-            e * e
-        })
-        .sum();
-    Ok(sum / n as f64)
+    let mut acc = MeanSquare::default();
+    for i in 0..reference.len() {
+        acc.push(reference.at(i) - actual.at(i));
+    }
+    Ok(acc.mean())
+}
+
+/// The mean square of errors fed one at a time ([`mse`]'s sum, in the same order): a run's
+/// MSE computed as it goes, without storing the run.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MeanSquare {
+    sum: f64,
+    n: usize,
+}
+
+impl MeanSquare {
+    /// Adds the error `e`.
+    #[inline]
+    pub fn push(&mut self, e: f64) {
+        self.sum += e * e;
+        self.n += 1;
+    }
+
+    /// The errors added so far.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// True before the first error.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// The mean so far (NaN before the first error).
+    pub fn mean(&self) -> f64 {
+        self.sum / self.n as f64
+    }
 }
 
 /// Largest absolute error.
@@ -169,41 +198,89 @@ pub fn peak_power<A: Signal + ?Sized, B: Signal + ?Sized>(tau: &A, omega: &B) ->
         .fold(0.0, f64::max))
 }
 
-/// Third derivative of `q` at sample `i` (five-point stencils, see the module docs).
-#[inline]
-fn third_derivative<A: Signal + ?Sized>(q: &A, i: usize, inv_2h3: f64) -> f64 {
-    let n = q.len();
-    let p = |j: usize| q.at(j);
-    let weighted = if i >= 2 && i + 2 < n {
-        -p(i - 2) + 2.0 * p(i - 1) - 2.0 * p(i + 1) + p(i + 2)
-    } else if i == 0 {
-        -5.0 * p(0) + 18.0 * p(1) - 24.0 * p(2) + 14.0 * p(3) - 3.0 * p(4)
-    } else if i == 1 {
-        -3.0 * p(0) + 10.0 * p(1) - 12.0 * p(2) + 6.0 * p(3) - p(4)
-    } else if i == n - 2 {
-        p(n - 5) - 6.0 * p(n - 4) + 12.0 * p(n - 3) - 10.0 * p(n - 2) + 3.0 * p(n - 1)
-    } else {
-        3.0 * p(n - 5) - 14.0 * p(n - 4) + 24.0 * p(n - 3) - 18.0 * p(n - 2) + 5.0 * p(n - 1)
-    };
-    weighted * inv_2h3
-}
-
 /// Jerk index, eq. (51): `integral (q''')^2 dt` for `q` sampled every `dt` (>= 5 samples).
 pub fn jerk_index<A: Signal + ?Sized>(dt: f64, q: &A) -> Result<f64> {
-    ensure_positive("dt", dt)?;
-    let n = q.len();
-    if n < 5 {
-        return Err(ExoError::invalid("q", "needs at least 5 samples"));
+    let mut acc = JerkIndex::new(dt)?;
+    for i in 0..q.len() {
+        acc.push(q.at(i));
     }
-    let inv_2h3 = 0.5 / (dt * dt * dt);
-    let mut integral = 0.0;
-    let mut previous = third_derivative(q, 0, inv_2h3).powi(2);
-    for i in 1..n {
-        let current = third_derivative(q, i, inv_2h3).powi(2);
-        integral += 0.5 * (previous + current) * dt;
-        previous = current;
+    acc.finish()
+}
+
+/// [`jerk_index`] of a signal fed one sample at a time (the module docs' stencils and
+/// trapezoidal rule, the same operations in the same order): a run's jerk index computed as
+/// it goes, holding only the last five samples.
+///
+/// The third derivative at sample `i` needs samples `i - 2 ..= i + 2` inside (it is taken
+/// when sample `i + 2` arrives), the first five at the two first samples and the last five at
+/// the two last ones (taken by [`JerkIndex::finish`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JerkIndex {
+    dt: f64,
+    inv_2h3: f64,
+    window: [f64; 5],
+    n: usize,
+    taken: usize,
+    previous: f64,
+    integral: f64,
+}
+
+impl JerkIndex {
+    /// An empty accumulator for samples `dt` apart (> 0).
+    pub fn new(dt: f64) -> Result<Self> {
+        ensure_positive("dt", dt)?;
+        Ok(Self {
+            dt,
+            inv_2h3: 0.5 / (dt * dt * dt),
+            window: [0.0; 5],
+            n: 0,
+            taken: 0,
+            previous: 0.0,
+            integral: 0.0,
+        })
     }
-    Ok(integral)
+
+    /// Adds the next sample.
+    #[inline]
+    pub fn push(&mut self, q: f64) {
+        self.window.copy_within(1.., 0);
+        self.window[4] = q;
+        self.n += 1;
+        let p = self.window;
+        if self.n == 5 {
+            // Samples 0..5: the one-sided stencils of samples 0 and 1.
+            self.take(-5.0 * p[0] + 18.0 * p[1] - 24.0 * p[2] + 14.0 * p[3] - 3.0 * p[4]);
+            self.take(-3.0 * p[0] + 10.0 * p[1] - 12.0 * p[2] + 6.0 * p[3] - p[4]);
+        }
+        if self.n >= 5 {
+            // The central stencil of sample n - 3, whose last neighbour just arrived.
+            self.take(-p[0] + 2.0 * p[1] - 2.0 * p[3] + p[4]);
+        }
+    }
+
+    /// The integrand at the next sample from its stencil's weighted sum, integrated by the
+    /// trapezoidal rule from the second sample on.
+    #[inline]
+    fn take(&mut self, weighted: f64) {
+        let current = (weighted * self.inv_2h3).powi(2);
+        if self.taken > 0 {
+            self.integral += 0.5 * (self.previous + current) * self.dt;
+        }
+        self.previous = current;
+        self.taken += 1;
+    }
+
+    /// The jerk index of the samples so far (an error naming `q` for fewer than 5).
+    pub fn finish(mut self) -> Result<f64> {
+        if self.n < 5 {
+            return Err(ExoError::invalid("q", "needs at least 5 samples"));
+        }
+        // The last five samples: the one-sided stencils of samples n - 2 and n - 1.
+        let p = self.window;
+        self.take(p[0] - 6.0 * p[1] + 12.0 * p[2] - 10.0 * p[3] + 3.0 * p[4]);
+        self.take(3.0 * p[0] - 14.0 * p[1] + 24.0 * p[2] - 18.0 * p[3] + 5.0 * p[4]);
+        Ok(self.integral)
+    }
 }
 
 fn mean<A: Signal + ?Sized>(s: &A) -> f64 {

@@ -265,6 +265,7 @@ impl LegLinks {
 
     /// `M(q) a + C(q, qd) v + g(q)` (eq. (2)-(4)) on any scalar type: the link torque that
     /// produces acceleration `a` when the Coriolis matrix acts on `v`.
+    #[inline(always)]
     pub fn rigid_torque_of<T: Real>(&self, q: [T; 2], qd: [T; 2], v: [T; 2], a: [T; 2]) -> [T; 2] {
         let (s1, c1) = q[0].sin_cos();
         let (s2, c2) = q[1].sin_cos();
@@ -422,6 +423,7 @@ impl SeaChain<2, LegLinks> {
     }
 
     /// Link accelerations `q_e''` from the link half of eq. (1), including the link damping.
+    #[inline(always)]
     pub fn link_acceleration_of<T: Real>(&self, q: [T; 2], qd: [T; 2], qm: [T; 2]) -> [T; 2] {
         let (s1, c1) = q[0].sin_cos();
         let (s2, c2) = q[1].sin_cos();

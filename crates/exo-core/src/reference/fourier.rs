@@ -118,7 +118,12 @@ impl<const N: usize> FourierReference<N> {
         &self.sin
     }
 
-    /// Position and first four derivatives at `t`.
+    /// Position and first four derivatives at `t`. Always inlined: a caller that reads only
+    /// some of them (PD+G and eq. (52) read `q`, `q'`; the tracking check `q`) lets the
+    /// compiler drop the others' arithmetic, the values it keeps computed by the same
+    /// operations (measured: 782 instructions per PD+G step went to this function, not
+    /// inlined, docs/assumptions.md V).
+    #[inline(always)]
     pub fn evaluate(&self, t: f64) -> JointTrajectory<N> {
         let w = TAU / self.period;
         let cycles = t / self.period;
@@ -146,7 +151,7 @@ impl<const N: usize> FourierReference<N> {
 
 impl<const N: usize> ReferenceSignal for FourierReference<N> {
     type Sample = JointTrajectory<N>;
-    #[inline]
+    #[inline(always)]
     fn sample(&self, t: f64) -> JointTrajectory<N> {
         self.evaluate(t)
     }

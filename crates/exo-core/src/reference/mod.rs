@@ -53,6 +53,7 @@ pub struct JointTrajectory<const N: usize> {
 
 impl<const N: usize> JointTrajectory<N> {
     /// A constant set point (all derivatives zero).
+    #[inline]
     pub fn hold(q: SVector<f64, N>) -> Self {
         let z = SVector::<f64, N>::zeros();
         Self {

@@ -330,7 +330,9 @@ impl<const N: usize> From<PiecewisePolynomial<N>> for JointReference<N> {
 
 impl<const N: usize> ReferenceSignal for JointReference<N> {
     type Sample = JointTrajectory<N>;
-    #[inline]
+    /// Always inlined, as [`FourierReference::evaluate`] is: the derivatives a caller does not
+    /// read are not computed.
+    #[inline(always)]
     fn sample(&self, t: f64) -> JointTrajectory<N> {
         match self {
             Self::Fourier(r) => r.evaluate(t),

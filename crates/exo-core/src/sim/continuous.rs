@@ -10,7 +10,8 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::engine::{
-    at_limit, check_run, check_u_limit, run_loop, LoopBody, RunSummary, SimConfig, TrajectoryLog,
+    at_limit, check_run, check_start, check_u_limit, run_loop, LoopBody, Recorder, RunSummary,
+    SimConfig, StepCounts, TrajectoryLog,
 };
 use super::integrator::{HeldInput, Integrator, OdeSystem, Rk4};
 use crate::error::{ExoError, Result};
@@ -165,7 +166,16 @@ where
     /// Forward differences (`NA + 1` evaluations): a W-method such as ROS2 keeps its order
     /// with an approximate Jacobian, so the cheaper one-sided difference is enough.
     fn jacobian(&self, t: f64, z: &SVector<f64, NA>) -> SMatrix<f64, NA, NA> {
-        forward_difference_jacobian(|zp| self.rhs(t, zp), z, &self.rhs(t, z))
+        self.jacobian_from(t, z, &self.rhs(t, z))
+    }
+
+    fn jacobian_from(
+        &self,
+        t: f64,
+        z: &SVector<f64, NA>,
+        fz: &SVector<f64, NA>,
+    ) -> SMatrix<f64, NA, NA> {
+        forward_difference_jacobian(|zp| self.rhs(t, zp), z, fz)
     }
 }
 
@@ -200,12 +210,96 @@ where
     R: ReferenceSignal,
     I: Integrator<NA>,
 {
-    // The law acts continuously: the control period plays no part (the grid is dt's).
-    let timing = SimConfig {
+    let counts = check_run(
+        &continuous_timing(config),
+        x0,
+        u_limit,
+        log,
+        (NA, R::Sample::WIDTH),
+    )?;
+    run_continuous::<P, C, R, I, TrajectoryLog, NX, NC, NU, NA>(
+        (plant, law, reference, integrator),
+        x0,
+        u_limit,
+        (config, &counts),
+        log,
+    )
+}
+
+/// The law acts continuously: the control period plays no part (the grid is dt's).
+fn continuous_timing(config: &SimConfig) -> SimConfig {
+    SimConfig {
         control_period: config.dt,
         ..*config
-    };
-    let counts = check_run(&timing, x0, u_limit, log, (NA, R::Sample::WIDTH))?;
+    }
+}
+
+/// [`simulate_continuous`] into any [`Recorder`] (rows computed exactly as it logs them): a
+/// run scored as it goes, without a log.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_continuous_recorded<
+    P,
+    C,
+    R,
+    I,
+    L,
+    const NX: usize,
+    const NC: usize,
+    const NU: usize,
+    const NA: usize,
+>(
+    plant: &P,
+    law: &C,
+    reference: &R,
+    integrator: &mut I,
+    x0: &SVector<f64, NX>,
+    u_limit: &SVector<f64, NU>,
+    config: &SimConfig,
+    recorder: &mut L,
+) -> Result<RunSummary>
+where
+    P: Plant<NX, NU>,
+    C: ContinuousController<NX, NU, NC, Reference = R::Sample>,
+    R: ReferenceSignal,
+    I: Integrator<NA>,
+    L: Recorder<NA, NU, R::Sample>,
+{
+    let counts = check_start(&continuous_timing(config), x0, u_limit)?;
+    run_continuous::<P, C, R, I, L, NX, NC, NU, NA>(
+        (plant, law, reference, integrator),
+        x0,
+        u_limit,
+        (config, &counts),
+        recorder,
+    )
+}
+
+/// The continuous-time run after its checks.
+#[allow(clippy::type_complexity)]
+fn run_continuous<
+    P,
+    C,
+    R,
+    I,
+    L,
+    const NX: usize,
+    const NC: usize,
+    const NU: usize,
+    const NA: usize,
+>(
+    (plant, law, reference, integrator): (&P, &C, &R, &mut I),
+    x0: &SVector<f64, NX>,
+    u_limit: &SVector<f64, NU>,
+    (config, counts): (&SimConfig, &StepCounts),
+    log: &mut L,
+) -> Result<RunSummary>
+where
+    P: Plant<NX, NU>,
+    C: ContinuousController<NX, NU, NC, Reference = R::Sample>,
+    R: ReferenceSignal,
+    I: Integrator<NA>,
+    L: Recorder<NA, NU, R::Sample>,
+{
     let system = ClosedLoop::new::<NA>(plant, law, reference, *u_limit)?;
     integrator.reset();
     let xc0 = law.start_states(
@@ -216,7 +310,7 @@ where
     );
     let z0: SVector<f64, NA> = ClosedLoop::<P, C, R, NX, NC, NU>::join(x0, &xc0);
     let mut body = Continuous { system, integrator };
-    run_loop(&mut body, z0, &counts, config, log)
+    run_loop(&mut body, z0, counts, config, log)
 }
 
 /// The continuous loop's body: every logged instant is a control sample.

@@ -524,9 +524,7 @@ pub(crate) fn check_run<const NX: usize, const NU: usize>(
     log: &TrajectoryLog,
     (nz, nr): (usize, usize),
 ) -> Result<StepCounts> {
-    let counts = config.counts()?;
-    ensure_finite("x0", x0.as_slice())?;
-    check_u_limit(u_limit.as_slice())?;
+    let counts = check_start(config, x0, u_limit)?;
     if !log.fits(nz, NU, nr, counts.rows) {
         return Err(ExoError::ShapeMismatch {
             name: "log",
@@ -535,6 +533,41 @@ pub(crate) fn check_run<const NX: usize, const NU: usize>(
         });
     }
     Ok(counts)
+}
+
+/// [`check_run`] without a log (a run into a [`Recorder`] that is not one): the timing of
+/// `config` (returning its step counts), `x0` finite, `u_limit` by [`check_u_limit`].
+pub(crate) fn check_start<const NX: usize, const NU: usize>(
+    config: &SimConfig,
+    x0: &SVector<f64, NX>,
+    u_limit: &SVector<f64, NU>,
+) -> Result<StepCounts> {
+    let counts = config.counts()?;
+    ensure_finite("x0", x0.as_slice())?;
+    check_u_limit(u_limit.as_slice())?;
+    Ok(counts)
+}
+
+/// Where a run's rows go: a [`TrajectoryLog`], or a reduction computed as the run goes (paper
+/// 001's tuning objective, eq. (52), scores a run without storing it). [`run_loop`] calls
+/// [`Recorder::begin`] once, then [`Recorder::record`] for every row it would log, in order.
+/// Must not allocate.
+pub trait Recorder<const NZ: usize, const NU: usize, R> {
+    /// Forgets the rows of a previous run.
+    fn begin(&mut self);
+    /// One row: time, state, the command applied from `t` on, the reference sample at `t`.
+    fn record(&mut self, t: f64, z: &SVector<f64, NZ>, u: &SVector<f64, NU>, r: &R);
+}
+
+impl<const NZ: usize, const NU: usize, R: LogRow> Recorder<NZ, NU, R> for TrajectoryLog {
+    #[inline]
+    fn begin(&mut self) {
+        self.clear();
+    }
+    #[inline]
+    fn record(&mut self, t: f64, z: &SVector<f64, NZ>, u: &SVector<f64, NU>, r: &R) {
+        self.append(t, z, u, r);
+    }
 }
 
 /// The one rule for an actuator limit, in every engine and every linearisation: finite and
@@ -581,17 +614,18 @@ pub(crate) trait LoopBody<const NZ: usize, const NU: usize> {
 /// over `counts.steps` steps of `config.dt`, a log row every `config.log_every` steps, an
 /// interrupt check every [`limits::CHECK_EVERY`] steps, and a stop at the first non-finite
 /// state ([`RunStatus::Diverged`] at the end of that step; the log keeps every row before).
-pub(crate) fn run_loop<B, const NZ: usize, const NU: usize>(
+pub(crate) fn run_loop<B, L, const NZ: usize, const NU: usize>(
     body: &mut B,
     z0: SVector<f64, NZ>,
     counts: &StepCounts,
     config: &SimConfig,
-    log: &mut TrajectoryLog,
+    log: &mut L,
 ) -> Result<RunSummary>
 where
     B: LoopBody<NZ, NU>,
+    L: Recorder<NZ, NU, B::Row>,
 {
-    log.clear();
+    log.begin();
     let dt = config.dt;
     let mut z = z0;
     let mut summary = RunSummary::started();
@@ -599,7 +633,8 @@ where
         // Time from the step index, not by accumulation, so that long runs do not drift.
         let t = config.t0 + k as f64 * dt;
         if let Some((u, r)) = body.at(k, t, &z, k % config.log_every == 0, &mut summary) {
-            log.append(t, &z, &u, &r);
+            log.record(t, &z, &u, &r);
+            summary.rows += 1;
         }
         if k == counts.steps {
             break;
@@ -614,7 +649,6 @@ where
             break;
         }
     }
-    summary.rows = log.rows();
     Ok(summary)
 }
 
@@ -702,6 +736,63 @@ where
     I: Integrator<NX>,
 {
     let counts = check_run(config, x0, u_limit, log, (NX, R::Sample::WIDTH))?;
+    run_sampled(
+        (plant, controller, reference, sensor, integrator),
+        x0,
+        u_limit,
+        (config, &counts),
+        log,
+    )
+}
+
+/// [`simulate`] into any [`Recorder`] (rows computed exactly as `simulate` logs them): a run
+/// scored as it goes, without a log.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_recorded<P, C, R, S, I, L, const NX: usize, const NY: usize, const NU: usize>(
+    plant: &P,
+    controller: &mut C,
+    reference: &R,
+    sensor: &mut S,
+    integrator: &mut I,
+    x0: &SVector<f64, NX>,
+    u_limit: &SVector<f64, NU>,
+    config: &SimConfig,
+    recorder: &mut L,
+) -> Result<RunSummary>
+where
+    P: Plant<NX, NU>,
+    C: Controller<NY, NU, Reference = R::Sample>,
+    R: ReferenceSignal,
+    S: Sensor<NX, NY>,
+    I: Integrator<NX>,
+    L: Recorder<NX, NU, R::Sample>,
+{
+    let counts = check_start(config, x0, u_limit)?;
+    run_sampled(
+        (plant, controller, reference, sensor, integrator),
+        x0,
+        u_limit,
+        (config, &counts),
+        recorder,
+    )
+}
+
+/// The sampled run after its checks: resets, then [`run_loop`] around [`Sampled`].
+fn run_sampled<P, C, R, S, I, L, const NX: usize, const NY: usize, const NU: usize>(
+    (plant, controller, reference, sensor, integrator): (&P, &mut C, &R, &mut S, &mut I),
+    x0: &SVector<f64, NX>,
+    u_limit: &SVector<f64, NU>,
+    (config, counts): (&SimConfig, &StepCounts),
+    log: &mut L,
+) -> Result<RunSummary>
+where
+    P: Plant<NX, NU>,
+    C: Controller<NY, NU, Reference = R::Sample>,
+    R: ReferenceSignal,
+    S: Sensor<NX, NY>,
+    I: Integrator<NX>,
+    L: Recorder<NX, NU, R::Sample>,
+{
     controller.reset();
     sensor.reset();
     integrator.reset();
@@ -715,7 +806,7 @@ where
         steps_per_control: counts.steps_per_control,
         u: SVector::<f64, NU>::zeros(),
     };
-    run_loop(&mut body, *x0, &counts, config, log)
+    run_loop(&mut body, *x0, counts, config, log)
 }
 
 #[cfg(test)]

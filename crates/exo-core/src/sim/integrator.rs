@@ -16,12 +16,33 @@ pub trait OdeSystem<const NX: usize> {
     fn rhs(&self, t: f64, x: &SVector<f64, NX>) -> SVector<f64, NX>;
     /// `df/dx (t, x)`.
     fn jacobian(&self, t: f64, x: &SVector<f64, NX>) -> SMatrix<f64, NX, NX>;
+    /// [`OdeSystem::jacobian`] given `fx = f(t, x)` (a system whose Jacobian is a difference
+    /// quotient about `f(t, x)` reuses it instead of evaluating it again; the default ignores
+    /// it).
+    fn jacobian_from(
+        &self,
+        t: f64,
+        x: &SVector<f64, NX>,
+        _fx: &SVector<f64, NX>,
+    ) -> SMatrix<f64, NX, NX> {
+        self.jacobian(t, x)
+    }
     /// `df/dt (t, x)` at fixed `x` (a forward difference by default). Rosenbrock methods need
     /// it for non-autonomous systems: without it a stiff mode that follows a time-varying
     /// forcing lags by about one step.
     fn time_derivative(&self, t: f64, x: &SVector<f64, NX>) -> SVector<f64, NX> {
+        self.time_derivative_from(t, x, &self.rhs(t, x))
+    }
+    /// [`OdeSystem::time_derivative`] given `fx = f(t, x)`: the same forward difference
+    /// without evaluating `f(t, x)` again.
+    fn time_derivative_from(
+        &self,
+        t: f64,
+        x: &SVector<f64, NX>,
+        fx: &SVector<f64, NX>,
+    ) -> SVector<f64, NX> {
         let h = f64::EPSILON.sqrt() * t.abs().max(1.0);
-        (self.rhs(t + h, x) - self.rhs(t, x)) / h
+        (self.rhs(t + h, x) - fx) / h
     }
 }
 
@@ -110,6 +131,9 @@ pub struct Ros2<const NX: usize> {
     pub refresh_every: usize,
     jac: SMatrix<f64, NX, NX>,
     age: usize,
+    /// The factorised `W` of the last step and its `dt`: reused while the Jacobian is and the
+    /// step is the same (the same matrix, so the same factors).
+    w: Option<(f64, Lu<NX>)>,
 }
 
 impl<const NX: usize> Ros2<NX> {
@@ -124,6 +148,7 @@ impl<const NX: usize> Ros2<NX> {
             refresh_every: refresh_every.max(1),
             jac: SMatrix::zeros(),
             age: usize::MAX,
+            w: None,
         }
     }
 }
@@ -144,17 +169,28 @@ impl<const NX: usize> Integrator<NX> for Ros2<NX> {
         x: &SVector<f64, NX>,
         dt: f64,
     ) -> SVector<f64, NX> {
+        // f(t, x) once: the Jacobian's difference quotients, f_t's and k1 use the same value.
+        let fx = sys.rhs(t, x);
         if self.age >= self.refresh_every {
-            self.jac = sys.jacobian(t, x);
+            self.jac = sys.jacobian_from(t, x, &fx);
             self.age = 0;
+            self.w = None;
         }
         self.age += 1;
-        let w = SMatrix::<f64, NX, NX>::identity() - self.jac * (ROS2_GAMMA * dt);
-        let Some(lu) = Lu::new(&w) else {
-            return SVector::<f64, NX>::repeat(f64::NAN);
+        let lu = match self.w {
+            Some((h, lu)) if h == dt => lu,
+            _ => {
+                let w = SMatrix::<f64, NX, NX>::identity() - self.jac * (ROS2_GAMMA * dt);
+                let Some(lu) = Lu::new(&w) else {
+                    self.w = None;
+                    return SVector::<f64, NX>::repeat(f64::NAN);
+                };
+                self.w = Some((dt, lu));
+                lu
+            }
         };
-        let ft = sys.time_derivative(t, x) * (ROS2_GAMMA * dt);
-        let k1 = lu.solve(&(sys.rhs(t, x) + ft));
+        let ft = sys.time_derivative_from(t, x, &fx) * (ROS2_GAMMA * dt);
+        let k1 = lu.solve(&(fx + ft));
         let k2 = lu.solve(&(sys.rhs(t + dt, &(x + k1 * dt)) - k1 * 2.0 - ft));
         x + (k1 * 1.5 + k2 * 0.5) * dt
     }
@@ -165,5 +201,6 @@ impl<const NX: usize> Integrator<NX> for Ros2<NX> {
 
     fn reset(&mut self) {
         self.age = usize::MAX;
+        self.w = None;
     }
 }

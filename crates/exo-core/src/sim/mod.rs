@@ -9,10 +9,10 @@ pub mod integrator;
 pub mod joint_run;
 pub mod sensor;
 
-pub use continuous::{simulate_continuous, ClosedLoop};
+pub use continuous::{simulate_continuous, simulate_continuous_recorded, ClosedLoop};
 pub use engine::{
-    simulate, IdentitySensor, LeadingStateSensor, RunChecks, RunStatus, RunSummary, Sensor,
-    SimConfig, TrajectoryLog,
+    simulate, simulate_recorded, IdentitySensor, LeadingStateSensor, Recorder, RunChecks,
+    RunStatus, RunSummary, Sensor, SimConfig, TrajectoryLog,
 };
 pub use integrator::{HeldInput, Integrator, OdeSystem, Rk4, Ros2};
 pub use joint_run::{run_joint_tracking, JointRun, JointRunSpec};

@@ -17,7 +17,8 @@ use crate::feedback::{sampled, ContinuousController};
 use crate::model::SeaLeg;
 use crate::reference::{FourierReference, JointTrajectory, ReferenceSignal};
 use crate::sim::{
-    simulate, simulate_continuous, IdentitySensor, Rk4, Ros2, RunStatus, SimConfig, TrajectoryLog,
+    simulate_continuous_recorded, simulate_recorded, IdentitySensor, Recorder, Rk4, Ros2,
+    RunStatus, SimConfig,
 };
 
 /// The five laws of paper 001, by the names its tables use.
@@ -184,16 +185,16 @@ impl Law {
         config: &SimConfig,
         continuous: bool,
         jacobian_every: usize,
-        log: &mut TrajectoryLog,
+        log: &mut impl LegRecorder,
     ) -> Result<RunStatus> {
         const C: usize = crate::control::CASCADE_STATES;
         let args = (plant, reference, config, continuous, jacobian_every);
         match self {
-            Self::PdGravity(l) => run_unsaturated::<_, 0, 8>(l, args, log),
-            Self::Pid(l) => run_unsaturated::<_, 2, 10>(l, args, log),
-            Self::CtSmc(l) => run_unsaturated::<_, C, { 8 + C }>(l, args, log),
-            Self::CtSuperTwisting(l) => run_unsaturated::<_, C, { 8 + C }>(l, args, log),
-            Self::Backstepping(l) => run_unsaturated::<_, C, { 8 + C }>(l, args, log),
+            Self::PdGravity(l) => run_unsaturated::<_, _, 0, 8>(l, args, log),
+            Self::Pid(l) => run_unsaturated::<_, _, 2, 10>(l, args, log),
+            Self::CtSmc(l) => run_unsaturated::<_, _, C, { 8 + C }>(l, args, log),
+            Self::CtSuperTwisting(l) => run_unsaturated::<_, _, C, { 8 + C }>(l, args, log),
+            Self::Backstepping(l) => run_unsaturated::<_, _, C, { 8 + C }>(l, args, log),
         }
     }
 }
@@ -206,14 +207,33 @@ type RunArgs<'a> = (
     usize,
 );
 
+/// Where a tuning run's rows go ([`Law::run_unsaturated`]): a [`Recorder`] of every width a
+/// law of the registry logs (8 plant states sampled; with its 2 or
+/// [`crate::control::CASCADE_STATES`] states in continuous time), such as a
+/// [`crate::sim::TrajectoryLog`] or eq. (52) computed as the run goes.
+pub trait LegRecorder:
+    Recorder<8, 2, JointTrajectory<2>>
+    + Recorder<10, 2, JointTrajectory<2>>
+    + Recorder<{ 8 + crate::control::CASCADE_STATES }, 2, JointTrajectory<2>>
+{
+}
+
+impl<T> LegRecorder for T where
+    T: Recorder<8, 2, JointTrajectory<2>>
+        + Recorder<10, 2, JointTrajectory<2>>
+        + Recorder<{ 8 + crate::control::CASCADE_STATES }, 2, JointTrajectory<2>>
+{
+}
+
 /// The one body of [`Law::run_unsaturated`].
-fn run_unsaturated<L, const NC: usize, const NA: usize>(
+fn run_unsaturated<L, R, const NC: usize, const NA: usize>(
     law: &L,
     (plant, reference, config, continuous, jacobian_every): RunArgs<'_>,
-    log: &mut TrajectoryLog,
+    log: &mut R,
 ) -> Result<RunStatus>
 where
     L: ContinuousController<8, 2, NC, Reference = JointTrajectory<2>> + Copy,
+    R: Recorder<8, 2, JointTrajectory<2>> + Recorder<NA, 2, JointTrajectory<2>>,
 {
     let r0 = reference.sample(config.t0);
     let x0 = law.consistent_start(
@@ -225,7 +245,7 @@ where
     let limit = Vector2::repeat(f64::MAX);
     let summary = if continuous {
         let mut integrator = Ros2::<NA>::with_refresh(jacobian_every);
-        simulate_continuous::<_, _, _, _, 8, NC, 2, NA>(
+        simulate_continuous_recorded::<_, _, _, _, _, 8, NC, 2, NA>(
             plant,
             law,
             reference,
@@ -237,7 +257,7 @@ where
         )?
     } else {
         let mut c = sampled::<_, 8, 2, NC>(*law);
-        simulate(
+        simulate_recorded::<_, _, _, _, _, _, 8, 8, 2>(
             plant,
             &mut c,
             reference,

@@ -20,10 +20,10 @@ pub mod two_rate;
 pub use jacobian::{closed_loop_jacobian, JacobianAt};
 pub use laws::{
     feedforward_from_name, one_boundary_layer, realisation_label, realisation_settings, BuildLaw,
-    Law, LawKind, LawSettings,
+    Law, LawKind, LawSettings, LegRecorder,
 };
 pub use objective::{
-    CostWeights, GainObjective, GainProblem, Normalization, TunableLaw, DIVERGED_COST,
+    CostWeights, GainObjective, GainProblem, Normalization, OnlineCost, TunableLaw, DIVERGED_COST,
 };
 pub use plant::check_plausible;
 pub use run::{

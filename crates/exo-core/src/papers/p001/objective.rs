@@ -8,7 +8,7 @@
 //! penalty, weighted by `W4 = 1e4`, is the soft constraint that keeps them within 50 N m.
 //! Each evaluation simulates one settling gait cycle, then scores the next one.
 
-use nalgebra::Vector2;
+use nalgebra::{SVector, Vector2};
 
 use super::laws::{Law, LawKind};
 use crate::control::{
@@ -16,10 +16,10 @@ use crate::control::{
     CtSuperTwistingGains, PdGravity, PdGravityGains, Pid, PidGains,
 };
 use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, ExoError, Result};
-use crate::metrics::{jerk_index, mse, Column};
+use crate::metrics::{JerkIndex, MeanSquare};
 use crate::model::SeaLeg;
-use crate::reference::FourierReference;
-use crate::sim::{RunStatus, SimConfig, TrajectoryLog};
+use crate::reference::{FourierReference, JointTrajectory};
+use crate::sim::{Recorder, RunStatus, SimConfig};
 
 /// The weights of eq. (52).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -342,20 +342,22 @@ impl GainProblem {
         self.cost_of(&law).unwrap_or(f64::INFINITY)
     }
 
-    /// The cost of a built law.
+    /// The cost of a built law: the run scored as it goes ([`OnlineCost`]), the same
+    /// numbers as from its log.
     pub fn cost_of<L: TunableLaw>(&self, law: &L) -> Result<f64> {
         let config = self.config();
-        let counts = config.counts()?;
+        config.counts()?;
         let law = law.clone().into_law();
-        let width = if self.continuous { 8 + law.states() } else { 8 };
-        let mut log = TrajectoryLog::try_new(counts.rows, width, 2, 10)?;
+        let sample = self.dt * config.log_every as f64;
+        let first = (self.settle / sample).round() as usize;
+        let mut online = OnlineCost::new(first, sample, self.tau_limit)?;
         let status = law.run_unsaturated(
             &self.plant,
             &self.reference,
             &config,
             self.continuous,
             self.jacobian_every.max(1),
-            &mut log,
+            &mut online,
         )?;
         if let RunStatus::Diverged { t } = status {
             // Finite, and larger the earlier the run blew up, so that a swarm started among
@@ -363,29 +365,95 @@ impl GainProblem {
             let horizon = self.settle + self.window;
             return Ok(DIVERGED_COST * (2.0 - (t / horizon).clamp(0.0, 1.0)));
         }
-        let sample = self.dt * config.log_every as f64;
-        let first = (self.settle / sample).round() as usize;
-        let rows = log.rows().saturating_sub(first);
-        if rows < 5 {
+        if online.rows() < 5 {
             return Err(ExoError::invalid("window", "too short for the metrics"));
         }
         let n = &self.normalization;
         let mut terms = [0.0; 3];
         for j in 0..2 {
-            let q = Column::new(&log.x, width, j, first, rows)?;
-            let qd = Column::new(&log.x, width, 2 + j, first, rows)?;
-            let qr = Column::new(&log.r, 10, j, first, rows)?;
-            let qdr = Column::new(&log.r, 10, 2 + j, first, rows)?;
-            terms[0] += 0.5 * Normalization::scale(mse(&qr, &q)?, n.mse_pos);
-            terms[1] += 0.5 * Normalization::scale(mse(&qdr, &qd)?, n.mse_vel);
-            terms[2] += 0.5 * Normalization::scale(jerk_index(sample, &q)?, n.jerk);
+            terms[0] += 0.5 * Normalization::scale(online.position[j].mean(), n.mse_pos);
+            terms[1] += 0.5 * Normalization::scale(online.velocity[j].mean(), n.mse_vel);
+            terms[2] += 0.5 * Normalization::scale(online.jerk[j].finish()?, n.jerk);
         }
-        let excess = log.u[first * 2..]
-            .iter()
-            .map(|u| (u.abs() - self.tau_limit).max(0.0))
-            .fold(0.0, f64::max);
         let w = &self.weights;
-        Ok(w.mse_pos * terms[0] + w.mse_vel * terms[1] + w.jerk * terms[2] + w.torque * excess)
+        Ok(w.mse_pos * terms[0]
+            + w.mse_vel * terms[1]
+            + w.jerk * terms[2]
+            + w.torque * online.excess)
+    }
+}
+
+/// Eq. (52)'s terms of a tuning run accumulated row by row from the first scored row on (the
+/// row `first` of the log at one sample per `sample` s): per joint the position and velocity
+/// MSE against the reference ([`MeanSquare`]) and the jerk index of the link angle
+/// ([`JerkIndex`]), and the largest torque excess over `tau_limit`, in the order the log's
+/// columns would be read, so the cost is the one the log gives, bit for bit, without storing
+/// the run (about 2 MB per PD+G evaluation) or sampling the reference's higher derivatives.
+#[derive(Debug, Clone)]
+pub struct OnlineCost {
+    first: usize,
+    row: usize,
+    tau_limit: f64,
+    fresh_jerk: JerkIndex,
+    /// Position MSE per joint.
+    pub position: [MeanSquare; 2],
+    /// Velocity MSE per joint.
+    pub velocity: [MeanSquare; 2],
+    /// Jerk index per joint.
+    pub jerk: [JerkIndex; 2],
+    /// The largest `|tau| - tau_limit` over both joints (0 if never above).
+    pub excess: f64,
+}
+
+impl OnlineCost {
+    /// Scores the rows from `first` on, sampled every `sample` s (> 0).
+    pub fn new(first: usize, sample: f64, tau_limit: f64) -> Result<Self> {
+        let fresh_jerk = JerkIndex::new(sample)?;
+        Ok(Self {
+            first,
+            row: 0,
+            tau_limit,
+            fresh_jerk,
+            position: [MeanSquare::default(); 2],
+            velocity: [MeanSquare::default(); 2],
+            jerk: [fresh_jerk; 2],
+            excess: 0.0,
+        })
+    }
+
+    /// Rows scored so far.
+    pub fn rows(&self) -> usize {
+        self.position[0].len()
+    }
+}
+
+impl<const NZ: usize> Recorder<NZ, 2, JointTrajectory<2>> for OnlineCost {
+    fn begin(&mut self) {
+        *self = Self {
+            row: 0,
+            position: [MeanSquare::default(); 2],
+            velocity: [MeanSquare::default(); 2],
+            jerk: [self.fresh_jerk; 2],
+            excess: 0.0,
+            ..*self
+        };
+    }
+
+    #[inline]
+    fn record(&mut self, _t: f64, z: &SVector<f64, NZ>, u: &Vector2<f64>, r: &JointTrajectory<2>) {
+        let row = self.row;
+        self.row += 1;
+        if row < self.first {
+            return;
+        }
+        for j in 0..2 {
+            self.position[j].push(r.q[j] - z[j]);
+            self.velocity[j].push(r.qd[j] - z[2 + j]);
+            self.jerk[j].push(z[j]);
+        }
+        for v in u.iter() {
+            self.excess = f64::max(self.excess, (v.abs() - self.tau_limit).max(0.0));
+        }
     }
 }
 

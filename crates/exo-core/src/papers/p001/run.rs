@@ -10,10 +10,11 @@ use super::two_rate::simulate_multirate;
 use crate::error::{ensure_finite, ExoError, Result};
 use crate::feedback::sampled;
 use crate::model::SeaLeg;
+use crate::reference::JointTrajectory;
 use crate::reference::{JointReference, ReferenceSignal};
 use crate::sim::{
-    simulate, simulate_continuous, EncoderSensor, IdentitySensor, Rk4, Ros2, RunChecks, RunSummary,
-    Sensor, SimConfig, TrajectoryLog,
+    simulate_continuous_recorded, simulate_recorded, EncoderSensor, IdentitySensor, Recorder, Rk4,
+    Ros2, RunChecks, RunStatus, RunSummary, Sensor, SimConfig, TrajectoryLog,
 };
 
 /// The integrator of a run.
@@ -320,11 +321,11 @@ macro_rules! sampled_run {
     (@with $law:expr, $nc:tt, $plant:expr, $reference:expr, $sensor:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
         let mut controller = sampled::<_, 8, 2, $nc>($law);
         match $method {
-            Integration::Rk4 => simulate(
+            Integration::Rk4 => simulate_recorded(
                 $plant, &mut controller, $reference, $sensor, &mut Rk4, $x0, $limit, $config,
                 $log,
             ),
-            Integration::Ros2 { refresh_every } => simulate(
+            Integration::Ros2 { refresh_every } => simulate_recorded(
                 $plant,
                 &mut controller,
                 $reference,
@@ -363,11 +364,11 @@ macro_rules! two_rate_run {
 macro_rules! continuous_run {
     ($law:expr, $nc:tt, $na:tt, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
         match $method {
-            Integration::Rk4 => simulate_continuous::<_, _, _, _, 8, $nc, 2, $na>(
+            Integration::Rk4 => simulate_continuous_recorded::<_, _, _, _, _, 8, $nc, 2, $na>(
                 $plant, &$law, $reference, &mut Rk4, $x0, $limit, $config, $log,
             ),
             Integration::Ros2 { refresh_every } => {
-                simulate_continuous::<_, _, _, _, 8, $nc, 2, $na>(
+                simulate_continuous_recorded::<_, _, _, _, _, 8, $nc, 2, $na>(
                     $plant,
                     &$law,
                     $reference,
@@ -384,26 +385,71 @@ macro_rules! continuous_run {
 
 /// The checks beyond divergence on a SEA-leg run's log: link and motor angles and velocities
 /// inside the envelope, the torque at its limit for at most the settable share of the control
-/// samples, the link angles within the tracking bound of the reference.
+/// samples, and the tracking check's verdict ([`Tracked`]).
 fn assess(
     summary: &mut RunSummary,
     log: &TrajectoryLog,
     limit: &Vector2<f64>,
-    reference: &JointReference<2>,
+    lost_at: Option<f64>,
     checks: &RunChecks,
 ) {
     summary.check_log(log, &[0, 1, 4, 5], &[2, 3, 6, 7], limit.as_slice(), checks);
-    let width = log.widths().0;
-    summary.check_tracking(
-        log,
-        |i| {
-            let q = reference.sample(log.t[i]).q;
-            (0..2)
-                .map(|j| (q[j] - log.x[i * width + j]).abs())
-                .fold(0.0, f64::max)
-        },
-        checks,
-    );
+    if let Some(t) = lost_at {
+        summary.flag(RunStatus::LostTracking { t });
+    }
+}
+
+/// The tracking check of a SEA-leg run: the first logged time at which a link angle is further
+/// than `bound` from the reference (or the error is NaN).
+#[derive(Debug, Clone, Copy)]
+struct TrackingCheck {
+    bound: f64,
+    lost_at: Option<f64>,
+}
+
+impl TrackingCheck {
+    /// The check at one row: reference angles `q_ref`, state `z` (link angles first).
+    #[inline]
+    fn observe(&mut self, t: f64, q_ref: &Vector2<f64>, z: &[f64]) {
+        if self.lost_at.is_some() {
+            return;
+        }
+        let e = (0..2).map(|j| (q_ref[j] - z[j]).abs()).fold(0.0, f64::max);
+        if e.is_nan() || e > self.bound {
+            self.lost_at = Some(t);
+        }
+    }
+
+    /// The check over a finished log, each row's reference sampled again (the two-rate loop,
+    /// whose rows [`Tracked`] does not see).
+    fn replay(&mut self, log: &TrajectoryLog, reference: &JointReference<2>) {
+        let width = log.widths().0;
+        for (t, row) in log.t.iter().zip(log.x.chunks_exact(width)) {
+            self.observe(*t, &reference.sample(*t).q, row);
+        }
+    }
+}
+
+/// A SEA-leg run's log with its tracking check made as the rows are logged, from the reference
+/// sample the loop computed for the row (measured: sampling the reference again for every
+/// row afterwards cost about a tenth of a PD+G run, docs/assumptions.md V).
+struct Tracked<'a> {
+    log: &'a mut TrajectoryLog,
+    check: TrackingCheck,
+}
+
+impl<const NZ: usize> Recorder<NZ, 2, JointTrajectory<2>> for Tracked<'_> {
+    #[inline]
+    fn begin(&mut self) {
+        Recorder::<NZ, 2, JointTrajectory<2>>::begin(&mut *self.log);
+        self.check.lost_at = None;
+    }
+
+    #[inline]
+    fn record(&mut self, t: f64, z: &SVector<f64, NZ>, u: &Vector2<f64>, r: &JointTrajectory<2>) {
+        self.log.record(t, z, u, r);
+        self.check.observe(t, &r.q, z.as_slice());
+    }
 }
 
 /// The sensors a sampled run can use (dispatch per measurement is negligible next to a step).
@@ -451,14 +497,13 @@ impl PreparedRun {
 
     /// Runs the simulation and applies the run checks.
     pub fn execute(self) -> Result<(RunSummary, TrajectoryLog)> {
-        let (checks, limit, reference) =
-            (self.spec.checks, self.limit, self.spec.reference.clone());
-        let (mut summary, log) = self.run()?;
-        assess(&mut summary, &log, &limit, &reference, &checks);
+        let (checks, limit) = (self.spec.checks, self.limit);
+        let (mut summary, log, lost_at) = self.run()?;
+        assess(&mut summary, &log, &limit, lost_at, &checks);
         Ok((summary, log))
     }
 
-    fn run(mut self) -> Result<(RunSummary, TrajectoryLog)> {
+    fn run(mut self) -> Result<(RunSummary, TrajectoryLog, Option<f64>)> {
         let spec = &self.spec;
         let (p, r, x, l, c) = (
             &spec.plant,
@@ -470,6 +515,10 @@ impl PreparedRun {
         let mut log = self.log;
         let method = self.integration;
         let se = &mut self.sensor;
+        let mut check = TrackingCheck {
+            bound: spec.checks.tracking_bound,
+            lost_at: None,
+        };
         if spec.two_rate {
             let s = match spec.law {
                 Law::CtSmc(law) => two_rate_run!(law, p, r, se, method, x, l, c, &mut log),
@@ -481,36 +530,47 @@ impl PreparedRun {
                     Err(ExoError::invalid("inner_loop", "needs a cascaded law"))
                 }
             };
-            return s.map(|s| (s, log));
+            let s = s?;
+            check.replay(&log, r);
+            return Ok((s, log, check.lost_at));
         }
         const C: usize = crate::control::CASCADE_STATES;
+        let mut tracked = Tracked {
+            log: &mut log,
+            check,
+        };
         let s = match (spec.continuous, spec.law) {
             (false, Law::PdGravity(law)) => {
-                sampled_run!(law, 0, p, r, se, method, x, l, c, &mut log)
+                sampled_run!(law, 0, p, r, se, method, x, l, c, &mut tracked)
             }
-            (false, Law::Pid(law)) => sampled_run!(law, 2, p, r, se, method, x, l, c, &mut log),
-            (false, Law::CtSmc(law)) => sampled_run!(law, C, p, r, se, method, x, l, c, &mut log),
+            (false, Law::Pid(law)) => sampled_run!(law, 2, p, r, se, method, x, l, c, &mut tracked),
+            (false, Law::CtSmc(law)) => {
+                sampled_run!(law, C, p, r, se, method, x, l, c, &mut tracked)
+            }
             (false, Law::CtSuperTwisting(law)) => {
-                sampled_run!(law, C, p, r, se, method, x, l, c, &mut log)
+                sampled_run!(law, C, p, r, se, method, x, l, c, &mut tracked)
             }
             (false, Law::Backstepping(law)) => {
-                sampled_run!(law, C, p, r, se, method, x, l, c, &mut log)
+                sampled_run!(law, C, p, r, se, method, x, l, c, &mut tracked)
             }
             (true, Law::PdGravity(law)) => {
-                continuous_run!(law, 0, 8, p, r, method, x, l, c, &mut log)
+                continuous_run!(law, 0, 8, p, r, method, x, l, c, &mut tracked)
             }
-            (true, Law::Pid(law)) => continuous_run!(law, 2, 10, p, r, method, x, l, c, &mut log),
+            (true, Law::Pid(law)) => {
+                continuous_run!(law, 2, 10, p, r, method, x, l, c, &mut tracked)
+            }
             (true, Law::CtSmc(law)) => {
-                continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut log)
+                continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut tracked)
             }
             (true, Law::CtSuperTwisting(law)) => {
-                continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut log)
+                continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut tracked)
             }
             (true, Law::Backstepping(law)) => {
-                continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut log)
+                continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut tracked)
             }
         };
-        s.map(|s| (s, log))
+        let lost_at = tracked.check.lost_at;
+        s.map(|s| (s, log, lost_at))
     }
 }
 

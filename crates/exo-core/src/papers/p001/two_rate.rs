@@ -59,7 +59,16 @@ impl<P: Plant<8, 2>, L: CascadeLaw> OdeSystem<10> for InnerLoop<'_, P, L> {
     }
 
     fn jacobian(&self, t: f64, z: &SVector<f64, 10>) -> SMatrix<f64, 10, 10> {
-        forward_difference_jacobian(|zp| self.rhs(t, zp), z, &self.rhs(t, z))
+        self.jacobian_from(t, z, &self.rhs(t, z))
+    }
+
+    fn jacobian_from(
+        &self,
+        t: f64,
+        z: &SVector<f64, 10>,
+        fz: &SVector<f64, 10>,
+    ) -> SMatrix<f64, 10, 10> {
+        forward_difference_jacobian(|zp| self.rhs(t, zp), z, fz)
     }
 }
 
