@@ -629,10 +629,19 @@ where
     let dt = config.dt;
     let mut z = z0;
     let mut summary = RunSummary::started();
+    // `k % log_every == 0` as a countdown: an integer division per step is a measurable
+    // share of a PD+G step (docs/assumptions.md V).
+    let mut until_log = 0;
     for k in 0..=counts.steps {
         // Time from the step index, not by accumulation, so that long runs do not drift.
         let t = config.t0 + k as f64 * dt;
-        if let Some((u, r)) = body.at(k, t, &z, k % config.log_every == 0, &mut summary) {
+        let log_now = until_log == 0;
+        until_log = if log_now {
+            config.log_every - 1
+        } else {
+            until_log - 1
+        };
+        if let Some((u, r)) = body.at(k, t, &z, log_now, &mut summary) {
             log.record(t, &z, &u, &r);
             summary.rows += 1;
         }
@@ -662,6 +671,9 @@ struct Sampled<'a, P, C, R, S, I, const NY: usize, const NU: usize> {
     integrator: &'a mut I,
     u_limit: &'a SVector<f64, NU>,
     steps_per_control: usize,
+    /// Steps to the next control sample (`k % steps_per_control` as a countdown; `at` is
+    /// called for every `k` in order).
+    until_control: usize,
     u: SVector<f64, NU>,
 }
 
@@ -685,7 +697,13 @@ where
         log_now: bool,
         summary: &mut RunSummary,
     ) -> Option<(SVector<f64, NU>, R::Sample)> {
-        let control_now = k % self.steps_per_control == 0;
+        debug_assert_eq!(self.until_control == 0, k % self.steps_per_control == 0);
+        let control_now = self.until_control == 0;
+        self.until_control = if control_now {
+            self.steps_per_control - 1
+        } else {
+            self.until_control - 1
+        };
         if !(control_now || log_now) {
             return None;
         }
@@ -804,6 +822,7 @@ where
         integrator,
         u_limit,
         steps_per_control: counts.steps_per_control,
+        until_control: 0,
         u: SVector::<f64, NU>::zeros(),
     };
     run_loop(&mut body, *x0, counts, config, log)
