@@ -70,6 +70,7 @@ impl CascadeLaw for BacksteppingSuperTwisting {
 
     /// Eq. (41)-(43), the super-twisting motor loop; its state is the integral of
     /// `|s|^(1/2) sign(s)`.
+    #[inline(always)]
     fn inner(
         &self,
         y: &SeaLegState,

@@ -55,6 +55,7 @@ pub fn reference_jets(r: &JointTrajectory<2>) -> (Pair, Pair, Pair) {
 }
 
 /// `q_m^des = q_e + K^-1 u` (eq. (25), (35)) with its first two derivatives.
+#[inline(always)]
 pub fn motor_reference(model: &SeaLeg, q: &Pair, u: &Pair) -> Pair {
     let k = &model.params().k;
     [0, 1].map(|i| q[i] + u[i] * (1.0 / k[i]))
@@ -210,7 +211,7 @@ pub trait CascadeLaw {
 /// The continuous-time law on its full state `xc = [own (2), realisation (8)]`: outer stage,
 /// realisation of `q_m^des'`, `q_m^des''`, inner stage. Returns the saturated torque and the
 /// rates of `xc`.
-#[inline]
+#[inline(always)]
 pub fn evaluate_cascade<L: CascadeLaw>(
     law: &L,
     y: &SeaLegState,
@@ -408,7 +409,7 @@ macro_rules! model_based_law {
                 $crate::control::cascade::consistent_cascade_start(self, y, xc, r)
             }
 
-            #[inline]
+            #[inline(always)]
             fn evaluate(
                 &self,
                 _t: f64,
@@ -441,6 +442,7 @@ pub(crate) use cascade_law_limits;
 /// `CascadeLaw::inner` of the computed-torque laws: the motor loop of eq. (26), stateless.
 macro_rules! computed_torque_inner {
     () => {
+        #[inline(always)]
         fn inner(
             &self,
             y: &SeaLegState,
@@ -465,6 +467,7 @@ pub(crate) use computed_torque_inner;
 /// its `motor_reference(y, r)` and a zero rate.
 macro_rules! stateless_outer {
     () => {
+        #[inline(always)]
         fn outer(
             &self,
             y: &SeaLegState,

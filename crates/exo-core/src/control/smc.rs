@@ -245,6 +245,7 @@ impl CtSuperTwisting {
 }
 
 impl CascadeLaw for CtSuperTwisting {
+    #[inline(always)]
     fn outer(
         &self,
         y: &SeaLegState,

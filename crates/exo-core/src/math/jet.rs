@@ -124,7 +124,9 @@ impl<const L: usize> Real for Jet<L> {
     fn value(self) -> f64 {
         self.d.first().copied().unwrap_or(0.0)
     }
-    /// `s' = c u'`, `c' = -s u'`, expanded by Leibniz' rule to every order.
+    /// `s' = c u'`, `c' = -s u'`, expanded by Leibniz' rule to every order. Always inlined:
+    /// the caller's other `sin`/`cos` of the same value are then computed once.
+    #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
         let mut s = [0.0; L];
         let mut c = [0.0; L];
