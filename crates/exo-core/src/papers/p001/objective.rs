@@ -441,6 +441,7 @@ impl<const NZ: usize> Recorder<NZ, 2, JointTrajectory<2>> for OnlineCost {
 
     #[inline]
     fn record(&mut self, _t: f64, z: &SVector<f64, NZ>, u: &Vector2<f64>, r: &JointTrajectory<2>) {
+        const { assert!(NZ >= 4, "a scored state holds q_e and q_e' first") };
         let row = self.row;
         self.row += 1;
         if row < self.first {
