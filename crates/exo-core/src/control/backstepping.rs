@@ -50,6 +50,7 @@ impl BacksteppingSuperTwisting {
     pub const DEFAULT_REALISATION: MotorReference = MotorReference::Analytic;
 
     /// The backstepping virtual motor reference (35) with two derivatives.
+    #[inline(always)]
     pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
         let g = &self.gains;
         let (q, qd) = link_jets(&self.model, y);
@@ -69,6 +70,7 @@ impl CascadeLaw for BacksteppingSuperTwisting {
 
     /// Eq. (41)-(43), the super-twisting motor loop; its state is the integral of
     /// `|s|^(1/2) sign(s)`.
+    #[inline(always)]
     fn inner(
         &self,
         y: &SeaLegState,

@@ -28,6 +28,7 @@ pub type Pair = [J3; 2];
 
 /// The link state as jets: `q = [q, q', q'']`, `qd = [q', q'', q''']`, with `q''` and `q'''`
 /// predicted by `model` from the measured state.
+#[inline(always)]
 pub fn link_jets(model: &SeaLeg, y: &SeaLegState) -> (Pair, Pair) {
     let (q, qd, qm, qdm) = split(y);
     let qdd = model.link_acceleration_of([q[0], q[1]], [qd[0], qd[1]], [qm[0], qm[1]]);
@@ -54,6 +55,7 @@ pub fn reference_jets(r: &JointTrajectory<2>) -> (Pair, Pair, Pair) {
 }
 
 /// `q_m^des = q_e + K^-1 u` (eq. (25), (35)) with its first two derivatives.
+#[inline(always)]
 pub fn motor_reference(model: &SeaLeg, q: &Pair, u: &Pair) -> Pair {
     let k = &model.params().k;
     [0, 1].map(|i| q[i] + u[i] * (1.0 / k[i]))
@@ -119,6 +121,7 @@ impl<const N: usize> MotorLoopGains<N> {
 
 /// Eq. (26): `tau = J q_m^des'' - K_v (q_m' - q_m^des') - K_p (q_m - q_m^des) + B q_m' +
 /// K (q_m - q_e)`, which turns the motor error dynamics into `J e'' + K_v e' + K_p e = 0`.
+#[inline(always)]
 pub fn computed_torque_motor_loop(
     model: &SeaLeg,
     gains: &MotorLoopGains,
@@ -208,7 +211,7 @@ pub trait CascadeLaw {
 /// The continuous-time law on its full state `xc = [own (2), realisation (8)]`: outer stage,
 /// realisation of `q_m^des'`, `q_m^des''`, inner stage. Returns the saturated torque and the
 /// rates of `xc`.
-#[inline]
+#[inline(always)]
 pub fn evaluate_cascade<L: CascadeLaw>(
     law: &L,
     y: &SeaLegState,
@@ -406,7 +409,7 @@ macro_rules! model_based_law {
                 $crate::control::cascade::consistent_cascade_start(self, y, xc, r)
             }
 
-            #[inline]
+            #[inline(always)]
             fn evaluate(
                 &self,
                 _t: f64,
@@ -439,6 +442,7 @@ pub(crate) use cascade_law_limits;
 /// `CascadeLaw::inner` of the computed-torque laws: the motor loop of eq. (26), stateless.
 macro_rules! computed_torque_inner {
     () => {
+        #[inline(always)]
         fn inner(
             &self,
             y: &SeaLegState,
@@ -463,6 +467,7 @@ pub(crate) use computed_torque_inner;
 /// its `motor_reference(y, r)` and a zero rate.
 macro_rules! stateless_outer {
     () => {
+        #[inline(always)]
         fn outer(
             &self,
             y: &SeaLegState,

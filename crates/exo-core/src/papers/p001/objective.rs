@@ -8,7 +8,7 @@
 //! penalty, weighted by `W4 = 1e4`, is the soft constraint that keeps them within 50 N m.
 //! Each evaluation simulates one settling gait cycle, then scores the next one.
 
-use nalgebra::Vector2;
+use nalgebra::{SVector, Vector2};
 
 use super::laws::{Law, LawKind};
 use crate::control::{
@@ -16,10 +16,10 @@ use crate::control::{
     CtSuperTwistingGains, PdGravity, PdGravityGains, Pid, PidGains,
 };
 use crate::error::{ensure_finite, ensure_non_negative, ensure_positive, ExoError, Result};
-use crate::metrics::{jerk_index, mse, Column};
+use crate::metrics::{jerk_index, mse, Column, JerkIndex, MeanSquare};
 use crate::model::SeaLeg;
-use crate::reference::FourierReference;
-use crate::sim::{RunStatus, SimConfig, TrajectoryLog};
+use crate::reference::{FourierReference, JointTrajectory};
+use crate::sim::{Recorder, RunStatus, SimConfig};
 
 /// The weights of eq. (52).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -345,20 +345,22 @@ impl GainProblem {
         self.cost_of(&law).unwrap_or(f64::INFINITY)
     }
 
-    /// The cost of a built law.
+    /// The cost of a built law: the run scored as it goes ([`OnlineCost`]), the same
+    /// numbers as from its log.
     pub fn cost_of<L: TunableLaw>(&self, law: &L) -> Result<f64> {
         let config = self.config();
-        let counts = config.counts()?;
+        config.counts()?;
         let law = law.clone().into_law();
-        let width = if self.continuous { 8 + law.states() } else { 8 };
-        let mut log = TrajectoryLog::try_new(counts.rows, width, 2, 10)?;
+        let sample = self.dt * config.log_every as f64;
+        let first = (self.settle / sample).round() as usize;
+        let mut online = OnlineCost::new(first, sample, self.tau_limit)?;
         let status = law.run_unsaturated(
             &self.plant,
             &self.reference,
             &config,
             self.continuous,
             self.jacobian_every.max(1),
-            &mut log,
+            &mut online,
         )?;
         if let RunStatus::Diverged { t } = status {
             // Finite, and larger the earlier the run blew up, so that a swarm started among
@@ -366,29 +368,91 @@ impl GainProblem {
             let horizon = self.settle + self.window;
             return Ok(DIVERGED_COST * (2.0 - (t / horizon).clamp(0.0, 1.0)));
         }
-        let sample = self.dt * config.log_every as f64;
-        let first = (self.settle / sample).round() as usize;
-        let rows = log.rows().saturating_sub(first);
-        if rows < 5 {
+        if online.rows() < 5 {
             return Err(ExoError::invalid("window", "too short for the metrics"));
         }
-        let mut joints = [[Column::new(&log.x, width, 0, first, rows)?; 4]; 2];
-        for (j, columns) in joints.iter_mut().enumerate() {
-            *columns = [
-                Column::new(&log.x, width, j, first, rows)?,
-                Column::new(&log.x, width, 2 + j, first, rows)?,
-                Column::new(&log.r, 10, j, first, rows)?,
-                Column::new(&log.r, 10, 2 + j, first, rows)?,
-            ];
+        combine(&self.weights, &self.normalization, 2, online.excess, |j| {
+            Ok([
+                online.position[j].mean(),
+                online.velocity[j].mean(),
+                online.jerk[j].finish()?,
+            ])
+        })
+    }
+}
+
+/// Eq. (52)'s terms of a tuning run accumulated row by row from the first scored row on (the
+/// row `first` of the log at one sample per `sample` s): per joint the position and velocity
+/// MSE against the reference ([`MeanSquare`]) and the jerk index of the link angle
+/// ([`JerkIndex`]), and the largest torque excess over `tau_limit`, in the order the log's
+/// columns would be read, so the cost is the one the log gives, bit for bit, without storing
+/// the run (about 2 MB per PD+G evaluation) or sampling the reference's higher derivatives.
+#[derive(Debug, Clone)]
+pub struct OnlineCost {
+    first: usize,
+    row: usize,
+    tau_limit: f64,
+    fresh_jerk: JerkIndex,
+    /// Position MSE per joint.
+    pub position: [MeanSquare; 2],
+    /// Velocity MSE per joint.
+    pub velocity: [MeanSquare; 2],
+    /// Jerk index per joint.
+    pub jerk: [JerkIndex; 2],
+    /// The largest `|tau| - tau_limit` over both joints (0 if never above).
+    pub excess: f64,
+}
+
+impl OnlineCost {
+    /// Scores the rows from `first` on, sampled every `sample` s (> 0).
+    pub fn new(first: usize, sample: f64, tau_limit: f64) -> Result<Self> {
+        let fresh_jerk = JerkIndex::new(sample)?;
+        Ok(Self {
+            first,
+            row: 0,
+            tau_limit,
+            fresh_jerk,
+            position: [MeanSquare::default(); 2],
+            velocity: [MeanSquare::default(); 2],
+            jerk: [fresh_jerk; 2],
+            excess: 0.0,
+        })
+    }
+
+    /// Rows scored so far.
+    pub fn rows(&self) -> usize {
+        self.position[0].len()
+    }
+}
+
+impl<const NZ: usize> Recorder<NZ, 2, JointTrajectory<2>> for OnlineCost {
+    fn begin(&mut self) {
+        *self = Self {
+            row: 0,
+            position: [MeanSquare::default(); 2],
+            velocity: [MeanSquare::default(); 2],
+            jerk: [self.fresh_jerk; 2],
+            excess: 0.0,
+            ..*self
+        };
+    }
+
+    #[inline]
+    fn record(&mut self, _t: f64, z: &SVector<f64, NZ>, u: &Vector2<f64>, r: &JointTrajectory<2>) {
+        const { assert!(NZ >= 4, "a scored state holds q_e and q_e' first") };
+        let row = self.row;
+        self.row += 1;
+        if row < self.first {
+            return;
         }
-        window_cost(
-            &self.weights,
-            &self.normalization,
-            self.tau_limit,
-            sample,
-            &joints,
-            &log.u[first * 2..],
-        )
+        for j in 0..2 {
+            self.position[j].push(r.q[j] - z[j]);
+            self.velocity[j].push(r.qd[j] - z[2 + j]);
+            self.jerk[j].push(z[j]);
+        }
+        for v in u.iter() {
+            self.excess = f64::max(self.excess, (v.abs() - self.tau_limit).max(0.0));
+        }
     }
 }
 
@@ -396,8 +460,9 @@ impl GainProblem {
 /// q_ref']` of joint `j` sampled every `sample` seconds, `u` every commanded torque of the
 /// window (any layout). The three error terms are normalised (`normalization`) per joint and
 /// averaged over the joints (paper 001 has two: the factor `1/2`), `P_tau` is the largest
-/// excess of `|u|` over `tau_limit`. The swarm's [`GainProblem::cost_of`] and
-/// `exoctl.tune.paper001_cost` (any plant's run) both score with it.
+/// excess of `|u|` over `tau_limit`: what `exoctl.tune.paper001_cost` scores any plant's run
+/// with. The swarm's [`GainProblem::cost_of`] scores as its run goes ([`OnlineCost`]); both
+/// end in the same combination of the terms.
 pub fn window_cost(
     weights: &CostWeights,
     normalization: &Normalization,
@@ -412,18 +477,36 @@ pub fn window_cost(
     weights.validate()?;
     normalization.validate()?;
     ensure_positive("tau_limit", tau_limit)?;
-    let n = normalization;
-    let share = 1.0 / joints.len() as f64;
-    let mut terms = [0.0; 3];
-    for [q, qd, qr, qdr] in joints {
-        terms[0] += share * Normalization::scale(mse(qr, q)?, n.mse_pos);
-        terms[1] += share * Normalization::scale(mse(qdr, qd)?, n.mse_vel);
-        terms[2] += share * Normalization::scale(jerk_index(sample, q)?, n.jerk);
-    }
     let excess = u
         .iter()
         .map(|u| (u.abs() - tau_limit).max(0.0))
         .fold(0.0, f64::max);
+    combine(weights, normalization, joints.len(), excess, |j| {
+        let [q, qd, qr, qdr] = &joints[j];
+        Ok([mse(qr, q)?, mse(qdr, qd)?, jerk_index(sample, q)?])
+    })
+}
+
+/// Eq. (52) from each joint's `[MSEp, MSEv, JI]` (`measure(j)`, `j < joints`) and the torque
+/// excess `P_tau`: the error terms normalised and averaged over the joints (`1/2` each on the
+/// leg), weighted, plus `W4 P_tau`. Its one home: the swarm's online score and
+/// [`window_cost`] both end here.
+fn combine(
+    weights: &CostWeights,
+    normalization: &Normalization,
+    joints: usize,
+    excess: f64,
+    mut measure: impl FnMut(usize) -> Result<[f64; 3]>,
+) -> Result<f64> {
+    let n = normalization;
+    let share = 1.0 / joints as f64;
+    let mut terms = [0.0; 3];
+    for j in 0..joints {
+        let [position, velocity, jerk] = measure(j)?;
+        terms[0] += share * Normalization::scale(position, n.mse_pos);
+        terms[1] += share * Normalization::scale(velocity, n.mse_vel);
+        terms[2] += share * Normalization::scale(jerk, n.jerk);
+    }
     let w = weights;
     Ok(w.mse_pos * terms[0] + w.mse_vel * terms[1] + w.jerk * terms[2] + w.torque * excess)
 }
