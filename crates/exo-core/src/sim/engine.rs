@@ -549,7 +549,7 @@ pub(crate) fn check_start<const NX: usize, const NU: usize>(
 }
 
 /// Where a run's rows go: a [`TrajectoryLog`], or a reduction computed as the run goes (paper
-/// 001's tuning objective, eq. (52), scores a run without storing it). [`run_loop`] calls
+/// 001's tuning objective, eq. (52), scores a run without storing it). `run_loop` calls
 /// [`Recorder::begin`] once, then [`Recorder::record`] for every row it would log, in order.
 /// Must not allocate.
 pub trait Recorder<const NZ: usize, const NU: usize, R> {
