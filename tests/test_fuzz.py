@@ -109,9 +109,10 @@ def _targets() -> dict[str, tuple[Callable[..., Any], dict[str, Any]]]:
     def allocator(horizon: Any, demand: Any, **kw: Any) -> Any:
         alloc = exoctl.allocation.MpcAllocator(horizon=horizon, **kw)
         h = alloc.horizon
-        return alloc.step(
-            np.full(h, demand), np.ones((2, h)), activation=[0.1, 0.0], fatigue=[0.9, 1.0]
-        )
+        # A scalar demand is spread over the horizon; anything else goes to exoctl as drawn,
+        # which must refuse it by name (NumPy's own broadcasting error would name nothing).
+        plan = np.full(h, demand) if isinstance(demand, (int, float)) else demand
+        return alloc.step(plan, np.ones((2, h)), activation=[0.1, 0.0], fatigue=[0.9, 1.0])
 
     def nn_ilc(**kw: Any) -> Any:
         return hybrid.NnIlc(timing=short, **kw).params()
@@ -236,7 +237,7 @@ def _targets() -> dict[str, tuple[Callable[..., Any], dict[str, Any]]]:
             dict(
                 horizon=count(1, 30),
                 demand=real(-50.0, 50.0),
-                solver=st.sampled_from(["clarabel", "gradient", "cvx"]),
+                solver=st.sampled_from(["clarabel", "interior", "gradient", "cvx"]),
             ),
         ),
         "NnIlc": (
