@@ -3,13 +3,17 @@ and why the paper's stochastic-variance claim is benchmark-only."""
 
 from __future__ import annotations
 
+import warnings
 from concurrent.futures import ThreadPoolExecutor
+from typing import Any
 
 import numpy as np
 import pytest
 
-from exoctl import tune
-from exoctl.controllers import BacksteppingSuperTwisting, CtSmc, PdGravity
+import exoctl
+import exoctl.data
+from exoctl import metrics, tune
+from exoctl.controllers import ArmPdGravity, BacksteppingSuperTwisting, CtSmc, PdGravity
 
 # A box where PD+G is mostly stable (Table 4's hip Kd 0.88 is already unstable, A7), so the
 # costs compared are finite.
@@ -161,10 +165,8 @@ def test_swarm_defaults_have_one_home_the_papers_values() -> None:
 # Paper 001's objective, eq. (52), on any plant's run (tune.paper001_cost).
 
 
-def _eq52_by_hand(run, t_from: float) -> float:  # type: ignore[no-untyped-def]
+def _eq52_by_hand(run: Any, t_from: float) -> float:
     """Eq. (52) written out in NumPy (the jerk index is exoctl.metrics', eq. (51))."""
-    from exoctl import metrics
-
     keep = run.t >= t_from - 1e-9
     q, qd = np.atleast_2d(run.q.T).T[keep], np.atleast_2d(run.qd.T).T[keep]
     qr, qdr = np.atleast_2d(run.q_ref.T).T[keep], np.atleast_2d(run.qd_ref.T).T[keep]
@@ -187,8 +189,6 @@ def _eq52_by_hand(run, t_from: float) -> float:  # type: ignore[no-untyped-def]
 
 
 def test_paper001_cost_of_a_leg_run_is_the_swarms_cost() -> None:
-    import exoctl
-
     gains = np.array([209.4915, 8.9701, 0.3, 0.0])  # (kp hip, kp knee, kd hip, kd knee)
     swarm_cost = tune.problem(PdGravity).evaluate(gains[None, :])[0]
     # The swarm's run: one settling cycle and one scored, 1 ms, unsaturated, no motor damping.
@@ -203,9 +203,7 @@ def test_paper001_cost_of_a_leg_run_is_the_swarms_cost() -> None:
     assert tune.paper001_cost(run, t_from=6.2) == pytest.approx(_eq52_by_hand(run, 6.2), rel=1e-9)
 
 
-def _three_joint_arm():  # type: ignore[no-untyped-def]
-    import exoctl
-
+def _three_joint_arm() -> exoctl.SerialArm:
     links = [
         {
             "a": a,
@@ -220,11 +218,22 @@ def _three_joint_arm():  # type: ignore[no-untyped-def]
     return exoctl.SerialArm.from_dh(links, gravity=(0.0, 0.0, -9.81), tool=(0.2, 0.0, 0.0))
 
 
-def test_paper001_cost_on_an_arm_and_a_chain_averages_over_their_joints() -> None:
-    import exoctl
-    import exoctl.data
-    from exoctl.controllers import ArmPdGravity
+KNEE_SWING = {"period": 2.0, "offset": [-0.6], "sin": [[0.4]]}
 
+
+def _knee_chain(stiffness: float = 300.0, torque_limit: float = 1e6) -> exoctl.SeaChain:
+    """The shipped knee exoskeleton behind a spring, with a limit above any torque scored."""
+    knee = exoctl.SerialArm.from_urdf(exoctl.data.knee_exo_urdf(), base="thigh_cuff", tip="foot")
+    return exoctl.SeaChain(
+        knee,
+        stiffness=stiffness,
+        motor_inertia=0.02,
+        motor_damping=1.0,
+        torque_limit=torque_limit,
+    )
+
+
+def test_paper001_cost_on_an_arm_and_a_chain_averages_over_their_joints() -> None:
     arm = _three_joint_arm()
     swing = {"period": 2.0, "offset": [0.2, -0.3, 0.5], "sin": 0.2}
     run = exoctl.simulate(
@@ -232,13 +241,9 @@ def test_paper001_cost_on_an_arm_and_a_chain_averages_over_their_joints() -> Non
     )
     assert run.status == "completed" and run.q.shape[1] == 3
     assert tune.paper001_cost(run, t_from=1.0) == pytest.approx(_eq52_by_hand(run, 1.0), rel=1e-9)
-    knee = exoctl.SerialArm.from_urdf(exoctl.data.knee_exo_urdf(), base="thigh_cuff", tip="foot")
-    sea = exoctl.SeaChain(
-        knee, stiffness=300.0, motor_inertia=0.02, motor_damping=1.0, torque_limit=1e6
-    )
-    knee_swing = {"period": 2.0, "offset": [-0.6], "sin": [[0.4]]}
+    sea = _knee_chain()
     law = exoctl.ChainLaw.pd_gravity(sea, kp=200.0, kd=5.0, motor_damping=3.0)
-    chain_run = exoctl.simulate(sea, law, knee_swing, duration=4.0)
+    chain_run = exoctl.simulate(sea, law, KNEE_SWING, duration=4.0)
     cost = tune.paper001_cost(chain_run, t_from=2.0)
     assert cost == pytest.approx(_eq52_by_hand(chain_run, 2.0), rel=1e-9)
     # The torque penalty: the same run scored against a 5 N m limit pays W4 per N m over it.
@@ -250,22 +255,13 @@ def test_paper001_cost_on_an_arm_and_a_chain_averages_over_their_joints() -> Non
 
 
 def test_minimize_tunes_a_chain_on_paper001_cost() -> None:
-    import warnings
-
-    import exoctl
-    import exoctl.data
-
-    knee = exoctl.SerialArm.from_urdf(exoctl.data.knee_exo_urdf(), base="thigh_cuff", tip="foot")
-    sea = exoctl.SeaChain(
-        knee, stiffness=300.0, motor_inertia=0.02, motor_damping=1.0, torque_limit=1e6
-    )
-    swing = {"period": 2.0, "offset": [-0.6], "sin": [[0.4]]}
+    sea = _knee_chain()
 
     def cost(x: np.ndarray) -> float:
         law = exoctl.ChainLaw.pd_gravity(sea, kp=x[0], kd=x[1], motor_damping=x[2])
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # failed runs are scored, not reported
-            run = exoctl.simulate(sea, law, swing, duration=4.0, log_every=2)
+            run = exoctl.simulate(sea, law, KNEE_SWING, duration=4.0, log_every=2)
         return tune.paper001_cost(run, t_from=2.0, horizon=4.0)
 
     start = cost(np.array([100.0, 2.0, 1.0]))
@@ -277,20 +273,11 @@ def test_minimize_tunes_a_chain_on_paper001_cost() -> None:
 
 
 def test_paper001_cost_of_a_diverged_run_and_bad_input() -> None:
-    import warnings
-
-    import exoctl
-    import exoctl.data
-
-    knee = exoctl.SerialArm.from_urdf(exoctl.data.knee_exo_urdf(), base="thigh_cuff", tip="foot")
-    stiff = exoctl.SeaChain(
-        knee, stiffness=3e5, motor_inertia=0.02, motor_damping=1.0, torque_limit=1e12
-    )
-    swing = {"period": 2.0, "offset": [-0.6], "sin": [[0.4]]}
+    stiff = _knee_chain(stiffness=3e5, torque_limit=1e12)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         run = exoctl.simulate(
-            stiff, exoctl.ChainLaw.pd_gravity(stiff, kp=1e5, kd=1e3), swing, duration=4.0
+            stiff, exoctl.ChainLaw.pd_gravity(stiff, kp=1e5, kd=1e3), KNEE_SWING, duration=4.0
         )
     assert run.status == "diverged" and run.status_at is not None
     want = tune.DIVERGED_COST * (2.0 - run.status_at / 4.0)
