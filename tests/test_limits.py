@@ -203,6 +203,35 @@ def test_run_checks_are_settable():
             exoctl.simulate(LEG, PdGravity.paper(), REF, 0.1, checks=bad)
 
 
+@pytest.mark.parametrize(
+    "mode",
+    [
+        {},
+        {"log_every": 3},
+        {"continuous": True, "control_period": None},
+        {"inner_loop": "continuous"},
+    ],
+    ids=["sampled", "log_every", "continuous", "two_rate"],
+)
+@pytest.mark.parametrize("kind", ["angle", "velocity"])
+def test_left_envelope_is_flagged_at_the_first_logged_row_beyond_its_bound(mode, kind):
+    """The envelope is checked on every logged row (as the rows are recorded, or over the log
+    of a two-rate run): the flag's time is the first row whose plant angle (q_e, q_m) or
+    velocity (q_e', q_m') exceeds the bound, computed here from the log."""
+    law = CtSmc.paper() if mode else PdGravity.paper()
+    run = dict(plant=LEG, controller=law, reference=REF, duration=1.0, dt=1e-3, **mode)
+    free = exoctl.simulate(**run, checks={"tracking_bound": float("inf")})
+    cols = [0, 1, 4, 5] if kind == "angle" else [2, 3, 6, 7]
+    peak = np.abs(free.x[:, cols]).max(axis=1)
+    bound = float(np.quantile(peak, 0.5))  # crossed mid-run
+    first = free.t[np.argmax(peak > bound)]
+    key = "max_angle" if kind == "angle" else "max_velocity"
+    with pytest.warns(exoctl.RunStatusWarning, match="left_envelope"):
+        res = exoctl.simulate(**run, checks={"tracking_bound": float("inf"), key: bound})
+    assert res.events["left_envelope"] == first
+    np.testing.assert_array_equal(res.x, free.x)
+
+
 def test_pso_with_a_nan_objective_is_an_error_and_never_leaves_the_box():
     with pytest.raises(ValueError, match="objective.*no finite cost"):
         exoctl.tune.pso(

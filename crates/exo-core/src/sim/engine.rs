@@ -225,12 +225,29 @@ impl TrajectoryLog {
         u: &SVector<f64, NU>,
         r: &S,
     ) {
-        self.t.push(t);
-        self.x.extend_from_slice(x.as_slice());
-        self.u.extend_from_slice(u.as_slice());
+        self.append_states(t, x, u);
         if self.nr > 0 {
             r.append_row(&mut self.r);
         }
+    }
+
+    /// A row without its reference sample, for a log built with `nr = 0` (debug-checked): a
+    /// recorder that calls this instead of [`Recorder::record`] lets the compiler drop the
+    /// arithmetic of the reference's unlogged fields (docs/assumptions.md Y).
+    #[inline]
+    pub(crate) fn append_states<const NX: usize, const NU: usize>(
+        &mut self,
+        t: f64,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) {
+        debug_assert_eq!(
+            self.nr, 0,
+            "append_states on a log that records the reference"
+        );
+        self.t.push(t);
+        self.x.extend_from_slice(x.as_slice());
+        self.u.extend_from_slice(u.as_slice());
     }
 
     /// True when the log's widths fit a run (`nr` is either the reference's width or 0, for a
@@ -349,6 +366,19 @@ impl Default for RunChecks {
 }
 
 impl RunChecks {
+    /// True when a logged state row is outside the envelope: an `angles` column beyond
+    /// `max_angle` or a `velocities` column beyond `max_velocity` in magnitude (NaN is not
+    /// beyond: a non-finite state is divergence). The one envelope rule, for a finished log
+    /// ([`RunSummary::check_log`]) and for rows checked as they are recorded.
+    #[inline]
+    pub fn outside_envelope(&self, row: &[f64], angles: &[usize], velocities: &[usize]) -> bool {
+        let beyond = |cols: &[usize], bound: f64| {
+            cols.iter()
+                .any(|c| row.get(*c).is_some_and(|v| v.abs() > bound))
+        };
+        beyond(angles, self.max_angle) || beyond(velocities, self.max_velocity)
+    }
+
     /// Checks the settings: the share in `[0, 1]`, the bounds positive (infinity disables a
     /// check).
     pub fn validate(&self) -> Result<()> {
@@ -443,20 +473,25 @@ impl RunSummary {
         limit: &[f64],
         checks: &RunChecks,
     ) {
-        let (nx, nu, _) = log.widths();
+        let (nx, _, _) = log.widths();
         if nx > 0 {
-            let beyond = |row: &[f64], cols: &[usize], bound: f64| {
-                cols.iter()
-                    .any(|c| row.get(*c).is_some_and(|v| v.abs() > bound))
-            };
-            let outside = log.x.chunks_exact(nx).zip(&log.t).find(|(row, _)| {
-                beyond(row, angles, checks.max_angle)
-                    || beyond(row, velocities, checks.max_velocity)
-            });
+            let outside = log
+                .x
+                .chunks_exact(nx)
+                .zip(&log.t)
+                .find(|(row, _)| checks.outside_envelope(row, angles, velocities));
             if let Some((_, t)) = outside {
                 self.flag(RunStatus::LeftEnvelope { t: *t });
             }
         }
+        self.check_saturation(log, limit, checks);
+    }
+
+    /// The saturation check of [`Self::check_log`] alone (for a run whose envelope was checked
+    /// as its rows were recorded): torque at its limit in more than `saturation_share` of the
+    /// control samples flags `saturated` at the first logged row at the limit.
+    pub fn check_saturation(&mut self, log: &TrajectoryLog, limit: &[f64], checks: &RunChecks) {
+        let (_, nu, _) = log.widths();
         let share = self.saturated_samples as f64 / self.control_samples.max(1) as f64;
         if nu > 0 && share > checks.saturation_share {
             let first = log

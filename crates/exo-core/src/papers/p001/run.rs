@@ -383,44 +383,65 @@ macro_rules! continuous_run {
     }};
 }
 
-/// The checks beyond divergence on a SEA-leg run's log: link and motor angles and velocities
-/// inside the envelope, the torque at its limit for at most the settable share of the control
-/// samples, and the tracking check's verdict ([`Tracked`]).
+/// The plant's angle and velocity columns of a SEA-leg log row (`[q_e, q_e', q_m, q_m']`
+/// first, the law's states after).
+const ANGLES: [usize; 4] = [0, 1, 4, 5];
+const VELOCITIES: [usize; 4] = [2, 3, 6, 7];
+
+/// The checks beyond divergence on a SEA-leg run: the row checks' verdicts ([`RowChecks`]) and
+/// the torque at its limit for at most the settable share of the control samples.
 fn assess(
     summary: &mut RunSummary,
     log: &TrajectoryLog,
     limit: &Vector2<f64>,
-    lost_at: Option<f64>,
+    rows: &RowChecks,
     checks: &RunChecks,
 ) {
-    summary.check_log(log, &[0, 1, 4, 5], &[2, 3, 6, 7], limit.as_slice(), checks);
-    if let Some(t) = lost_at {
+    if let Some(t) = rows.left_at {
+        summary.flag(RunStatus::LeftEnvelope { t });
+    }
+    summary.check_saturation(log, limit.as_slice(), checks);
+    if let Some(t) = rows.lost_at {
         summary.flag(RunStatus::LostTracking { t });
     }
 }
 
-/// The tracking check of a SEA-leg run: the first logged time at which a link angle is further
-/// than `bound` from the reference (or the error is NaN).
+/// The checks of each logged row of a SEA-leg run: the first logged time at which a link angle
+/// is further than `tracking_bound` from the reference (or the error is NaN), and the first at
+/// which the plant's angles or velocities leave the envelope (`RunChecks::outside_envelope`).
+/// Made as the rows are recorded ([`Tracked`]; measured: the pass over the finished log cost
+/// about 3 % of a PD+G run, docs/assumptions.md Y).
 #[derive(Debug, Clone, Copy)]
-struct TrackingCheck {
-    bound: f64,
+struct RowChecks {
+    checks: RunChecks,
     lost_at: Option<f64>,
+    left_at: Option<f64>,
 }
 
-impl TrackingCheck {
-    /// The check at one row: reference angles `q_ref`, state `z` (link angles first).
-    #[inline]
-    fn observe(&mut self, t: f64, q_ref: &Vector2<f64>, z: &[f64]) {
-        if self.lost_at.is_some() {
-            return;
-        }
-        let e = (0..2).map(|j| (q_ref[j] - z[j]).abs()).fold(0.0, f64::max);
-        if e.is_nan() || e > self.bound {
-            self.lost_at = Some(t);
+impl RowChecks {
+    fn new(checks: RunChecks) -> Self {
+        Self {
+            checks,
+            lost_at: None,
+            left_at: None,
         }
     }
 
-    /// The check over a finished log, each row's reference sampled again (the two-rate loop,
+    /// The checks at one row: reference angles `q_ref`, state `z` (link angles first).
+    #[inline]
+    fn observe(&mut self, t: f64, q_ref: &Vector2<f64>, z: &[f64]) {
+        if self.lost_at.is_none() {
+            let e = (0..2).map(|j| (q_ref[j] - z[j]).abs()).fold(0.0, f64::max);
+            if e.is_nan() || e > self.checks.tracking_bound {
+                self.lost_at = Some(t);
+            }
+        }
+        if self.left_at.is_none() && self.checks.outside_envelope(z, &ANGLES, &VELOCITIES) {
+            self.left_at = Some(t);
+        }
+    }
+
+    /// The checks over a finished log, each row's reference sampled again (the two-rate loop,
     /// whose rows [`Tracked`] does not see).
     fn replay(&mut self, log: &TrajectoryLog, reference: &JointReference<2>) {
         let width = log.widths().0;
@@ -430,25 +451,27 @@ impl TrackingCheck {
     }
 }
 
-/// A SEA-leg run's log with its tracking check made as the rows are logged, from the reference
-/// sample the loop computed for the row (measured: sampling the reference again for every
-/// row afterwards cost about a tenth of a PD+G run, docs/assumptions.md V).
+/// A SEA-leg run's log (which does not record the reference) with its row checks made as the
+/// rows are logged, from the reference sample the loop computed for the row (measured:
+/// sampling the reference again for every row afterwards cost about a tenth of a PD+G run,
+/// docs/assumptions.md V). Only `r.q` is read, so the compiler drops the arithmetic of the
+/// reference's higher derivatives where the law does not read them either (Y).
 struct Tracked<'a> {
     log: &'a mut TrajectoryLog,
-    check: TrackingCheck,
+    checks: RowChecks,
 }
 
 impl<const NZ: usize> Recorder<NZ, 2, JointTrajectory<2>> for Tracked<'_> {
     #[inline]
     fn begin(&mut self) {
         Recorder::<NZ, 2, JointTrajectory<2>>::begin(&mut *self.log);
-        self.check.lost_at = None;
+        self.checks = RowChecks::new(self.checks.checks);
     }
 
     #[inline]
     fn record(&mut self, t: f64, z: &SVector<f64, NZ>, u: &Vector2<f64>, r: &JointTrajectory<2>) {
-        self.log.record(t, z, u, r);
-        self.check.observe(t, &r.q, z.as_slice());
+        self.log.append_states(t, z, u);
+        self.checks.observe(t, &r.q, z.as_slice());
     }
 }
 
@@ -498,12 +521,12 @@ impl PreparedRun {
     /// Runs the simulation and applies the run checks.
     pub fn execute(self) -> Result<(RunSummary, TrajectoryLog)> {
         let (checks, limit) = (self.spec.checks, self.limit);
-        let (mut summary, log, lost_at) = self.run()?;
-        assess(&mut summary, &log, &limit, lost_at, &checks);
+        let (mut summary, log, rows) = self.run()?;
+        assess(&mut summary, &log, &limit, &rows, &checks);
         Ok((summary, log))
     }
 
-    fn run(mut self) -> Result<(RunSummary, TrajectoryLog, Option<f64>)> {
+    fn run(mut self) -> Result<(RunSummary, TrajectoryLog, RowChecks)> {
         let spec = &self.spec;
         let (p, r, x, l, c) = (
             &spec.plant,
@@ -515,10 +538,7 @@ impl PreparedRun {
         let mut log = self.log;
         let method = self.integration;
         let se = &mut self.sensor;
-        let mut check = TrackingCheck {
-            bound: spec.checks.tracking_bound,
-            lost_at: None,
-        };
+        let mut check = RowChecks::new(spec.checks);
         if spec.two_rate {
             let s = match spec.law {
                 Law::CtSmc(law) => two_rate_run!(law, p, r, se, method, x, l, c, &mut log),
@@ -532,12 +552,12 @@ impl PreparedRun {
             };
             let s = s?;
             check.replay(&log, r);
-            return Ok((s, log, check.lost_at));
+            return Ok((s, log, check));
         }
         const C: usize = crate::control::CASCADE_STATES;
         let mut tracked = Tracked {
             log: &mut log,
-            check,
+            checks: check,
         };
         let s = match (spec.continuous, spec.law) {
             (false, Law::PdGravity(law)) => {
@@ -569,8 +589,8 @@ impl PreparedRun {
                 continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut tracked)
             }
         };
-        let lost_at = tracked.check.lost_at;
-        s.map(|s| (s, log, lost_at))
+        let rows = tracked.checks;
+        s.map(|s| (s, log, rows))
     }
 }
 
