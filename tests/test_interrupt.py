@@ -71,6 +71,11 @@ LONG_RUNS = {
     ),
     "run_trials": lambda: exoctl.hybrid.run_trials(50, progress=False),
     "run_learning": lambda: exoctl.hybrid.run_learning(exoctl.hybrid.NnIlc(), 50),
+    # Runs of at most 10,000 explicit steps run on the calling thread (no worker): a loop of
+    # them must stop on Ctrl-C too, as the next one starts.
+    "simulate_short_runs": lambda: [
+        exoctl.simulate(LEG, CtSmc.paper(), REF, 10.0, dt=1e-3) for _ in range(10**6)
+    ],
     "simulate_arm": lambda: exoctl.simulate_arm(
         exoctl.controllers.m1(), duration=20_000.0, dt=1e-3, log_every=10**4
     ),

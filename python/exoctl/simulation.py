@@ -383,7 +383,9 @@ def simulate(
     deflected against gravity and, for the cascaded laws, the motors on their virtual
     reference. The GIL is released while the Rust engine runs.
     """
-    job = _plan(_arguments(locals()))  # first statement: locals() are the arguments
+    # First statement: locals() are the arguments, bound by Python with the defaults filled
+    # in (measured: binding them again through the signature took 15 us a call).
+    job = _plan(SimpleNamespace(**locals()))
     if isinstance(job, tuple):
         kwargs, meta = job
         result: _Result = _result(_core.simulate(**kwargs), meta)

@@ -52,12 +52,7 @@ where
                 let _ = py.detach(|| worker.join());
                 let (lock, _) = &slot;
                 let value = lock.lock().unwrap_or_else(PoisonError::into_inner).take();
-                return value.ok_or_else(|| {
-                    PyRuntimeError::new_err(
-                        "the worker thread stopped without a result (it panicked: a bug, \
-                         please report it)",
-                    )
-                });
+                return value.ok_or_else(worker_panicked);
             }
             if let Err(signal) = py.check_signals() {
                 limits::request_interrupt();
@@ -66,6 +61,37 @@ where
             }
         }
     })
+}
+
+/// The longest run, in explicit integration steps, that [`interruptible_unless_short`] runs on
+/// the calling thread. Why: handing a run to a new worker thread costs about 15 us on a quiet
+/// machine and, on a loaded one, a wait for the scheduler that was measured at milliseconds,
+/// longer than a 10 s PD+G run at 1 ms takes (docs/assumptions.md Y). 10,000 steps of paper
+/// 001's costliest explicit step (a cascade's, about 3 us) keep a Ctrl-C waiting no longer
+/// than the worker's polling period would, about 30 ms.
+pub const INLINE_STEPS: usize = 10_000;
+
+/// [`interruptible`], except that a `short` run (see [`INLINE_STEPS`]) runs on the calling
+/// thread with the GIL released: a Ctrl-C during it is raised (`KeyboardInterrupt`) as soon as
+/// it returns. A panic is the same `RuntimeError` on either path.
+pub fn interruptible_unless_short<T, F>(py: Python<'_>, short: bool, work: F) -> PyResult<T>
+where
+    T: Send,
+    F: FnOnce() -> T + Send,
+{
+    if !short {
+        return interruptible(py, work);
+    }
+    let _active = ActiveRun::enter();
+    let value = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)));
+    value.map_err(|_| worker_panicked())
+}
+
+/// The error of a run that panicked (a bug: no run may panic on checked input).
+fn worker_panicked() -> PyErr {
+    PyRuntimeError::new_err(
+        "the worker thread stopped without a result (it panicked: a bug, please report it)",
+    )
 }
 
 /// A `threads` argument: `None` (all cores) or an integer in `[1, max_threads]`.

@@ -85,8 +85,10 @@ pub fn simulate<'py>(
 ) -> PyResult<PySeaLegRun> {
     let run = prepare((plant, controller, reference), duration, dt, kwargs)?;
     let meta = (run.integration().name(), run.spec().logged_states());
+    let short = run.is_explicit() && run.steps() <= crate::guard::INLINE_STEPS;
     let (summary, log) =
-        crate::guard::interruptible(py, move || run.execute())?.map_err(core_err)?;
+        crate::guard::interruptible_unless_short(py, short, move || run.execute())?
+            .map_err(core_err)?;
     PySeaLegRun::new(py, (summary, log, meta))
 }
 

@@ -278,8 +278,8 @@ impl RunSpec {
     /// (a log too large for the limit or the machine names `log_every`).
     pub fn prepare(self) -> Result<PreparedRun> {
         self.validate()?;
-        let rows = self.config().counts()?.rows;
-        let log = TrajectoryLog::try_new(rows, 8 + self.logged_states(), 2, 0)?;
+        let counts = self.config().counts()?;
+        let log = TrajectoryLog::try_new(counts.rows, 8 + self.logged_states(), 2, 0)?;
         let sensor = match self.sensor {
             None => AnySensor::Identity,
             Some(s) => AnySensor::Encoder(Box::new(EncoderSensor::<8>::sea_leg(
@@ -291,6 +291,7 @@ impl RunSpec {
         let (x0, limit, integration) = (self.start(), self.limit(), self.integration()?);
         Ok(PreparedRun {
             integration,
+            steps: counts.steps,
             spec: self,
             sensor,
             log,
@@ -468,7 +469,9 @@ impl<const NZ: usize> Recorder<NZ, 2, JointTrajectory<2>> for Tracked<'_> {
         self.checks = RowChecks::new(self.checks.checks);
     }
 
-    #[inline]
+    // Always inlined: called with a reference to the loop's sample, an out-of-line call makes
+    // the compiler store (and so compute) fields of it that nothing reads (measured, Y).
+    #[inline(always)]
     fn record(&mut self, t: f64, z: &SVector<f64, NZ>, u: &Vector2<f64>, r: &JointTrajectory<2>) {
         self.log.append_states(t, z, u);
         self.checks.observe(t, &r.q, z.as_slice());
@@ -501,6 +504,7 @@ impl Sensor<8, 8> for AnySensor {
 pub struct PreparedRun {
     spec: RunSpec,
     integration: Integration,
+    steps: usize,
     sensor: AnySensor,
     log: TrajectoryLog,
     x0: SVector<f64, 8>,
@@ -516,6 +520,17 @@ impl PreparedRun {
     /// The integrator it runs with.
     pub fn integration(&self) -> Integration {
         self.integration
+    }
+
+    /// True when every step is explicit (RK4): a step's cost is then known to within a small
+    /// factor of the law's, with no Jacobian or linear solve.
+    pub fn is_explicit(&self) -> bool {
+        self.integration == Integration::Rk4
+    }
+
+    /// The integration steps the run makes (checked when prepared).
+    pub fn steps(&self) -> usize {
+        self.steps
     }
 
     /// Runs the simulation and applies the run checks.
