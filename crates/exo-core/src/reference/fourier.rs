@@ -131,8 +131,12 @@ impl<const N: usize> FourierReference<N> {
         let (s1, c1) = phase.sin_cos();
         let (mut sk, mut ck) = (s1, c1);
         let mut out = JointTrajectory::hold(self.offset);
-        for (k, (a, b)) in self.cos.iter().zip(self.sin.iter()).enumerate() {
-            let wk = w * (k + 1) as f64;
+        // The harmonic's number as a float counted up (exact: the same values as `(k + 1) as
+        // f64`, without an integer conversion per harmonic).
+        let mut harmonic = 0.0;
+        for (a, b) in self.cos.iter().zip(self.sin.iter()) {
+            harmonic += 1.0;
+            let wk = w * harmonic;
             let wk2 = wk * wk;
             let even = a * ck + b * sk; // a cos + b sin
             let odd = b * ck - a * sk; // d/d(phase) of `even`
