@@ -2,7 +2,9 @@
 //! horizons 10, 20 and 40, for the frozen-fatigue QP and the SQP (with Clarabel and with
 //! exoctl's interior-point method, `allocation::ipm`) and the Table 1
 //! gradient method. Reports median, 99th percentile and worst case in microseconds and the
-//! heap allocations per allocation (a counting global allocator).
+//! heap allocations per allocation (a counting global allocator), and a hash of the bits of
+//! every output (stimulation, torques, share, cost, iterations and the plan): two builds
+//! whose hashes agree gave bit-identical allocations on the whole sequence.
 //!
 //! Run: `cargo bench -p exo-core --bench allocation` (add `-- --quick` for a short run;
 //! `--horizon H`, `--solver NAME` (a substring of the solver's name, e.g. `frozen`, `SQP`,
@@ -67,6 +69,23 @@ impl Sequence {
     }
 }
 
+/// FNV-1a over 64-bit words (the bits of the outputs, in order).
+struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    fn add(&mut self, word: u64) {
+        for byte in word.to_le_bytes() {
+            self.0 = (self.0 ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+}
+
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     let i = ((sorted.len() - 1) as f64 * p).round() as usize;
     sorted[i]
@@ -89,8 +108,8 @@ fn main() {
         .map_or(vec![10, 20, 40], |h| vec![h]);
     let only = option("--solver");
     let exo = SitToStandExo::sit_to_stand();
-    println!("| solver | horizon | median us | p99 us | worst us | heap allocations per allocation | QPs or iterations (mean, interior-point iterations) | fallbacks |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| solver | horizon | median us | p99 us | worst us | heap allocations per allocation | QPs or iterations (mean, interior-point iterations) | fallbacks | output bits (FNV-1a) |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for h in horizons {
         for (name, solver) in [
             (
@@ -143,6 +162,7 @@ fn main() {
             let mut iterations = 0u64;
             let mut inner = 0u64;
             let mut fallbacks = 0;
+            let mut bits = Fnv::default();
             for step in 0..steps {
                 seq.fill(step, &mut demand, &mut gains);
                 let input = AllocationInput {
@@ -163,6 +183,15 @@ fn main() {
                 if out.status == AllocationStatus::Fallback {
                     fallbacks += 1;
                 }
+                for v in [out.fes_torque, out.motor_torque, out.share, out.cost]
+                    .iter()
+                    .chain(&out.stimulation)
+                    .chain(alloc.plan(0))
+                    .chain(alloc.plan(1))
+                {
+                    bits.add(v.to_bits());
+                }
+                bits.add(u64::from(out.iterations) << 32 | u64::from(out.inner_iterations));
                 for m in 0..2 {
                     let muscle = exo.muscles[0][m];
                     mu[m] = muscle.fatigue_step(mu[m], a[m], config.step).0;
@@ -175,7 +204,7 @@ fn main() {
             let mut hs = heap[10..].to_vec();
             hs.sort_unstable();
             println!(
-                "| {name} | {h} | {:.1} | {:.1} | {:.1} | {}-{} | {:.2} ({:.1} IPM) | {fallbacks} |",
+                "| {name} | {h} | {:.1} | {:.1} | {:.1} | {}-{} | {:.2} ({:.1} IPM) | {fallbacks} | {:016x} |",
                 percentile(warm, 0.5),
                 percentile(warm, 0.99),
                 warm[warm.len() - 1],
@@ -183,6 +212,7 @@ fn main() {
                 hs[hs.len() - 1],
                 iterations as f64 / steps as f64,
                 inner as f64 / steps as f64,
+                bits.0,
             );
         }
     }

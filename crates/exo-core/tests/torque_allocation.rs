@@ -252,6 +252,70 @@ fn costate_gradient_matches_finite_differences() {
     }
 }
 
+/// The horizon reuses the stages whose inputs did not change (docs/assumptions.md, W2): an
+/// allocator that evaluated other plans and inputs before gives the bits of a new one.
+#[test]
+fn reused_stages_give_the_bits_of_a_fresh_evaluation() {
+    let p = Problem::new(0.7);
+    let mut other_gains = p.gains.clone();
+    other_gains[0][H / 2] *= 1.5;
+    let base: Vec<f64> = (0..2 * H)
+        .map(|i| if i < H { 0.2 + 0.03 * i as f64 } else { 0.0 })
+        .collect();
+    let mut late = base.clone();
+    late[H - 3] += 0.1; // the extensor's plan changed late: its prefix is reused
+    let mut early = base.clone();
+    early[H] = 0.4; // the flexor's plan changed at its first stage
+    let mut warm = Allocator::new(config(gradient())).unwrap();
+    let (mut g_warm, mut g_fresh) = (vec![0.0; 2 * H], vec![0.0; 2 * H]);
+    // (plan, activations, gains)
+    type Case<'a> = (&'a [f64], [f64; 2], &'a [Vec<f64>; 2]);
+    let cases: [Case<'_>; 7] = [
+        (&base, [0.3, 0.0], &p.gains),
+        (&late, [0.3, 0.0], &p.gains),
+        (&base, [0.3, 0.0], &p.gains),
+        (&base, [0.3, 0.0], &other_gains),  // only a gain changed
+        (&base, [0.3, 1e-3], &other_gains), // only the flexor's activation changed
+        (&early, [0.3, 1e-3], &other_gains),
+        (&early, [0.3, 1e-3], &other_gains), // the same again
+    ];
+    for (n, (u, activation, gains)) in cases.into_iter().enumerate() {
+        let input = AllocationInput {
+            demand: &p.demand,
+            gains: [&gains[0], &gains[1]],
+            activation,
+            fatigue: [p.fatigue, 1.0],
+            previous: [0.3, 0.0],
+        };
+        let mut fresh = Allocator::new(config(gradient())).unwrap();
+        let j_warm = warm.cost_and_gradient(u, &input, &mut g_warm).unwrap();
+        let j_fresh = fresh.cost_and_gradient(u, &input, &mut g_fresh).unwrap();
+        assert_eq!(
+            j_warm.to_bits(),
+            j_fresh.to_bits(),
+            "case {n}: {j_warm} vs {j_fresh}"
+        );
+        for (i, (x, y)) in g_warm.iter().zip(&g_fresh).enumerate() {
+            assert_eq!(x.to_bits(), y.to_bits(), "case {n}, dJ/du[{i}]: {x} vs {y}");
+        }
+        let c_warm = warm.cost(u, &input).unwrap();
+        assert_eq!(c_warm.to_bits(), j_fresh.to_bits(), "case {n}: cost()");
+    }
+    // A changed gain does change the cost (so the case above tests something).
+    let costs = [&p.gains, &other_gains].map(|gains| {
+        let input = AllocationInput {
+            demand: &p.demand,
+            gains: [&gains[0], &gains[1]],
+            activation: [0.3, 0.0],
+            fatigue: [p.fatigue, 1.0],
+            previous: [0.3, 0.0],
+        };
+        warm.cost(&early, &input).unwrap()
+    });
+    let (a, b) = (costs[0], costs[1]);
+    assert_ne!(a, b);
+}
+
 #[test]
 fn bad_configuration_and_input_name_the_argument() {
     let mut c = config(sqp());

@@ -469,6 +469,12 @@ pub struct Allocation {
 
 /// The horizon model shared by both solvers: predictions, the exact cost and its gradient.
 /// Buffers are taken at construction.
+///
+/// Both [`Self::predict`] and [`Self::cost`] reuse what they computed last time for a stage
+/// whose inputs are bit for bit the same (a muscle held at a stimulation bound, the prefix
+/// of a plan a gradient step left unchanged, the same plan predicted again): the same
+/// operations on the same operands give the same bits, so the results are exactly those of
+/// computing everything again (docs/assumptions.md, W2).
 #[derive(Debug, Clone)]
 pub struct Horizon {
     config: AllocatorConfig,
@@ -481,9 +487,29 @@ pub struct Horizon {
     /// `d mu_m[k+1] / d mu_m[k]` and `d mu_m[k+1] / d a_m[k]`, `k = 0..H-1`, at `m * H + k`.
     fatigue_mu: Vec<f64>,
     fatigue_a: Vec<f64>,
+    /// Whether `activation`, `fatigue`, `fatigue_mu` and `fatigue_a` hold a prediction (each
+    /// fatigue step computed from the activation and fatigue stored before it).
+    predicted: bool,
+    /// The cost's terms of muscle `m` at stage `k = 1..H`, at `m * H + k - 1`, with the bits
+    /// of the gain, fatigue and activation they were computed from.
+    stages: Vec<Stage>,
     /// Costates of the activation and fatigue (gradient method), layout of `activation`.
     costate_a: Vec<f64>,
     costate_mu: Vec<f64>,
+}
+
+/// One muscle's terms of the cost at one stage, as [`Horizon::cost`] computes them from the
+/// gain `g`, the fatigue `mu` and the activation `a` (the bits of which are `key`).
+#[derive(Debug, Clone, Copy, Default)]
+struct Stage {
+    key: Option<[u64; 3]>,
+    /// `dir g mu a / tau_c`.
+    torque: f64,
+    /// `delta r^2`.
+    square: f64,
+    /// `2 delta r dr/da` and `2 delta r dr/dmu`.
+    costate_a: f64,
+    costate_mu: f64,
 }
 
 impl Horizon {
@@ -496,6 +522,8 @@ impl Horizon {
             fatigue: vec![0.0; 2 * (h + 1)],
             fatigue_mu: vec![0.0; 2 * h],
             fatigue_a: vec![0.0; 2 * h],
+            predicted: false,
+            stages: vec![Stage::default(); 2 * h],
             costate_a: vec![0.0; 2 * (h + 1)],
             costate_mu: vec![0.0; 2 * (h + 1)],
         }
@@ -506,25 +534,44 @@ impl Horizon {
         m * (self.config.horizon + 1) + k
     }
 
-    /// Predicts `a` and `mu` over the horizon for the plan `u` (`u[m * H + k]`).
+    /// Predicts `a` and `mu` over the horizon for the plan `u` (`u[m * H + k]`). A fatigue
+    /// step whose activation and fatigue are those of the last prediction is kept (its
+    /// `exp` is the cost of a prediction).
     fn predict(&mut self, u: &[f64], input: &AllocationInput<'_>) {
         let h = self.config.horizon;
         let dt = self.config.step;
+        let same = |x: f64, y: f64| x.to_bits() == y.to_bits();
         for m in 0..2 {
             let muscle = self.config.muscles[m];
             let alpha = self.alpha[m];
-            let i0 = self.state(m, 0);
-            self.activation[i0] = input.activation[m];
-            self.fatigue[i0] = input.fatigue[m];
+            let i0 = m * (h + 1);
+            let activation = &mut self.activation[i0..=i0 + h];
+            let fatigue = &mut self.fatigue[i0..=i0 + h];
+            let fatigue_mu = &mut self.fatigue_mu[m * h..(m + 1) * h];
+            let fatigue_a = &mut self.fatigue_a[m * h..(m + 1) * h];
+            let u = &u[m * h..(m + 1) * h];
+            let (a0, mu0) = (input.activation[m], input.fatigue[m]);
+            // `kept`: the stage's activation and fatigue are those of the last prediction.
+            let mut kept = self.predicted && same(activation[0], a0) && same(fatigue[0], mu0);
+            activation[0] = a0;
+            fatigue[0] = mu0;
             for k in 0..h {
-                let (a, mu) = (self.activation[i0 + k], self.fatigue[i0 + k]);
-                self.activation[i0 + k + 1] = alpha * a + (1.0 - alpha) * u[m * h + k];
-                let (next, d_mu, d_a) = muscle.fatigue_step(mu, a, dt);
-                self.fatigue[i0 + k + 1] = next;
-                self.fatigue_mu[m * h + k] = d_mu;
-                self.fatigue_a[m * h + k] = d_a;
+                let (a, mu) = (activation[k], fatigue[k]);
+                let next_a = alpha * a + (1.0 - alpha) * u[k];
+                // Stage k's fatigue step is kept, or computed and compared with the old one.
+                let same_mu = kept || {
+                    let (next, d_mu, d_a) = muscle.fatigue_step(mu, a, dt);
+                    let unchanged = same(fatigue[k + 1], next);
+                    fatigue[k + 1] = next;
+                    fatigue_mu[k] = d_mu;
+                    fatigue_a[k] = d_a;
+                    unchanged
+                };
+                kept = same_mu && same(activation[k + 1], next_a);
+                activation[k + 1] = next_a;
             }
         }
+        self.predicted = true;
     }
 
     /// Weighted FES residual `r = sqrt(w / (mu + U)) g mu a / tau_c` and its partial
@@ -556,21 +603,28 @@ impl Horizon {
         let dir = [cfg.muscles[0].direction, cfg.muscles[1].direction];
         let want_gradient = gradient.is_some();
         let mut total = 0.0;
-        for m in 0..2 {
-            let (ia, ib) = (self.state(m, 0), self.state(m, h));
-            self.costate_a[ia..=ib].fill(0.0);
-            self.costate_mu[ia..=ib].fill(0.0);
-        }
         for k in 1..=h {
             let mut fes = 0.0;
-            let mut parts = [(0.0, 0.0, 0.0); 2];
+            let mut terms = [Stage::default(); 2];
             for m in 0..2 {
-                let i = self.state(m, k);
+                let i = m * (h + 1) + k;
                 let (a, mu) = (self.activation[i], self.fatigue[i]);
                 let g = input.gains[m][k - 1];
-                fes += dir[m] * g * mu * a / tc;
-                parts[m] = self.fes_residual(g, mu, a);
-                total += dt * parts[m].0 * parts[m].0;
+                let key = Some([g.to_bits(), mu.to_bits(), a.to_bits()]);
+                if self.stages[m * h + k - 1].key != key {
+                    let (r, dr_dmu, dr_da) = self.fes_residual(g, mu, a);
+                    self.stages[m * h + k - 1] = Stage {
+                        key,
+                        torque: dir[m] * g * mu * a / tc,
+                        square: dt * r * r,
+                        costate_a: 2.0 * dt * r * dr_da,
+                        costate_mu: 2.0 * dt * r * dr_dmu,
+                    };
+                }
+                let stage = self.stages[m * h + k - 1];
+                terms[m] = stage;
+                fes += stage.torque;
+                total += stage.square;
             }
             let motor = input.demand[k - 1] / tc - fes;
             let excess = motor.abs() - limit;
@@ -584,20 +638,18 @@ impl Horizon {
                     0.0
                 };
                 let dl_dmotor = dt * (2.0 * motor + slope);
-                for m in 0..2 {
-                    let i = self.state(m, k);
+                for (m, term) in terms.iter().enumerate() {
+                    let i = m * (h + 1) + k;
                     let (a, mu) = (self.activation[i], self.fatigue[i]);
                     let g = input.gains[m][k - 1];
-                    let (r, dr_dmu, dr_da) = parts[m];
-                    self.costate_a[i] = 2.0 * dt * r * dr_da - dl_dmotor * dir[m] * g * mu / tc;
-                    self.costate_mu[i] = 2.0 * dt * r * dr_dmu - dl_dmotor * dir[m] * g * a / tc;
+                    self.costate_a[i] = term.costate_a - dl_dmotor * dir[m] * g * mu / tc;
+                    self.costate_mu[i] = term.costate_mu - dl_dmotor * dir[m] * g * a / tc;
                 }
             }
         }
         for m in 0..2 {
             let mut prev = input.previous[m];
-            for k in 0..h {
-                let v = u[m * h + k];
+            for &v in &u[m * h..(m + 1) * h] {
                 total += w.stimulation * dt * v * v + w.stimulation_rate * (v - prev) * (v - prev);
                 prev = v;
             }
@@ -605,27 +657,32 @@ impl Horizon {
         if let Some(grad) = gradient {
             for m in 0..2 {
                 let alpha = self.alpha[m];
+                let i0 = m * (h + 1);
+                let costate_a = &mut self.costate_a[i0..=i0 + h];
+                let costate_mu = &mut self.costate_mu[i0..=i0 + h];
+                let fatigue_a = &self.fatigue_a[m * h..(m + 1) * h];
+                let fatigue_mu = &self.fatigue_mu[m * h..(m + 1) * h];
                 // Backward sweep, Table 1 (2a) with the activation costate added: the
                 // stage terms stored above plus the propagation through a[k+1] and mu[k+1].
                 for k in (1..h).rev() {
-                    let i = self.state(m, k);
-                    let next_a = self.costate_a[i + 1];
-                    let next_mu = self.costate_mu[i + 1];
-                    self.costate_a[i] += alpha * next_a + self.fatigue_a[m * h + k] * next_mu;
-                    self.costate_mu[i] += self.fatigue_mu[m * h + k] * next_mu;
+                    let next_a = costate_a[k + 1];
+                    let next_mu = costate_mu[k + 1];
+                    costate_a[k] += alpha * next_a + fatigue_a[k] * next_mu;
+                    costate_mu[k] += fatigue_mu[k] * next_mu;
                 }
                 // Table 1 (2b): dJ/du[k] = (1 - alpha) lambda_a[k+1] + penalty terms.
+                let u = &u[m * h..(m + 1) * h];
+                let grad = &mut grad[m * h..(m + 1) * h];
                 let mut prev = input.previous[m];
                 for k in 0..h {
-                    let v = u[m * h + k];
-                    let next = if k + 1 < h { u[m * h + k + 1] } else { v };
-                    let mut d = (1.0 - alpha) * self.costate_a[self.state(m, k + 1)]
+                    let v = u[k];
+                    let mut d = (1.0 - alpha) * costate_a[k + 1]
                         + 2.0 * w.stimulation * dt * v
                         + 2.0 * w.stimulation_rate * (v - prev);
                     if k + 1 < h {
-                        d -= 2.0 * w.stimulation_rate * (next - v);
+                        d -= 2.0 * w.stimulation_rate * (u[k + 1] - v);
                     }
-                    grad[m * h + k] = d;
+                    grad[k] = d;
                     prev = v;
                 }
             }
