@@ -42,10 +42,11 @@ pub(crate) fn solve(
     let bounds = horizon.config.stimulation_bounds;
     project(plan, bounds);
     horizon.predict(plan, input);
-    let mut cost = horizon.cost(plan, input, Some(grad));
+    let mut cost = horizon.cost(plan, input);
     if !cost.is_finite() {
         return (AllocationStatus::Fallback, 0);
     }
+    horizon.gradient(plan, input, grad);
     // First step: move the largest component by 0.1 (stimulation is in [0, 1]).
     let gmax = grad.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     if gmax == 0.0 {
@@ -61,7 +62,7 @@ pub(crate) fn solve(
             }
             project(candidate, bounds);
             horizon.predict(candidate, input);
-            let c = horizon.cost(candidate, input, Some(candidate_grad));
+            let c = horizon.cost(candidate, input);
             let slope: f64 = candidate
                 .iter()
                 .zip(plan.iter())
@@ -81,6 +82,9 @@ pub(crate) fn solve(
             // No decrease even with the smallest step: stationary to working precision.
             return (AllocationStatus::Solved, j);
         }
+        // The accepted candidate's gradient (the horizon still holds its prediction and cost
+        // terms); a rejected candidate's is never computed.
+        horizon.gradient(candidate, input, candidate_grad);
         // Barzilai-Borwein step for the next iteration: s.s / s.y.
         let (mut ss, mut sy) = (0.0, 0.0);
         for i in 0..plan.len() {

@@ -493,9 +493,11 @@ pub struct Horizon {
     /// The cost's terms of muscle `m` at stage `k = 1..H`, at `m * H + k - 1`, with the bits
     /// of the gain, fatigue and activation they were computed from.
     stages: Vec<Stage>,
-    /// Costates of the activation and fatigue (gradient method), layout of `activation`.
-    costate_a: Vec<f64>,
-    costate_mu: Vec<f64>,
+    /// The motor's normalised torque and its excess over the limit at stage `k = 1..H`, at
+    /// `k - 1` (for [`Self::gradient`]).
+    motor: Vec<(f64, f64)>,
+    /// `dl/dmotor` at stage `k`, at `k - 1` ([`Self::gradient`]'s workspace).
+    motor_slope: Vec<f64>,
 }
 
 /// One muscle's terms of the cost at one stage, as [`Horizon::cost`] computes them from the
@@ -524,8 +526,8 @@ impl Horizon {
             fatigue_a: vec![0.0; 2 * h],
             predicted: false,
             stages: vec![Stage::default(); 2 * h],
-            costate_a: vec![0.0; 2 * (h + 1)],
-            costate_mu: vec![0.0; 2 * (h + 1)],
+            motor: vec![(0.0, 0.0); h],
+            motor_slope: vec![0.0; h],
         }
     }
 
@@ -588,25 +590,17 @@ impl Horizon {
         (r, dr_dmu, dr_da)
     }
 
-    /// The exact cost `J` of the plan `u` (after [`Self::predict`] with the same plan), and,
-    /// if `gradient` is given, `dJ/du` by the discrete costates (activation and fatigue).
-    fn cost(
-        &mut self,
-        u: &[f64],
-        input: &AllocationInput<'_>,
-        gradient: Option<&mut [f64]>,
-    ) -> f64 {
+    /// The exact cost `J` of the plan `u` (after [`Self::predict`] with the same plan).
+    fn cost(&mut self, u: &[f64], input: &AllocationInput<'_>) -> f64 {
         let cfg = self.config;
         let (h, dt, tc) = (cfg.horizon, cfg.step, cfg.torque_scale);
         let w = cfg.weights;
         let limit = cfg.motor_limit / tc;
         let dir = [cfg.muscles[0].direction, cfg.muscles[1].direction];
-        let want_gradient = gradient.is_some();
         let mut total = 0.0;
         for k in 1..=h {
             let mut fes = 0.0;
-            let mut terms = [Stage::default(); 2];
-            for m in 0..2 {
+            for (m, dir) in dir.iter().enumerate() {
                 let i = m * (h + 1) + k;
                 let (a, mu) = (self.activation[i], self.fatigue[i]);
                 let g = input.gains[m][k - 1];
@@ -615,14 +609,13 @@ impl Horizon {
                     let (r, dr_dmu, dr_da) = self.fes_residual(g, mu, a);
                     self.stages[m * h + k - 1] = Stage {
                         key,
-                        torque: dir[m] * g * mu * a / tc,
+                        torque: dir * g * mu * a / tc,
                         square: dt * r * r,
                         costate_a: 2.0 * dt * r * dr_da,
                         costate_mu: 2.0 * dt * r * dr_dmu,
                     };
                 }
-                let stage = self.stages[m * h + k - 1];
-                terms[m] = stage;
+                let stage = &self.stages[m * h + k - 1];
                 fes += stage.torque;
                 total += stage.square;
             }
@@ -630,22 +623,7 @@ impl Horizon {
             let excess = motor.abs() - limit;
             let slack = excess.max(0.0);
             total += dt * (motor * motor + w.slack * slack * slack + w.slack_linear * slack);
-            if want_gradient {
-                // dl/dmotor, then through motor = demand - sum dir g mu a.
-                let slope = if excess > 0.0 {
-                    (2.0 * w.slack * slack + w.slack_linear) * motor.signum()
-                } else {
-                    0.0
-                };
-                let dl_dmotor = dt * (2.0 * motor + slope);
-                for (m, term) in terms.iter().enumerate() {
-                    let i = m * (h + 1) + k;
-                    let (a, mu) = (self.activation[i], self.fatigue[i]);
-                    let g = input.gains[m][k - 1];
-                    self.costate_a[i] = term.costate_a - dl_dmotor * dir[m] * g * mu / tc;
-                    self.costate_mu[i] = term.costate_mu - dl_dmotor * dir[m] * g * a / tc;
-                }
-            }
+            self.motor[k - 1] = (motor, excess);
         }
         for m in 0..2 {
             let mut prev = input.previous[m];
@@ -654,40 +632,67 @@ impl Horizon {
                 prev = v;
             }
         }
-        if let Some(grad) = gradient {
-            for m in 0..2 {
-                let alpha = self.alpha[m];
-                let i0 = m * (h + 1);
-                let costate_a = &mut self.costate_a[i0..=i0 + h];
-                let costate_mu = &mut self.costate_mu[i0..=i0 + h];
-                let fatigue_a = &self.fatigue_a[m * h..(m + 1) * h];
-                let fatigue_mu = &self.fatigue_mu[m * h..(m + 1) * h];
-                // Backward sweep, Table 1 (2a) with the activation costate added: the
-                // stage terms stored above plus the propagation through a[k+1] and mu[k+1].
-                for k in (1..h).rev() {
-                    let next_a = costate_a[k + 1];
-                    let next_mu = costate_mu[k + 1];
-                    costate_a[k] += alpha * next_a + fatigue_a[k] * next_mu;
-                    costate_mu[k] += fatigue_mu[k] * next_mu;
+        total
+    }
+
+    /// `dJ/du` of the plan `u` by the discrete costates (activation and fatigue), written
+    /// into `grad`, after [`Self::cost`] of the same plan (whose stage terms it reads).
+    ///
+    /// Table 1 (2a), with the activation costate added: `lambda[k]` is stage `k`'s own term
+    /// plus the propagation of `lambda[k+1]` through `a[k+1]` and `mu[k+1]`; (2b): `dJ/du[k]
+    /// = (1 - alpha) lambda_a[k+1]` plus the penalties' terms. One backward sweep per muscle
+    /// computes both, so the costates are never stored.
+    fn gradient(&mut self, u: &[f64], input: &AllocationInput<'_>, grad: &mut [f64]) {
+        let cfg = self.config;
+        let (h, dt, tc) = (cfg.horizon, cfg.step, cfg.torque_scale);
+        let w = cfg.weights;
+        // dl/dmotor at each stage (then through motor = demand - sum dir g mu a).
+        for (slope_k, &(motor, excess)) in self.motor_slope.iter_mut().zip(&self.motor) {
+            let slack = excess.max(0.0);
+            let slope = if excess > 0.0 {
+                (2.0 * w.slack * slack + w.slack_linear) * motor.signum()
+            } else {
+                0.0
+            };
+            *slope_k = dt * (2.0 * motor + slope);
+        }
+        for m in 0..2 {
+            let alpha = self.alpha[m];
+            let dir = cfg.muscles[m].direction;
+            let states = m * (h + 1) + 1..=m * (h + 1) + h;
+            let activation = &self.activation[states.clone()];
+            let fatigue = &self.fatigue[states];
+            let fatigue_a = &self.fatigue_a[m * h..(m + 1) * h];
+            let fatigue_mu = &self.fatigue_mu[m * h..(m + 1) * h];
+            let stages = &self.stages[m * h..(m + 1) * h];
+            let gains = &input.gains[m][..h];
+            let u = &u[m * h..(m + 1) * h];
+            let grad = &mut grad[m * h..(m + 1) * h];
+            // `lambda_a[k + 1]`, `lambda_mu[k + 1]` (none beyond the horizon).
+            let (mut next_a, mut next_mu) = (0.0, 0.0);
+            for j in (0..h).rev() {
+                // Stage k = j + 1.
+                let (a, mu, g) = (activation[j], fatigue[j], gains[j]);
+                let dl_dmotor = self.motor_slope[j];
+                let mut lambda_a = stages[j].costate_a - dl_dmotor * dir * g * mu / tc;
+                let mut lambda_mu = stages[j].costate_mu - dl_dmotor * dir * g * a / tc;
+                if j + 1 < h {
+                    lambda_a += alpha * next_a + fatigue_a[j + 1] * next_mu;
+                    lambda_mu += fatigue_mu[j + 1] * next_mu;
                 }
-                // Table 1 (2b): dJ/du[k] = (1 - alpha) lambda_a[k+1] + penalty terms.
-                let u = &u[m * h..(m + 1) * h];
-                let grad = &mut grad[m * h..(m + 1) * h];
-                let mut prev = input.previous[m];
-                for k in 0..h {
-                    let v = u[k];
-                    let mut d = (1.0 - alpha) * costate_a[k + 1]
-                        + 2.0 * w.stimulation * dt * v
-                        + 2.0 * w.stimulation_rate * (v - prev);
-                    if k + 1 < h {
-                        d -= 2.0 * w.stimulation_rate * (u[k + 1] - v);
-                    }
-                    grad[k] = d;
-                    prev = v;
+                // dJ/du[j] from lambda_a[j + 1].
+                let v = u[j];
+                let prev = if j == 0 { input.previous[m] } else { u[j - 1] };
+                let mut d = (1.0 - alpha) * lambda_a
+                    + 2.0 * w.stimulation * dt * v
+                    + 2.0 * w.stimulation_rate * (v - prev);
+                if j + 1 < h {
+                    d -= 2.0 * w.stimulation_rate * (u[j + 1] - v);
                 }
+                grad[j] = d;
+                (next_a, next_mu) = (lambda_a, lambda_mu);
             }
         }
-        total
     }
 
     /// Predicted net FES torque and motor torque at step `k` (after [`Self::predict`]).
@@ -807,7 +812,7 @@ impl Allocator {
         }
         let plan = &self.work[0];
         self.horizon.predict(plan, input);
-        Ok(self.horizon.cost(plan, input, None))
+        Ok(self.horizon.cost(plan, input))
     }
 
     /// The exact cost `J` of a plan and its gradient `dJ/du` by the discrete costates (the
@@ -824,7 +829,9 @@ impl Allocator {
         ensure_len("gradient", gradient.len(), n)?;
         ensure_finite("u", u)?;
         self.horizon.predict(u, input);
-        Ok(self.horizon.cost(u, input, Some(gradient)))
+        let cost = self.horizon.cost(u, input);
+        self.horizon.gradient(u, input, gradient);
+        Ok(cost)
     }
 
     /// The Clarabel QP's last data and solution (`None` for the gradient method).
@@ -902,7 +909,7 @@ impl Allocator {
         self.solves += 1;
         let h = self.horizon.config.horizon;
         self.horizon.predict(&self.plan, input);
-        let cost = self.horizon.cost(&self.plan, input, None);
+        let cost = self.horizon.cost(&self.plan, input);
         let (fes, motor) = self.horizon.torques_at(1, input);
         let demand = input.demand[0];
         let share = if demand.abs() > 1e-9 * self.horizon.config.torque_scale {
