@@ -9,6 +9,14 @@
    package (built once, ``update`` per step) and with ``osqp`` (built once, warm-started); and a
    plain NumPy implementation of the Table 1 gradient method.
 
+3. The worst cases of exoctl's solvers, told apart: each call's wall time and the calling
+   thread's CPU time (``time.thread_time``) around it, so that a call the machine paused (wall
+   far above CPU) is not mistaken for a slow solve; the interior-point iterations of the
+   slowest call and the most any call took.
+4. The binding's own cost per call: ``MpcAllocator.step`` on a trivial problem (horizon 1,
+   zero gains: the gradient vanishes at the warm start, no iteration), which is the argument
+   conversion, the call and the result object around a negligible core.
+
 Medians and 99th percentiles in microseconds; the machine is noisy, compare ratios. Writes
 ``out/bench/allocation.md``.
 """
@@ -186,12 +194,48 @@ def row(h: int, solver: str, times: list[float], iterations: float) -> dict:
     }
 
 
-def python_side(steps: int) -> list[dict]:
+def worst(h: int, solver: str, wall: list[float], cpu: list[float], inner: list[int]) -> dict:
+    """The worst calls (after the warm-up) by wall and by thread CPU time, in us, with the
+    interior-point iterations of the slowest call by wall and the most of any call."""
+    w, c, n = (np.array(x[5:], dtype=float) for x in (wall, cpu, inner))
+    slowest = int(np.argmax(w))
+    return {
+        "horizon": h,
+        "solver": solver,
+        "worst_wall_us": float(w[slowest] * 1e6),
+        "its_cpu_us": float(c[slowest] * 1e6),
+        "worst_cpu_us": float(np.max(c) * 1e6),
+        "its_inner": int(n[slowest]),
+        "max_inner": int(np.max(n)),
+        "median_inner": float(np.median(n)),
+    }
+
+
+def binding_overhead(repeats: int = 20000) -> float:
+    """Median us of ``MpcAllocator.step`` on a trivial problem (horizon 1, zero gains, the
+    gradient method: no iteration), over 5 blocks of ``repeats`` calls."""
+    alloc = MpcAllocator(
+        HybridSitToStand(), "knee", AllocationSettings(horizon=1, solver="gradient")
+    )
+    demand, gains = np.zeros(1), np.zeros((2, 1))
+    a, mu, prev = np.zeros(2), np.ones(2), np.zeros(2)
+    assert alloc.step(demand, gains, a, mu, prev).iterations == 0
+    blocks = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            alloc.step(demand, gains, a, mu, prev)
+        blocks.append((time.perf_counter() - t0) / repeats)
+    return float(np.median(blocks) * 1e6)
+
+
+def python_side(steps: int) -> tuple[list[dict], list[dict]]:
     import clarabel
     import osqp
 
     exo = HybridSitToStand()
     rows = []
+    worst_rows = []
     for h in (10, 20, 40):
         seq = sequence(exo, h, steps)
         for label, settings in (
@@ -215,18 +259,23 @@ def python_side(steps: int) -> list[dict]:
         ):
             alloc = MpcAllocator(exo, "knee", settings)
             a, mu, prev = np.zeros(2), np.ones(2), np.zeros(2)
-            times, qps = [], []
+            times, cpu, qps, inner = [], [], [], []
             qp_sequence: list[Any] = []
             for pr in seq:
+                c0 = time.thread_time()
                 t0 = time.perf_counter()
                 out = alloc.step(pr["demand"], pr["gains"], a, mu, prev)
-                times.append(time.perf_counter() - t0)
+                t1 = time.perf_counter()
+                cpu.append(time.thread_time() - c0)
+                times.append(t1 - t0)
                 qps.append(out.iterations)
+                inner.append(out.inner_iterations)
                 if settings.formulation == "frozen" and settings.solver == "clarabel":
                     qp_sequence.append(alloc.qp_data())
                 a, mu = muscle_update(exo, a, mu, out.stimulation)
                 prev = out.stimulation
             rows.append(row(h, label, times, float(np.mean(qps))))
+            worst_rows.append(worst(h, label, times, cpu, inner))
             if qp_sequence:
                 frozen_qps = qp_sequence
         # The same frozen QPs with the PyPI packages: built once on the first with a fixed
@@ -287,7 +336,7 @@ def python_side(steps: int) -> list[dict]:
             a, mu = muscle_update(exo, a, mu, u0)
             prev = u0
         rows.append(row(h, "plain NumPy Table 1 gradient", times, float("nan")))
-    return rows
+    return rows, worst_rows
 
 
 def main() -> None:
@@ -306,7 +355,7 @@ def main() -> None:
             *[row for row in rust.splitlines() if row.startswith("|")],
             "",
         ]
-    rows = python_side(args.steps)
+    rows, worst_rows = python_side(args.steps)
     lines += [
         "## From Python, same run",
         "",
@@ -318,6 +367,25 @@ def main() -> None:
             f"| {r['horizon']} | {r['solver']} | {r['median_us']:.1f} | {r['p99_us']:.1f} "
             f"| {r['qps_or_iterations']:.2f} |"
         )
+    lines += [
+        "",
+        "## Worst cases from Python (wall time and the thread's CPU time of each call)",
+        "",
+        "| horizon | solver | worst wall us | its CPU us | worst CPU us "
+        "| its IPM iterations | most IPM iterations | median IPM iterations |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in worst_rows:
+        lines.append(
+            f"| {r['horizon']} | {r['solver']} | {r['worst_wall_us']:.1f} "
+            f"| {r['its_cpu_us']:.1f} | {r['worst_cpu_us']:.1f} | {r['its_inner']} "
+            f"| {r['max_inner']} | {r['median_inner']:.1f} |"
+        )
+    lines += [
+        "",
+        f"The binding's cost per call (`MpcAllocator.step`, horizon 1, zero gains, no "
+        f"iteration): {binding_overhead():.2f} us median.",
+    ]
     write_report(args.out, "allocation.md", lines)
 
 
