@@ -469,6 +469,12 @@ pub struct Allocation {
 
 /// The horizon model shared by both solvers: predictions, the exact cost and its gradient.
 /// Buffers are taken at construction.
+///
+/// Both [`Self::predict`] and [`Self::cost`] reuse what they computed last time for a stage
+/// whose inputs are bit for bit the same (a muscle held at a stimulation bound, the prefix
+/// of a plan a gradient step left unchanged, the same plan predicted again): the same
+/// operations on the same operands give the same bits, so the results are exactly those of
+/// computing everything again (docs/assumptions.md, W2).
 #[derive(Debug, Clone)]
 pub struct Horizon {
     config: AllocatorConfig,
@@ -481,9 +487,31 @@ pub struct Horizon {
     /// `d mu_m[k+1] / d mu_m[k]` and `d mu_m[k+1] / d a_m[k]`, `k = 0..H-1`, at `m * H + k`.
     fatigue_mu: Vec<f64>,
     fatigue_a: Vec<f64>,
-    /// Costates of the activation and fatigue (gradient method), layout of `activation`.
-    costate_a: Vec<f64>,
-    costate_mu: Vec<f64>,
+    /// Whether `activation`, `fatigue`, `fatigue_mu` and `fatigue_a` hold a prediction (each
+    /// fatigue step computed from the activation and fatigue stored before it).
+    predicted: bool,
+    /// The cost's terms of muscle `m` at stage `k = 1..H`, at `m * H + k - 1`, with the bits
+    /// of the gain, fatigue and activation they were computed from.
+    stages: Vec<Stage>,
+    /// The motor's normalised torque and its excess over the limit at stage `k = 1..H`, at
+    /// `k - 1` (for [`Self::gradient`]).
+    motor: Vec<(f64, f64)>,
+    /// `dl/dmotor` at stage `k`, at `k - 1` ([`Self::gradient`]'s workspace).
+    motor_slope: Vec<f64>,
+}
+
+/// One muscle's terms of the cost at one stage, as [`Horizon::cost`] computes them from the
+/// gain `g`, the fatigue `mu` and the activation `a` (the bits of which are `key`).
+#[derive(Debug, Clone, Copy, Default)]
+struct Stage {
+    key: Option<[u64; 3]>,
+    /// `dir g mu a / tau_c`.
+    torque: f64,
+    /// `delta r^2`.
+    square: f64,
+    /// `2 delta r dr/da` and `2 delta r dr/dmu`.
+    costate_a: f64,
+    costate_mu: f64,
 }
 
 impl Horizon {
@@ -496,8 +524,10 @@ impl Horizon {
             fatigue: vec![0.0; 2 * (h + 1)],
             fatigue_mu: vec![0.0; 2 * h],
             fatigue_a: vec![0.0; 2 * h],
-            costate_a: vec![0.0; 2 * (h + 1)],
-            costate_mu: vec![0.0; 2 * (h + 1)],
+            predicted: false,
+            stages: vec![Stage::default(); 2 * h],
+            motor: vec![(0.0, 0.0); h],
+            motor_slope: vec![0.0; h],
         }
     }
 
@@ -506,25 +536,44 @@ impl Horizon {
         m * (self.config.horizon + 1) + k
     }
 
-    /// Predicts `a` and `mu` over the horizon for the plan `u` (`u[m * H + k]`).
+    /// Predicts `a` and `mu` over the horizon for the plan `u` (`u[m * H + k]`). A fatigue
+    /// step whose activation and fatigue are those of the last prediction is kept (its
+    /// `exp` is the cost of a prediction).
     fn predict(&mut self, u: &[f64], input: &AllocationInput<'_>) {
         let h = self.config.horizon;
         let dt = self.config.step;
+        let same = |x: f64, y: f64| x.to_bits() == y.to_bits();
         for m in 0..2 {
             let muscle = self.config.muscles[m];
             let alpha = self.alpha[m];
-            let i0 = self.state(m, 0);
-            self.activation[i0] = input.activation[m];
-            self.fatigue[i0] = input.fatigue[m];
+            let i0 = m * (h + 1);
+            let activation = &mut self.activation[i0..=i0 + h];
+            let fatigue = &mut self.fatigue[i0..=i0 + h];
+            let fatigue_mu = &mut self.fatigue_mu[m * h..(m + 1) * h];
+            let fatigue_a = &mut self.fatigue_a[m * h..(m + 1) * h];
+            let u = &u[m * h..(m + 1) * h];
+            let (a0, mu0) = (input.activation[m], input.fatigue[m]);
+            // `kept`: the stage's activation and fatigue are those of the last prediction.
+            let mut kept = self.predicted && same(activation[0], a0) && same(fatigue[0], mu0);
+            activation[0] = a0;
+            fatigue[0] = mu0;
             for k in 0..h {
-                let (a, mu) = (self.activation[i0 + k], self.fatigue[i0 + k]);
-                self.activation[i0 + k + 1] = alpha * a + (1.0 - alpha) * u[m * h + k];
-                let (next, d_mu, d_a) = muscle.fatigue_step(mu, a, dt);
-                self.fatigue[i0 + k + 1] = next;
-                self.fatigue_mu[m * h + k] = d_mu;
-                self.fatigue_a[m * h + k] = d_a;
+                let (a, mu) = (activation[k], fatigue[k]);
+                let next_a = alpha * a + (1.0 - alpha) * u[k];
+                // Stage k's fatigue step is kept, or computed and compared with the old one.
+                let same_mu = kept || {
+                    let (next, d_mu, d_a) = muscle.fatigue_step(mu, a, dt);
+                    let unchanged = same(fatigue[k + 1], next);
+                    fatigue[k + 1] = next;
+                    fatigue_mu[k] = d_mu;
+                    fatigue_a[k] = d_a;
+                    unchanged
+                };
+                kept = same_mu && same(activation[k + 1], next_a);
+                activation[k + 1] = next_a;
             }
         }
+        self.predicted = true;
     }
 
     /// Weighted FES residual `r = sqrt(w / (mu + U)) g mu a / tau_c` and its partial
@@ -541,96 +590,109 @@ impl Horizon {
         (r, dr_dmu, dr_da)
     }
 
-    /// The exact cost `J` of the plan `u` (after [`Self::predict`] with the same plan), and,
-    /// if `gradient` is given, `dJ/du` by the discrete costates (activation and fatigue).
-    fn cost(
-        &mut self,
-        u: &[f64],
-        input: &AllocationInput<'_>,
-        gradient: Option<&mut [f64]>,
-    ) -> f64 {
+    /// The exact cost `J` of the plan `u` (after [`Self::predict`] with the same plan).
+    fn cost(&mut self, u: &[f64], input: &AllocationInput<'_>) -> f64 {
         let cfg = self.config;
         let (h, dt, tc) = (cfg.horizon, cfg.step, cfg.torque_scale);
         let w = cfg.weights;
         let limit = cfg.motor_limit / tc;
         let dir = [cfg.muscles[0].direction, cfg.muscles[1].direction];
-        let want_gradient = gradient.is_some();
         let mut total = 0.0;
-        for m in 0..2 {
-            let (ia, ib) = (self.state(m, 0), self.state(m, h));
-            self.costate_a[ia..=ib].fill(0.0);
-            self.costate_mu[ia..=ib].fill(0.0);
-        }
         for k in 1..=h {
             let mut fes = 0.0;
-            let mut parts = [(0.0, 0.0, 0.0); 2];
-            for m in 0..2 {
-                let i = self.state(m, k);
+            for (m, dir) in dir.iter().enumerate() {
+                let i = m * (h + 1) + k;
                 let (a, mu) = (self.activation[i], self.fatigue[i]);
                 let g = input.gains[m][k - 1];
-                fes += dir[m] * g * mu * a / tc;
-                parts[m] = self.fes_residual(g, mu, a);
-                total += dt * parts[m].0 * parts[m].0;
+                let key = Some([g.to_bits(), mu.to_bits(), a.to_bits()]);
+                if self.stages[m * h + k - 1].key != key {
+                    let (r, dr_dmu, dr_da) = self.fes_residual(g, mu, a);
+                    self.stages[m * h + k - 1] = Stage {
+                        key,
+                        torque: dir * g * mu * a / tc,
+                        square: dt * r * r,
+                        costate_a: 2.0 * dt * r * dr_da,
+                        costate_mu: 2.0 * dt * r * dr_dmu,
+                    };
+                }
+                let stage = &self.stages[m * h + k - 1];
+                fes += stage.torque;
+                total += stage.square;
             }
             let motor = input.demand[k - 1] / tc - fes;
             let excess = motor.abs() - limit;
             let slack = excess.max(0.0);
             total += dt * (motor * motor + w.slack * slack * slack + w.slack_linear * slack);
-            if want_gradient {
-                // dl/dmotor, then through motor = demand - sum dir g mu a.
-                let slope = if excess > 0.0 {
-                    (2.0 * w.slack * slack + w.slack_linear) * motor.signum()
-                } else {
-                    0.0
-                };
-                let dl_dmotor = dt * (2.0 * motor + slope);
-                for m in 0..2 {
-                    let i = self.state(m, k);
-                    let (a, mu) = (self.activation[i], self.fatigue[i]);
-                    let g = input.gains[m][k - 1];
-                    let (r, dr_dmu, dr_da) = parts[m];
-                    self.costate_a[i] = 2.0 * dt * r * dr_da - dl_dmotor * dir[m] * g * mu / tc;
-                    self.costate_mu[i] = 2.0 * dt * r * dr_dmu - dl_dmotor * dir[m] * g * a / tc;
-                }
-            }
+            self.motor[k - 1] = (motor, excess);
         }
         for m in 0..2 {
             let mut prev = input.previous[m];
-            for k in 0..h {
-                let v = u[m * h + k];
+            for &v in &u[m * h..(m + 1) * h] {
                 total += w.stimulation * dt * v * v + w.stimulation_rate * (v - prev) * (v - prev);
                 prev = v;
             }
         }
-        if let Some(grad) = gradient {
-            for m in 0..2 {
-                let alpha = self.alpha[m];
-                // Backward sweep, Table 1 (2a) with the activation costate added: the
-                // stage terms stored above plus the propagation through a[k+1] and mu[k+1].
-                for k in (1..h).rev() {
-                    let i = self.state(m, k);
-                    let next_a = self.costate_a[i + 1];
-                    let next_mu = self.costate_mu[i + 1];
-                    self.costate_a[i] += alpha * next_a + self.fatigue_a[m * h + k] * next_mu;
-                    self.costate_mu[i] += self.fatigue_mu[m * h + k] * next_mu;
+        total
+    }
+
+    /// `dJ/du` of the plan `u` by the discrete costates (activation and fatigue), written
+    /// into `grad`, after [`Self::cost`] of the same plan (whose stage terms it reads).
+    ///
+    /// Table 1 (2a), with the activation costate added: `lambda[k]` is stage `k`'s own term
+    /// plus the propagation of `lambda[k+1]` through `a[k+1]` and `mu[k+1]`; (2b): `dJ/du[k]
+    /// = (1 - alpha) lambda_a[k+1]` plus the penalties' terms. One backward sweep per muscle
+    /// computes both, so the costates are never stored.
+    fn gradient(&mut self, u: &[f64], input: &AllocationInput<'_>, grad: &mut [f64]) {
+        let cfg = self.config;
+        let (h, dt, tc) = (cfg.horizon, cfg.step, cfg.torque_scale);
+        let w = cfg.weights;
+        // dl/dmotor at each stage (then through motor = demand - sum dir g mu a).
+        for (slope_k, &(motor, excess)) in self.motor_slope.iter_mut().zip(&self.motor) {
+            let slack = excess.max(0.0);
+            let slope = if excess > 0.0 {
+                (2.0 * w.slack * slack + w.slack_linear) * motor.signum()
+            } else {
+                0.0
+            };
+            *slope_k = dt * (2.0 * motor + slope);
+        }
+        for m in 0..2 {
+            let alpha = self.alpha[m];
+            let dir = cfg.muscles[m].direction;
+            let states = m * (h + 1) + 1..=m * (h + 1) + h;
+            let activation = &self.activation[states.clone()];
+            let fatigue = &self.fatigue[states];
+            let fatigue_a = &self.fatigue_a[m * h..(m + 1) * h];
+            let fatigue_mu = &self.fatigue_mu[m * h..(m + 1) * h];
+            let stages = &self.stages[m * h..(m + 1) * h];
+            let gains = &input.gains[m][..h];
+            let u = &u[m * h..(m + 1) * h];
+            let grad = &mut grad[m * h..(m + 1) * h];
+            // `lambda_a[k + 1]`, `lambda_mu[k + 1]` (none beyond the horizon).
+            let (mut next_a, mut next_mu) = (0.0, 0.0);
+            for j in (0..h).rev() {
+                // Stage k = j + 1.
+                let (a, mu, g) = (activation[j], fatigue[j], gains[j]);
+                let dl_dmotor = self.motor_slope[j];
+                let mut lambda_a = stages[j].costate_a - dl_dmotor * dir * g * mu / tc;
+                let mut lambda_mu = stages[j].costate_mu - dl_dmotor * dir * g * a / tc;
+                if j + 1 < h {
+                    lambda_a += alpha * next_a + fatigue_a[j + 1] * next_mu;
+                    lambda_mu += fatigue_mu[j + 1] * next_mu;
                 }
-                // Table 1 (2b): dJ/du[k] = (1 - alpha) lambda_a[k+1] + penalty terms.
-                let mut prev = input.previous[m];
-                for k in 0..h {
-                    let v = u[m * h + k];
-                    let next = if k + 1 < h { u[m * h + k + 1] } else { v };
-                    let mut d = (1.0 - alpha) * self.costate_a[self.state(m, k + 1)]
-                        + 2.0 * w.stimulation * dt * v
-                        + 2.0 * w.stimulation_rate * (v - prev);
-                    if k + 1 < h {
-                        d -= 2.0 * w.stimulation_rate * (next - v);
-                    }
-                    grad[m * h + k] = d;
-                    prev = v;
+                // dJ/du[j] from lambda_a[j + 1].
+                let v = u[j];
+                let prev = if j == 0 { input.previous[m] } else { u[j - 1] };
+                let mut d = (1.0 - alpha) * lambda_a
+                    + 2.0 * w.stimulation * dt * v
+                    + 2.0 * w.stimulation_rate * (v - prev);
+                if j + 1 < h {
+                    d -= 2.0 * w.stimulation_rate * (u[j + 1] - v);
                 }
+                grad[j] = d;
+                (next_a, next_mu) = (lambda_a, lambda_mu);
             }
         }
-        total
     }
 
     /// Predicted net FES torque and motor torque at step `k` (after [`Self::predict`]).
@@ -750,7 +812,7 @@ impl Allocator {
         }
         let plan = &self.work[0];
         self.horizon.predict(plan, input);
-        Ok(self.horizon.cost(plan, input, None))
+        Ok(self.horizon.cost(plan, input))
     }
 
     /// The exact cost `J` of a plan and its gradient `dJ/du` by the discrete costates (the
@@ -767,7 +829,9 @@ impl Allocator {
         ensure_len("gradient", gradient.len(), n)?;
         ensure_finite("u", u)?;
         self.horizon.predict(u, input);
-        Ok(self.horizon.cost(u, input, Some(gradient)))
+        let cost = self.horizon.cost(u, input);
+        self.horizon.gradient(u, input, gradient);
+        Ok(cost)
     }
 
     /// The Clarabel QP's last data and solution (`None` for the gradient method).
@@ -845,7 +909,7 @@ impl Allocator {
         self.solves += 1;
         let h = self.horizon.config.horizon;
         self.horizon.predict(&self.plan, input);
-        let cost = self.horizon.cost(&self.plan, input, None);
+        let cost = self.horizon.cost(&self.plan, input);
         let (fes, motor) = self.horizon.torques_at(1, input);
         let demand = input.demand[0];
         let share = if demand.abs() > 1e-9 * self.horizon.config.torque_scale {
