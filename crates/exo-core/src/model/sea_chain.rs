@@ -274,7 +274,7 @@ macro_rules! sea_chain_sizes {
 
             impl<B: ChainLinks<$n>> Plant<$nx, $n> for SeaChain<$n, B> {
                 /// Eq. (1): link dynamics driven by the spring torque, motor dynamics by `tau`.
-                #[inline]
+                #[inline(always)]
                 fn derivative(&self, _t: f64, x: &SVector<f64, $nx>, tau: &SVector<f64, $n>) -> SVector<f64, $nx> {
                     let (q, qd, qm, qdm) = split_chain::<$n, $nx>(x);
                     let (qdd, qddm) = self.accelerations(&q, &qd, &qm, &qdm, tau);

@@ -314,7 +314,7 @@ impl JointDynamics<2> for LegLinks {
 
 impl ChainLinks<2> for LegLinks {
     /// The link half of eq. (1), solved by Cramer's rule.
-    #[inline]
+    #[inline(always)]
     fn link_acceleration(
         &self,
         q: &Vector2<f64>,

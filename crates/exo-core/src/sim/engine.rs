@@ -698,7 +698,12 @@ where
 
 /// The sampled loop's body: the controller sampled every `steps_per_control` steps from the
 /// sensor's measurement, its saturated command held in between.
-struct Sampled<'a, P, C, R, S, I, const NY: usize, const NU: usize> {
+///
+/// `EVERY_STEP`: the controller is sampled at every step (`steps_per_control == 1`, the
+/// default), known to the compiler. The law's sample then dominates the first integration
+/// stage at the same state, so the compiler can compute once what both take of it: a PD+G
+/// step's `sin`/`cos` of the joint angles, 2 of its 11 calls (docs/assumptions.md Y).
+struct Sampled<'a, P, C, R, S, I, const NY: usize, const NU: usize, const EVERY_STEP: bool> {
     plant: &'a P,
     controller: &'a mut C,
     reference: &'a R,
@@ -712,8 +717,8 @@ struct Sampled<'a, P, C, R, S, I, const NY: usize, const NU: usize> {
     u: SVector<f64, NU>,
 }
 
-impl<P, C, R, S, I, const NX: usize, const NY: usize, const NU: usize> LoopBody<NX, NU>
-    for Sampled<'_, P, C, R, S, I, NY, NU>
+impl<P, C, R, S, I, const NX: usize, const NY: usize, const NU: usize, const EVERY_STEP: bool>
+    LoopBody<NX, NU> for Sampled<'_, P, C, R, S, I, NY, NU, EVERY_STEP>
 where
     P: Plant<NX, NU>,
     C: Controller<NY, NU, Reference = R::Sample>,
@@ -733,7 +738,8 @@ where
         summary: &mut RunSummary,
     ) -> Option<(SVector<f64, NU>, R::Sample)> {
         debug_assert_eq!(self.until_control == 0, k % self.steps_per_control == 0);
-        let control_now = self.until_control == 0;
+        debug_assert!(!EVERY_STEP || self.steps_per_control == 1);
+        let control_now = EVERY_STEP || self.until_control == 0;
         self.until_control = if control_now {
             self.steps_per_control - 1
         } else {
@@ -849,18 +855,27 @@ where
     controller.reset();
     sensor.reset();
     integrator.reset();
-    let mut body = Sampled::<P, C, R, S, I, NY, NU> {
-        plant,
-        controller,
-        reference,
-        sensor,
-        integrator,
-        u_limit,
-        steps_per_control: counts.steps_per_control,
-        until_control: 0,
-        u: SVector::<f64, NU>::zeros(),
-    };
-    run_loop(&mut body, *x0, counts, config, log)
+    macro_rules! run_with {
+        ($every:literal) => {{
+            let mut body = Sampled::<P, C, R, S, I, NY, NU, $every> {
+                plant,
+                controller,
+                reference,
+                sensor,
+                integrator,
+                u_limit,
+                steps_per_control: counts.steps_per_control,
+                until_control: 0,
+                u: SVector::<f64, NU>::zeros(),
+            };
+            run_loop(&mut body, *x0, counts, config, log)
+        }};
+    }
+    if counts.steps_per_control == 1 {
+        run_with!(true)
+    } else {
+        run_with!(false)
+    }
 }
 
 #[cfg(test)]

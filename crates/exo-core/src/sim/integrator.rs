@@ -87,7 +87,11 @@ pub trait Integrator<const NX: usize> {
 pub struct Rk4;
 
 impl<const NX: usize> Integrator<NX> for Rk4 {
-    #[inline]
+    // Always inlined into the engine's loop: the first stage then evaluates the plant in the
+    // same function as the law's sample at the same state, and the compiler computes the
+    // `sin`/`cos` both take of the joint angles once (pure functions of the same bits; a PD+G
+    // step makes 9 calls instead of 11, docs/assumptions.md Y).
+    #[inline(always)]
     fn step<S: OdeSystem<NX>>(
         &mut self,
         sys: &S,
