@@ -150,12 +150,15 @@ pub enum MotorReference {
         /// `w`, rad/s (> 0).
         bandwidth: f64,
     },
-    /// Levant's robust exact differentiator.
+    /// Levant's robust exact differentiator (built by [`MotorReference::levant`], which
+    /// computes its gains).
     Levant {
         /// `n`, 1 to [`LEVANT_MAX_ORDER`] (order 1 estimates no second derivative: 0 is fed).
         order: usize,
         /// `L`, the bound on `|f^(n+1)|` (units of `q_m^des` per s^(n+1), > 0).
         lipschitz: f64,
+        /// The gains `lambda_(n-j) L^(1/(n-j+1))` of `order` and `lipschitz`, computed once.
+        gains: LevantGains,
     },
 }
 
@@ -169,7 +172,11 @@ impl MotorReference {
 
     /// A checked Levant differentiator.
     pub fn levant(order: usize, lipschitz: f64) -> Result<Self> {
-        let r = Self::Levant { order, lipschitz };
+        let r = Self::Levant {
+            order,
+            lipschitz,
+            gains: LevantGains::new(order.min(LEVANT_MAX_ORDER), lipschitz),
+        };
         r.validate()?;
         Ok(r)
     }
@@ -187,7 +194,9 @@ impl MotorReference {
                 }
                 ensure_positive("bandwidth", bandwidth)
             }
-            Self::Levant { order, lipschitz } => {
+            Self::Levant {
+                order, lipschitz, ..
+            } => {
                 if !(1..=LEVANT_MAX_ORDER).contains(&order) {
                     return Err(ExoError::invalid(
                         "order",
@@ -251,8 +260,8 @@ impl MotorReference {
                     (J3::new([w[0], w[1], w[2]]), rate)
                 }
             }
-            Self::Levant { order, lipschitz } => {
-                levant_rates(order, lipschitz, f, w, &mut rate);
+            Self::Levant { order, gains, .. } => {
+                levant_rates(order, &gains, f, w, &mut rate);
                 let second = if order >= 2 { w[2] } else { 0.0 };
                 (J3::new([w[0], w[1], second]), rate)
             }
@@ -311,30 +320,68 @@ pub fn active_states(own: usize, realisation: &MotorReference) -> ([usize; CASCA
     (idx, n)
 }
 
-/// `|x|^p sign(x)`.
-#[inline]
-fn signed_power(x: f64, p: f64) -> f64 {
+/// The gains `k_j = lambda_(n-j) L^(1/(n-j+1))`, `j = 0..=n`, of Levant's order-`n`
+/// differentiator with Lipschitz constant `L` (see [`levant_rates`]). They depend on the
+/// settings only, so they are computed once when the differentiator is built (the same
+/// `powf` as in the equation, hence the same values), not at every evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LevantGains {
+    k: [f64; LEVANT_GAINS.len()],
+}
+
+impl LevantGains {
+    /// Order `n <= 5`; the caller checks the order and `L`.
+    fn new(n: usize, lipschitz: f64) -> Self {
+        let mut k = [0.0; LEVANT_GAINS.len()];
+        for (j, kj) in k.iter_mut().enumerate().take(n + 1) {
+            let m = (n - j) as f64; // exponent numerator
+            *kj = LEVANT_GAINS[n - j] * lipschitz.powf(1.0 / (m + 1.0));
+        }
+        Self { k }
+    }
+}
+
+/// `|x|^(m/(m+1)) sign(x)`, the correction term of Levant's equation `m` places before its
+/// last. `m = 0` is `sign(x)`: `powf(|x|, 0)` is 1 for every `x`, so `1` with the sign of `x`
+/// is the same value without the call. (Inlined into an unrolled loop, `m` is a constant.)
+#[inline(always)]
+fn signed_power(x: f64, m: usize) -> f64 {
     if x == 0.0 {
         0.0
+    } else if m == 0 {
+        1.0_f64.copysign(x)
     } else {
-        x.abs().powf(p).copysign(x)
+        let m = m as f64;
+        x.abs().powf(m / (m + 1.0)).copysign(x)
     }
 }
 
 /// Levant (2003) eq. (9), the recursive differentiator of order `n` on `f`:
 /// `z_j' = v_j`, `v_j = -lambda_(n-j) L^(1/(n-j+1)) |z_j - v_(j-1)|^((n-j)/(n-j+1))
 /// sign(z_j - v_(j-1)) + z_(j+1)` for `j < n` (`v_(-1) = f`), and
-/// `z_n' = -lambda_0 L sign(z_n - v_(n-1))`. Writes the rates of `z_0..z_n` into `rate`.
-/// Any order up to 5 (the published gains); `n + 1 <= MAX_STATES` is checked by the caller.
+/// `z_n' = -lambda_0 L sign(z_n - v_(n-1))`, with the gains `gains` (built for `n`). Writes
+/// the rates of `z_0..z_n` into `rate`. Any order 1 to 5 (the published gains; another
+/// writes nothing); `n + 1 <= MAX_STATES` or 6 is checked by the caller.
 #[inline]
-pub fn levant_rates(n: usize, lipschitz: f64, f: f64, z: &[f64], rate: &mut [f64]) {
+pub fn levant_rates(n: usize, gains: &LevantGains, f: f64, z: &[f64], rate: &mut [f64]) {
+    // One body per order, so that each equation's exponent is a constant.
+    match n {
+        1 => levant_rates_of::<1>(&gains.k, f, z, rate),
+        2 => levant_rates_of::<2>(&gains.k, f, z, rate),
+        3 => levant_rates_of::<3>(&gains.k, f, z, rate),
+        4 => levant_rates_of::<4>(&gains.k, f, z, rate),
+        5 => levant_rates_of::<5>(&gains.k, f, z, rate),
+        _ => {}
+    }
+}
+
+/// [`levant_rates`] of the order `N`.
+#[inline(always)]
+fn levant_rates_of<const N: usize>(k: &[f64; 6], f: f64, z: &[f64], rate: &mut [f64]) {
     let mut previous = f;
-    for j in 0..=n {
-        let m = (n - j) as f64; // exponent numerator
-        let lambda = LEVANT_GAINS[(n - j).min(LEVANT_GAINS.len() - 1)];
-        let gain = lambda * lipschitz.powf(1.0 / (m + 1.0));
-        let correction = -gain * signed_power(z[j] - previous, m / (m + 1.0));
-        let v = if j < n {
+    for j in 0..=N {
+        let correction = -k[j] * signed_power(z[j] - previous, N - j);
+        let v = if j < N {
             correction + z[j + 1]
         } else {
             correction
@@ -349,7 +396,7 @@ pub fn levant_rates(n: usize, lipschitz: f64, f: f64, z: &[f64], rate: &mut [f64
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LevantDifferentiator {
     order: usize,
-    lipschitz: f64,
+    gains: LevantGains,
     z: [f64; 6],
     started: bool,
 }
@@ -366,7 +413,7 @@ impl LevantDifferentiator {
         ensure_positive("lipschitz", lipschitz)?;
         Ok(Self {
             order,
-            lipschitz,
+            gains: LevantGains::new(order, lipschitz),
             z: [0.0; 6],
             started: false,
         })
@@ -388,7 +435,7 @@ impl LevantDifferentiator {
         let step = h / n as f64;
         let mut rate = [0.0; 6];
         for _ in 0..n {
-            levant_rates(self.order, self.lipschitz, f, &self.z, &mut rate);
+            levant_rates(self.order, &self.gains, f, &self.z, &mut rate);
             for (z, r) in self.z.iter_mut().zip(rate.iter()).take(self.order + 1) {
                 *z += step * r;
             }

@@ -398,7 +398,9 @@ pub fn realisation_settings(r: &MotorReference) -> (Option<usize>, Option<f64>, 
     match *r {
         MotorReference::Analytic => (None, None, None),
         MotorReference::CommandFilter { order, bandwidth } => (Some(order), Some(bandwidth), None),
-        MotorReference::Levant { order, lipschitz } => (Some(order), None, Some(lipschitz)),
+        MotorReference::Levant {
+            order, lipschitz, ..
+        } => (Some(order), None, Some(lipschitz)),
     }
 }
 
@@ -410,7 +412,9 @@ pub fn realisation_label(r: &MotorReference, d: Discretisation) -> String {
         MotorReference::CommandFilter { order, bandwidth } => {
             format!("order-{order} command filter at {bandwidth} rad/s")
         }
-        MotorReference::Levant { order, lipschitz } => {
+        MotorReference::Levant {
+            order, lipschitz, ..
+        } => {
             format!("order-{order} Levant differentiator, L={lipschitz:e}")
         }
     };
