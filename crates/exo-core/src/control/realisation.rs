@@ -175,7 +175,7 @@ impl MotorReference {
         let r = Self::Levant {
             order,
             lipschitz,
-            gains: LevantGains::new(order.min(LEVANT_MAX_ORDER), lipschitz),
+            gains: LevantGains::new(order, lipschitz),
         };
         r.validate()?;
         Ok(r)
@@ -320,75 +320,83 @@ pub fn active_states(own: usize, realisation: &MotorReference) -> ([usize; CASCA
     (idx, n)
 }
 
-/// The gains `k_j = lambda_(n-j) L^(1/(n-j+1))`, `j = 0..=n`, of Levant's order-`n`
-/// differentiator with Lipschitz constant `L` (see [`levant_rates`]). They depend on the
-/// settings only, so they are computed once when the differentiator is built (the same
-/// `powf` as in the equation, hence the same values), not at every evaluation.
+/// The gains `k_j = lambda_(n-j) L^(1/(n-j+1))` and exponents `p_j = (n-j)/(n-j+1)`,
+/// `j = 0..=n`, of Levant's order-`n` differentiator with Lipschitz constant `L` (see
+/// [`levant_rates`]). They depend on the settings only, so they are computed once when the
+/// differentiator is built (the same `powf` and division as in the equation, hence the same
+/// values), not at every evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LevantGains {
     k: [f64; LEVANT_GAINS.len()],
+    // Data, not constants: LLVM rewrites `powf(x, 0.5)` with a constant 0.5 as `sqrt(x)`,
+    // which differs from libm's `pow` in the last bit for some `x` (docs/assumptions.md X).
+    p: [f64; LEVANT_GAINS.len()],
 }
 
 impl LevantGains {
-    /// Order `n <= 5`; the caller checks the order and `L`.
+    /// Order `n <= 5` (a larger one is taken as 5); the caller checks the order and `L`.
     fn new(n: usize, lipschitz: f64) -> Self {
+        let n = n.min(LEVANT_GAINS.len() - 1);
         let mut k = [0.0; LEVANT_GAINS.len()];
-        for (j, kj) in k.iter_mut().enumerate().take(n + 1) {
+        let mut p = [0.0; LEVANT_GAINS.len()];
+        for j in 0..=n {
             let m = (n - j) as f64; // exponent numerator
-            *kj = LEVANT_GAINS[n - j] * lipschitz.powf(1.0 / (m + 1.0));
+            k[j] = LEVANT_GAINS[n - j] * lipschitz.powf(1.0 / (m + 1.0));
+            p[j] = m / (m + 1.0);
         }
-        Self { k }
+        Self { k, p }
     }
 }
 
-/// `|x|^(m/(m+1)) sign(x)`, the correction term of Levant's equation `m` places before its
-/// last. `m = 0` is `sign(x)`: `powf(|x|, 0)` is 1 for every `x`, so `1` with the sign of `x`
-/// is the same value without the call. (Inlined into an unrolled loop, `m` is a constant.)
+/// `|x|^p sign(x)`.
 #[inline(always)]
-fn signed_power(x: f64, m: usize) -> f64 {
+fn signed_power(x: f64, p: f64) -> f64 {
     if x == 0.0 {
         0.0
-    } else if m == 0 {
-        1.0_f64.copysign(x)
     } else {
-        let m = m as f64;
-        x.abs().powf(m / (m + 1.0)).copysign(x)
+        x.abs().powf(p).copysign(x)
+    }
+}
+
+/// `sign(x)` (0 at 0), which is [`signed_power`]`(x, 0)`: `powf(|x|, 0)` is 1 for every `x`.
+#[inline(always)]
+fn sign(x: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        1.0_f64.copysign(x)
     }
 }
 
 /// Levant (2003) eq. (9), the recursive differentiator of order `n` on `f`:
 /// `z_j' = v_j`, `v_j = -lambda_(n-j) L^(1/(n-j+1)) |z_j - v_(j-1)|^((n-j)/(n-j+1))
 /// sign(z_j - v_(j-1)) + z_(j+1)` for `j < n` (`v_(-1) = f`), and
-/// `z_n' = -lambda_0 L sign(z_n - v_(n-1))`, with the gains `gains` (built for `n`). Writes
-/// the rates of `z_0..z_n` into `rate`. Any order 1 to 5 (the published gains; another
-/// writes nothing); `n + 1 <= MAX_STATES` or 6 is checked by the caller.
+/// `z_n' = -lambda_0 L sign(z_n - v_(n-1))`, with the gains and exponents `gains` (built for
+/// `n`). Writes the rates of `z_0..z_n` into `rate`. Any order 1 to 5 (the published gains;
+/// another writes nothing); `n + 1 <= MAX_STATES` or 6 is checked by the caller.
 #[inline]
 pub fn levant_rates(n: usize, gains: &LevantGains, f: f64, z: &[f64], rate: &mut [f64]) {
-    // One body per order, so that each equation's exponent is a constant.
+    // One unrolled body per order.
     match n {
-        1 => levant_rates_of::<1>(&gains.k, f, z, rate),
-        2 => levant_rates_of::<2>(&gains.k, f, z, rate),
-        3 => levant_rates_of::<3>(&gains.k, f, z, rate),
-        4 => levant_rates_of::<4>(&gains.k, f, z, rate),
-        5 => levant_rates_of::<5>(&gains.k, f, z, rate),
+        1 => levant_rates_of::<1>(gains, f, z, rate),
+        2 => levant_rates_of::<2>(gains, f, z, rate),
+        3 => levant_rates_of::<3>(gains, f, z, rate),
+        4 => levant_rates_of::<4>(gains, f, z, rate),
+        5 => levant_rates_of::<5>(gains, f, z, rate),
         _ => {}
     }
 }
 
 /// [`levant_rates`] of the order `N`.
 #[inline(always)]
-fn levant_rates_of<const N: usize>(k: &[f64; 6], f: f64, z: &[f64], rate: &mut [f64]) {
+fn levant_rates_of<const N: usize>(g: &LevantGains, f: f64, z: &[f64], rate: &mut [f64]) {
     let mut previous = f;
-    for j in 0..=N {
-        let correction = -k[j] * signed_power(z[j] - previous, N - j);
-        let v = if j < N {
-            correction + z[j + 1]
-        } else {
-            correction
-        };
+    for j in 0..N {
+        let v = -g.k[j] * signed_power(z[j] - previous, g.p[j]) + z[j + 1];
         rate[j] = v;
         previous = v;
     }
+    rate[N] = -g.k[N] * sign(z[N] - previous);
 }
 
 /// Levant's differentiator as a stand-alone estimator of a measured signal, integrated by
