@@ -262,8 +262,7 @@ impl MotorReference {
             }
             Self::Levant { order, gains, .. } => {
                 levant_rates(order, &gains, f, w, &mut rate);
-                let second = if order >= 2 { w[2] } else { 0.0 };
-                (J3::new([w[0], w[1], second]), rate)
+                (levant_reference(order, w), rate)
             }
         }
     }
@@ -274,6 +273,21 @@ impl MotorReference {
         let mut rates = CascadeState::zeros();
         let mut out = *analytic;
         if matches!(self, Self::Analytic) {
+            return (out, rates);
+        }
+        if let Self::Levant { order, gains, .. } = *self {
+            // Both joints' differentiators in lockstep (`levant_rates_of_signals`).
+            let w: [[f64; MAX_STATES]; 2] =
+                core::array::from_fn(|i| core::array::from_fn(|k| xc[2 + i * MAX_STATES + k]));
+            let [mut hip, mut knee] = [[0.0; MAX_STATES]; 2];
+            let f = [analytic[0].d[0], analytic[1].d[0]];
+            levant_rates_of_signals(order, &gains, f, [&w[0], &w[1]], [&mut hip, &mut knee]);
+            for (i, rate) in [hip, knee].iter().enumerate() {
+                out[i] = levant_reference(order, &w[i]);
+                for (k, r) in rate.iter().enumerate() {
+                    rates[2 + i * MAX_STATES + k] = *r;
+                }
+            }
             return (out, rates);
         }
         for (i, jet) in out.iter_mut().enumerate() {
@@ -299,6 +313,14 @@ impl MotorReference {
         }
         x
     }
+}
+
+/// The reference a Levant differentiator of order `order` realises from its states `w`:
+/// `[z_0, z_1, z_2]` (order 1 estimates no second derivative: 0).
+#[inline(always)]
+fn levant_reference(order: usize, w: &[f64; MAX_STATES]) -> J3 {
+    let second = if order >= 2 { w[2] } else { 0.0 };
+    J3::new([w[0], w[1], second])
 }
 
 /// The indices within a cascade's state vector that carry dynamics: the law's first `own`
@@ -376,27 +398,51 @@ fn sign(x: f64) -> f64 {
 /// another writes nothing); `n + 1 <= MAX_STATES` or 6 is checked by the caller.
 #[inline]
 pub fn levant_rates(n: usize, gains: &LevantGains, f: f64, z: &[f64], rate: &mut [f64]) {
+    levant_rates_of_signals(n, gains, [f], [z], [rate]);
+}
+
+/// [`levant_rates`] of `J` differentiators with the same settings on the signals `f`, in
+/// lockstep: equation `j` of every signal before equation `j + 1` of any (the signals are
+/// independent, so each gets the values it would get alone; the independent `powf` calls
+/// side by side let the processor overlap them).
+#[inline(always)]
+fn levant_rates_of_signals<const J: usize>(
+    n: usize,
+    gains: &LevantGains,
+    f: [f64; J],
+    z: [&[f64]; J],
+    rate: [&mut [f64]; J],
+) {
     // One unrolled body per order.
     match n {
-        1 => levant_rates_of::<1>(gains, f, z, rate),
-        2 => levant_rates_of::<2>(gains, f, z, rate),
-        3 => levant_rates_of::<3>(gains, f, z, rate),
-        4 => levant_rates_of::<4>(gains, f, z, rate),
-        5 => levant_rates_of::<5>(gains, f, z, rate),
+        1 => levant_rates_of::<1, J>(gains, f, z, rate),
+        2 => levant_rates_of::<2, J>(gains, f, z, rate),
+        3 => levant_rates_of::<3, J>(gains, f, z, rate),
+        4 => levant_rates_of::<4, J>(gains, f, z, rate),
+        5 => levant_rates_of::<5, J>(gains, f, z, rate),
         _ => {}
     }
 }
 
-/// [`levant_rates`] of the order `N`.
+/// [`levant_rates_of_signals`] of the order `N`.
 #[inline(always)]
-fn levant_rates_of<const N: usize>(g: &LevantGains, f: f64, z: &[f64], rate: &mut [f64]) {
+fn levant_rates_of<const N: usize, const J: usize>(
+    g: &LevantGains,
+    f: [f64; J],
+    z: [&[f64]; J],
+    rate: [&mut [f64]; J],
+) {
     let mut previous = f;
     for j in 0..N {
-        let v = -g.k[j] * signed_power(z[j] - previous, g.p[j]) + z[j + 1];
-        rate[j] = v;
-        previous = v;
+        for i in 0..J {
+            let v = -g.k[j] * signed_power(z[i][j] - previous[i], g.p[j]) + z[i][j + 1];
+            rate[i][j] = v;
+            previous[i] = v;
+        }
     }
-    rate[N] = -g.k[N] * sign(z[N] - previous);
+    for i in 0..J {
+        rate[i][N] = -g.k[N] * sign(z[i][N] - previous[i]);
+    }
 }
 
 /// Levant's differentiator as a stand-alone estimator of a measured signal, integrated by
@@ -467,6 +513,30 @@ mod tests {
         assert!(e.to_string().contains("lipschitz"), "{e}");
         assert!(LevantDifferentiator::new(6, 1.0).is_err());
         assert!(LevantDifferentiator::new(2, f64::NAN).is_err());
+    }
+
+    #[test]
+    fn levant_pair_in_lockstep_is_each_joint_alone() {
+        let analytic = [J3::new([0.2, 1.0, 3.0]), J3::new([-0.4, 0.5, 2.0])];
+        let mut xc = CascadeState::zeros();
+        for (k, v) in xc.iter_mut().enumerate() {
+            *v = (k as f64 * 0.37).sin() * 0.3;
+        }
+        for order in 1..=LEVANT_MAX_ORDER {
+            let r = MotorReference::levant(order, 1e6).unwrap();
+            let (out, rates) = r.realise_pair(&analytic, &xc);
+            assert_eq!((rates[0], rates[1]), (0.0, 0.0));
+            for (i, jet) in analytic.iter().enumerate() {
+                let base = 2 + i * MAX_STATES;
+                let w: [f64; MAX_STATES] = core::array::from_fn(|k| xc[base + k]);
+                let (alone, rate) = r.realise(*jet, &w);
+                assert_eq!(out[i].d.map(f64::to_bits), alone.d.map(f64::to_bits));
+                for (k, v) in rate.iter().enumerate() {
+                    assert_eq!(rates[base + k].to_bits(), v.to_bits(), "order {order}");
+                    assert_eq!(*v != 0.0, k <= order, "order {order}, state {k}");
+                }
+            }
+        }
     }
 
     #[test]
