@@ -150,12 +150,15 @@ pub enum MotorReference {
         /// `w`, rad/s (> 0).
         bandwidth: f64,
     },
-    /// Levant's robust exact differentiator.
+    /// Levant's robust exact differentiator (built by [`MotorReference::levant`], which
+    /// computes its gains).
     Levant {
         /// `n`, 1 to [`LEVANT_MAX_ORDER`] (order 1 estimates no second derivative: 0 is fed).
         order: usize,
         /// `L`, the bound on `|f^(n+1)|` (units of `q_m^des` per s^(n+1), > 0).
         lipschitz: f64,
+        /// The gains `lambda_(n-j) L^(1/(n-j+1))` of `order` and `lipschitz`, computed once.
+        gains: LevantGains,
     },
 }
 
@@ -169,7 +172,11 @@ impl MotorReference {
 
     /// A checked Levant differentiator.
     pub fn levant(order: usize, lipschitz: f64) -> Result<Self> {
-        let r = Self::Levant { order, lipschitz };
+        let r = Self::Levant {
+            order,
+            lipschitz,
+            gains: LevantGains::new(order, lipschitz),
+        };
         r.validate()?;
         Ok(r)
     }
@@ -187,7 +194,9 @@ impl MotorReference {
                 }
                 ensure_positive("bandwidth", bandwidth)
             }
-            Self::Levant { order, lipschitz } => {
+            Self::Levant {
+                order, lipschitz, ..
+            } => {
                 if !(1..=LEVANT_MAX_ORDER).contains(&order) {
                     return Err(ExoError::invalid(
                         "order",
@@ -251,10 +260,9 @@ impl MotorReference {
                     (J3::new([w[0], w[1], w[2]]), rate)
                 }
             }
-            Self::Levant { order, lipschitz } => {
-                levant_rates(order, lipschitz, f, w, &mut rate);
-                let second = if order >= 2 { w[2] } else { 0.0 };
-                (J3::new([w[0], w[1], second]), rate)
+            Self::Levant { order, gains, .. } => {
+                levant_rates(order, &gains, f, w, &mut rate);
+                (levant_reference(order, w), rate)
             }
         }
     }
@@ -265,6 +273,21 @@ impl MotorReference {
         let mut rates = CascadeState::zeros();
         let mut out = *analytic;
         if matches!(self, Self::Analytic) {
+            return (out, rates);
+        }
+        if let Self::Levant { order, gains, .. } = *self {
+            // Both joints' differentiators in lockstep (`levant_rates_of_signals`).
+            let w: [[f64; MAX_STATES]; 2] =
+                core::array::from_fn(|i| core::array::from_fn(|k| xc[2 + i * MAX_STATES + k]));
+            let [mut hip, mut knee] = [[0.0; MAX_STATES]; 2];
+            let f = [analytic[0].d[0], analytic[1].d[0]];
+            levant_rates_of_signals(order, &gains, f, [&w[0], &w[1]], [&mut hip, &mut knee]);
+            for (i, rate) in [hip, knee].iter().enumerate() {
+                out[i] = levant_reference(order, &w[i]);
+                for (k, r) in rate.iter().enumerate() {
+                    rates[2 + i * MAX_STATES + k] = *r;
+                }
+            }
             return (out, rates);
         }
         for (i, jet) in out.iter_mut().enumerate() {
@@ -292,6 +315,14 @@ impl MotorReference {
     }
 }
 
+/// The reference a Levant differentiator of order `order` realises from its states `w`:
+/// `[z_0, z_1, z_2]` (order 1 estimates no second derivative: 0).
+#[inline(always)]
+fn levant_reference(order: usize, w: &[f64; MAX_STATES]) -> J3 {
+    let second = if order >= 2 { w[2] } else { 0.0 };
+    J3::new([w[0], w[1], second])
+}
+
 /// The indices within a cascade's state vector that carry dynamics: the law's first `own`
 /// states, then the realisation's states of each joint. Returns the indices and their count
 /// (the rest of the vector stays at zero with zero rate, and is left out of a linearisation).
@@ -311,8 +342,36 @@ pub fn active_states(own: usize, realisation: &MotorReference) -> ([usize; CASCA
     (idx, n)
 }
 
+/// The gains `k_j = lambda_(n-j) L^(1/(n-j+1))` and exponents `p_j = (n-j)/(n-j+1)`,
+/// `j = 0..=n`, of Levant's order-`n` differentiator with Lipschitz constant `L` (see
+/// [`levant_rates`]). They depend on the settings only, so they are computed once when the
+/// differentiator is built (the same `powf` and division as in the equation, hence the same
+/// values), not at every evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LevantGains {
+    k: [f64; LEVANT_GAINS.len()],
+    // Data, not constants: LLVM rewrites `powf(x, 0.5)` with a constant 0.5 as `sqrt(x)`,
+    // which differs from libm's `pow` in the last bit for some `x` (docs/assumptions.md X).
+    p: [f64; LEVANT_GAINS.len()],
+}
+
+impl LevantGains {
+    /// Order `n <= 5` (a larger one is taken as 5); the caller checks the order and `L`.
+    fn new(n: usize, lipschitz: f64) -> Self {
+        let n = n.min(LEVANT_GAINS.len() - 1);
+        let mut k = [0.0; LEVANT_GAINS.len()];
+        let mut p = [0.0; LEVANT_GAINS.len()];
+        for j in 0..=n {
+            let m = (n - j) as f64; // exponent numerator
+            k[j] = LEVANT_GAINS[n - j] * lipschitz.powf(1.0 / (m + 1.0));
+            p[j] = m / (m + 1.0);
+        }
+        Self { k, p }
+    }
+}
+
 /// `|x|^p sign(x)`.
-#[inline]
+#[inline(always)]
 fn signed_power(x: f64, p: f64) -> f64 {
     if x == 0.0 {
         0.0
@@ -321,26 +380,68 @@ fn signed_power(x: f64, p: f64) -> f64 {
     }
 }
 
+/// `sign(x)` (0 at 0), which is [`signed_power`]`(x, 0)`: `powf(|x|, 0)` is 1 for every `x`.
+#[inline(always)]
+fn sign(x: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        1.0_f64.copysign(x)
+    }
+}
+
 /// Levant (2003) eq. (9), the recursive differentiator of order `n` on `f`:
 /// `z_j' = v_j`, `v_j = -lambda_(n-j) L^(1/(n-j+1)) |z_j - v_(j-1)|^((n-j)/(n-j+1))
 /// sign(z_j - v_(j-1)) + z_(j+1)` for `j < n` (`v_(-1) = f`), and
-/// `z_n' = -lambda_0 L sign(z_n - v_(n-1))`. Writes the rates of `z_0..z_n` into `rate`.
-/// Any order up to 5 (the published gains); `n + 1 <= MAX_STATES` is checked by the caller.
+/// `z_n' = -lambda_0 L sign(z_n - v_(n-1))`, with the gains and exponents `gains` (built for
+/// `n`). Writes the rates of `z_0..z_n` into `rate`. Any order 1 to 5 (the published gains;
+/// another writes nothing); `n + 1 <= MAX_STATES` or 6 is checked by the caller.
 #[inline]
-pub fn levant_rates(n: usize, lipschitz: f64, f: f64, z: &[f64], rate: &mut [f64]) {
+pub fn levant_rates(n: usize, gains: &LevantGains, f: f64, z: &[f64], rate: &mut [f64]) {
+    levant_rates_of_signals(n, gains, [f], [z], [rate]);
+}
+
+/// [`levant_rates`] of `J` differentiators with the same settings on the signals `f`, in
+/// lockstep: equation `j` of every signal before equation `j + 1` of any (the signals are
+/// independent, so each gets the values it would get alone; the independent `powf` calls
+/// side by side let the processor overlap them).
+#[inline(always)]
+fn levant_rates_of_signals<const J: usize>(
+    n: usize,
+    gains: &LevantGains,
+    f: [f64; J],
+    z: [&[f64]; J],
+    rate: [&mut [f64]; J],
+) {
+    // One unrolled body per order.
+    match n {
+        1 => levant_rates_of::<1, J>(gains, f, z, rate),
+        2 => levant_rates_of::<2, J>(gains, f, z, rate),
+        3 => levant_rates_of::<3, J>(gains, f, z, rate),
+        4 => levant_rates_of::<4, J>(gains, f, z, rate),
+        5 => levant_rates_of::<5, J>(gains, f, z, rate),
+        _ => {}
+    }
+}
+
+/// [`levant_rates_of_signals`] of the order `N`.
+#[inline(always)]
+fn levant_rates_of<const N: usize, const J: usize>(
+    g: &LevantGains,
+    f: [f64; J],
+    z: [&[f64]; J],
+    rate: [&mut [f64]; J],
+) {
     let mut previous = f;
-    for j in 0..=n {
-        let m = (n - j) as f64; // exponent numerator
-        let lambda = LEVANT_GAINS[(n - j).min(LEVANT_GAINS.len() - 1)];
-        let gain = lambda * lipschitz.powf(1.0 / (m + 1.0));
-        let correction = -gain * signed_power(z[j] - previous, m / (m + 1.0));
-        let v = if j < n {
-            correction + z[j + 1]
-        } else {
-            correction
-        };
-        rate[j] = v;
-        previous = v;
+    for j in 0..N {
+        for i in 0..J {
+            let v = -g.k[j] * signed_power(z[i][j] - previous[i], g.p[j]) + z[i][j + 1];
+            rate[i][j] = v;
+            previous[i] = v;
+        }
+    }
+    for i in 0..J {
+        rate[i][N] = -g.k[N] * sign(z[i][N] - previous[i]);
     }
 }
 
@@ -349,7 +450,7 @@ pub fn levant_rates(n: usize, lipschitz: f64, f: f64, z: &[f64], rate: &mut [f64
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LevantDifferentiator {
     order: usize,
-    lipschitz: f64,
+    gains: LevantGains,
     z: [f64; 6],
     started: bool,
 }
@@ -366,7 +467,7 @@ impl LevantDifferentiator {
         ensure_positive("lipschitz", lipschitz)?;
         Ok(Self {
             order,
-            lipschitz,
+            gains: LevantGains::new(order, lipschitz),
             z: [0.0; 6],
             started: false,
         })
@@ -388,7 +489,7 @@ impl LevantDifferentiator {
         let step = h / n as f64;
         let mut rate = [0.0; 6];
         for _ in 0..n {
-            levant_rates(self.order, self.lipschitz, f, &self.z, &mut rate);
+            levant_rates(self.order, &self.gains, f, &self.z, &mut rate);
             for (z, r) in self.z.iter_mut().zip(rate.iter()).take(self.order + 1) {
                 *z += step * r;
             }
@@ -412,6 +513,30 @@ mod tests {
         assert!(e.to_string().contains("lipschitz"), "{e}");
         assert!(LevantDifferentiator::new(6, 1.0).is_err());
         assert!(LevantDifferentiator::new(2, f64::NAN).is_err());
+    }
+
+    #[test]
+    fn levant_pair_in_lockstep_is_each_joint_alone() {
+        let analytic = [J3::new([0.2, 1.0, 3.0]), J3::new([-0.4, 0.5, 2.0])];
+        let mut xc = CascadeState::zeros();
+        for (k, v) in xc.iter_mut().enumerate() {
+            *v = (k as f64 * 0.37).sin() * 0.3;
+        }
+        for order in 1..=LEVANT_MAX_ORDER {
+            let r = MotorReference::levant(order, 1e6).unwrap();
+            let (out, rates) = r.realise_pair(&analytic, &xc);
+            assert_eq!((rates[0], rates[1]), (0.0, 0.0));
+            for (i, jet) in analytic.iter().enumerate() {
+                let base = 2 + i * MAX_STATES;
+                let w: [f64; MAX_STATES] = core::array::from_fn(|k| xc[base + k]);
+                let (alone, rate) = r.realise(*jet, &w);
+                assert_eq!(out[i].d.map(f64::to_bits), alone.d.map(f64::to_bits));
+                for (k, v) in rate.iter().enumerate() {
+                    assert_eq!(rates[base + k].to_bits(), v.to_bits(), "order {order}");
+                    assert_eq!(*v != 0.0, k <= order, "order {order}, state {k}");
+                }
+            }
+        }
     }
 
     #[test]
