@@ -6,7 +6,8 @@ One closed loop, implemented three ways and run in this one Python process:
 
 * **exoctl** -- ``exoctl.simulate(SeaLeg(), PdGravity.paper(), GaitReference(), duration=10,
   dt=1e-3)`` through the public Python API: 10,000 RK4 steps, logged every step, including the
-  call overhead and the conversion of the log to NumPy arrays.
+  call overhead and the conversion of the log to NumPy arrays. The three objects are built
+  once, before timing, as the baselines' loop data is.
 * **NumPy** -- the identical loop written the way a researcher would write it in plain
   NumPy: per step, small arrays for ``M``, ``C``, ``g`` and the state, vector arithmetic for
   RK4. It is slow, so it is timed on a shorter run (``--numpy-duration``, default 1 s) and
@@ -233,15 +234,17 @@ def loop_data(
 # --------------------------------------------------------------------------------------------
 
 
+# The run's objects, built once, as the baselines' loop data is (`loop_data`, outside the
+# timed calls): building the gait reference fits a Fourier series, a few microseconds that are
+# not the loop's.
+LEG = exoctl.SeaLeg()
+PD_GRAVITY = exoctl.controllers.PdGravity.paper()
+GAIT = exoctl.GaitReference()
+
+
 def run_exoctl(duration: float) -> exoctl.SimulationResult:
     """One exoctl run through the public Python API."""
-    return exoctl.simulate(
-        exoctl.SeaLeg(),
-        exoctl.controllers.PdGravity.paper(),
-        exoctl.GaitReference(),
-        duration=duration,
-        dt=DT,
-    )
+    return exoctl.simulate(LEG, PD_GRAVITY, GAIT, duration=duration, dt=DT)
 
 
 # --------------------------------------------------------------------------------------------
@@ -463,7 +466,9 @@ class Timing:
     faults: list[int] = field(default_factory=list)
 
 
-def time_runs(fns: dict[str, Callable[[], object]], repeats: int) -> dict[str, Timing]:
+def time_runs(
+    fns: dict[str, Callable[[], object]], repeats: int, collect: bool = True
+) -> dict[str, Timing]:
     """Wall times of ``repeats`` calls of each function, interleaved round by round.
 
     Each function is called once untimed first (warm-up). Then every round calls each
@@ -472,6 +477,11 @@ def time_runs(fns: dict[str, Callable[[], object]], repeats: int) -> dict[str, T
     happened to be timed in a bad stretch. The garbage collector is off while timing, as in
     ``timeit``. Minor page faults are counted per call: fresh pages for the output buffers
     are a real and allocator-state dependent part of a run's cost.
+
+    ``collect``: garbage is collected before every round (default), which leaves the caches
+    cold for whichever call comes first in the round (measured: a 1-step ``exoctl.simulate``
+    took 117 us right after a collection, 14 us otherwise; its Python layer touches more
+    objects than numba's call does); ``False`` collects once, before the first round.
     """
     names = list(fns)
     for fn in fns.values():
@@ -479,8 +489,10 @@ def time_runs(fns: dict[str, Callable[[], object]], repeats: int) -> dict[str, T
     out = {name: Timing() for name in names}
     was_enabled = gc.isenabled()
     try:
+        gc.collect()
         for i in range(repeats):
-            gc.collect()
+            if collect:
+                gc.collect()
             gc.disable()
             for name in names[i % len(names) :] + names[: i % len(names)]:
                 fn = fns[name]
@@ -490,7 +502,7 @@ def time_runs(fns: dict[str, Callable[[], object]], repeats: int) -> dict[str, T
                 t1 = time.perf_counter()
                 out[name].faults.append(_minor_faults() - f0)
                 out[name].times.append(t1 - t0)
-            if was_enabled:
+            if was_enabled and collect:
                 gc.enable()
     finally:
         if was_enabled:
@@ -562,7 +574,9 @@ def _cpu_name() -> str:
     return platform.processor() or platform.machine()
 
 
-def render(rows: list[Row], compile_s: float) -> tuple[str, list[dict[str, object]]]:
+def render(
+    rows: list[Row], compile_s: float, collect: bool = True
+) -> tuple[str, list[dict[str, object]]]:
     """The Markdown report and the CSV records."""
     base = rows[0]
     header = (
@@ -611,8 +625,9 @@ def render(rows: list[Row], compile_s: float) -> tuple[str, list[dict[str, objec
         "",
         f"numba compile time (first call, excluded above): {compile_s:.2f} s.",
         "Medians of wall time (`time.perf_counter`, GC off) after one warm-up run each; exoctl "
-        "and numba timed interleaved, round by round. "
-        "time/step vs exoctl = exoctl's steps/s divided by the implementation's.",
+        "and numba timed interleaved, round by round, garbage collected "
+        + ("before every round. " if collect else "once before the first round (--no-collect). ")
+        + "time/step vs exoctl = exoctl's steps/s divided by the implementation's.",
         "The NumPy 10 s figure is one run without warm-up (the correctness check's run). "
         "page faults/run: median minor page faults per timed call (fresh pages for the log).",
         "The Rust core's own figure comes from `cargo bench -p exo-core --bench closed_loop`.",
@@ -626,6 +641,11 @@ def main(argv: list[str] | None = None) -> int:
         "--repeats", type=int, default=15, help="timed runs of exoctl and numba (>= 7)"
     )
     parser.add_argument("--numpy-repeats", type=int, default=3, help="timed runs of NumPy")
+    parser.add_argument(
+        "--no-collect",
+        action="store_true",
+        help="collect garbage once before timing, not before every round (warm caches)",
+    )
     parser.add_argument(
         "--numpy-duration", type=float, default=1.0, help="simulated seconds per NumPy run"
     )
@@ -666,6 +686,7 @@ def main(argv: list[str] | None = None) -> int:
     fast = time_runs(
         {"exoctl": lambda: run_exoctl(DURATION), "numba": lambda: run_numba(d, DURATION, p)},
         args.repeats,
+        collect=not args.no_collect,
     )
     slow = time_runs({"numpy": lambda: run_numpy(d, args.numpy_duration)}, args.numpy_repeats)
     rows = [
@@ -684,7 +705,7 @@ def main(argv: list[str] | None = None) -> int:
     for r in rows[:2]:
         r.sim10_ms = r.median * 1e3
 
-    text, records = render(rows, compile_s)
+    text, records = render(rows, compile_s, collect=not args.no_collect)
     print()
     print(text, end="")
     args.out.mkdir(parents=True, exist_ok=True)

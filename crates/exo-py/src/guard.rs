@@ -1,7 +1,8 @@
 //! Long calls that stay responsive: the work runs on a worker thread with the GIL released
 //! while the calling thread checks for signals every few milliseconds, so Ctrl-C stops any
-//! run within a fraction of a second with `KeyboardInterrupt`; and the settable limits of
-//! `exo_core::limits` as `exoctl.set_limits` / `exoctl.get_limits`.
+//! run within a fraction of a second with `KeyboardInterrupt` (a run known to be short runs on
+//! the calling thread instead, the GIL released: [`interruptible_unless_short`]); and the
+//! settable limits of `exo_core::limits` as `exoctl.set_limits` / `exoctl.get_limits`.
 
 use std::sync::{Condvar, Mutex, PoisonError};
 use std::time::Duration;
