@@ -470,7 +470,7 @@ pub struct Allocation {
 /// The horizon model shared by both solvers: predictions, the exact cost and its gradient.
 /// Buffers are taken at construction.
 ///
-/// Both [`Self::predict`] and [`Self::cost`] reuse what they computed last time for a stage
+/// Both `predict` and `cost` reuse what they computed last time for a stage
 /// whose inputs are bit for bit the same (a muscle held at a stimulation bound, the prefix
 /// of a plan a gradient step left unchanged, the same plan predicted again): the same
 /// operations on the same operands give the same bits, so the results are exactly those of
