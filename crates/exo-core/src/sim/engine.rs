@@ -225,10 +225,22 @@ impl TrajectoryLog {
         u: &SVector<f64, NU>,
         r: &S,
     ) {
-        self.append_states(t, x, u);
+        self.push_states(t, x, u);
         if self.nr > 0 {
             r.append_row(&mut self.r);
         }
+    }
+
+    #[inline]
+    fn push_states<const NX: usize, const NU: usize>(
+        &mut self,
+        t: f64,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) {
+        self.t.push(t);
+        self.x.extend_from_slice(x.as_slice());
+        self.u.extend_from_slice(u.as_slice());
     }
 
     /// A row without its reference sample, for a log built with `nr = 0` (debug-checked): a
@@ -245,9 +257,7 @@ impl TrajectoryLog {
             self.nr, 0,
             "append_states on a log that records the reference"
         );
-        self.t.push(t);
-        self.x.extend_from_slice(x.as_slice());
-        self.u.extend_from_slice(u.as_slice());
+        self.push_states(t, x, u);
     }
 
     /// True when the log's widths fit a run (`nr` is either the reference's width or 0, for a
