@@ -191,6 +191,18 @@ def test_hardware_like_bs_st_smc_says_lost_tracking():
     assert np.abs(res.error[:i]).max() <= 0.5
 
 
+def test_a_condition_is_checked_even_when_an_equal_one_was_built_before():
+    """Conditions build their core object once (a cache keyed by value); the check at
+    construction does not use it: ``seed=True`` equals ``seed=1`` as a key, and is refused."""
+    from exoctl.conditions import Condition
+
+    good = Condition("custom", seed=1, counts_per_rev=4096.0)
+    exoctl.simulate(LEG, PdGravity.paper(), REF, 0.1, condition=good)
+    for bad in ({"seed": True}, {"seed": 1.0}):
+        with pytest.raises(TypeError, match="seed"):
+            Condition("custom", counts_per_rev=4096.0, **bad)
+
+
 def test_run_checks_are_settable():
     run = dict(plant=LEG, controller=PdGravity.paper(), reference=REF, duration=0.3, dt=0.02)
     with pytest.warns(exoctl.RunStatusWarning):

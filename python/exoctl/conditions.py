@@ -65,8 +65,10 @@ class Condition:
     inner_loop: str = _DEFAULT["inner_loop"]
 
     def __post_init__(self) -> None:
-        """Checks the fields (the core's rules)."""
-        self._spec()
+        """Checks the fields (the core's rules): built here, not taken from the cache, whose
+        keys compare by value (``seed=True`` equals ``seed=1`` there, but the core refuses
+        it)."""
+        _build(self)
 
     def _spec(self) -> TestCondition:
         """The core's condition (built on use: the dataclass stays plain data, picklable)."""
@@ -81,12 +83,17 @@ class Condition:
         return self._spec().sensor()
 
 
-@lru_cache(maxsize=64)
-def _core_condition(cond: Condition) -> TestCondition:
-    """The core's condition of ``cond`` (a frozen dataclass, so a key), built once: every
-    SeaLeg run asks for its plant and sensor (measured: building it twice cost 12 us a run)."""
+def _build(cond: Condition) -> TestCondition:
     kwargs = {f.name: getattr(cond, f.name) for f in fields(cond) if f.name != "name"}
     return TestCondition(cond.name, **kwargs)
+
+
+@lru_cache(maxsize=64)
+def _core_condition(cond: Condition) -> TestCondition:
+    """The core's condition of a checked ``cond`` (a frozen dataclass, so a key; conditions
+    equal by value give the same core condition), built once: every SeaLeg run asks for its
+    plant and sensor (measured: building it twice cost 12 us a run)."""
+    return _build(cond)
 
 
 def _preset(name: str) -> Condition:
