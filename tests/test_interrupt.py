@@ -42,6 +42,11 @@ def _interrupted_after(call: Callable[[], Any]) -> float:
     return time.perf_counter() - start - DELAY
 
 
+def _short_runs(n: int) -> None:
+    for _ in range(n):
+        exoctl.simulate(LEG, CtSmc.paper(), REF, 10.0, dt=1e-3)
+
+
 LONG_RUNS = {
     "simulate": lambda: exoctl.simulate(
         LEG, PdGravity.paper(), REF, 5000.0, dt=1e-4, log_every=10**5
@@ -72,10 +77,9 @@ LONG_RUNS = {
     "run_trials": lambda: exoctl.hybrid.run_trials(50, progress=False),
     "run_learning": lambda: exoctl.hybrid.run_learning(exoctl.hybrid.NnIlc(), 50),
     # Runs of at most 10,000 explicit steps run on the calling thread (no worker): a loop of
-    # them must stop on Ctrl-C too, as the next one starts.
-    "simulate_short_runs": lambda: [
-        exoctl.simulate(LEG, CtSmc.paper(), REF, 10.0, dt=1e-3) for _ in range(10**6)
-    ],
+    # them must stop on Ctrl-C too, as the next one starts. Bounded (about 5 s, results not
+    # kept), so that a lost signal fails the test instead of filling the memory.
+    "simulate_short_runs": lambda: _short_runs(2000),
     "simulate_arm": lambda: exoctl.simulate_arm(
         exoctl.controllers.m1(), duration=20_000.0, dt=1e-3, log_every=10**4
     ),
