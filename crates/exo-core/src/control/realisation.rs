@@ -275,28 +275,25 @@ impl MotorReference {
         if matches!(self, Self::Analytic) {
             return (out, rates);
         }
-        if let Self::Levant { order, gains, .. } = *self {
+        let w: [[f64; MAX_STATES]; 2] =
+            core::array::from_fn(|i| core::array::from_fn(|k| xc[2 + i * MAX_STATES + k]));
+        let realised: [(J3, [f64; MAX_STATES]); 2] = match *self {
             // Both joints' differentiators in lockstep (`levant_rates_of_signals`).
-            let w: [[f64; MAX_STATES]; 2] =
-                core::array::from_fn(|i| core::array::from_fn(|k| xc[2 + i * MAX_STATES + k]));
-            let [mut hip, mut knee] = [[0.0; MAX_STATES]; 2];
-            let f = [analytic[0].d[0], analytic[1].d[0]];
-            levant_rates_of_signals(order, &gains, f, [&w[0], &w[1]], [&mut hip, &mut knee]);
-            for (i, rate) in [hip, knee].iter().enumerate() {
-                out[i] = levant_reference(order, &w[i]);
-                for (k, r) in rate.iter().enumerate() {
-                    rates[2 + i * MAX_STATES + k] = *r;
-                }
+            Self::Levant { order, gains, .. } => {
+                let [mut hip, mut knee] = [[0.0; MAX_STATES]; 2];
+                let f = [analytic[0].d[0], analytic[1].d[0]];
+                levant_rates_of_signals(order, &gains, f, [&w[0], &w[1]], [&mut hip, &mut knee]);
+                [
+                    (levant_reference(order, &w[0]), hip),
+                    (levant_reference(order, &w[1]), knee),
+                ]
             }
-            return (out, rates);
-        }
-        for (i, jet) in out.iter_mut().enumerate() {
-            let base = 2 + i * MAX_STATES;
-            let w: [f64; MAX_STATES] = core::array::from_fn(|k| xc[base + k]);
-            let (realised, rate) = self.realise(analytic[i], &w);
-            *jet = realised;
+            _ => core::array::from_fn(|i| self.realise(analytic[i], &w[i])),
+        };
+        for (i, (jet, rate)) in realised.iter().enumerate() {
+            out[i] = *jet;
             for (k, r) in rate.iter().enumerate() {
-                rates[base + k] = *r;
+                rates[2 + i * MAX_STATES + k] = *r;
             }
         }
         (out, rates)
