@@ -127,7 +127,7 @@ impl<const N: usize> FourierReference<N> {
     pub fn evaluate(&self, t: f64) -> JointTrajectory<N> {
         let w = TAU / self.period;
         let cycles = t / self.period;
-        let phase = TAU * (cycles - cycles.floor());
+        let phase = TAU * (cycles - crate::math::floor(cycles));
         let (s1, c1) = phase.sin_cos();
         let (mut sk, mut ck) = (s1, c1);
         let mut out = JointTrajectory::hold(self.offset);

@@ -179,7 +179,7 @@ impl PolynomialPieces {
             Extrapolation::Periodic => {
                 let span = b - a;
                 let cycles = (t - a) / span;
-                self.inside(a + span * (cycles - cycles.floor()))
+                self.inside(a + span * (cycles - crate::math::floor(cycles)))
             }
         }
     }
