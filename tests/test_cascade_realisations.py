@@ -4,11 +4,13 @@ case, and the implicit form's chattering at 1 kHz."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
 import exoctl
-from exoctl.controllers import BacksteppingSuperTwisting, CtSmc, CtSuperTwisting
+from exoctl.controllers import BacksteppingSuperTwisting, CtSmc, CtSuperTwisting, Pid
 from exoctl.studies.paper001_convergence import converged_at
 
 CASCADES = [CtSmc, CtSuperTwisting, BacksteppingSuperTwisting]
@@ -176,3 +178,34 @@ def test_implicit_super_twisting_removes_the_knee_chatter_at_1khz() -> None:
         out[name] = (float(np.max(np.abs(np.diff(u)))), res.metrics().loc["knee", "jerk_index"])
     assert out["implicit"][0] < 0.2 * out["explicit"][0], out
     assert out["implicit"][1] < 0.1 * out["explicit"][1], out
+
+
+def test_convergence_study_keeps_a_failed_runs_numbers_and_says_it_failed() -> None:
+    """A run that completes its time but fails as a control run (here PID in continuous time,
+    whose hip motor leaves the velocity envelope at 1.77 s) keeps its MSEp in the convergence
+    study, so that convergence is judged on its numbers; the study's ``run`` column says it
+    failed. Only a diverged run has no MSEp."""
+    from exoctl.studies.paper001_convergence import _continuous, _mse, _outcome
+
+    def run(duration: float) -> exoctl.SimulationResult:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", exoctl.RunStatusWarning)
+            return exoctl.simulate(
+                exoctl.SeaLeg(),
+                Pid.paper(),
+                exoctl.GaitReference(),
+                duration=duration,
+                dt=1e-5,
+                continuous=True,
+                integrator="rk4",
+                condition=_continuous("ideal"),
+                log_every=10,
+            )
+
+    failed, completed = run(2.0), run(1.0)
+    assert (failed.status, completed.status) == ("left_envelope", "completed")
+    mse = _mse(failed)
+    assert all(np.isfinite(mse)) and all(m > 0 for m in mse), mse
+    assert _outcome([failed]) == "failed (left_envelope) at every dt"
+    assert _outcome([completed, failed]) == "failed (left_envelope) at some dt"
+    assert _outcome([completed]) == "completed"

@@ -14,6 +14,7 @@ Writes ``<out>/paper001/convergence.csv``, ``convergence.md`` and ``fig_converge
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -21,7 +22,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from exoctl import GaitReference, SeaLeg, simulate_batch
+from exoctl import GaitReference, RunStatusWarning, SeaLeg, simulate_batch
 from exoctl.conditions import Condition, condition_named
 from exoctl.controllers import ALL
 from exoctl.simulation import JOINTS, SimulationResult
@@ -117,10 +118,28 @@ class ConvergenceStudy:
 
 
 def _mse(res: SimulationResult) -> list[float]:
-    if res.status != "completed":
+    """MSEp per joint; ``nan`` for a diverged run (its log stops at the last finite row). A
+    run that completed its time but failed otherwise (lost tracking, left the envelope,
+    saturated) keeps its MSEp: whether the integrator converged is a question about those
+    numbers, whether the law works is its status, and the table reports both."""
+    if res.status == "diverged":
         return [float("nan")] * len(JOINTS)
-    m = res.metrics()
+    with warnings.catch_warnings():
+        # The run's own warning came from simulate_batch; the table reports the status.
+        warnings.simplefilter("ignore", RunStatusWarning)
+        m = res.metrics()
     return [float(m.loc[j, "mse_pos"]) for j in JOINTS]
+
+
+def _outcome(series: list[SimulationResult]) -> str:
+    """The runs' statuses over the steps: ``completed``, or each failure with the steps it
+    occurred at."""
+    failed = [r for r in series if r.status != "completed"]
+    if not failed:
+        return "completed"
+    statuses = sorted({r.status for r in failed})
+    where = "every dt" if len(failed) == len(series) else "some dt"
+    return f"failed ({', '.join(statuses)}) at {where}"
 
 
 def run_convergence(
@@ -188,6 +207,7 @@ def run_convergence(
                     for j, joint in enumerate(JOINTS):
                         row[f"{joint} MSEp [rad^2] dt={dt:g}"] = m[j]
                 row["converged at dt [s]"] = "not converged" if at is None else f"{at:g}"
+                row["run"] = _outcome(series)
                 rows.append(row)
     table = pd.DataFrame.from_records(rows)
     csv, md, png = (
@@ -201,7 +221,10 @@ def run_convergence(
         f"MSEp per joint at dt = {', '.join(f'{d:g}' for d in dts)} s over {T:g} s (logged on"
         " a 1e-4 s grid); converged at the coarsest dt from which two successive halvings"
         f" each change MSEp by less than {TOLERANCE:.0%} at both joints (or both values are"
-        f" below {FLOOR:g} rad^2). The hardware-like rows are that plant in continuous time."
+        f" below {FLOOR:g} rad^2). Convergence is a property of the numbers: a run that"
+        " failed as a control run (lost tracking, left the envelope, saturated: column `run`"
+        " and the status columns) keeps its MSEp, which then describes a failed run; only a"
+        " diverged run has none. The hardware-like rows are that plant in continuous time."
         f" {len(runs)} runs in {seconds:.0f} s (simulate_batch, threads={threads}).\n\n"
         + markdown_table(table, ".3g")
     )
@@ -210,29 +233,68 @@ def run_convergence(
 
 
 def _figure(table: pd.DataFrame, dts: tuple[float, ...], path: Path) -> None:
+    from matplotlib import colormaps
     from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
     from matplotlib.ticker import NullFormatter
 
     conditions = list(dict.fromkeys(table["condition"]))
-    fig = Figure(figsize=(13, 4.2 * len(JOINTS)))
+    cases = list(dict.fromkeys(zip(table["controller"], table["realisation"], strict=True)))
+    # One legend for every panel: a case's verdict can differ between conditions, so the
+    # legend names the conditions where it did not converge, and each failed run's point is
+    # ringed in its own panel.
+    unconverged = {
+        case: [
+            cond
+            for cond, name, real, at in zip(
+                table["condition"],
+                table["controller"],
+                table["realisation"],
+                table["converged at dt [s]"],
+                strict=True,
+            )
+            if (name, real) == case and at == "not converged"
+        ]
+        for case in cases
+    }
+    fig = Figure(figsize=(15, 4.2 * len(JOINTS)))
     axes = fig.subplots(len(JOINTS), len(conditions), squeeze=False)
     markers = "osD^vP*Xh<>"
     styles = ["-", "--", ":", "-."]
+    # A colour per case (tab20's dark shades, then its light ones), given explicitly: the
+    # failure rings are plotted too and would otherwise advance the colour cycle.
+    colors = colormaps["tab20"]
     for c, cond in enumerate(conditions):
         sub = table[table["condition"] == cond]
         for j, joint in enumerate(JOINTS):
             ax = axes[j, c]
-            for k, (_, row) in enumerate(sub.iterrows()):
-                y = [row[f"{joint} MSEp [rad^2] dt={dt:g}"] for dt in dts]
-                label = f"{row['controller']} {row['realisation']}"
-                if row["converged at dt [s]"] == "not converged":
-                    label += " (not converged)"
+            for _, row in sub.iterrows():
+                case = (row["controller"], row["realisation"])
+                k = cases.index(case)
+                y = np.maximum(
+                    np.asarray([row[f"{joint} MSEp [rad^2] dt={dt:g}"] for dt in dts], float),
+                    1e-30,
+                )
+                label = f"{case[0]} {case[1]}"
+                if unconverged[case]:
+                    label += f" (not converged: {', '.join(unconverged[case])})"
                 ax.loglog(
                     dts,
-                    np.maximum(np.asarray(y, dtype=float), 1e-30),
+                    y,
+                    color=colors(2 * k if k < 10 else 2 * (k - 10) + 1),
                     linestyle=styles[k % len(styles)],
                     marker=markers[k % len(markers)],
                     label=label,
+                )
+                failed = [row[f"status dt={dt:g}"] != "completed" for dt in dts]
+                ax.loglog(
+                    np.asarray(dts)[failed],
+                    y[failed],
+                    linestyle="none",
+                    marker="o",
+                    markersize=13,
+                    markerfacecolor="none",
+                    markeredgecolor="black",
                 )
             ax.set_title(f"{cond}, {joint}: continuous time, RK4", fontsize=9)
             # The steps span less than a decade, where matplotlib labels minor ticks too and
@@ -243,7 +305,16 @@ def _figure(table: pd.DataFrame, dts: tuple[float, ...], path: Path) -> None:
             ax.set_ylabel("MSEp [rad^2]")
             ax.grid(True, which="both", alpha=0.3)
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="center left", bbox_to_anchor=(0.81, 0.5), fontsize=7)
-    fig.suptitle("Paper 001: MSEp against the integration step (missing points: run failed)")
-    fig.tight_layout(rect=(0, 0, 0.8, 0.96))
+    ring = Line2D(
+        [], [], linestyle="none", marker="o", markersize=11, markerfacecolor="none", color="black"
+    )
+    fig.legend(
+        [*handles, ring],
+        [*labels, "run failed (lost tracking, left\nthe envelope or saturated)"],
+        loc="center left",
+        bbox_to_anchor=(0.75, 0.5),
+        fontsize=8,
+    )
+    fig.suptitle("Paper 001: MSEp against the integration step (missing points: run diverged)")
+    fig.tight_layout(rect=(0, 0, 0.74, 0.96))
     fig.savefig(path, dpi=100)
