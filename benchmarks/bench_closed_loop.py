@@ -33,7 +33,8 @@ order (including the angle-addition recurrence for the harmonics), the NumPy ver
 ``cos(k w t)``, ``sin(k w t)`` and ``cos(q1 + q2)`` directly; both must reproduce exoctl's
 link angles to within 1e-9 rad over the full 10 s run, or the script exits with status 1
 before timing anything. exoctl does slightly more work per step than the baselines: it also
-evaluates and logs the reference's second to fourth derivatives and counts saturated samples.
+logs the time, checks every logged row against the tracking bound and the state envelope (the
+run's status) and counts saturated samples.
 
 How
 ---
