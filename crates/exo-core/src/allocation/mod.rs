@@ -514,6 +514,20 @@ struct Stage {
     costate_mu: f64,
 }
 
+impl Stage {
+    /// Whether the terms were computed from the inputs of bits `key`. Word by word: an
+    /// array comparison lets LLVM build the key on the stack and read it back in 16 bytes,
+    /// which the store buffer cannot forward (a stall of about 15 cycles per stage;
+    /// docs/assumptions.md, Z).
+    #[inline(always)]
+    fn computed_from(&self, key: [u64; 3]) -> bool {
+        match self.key {
+            Some(k) => k[0] == key[0] && k[1] == key[1] && k[2] == key[2],
+            None => false,
+        }
+    }
+}
+
 impl Horizon {
     fn new(config: AllocatorConfig) -> Self {
         let h = config.horizon;
@@ -604,11 +618,11 @@ impl Horizon {
                 let i = m * (h + 1) + k;
                 let (a, mu) = (self.activation[i], self.fatigue[i]);
                 let g = input.gains[m][k - 1];
-                let key = Some([g.to_bits(), mu.to_bits(), a.to_bits()]);
-                if self.stages[m * h + k - 1].key != key {
+                let key = [g.to_bits(), mu.to_bits(), a.to_bits()];
+                if !self.stages[m * h + k - 1].computed_from(key) {
                     let (r, dr_dmu, dr_da) = self.fes_residual(g, mu, a);
                     self.stages[m * h + k - 1] = Stage {
-                        key,
+                        key: Some(key),
                         torque: dir * g * mu * a / tc,
                         square: dt * r * r,
                         costate_a: 2.0 * dt * r * dr_da,
