@@ -654,8 +654,8 @@ impl Horizon {
     ///
     /// Table 1 (2a), with the activation costate added: `lambda[k]` is stage `k`'s own term
     /// plus the propagation of `lambda[k+1]` through `a[k+1]` and `mu[k+1]`; (2b): `dJ/du[k]
-    /// = (1 - alpha) lambda_a[k+1]` plus the penalties' terms. One backward sweep per muscle
-    /// computes both, so the costates are never stored.
+    /// = (1 - alpha) lambda_a[k+1]` plus the penalties' terms. One backward sweep (both
+    /// muscles side by side) computes both, so the costates are never stored.
     fn gradient(&mut self, u: &[f64], input: &AllocationInput<'_>, grad: &mut [f64]) {
         let cfg = self.config;
         let (h, dt, tc) = (cfg.horizon, cfg.step, cfg.torque_scale);
@@ -670,41 +670,38 @@ impl Horizon {
             };
             *slope_k = dt * (2.0 * motor + slope);
         }
-        for m in 0..2 {
-            let alpha = self.alpha[m];
-            let dir = cfg.muscles[m].direction;
-            let states = m * (h + 1) + 1..=m * (h + 1) + h;
-            let activation = &self.activation[states.clone()];
-            let fatigue = &self.fatigue[states];
-            let fatigue_a = &self.fatigue_a[m * h..(m + 1) * h];
-            let fatigue_mu = &self.fatigue_mu[m * h..(m + 1) * h];
-            let stages = &self.stages[m * h..(m + 1) * h];
-            let gains = &input.gains[m][..h];
-            let u = &u[m * h..(m + 1) * h];
-            let grad = &mut grad[m * h..(m + 1) * h];
-            // `lambda_a[k + 1]`, `lambda_mu[k + 1]` (none beyond the horizon).
-            let (mut next_a, mut next_mu) = (0.0, 0.0);
-            for j in (0..h).rev() {
-                // Stage k = j + 1.
-                let (a, mu, g) = (activation[j], fatigue[j], gains[j]);
-                let dl_dmotor = self.motor_slope[j];
-                let mut lambda_a = stages[j].costate_a - dl_dmotor * dir * g * mu / tc;
-                let mut lambda_mu = stages[j].costate_mu - dl_dmotor * dir * g * a / tc;
+        // Both muscles' sweeps in one loop: two independent recursions side by side, so that
+        // each one's additions and multiplications wait less for their own previous result
+        // (each muscle's operations are the same, in the same order).
+        let dir = [cfg.muscles[0].direction, cfg.muscles[1].direction];
+        // `lambda_a[k + 1]`, `lambda_mu[k + 1]` of each muscle (none beyond the horizon).
+        let mut next = [(0.0, 0.0); 2];
+        for j in (0..h).rev() {
+            // Stage k = j + 1.
+            let dl_dmotor = self.motor_slope[j];
+            for (m, next) in next.iter_mut().enumerate() {
+                let (next_a, next_mu) = *next;
+                let i = m * (h + 1) + 1 + j;
+                let (a, mu, g) = (self.activation[i], self.fatigue[i], input.gains[m][j]);
+                let stage = &self.stages[m * h + j];
+                let mut lambda_a = stage.costate_a - dl_dmotor * dir[m] * g * mu / tc;
+                let mut lambda_mu = stage.costate_mu - dl_dmotor * dir[m] * g * a / tc;
                 if j + 1 < h {
-                    lambda_a += alpha * next_a + fatigue_a[j + 1] * next_mu;
-                    lambda_mu += fatigue_mu[j + 1] * next_mu;
+                    lambda_a += self.alpha[m] * next_a + self.fatigue_a[m * h + j + 1] * next_mu;
+                    lambda_mu += self.fatigue_mu[m * h + j + 1] * next_mu;
                 }
                 // dJ/du[j] from lambda_a[j + 1].
+                let u = &u[m * h..(m + 1) * h];
                 let v = u[j];
                 let prev = if j == 0 { input.previous[m] } else { u[j - 1] };
-                let mut d = (1.0 - alpha) * lambda_a
+                let mut d = (1.0 - self.alpha[m]) * lambda_a
                     + 2.0 * w.stimulation * dt * v
                     + 2.0 * w.stimulation_rate * (v - prev);
                 if j + 1 < h {
                     d -= 2.0 * w.stimulation_rate * (u[j + 1] - v);
                 }
-                grad[j] = d;
-                (next_a, next_mu) = (lambda_a, lambda_mu);
+                grad[m * h + j] = d;
+                *next = (lambda_a, lambda_mu);
             }
         }
     }
