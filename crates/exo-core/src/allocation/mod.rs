@@ -514,6 +514,20 @@ struct Stage {
     costate_mu: f64,
 }
 
+/// [`Horizon::fes_residual`] of a configuration (a free function, so that [`Horizon::cost`] can
+/// call it while it writes the stages).
+#[inline(always)]
+fn fes_residual(config: &AllocatorConfig, g: f64, mu: f64, a: f64) -> (f64, f64, f64) {
+    let w = &config.weights;
+    let tc = config.torque_scale;
+    let d = mu + w.u_offset;
+    let root = (w.w / d).sqrt();
+    let r = root * g * mu * a / tc;
+    let dr_dmu = g * a / tc * w.w.sqrt() * (0.5 * mu + w.u_offset) / (d * d.sqrt());
+    let dr_da = root * g * mu / tc;
+    (r, dr_dmu, dr_da)
+}
+
 impl Stage {
     /// Whether the terms were computed from the inputs of bits `key`. Word by word: an
     /// array comparison lets LLVM build the key on the stack and read it back in 16 bytes,
@@ -594,14 +608,7 @@ impl Horizon {
     /// derivatives `(r, dr/dmu, dr/da)`.
     #[inline]
     fn fes_residual(&self, g: f64, mu: f64, a: f64) -> (f64, f64, f64) {
-        let w = &self.config.weights;
-        let tc = self.config.torque_scale;
-        let d = mu + w.u_offset;
-        let root = (w.w / d).sqrt();
-        let r = root * g * mu * a / tc;
-        let dr_dmu = g * a / tc * w.w.sqrt() * (0.5 * mu + w.u_offset) / (d * d.sqrt());
-        let dr_da = root * g * mu / tc;
-        (r, dr_dmu, dr_da)
+        fes_residual(&self.config, g, mu, a)
     }
 
     /// The exact cost `J` of the plan `u` (after [`Self::predict`] with the same plan).
@@ -611,33 +618,44 @@ impl Horizon {
         let w = cfg.weights;
         let limit = cfg.motor_limit / tc;
         let dir = [cfg.muscles[0].direction, cfg.muscles[1].direction];
+        // Stage k = 1..H of both muscles side by side, over slices (no bounds check per
+        // stage): each muscle's terms (recomputed only when its gain, fatigue or activation
+        // changed), then the motor's.
+        let (activation, fatigue) = (&self.activation, &self.fatigue);
+        let (extensor, flexor) = self.stages.split_at_mut(h);
+        let stages = extensor
+            .iter_mut()
+            .zip(flexor.iter_mut())
+            .zip(activation[1..=h].iter().zip(&activation[h + 2..]))
+            .zip(fatigue[1..=h].iter().zip(&fatigue[h + 2..]))
+            .zip(input.gains[0].iter().zip(input.gains[1]))
+            .zip(input.demand.iter().zip(self.motor.iter_mut()));
         let mut total = 0.0;
-        for k in 1..=h {
+        for (((((s0, s1), (&a0, &a1)), (&mu0, &mu1)), (&g0, &g1)), (&demand, motor_k)) in stages {
             let mut fes = 0.0;
-            for (m, dir) in dir.iter().enumerate() {
-                let i = m * (h + 1) + k;
-                let (a, mu) = (self.activation[i], self.fatigue[i]);
-                let g = input.gains[m][k - 1];
+            for (m, (stage, g, mu, a)) in [(s0, g0, mu0, a0), (s1, g1, mu1, a1)]
+                .into_iter()
+                .enumerate()
+            {
                 let key = [g.to_bits(), mu.to_bits(), a.to_bits()];
-                if !self.stages[m * h + k - 1].computed_from(key) {
-                    let (r, dr_dmu, dr_da) = self.fes_residual(g, mu, a);
-                    self.stages[m * h + k - 1] = Stage {
+                if !stage.computed_from(key) {
+                    let (r, dr_dmu, dr_da) = fes_residual(&cfg, g, mu, a);
+                    *stage = Stage {
                         key: Some(key),
-                        torque: dir * g * mu * a / tc,
+                        torque: dir[m] * g * mu * a / tc,
                         square: dt * r * r,
                         costate_a: 2.0 * dt * r * dr_da,
                         costate_mu: 2.0 * dt * r * dr_dmu,
                     };
                 }
-                let stage = &self.stages[m * h + k - 1];
                 fes += stage.torque;
                 total += stage.square;
             }
-            let motor = input.demand[k - 1] / tc - fes;
+            let motor = demand / tc - fes;
             let excess = motor.abs() - limit;
             let slack = excess.max(0.0);
             total += dt * (motor * motor + w.slack * slack * slack + w.slack_linear * slack);
-            self.motor[k - 1] = (motor, excess);
+            *motor_k = (motor, excess);
         }
         for m in 0..2 {
             let mut prev = input.previous[m];
