@@ -9,7 +9,9 @@
 //! Run: `cargo bench -p exo-core --bench allocation` (add `-- --quick` for a short run;
 //! `--horizon H`, `--solver NAME` (a substring of the solver's name, e.g. `frozen`, `SQP`,
 //! `gradient`) and `--steps N` select one case, e.g. for
-//! `valgrind --tool=callgrind --toggle-collect='*Allocator*step*'`).
+//! `valgrind --tool=callgrind --toggle-collect='*Allocator*step*'`); `--dump FILE` writes the
+//! hashed outputs, one allocation a line (solver, horizon, step, then every value), to compare
+//! two builds value by value.
 
 #![allow(unsafe_code, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -107,6 +109,9 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .map_or(vec![10, 20, 40], |h| vec![h]);
     let only = option("--solver");
+    let mut dump = option("--dump").map(|path| {
+        std::io::BufWriter::new(std::fs::File::create(path).expect("--dump: cannot create"))
+    });
     let exo = SitToStandExo::sit_to_stand();
     println!("| solver | horizon | median us | p99 us | worst us | heap allocations per allocation | QPs or iterations (mean, interior-point iterations) | fallbacks | output bits (FNV-1a) |");
     println!("|---|---|---|---|---|---|---|---|---|");
@@ -192,6 +197,20 @@ fn main() {
                     bits.add(v.to_bits());
                 }
                 bits.add(u64::from(out.iterations) << 32 | u64::from(out.inner_iterations));
+                if let Some(file) = dump.as_mut() {
+                    use std::io::Write;
+                    let mut line = format!("{name}\t{h}\t{step}");
+                    for v in [out.fes_torque, out.motor_torque, out.share, out.cost]
+                        .iter()
+                        .chain(&out.stimulation)
+                        .chain(alloc.plan(0))
+                        .chain(alloc.plan(1))
+                    {
+                        line += &format!("\t{v:e}");
+                    }
+                    line += &format!("\t{}\t{}", out.iterations, out.inner_iterations);
+                    writeln!(file, "{line}").expect("--dump: cannot write");
+                }
                 for m in 0..2 {
                     let muscle = exo.muscles[0][m];
                     mu[m] = muscle.fatigue_step(mu[m], a[m], config.step).0;
