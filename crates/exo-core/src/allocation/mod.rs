@@ -514,6 +514,34 @@ struct Stage {
     costate_mu: f64,
 }
 
+/// [`Horizon::fes_residual`] of a configuration (a free function, so that [`Horizon::cost`] can
+/// call it while it writes the stages).
+#[inline(always)]
+fn fes_residual(config: &AllocatorConfig, g: f64, mu: f64, a: f64) -> (f64, f64, f64) {
+    let w = &config.weights;
+    let tc = config.torque_scale;
+    let d = mu + w.u_offset;
+    let root = (w.w / d).sqrt();
+    let r = root * g * mu * a / tc;
+    let dr_dmu = g * a / tc * w.w.sqrt() * (0.5 * mu + w.u_offset) / (d * d.sqrt());
+    let dr_da = root * g * mu / tc;
+    (r, dr_dmu, dr_da)
+}
+
+impl Stage {
+    /// Whether the terms were computed from the inputs of bits `key`. Word by word: an
+    /// array comparison lets LLVM build the key on the stack and read it back in 16 bytes,
+    /// which the store buffer cannot forward (a stall of about 15 cycles per stage;
+    /// docs/assumptions.md, Z).
+    #[inline(always)]
+    fn computed_from(&self, key: [u64; 3]) -> bool {
+        match self.key {
+            Some(k) => k[0] == key[0] && k[1] == key[1] && k[2] == key[2],
+            None => false,
+        }
+    }
+}
+
 impl Horizon {
     fn new(config: AllocatorConfig) -> Self {
         let h = config.horizon;
@@ -580,14 +608,7 @@ impl Horizon {
     /// derivatives `(r, dr/dmu, dr/da)`.
     #[inline]
     fn fes_residual(&self, g: f64, mu: f64, a: f64) -> (f64, f64, f64) {
-        let w = &self.config.weights;
-        let tc = self.config.torque_scale;
-        let d = mu + w.u_offset;
-        let root = (w.w / d).sqrt();
-        let r = root * g * mu * a / tc;
-        let dr_dmu = g * a / tc * w.w.sqrt() * (0.5 * mu + w.u_offset) / (d * d.sqrt());
-        let dr_da = root * g * mu / tc;
-        (r, dr_dmu, dr_da)
+        fes_residual(&self.config, g, mu, a)
     }
 
     /// The exact cost `J` of the plan `u` (after [`Self::predict`] with the same plan).
@@ -597,33 +618,44 @@ impl Horizon {
         let w = cfg.weights;
         let limit = cfg.motor_limit / tc;
         let dir = [cfg.muscles[0].direction, cfg.muscles[1].direction];
+        // Stage k = 1..H of both muscles side by side, over slices (no bounds check per
+        // stage): each muscle's terms (recomputed only when its gain, fatigue or activation
+        // changed), then the motor's.
+        let (activation, fatigue) = (&self.activation, &self.fatigue);
+        let (extensor, flexor) = self.stages.split_at_mut(h);
+        let stages = extensor
+            .iter_mut()
+            .zip(flexor.iter_mut())
+            .zip(activation[1..=h].iter().zip(&activation[h + 2..]))
+            .zip(fatigue[1..=h].iter().zip(&fatigue[h + 2..]))
+            .zip(input.gains[0].iter().zip(input.gains[1]))
+            .zip(input.demand.iter().zip(self.motor.iter_mut()));
         let mut total = 0.0;
-        for k in 1..=h {
+        for (((((s0, s1), (&a0, &a1)), (&mu0, &mu1)), (&g0, &g1)), (&demand, motor_k)) in stages {
             let mut fes = 0.0;
-            for (m, dir) in dir.iter().enumerate() {
-                let i = m * (h + 1) + k;
-                let (a, mu) = (self.activation[i], self.fatigue[i]);
-                let g = input.gains[m][k - 1];
-                let key = Some([g.to_bits(), mu.to_bits(), a.to_bits()]);
-                if self.stages[m * h + k - 1].key != key {
-                    let (r, dr_dmu, dr_da) = self.fes_residual(g, mu, a);
-                    self.stages[m * h + k - 1] = Stage {
-                        key,
-                        torque: dir * g * mu * a / tc,
+            for (m, (stage, g, mu, a)) in [(s0, g0, mu0, a0), (s1, g1, mu1, a1)]
+                .into_iter()
+                .enumerate()
+            {
+                let key = [g.to_bits(), mu.to_bits(), a.to_bits()];
+                if !stage.computed_from(key) {
+                    let (r, dr_dmu, dr_da) = fes_residual(&cfg, g, mu, a);
+                    *stage = Stage {
+                        key: Some(key),
+                        torque: dir[m] * g * mu * a / tc,
                         square: dt * r * r,
                         costate_a: 2.0 * dt * r * dr_da,
                         costate_mu: 2.0 * dt * r * dr_dmu,
                     };
                 }
-                let stage = &self.stages[m * h + k - 1];
                 fes += stage.torque;
                 total += stage.square;
             }
-            let motor = input.demand[k - 1] / tc - fes;
+            let motor = demand / tc - fes;
             let excess = motor.abs() - limit;
             let slack = excess.max(0.0);
             total += dt * (motor * motor + w.slack * slack * slack + w.slack_linear * slack);
-            self.motor[k - 1] = (motor, excess);
+            *motor_k = (motor, excess);
         }
         for m in 0..2 {
             let mut prev = input.previous[m];
@@ -640,8 +672,8 @@ impl Horizon {
     ///
     /// Table 1 (2a), with the activation costate added: `lambda[k]` is stage `k`'s own term
     /// plus the propagation of `lambda[k+1]` through `a[k+1]` and `mu[k+1]`; (2b): `dJ/du[k]
-    /// = (1 - alpha) lambda_a[k+1]` plus the penalties' terms. One backward sweep per muscle
-    /// computes both, so the costates are never stored.
+    /// = (1 - alpha) lambda_a[k+1]` plus the penalties' terms. One backward sweep (both
+    /// muscles side by side) computes both, so the costates are never stored.
     fn gradient(&mut self, u: &[f64], input: &AllocationInput<'_>, grad: &mut [f64]) {
         let cfg = self.config;
         let (h, dt, tc) = (cfg.horizon, cfg.step, cfg.torque_scale);
@@ -656,41 +688,38 @@ impl Horizon {
             };
             *slope_k = dt * (2.0 * motor + slope);
         }
-        for m in 0..2 {
-            let alpha = self.alpha[m];
-            let dir = cfg.muscles[m].direction;
-            let states = m * (h + 1) + 1..=m * (h + 1) + h;
-            let activation = &self.activation[states.clone()];
-            let fatigue = &self.fatigue[states];
-            let fatigue_a = &self.fatigue_a[m * h..(m + 1) * h];
-            let fatigue_mu = &self.fatigue_mu[m * h..(m + 1) * h];
-            let stages = &self.stages[m * h..(m + 1) * h];
-            let gains = &input.gains[m][..h];
-            let u = &u[m * h..(m + 1) * h];
-            let grad = &mut grad[m * h..(m + 1) * h];
-            // `lambda_a[k + 1]`, `lambda_mu[k + 1]` (none beyond the horizon).
-            let (mut next_a, mut next_mu) = (0.0, 0.0);
-            for j in (0..h).rev() {
-                // Stage k = j + 1.
-                let (a, mu, g) = (activation[j], fatigue[j], gains[j]);
-                let dl_dmotor = self.motor_slope[j];
-                let mut lambda_a = stages[j].costate_a - dl_dmotor * dir * g * mu / tc;
-                let mut lambda_mu = stages[j].costate_mu - dl_dmotor * dir * g * a / tc;
+        // Both muscles' sweeps in one loop: two independent recursions side by side, so that
+        // each one's additions and multiplications wait less for their own previous result
+        // (each muscle's operations are the same, in the same order).
+        let dir = [cfg.muscles[0].direction, cfg.muscles[1].direction];
+        // `lambda_a[k + 1]`, `lambda_mu[k + 1]` of each muscle (none beyond the horizon).
+        let mut next = [(0.0, 0.0); 2];
+        for j in (0..h).rev() {
+            // Stage k = j + 1.
+            let dl_dmotor = self.motor_slope[j];
+            for (m, next) in next.iter_mut().enumerate() {
+                let (next_a, next_mu) = *next;
+                let i = m * (h + 1) + 1 + j;
+                let (a, mu, g) = (self.activation[i], self.fatigue[i], input.gains[m][j]);
+                let stage = &self.stages[m * h + j];
+                let mut lambda_a = stage.costate_a - dl_dmotor * dir[m] * g * mu / tc;
+                let mut lambda_mu = stage.costate_mu - dl_dmotor * dir[m] * g * a / tc;
                 if j + 1 < h {
-                    lambda_a += alpha * next_a + fatigue_a[j + 1] * next_mu;
-                    lambda_mu += fatigue_mu[j + 1] * next_mu;
+                    lambda_a += self.alpha[m] * next_a + self.fatigue_a[m * h + j + 1] * next_mu;
+                    lambda_mu += self.fatigue_mu[m * h + j + 1] * next_mu;
                 }
                 // dJ/du[j] from lambda_a[j + 1].
+                let u = &u[m * h..(m + 1) * h];
                 let v = u[j];
                 let prev = if j == 0 { input.previous[m] } else { u[j - 1] };
-                let mut d = (1.0 - alpha) * lambda_a
+                let mut d = (1.0 - self.alpha[m]) * lambda_a
                     + 2.0 * w.stimulation * dt * v
                     + 2.0 * w.stimulation_rate * (v - prev);
                 if j + 1 < h {
                     d -= 2.0 * w.stimulation_rate * (u[j + 1] - v);
                 }
-                grad[j] = d;
-                (next_a, next_mu) = (lambda_a, lambda_mu);
+                grad[m * h + j] = d;
+                *next = (lambda_a, lambda_mu);
             }
         }
     }
