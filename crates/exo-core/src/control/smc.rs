@@ -87,17 +87,28 @@ impl CtSmc {
     /// The virtual motor reference `q_m^des` with two derivatives (eq. (21), (25)).
     #[inline(always)]
     pub fn motor_reference(&self, y: &SeaLegState, r: &JointTrajectory<2>) -> Pair {
-        let g = &self.gains;
         let (q, qd) = link_jets(&self.model, y);
-        let (qr, qdr, qddr) = reference_jets(r);
-        let a: Pair = [0, 1].map(|i| {
-            let e = q[i] - qr[i];
-            let ed = qd[i] - qdr[i];
-            let s = ed + e * g.lambda[i];
-            qddr[i] - ed * g.lambda[i] - sat_jet(s, g.phi) * g.k[i]
-        });
+        let desired = reference_jets(r);
+        // Joint by joint through an always-inlined function, not `[0, 1].map`: the compiler
+        // kept the map's loop (and its index checks) out of line, one call per right-hand side.
+        let a: Pair = [
+            self.link_acceleration(0, &q, &qd, &desired),
+            self.link_acceleration(1, &q, &qd, &desired),
+        ];
         let u = self.model.rigid_torque(q, qd, qd, a);
         motor_reference(&self.model, &q, &u)
+    }
+
+    /// Joint `i`'s commanded link acceleration `q_des'' - Lambda e' - k sat(s / phi)` (eq. (21))
+    /// as a jet, from the link jets and the reference jets `(q_des, q_des', q_des'')`.
+    #[inline(always)]
+    fn link_acceleration(&self, i: usize, q: &Pair, qd: &Pair, desired: &(Pair, Pair, Pair)) -> J3 {
+        let g = &self.gains;
+        let (qr, qdr, qddr) = desired;
+        let e = q[i] - qr[i];
+        let ed = qd[i] - qdr[i];
+        let s = ed + e * g.lambda[i];
+        qddr[i] - ed * g.lambda[i] - sat_jet(s, g.phi) * g.k[i]
     }
 }
 
@@ -212,35 +223,51 @@ impl CtSuperTwisting {
         z: &Vector2<f64>,
         r: &JointTrajectory<2>,
     ) -> (Pair, Vector2<f64>) {
-        let g = &self.gains;
         let (q, qd) = link_jets(&self.model, y);
-        let (qr, qdr, qddr) = reference_jets(r);
-        let mut zdot = Vector2::zeros();
-        let a: Pair = [0, 1].map(|i| {
-            let e = q[i] - qr[i];
-            let ed = qd[i] - qdr[i];
-            let s = ed + e * g.lambda[i];
-            zdot[i] = -g.k2[i] * sign(s.value());
-            if let Discretisation::Implicit { period } = self.discretisation {
-                let (phi, z_next) =
-                    implicit_super_twisting(s.value(), z[i], g.k1[i], g.k2[i], period);
-                zdot[i] = (z_next - z[i]) / period;
-                return qddr[i] - ed * g.lambda[i] + J3::constant(z_next - g.k1[i] * phi);
+        let desired = reference_jets(r);
+        // Joint by joint through an always-inlined function, as in CT-SMC's.
+        let (a0, zdot0) = self.link_acceleration(0, &q, &qd, &desired, z[0]);
+        let (a1, zdot1) = self.link_acceleration(1, &q, &qd, &desired, z[1]);
+        let u = self.model.rigid_torque(q, qd, qd, [a0, a1]);
+        (
+            motor_reference(&self.model, &q, &u),
+            Vector2::new(zdot0, zdot1),
+        )
+    }
+
+    /// Joint `i`'s commanded link acceleration `q_des'' - Lambda e' + v` (eq. (30)-(31)) as a
+    /// jet and the rate `z'` of its state `z`, from the link jets and the reference jets
+    /// `(q_des, q_des', q_des'')`.
+    #[inline(always)]
+    fn link_acceleration(
+        &self,
+        i: usize,
+        q: &Pair,
+        qd: &Pair,
+        desired: &(Pair, Pair, Pair),
+        z: f64,
+    ) -> (J3, f64) {
+        let g = &self.gains;
+        let (qr, qdr, qddr) = desired;
+        let e = q[i] - qr[i];
+        let ed = qd[i] - qdr[i];
+        let s = ed + e * g.lambda[i];
+        if let Discretisation::Implicit { period } = self.discretisation {
+            let (phi, z_next) = implicit_super_twisting(s.value(), z, g.k1[i], g.k2[i], period);
+            let a = qddr[i] - ed * g.lambda[i] + J3::constant(z_next - g.k1[i] * phi);
+            return (a, (z_next - z) / period);
+        }
+        let v = match g.feedforward {
+            SwitchingFeedforward::Full => {
+                // z' = -k2 sign(s) is piecewise constant: z'' = 0 almost everywhere.
+                let z_jet = J3::new([z, -g.k2[i] * sign(s.value()), 0.0]);
+                z_jet - signed_sqrt_jet(s, g.sqrt_floor) * g.k1[i]
             }
-            let v = match g.feedforward {
-                SwitchingFeedforward::Full => {
-                    // z' = -k2 sign(s) is piecewise constant: z'' = 0 almost everywhere.
-                    let z_jet = J3::new([z[i], -g.k2[i] * sign(s.value()), 0.0]);
-                    z_jet - signed_sqrt_jet(s, g.sqrt_floor) * g.k1[i]
-                }
-                SwitchingFeedforward::ValueOnly => {
-                    J3::constant(z[i] - g.k1[i] * super::cascade::signed_sqrt(s.value()))
-                }
-            };
-            qddr[i] - ed * g.lambda[i] + v
-        });
-        let u = self.model.rigid_torque(q, qd, qd, a);
-        (motor_reference(&self.model, &q, &u), zdot)
+            SwitchingFeedforward::ValueOnly => {
+                J3::constant(z - g.k1[i] * super::cascade::signed_sqrt(s.value()))
+            }
+        };
+        (qddr[i] - ed * g.lambda[i] + v, -g.k2[i] * sign(s.value()))
     }
 }
 
