@@ -141,7 +141,11 @@ pub fn super_twisting_motor_torque<const N: usize>(
     let a = actuators;
     let g = gains;
     let mut rate = SVector::<f64, N>::zeros();
-    let tau = SVector::<f64, N>::from_fn(|i, _| {
+    let mut tau = SVector::<f64, N>::zeros();
+    // A loop over the joints, not `SVector::from_fn`: the compiler kept `from_fn` out of line
+    // in the leg's right-hand side (one call per evaluation); the loop over a constant `N` is
+    // unrolled in place.
+    for i in 0..N {
         let em = qm[i] - qm_des[i].d[0];
         let emd = qdm[i] - qm_des[i].d[1];
         let phi = match discretisation {
@@ -155,12 +159,12 @@ pub fn super_twisting_motor_torque<const N: usize>(
             Discretisation::Implicit { period } => integral[i] + period * phi,
         };
         rate[i] = phi;
-        a.motor_damping[i] * qdm[i]
+        tau[i] = a.motor_damping[i] * qdm[i]
             + a.stiffness[i] * (qm[i] - q[i])
             + a.motor_inertia[i] * qm_des[i].d[2]
             - a.motor_inertia[i] * emd
-            - a.motor_inertia[i] * (g.k1[i] * phi + g.k2[i] * integral_next)
-    });
+            - a.motor_inertia[i] * (g.k1[i] * phi + g.k2[i] * integral_next);
+    }
     (tau, rate)
 }
 

@@ -417,7 +417,10 @@ impl SeaChain<2, LegLinks> {
 impl SeaChain<2, LegLinks> {
     /// `M(q) a + C(q, qd) v + g(q)`: the link torque that produces acceleration `a` when the
     /// Coriolis matrix acts on `v` (`v = qd` for computed torque, the backstepping reference
-    /// velocity in eq. (35)).
+    /// velocity in eq. (35)). Always inlined, as the `rigid_torque_of` it forwards to: out of
+    /// line (BS-ST-SMC's call was), its `sin`/`cos` of the link angles are computed again
+    /// instead of shared with the rest of the right-hand side.
+    #[inline(always)]
     pub fn rigid_torque<T: Real>(&self, q: [T; 2], qd: [T; 2], v: [T; 2], a: [T; 2]) -> [T; 2] {
         self.links.rigid_torque_of(q, qd, v, a)
     }
