@@ -226,8 +226,21 @@ pub fn evaluate_cascade<L: CascadeLaw>(
     } else {
         (zero, own)
     };
-    let (analytic, outer_rate) = law.outer(y, &outer_state, r);
-    let (reference, mut rates) = law.realisation().realise_pair(&analytic, xc);
+    let realisation = law.realisation();
+    // The outer stage once per branch: a command filter or Levant's differentiator reads the
+    // value of `q_m^des` only (as the chain cascades hand it), so in that branch the
+    // derivatives the law's jets carry are dead and the compiler drops their computation (the
+    // jerk from the model, the jets' products and quotients); the values are the same
+    // operations in both branches.
+    let (reference, outer_rate, mut rates) = if matches!(realisation, MotorReference::Analytic) {
+        let (analytic, outer_rate) = law.outer(y, &outer_state, r);
+        (analytic, outer_rate, CascadeState::zeros())
+    } else {
+        let (analytic, outer_rate) = law.outer(y, &outer_state, r);
+        let value = |i: usize| J3::new([analytic[i].d[0], 0.0, 0.0]);
+        let (reference, rates) = realisation.realise_pair(&[value(0), value(1)], xc);
+        (reference, outer_rate, rates)
+    };
     let (tau, inner_rate) = law.inner(y, &reference, &inner_state);
     let own_rate = if outer_is_own { outer_rate } else { inner_rate };
     rates[0] = own_rate[0];
