@@ -127,7 +127,7 @@ pub fn computed_torque_motor_torque<const N: usize>(
 /// and `I` from one backward-Euler step of (44). Returns the torque and `I'`. The one home of
 /// this loop (the leg's BS-ST-SMC calls it too).
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 pub fn super_twisting_motor_torque<const N: usize>(
     actuators: &SeaActuators<N>,
     gains: &BacksteppingSuperTwistingGains<N>,
