@@ -133,3 +133,97 @@ fn ct_smc_leaves_the_unused_cascade_slots_at_zero() {
         }
     }
 }
+
+#[test]
+fn a_value_realised_cascade_is_the_cascade_bit_for_bit() {
+    // `ValueRealised` evaluates the value-only branch of `evaluate_cascade` without testing the
+    // realisation (paper 001's runner uses it for filters and Levant's differentiator): the
+    // same log, bit for bit, for every law and non-analytic realisation; refused for the
+    // analytic one, whose derivatives it would drop.
+    use exo_core::control::cascade::ValueRealised;
+    use exo_core::control::{clip, BacksteppingSuperTwisting, ContinuousController, CtSmc};
+    use exo_core::control::{CtSuperTwisting, CASCADE_STATES};
+    use exo_core::reference::JointTrajectory;
+    use exo_core::reference::ReferenceSignal;
+    use exo_core::sim::SimConfig;
+    use nalgebra::{SVector, Vector2};
+    fn same_log<L>(law: &L, what: &str)
+    where
+        L: exo_core::control::CascadeLaw
+            + ContinuousController<8, 2, CASCADE_STATES, Reference = JointTrajectory<2>>,
+    {
+        let config = SimConfig::new(2e-3, 1e-5);
+        let (_, direct) = support::cascade_from_consistent_start(law, &config);
+        let wrapped = ValueRealised::new(law).expect("a non-analytic realisation");
+        let (_, through) = support::cascade_from_consistent_start(&wrapped, &config);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&direct.x), bits(&through.x), "{what}: states");
+        assert_eq!(bits(&direct.u), bits(&through.u), "{what}: torques");
+        assert!(
+            direct.x.chunks_exact(18).any(|row| row[10] != 0.0),
+            "{what}: realisation idle"
+        );
+        // The value-only branch against the stages composed by hand with the law's full jets
+        // (what `evaluate_cascade` did before it dropped the derivatives), at every logged row.
+        let (_, gait, _) = support::leg_on_gait();
+        for (k, row) in direct.x.chunks_exact(18).enumerate() {
+            let t = direct.t[k];
+            let r = gait.sample(t);
+            let y = SVector::<f64, 8>::from_column_slice(&row[..8]);
+            let xc = SVector::<f64, CASCADE_STATES>::from_column_slice(&row[8..]);
+            let own = Vector2::new(xc[0], xc[1]);
+            let (outer_state, inner_state) = if law.own_states_are_outer() {
+                (own, Vector2::zeros())
+            } else {
+                (Vector2::zeros(), own)
+            };
+            let (analytic, outer_rate) = law.outer(&y, &outer_state, &r);
+            let (reference, mut rates) = law.realisation().realise_pair(&analytic, &xc);
+            let (tau, inner_rate) = law.inner(&y, &reference, &inner_state);
+            let own_rate = if law.own_states_are_outer() {
+                outer_rate
+            } else {
+                inner_rate
+            };
+            rates[0] = own_rate[0];
+            rates[1] = own_rate[1];
+            let by_hand = (clip(&tau, &law.output_limit()), rates);
+            let (u, rate) = law.evaluate(t, &y, &xc, &r);
+            assert_eq!(
+                bits(u.as_slice()),
+                bits(by_hand.0.as_slice()),
+                "{what}: u at {t}"
+            );
+            assert_eq!(
+                bits(rate.as_slice()),
+                bits(by_hand.1.as_slice()),
+                "{what}: rates at {t}"
+            );
+        }
+    }
+    let realisations = [
+        MotorReference::command_filter(2, 2.0e4).unwrap(),
+        MotorReference::command_filter(3, 2.0e4).unwrap(),
+        MotorReference::levant(1, 1.0e6).unwrap(),
+        MotorReference::levant(2, 1.0e6).unwrap(),
+        MotorReference::levant(3, 1.0e6).unwrap(),
+    ];
+    for m in realisations {
+        let what = format!("{m:?}");
+        same_log(&CtSmc::paper().with_realisation(m).unwrap(), &what);
+        same_log(
+            &CtSuperTwisting::paper().with_realisation(m).unwrap(),
+            &what,
+        );
+        same_log(
+            &BacksteppingSuperTwisting::paper()
+                .with_realisation(m)
+                .unwrap(),
+            &what,
+        );
+    }
+    let analytic = CtSmc::paper()
+        .with_realisation(MotorReference::Analytic)
+        .unwrap();
+    assert!(ValueRealised::new(&analytic).is_none());
+}

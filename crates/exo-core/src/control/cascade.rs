@@ -12,8 +12,8 @@
 
 use nalgebra::{SVector, Vector2};
 
-use super::realisation::{CascadeState, MotorReference};
-use super::{check_gains, clip};
+use super::realisation::{CascadeState, MotorReference, CASCADE_STATES};
+use super::{check_gains, clip, ContinuousController};
 
 use crate::error::Result;
 use crate::math::{Jet, Real};
@@ -218,6 +218,25 @@ pub fn evaluate_cascade<L: CascadeLaw>(
     xc: &CascadeState,
     r: &JointTrajectory<2>,
 ) -> (Vector2<f64>, CascadeState) {
+    if matches!(law.realisation(), MotorReference::Analytic) {
+        evaluate_cascade_as::<L, true>(law, y, xc, r)
+    } else {
+        evaluate_cascade_as::<L, false>(law, y, xc, r)
+    }
+}
+
+/// [`evaluate_cascade`] for a realisation known to be the analytic one (`ANALYTIC`) or not.
+/// A command filter or Levant's differentiator reads the value of `q_m^des` only (as the chain
+/// cascades hand it), so with `ANALYTIC = false` the derivatives the law's jets carry are dead
+/// and the compiler drops their computation (the jerk from the model, the jets' products and
+/// quotients); the values are the same operations either way.
+#[inline(always)]
+fn evaluate_cascade_as<L: CascadeLaw, const ANALYTIC: bool>(
+    law: &L,
+    y: &SeaLegState,
+    xc: &CascadeState,
+    r: &JointTrajectory<2>,
+) -> (Vector2<f64>, CascadeState) {
     let own = Vector2::new(xc[0], xc[1]);
     let zero = Vector2::zeros();
     let outer_is_own = law.own_states_are_outer();
@@ -226,26 +245,76 @@ pub fn evaluate_cascade<L: CascadeLaw>(
     } else {
         (zero, own)
     };
-    let realisation = law.realisation();
-    // The outer stage once per branch: a command filter or Levant's differentiator reads the
-    // value of `q_m^des` only (as the chain cascades hand it), so in that branch the
-    // derivatives the law's jets carry are dead and the compiler drops their computation (the
-    // jerk from the model, the jets' products and quotients); the values are the same
-    // operations in both branches.
-    let (reference, outer_rate, mut rates) = if matches!(realisation, MotorReference::Analytic) {
-        let (analytic, outer_rate) = law.outer(y, &outer_state, r);
-        (analytic, outer_rate, CascadeState::zeros())
+    let (analytic, outer_rate) = law.outer(y, &outer_state, r);
+    let (reference, mut rates) = if ANALYTIC {
+        (analytic, CascadeState::zeros())
     } else {
-        let (analytic, outer_rate) = law.outer(y, &outer_state, r);
         let value = |i: usize| J3::new([analytic[i].d[0], 0.0, 0.0]);
-        let (reference, rates) = realisation.realise_pair(&[value(0), value(1)], xc);
-        (reference, outer_rate, rates)
+        law.realisation().realise_pair(&[value(0), value(1)], xc)
     };
     let (tau, inner_rate) = law.inner(y, &reference, &inner_state);
     let own_rate = if outer_is_own { outer_rate } else { inner_rate };
     rates[0] = own_rate[0];
     rates[1] = own_rate[1];
     (clip(&tau, &law.output_limit()), rates)
+}
+
+/// A cascaded law whose realisation of `q_m^des'`, `q_m^des''` is a command filter or Levant's
+/// differentiator, as a continuous-time law that evaluates the value-only branch of
+/// [`evaluate_cascade`] without testing the realisation at every right-hand side. The same
+/// numbers as the law itself; what it changes is the code: with no branch in the right-hand
+/// side, the compiler computes `sin`/`cos` of the link angles once for the law and the plant
+/// (the two branches cannot share them with the plant's derivative after them).
+#[derive(Debug, Clone, Copy)]
+pub struct ValueRealised<'a, L>(&'a L);
+
+impl<'a, L: CascadeLaw> ValueRealised<'a, L> {
+    /// `law` when its realisation is not the analytic one, else `None`.
+    pub fn new(law: &'a L) -> Option<Self> {
+        (!matches!(law.realisation(), MotorReference::Analytic)).then_some(Self(law))
+    }
+}
+
+impl<L> ContinuousController<8, 2, CASCADE_STATES> for ValueRealised<'_, L>
+where
+    L: CascadeLaw + ContinuousController<8, 2, CASCADE_STATES, Reference = JointTrajectory<2>>,
+{
+    type Reference = JointTrajectory<2>;
+
+    fn initial_state(&self) -> CascadeState {
+        self.0.initial_state()
+    }
+
+    fn start_states(
+        &self,
+        t: f64,
+        y: &SeaLegState,
+        xc: &CascadeState,
+        r: &JointTrajectory<2>,
+    ) -> CascadeState {
+        self.0.start_states(t, y, xc, r)
+    }
+
+    fn consistent_start(
+        &self,
+        t: f64,
+        y: &SeaLegState,
+        xc: &CascadeState,
+        r: &JointTrajectory<2>,
+    ) -> SeaLegState {
+        self.0.consistent_start(t, y, xc, r)
+    }
+
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        _t: f64,
+        y: &SeaLegState,
+        xc: &CascadeState,
+        r: &JointTrajectory<2>,
+    ) -> (Vector2<f64>, CascadeState) {
+        evaluate_cascade_as::<L, false>(self.0, y, xc, r)
+    }
 }
 
 /// `xc` with the realisation states in steady state on the value of `q_m^des` at `(y, r)`.

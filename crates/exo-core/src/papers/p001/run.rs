@@ -7,6 +7,7 @@ use nalgebra::{SVector, Vector2};
 
 use super::laws::{Law, LawKind};
 use super::two_rate::simulate_multirate;
+use crate::control::cascade::ValueRealised;
 use crate::error::{ensure_finite, ExoError, Result};
 use crate::feedback::sampled;
 use crate::model::SeaLeg;
@@ -384,6 +385,40 @@ macro_rules! continuous_run {
     }};
 }
 
+/// A cascade in continuous time: through [`ValueRealised`] when its realisation is a command
+/// filter or Levant's differentiator (the same numbers; no test of the realisation in the
+/// right-hand side, so the law and the plant share their `sin`/`cos`), as itself when analytic.
+macro_rules! cascade_run {
+    ($law:expr, $nc:tt, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
+        match ValueRealised::new(&$law) {
+            Some(law) => continuous_run!(
+                law,
+                $nc,
+                { 8 + $nc },
+                $plant,
+                $reference,
+                $method,
+                $x0,
+                $limit,
+                $config,
+                $log
+            ),
+            None => continuous_run!(
+                $law,
+                $nc,
+                { 8 + $nc },
+                $plant,
+                $reference,
+                $method,
+                $x0,
+                $limit,
+                $config,
+                $log
+            ),
+        }
+    }};
+}
+
 /// The plant's angle and velocity columns of a SEA-leg log row (`[q_e, q_e', q_m, q_m']`
 /// first, the law's states after).
 const ANGLES: [usize; 4] = [0, 1, 4, 5];
@@ -595,13 +630,13 @@ impl PreparedRun {
                 continuous_run!(law, 2, 10, p, r, method, x, l, c, &mut tracked)
             }
             (true, Law::CtSmc(law)) => {
-                continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut tracked)
+                cascade_run!(law, C, p, r, method, x, l, c, &mut tracked)
             }
             (true, Law::CtSuperTwisting(law)) => {
-                continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut tracked)
+                cascade_run!(law, C, p, r, method, x, l, c, &mut tracked)
             }
             (true, Law::Backstepping(law)) => {
-                continuous_run!(law, C, { 8 + C }, p, r, method, x, l, c, &mut tracked)
+                cascade_run!(law, C, p, r, method, x, l, c, &mut tracked)
             }
         };
         let rows = tracked.checks;
