@@ -135,12 +135,11 @@ fn ct_smc_leaves_the_unused_cascade_slots_at_zero() {
 }
 
 #[test]
-fn a_value_realised_cascade_is_the_cascade_bit_for_bit() {
-    // `ValueRealised` evaluates the value-only branch of `evaluate_cascade` without testing the
-    // realisation (paper 001's runner uses it for filters and Levant's differentiator): the
-    // same log, bit for bit, for every law and non-analytic realisation; refused for the
-    // analytic one, whose derivatives it would drop.
-    use exo_core::control::cascade::ValueRealised;
+fn a_cascade_of_known_realisation_is_the_cascade_bit_for_bit() {
+    // `KnownRealisation` evaluates one branch of `evaluate_cascade` without testing the
+    // realisation (paper 001's runner uses it for its continuous-time cascades): the same log,
+    // bit for bit, for every law and non-analytic realisation, and for the analytic one.
+    use exo_core::control::cascade::{ByRealisation, KnownRealisation};
     use exo_core::control::{clip, BacksteppingSuperTwisting, ContinuousController, CtSmc};
     use exo_core::control::{CtSuperTwisting, CASCADE_STATES};
     use exo_core::reference::JointTrajectory;
@@ -154,7 +153,9 @@ fn a_value_realised_cascade_is_the_cascade_bit_for_bit() {
     {
         let config = SimConfig::new(2e-3, 1e-5);
         let (_, direct) = support::cascade_from_consistent_start(law, &config);
-        let wrapped = ValueRealised::new(law).expect("a non-analytic realisation");
+        let ByRealisation::Realised(wrapped) = KnownRealisation::of(law) else {
+            panic!("{what}: not a filter or a differentiator");
+        };
         let (_, through) = support::cascade_from_consistent_start(&wrapped, &config);
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&direct.x), bits(&through.x), "{what}: states");
@@ -225,5 +226,13 @@ fn a_value_realised_cascade_is_the_cascade_bit_for_bit() {
     let analytic = CtSmc::paper()
         .with_realisation(MotorReference::Analytic)
         .unwrap();
-    assert!(ValueRealised::new(&analytic).is_none());
+    let ByRealisation::Analytic(wrapped) = KnownRealisation::of(&analytic) else {
+        panic!("the analytic realisation");
+    };
+    let config = SimConfig::new(2e-3, 1e-5);
+    let (_, direct) = support::cascade_from_consistent_start(&analytic, &config);
+    let (_, through) = support::cascade_from_consistent_start(&wrapped, &config);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&direct.x), bits(&through.x), "analytic: states");
+    assert_eq!(bits(&direct.u), bits(&through.u), "analytic: torques");
 }

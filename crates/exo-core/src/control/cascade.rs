@@ -259,23 +259,38 @@ fn evaluate_cascade_as<L: CascadeLaw, const ANALYTIC: bool>(
     (clip(&tau, &law.output_limit()), rates)
 }
 
-/// A cascaded law whose realisation of `q_m^des'`, `q_m^des''` is a command filter or Levant's
-/// differentiator, as a continuous-time law that evaluates the value-only branch of
-/// [`evaluate_cascade`] without testing the realisation at every right-hand side. The same
-/// numbers as the law itself; what it changes is the code: with no branch in the right-hand
-/// side, the compiler computes `sin`/`cos` of the link angles once for the law and the plant
-/// (the two branches cannot share them with the plant's derivative after them).
+/// A cascaded law whose realisation of `q_m^des'`, `q_m^des''` is known to be the analytic one
+/// (`ANALYTIC = true`) or a command filter or Levant's differentiator (`false`), as a
+/// continuous-time law that evaluates that branch of [`evaluate_cascade`] without testing the
+/// realisation at every right-hand side. The same numbers as the law itself; what it changes
+/// is the code: with no branch in the right-hand side, the compiler computes `sin`/`cos` of the
+/// link angles once for the law and the plant (two branches cannot share them with the plant's
+/// derivative after them).
 #[derive(Debug, Clone, Copy)]
-pub struct ValueRealised<'a, L>(&'a L);
+pub struct KnownRealisation<'a, L, const ANALYTIC: bool>(&'a L);
 
-impl<'a, L: CascadeLaw> ValueRealised<'a, L> {
-    /// `law` when its realisation is not the analytic one, else `None`.
-    pub fn new(law: &'a L) -> Option<Self> {
-        (!matches!(law.realisation(), MotorReference::Analytic)).then_some(Self(law))
+/// A cascaded law as the [`KnownRealisation`] its realisation makes it.
+#[derive(Debug, Clone, Copy)]
+pub enum ByRealisation<'a, L> {
+    /// The analytic realisation.
+    Analytic(KnownRealisation<'a, L, true>),
+    /// A command filter or Levant's differentiator.
+    Realised(KnownRealisation<'a, L, false>),
+}
+
+impl<'a, L: CascadeLaw> KnownRealisation<'a, L, true> {
+    /// `law`, by the kind of its realisation.
+    pub fn of(law: &'a L) -> ByRealisation<'a, L> {
+        if matches!(law.realisation(), MotorReference::Analytic) {
+            ByRealisation::Analytic(KnownRealisation(law))
+        } else {
+            ByRealisation::Realised(KnownRealisation(law))
+        }
     }
 }
 
-impl<L> ContinuousController<8, 2, CASCADE_STATES> for ValueRealised<'_, L>
+impl<L, const ANALYTIC: bool> ContinuousController<8, 2, CASCADE_STATES>
+    for KnownRealisation<'_, L, ANALYTIC>
 where
     L: CascadeLaw + ContinuousController<8, 2, CASCADE_STATES, Reference = JointTrajectory<2>>,
 {
@@ -313,7 +328,7 @@ where
         xc: &CascadeState,
         r: &JointTrajectory<2>,
     ) -> (Vector2<f64>, CascadeState) {
-        evaluate_cascade_as::<L, false>(self.0, y, xc, r)
+        evaluate_cascade_as::<L, ANALYTIC>(self.0, y, xc, r)
     }
 }
 

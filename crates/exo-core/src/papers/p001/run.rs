@@ -7,7 +7,7 @@ use nalgebra::{SVector, Vector2};
 
 use super::laws::{Law, LawKind};
 use super::two_rate::simulate_multirate;
-use crate::control::cascade::ValueRealised;
+use crate::control::cascade::{ByRealisation, KnownRealisation};
 use crate::error::{ensure_finite, ExoError, Result};
 use crate::feedback::sampled;
 use crate::model::SeaLeg;
@@ -385,13 +385,12 @@ macro_rules! continuous_run {
     }};
 }
 
-/// A cascade in continuous time: through [`ValueRealised`] when its realisation is a command
-/// filter or Levant's differentiator (the same numbers; no test of the realisation in the
-/// right-hand side, so the law and the plant share their `sin`/`cos`), as itself when analytic.
+/// A cascade in continuous time through [`KnownRealisation`] (the same numbers; no test of the
+/// realisation in the right-hand side, so the law and the plant share their `sin`/`cos`).
 macro_rules! cascade_run {
     ($law:expr, $nc:tt, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
-        match ValueRealised::new(&$law) {
-            Some(law) => continuous_run!(
+        match KnownRealisation::of(&$law) {
+            ByRealisation::Analytic(law) => continuous_run!(
                 law,
                 $nc,
                 { 8 + $nc },
@@ -403,8 +402,8 @@ macro_rules! cascade_run {
                 $config,
                 $log
             ),
-            None => continuous_run!(
-                $law,
+            ByRealisation::Realised(law) => continuous_run!(
+                law,
                 $nc,
                 { 8 + $nc },
                 $plant,
