@@ -44,6 +44,9 @@ CASES = [
     ("CT-ST-SMC levant", CtSuperTwisting, LEVANT, True),
     ("BS-ST-SMC analytic", BacksteppingSuperTwisting, {"motor_reference": "analytic"}, True),
     ("BS-ST-SMC filter", BacksteppingSuperTwisting, FILTER, True),
+    # Levant's differentiator in a loop that completes and tracks (CT-ST-SMC's leaves the
+    # envelope on every plant): the realisation's cost on a run that is a result.
+    ("BS-ST-SMC levant", BacksteppingSuperTwisting, LEVANT, True),
     ("BS-ST-SMC 1 kHz explicit", BacksteppingSuperTwisting, {}, False),
     (
         "BS-ST-SMC 1 kHz implicit",
@@ -180,12 +183,12 @@ def main() -> None:
         "|---|---:|---:|---:|---|",
     ]
     for r in records:
-        ratio = "" if r.median_over_baseline is None else f"{r.median_over_baseline:.2f}x"
+        ratio = "" if r.median_over_baseline is None else f"{r.median_over_baseline:.3g}x"
         status = _describe(r).removesuffix("  FAILED")
         if r.failed:
             status = f"**FAILED**: {status}"
         lines.append(
-            f"| {r.case} | {r.best_s_per_cycle:.2f} | {r.median_s_per_cycle:.2f} | {ratio} | "
+            f"| {r.case} | {r.best_s_per_cycle:.3g} | {r.median_s_per_cycle:.3g} | {ratio} | "
             f"{status} |"
         )
     print()

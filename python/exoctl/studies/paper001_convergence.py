@@ -67,6 +67,7 @@ REALISATIONS: dict[str, dict[str, dict[str, Any]]] = {
     "bs_stsmc": {
         "analytic": {"motor_reference": "analytic"},
         "filter": {"motor_reference": "filter", "reference_order": 2, "bandwidth": 2e4},
+        "levant": {"motor_reference": "levant", "reference_order": 2, "lipschitz": 1e6},
     },
 }
 

@@ -87,11 +87,14 @@ VARIANTS: dict[str, dict[str, dict[str, Any]]] = {
 #: the (controller, condition, realisation) cases that did NOT converge; their rows are marked
 #: in the tables. BS-ST-SMC on the ideal plant converges towards the exact zero at RK4's order
 #: (MSEp /16 per halving) without reaching the 1e-15 floor at both joints; with the filter its
-#: hip sits near 1e-14 and still moves by 20 %; Levant's ideal CT-ST-SMC run is lost.
+#: hip sits near 1e-14 and still moves by 20 %; Levant's ideal CT-ST-SMC run is lost, and
+#: Levant's ideal BS-ST-SMC run tracks but still falls 2-18x per halving (the tables do not
+#: run Levant; listed because the study found it).
 NOT_CONVERGED: set[tuple[str, str, str]] = {
     ("ct_stsmc", "ideal", "levant"),
     ("bs_stsmc", "ideal", "analytic"),
     ("bs_stsmc", "ideal", "filter"),
+    ("bs_stsmc", "ideal", "levant"),
 }
 
 #: MSEp below this (rad^2; RMS 3e-8 rad) is at the numerical floor: two such values cannot be
