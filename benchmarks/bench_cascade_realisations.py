@@ -163,7 +163,7 @@ def main() -> None:
             )
         )
         r = records[-1]
-        print(f"{name:32s} {r.best_s_per_cycle:24.2f} {r.median_s_per_cycle:7.2f}  {_describe(r)}")
+        print(f"{name:32s} {r.best_s_per_cycle:24.3g} {r.median_s_per_cycle:7.3g}  {_describe(r)}")
     baseline = next((r.median_s_per_cycle for r in records if r.case == BASELINE), None)
     for r in records:
         r.median_over_baseline = None if baseline is None else r.median_s_per_cycle / baseline
