@@ -244,20 +244,9 @@ def _figure(table: pd.DataFrame, dts: tuple[float, ...], path: Path) -> None:
     # One legend for every panel: a case's verdict can differ between conditions, so the
     # legend names the conditions where it did not converge, and each failed run's point is
     # ringed in its own panel.
-    unconverged = {
-        case: [
-            cond
-            for cond, name, real, at in zip(
-                table["condition"],
-                table["controller"],
-                table["realisation"],
-                table["converged at dt [s]"],
-                strict=True,
-            )
-            if (name, real) == case and at == "not converged"
-        ]
-        for case in cases
-    }
+    unconverged: dict[tuple[str, str], list[str]] = {case: [] for case in cases}
+    for _, row in table[table["converged at dt [s]"] == "not converged"].iterrows():
+        unconverged[(row["controller"], row["realisation"])].append(row["condition"])
     fig = Figure(figsize=(15, 4.2 * len(JOINTS)))
     axes = fig.subplots(len(JOINTS), len(conditions), squeeze=False)
     markers = "osD^vP*Xh<>"

@@ -388,32 +388,10 @@ macro_rules! continuous_run {
 /// A cascade in continuous time through [`KnownRealisation`] (the same numbers; no test of the
 /// realisation in the right-hand side, so the law and the plant share their `sin`/`cos`).
 macro_rules! cascade_run {
-    ($law:expr, $nc:tt, $plant:expr, $reference:expr, $method:expr, $x0:expr, $limit:expr, $config:expr, $log:expr) => {{
+    ($law:expr, $nc:tt, $($rest:expr),+) => {{
         match KnownRealisation::of(&$law) {
-            ByRealisation::Analytic(law) => continuous_run!(
-                law,
-                $nc,
-                { 8 + $nc },
-                $plant,
-                $reference,
-                $method,
-                $x0,
-                $limit,
-                $config,
-                $log
-            ),
-            ByRealisation::Realised(law) => continuous_run!(
-                law,
-                $nc,
-                { 8 + $nc },
-                $plant,
-                $reference,
-                $method,
-                $x0,
-                $limit,
-                $config,
-                $log
-            ),
+            ByRealisation::Analytic(law) => continuous_run!(law, $nc, { 8 + $nc }, $($rest),+),
+            ByRealisation::Realised(law) => continuous_run!(law, $nc, { 8 + $nc }, $($rest),+),
         }
     }};
 }
